@@ -1,0 +1,338 @@
+//! Proposition 3 for given gains: v̄, ε̄, ψ, the margin of (9), ε of (10) and a
+//! sound verdict.
+
+use inari::Interval;
+use serde::{Deserialize, Serialize};
+
+use crate::enclosure::{exp_neg, point};
+use crate::error::ParamError;
+use crate::params::VehicleClass;
+use crate::Real;
+
+/// The tracker gains (8) and the proof's window parameter λ.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Gains {
+    /// α, the derivative (velocity) gain, 1/s.
+    pub alpha: Real,
+    /// β, the proportional (position) gain, 1/s².
+    pub beta: Real,
+    /// λ = α δ, the proof's window length in units of 1/α, dimensionless.
+    pub lambda: Real,
+}
+
+impl Gains {
+    /// Validates that α, β and λ are finite and positive.
+    pub fn new(alpha: Real, beta: Real, lambda: Real) -> Result<Self, ParamError> {
+        for (field, value, what) in [
+            ("alpha", alpha, "the derivative gain α (1/s)"),
+            ("beta", beta, "the proportional gain β (1/s²)"),
+            ("lambda", lambda, "the window λ (dimensionless)"),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ParamError::new(
+                    field,
+                    value,
+                    format!("{what} must be a finite positive number"),
+                ));
+            }
+        }
+        Ok(Self {
+            alpha,
+            beta,
+            lambda,
+        })
+    }
+}
+
+/// The outcome of a check: data, not an error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "kebab-case")]
+pub enum Verdict {
+    /// Proven with outward rounding.
+    Certified,
+    /// Proven false, with the reason.
+    Violated {
+        /// Why, with the numbers.
+        reason: String,
+    },
+    /// Neither could be proven (the enclosures overlap, or a solver did not finish).
+    Inconclusive {
+        /// Why.
+        reason: String,
+    },
+}
+
+impl Verdict {
+    /// Whether this is [`Verdict::Certified`].
+    pub fn is_certified(&self) -> bool {
+        matches!(self, Self::Certified)
+    }
+
+    /// The reason, for verdicts that have one.
+    pub fn reason(&self) -> Option<&str> {
+        match self {
+            Self::Certified => None,
+            Self::Violated { reason } | Self::Inconclusive { reason } => Some(reason),
+        }
+    }
+}
+
+/// Prop. 3 evaluated for one class and one set of gains.
+///
+/// Floats are nearest-rounded evaluations, for reading; `epsilon` and the verdict
+/// come from interval enclosures and are sound.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Analysis {
+    /// The gains analysed.
+    pub gains: Gains,
+    /// v̄ = (μ+Δ)/(2α), the velocity saturation of (8) and the speed bound of Prop. 1, m/s.
+    pub speed_bound: Real,
+    /// ε̄ = (μ−Δ)/(2β), the position-error saturation of (8), m.
+    pub error_saturation: Real,
+    /// ω = v^d + ρ, the bound on ‖ṗ‖, m/s.
+    pub virtual_speed_bound: Real,
+    /// ψ of (9), m/s².
+    pub psi: Real,
+    /// (μ−Δ)/2, the right-hand side of (9), m/s².
+    pub psi_limit: Real,
+    /// (μ−Δ)/2 − ψ: positive when (9) holds, m/s².
+    pub margin: Real,
+    /// margin / ((μ−Δ)/2), dimensionless.
+    pub relative_margin: Real,
+    /// ψ/β, the ultimate bound on ‖q − p‖, m.
+    pub ultimate_bound: Real,
+    /// (v̄ + ω) λ/α, the bound on ‖q − p‖ before t = λ/α, m.
+    pub transient_bound: Real,
+    /// ε of (10), the upper end of its interval enclosure, m. Meaningful only when
+    /// the verdict is certified.
+    pub epsilon: Real,
+    /// Whether (9) holds, soundly.
+    pub verdict: Verdict,
+}
+
+/// Interval enclosures of the quantities of Prop. 3 at given gains.
+pub(crate) struct Enclosures {
+    pub psi: Interval,
+    pub psi_limit: Interval,
+    pub epsilon: Interval,
+}
+
+/// Encloses ψ of (9), (μ−Δ)/2 and ε of (10) with outward rounding.
+pub(crate) fn enclose(class: &VehicleClass, gains: &Gains) -> Enclosures {
+    let p = class.params();
+    let two = point(2.0);
+    let (mu, delta) = (point(p.accel_bound), point(p.disturbance_bound));
+    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
+    let (alpha, beta, lambda) = (point(gains.alpha), point(gains.beta), point(gains.lambda));
+    let c_v = (mu + delta) / two; // α v̄, independent of α
+    let psi_limit = (mu - delta) / two;
+    let v_bar = c_v / alpha;
+    let e = exp_neg(gains.lambda);
+    let d = point(1.0) - e;
+    let k = point(1.0) - lambda * e / d;
+    let v_sum = v_bar + omega;
+    // (9): ψ = Δ + αω/D + (β(v̄+ω)/α)(1 − λE/D) + α v̄ E/D
+    let psi = delta + alpha * omega / d + beta * v_sum / alpha * k + c_v * e / d;
+    // (10): ε = max{ψ/β, (v̄+ω)λ/α}
+    let epsilon = (psi / beta).max(v_sum * lambda / alpha);
+    Enclosures {
+        psi,
+        psi_limit,
+        epsilon,
+    }
+}
+
+/// The sound verdict on (9) from enclosures.
+pub(crate) fn verdict_of(enc: &Enclosures) -> Verdict {
+    if enc.psi.sup() < enc.psi_limit.inf() {
+        Verdict::Certified
+    } else if enc.psi.inf() >= enc.psi_limit.sup() {
+        Verdict::Violated {
+            reason: format!(
+                "(9) fails: ψ = {:.6} m/s² is not below (μ−Δ)/2 = {:.6} m/s²",
+                enc.psi.inf(),
+                enc.psi_limit.sup()
+            ),
+        }
+    } else {
+        Verdict::Inconclusive {
+            reason: format!(
+                "(9) is undecided within rounding: ψ ∈ [{}, {}], (μ−Δ)/2 ∈ [{}, {}]",
+                enc.psi.inf(),
+                enc.psi.sup(),
+                enc.psi_limit.inf(),
+                enc.psi_limit.sup()
+            ),
+        }
+    }
+}
+
+/// Nearest-rounded ψ of (9), for the optimiser's inner loops (not for verdicts).
+///
+/// Domain: a validated class, gains with λ > 0. Returns m/s².
+pub(crate) fn psi_float(class: &VehicleClass, g: &Gains) -> Real {
+    let p = class.params();
+    let omega = class.virtual_speed_bound();
+    let c_v = 0.5 * (p.accel_bound + p.disturbance_bound);
+    let v_bar = c_v / g.alpha;
+    let e = (-g.lambda).exp();
+    let d = -(-g.lambda).exp_m1();
+    let k = 1.0 - g.lambda * e / d;
+    p.disturbance_bound + g.alpha * omega / d + g.beta * (v_bar + omega) / g.alpha * k + c_v * e / d
+}
+
+/// Nearest-rounded ε of (10) (not for verdicts).
+pub(crate) fn epsilon_float(class: &VehicleClass, g: &Gains) -> Real {
+    let p = class.params();
+    let c_v = 0.5 * (p.accel_bound + p.disturbance_bound);
+    let v_sum = c_v / g.alpha + class.virtual_speed_bound();
+    (psi_float(class, g) / g.beta).max(v_sum * g.lambda / g.alpha)
+}
+
+/// Evaluates Prop. 3 for `class` at `gains`.
+///
+/// Every field is finite for a validated class and validated gains. When (9) does
+/// not hold the verdict says so and `epsilon` is not a bound on anything.
+pub fn analyse(class: &VehicleClass, gains: Gains) -> Analysis {
+    let p = class.params();
+    let enc = enclose(class, &gains);
+    let psi = psi_float(class, &gains);
+    let psi_limit = 0.5 * (p.accel_bound - p.disturbance_bound);
+    let omega = class.virtual_speed_bound();
+    let speed_bound = 0.5 * (p.accel_bound + p.disturbance_bound) / gains.alpha;
+    Analysis {
+        gains,
+        speed_bound,
+        error_saturation: psi_limit / gains.beta,
+        virtual_speed_bound: omega,
+        psi,
+        psi_limit,
+        margin: psi_limit - psi,
+        relative_margin: (psi_limit - psi) / psi_limit,
+        ultimate_bound: psi / gains.beta,
+        transient_bound: (speed_bound + omega) * gains.lambda / gains.alpha,
+        epsilon: enc.epsilon.sup(),
+        verdict: verdict_of(&enc),
+    }
+}
+
+/// A sound lower bound of ψ over every λ in `[lo, hi]` (0 < lo ≤ hi), for fixed
+/// (α, β).
+///
+/// ψ = Δ + (αω + α v̄ E)/D + (β(v̄+ω)/α) K(λ), where the first fraction decreases in
+/// λ and `K(λ) = 1 − λ/(e^λ − 1)` increases, so each part is bounded below by its
+/// value at the matching end of the interval.
+fn psi_lower_on(class: &VehicleClass, alpha: Real, beta: Real, lo: Real, hi: Real) -> Real {
+    let p = class.params();
+    let two = point(2.0);
+    let (mu, delta) = (point(p.accel_bound), point(p.disturbance_bound));
+    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
+    let (a, b) = (point(alpha), point(beta));
+    let c_v = (mu + delta) / two;
+    let e_hi = exp_neg(hi);
+    let d_hi = point(1.0) - e_hi;
+    let e_lo = exp_neg(lo);
+    let d_lo = point(1.0) - e_lo;
+    let k_lo = point(1.0) - point(lo) * e_lo / d_lo;
+    let first = (a * omega + c_v * e_hi) / d_hi;
+    let second = b * (c_v / a + omega) / a * k_lo.max(point(0.0));
+    (delta + first + second).inf()
+}
+
+/// Tries to prove that (9) fails for every λ > 0 at fixed (α, β), by covering
+/// (0, ∞) with cells on each of which a sound lower bound of ψ reaches (μ−Δ)/2.
+///
+/// Returns true only when proven. Cells: (0, 1e-6], then geometric cells of ratio
+/// 1.01 up to 1e4, then [1e4, ∞) (bounded below with `K(1e4)` and `E = 0`).
+pub(crate) fn violated_for_every_lambda(class: &VehicleClass, alpha: Real, beta: Real) -> bool {
+    let p = class.params();
+    let limit = ((point(p.accel_bound) - point(p.disturbance_bound)) / point(2.0)).sup();
+    let (first, last, ratio) = (1e-6, 1e4, 1.01);
+    // (0, first]: ψ ≥ Δ + αω/D(first) since the K term is ≥ 0 and E/D ≥ 0.
+    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
+    let head = (point(p.disturbance_bound)
+        + point(alpha) * omega / (point(1.0) - exp_neg(first)))
+    .inf();
+    if head < limit {
+        return false;
+    }
+    let mut lo = first;
+    while lo < last {
+        let hi = (lo * ratio).min(last);
+        if psi_lower_on(class, alpha, beta, lo, hi) < limit {
+            return false;
+        }
+        lo = hi;
+    }
+    // [last, ∞): the decreasing part is above αω (its limit), K above K(last).
+    let tail = psi_lower_on(class, alpha, beta, last, 1e300);
+    tail >= limit
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::ClassParams;
+
+    fn class(mu: Real, delta: Real, vd: Real, rho: Real) -> VehicleClass {
+        VehicleClass::new(
+            ClassParams {
+                accel_bound: mu,
+                disturbance_bound: delta,
+                desired_speed_bound: vd,
+                planner_speed: rho,
+                sigma: 1.0,
+                gamma: 0.05,
+            },
+            "",
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn alpha_times_speed_bound_does_not_depend_on_alpha() {
+        let c = class(5.0, 0.5, 0.2, 0.5);
+        for alpha in [0.1, 1.0, 7.3, 100.0] {
+            let a = analyse(&c, Gains::new(alpha, 10.0, 1.0).unwrap());
+            assert!((a.speed_bound * alpha - 2.75).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn float_psi_lies_in_its_enclosure() {
+        let c = class(12.5, 0.3, 0.1, 0.5);
+        for (alpha, beta, lambda) in [(8.9, 80.0, 1.0), (3.0, 2.0, 3.5), (0.5, 0.1, 20.0)] {
+            let g = Gains::new(alpha, beta, lambda).unwrap();
+            let enc = enclose(&c, &g);
+            let psi = psi_float(&c, &g);
+            assert!(enc.psi.inf() <= psi && psi <= enc.psi.sup());
+            assert!(enc.psi.wid() < 1e-12 * psi);
+        }
+    }
+
+    #[test]
+    fn psi_is_affine_in_beta_and_psi_over_beta_decreases() {
+        let c = class(5.0, 0.5, 0.0, 0.5);
+        let at = |beta| psi_float(&c, &Gains::new(2.0, beta, 2.0).unwrap());
+        let (p1, p2, p3) = (at(1.0), at(2.0), at(3.0));
+        assert!(((p3 - p2) - (p2 - p1)).abs() < 1e-12);
+        assert!(p2 > p1);
+        assert!(p2 / 2.0 < p1 && p3 / 3.0 < p2 / 2.0);
+    }
+
+    #[test]
+    fn paper_sec_vi_gains_violate_nine_for_every_lambda() {
+        // m = 2 kg: μ = 12.5, d = 0, fixed goal (v^d = 0), ρ = 0.5.
+        let c = class(12.5, 0.0, 0.0, 0.5);
+        assert!(violated_for_every_lambda(&c, 8.9, 80.0));
+    }
+
+    #[test]
+    fn a_feasible_pair_is_not_proven_violated() {
+        let c = class(12.5, 0.0, 0.0, 0.5);
+        // A small β satisfies (9) at λ = 3 (checked soundly), so the cover must fail.
+        let g = Gains::new(3.0, 1.0, 3.0).unwrap();
+        assert!(analyse(&c, g).verdict.is_certified());
+        assert!(!violated_for_every_lambda(&c, 3.0, 1.0));
+    }
+}

@@ -1,0 +1,94 @@
+//! Gain design for the two-layer controller of Tether's reference paper:
+//! the tracking bound of Proposition 3, the optimiser that minimises it, team
+//! quantities (virtual radii, sensing radius, neighbour bound) and inverse design.
+//!
+//! # The pipeline
+//!
+//! 1. [`params`]: a vehicle class (μ, Δ, v^d, ρ, σ, γ) and a team, validated once
+//!    when built ([`VehicleClass::new`], [`Team::from_config`]).
+//! 2. [`analysis`]: for given gains (α, β, λ), the quantities of Prop. 3 and a
+//!    sound [`Verdict`] on condition (9).
+//! 3. [`optimise`]: the gains minimising ε of (10) subject to (9): a geometric
+//!    program in (α, β) for each λ, solved with clarabel's exponential cones, inside
+//!    a one-dimensional search over λ.
+//! 4. [`team`]: per-class designs and the team's radii, margins and hypotheses.
+//! 5. [`inverse`] and [`sweep`]: monotone searches and tables around the optimiser.
+//!
+//! # Proposition 3, step by step
+//!
+//! Vehicle `i` obeys `q̈ = u + d` with `‖d‖ < Δ` and the tracker (8),
+//! `u = −α sat_v̄(q̇) + β sat_ε̄(q̃)`, `q̃ = p − q`, `v̄ = (μ+Δ)/(2α)`,
+//! `ε̄ = (μ−Δ)/(2β)`; the virtual agent moves with `‖ṗ‖ ≤ ω = v^d + ρ`.
+//! Write `g = β sat_ε̄(q̃)`, `E = e^{−λ}`, `D = 1 − E`, `δ = λ/α`.
+//!
+//! 1. Prop. 1 keeps `‖q̇‖ ≤ v̄`, so the velocity saturation is inactive and
+//!    `q̈ = −α q̇ + g(q̃) + d`. Over a window `[t − δ, t]`,
+//!    `q̇(t) = Φ(t) + g(q̃(t)) (1 − e^{−αδ})/α` with
+//!    `Φ(t) = e^{−αδ} q̇(t−δ) + ∫ e^{−α(t−τ)} (g(q̃(τ)) − g(q̃(t)) + d(τ)) dτ`.
+//! 2. `g` is β-Lipschitz and `‖d/dt q̃‖ ≤ v̄ + ω`, so the integrand is at most
+//!    `β(v̄+ω)(t−τ) + Δ`, and integrating term by term
+//!    `‖Φ‖ ≤ β(v̄+ω)(1 − (λ+1)E)/α² + Δ D/α + E v̄`.
+//! 3. With `Ṽ = ½‖q̃‖²`, `dṼ/dt ≤ ‖q̃‖ (ω + ‖Φ‖ − ‖g‖ D/α)
+//!    = ‖q̃‖ (D/α) (ψ − ‖g‖)` where
+//!    `ψ = α(ω + ‖Φ‖max)/D`, which expands (using `(1 − (λ+1)E)/D = 1 − λE/D`) to
+//!
+//!    `ψ = Δ + αω/D + (β(v̄+ω)/α)(1 − λE/D) + α v̄ E/D`.
+//!
+//! 4. `‖g‖ ≤ β ε̄ = (μ−Δ)/2`, so `dṼ/dt < 0` on a non-empty set `‖g‖ ∈ (ψ, βε̄]`
+//!    only if (9): `ψ < (μ−Δ)/2`. Then `‖q̃‖ ≤ ψ/β` ultimately (for `t ≥ δ`).
+//! 5. For `t < δ`, `q̃(0) = 0` and `‖d/dt q̃‖ ≤ v̄ + ω` give `‖q̃‖ < (v̄+ω)λ/α`.
+//!    Hence (10): `ε = max{ψ/β, (v̄+ω)λ/α}` bounds `‖q − p‖` for all t.
+//!
+//! The crate's tests evaluate steps 2-3 by quadrature of the proof's integrals, not
+//! by re-typing the closed form.
+//!
+//! # Facts the optimiser uses (each is tested)
+//!
+//! - `α v̄ = (μ+Δ)/2` does not depend on α.
+//! - `K(λ) = 1 − λE/D = 1 − λ/(e^λ − 1)` lies in (0, 1) for λ > 0.
+//! - For fixed (α, λ), ψ is affine increasing in β and `ψ/β` decreases in β, while
+//!   the transient branch of (10) does not depend on β: the best β lies on the
+//!   boundary of (9).
+//! - `ψ > Δ + (μ+Δ)/(2(e^λ − 1))` for every gain, so (9) is feasible at λ only if
+//!   `λ > λ_min = ln(1 + (μ+Δ)/(μ − 3Δ))`, and at some λ only if `μ > 3Δ`.
+//! - For fixed λ, (9) and both branches of (10) are posynomials in (α, β): a
+//!   geometric program, convex in (log α, log β).
+//! - Scaling laws: (μ, Δ) → k(μ, Δ) maps optimal gains (α, β) → (kα, k²β) and
+//!   ε* → ε*/k; ω → cω maps (α, β) → (α/c, β/c²) and ε* → c²ε*. Hence
+//!   `ε*(μ, Δ, ω) = (ω²/μ) f(Δ/μ)` for a single function `f`.
+//!
+//! # What "certified" means here
+//!
+//! Verdicts are computed with outward-rounded interval arithmetic (inari), never
+//! from a float comparison: condition (9) is certified when the upper end of an
+//! enclosure of ψ lies strictly below the lower end of an enclosure of (μ−Δ)/2,
+//! and every reported ε is the upper end of its enclosure. The optimiser keeps a
+//! relative margin ([`DesignOptions::margin`]) inside (9), so a design that it
+//! returns is certified with room to spare; a clarabel status short of `Solved` is
+//! never used as a result.
+
+mod analysis;
+mod enclosure;
+mod error;
+mod geometric_program;
+mod inverse;
+mod line_search;
+mod optimise;
+mod params;
+mod sweep;
+mod team;
+
+pub use analysis::{Analysis, Gains, Verdict, analyse};
+pub use error::{DesignError, ParamError};
+pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};
+pub use geometric_program::KktBackend;
+pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
+pub use params::{
+    ClassConfig, ClassParams, Dimension, GainsConfig, Team, TeamClass, TeamConfig, VehicleClass,
+    Variant,
+};
+pub use sweep::{SweepAxis, SweepRow, sweep};
+pub use team::{ClassReport, GainSource, TeamReport, design_team};
+
+/// The one scalar type of Tether.
+pub type Real = f64;

@@ -1,0 +1,231 @@
+//! The optimal design: minimise ε of (10) over α, β, λ > 0 subject to (9).
+//!
+//! For each λ the problem is the geometric program of
+//! [`geometric_program`](crate::geometric_program); an outer search over λ finishes
+//! it. λ lives on `(λ_min, ∞)` (see [`lambda_min`]); the search runs on
+//! `τ = ln(λ − λ_min)`: a coarse scan brackets the best λ, then Brent's method
+//! polishes it. At the optimum of each fixed-λ program β sits on the boundary of
+//! (9), so β is snapped to that boundary in closed form (this removes the solver's
+//! residual slack without leaving the margin).
+
+use serde::Serialize;
+
+use crate::analysis::{Analysis, Gains, Verdict, analyse, epsilon_float, psi_float, violated_for_every_lambda};
+use crate::geometric_program::{KktBackend, solve_fixed_lambda};
+use crate::line_search::brent;
+use crate::params::VehicleClass;
+use crate::Real;
+
+/// Settings of the optimiser.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesignOptions {
+    /// The relative margin kept inside (9): designs satisfy
+    /// `ψ ≤ (1 − margin)(μ−Δ)/2`. Must be in (0, 0.5). Default 1e-6: it costs about
+    /// a millionth of ε and dwarfs every rounding error, so each design the
+    /// optimiser returns is certified by the interval check.
+    pub margin: Real,
+    /// Absolute tolerance of the outer search on `ln(λ − λ_min)`. Default 1e-6.
+    pub lambda_tolerance: Real,
+    /// clarabel's linear-system backend.
+    pub backend: KktBackend,
+}
+
+impl Default for DesignOptions {
+    fn default() -> Self {
+        Self {
+            margin: 1e-6,
+            lambda_tolerance: 1e-6,
+            backend: KktBackend::default(),
+        }
+    }
+}
+
+/// An optimal design of one class.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Design {
+    /// Prop. 3 at the optimal gains (its verdict is the interval check).
+    pub analysis: Analysis,
+    /// The least λ at which (9) can hold with the margin.
+    pub lambda_min: Real,
+    /// How many geometric programs were solved.
+    pub solves: u32,
+}
+
+/// Why no design was returned: an answer, not an input error.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum NoDesign {
+    /// No gains satisfy (9) (with the margin).
+    Infeasible {
+        /// Why, with the numbers.
+        reason: String,
+    },
+    /// The solver did not reach `Solved` anywhere useful.
+    SolverFailure {
+        /// The statuses seen.
+        reason: String,
+    },
+}
+
+impl NoDesign {
+    /// The reason, for messages.
+    pub fn reason(&self) -> &str {
+        match self {
+            Self::Infeasible { reason } | Self::SolverFailure { reason } => reason,
+        }
+    }
+}
+
+/// The least λ at which (9) can hold with relative margin `margin`, or `None` when
+/// no λ can: `ψ > Δ + c_v/(e^λ − 1)` for all gains, so (9) needs
+/// `λ > ln(1 + c_v/(T − Δ))` with `c_v = (μ+Δ)/2`, `T = (1 − margin)(μ−Δ)/2`,
+/// and `T > Δ` (roughly μ > 3Δ) for any λ at all.
+pub fn lambda_min(class: &VehicleClass, margin: Real) -> Option<Real> {
+    let p = class.params();
+    let c_v = 0.5 * (p.accel_bound + p.disturbance_bound);
+    let slack = (1.0 - margin) * 0.5 * (p.accel_bound - p.disturbance_bound) - p.disturbance_bound;
+    (slack > 0.0).then(|| (c_v / slack).ln_1p())
+}
+
+/// The largest β with `ψ ≤ (1 − margin)(μ−Δ)/2` at fixed (α, λ) (ψ is affine in β),
+/// or `None` when even β → 0 violates it.
+pub(crate) fn beta_on_boundary(class: &VehicleClass, alpha: Real, lambda: Real, margin: Real) -> Option<Real> {
+    let p = class.params();
+    let target = (1.0 - margin) * 0.5 * (p.accel_bound - p.disturbance_bound);
+    let at_zero = psi_float(class, &Gains { alpha, beta: 0.0, lambda });
+    let slope = psi_float(class, &Gains { alpha, beta: 1.0, lambda }) - at_zero;
+    let beta = (target - at_zero) / slope;
+    (beta.is_finite() && beta > 0.0).then_some(beta)
+}
+
+/// ε at the GP's α for one λ, with β snapped to the margin boundary.
+fn epsilon_at(class: &VehicleClass, lambda: Real, opts: &DesignOptions, failures: &mut Vec<String>) -> Option<(Gains, Real)> {
+    match solve_fixed_lambda(class, lambda, opts.margin, opts.backend) {
+        Ok(opt) => {
+            let beta = beta_on_boundary(class, opt.alpha, lambda, opts.margin)?;
+            let gains = Gains { alpha: opt.alpha, beta, lambda };
+            Some((gains, epsilon_float(class, &gains)))
+        }
+        Err(reason) => {
+            failures.push(reason);
+            None
+        }
+    }
+}
+
+/// The scan offsets `λ − λ_min`, in units of `max(1, λ_min)`: half-decades from
+/// 1e-3 to 1e3.
+const SCAN: [Real; 13] = [1e-3, 3.16e-3, 1e-2, 3.16e-2, 0.1, 0.316, 1.0, 3.16, 10.0, 31.6, 100.0, 316.0, 1000.0];
+
+/// The gains that minimise ε of (10) subject to (9) with the margin of `opts`.
+///
+/// Returns [`NoDesign::Infeasible`] when (9) cannot hold (μ ≤ 3Δ, up to the
+/// margin) and [`NoDesign::SolverFailure`] when clarabel never reached `Solved`.
+pub fn optimise(class: &VehicleClass, opts: &DesignOptions) -> Result<Design, NoDesign> {
+    let p = class.params();
+    let Some(lambda_min) = lambda_min(class, opts.margin) else {
+        return Err(NoDesign::Infeasible {
+            reason: format!(
+                "no gains satisfy (9): ψ > Δ for every choice, so (9) needs (μ−Δ)/2 > Δ, \
+                 i.e. μ > 3Δ (with the relative margin {}); here μ = {} and Δ = {} m/s². \
+                 Raise the acceleration bound above {} m/s² or reduce the disturbance bound",
+                opts.margin,
+                p.accel_bound,
+                p.disturbance_bound,
+                3.0 * p.disturbance_bound / (1.0 - 2.0 * opts.margin)
+            ),
+        });
+    };
+    let scale = lambda_min.max(1.0);
+    let mut failures = Vec::new();
+    let mut solves = 0u32;
+    let mut eval = |tau: Real, failures: &mut Vec<String>| {
+        solves += 1;
+        epsilon_at(class, lambda_min + scale * tau.exp(), opts, failures)
+    };
+    let taus: Vec<Real> = SCAN.iter().map(|s| s.ln()).collect();
+    let values: Vec<Real> = taus
+        .iter()
+        .map(|&tau| eval(tau, &mut failures).map_or(Real::INFINITY, |(_, e)| e))
+        .collect();
+    let (best, _) = values
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .expect("the scan is not empty");
+    if !values[best].is_finite() {
+        return Err(NoDesign::SolverFailure {
+            reason: format!("no λ of the scan gave a solved program: {}", failures.join("; ")),
+        });
+    }
+    let lo = taus[best.saturating_sub(1)] - if best == 0 { 2.0 } else { 0.0 };
+    let hi = taus[(best + 1).min(taus.len() - 1)] + if best == taus.len() - 1 { 4.0 } else { 0.0 };
+    let minimum = brent(
+        |tau| eval(tau, &mut failures).map_or(Real::INFINITY, |(_, e)| e),
+        lo,
+        hi,
+        opts.lambda_tolerance,
+        200,
+    );
+    let tau = if minimum.f <= values[best] { minimum.x } else { taus[best] };
+    let (gains, _) = epsilon_at(class, lambda_min + scale * tau.exp(), opts, &mut failures)
+        .ok_or_else(|| NoDesign::SolverFailure {
+            reason: format!("the final program failed: {}", failures.join("; ")),
+        })?;
+    Ok(Design {
+        analysis: analyse(class, gains),
+        lambda_min,
+        solves: solves + 1,
+    })
+}
+
+/// Analyses given (α, β) at the λ that suits them best: the least ε among the λ
+/// where (9) holds with the margin, or, if none, the λ where ψ is least (closest to
+/// (9)), with a verdict saying whether (9) is proven to fail for every λ.
+pub fn analyse_best_lambda(class: &VehicleClass, alpha: Real, beta: Real, opts: &DesignOptions) -> Analysis {
+    let p = class.params();
+    let target = (1.0 - opts.margin) * 0.5 * (p.accel_bound - p.disturbance_bound);
+    let gains = |lambda| Gains { alpha, beta, lambda };
+    let feasible_eps = |ln_lambda: Real| {
+        let g = gains(ln_lambda.exp());
+        if psi_float(class, &g) <= target { epsilon_float(class, &g) } else { Real::INFINITY }
+    };
+    let psi_of = |ln_lambda: Real| psi_float(class, &gains(ln_lambda.exp()));
+    // λ from 1e-4 to 1e4 on 161 log-spaced points, then Brent between neighbours.
+    let grid: Vec<Real> = (0..=160).map(|k| (1e-4 as Real).ln() + k as Real * (1e8 as Real).ln() / 160.0).collect();
+    let pick = |f: &dyn Fn(Real) -> Real| {
+        let (k, _) = grid
+            .iter()
+            .map(|&x| f(x))
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("grid is not empty");
+        let (lo, hi) = (grid[k.saturating_sub(1)], grid[(k + 1).min(grid.len() - 1)]);
+        let m = brent(f, lo, hi, 1e-9, 200);
+        if m.f <= f(grid[k]) { m.x } else { grid[k] }
+    };
+    if grid.iter().any(|&x| feasible_eps(x).is_finite()) {
+        return analyse(class, gains(pick(&feasible_eps).exp()));
+    }
+    let mut analysis = analyse(class, gains(pick(&psi_of).exp()));
+    if !analysis.verdict.is_certified() {
+        analysis.verdict = if violated_for_every_lambda(class, alpha, beta) {
+            Verdict::Violated {
+                reason: format!(
+                    "(9) fails for every λ > 0 (proven on a cover of (0, ∞)): the least ψ, \
+                     {:.6} m/s² at λ = {:.4}, exceeds (μ−Δ)/2 = {:.6} m/s²",
+                    analysis.psi, analysis.gains.lambda, analysis.psi_limit
+                ),
+            }
+        } else {
+            Verdict::Inconclusive {
+                reason: format!(
+                    "(9) fails at the best λ found ({:.4}, ψ = {:.6} ≥ {:.6} m/s²) but was \
+                     not proven to fail for every λ",
+                    analysis.gains.lambda, analysis.psi, analysis.psi_limit
+                ),
+            }
+        };
+    }
+    analysis
+}

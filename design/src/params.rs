@@ -1,0 +1,419 @@
+//! The parameter model: vehicle classes and teams, validated once when built.
+//!
+//! Raw, deserialisable forms ([`ClassParams`], [`TeamConfig`]) carry whatever the
+//! user wrote; the validated forms ([`VehicleClass`], [`Team`]) can only be built
+//! through constructors that check every field and name it in the error.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::Gains;
+use crate::error::{DesignError, ParamError};
+use crate::Real;
+
+/// The default smoothing constant σ of the planner (7), as in the paper.
+pub const DEFAULT_SIGMA: Real = 1.0;
+/// The default deadlock perturbation γ of the planner (7), as in the paper's Sec. VI.
+pub const DEFAULT_GAMMA: Real = 0.05;
+
+/// One vehicle class as written by the user (not yet validated).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassParams {
+    /// μ, the bound on the control input ‖u‖, m/s². Must exceed Δ.
+    pub accel_bound: Real,
+    /// Δ, the bound on the disturbance ‖d‖, m/s². Zero means no disturbance.
+    pub disturbance_bound: Real,
+    /// v^d, the bound on the desired velocity ‖q̇^d‖, m/s (zero for fixed goals).
+    pub desired_speed_bound: Real,
+    /// ρ, the planner speed of (7): `‖ṗ − q̇^d‖ < ρ`, m/s.
+    pub planner_speed: Real,
+    /// σ, the smoothing constant of the normalised gradient in (7), m.
+    #[serde(default = "default_sigma")]
+    pub sigma: Real,
+    /// γ, the size of the deadlock perturbation η in (7), m.
+    #[serde(default = "default_gamma")]
+    pub gamma: Real,
+}
+
+fn default_sigma() -> Real {
+    DEFAULT_SIGMA
+}
+
+fn default_gamma() -> Real {
+    DEFAULT_GAMMA
+}
+
+/// A validated vehicle class: every field finite, `0 ≤ Δ < μ`, `ρ > 0`, `σ > 0`,
+/// `γ ≥ 0`, `v^d ≥ 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(transparent)]
+pub struct VehicleClass {
+    params: ClassParams,
+}
+
+/// Checks that `value` is finite and satisfies `ok`, naming `field` otherwise.
+fn check(field: &str, value: Real, ok: bool, rule: &str) -> Result<(), ParamError> {
+    if !value.is_finite() {
+        return Err(ParamError::new(field, value, "must be a finite number"));
+    }
+    if !ok {
+        return Err(ParamError::new(field, value, rule));
+    }
+    Ok(())
+}
+
+impl VehicleClass {
+    /// Validates a class; `prefix` (e.g. `class[0].`) is prepended to field names in
+    /// errors.
+    pub fn new(params: ClassParams, prefix: &str) -> Result<Self, ParamError> {
+        let f = |name: &str| format!("{prefix}{name}");
+        let p = &params;
+        check(
+            &f("accel_bound"),
+            p.accel_bound,
+            p.accel_bound > 0.0,
+            "the acceleration bound μ must be positive (m/s²)",
+        )?;
+        check(
+            &f("disturbance_bound"),
+            p.disturbance_bound,
+            p.disturbance_bound >= 0.0,
+            "the disturbance bound Δ must be zero or positive (m/s²)",
+        )?;
+        if p.disturbance_bound >= p.accel_bound {
+            return Err(ParamError::new(
+                &f("disturbance_bound"),
+                p.disturbance_bound,
+                format!(
+                    "the control must overcome the disturbance: need Δ < μ = {} (m/s²)",
+                    p.accel_bound
+                ),
+            ));
+        }
+        check(
+            &f("desired_speed_bound"),
+            p.desired_speed_bound,
+            p.desired_speed_bound >= 0.0,
+            "the desired-speed bound v^d must be zero (fixed goals) or positive (m/s)",
+        )?;
+        check(
+            &f("planner_speed"),
+            p.planner_speed,
+            p.planner_speed > 0.0,
+            "the planner speed ρ must be positive (m/s)",
+        )?;
+        check(
+            &f("sigma"),
+            p.sigma,
+            p.sigma > 0.0,
+            "σ must be positive (m); the paper uses 1",
+        )?;
+        check(
+            &f("gamma"),
+            p.gamma,
+            p.gamma >= 0.0,
+            "γ must be zero (no perturbation) or positive (m)",
+        )?;
+        Ok(Self { params })
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &ClassParams {
+        &self.params
+    }
+
+    /// μ, m/s².
+    pub fn accel_bound(&self) -> Real {
+        self.params.accel_bound
+    }
+
+    /// Δ, m/s².
+    pub fn disturbance_bound(&self) -> Real {
+        self.params.disturbance_bound
+    }
+
+    /// ω = v^d + ρ, the bound on the virtual agent's speed ‖ṗ‖, m/s.
+    pub fn virtual_speed_bound(&self) -> Real {
+        self.params.desired_speed_bound + self.params.planner_speed
+    }
+
+    /// A copy with another planner speed ρ (validated).
+    pub fn with_planner_speed(&self, planner_speed: Real) -> Result<Self, ParamError> {
+        Self::new(
+            ClassParams {
+                planner_speed,
+                ..self.params
+            },
+            "",
+        )
+    }
+
+    /// A copy with another acceleration bound μ (validated).
+    pub fn with_accel_bound(&self, accel_bound: Real) -> Result<Self, ParamError> {
+        Self::new(
+            ClassParams {
+                accel_bound,
+                ..self.params
+            },
+            "",
+        )
+    }
+}
+
+/// The space the team moves in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "u8", into = "u8")]
+pub enum Dimension {
+    /// The plane, n = 2.
+    Two,
+    /// Space, n = 3.
+    Three,
+}
+
+impl Dimension {
+    /// n as a number.
+    pub fn n(self) -> u32 {
+        match self {
+            Self::Two => 2,
+            Self::Three => 3,
+        }
+    }
+}
+
+impl TryFrom<u8> for Dimension {
+    type Error = String;
+    fn try_from(n: u8) -> Result<Self, String> {
+        match n {
+            2 => Ok(Self::Two),
+            3 => Ok(Self::Three),
+            _ => Err(format!("dimension must be 2 or 3, not {n}")),
+        }
+    }
+}
+
+impl From<Dimension> for u8 {
+    fn from(d: Dimension) -> u8 {
+        d.n() as u8
+    }
+}
+
+/// How a vehicle learns where its neighbours are, which sets the virtual radii.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Variant {
+    /// Virtual positions p_j are communicated: `r_p = r + 2 max ε`.
+    #[default]
+    Communicated,
+    /// Vehicle positions q_j are sensed: `r_p = r + 3 max ε`.
+    Sensed,
+}
+
+impl Variant {
+    /// The multiple of max ε added to r to get r_p.
+    pub fn avoidance_inflation(self) -> Real {
+        match self {
+            Self::Communicated => 2.0,
+            Self::Sensed => 3.0,
+        }
+    }
+
+    /// The multiple of max ε that R must exceed r by, so that `R_p > r_p`
+    /// with `R_p = R − 2 max ε` (the paper's definition, kept in both variants).
+    pub fn sensing_inflation(self) -> Real {
+        self.avoidance_inflation() + 2.0
+    }
+}
+
+/// Given gains of a class, as written in a team file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GainsConfig {
+    /// α, 1/s.
+    pub alpha: Real,
+    /// β, 1/s².
+    pub beta: Real,
+    /// λ, dimensionless. When absent, the best λ for (α, β) is searched.
+    pub lambda: Option<Real>,
+}
+
+/// A class entry of a team file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassConfig {
+    /// A name for reports; defaults to `class-<index>`.
+    pub name: Option<String>,
+    /// How many vehicles of this class (at least 1).
+    #[serde(default = "default_count")]
+    pub count: u64,
+    /// μ, m/s².
+    pub accel_bound: Real,
+    /// Δ, m/s².
+    pub disturbance_bound: Real,
+    /// v^d, m/s.
+    pub desired_speed_bound: Real,
+    /// ρ, m/s.
+    pub planner_speed: Real,
+    /// σ, m.
+    #[serde(default = "default_sigma")]
+    pub sigma: Real,
+    /// γ, m.
+    #[serde(default = "default_gamma")]
+    pub gamma: Real,
+    /// Gains to analyse instead of optimising.
+    pub gains: Option<GainsConfig>,
+}
+
+fn default_count() -> u64 {
+    1
+}
+
+/// A team file as written by the user (not yet validated).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TeamConfig {
+    /// r, the safety (avoidance) radius, m.
+    pub safety_radius: Real,
+    /// R, the sensing/communication radius, m (optional: the design reports the least one).
+    pub sensing_radius: Option<Real>,
+    /// n, 2 or 3.
+    #[serde(default = "default_dimension")]
+    pub dimension: Dimension,
+    /// How neighbours are perceived.
+    #[serde(default)]
+    pub variant: Variant,
+    /// The vehicle classes.
+    #[serde(rename = "class")]
+    pub classes: Vec<ClassConfig>,
+}
+
+fn default_dimension() -> Dimension {
+    Dimension::Two
+}
+
+/// A validated class of a team.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TeamClass {
+    /// The class name.
+    pub name: String,
+    /// How many vehicles.
+    pub count: u64,
+    /// The vehicle class.
+    pub vehicle: VehicleClass,
+    /// Given gains (α, β) and optionally λ, validated positive.
+    pub gains: Option<(Real, Real, Option<Real>)>,
+}
+
+/// A validated team.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Team {
+    /// r, m.
+    pub safety_radius: Real,
+    /// R, m, validated `> r` when present.
+    pub sensing_radius: Option<Real>,
+    /// n.
+    pub dimension: Dimension,
+    /// Communicated or sensed.
+    pub variant: Variant,
+    /// At least one class.
+    pub classes: Vec<TeamClass>,
+}
+
+impl Team {
+    /// Validates a team file's content.
+    pub fn from_config(config: TeamConfig) -> Result<Self, ParamError> {
+        check(
+            "safety_radius",
+            config.safety_radius,
+            config.safety_radius > 0.0,
+            "the safety radius r must be positive (m)",
+        )?;
+        if let Some(big_r) = config.sensing_radius {
+            check(
+                "sensing_radius",
+                big_r,
+                big_r > config.safety_radius,
+                &format!(
+                    "the sensing radius R must exceed the safety radius r = {} m \
+                     (leave it out to get the least certified R)",
+                    config.safety_radius
+                ),
+            )?;
+        }
+        if config.classes.is_empty() {
+            return Err(ParamError::new(
+                "class",
+                "[]",
+                "a team needs at least one [[class]] table",
+            ));
+        }
+        let mut classes = Vec::with_capacity(config.classes.len());
+        for (k, c) in config.classes.into_iter().enumerate() {
+            let prefix = format!("class[{k}].");
+            let params = ClassParams {
+                accel_bound: c.accel_bound,
+                disturbance_bound: c.disturbance_bound,
+                desired_speed_bound: c.desired_speed_bound,
+                planner_speed: c.planner_speed,
+                sigma: c.sigma,
+                gamma: c.gamma,
+            };
+            let vehicle = VehicleClass::new(params, &prefix)?;
+            if c.count == 0 {
+                return Err(ParamError::new(
+                    &format!("{prefix}count"),
+                    0,
+                    "a class needs at least one vehicle",
+                ));
+            }
+            let gains = match c.gains {
+                None => None,
+                Some(g) => {
+                    let gains = Gains::new(g.alpha, g.beta, g.lambda.unwrap_or(1.0))
+                        .map_err(|e| ParamError {
+                            field: format!("{prefix}gains.{}", e.field),
+                            ..e
+                        })?;
+                    Some((gains.alpha, gains.beta, g.lambda))
+                }
+            };
+            classes.push(TeamClass {
+                name: c.name.unwrap_or_else(|| format!("class-{k}")),
+                count: c.count,
+                vehicle,
+                gains,
+            });
+        }
+        Ok(Self {
+            safety_radius: config.safety_radius,
+            sensing_radius: config.sensing_radius,
+            dimension: config.dimension,
+            variant: config.variant,
+            classes,
+        })
+    }
+
+    /// Parses and validates a team from TOML text; `path` names it in errors.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, DesignError> {
+        let config: TeamConfig = toml::from_str(text).map_err(|e| DesignError::Parse {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        Ok(Self::from_config(config)?)
+    }
+
+    /// Reads, parses and validates a team file.
+    pub fn load(path: &Path) -> Result<Self, DesignError> {
+        let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// The total number of vehicles.
+    pub fn vehicle_count(&self) -> u64 {
+        self.classes.iter().map(|c| c.count).sum()
+    }
+}

@@ -1,0 +1,100 @@
+//! Sweeps of the optimal design over the acceleration bound: ε*(μ) and the least
+//! certified sensing radius, the Prop. 3 line of the paper's Fig. 5.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::analysis::Gains;
+use crate::enclosure::point;
+use crate::optimise::{DesignOptions, optimise};
+use crate::params::{Variant, VehicleClass};
+use crate::Real;
+
+/// What varies along a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SweepAxis {
+    /// The acceleration bound μ itself, m/s².
+    AccelBound(Vec<Real>),
+    /// The vehicle mass m, kg, with `μ = thrust / m` (thrust in N, i.e. kg·m/s²).
+    Mass {
+        /// The force bound c, N: the paper's Sec. VI uses 25.
+        thrust: Real,
+        /// The masses, kg.
+        masses: Vec<Real>,
+    },
+}
+
+impl SweepAxis {
+    /// The (mass, μ) pairs of the sweep.
+    fn points(&self) -> Vec<(Option<Real>, Real)> {
+        match self {
+            Self::AccelBound(mus) => mus.iter().map(|&mu| (None, mu)).collect(),
+            Self::Mass { thrust, masses } => masses.iter().map(|&m| (Some(m), thrust / m)).collect(),
+        }
+    }
+}
+
+/// One point of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepRow {
+    /// m, kg, for mass sweeps.
+    pub mass: Option<Real>,
+    /// μ, m/s².
+    pub accel_bound: Real,
+    /// The optimal gains, when a design exists.
+    pub gains: Option<Gains>,
+    /// ε*, m (upper bound), when a design exists.
+    pub epsilon: Option<Real>,
+    /// v̄ at the optimum, m/s.
+    pub speed_bound: Option<Real>,
+    /// The least certified sensing radius r + 4ε* (or r + 5ε*, sensed), m, rounded up.
+    pub min_sensing_radius: Option<Real>,
+    /// Why there is no design, when there is none.
+    pub reason: Option<String>,
+}
+
+/// Designs `class` (its μ replaced) at every point of `axis`, in parallel; rows come
+/// back in the order of the axis and do not depend on the thread count.
+pub fn sweep(
+    class: &VehicleClass,
+    axis: &SweepAxis,
+    safety_radius: Real,
+    variant: Variant,
+    opts: &DesignOptions,
+) -> Vec<SweepRow> {
+    axis.points()
+        .into_par_iter()
+        .map(|(mass, mu)| {
+            let empty = |reason: String| SweepRow {
+                mass,
+                accel_bound: mu,
+                gains: None,
+                epsilon: None,
+                speed_bound: None,
+                min_sensing_radius: None,
+                reason: Some(reason),
+            };
+            let c = match class.with_accel_bound(mu) {
+                Ok(c) => c,
+                Err(e) => return empty(e.to_string()),
+            };
+            match optimise(&c, opts) {
+                Ok(d) if d.analysis.verdict.is_certified() => SweepRow {
+                    mass,
+                    accel_bound: mu,
+                    gains: Some(d.analysis.gains),
+                    epsilon: Some(d.analysis.epsilon),
+                    speed_bound: Some(d.analysis.speed_bound),
+                    min_sensing_radius: Some(
+                        (point(safety_radius)
+                            + point(variant.sensing_inflation()) * point(d.analysis.epsilon))
+                        .sup(),
+                    ),
+                    reason: None,
+                },
+                Ok(d) => empty(d.analysis.verdict.reason().unwrap_or_default().to_owned()),
+                Err(no) => empty(no.reason().to_owned()),
+            }
+        })
+        .collect()
+}
