@@ -1,1 +1,59 @@
-fn main() {}
+//! `tether`: the command-line front end. Glue only: clap arguments become a
+//! validated configuration, the library crates do the work, and this binary prints.
+//!
+//! Exit codes: 0 when everything asked for is certified, 1 when it is not (with the
+//! reason), 2 on bad input or an internal error.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod design_cmd;
+mod table;
+
+/// Verified design and analysis of two-layer decentralized collision avoidance.
+///
+/// Tether implements one published method: each vehicle (a double integrator with
+/// bounded acceleration μ and bounded disturbance Δ) follows a virtual agent, an
+/// online planner with a barrier potential and a deadlock-breaking perturbation,
+/// through a saturated tracking controller. Prop. 3 bounds the tracking error by ε,
+/// so a sensing radius R > r + 4ε guarantees that no two vehicles come closer than r.
+///
+/// Exit codes: 0 certified, 1 not certified (the reason is printed), 2 bad input.
+#[derive(Debug, Parser)]
+#[command(name = "tether", version, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Gain design: the gains that minimise ε, the radii they need, inverse design
+    /// and sweeps (Prop. 3 and Remark 3 of the paper).
+    Design(design_cmd::DesignArgs),
+}
+
+/// What a command concluded; `main` turns it into the exit code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Everything asked for is certified.
+    Certified,
+    /// Something is not certified; the reason was printed.
+    NotCertified,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Design(args) => design_cmd::run(args),
+    };
+    match result {
+        Ok(Outcome::Certified) => ExitCode::SUCCESS,
+        Ok(Outcome::NotCertified) => ExitCode::from(1),
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -4,10 +4,10 @@
 use inari::Interval;
 use serde::{Deserialize, Serialize};
 
+use crate::Real;
 use crate::enclosure::{exp_neg, point};
 use crate::error::ParamError;
 use crate::params::VehicleClass;
-use crate::Real;
 
 /// The tracker gains (8) and the proof's window parameter λ.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -250,9 +250,8 @@ pub(crate) fn violated_for_every_lambda(class: &VehicleClass, alpha: Real, beta:
     let (first, last, ratio) = (1e-6, 1e4, 1.01);
     // (0, first]: ψ ≥ Δ + αω/D(first) since the K term is ≥ 0 and E/D ≥ 0.
     let omega = point(p.desired_speed_bound) + point(p.planner_speed);
-    let head = (point(p.disturbance_bound)
-        + point(alpha) * omega / (point(1.0) - exp_neg(first)))
-    .inf();
+    let head =
+        (point(p.disturbance_bound) + point(alpha) * omega / (point(1.0) - exp_neg(first))).inf();
     if head < limit {
         return false;
     }

@@ -69,13 +69,22 @@ mod tests {
 
     #[test]
     fn exp_neg_encloses_the_float_exponential() {
-        for &x in &[0.0, 1e-12, 1e-3, 0.25, 0.5, 0.7, 1.0, 2.5, 10.0, 100.0, 700.0] {
+        for &x in &[
+            0.0, 1e-12, 1e-3, 0.25, 0.5, 0.7, 1.0, 2.5, 10.0, 100.0, 700.0,
+        ] {
             let e = exp_neg(x);
             let f = (-x).exp();
             // libm's exp is within an ulp or so; the enclosure must contain a value
-            // within a few ulps of it and be narrow.
-            assert!(e.inf() <= f * (1.0 + 4e-16) && f * (1.0 - 4e-16) <= e.sup(), "{x}: {e:?} vs {f}");
-            assert!(e.wid() <= 1e-12 * f, "{x}: too wide {e:?}");
+            // within a few ulps of it and be narrow: each of the k ≈ log2(x) squarings
+            // doubles the relative width, so it grows like x.
+            assert!(
+                e.inf() <= f * (1.0 + 4e-16) && f * (1.0 - 4e-16) <= e.sup(),
+                "{x}: {e:?} vs {f}"
+            );
+            assert!(
+                e.wid() <= 64.0 * f64::EPSILON * x.max(1.0) * f,
+                "{x}: too wide {e:?}"
+            );
         }
     }
 

@@ -14,12 +14,10 @@
 //! becomes `Σ u ≤ 1` in the non-negative cone.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
-use crate::params::VehicleClass;
 use crate::Real;
+use crate::params::VehicleClass;
 
 /// The linear-system backend of clarabel's interior-point iterations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -159,7 +157,9 @@ pub(crate) fn solve_fixed_lambda(
     let (alpha, beta, epsilon) = (sol.x[0].exp(), sol.x[1].exp(), sol.x[2].exp());
     if !(alpha.is_finite() && beta.is_finite() && epsilon.is_finite() && alpha > 0.0 && beta > 0.0)
     {
-        return Err(format!("clarabel returned non-finite gains at λ = {lambda}"));
+        return Err(format!(
+            "clarabel returned non-finite gains at λ = {lambda}"
+        ));
     }
     Ok(GpOptimum {
         alpha,

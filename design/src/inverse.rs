@@ -8,10 +8,10 @@
 
 use serde::Serialize;
 
+use crate::Real;
 use crate::enclosure::point;
 use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
 use crate::params::{Variant, VehicleClass};
-use crate::Real;
 
 /// The result of an inverse search.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -80,12 +80,12 @@ mod team;
 
 pub use analysis::{Analysis, Gains, Verdict, analyse};
 pub use error::{DesignError, ParamError};
-pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};
 pub use geometric_program::KktBackend;
+pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
 pub use params::{
-    ClassConfig, ClassParams, Dimension, GainsConfig, Team, TeamClass, TeamConfig, VehicleClass,
-    Variant,
+    ClassConfig, ClassParams, Dimension, GainsConfig, Team, TeamClass, TeamConfig, Variant,
+    VehicleClass,
 };
 pub use sweep::{SweepAxis, SweepRow, sweep};
 pub use team::{ClassReport, GainSource, TeamReport, design_team};

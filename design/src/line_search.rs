@@ -111,14 +111,26 @@ mod tests {
 
     #[test]
     fn finds_the_minimum_of_a_kinked_function() {
-        let m = brent(|x: Real| (x - 0.3).abs().max(0.5 * (x - 0.3).abs()), 0.0, 2.0, 1e-10, 300);
+        let m = brent(
+            |x: Real| (x - 0.3).abs().max(0.5 * (x - 0.3).abs()),
+            0.0,
+            2.0,
+            1e-10,
+            300,
+        );
         assert!((m.x - 0.3).abs() < 1e-8, "{m:?}");
     }
 
     #[test]
     fn steps_off_infinite_plateaus() {
         let m = brent(
-            |x| if x < 0.5 { Real::INFINITY } else { (x - 0.7).powi(2) },
+            |x| {
+                if x < 0.5 {
+                    Real::INFINITY
+                } else {
+                    (x - 0.7).powi(2)
+                }
+            },
             0.0,
             1.0,
             1e-10,

@@ -10,11 +10,13 @@
 
 use serde::Serialize;
 
-use crate::analysis::{Analysis, Gains, Verdict, analyse, epsilon_float, psi_float, violated_for_every_lambda};
+use crate::Real;
+use crate::analysis::{
+    Analysis, Gains, Verdict, analyse, epsilon_float, psi_float, violated_for_every_lambda,
+};
 use crate::geometric_program::{KktBackend, solve_fixed_lambda};
 use crate::line_search::brent;
 use crate::params::VehicleClass;
-use crate::Real;
 
 /// Settings of the optimiser.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,21 +91,49 @@ pub fn lambda_min(class: &VehicleClass, margin: Real) -> Option<Real> {
 
 /// The largest β with `ψ ≤ (1 − margin)(μ−Δ)/2` at fixed (α, λ) (ψ is affine in β),
 /// or `None` when even β → 0 violates it.
-pub(crate) fn beta_on_boundary(class: &VehicleClass, alpha: Real, lambda: Real, margin: Real) -> Option<Real> {
+pub(crate) fn beta_on_boundary(
+    class: &VehicleClass,
+    alpha: Real,
+    lambda: Real,
+    margin: Real,
+) -> Option<Real> {
     let p = class.params();
     let target = (1.0 - margin) * 0.5 * (p.accel_bound - p.disturbance_bound);
-    let at_zero = psi_float(class, &Gains { alpha, beta: 0.0, lambda });
-    let slope = psi_float(class, &Gains { alpha, beta: 1.0, lambda }) - at_zero;
+    let at_zero = psi_float(
+        class,
+        &Gains {
+            alpha,
+            beta: 0.0,
+            lambda,
+        },
+    );
+    let slope = psi_float(
+        class,
+        &Gains {
+            alpha,
+            beta: 1.0,
+            lambda,
+        },
+    ) - at_zero;
     let beta = (target - at_zero) / slope;
     (beta.is_finite() && beta > 0.0).then_some(beta)
 }
 
 /// ε at the GP's α for one λ, with β snapped to the margin boundary.
-fn epsilon_at(class: &VehicleClass, lambda: Real, opts: &DesignOptions, failures: &mut Vec<String>) -> Option<(Gains, Real)> {
+fn epsilon_at(
+    class: &VehicleClass,
+    lambda: Real,
+    opts: &DesignOptions,
+    failures: &mut Vec<String>,
+) -> Option<(Gains, Real)> {
     match solve_fixed_lambda(class, lambda, opts.margin, opts.backend) {
         Ok(opt) => {
             let beta = beta_on_boundary(class, opt.alpha, lambda, opts.margin)?;
-            let gains = Gains { alpha: opt.alpha, beta, lambda };
+            let gains = Gains {
+                alpha: opt.alpha,
+                beta,
+                lambda,
+            };
             Some((gains, epsilon_float(class, &gains)))
         }
         Err(reason) => {
@@ -115,7 +145,9 @@ fn epsilon_at(class: &VehicleClass, lambda: Real, opts: &DesignOptions, failures
 
 /// The scan offsets `λ − λ_min`, in units of `max(1, λ_min)`: half-decades from
 /// 1e-3 to 1e3.
-const SCAN: [Real; 13] = [1e-3, 3.16e-3, 1e-2, 3.16e-2, 0.1, 0.316, 1.0, 3.16, 10.0, 31.6, 100.0, 316.0, 1000.0];
+const SCAN: [Real; 13] = [
+    1e-3, 3.16e-3, 1e-2, 3.16e-2, 0.1, 0.316, 1.0, 3.16, 10.0, 31.6, 100.0, 316.0, 1000.0,
+];
 
 /// The gains that minimise ε of (10) subject to (9) with the margin of `opts`.
 ///
@@ -155,7 +187,10 @@ pub fn optimise(class: &VehicleClass, opts: &DesignOptions) -> Result<Design, No
         .expect("the scan is not empty");
     if !values[best].is_finite() {
         return Err(NoDesign::SolverFailure {
-            reason: format!("no λ of the scan gave a solved program: {}", failures.join("; ")),
+            reason: format!(
+                "no λ of the scan gave a solved program: {}",
+                failures.join("; ")
+            ),
         });
     }
     let lo = taus[best.saturating_sub(1)] - if best == 0 { 2.0 } else { 0.0 };
@@ -167,7 +202,11 @@ pub fn optimise(class: &VehicleClass, opts: &DesignOptions) -> Result<Design, No
         opts.lambda_tolerance,
         200,
     );
-    let tau = if minimum.f <= values[best] { minimum.x } else { taus[best] };
+    let tau = if minimum.f <= values[best] {
+        minimum.x
+    } else {
+        taus[best]
+    };
     let (gains, _) = epsilon_at(class, lambda_min + scale * tau.exp(), opts, &mut failures)
         .ok_or_else(|| NoDesign::SolverFailure {
             reason: format!("the final program failed: {}", failures.join("; ")),
@@ -182,17 +221,32 @@ pub fn optimise(class: &VehicleClass, opts: &DesignOptions) -> Result<Design, No
 /// Analyses given (α, β) at the λ that suits them best: the least ε among the λ
 /// where (9) holds with the margin, or, if none, the λ where ψ is least (closest to
 /// (9)), with a verdict saying whether (9) is proven to fail for every λ.
-pub fn analyse_best_lambda(class: &VehicleClass, alpha: Real, beta: Real, opts: &DesignOptions) -> Analysis {
+pub fn analyse_best_lambda(
+    class: &VehicleClass,
+    alpha: Real,
+    beta: Real,
+    opts: &DesignOptions,
+) -> Analysis {
     let p = class.params();
     let target = (1.0 - opts.margin) * 0.5 * (p.accel_bound - p.disturbance_bound);
-    let gains = |lambda| Gains { alpha, beta, lambda };
+    let gains = |lambda| Gains {
+        alpha,
+        beta,
+        lambda,
+    };
     let feasible_eps = |ln_lambda: Real| {
         let g = gains(ln_lambda.exp());
-        if psi_float(class, &g) <= target { epsilon_float(class, &g) } else { Real::INFINITY }
+        if psi_float(class, &g) <= target {
+            epsilon_float(class, &g)
+        } else {
+            Real::INFINITY
+        }
     };
     let psi_of = |ln_lambda: Real| psi_float(class, &gains(ln_lambda.exp()));
     // λ from 1e-4 to 1e4 on 161 log-spaced points, then Brent between neighbours.
-    let grid: Vec<Real> = (0..=160).map(|k| (1e-4 as Real).ln() + k as Real * (1e8 as Real).ln() / 160.0).collect();
+    let grid: Vec<Real> = (0..=160)
+        .map(|k| (1e-4 as Real).ln() + k as Real * (1e8 as Real).ln() / 160.0)
+        .collect();
     let pick = |f: &dyn Fn(Real) -> Real| {
         let (k, _) = grid
             .iter()

@@ -8,9 +8,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::Real;
 use crate::analysis::Gains;
 use crate::error::{DesignError, ParamError};
-use crate::Real;
 
 /// The default smoothing constant σ of the planner (7), as in the paper.
 pub const DEFAULT_SIGMA: Real = 1.0;
@@ -321,36 +321,67 @@ pub struct Team {
 }
 
 impl Team {
-    /// Validates a team file's content.
-    pub fn from_config(config: TeamConfig) -> Result<Self, ParamError> {
+    /// Validates a team from its parts: `r > 0`, `R > r` when given, at least one
+    /// class, and positive given gains.
+    pub fn new(
+        safety_radius: Real,
+        sensing_radius: Option<Real>,
+        dimension: Dimension,
+        variant: Variant,
+        classes: Vec<TeamClass>,
+    ) -> Result<Self, ParamError> {
         check(
             "safety_radius",
-            config.safety_radius,
-            config.safety_radius > 0.0,
+            safety_radius,
+            safety_radius > 0.0,
             "the safety radius r must be positive (m)",
         )?;
-        if let Some(big_r) = config.sensing_radius {
+        if let Some(big_r) = sensing_radius {
             check(
                 "sensing_radius",
                 big_r,
-                big_r > config.safety_radius,
+                big_r > safety_radius,
                 &format!(
-                    "the sensing radius R must exceed the safety radius r = {} m \
-                     (leave it out to get the least certified R)",
-                    config.safety_radius
+                    "the sensing radius R must exceed the safety radius r = {safety_radius} m \
+                     (leave it out to get the least certified R)"
                 ),
             )?;
         }
-        if config.classes.is_empty() {
+        if classes.is_empty() {
             return Err(ParamError::new(
                 "class",
                 "[]",
                 "a team needs at least one [[class]] table",
             ));
         }
+        for (k, c) in classes.iter().enumerate() {
+            if c.count == 0 {
+                return Err(ParamError::new(
+                    &format!("class[{k}].count"),
+                    0,
+                    "a class needs at least one vehicle",
+                ));
+            }
+            if let Some((alpha, beta, lambda)) = c.gains {
+                Gains::new(alpha, beta, lambda.unwrap_or(1.0)).map_err(|e| ParamError {
+                    field: format!("class[{k}].gains.{}", e.field),
+                    ..e
+                })?;
+            }
+        }
+        Ok(Self {
+            safety_radius,
+            sensing_radius,
+            dimension,
+            variant,
+            classes,
+        })
+    }
+
+    /// Validates a team file's content.
+    pub fn from_config(config: TeamConfig) -> Result<Self, ParamError> {
         let mut classes = Vec::with_capacity(config.classes.len());
         for (k, c) in config.classes.into_iter().enumerate() {
-            let prefix = format!("class[{k}].");
             let params = ClassParams {
                 accel_bound: c.accel_bound,
                 disturbance_bound: c.disturbance_bound,
@@ -359,39 +390,21 @@ impl Team {
                 sigma: c.sigma,
                 gamma: c.gamma,
             };
-            let vehicle = VehicleClass::new(params, &prefix)?;
-            if c.count == 0 {
-                return Err(ParamError::new(
-                    &format!("{prefix}count"),
-                    0,
-                    "a class needs at least one vehicle",
-                ));
-            }
-            let gains = match c.gains {
-                None => None,
-                Some(g) => {
-                    let gains = Gains::new(g.alpha, g.beta, g.lambda.unwrap_or(1.0))
-                        .map_err(|e| ParamError {
-                            field: format!("{prefix}gains.{}", e.field),
-                            ..e
-                        })?;
-                    Some((gains.alpha, gains.beta, g.lambda))
-                }
-            };
+            let vehicle = VehicleClass::new(params, &format!("class[{k}]."))?;
             classes.push(TeamClass {
                 name: c.name.unwrap_or_else(|| format!("class-{k}")),
                 count: c.count,
                 vehicle,
-                gains,
+                gains: c.gains.map(|g| (g.alpha, g.beta, g.lambda)),
             });
         }
-        Ok(Self {
-            safety_radius: config.safety_radius,
-            sensing_radius: config.sensing_radius,
-            dimension: config.dimension,
-            variant: config.variant,
+        Self::new(
+            config.safety_radius,
+            config.sensing_radius,
+            config.dimension,
+            config.variant,
             classes,
-        })
+        )
     }
 
     /// Parses and validates a team from TOML text; `path` names it in errors.

@@ -4,11 +4,11 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::Real;
 use crate::analysis::Gains;
 use crate::enclosure::point;
 use crate::optimise::{DesignOptions, optimise};
 use crate::params::{Variant, VehicleClass};
-use crate::Real;
 
 /// What varies along a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,7 +29,9 @@ impl SweepAxis {
     fn points(&self) -> Vec<(Option<Real>, Real)> {
         match self {
             Self::AccelBound(mus) => mus.iter().map(|&mu| (None, mu)).collect(),
-            Self::Mass { thrust, masses } => masses.iter().map(|&m| (Some(m), thrust / m)).collect(),
+            Self::Mass { thrust, masses } => {
+                masses.iter().map(|&m| (Some(m), thrust / m)).collect()
+            }
         }
     }
 }
@@ -47,7 +49,8 @@ pub struct SweepRow {
     pub epsilon: Option<Real>,
     /// v̄ at the optimum, m/s.
     pub speed_bound: Option<Real>,
-    /// The least certified sensing radius r + 4ε* (or r + 5ε*, sensed), m, rounded up.
+    /// The least certified sensing radius r + 4ε* (or r + 5ε*, sensed), m, rounded
+    /// up; present when a safety radius r was given.
     pub min_sensing_radius: Option<Real>,
     /// Why there is no design, when there is none.
     pub reason: Option<String>,
@@ -58,7 +61,7 @@ pub struct SweepRow {
 pub fn sweep(
     class: &VehicleClass,
     axis: &SweepAxis,
-    safety_radius: Real,
+    safety_radius: Option<Real>,
     variant: Variant,
     opts: &DesignOptions,
 ) -> Vec<SweepRow> {
@@ -85,11 +88,10 @@ pub fn sweep(
                     gains: Some(d.analysis.gains),
                     epsilon: Some(d.analysis.epsilon),
                     speed_bound: Some(d.analysis.speed_bound),
-                    min_sensing_radius: Some(
-                        (point(safety_radius)
-                            + point(variant.sensing_inflation()) * point(d.analysis.epsilon))
-                        .sup(),
-                    ),
+                    min_sensing_radius: safety_radius.map(|r| {
+                        (point(r) + point(variant.sensing_inflation()) * point(d.analysis.epsilon))
+                            .sup()
+                    }),
                     reason: None,
                 },
                 Ok(d) => empty(d.analysis.verdict.reason().unwrap_or_default().to_owned()),

@@ -7,11 +7,11 @@
 
 use serde::Serialize;
 
+use crate::Real;
 use crate::analysis::{Analysis, Gains, Verdict, analyse};
 use crate::enclosure::point;
 use crate::optimise::{DesignOptions, analyse_best_lambda, optimise};
 use crate::params::{Team, Variant};
-use crate::Real;
 
 /// How a class's gains were obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -64,7 +64,8 @@ pub struct TeamReport {
     pub virtual_sensing_radius: Option<Real>,
     /// R minus the least sensing radius, m (positive when R suffices).
     pub sensing_margin: Option<Real>,
-    /// Remark 3: at most `(n+2)/2 · (R_p/(r_p √2))^n` neighbours act on a virtual agent.
+    /// Remark 3: at most `(n+2)/2 · (R_p/(r_p √2))^n` neighbours act on a virtual
+    /// agent (present when R is given and `R_p > r_p`).
     pub neighbour_bound: Option<Real>,
     /// Prop. 4's start hypothesis: vehicles at least this far apart, m, rounded up.
     pub initial_spacing: Option<Real>,
@@ -80,9 +81,17 @@ fn class_report(class: &crate::params::TeamClass, opts: &DesignOptions) -> Class
             Ok(design) => (GainSource::Optimal, Ok(design.analysis)),
             Err(no) => (GainSource::Optimal, Err(no.reason().to_owned())),
         },
-        Some((alpha, beta, Some(lambda))) => {
-            (GainSource::Given, Ok(analyse(&class.vehicle, Gains { alpha, beta, lambda })))
-        }
+        Some((alpha, beta, Some(lambda))) => (
+            GainSource::Given,
+            Ok(analyse(
+                &class.vehicle,
+                Gains {
+                    alpha,
+                    beta,
+                    lambda,
+                },
+            )),
+        ),
         Some((alpha, beta, None)) => (
             GainSource::GivenBestLambda,
             Ok(analyse_best_lambda(&class.vehicle, alpha, beta, opts)),
@@ -117,7 +126,11 @@ pub fn design_team(team: &Team, opts: &DesignOptions) -> TeamReport {
         .collect();
     let failed: Vec<String> = classes
         .iter()
-        .filter_map(|c| c.verdict.reason().map(|why| format!("class `{}`: {why}", c.name)))
+        .filter_map(|c| {
+            c.verdict
+                .reason()
+                .map(|why| format!("class `{}`: {why}", c.name))
+        })
         .collect();
     let mut report = TeamReport {
         safety_radius: r,
@@ -158,9 +171,10 @@ pub fn design_team(team: &Team, opts: &DesignOptions) -> TeamReport {
         let big_r_p = point(big_r) - point(2.0) * eps_i;
         report.virtual_sensing_radius = Some(big_r_p.inf());
         report.sensing_margin = Some(big_r - min_big_r.sup());
-        let ratio = big_r_p.inf() / (r_p.sup() * std::f64::consts::SQRT_2);
-        report.neighbour_bound = Some(0.5 * Real::from(n + 2) * ratio.powi(n as i32));
-        if !(big_r_p.inf() > r_p.sup()) {
+        if big_r_p.inf() > r_p.sup() {
+            let ratio = big_r_p.inf() / (r_p.sup() * std::f64::consts::SQRT_2);
+            report.neighbour_bound = Some(0.5 * Real::from(n + 2) * ratio.powi(n as i32));
+        } else {
             report.verdict = Verdict::Violated {
                 reason: format!(
                     "the sensing radius R = {big_r} m does not exceed r + {}·max ε = {:.6} m \

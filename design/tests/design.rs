@@ -1,0 +1,810 @@
+//! Integration tests of the design crate against independent computations:
+//! the proof's integrals by quadrature, a global grid search with a local polish,
+//! the scaling laws, closed-loop simulation of the tracker, and bad input.
+
+use std::path::Path;
+
+use proptest::prelude::*;
+use tether_design::{
+    ClassParams, DesignOptions, Dimension, Gains, NoDesign, Team, TeamClass, Variant, VehicleClass,
+    analyse, analyse_best_lambda, design_team, lambda_min, max_planner_speed, min_accel_bound,
+    optimise,
+};
+
+fn class(mu: f64, delta: f64, vd: f64, rho: f64) -> VehicleClass {
+    VehicleClass::new(
+        ClassParams {
+            accel_bound: mu,
+            disturbance_bound: delta,
+            desired_speed_bound: vd,
+            planner_speed: rho,
+            sigma: 1.0,
+            gamma: 0.05,
+        },
+        "",
+    )
+    .expect("valid class")
+}
+
+// ---------------------------------------------------------------------------
+// The oracle: Prop. 3 from the proof's own inequalities.
+// ---------------------------------------------------------------------------
+
+/// The proof's bound on ‖Φ‖ with the integral done by composite Simpson's rule:
+/// `∫_0^δ e^{−αs}(β(v̄+ω)s + Δ) ds + e^{−αδ} v̄`, δ = λ/α.
+fn phi_max_by_quadrature(mu: f64, delta: f64, omega: f64, g: Gains) -> f64 {
+    let v_bar = (mu + delta) / (2.0 * g.alpha);
+    let window = g.lambda / g.alpha;
+    let f = |s: f64| (-g.alpha * s).exp() * (g.beta * (v_bar + omega) * s + delta);
+    let n = 4000;
+    let h = window / n as f64;
+    let mut sum = f(0.0) + f(window);
+    for k in 1..n {
+        sum += if k % 2 == 1 { 4.0 } else { 2.0 } * f(k as f64 * h);
+    }
+    sum * h / 3.0 + (-g.lambda).exp() * v_bar
+}
+
+/// The same bound with each integral done by hand (not the expanded ψ of (9)).
+fn phi_max_closed(mu: f64, delta: f64, omega: f64, g: Gains) -> f64 {
+    let v_bar = (mu + delta) / (2.0 * g.alpha);
+    let e = (-g.lambda).exp();
+    g.beta * (v_bar + omega) * (1.0 - (g.lambda + 1.0) * e) / (g.alpha * g.alpha)
+        + delta * (1.0 - e) / g.alpha
+        + e * v_bar
+}
+
+/// ψ as the proof defines it: `dṼ/dt ≤ ‖q̃‖ (ω + ‖Φ‖ − ‖g‖ (1 − e^{−λ})/α)`, negative
+/// exactly when `‖g‖ > α(ω + ‖Φ‖max)/(1 − e^{−λ})`.
+fn psi_proof(mu: f64, delta: f64, omega: f64, g: Gains) -> f64 {
+    g.alpha * (omega + phi_max_closed(mu, delta, omega, g)) / (1.0 - (-g.lambda).exp())
+}
+
+/// ε of (10) from the oracle's ψ, or ∞ where (9) with the margin fails.
+fn eps_proof(mu: f64, delta: f64, omega: f64, margin: f64, g: Gains) -> f64 {
+    let psi = psi_proof(mu, delta, omega, g);
+    if psi > (1.0 - margin) * 0.5 * (mu - delta) {
+        return f64::INFINITY;
+    }
+    let v_bar = (mu + delta) / (2.0 * g.alpha);
+    (psi / g.beta).max((v_bar + omega) * g.lambda / g.alpha)
+}
+
+fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| (a.ln() + (b.ln() - a.ln()) * k as f64 / (n - 1) as f64).exp())
+        .collect()
+}
+
+/// Golden-section minimisation of a unimodal `f` on `[a, b]`.
+fn golden(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, iterations: usize) -> (f64, f64) {
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let mut c = b - r * (b - a);
+    let mut d = a + r * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..iterations {
+        if fc <= fd {
+            b = d;
+            (d, fd) = (c, fc);
+            c = b - r * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            (c, fc) = (d, fd);
+            d = a + r * (b - a);
+            fd = f(d);
+        }
+    }
+    if fc <= fd { (c, fc) } else { (d, fd) }
+}
+
+/// The largest β with (9) at (α, λ), by bisection on ln β (ψ increases with β).
+fn beta_max(mu: f64, delta: f64, omega: f64, margin: f64, alpha: f64, lambda: f64) -> f64 {
+    let ok = |ln_b: f64| {
+        let g = Gains {
+            alpha,
+            beta: ln_b.exp(),
+            lambda,
+        };
+        psi_proof(mu, delta, omega, g) <= (1.0 - margin) * 0.5 * (mu - delta)
+    };
+    let (mut lo, mut hi) = (-200.0, 200.0);
+    if !ok(lo) {
+        return 0.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if ok(mid) { lo = mid } else { hi = mid }
+    }
+    lo.exp()
+}
+
+/// The global optimum of ε by a dense grid over (α, β, λ), then a polish by nested
+/// golden sections over (ln λ, ln α) with β on the boundary of (9) found by
+/// bisection.
+fn oracle_optimum(mu: f64, delta: f64, omega: f64, margin: f64) -> f64 {
+    let (sa, sb) = (mu / omega, (mu / omega).powi(2));
+    // (9) can only hold where Δ + α v̄ E/D < (μ−Δ)/2, i.e. beyond λ_min.
+    let c_v = 0.5 * (mu + delta);
+    let slack = (1.0 - margin) * 0.5 * (mu - delta) - delta;
+    let lambda_min = (1.0 + c_v / slack).ln();
+    let alphas = logspace(sa * 1e-8, sa * 1e2, 60);
+    let betas = logspace(sb * 1e-18, sb * 1e2, 80);
+    let lambdas: Vec<f64> = logspace(1e-3, 1e3, 60)
+        .into_iter()
+        .map(|s| lambda_min + s * lambda_min.max(1.0))
+        .collect();
+    let mut best = (f64::INFINITY, 0.0, 0.0);
+    for &alpha in &alphas {
+        for &beta in &betas {
+            for &lambda in &lambdas {
+                let e = eps_proof(
+                    mu,
+                    delta,
+                    omega,
+                    margin,
+                    Gains {
+                        alpha,
+                        beta,
+                        lambda,
+                    },
+                );
+                if e < best.0 {
+                    best = (e, alpha, lambda);
+                }
+            }
+        }
+    }
+    assert!(best.0.is_finite(), "the grid found no feasible point");
+    let inner = |ln_lambda: f64| {
+        let lambda = ln_lambda.exp();
+        let h = |ln_alpha: f64| {
+            let alpha = ln_alpha.exp();
+            let beta = beta_max(mu, delta, omega, margin, alpha, lambda);
+            if beta == 0.0 {
+                return f64::INFINITY;
+            }
+            eps_proof(
+                mu,
+                delta,
+                omega,
+                margin * (1.0 - 1e-9),
+                Gains {
+                    alpha,
+                    beta,
+                    lambda,
+                },
+            )
+        };
+        golden(h, best.1.ln() - 4.0, best.1.ln() + 4.0, 90).1
+    };
+    let k = lambdas.iter().position(|&l| l == best.2).unwrap();
+    let (lo, hi) = (
+        lambdas[k.saturating_sub(4)].ln(),
+        lambdas[(k + 4).min(59)].ln(),
+    );
+    let (_, polished) = golden(inner, lo, hi, 60);
+    polished.min(best.0)
+}
+
+fn assert_matches_oracle(mu: f64, delta: f64, vd: f64, rho: f64) {
+    let opts = DesignOptions::default();
+    let c = class(mu, delta, vd, rho);
+    let design = optimise(&c, &opts).expect("a design exists");
+    let a = &design.analysis;
+    assert!(a.verdict.is_certified(), "{:?}", a.verdict);
+    assert!(
+        a.psi <= (1.0 - 0.5 * opts.margin) * a.psi_limit,
+        "(9) with margin"
+    );
+    let oracle = oracle_optimum(mu, delta, vd + rho, opts.margin);
+    let rel = (a.epsilon - oracle) / oracle;
+    assert!(
+        rel.abs() < 1e-6,
+        "μ={mu} Δ={delta} v^d={vd} ρ={rho}: tether ε* = {} vs oracle {oracle} (rel {rel:e})",
+        a.epsilon
+    );
+}
+
+// ---------------------------------------------------------------------------
+// ψ and ε against the proof.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn psi_matches_the_proofs_integrals_by_quadrature() {
+    for (mu, delta, vd, rho) in [
+        (12.5, 0.0, 0.0, 0.5),
+        (5.0, 1.0, 0.3, 0.8),
+        (50.0, 10.0, 2.0, 1.0),
+    ] {
+        let c = class(mu, delta, vd, rho);
+        for (alpha, beta, lambda) in [
+            (8.9, 80.0, 1.0),
+            (3.0, 2.0, 3.1),
+            (0.4, 0.05, 12.0),
+            (20.0, 300.0, 0.2),
+        ] {
+            let g = Gains::new(alpha, beta, lambda).unwrap();
+            let omega = vd + rho;
+            let quad = phi_max_by_quadrature(mu, delta, omega, g);
+            let closed = phi_max_closed(mu, delta, omega, g);
+            assert!(
+                ((quad - closed) / closed).abs() < 1e-11,
+                "Φ: {quad} vs {closed}"
+            );
+            let psi = g.alpha * (omega + quad) / (1.0 - (-lambda as f64).exp());
+            let a = analyse(&c, g);
+            assert!(((a.psi - psi) / psi).abs() < 1e-10, "ψ: {} vs {psi}", a.psi);
+            let v_bar = (mu + delta) / (2.0 * alpha);
+            let eps = (psi / beta).max((v_bar + omega) * lambda / alpha);
+            assert!(
+                ((a.epsilon - eps) / eps).abs() < 1e-10,
+                "ε: {} vs {eps}",
+                a.epsilon
+            );
+            assert!(a.epsilon >= a.ultimate_bound.max(a.transient_bound));
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The optimiser against the global search.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn optimiser_matches_global_search_on_the_papers_masses() {
+    for m in [0.5, 1.0, 2.0, 3.0, 4.0, 5.0] {
+        assert_matches_oracle(25.0 / m, 0.0, 0.0, 0.5);
+    }
+}
+
+#[test]
+fn optimiser_matches_global_search_on_table_1() {
+    assert_matches_oracle(5.0, 0.0, 0.0, 0.5);
+    assert_matches_oracle(5.0, 0.0, 0.0, 0.8);
+    // Circles of period 30 s: v^d = 2π·1.6/30 for vehicle 1.
+    assert_matches_oracle(5.0, 0.0, 2.0 * std::f64::consts::PI * 1.6 / 30.0, 0.8);
+}
+
+#[test]
+fn optimiser_matches_global_search_near_infeasibility() {
+    // Δ close to μ/3, the largest disturbance any gains tolerate: λ_min runs large.
+    for gap in [1e-1, 1e-2, 1e-3, 1e-4] {
+        let mu = 5.0;
+        let delta = mu / 3.0 * (1.0 - gap);
+        assert_matches_oracle(mu, delta, 0.0, 0.5);
+        let lmin = lambda_min(&class(mu, delta, 0.0, 0.5), 1e-6).unwrap();
+        let d = optimise(&class(mu, delta, 0.0, 0.5), &DesignOptions::default()).unwrap();
+        assert!(d.analysis.gains.lambda > lmin);
+    }
+    let big = optimise(
+        &class(5.0, 5.0 / 3.0 * (1.0 - 1e-4), 0.0, 0.5),
+        &DesignOptions::default(),
+    )
+    .unwrap();
+    assert!(big.analysis.gains.lambda > 8.0, "{:?}", big.analysis.gains);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn optimiser_matches_global_search_on_random_classes(
+        mu in 0.5f64..100.0,
+        delta_frac in 0.0f64..0.32,
+        vd in 0.0f64..2.0,
+        rho in 0.05f64..2.0,
+    ) {
+        assert_matches_oracle(mu, delta_frac * mu, vd, rho);
+    }
+
+    #[test]
+    fn scaling_accelerations_by_k_divides_epsilon_by_k(
+        mu in 1.0f64..50.0,
+        delta_frac in 0.0f64..0.3,
+        rho in 0.1f64..2.0,
+        k in 0.1f64..10.0,
+    ) {
+        let opts = DesignOptions::default();
+        let base = optimise(&class(mu, delta_frac * mu, 0.0, rho), &opts).unwrap();
+        let scaled = optimise(&class(k * mu, k * delta_frac * mu, 0.0, rho), &opts).unwrap();
+        let rel = (scaled.analysis.epsilon * k - base.analysis.epsilon) / base.analysis.epsilon;
+        prop_assert!(rel.abs() < 1e-6, "rel {rel:e}");
+        // and the gains map as (α, β) → (kα, k²β)
+        let ga = scaled.analysis.gains.alpha / (k * base.analysis.gains.alpha);
+        prop_assert!((ga - 1.0).abs() < 1e-3, "α ratio {ga}");
+    }
+
+    #[test]
+    fn scaling_omega_by_c_multiplies_epsilon_by_c_squared(
+        mu in 1.0f64..50.0,
+        delta_frac in 0.0f64..0.3,
+        vd in 0.0f64..1.0,
+        rho in 0.1f64..2.0,
+        c in 0.2f64..5.0,
+    ) {
+        let opts = DesignOptions::default();
+        let base = optimise(&class(mu, delta_frac * mu, vd, rho), &opts).unwrap();
+        let scaled = optimise(&class(mu, delta_frac * mu, c * vd, c * rho), &opts).unwrap();
+        let rel = (scaled.analysis.epsilon - c * c * base.analysis.epsilon) / (c * c * base.analysis.epsilon);
+        prop_assert!(rel.abs() < 1e-6, "rel {rel:e}");
+    }
+}
+
+#[test]
+fn the_scaling_laws_follow_from_nine_and_ten() {
+    // Check the laws on the formulas themselves before relying on them: (α, β) →
+    // (kα, k²β) under (μ, Δ) → k(μ, Δ) maps ψ → kψ and ε → ε/k; (α, β) → (α/c, β/c²)
+    // under ω → cω maps ψ → ψ and ε → c²ε, for the same λ.
+    let g = Gains::new(3.0, 2.0, 2.5).unwrap();
+    let base = analyse(&class(5.0, 1.0, 0.2, 0.5), g);
+    let k = 3.7;
+    let a = analyse(
+        &class(5.0 * k, 1.0 * k, 0.2, 0.5),
+        Gains::new(3.0 * k, 2.0 * k * k, 2.5).unwrap(),
+    );
+    assert!((a.psi / (k * base.psi) - 1.0).abs() < 1e-13);
+    assert!((a.epsilon * k / base.epsilon - 1.0).abs() < 1e-13);
+    let c = 0.6;
+    let b = analyse(
+        &class(5.0, 1.0, 0.2 * c, 0.5 * c),
+        Gains::new(3.0 / c, 2.0 / (c * c), 2.5).unwrap(),
+    );
+    assert!((b.psi / base.psi - 1.0).abs() < 1e-13);
+    assert!((b.epsilon / (c * c * base.epsilon) - 1.0).abs() < 1e-13);
+}
+
+#[test]
+fn every_design_satisfies_nine_and_beta_sits_on_its_boundary() {
+    let opts = DesignOptions::default();
+    for (mu, delta, rho) in [(12.5, 0.0, 0.5), (5.0, 1.2, 0.3), (80.0, 20.0, 3.0)] {
+        let d = optimise(&class(mu, delta, 0.0, rho), &opts).unwrap();
+        let a = &d.analysis;
+        assert!(a.verdict.is_certified());
+        // Within the margin, and no more than solver precision inside it.
+        assert!(a.relative_margin >= opts.margin * (1.0 - 1e-6));
+        assert!(
+            a.relative_margin <= opts.margin * 1.01,
+            "β left slack: {}",
+            a.relative_margin
+        );
+        // A slightly larger β breaks (9) with the margin: β is on the boundary.
+        let more = analyse(
+            &class(mu, delta, 0.0, rho),
+            Gains {
+                beta: a.gains.beta * 1.001,
+                ..a.gains
+            },
+        );
+        assert!(more.relative_margin < opts.margin);
+    }
+}
+
+#[test]
+fn infeasible_when_mu_is_at_most_three_delta() {
+    for (mu, delta) in [(3.0, 1.0), (5.0, 2.0), (5.0, 4.9)] {
+        match optimise(&class(mu, delta, 0.0, 0.5), &DesignOptions::default()) {
+            Err(NoDesign::Infeasible { reason }) => assert!(reason.contains("μ > 3Δ"), "{reason}"),
+            other => panic!("expected infeasible, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn epsilon_decreases_as_the_acceleration_bound_grows() {
+    let opts = DesignOptions::default();
+    let mut last = f64::INFINITY;
+    for mu in [3.2, 3.5, 4.0, 6.0, 10.0, 40.0] {
+        let e = optimise(&class(mu, 1.0, 0.1, 0.5), &opts)
+            .unwrap()
+            .analysis
+            .epsilon;
+        assert!(e < last, "ε* not decreasing at μ = {mu}");
+        last = e;
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Prop. 3 in closed loop: a certified ε bounds the tracking error.
+// ---------------------------------------------------------------------------
+
+fn sat(v: [f64; 2], bound: f64) -> [f64; 2] {
+    let n = (v[0] * v[0] + v[1] * v[1]).sqrt();
+    if n <= bound {
+        v
+    } else {
+        [v[0] * bound / n, v[1] * bound / n]
+    }
+}
+
+/// Simulates (1) with the tracker (8) following `p(t)`, under a disturbance that
+/// pushes the vehicle away from its virtual agent at 0.999Δ, and returns
+/// max ‖p − q‖ (semi-implicit Euler, small step).
+fn max_tracking_error(
+    mu: f64,
+    delta: f64,
+    g: Gains,
+    p: impl Fn(f64) -> [f64; 2],
+    t_end: f64,
+) -> f64 {
+    let (v_bar, e_bar) = (
+        (mu + delta) / (2.0 * g.alpha),
+        (mu - delta) / (2.0 * g.beta),
+    );
+    let dt = 2e-5;
+    let mut q = p(0.0);
+    let mut v = [0.0, 0.0];
+    let mut worst: f64 = 0.0;
+    let steps = (t_end / dt) as usize;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let pt = p(t);
+        let e = [pt[0] - q[0], pt[1] - q[1]];
+        let en = (e[0] * e[0] + e[1] * e[1]).sqrt();
+        worst = worst.max(en);
+        let sv = sat(v, v_bar);
+        let se = sat(e, e_bar);
+        let u = [
+            -g.alpha * sv[0] + g.beta * se[0],
+            -g.alpha * sv[1] + g.beta * se[1],
+        ];
+        let d = if en > 0.0 {
+            [-0.999 * delta * e[0] / en, -0.999 * delta * e[1] / en]
+        } else {
+            [0.0, 0.0]
+        };
+        v = [v[0] + dt * (u[0] + d[0]), v[1] + dt * (u[1] + d[1])];
+        q = [q[0] + dt * v[0], q[1] + dt * v[1]];
+    }
+    worst
+}
+
+#[test]
+fn a_certified_epsilon_bounds_the_closed_loop_tracking_error() {
+    let (mu, delta, omega) = (5.0, 1.0, 0.5);
+    let d = optimise(&class(mu, delta, 0.0, omega), &DesignOptions::default()).unwrap();
+    let g = d.analysis.gains;
+    let eps = d.analysis.epsilon;
+    // p moving at speed ω: a straight line reversing every 2 s, and a tight circle.
+    let zigzag = |t: f64| {
+        let phase = t % 4.0;
+        let x = if phase < 2.0 { phase } else { 4.0 - phase };
+        [omega * x, 0.0]
+    };
+    let circle = |t: f64| {
+        let rad = 0.3;
+        let w = omega / rad;
+        [rad * (w * t).cos(), rad * (w * t).sin()]
+    };
+    let e1 = max_tracking_error(mu, delta, g, zigzag, 12.0);
+    let e2 = max_tracking_error(mu, delta, g, circle, 12.0);
+    assert!(e1 < eps && e2 < eps, "errors {e1}, {e2} vs ε = {eps}");
+    // The bound is not vacuous: the error is a visible fraction of it.
+    assert!(e1.max(e2) > 0.01 * eps, "errors {e1}, {e2} vs ε = {eps}");
+}
+
+// ---------------------------------------------------------------------------
+// The paper's own gains.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn the_papers_sec_vi_gains_fail_nine_for_every_lambda_and_every_mass() {
+    let opts = DesignOptions::default();
+    for m in [0.5, 1.0, 2.0, 5.0] {
+        let a = analyse_best_lambda(&class(25.0 / m, 0.0, 0.0, 0.5), 8.9, 80.0, &opts);
+        let reason = a.verdict.reason().expect("not certified");
+        assert!(reason.contains("every λ"), "m = {m}: {reason}");
+    }
+}
+
+#[test]
+fn the_papers_table_1_gains_fail_nine_for_every_lambda() {
+    let opts = DesignOptions::default();
+    for rho in [0.5, 0.8] {
+        let a = analyse_best_lambda(&class(5.0, 0.0, 0.0, rho), 11.2, 13.9, &opts);
+        assert!(
+            a.verdict
+                .reason()
+                .expect("not certified")
+                .contains("every λ")
+        );
+    }
+}
+
+#[test]
+fn the_papers_published_radius_is_not_certified_but_the_designed_one_is() {
+    let opts = DesignOptions::default();
+    let c = class(12.5, 0.0, 0.0, 0.5);
+    let team = |big_r| {
+        Team::new(
+            0.3,
+            Some(big_r),
+            Dimension::Two,
+            Variant::Communicated,
+            vec![TeamClass {
+                name: "quad".into(),
+                count: 2,
+                vehicle: c,
+                gains: None,
+            }],
+        )
+        .unwrap()
+    };
+    let published = design_team(&team(0.35), &opts);
+    assert!(!published.verdict.is_certified());
+    let least = published.min_sensing_radius.unwrap();
+    let eps = published.max_epsilon.unwrap();
+    assert!((least - (0.3 + 4.0 * eps)).abs() < 1e-12);
+    let designed = design_team(&team(least * (1.0 + 1e-9)), &opts);
+    assert!(designed.verdict.is_certified(), "{:?}", designed.verdict);
+    let just_below = design_team(&team(least * (1.0 - 1e-9)), &opts);
+    assert!(
+        !just_below.verdict.is_certified(),
+        "R below r + 4ε is not enough"
+    );
+}
+
+// ---------------------------------------------------------------------------
+// Team quantities and inverse design.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn team_quantities_follow_from_the_worst_class() {
+    let text = r#"
+        safety_radius = 0.1
+        sensing_radius = 50.0
+        dimension = 3
+        variant = "sensed"
+        [[class]]
+        name = "light"
+        count = 3
+        accel_bound = 20.0
+        disturbance_bound = 1.0
+        desired_speed_bound = 0.2
+        planner_speed = 0.5
+        [[class]]
+        name = "heavy"
+        count = 2
+        accel_bound = 8.0
+        disturbance_bound = 1.0
+        desired_speed_bound = 0.2
+        planner_speed = 0.5
+    "#;
+    let team = Team::from_toml_str(text, Path::new("team.toml")).unwrap();
+    assert_eq!(team.vehicle_count(), 5);
+    let opts = DesignOptions::default();
+    let r = design_team(&team, &opts);
+    let heavy = optimise(&team.classes[1].vehicle, &opts)
+        .unwrap()
+        .analysis
+        .epsilon;
+    let light = optimise(&team.classes[0].vehicle, &opts)
+        .unwrap()
+        .analysis
+        .epsilon;
+    assert!(heavy > light);
+    let eps = r.max_epsilon.unwrap();
+    assert_eq!(eps, heavy);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+    assert!(close(r.virtual_safety_radius.unwrap(), 0.1 + 3.0 * eps));
+    assert!(close(r.min_sensing_radius.unwrap(), 0.1 + 5.0 * eps));
+    assert!(close(r.virtual_sensing_radius.unwrap(), 50.0 - 2.0 * eps));
+    assert!(close(r.initial_spacing.unwrap(), 0.1 + 5.0 * eps));
+    let rp = 0.1 + 3.0 * eps;
+    let bound = 2.5 * ((50.0 - 2.0 * eps) / (rp * 2f64.sqrt())).powi(3);
+    assert!(close(r.neighbour_bound.unwrap(), bound));
+    assert!(r.verdict.is_certified(), "{:?} with ε = {eps}", r.verdict);
+}
+
+#[test]
+fn max_planner_speed_matches_the_omega_squared_law() {
+    // ε*(ω) = ε*(1)·ω², so R > r + 4ε* gives ρ < sqrt((R − r)/(4ε*(1))) − v^d.
+    let opts = DesignOptions::default();
+    let (mu, delta, vd, r, big_r) = (12.5, 0.5, 0.1, 0.3, 1.0);
+    let unit = optimise(&class(mu, delta, 0.0, 1.0), &opts)
+        .unwrap()
+        .analysis
+        .epsilon;
+    let expected = ((big_r - r) / (4.0 * unit)).sqrt() - vd;
+    let found = max_planner_speed(
+        &class(mu, delta, vd, 1.0),
+        r,
+        big_r,
+        Variant::Communicated,
+        &opts,
+    )
+    .unwrap();
+    assert!(
+        ((found.value - expected) / expected).abs() < 1e-6,
+        "{} vs {expected}",
+        found.value
+    );
+    assert!(found.value <= found.limit_bracket.1);
+    assert!(found.design.analysis.verdict.is_certified());
+    assert!(found.sensing_margin > 0.0);
+}
+
+#[test]
+fn min_accel_bound_matches_the_inverse_mu_law_without_disturbance() {
+    // With Δ = 0, ε*(μ) = ε*(1)/μ, so R > r + 4ε* gives μ > 4ε*(1)/(R − r).
+    let opts = DesignOptions::default();
+    let (r, big_r) = (0.3, 0.8);
+    let unit = optimise(&class(1.0, 0.0, 0.0, 0.5), &opts)
+        .unwrap()
+        .analysis
+        .epsilon;
+    let expected = 4.0 * unit / (big_r - r);
+    let found = min_accel_bound(
+        &class(1.0, 0.0, 0.0, 0.5),
+        r,
+        big_r,
+        Variant::Communicated,
+        &opts,
+    )
+    .unwrap();
+    assert!(
+        ((found.value - expected) / expected).abs() < 1e-6,
+        "{} vs {expected}",
+        found.value
+    );
+    // With a disturbance the least μ exceeds 3Δ and certifies R.
+    let with_d =
+        min_accel_bound(&class(1.0, 0.5, 0.0, 0.5), r, big_r, Variant::Sensed, &opts).unwrap();
+    assert!(with_d.value > 1.5);
+    let eps = optimise(&class(with_d.value, 0.5, 0.0, 0.5), &opts)
+        .unwrap()
+        .analysis
+        .epsilon;
+    assert!(r + 5.0 * eps < big_r);
+    let below = optimise(&class(with_d.limit_bracket.0, 0.5, 0.0, 0.5), &opts)
+        .unwrap()
+        .analysis
+        .epsilon;
+    assert!(r + 5.0 * below >= big_r * (1.0 - 1e-6));
+}
+
+#[test]
+fn no_planner_speed_fits_when_the_desired_speed_alone_is_too_fast() {
+    let opts = DesignOptions::default();
+    let res = max_planner_speed(
+        &class(1.0, 0.0, 5.0, 1.0),
+        0.3,
+        0.31,
+        Variant::Communicated,
+        &opts,
+    );
+    assert!(matches!(res, Err(NoDesign::Infeasible { .. })), "{res:?}");
+}
+
+// ---------------------------------------------------------------------------
+// Malformed input: errors name the field.
+// ---------------------------------------------------------------------------
+
+fn team_error(text: &str) -> String {
+    Team::from_toml_str(text, Path::new("bad.toml"))
+        .unwrap_err()
+        .to_string()
+}
+
+const GOOD_CLASS: &str =
+    "accel_bound = 5.0\ndisturbance_bound = 0.0\ndesired_speed_bound = 0.0\nplanner_speed = 0.5\n";
+
+#[test]
+fn malformed_team_files_are_rejected_with_the_field_named() {
+    let e = team_error(&format!(
+        "safety_radius = 0.1\n[[class]]\n{GOOD_CLASS}colour = 1\n"
+    ));
+    assert!(e.contains("colour"), "{e}");
+    let e = team_error("safety_radius = 0.1\n[[class]]\naccel_bound = 5.0\n");
+    assert!(e.contains("disturbance_bound"), "{e}");
+    let e = team_error(&format!("safety_radius = -0.1\n[[class]]\n{GOOD_CLASS}"));
+    assert!(e.contains("safety_radius") && e.contains("positive"), "{e}");
+    let e = team_error(&format!(
+        "safety_radius = 0.3\nsensing_radius = 0.2\n[[class]]\n{GOOD_CLASS}"
+    ));
+    assert!(e.contains("sensing_radius") && e.contains("exceed"), "{e}");
+    let e = team_error(
+        "safety_radius = 0.1\n[[class]]\naccel_bound = nan\ndisturbance_bound = 0.0\ndesired_speed_bound = 0.0\nplanner_speed = 0.5\n",
+    );
+    assert!(
+        e.contains("class[0].accel_bound") && e.contains("finite"),
+        "{e}"
+    );
+    let e = team_error(
+        "safety_radius = 0.1\n[[class]]\naccel_bound = 1.0\ndisturbance_bound = 1.0\ndesired_speed_bound = 0.0\nplanner_speed = 0.5\n",
+    );
+    assert!(
+        e.contains("class[0].disturbance_bound") && e.contains("Δ < μ"),
+        "{e}"
+    );
+    let e = team_error(&format!(
+        "safety_radius = 0.1\ndimension = 4\n[[class]]\n{GOOD_CLASS}"
+    ));
+    assert!(e.contains("dimension"), "{e}");
+    let e = team_error("safety_radius = 0.1\n");
+    assert!(e.contains("class"), "{e}");
+    let e = team_error(&format!(
+        "safety_radius = 0.1\n[[class]]\n{GOOD_CLASS}count = 0\n"
+    ));
+    assert!(e.contains("class[0].count"), "{e}");
+    let e = team_error(&format!(
+        "safety_radius = 0.1\n[[class]]\n{GOOD_CLASS}gains = {{ alpha = -1.0, beta = 2.0 }}\n"
+    ));
+    assert!(e.contains("class[0].gains.alpha"), "{e}");
+    let e = team_error("this is not toml");
+    assert!(e.contains("bad.toml"), "{e}");
+}
+
+#[test]
+fn invalid_classes_are_rejected_with_the_field_named() {
+    let bad = |p: ClassParams| VehicleClass::new(p, "x.").unwrap_err().field;
+    let ok = ClassParams {
+        accel_bound: 5.0,
+        disturbance_bound: 0.0,
+        desired_speed_bound: 0.0,
+        planner_speed: 0.5,
+        sigma: 1.0,
+        gamma: 0.0,
+    };
+    assert_eq!(
+        bad(ClassParams {
+            accel_bound: -1.0,
+            ..ok
+        }),
+        "x.accel_bound"
+    );
+    assert_eq!(
+        bad(ClassParams {
+            accel_bound: f64::INFINITY,
+            ..ok
+        }),
+        "x.accel_bound"
+    );
+    assert_eq!(
+        bad(ClassParams {
+            disturbance_bound: -0.1,
+            ..ok
+        }),
+        "x.disturbance_bound"
+    );
+    assert_eq!(
+        bad(ClassParams {
+            disturbance_bound: 6.0,
+            ..ok
+        }),
+        "x.disturbance_bound"
+    );
+    assert_eq!(
+        bad(ClassParams {
+            planner_speed: 0.0,
+            ..ok
+        }),
+        "x.planner_speed"
+    );
+    assert_eq!(
+        bad(ClassParams {
+            desired_speed_bound: f64::NAN,
+            ..ok
+        }),
+        "x.desired_speed_bound"
+    );
+    assert_eq!(bad(ClassParams { sigma: 0.0, ..ok }), "x.sigma");
+    assert_eq!(bad(ClassParams { gamma: -1.0, ..ok }), "x.gamma");
+    assert!(Gains::new(1.0, f64::NAN, 1.0).is_err());
+}
+
+#[test]
+fn ill_conditioned_classes_still_design_or_say_why() {
+    let opts = DesignOptions::default();
+    // Extreme but valid scales: tiny and huge μ, very slow and very fast planners.
+    for (mu, delta, vd, rho) in [
+        (1e-3, 0.0, 0.0, 1e-3),
+        (1e4, 1e3, 10.0, 50.0),
+        (1.0, 0.0, 0.0, 1e-4),
+        (1.0, 0.33, 0.0, 100.0),
+    ] {
+        let d = optimise(&class(mu, delta, vd, rho), &opts).unwrap();
+        assert!(d.analysis.verdict.is_certified());
+        assert!(d.analysis.epsilon.is_finite() && d.analysis.epsilon > 0.0);
+    }
+}

@@ -1,0 +1,800 @@
+//! `tether design`: arguments, validation into design-crate types, and printing.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand, ValueEnum};
+use serde::Serialize;
+use tether_design::{
+    Analysis, ClassParams, Design, DesignOptions, Dimension, GainSource, Gains, InverseResult,
+    KktBackend, NoDesign, ParamError, SweepAxis, SweepRow, Team, TeamClass, TeamReport, Variant,
+    VehicleClass, analyse, analyse_best_lambda, design_team, max_planner_speed, min_accel_bound,
+    optimise, sweep,
+};
+
+use crate::Outcome;
+use crate::table::{Table, num};
+
+const QUANTITIES: &str = "\
+Quantities (SI units throughout):
+  μ  --accel-bound          bound on the control input ‖u‖, m/s²
+  Δ  --disturbance-bound    bound on the disturbance ‖d‖, m/s² (0: none; must be < μ)
+  v^d --desired-speed-bound bound on the desired velocity ‖q̇^d‖, m/s (0: fixed goals)
+  ρ  --planner-speed        the planner's speed: ‖ṗ − q̇^d‖ < ρ, m/s
+  σ, γ                      planner smoothing and deadlock perturbation, m (not in Prop. 3)
+  α, β                      the tracker's derivative (1/s) and proportional (1/s²) gains
+  λ                         the proof's window δ = λ/α, dimensionless
+  v̄ = (μ+Δ)/(2α)            velocity saturation and speed bound (Prop. 1), m/s
+  ε̄ = (μ−Δ)/(2β)            position-error saturation, m
+  ω = v^d + ρ               bound on the virtual agent's speed, m/s
+  ψ                         left side of (9); (9) is ψ < (μ−Δ)/2, m/s²
+  ε                         tracking bound (10): ‖q − p‖ < ε at all times, m
+  r, R                      safety and sensing radii, m
+  r_p, R_p                  the virtual agents' radii: r + 2ε (r + 3ε sensed), R − 2ε, m
+
+Verdicts are sound: (9) is checked with outward-rounded interval arithmetic and every
+ε printed is an upper bound. Exit codes: 0 certified, 1 not certified, 2 bad input.";
+
+/// Arguments of `tether design`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, after_long_help = QUANTITIES)]
+pub struct DesignArgs {
+    #[command(subcommand)]
+    command: Option<DesignCommand>,
+    /// With no subcommand, `tether design` optimises.
+    #[command(flatten)]
+    optimise: OptimiseArgs,
+}
+
+#[derive(Debug, Subcommand)]
+enum DesignCommand {
+    /// The gains (α, β, λ) that minimise ε subject to (9) (the default).
+    #[command(after_long_help = QUANTITIES)]
+    Optimise(OptimiseArgs),
+    /// Prop. 3 for given gains: v̄, ε̄, ψ, the margin of (9), ε and a verdict.
+    #[command(after_long_help = QUANTITIES)]
+    Analyse(AnalyseArgs),
+    /// The fastest planner speed ρ, or the least acceleration bound μ, for which an
+    /// optimal design certifies the sensing radius R.
+    #[command(after_long_help = QUANTITIES)]
+    Inverse(InverseArgs),
+    /// ε* and the least sensing radius over a range of μ or of mass (μ = thrust/m):
+    /// the Prop. 3 line of the paper's Fig. 5.
+    #[command(after_long_help = QUANTITIES)]
+    Sweep(SweepArgs),
+}
+
+/// One vehicle class from flags.
+#[derive(Debug, Args, Default)]
+struct ClassArgs {
+    /// μ: the bound on the control input ‖u‖, m/s².
+    #[arg(long, value_name = "M/S²")]
+    accel_bound: Option<f64>,
+    /// Δ: the bound on the disturbance ‖d‖, m/s² [default: 0].
+    #[arg(long, value_name = "M/S²")]
+    disturbance_bound: Option<f64>,
+    /// v^d: the bound on the desired velocity ‖q̇^d‖, m/s [default: 0, fixed goals].
+    #[arg(long, value_name = "M/S")]
+    desired_speed_bound: Option<f64>,
+    /// ρ: the planner speed, ‖ṗ − q̇^d‖ < ρ, m/s.
+    #[arg(long, value_name = "M/S")]
+    planner_speed: Option<f64>,
+    /// σ: the planner's smoothing constant, m [default: 1].
+    #[arg(long, value_name = "M")]
+    sigma: Option<f64>,
+    /// γ: the size of the deadlock perturbation η, m [default: 0.05].
+    #[arg(long, value_name = "M")]
+    gamma: Option<f64>,
+}
+
+impl ClassArgs {
+    fn any(&self) -> bool {
+        [
+            self.accel_bound,
+            self.disturbance_bound,
+            self.desired_speed_bound,
+            self.planner_speed,
+            self.sigma,
+            self.gamma,
+        ]
+        .iter()
+        .any(Option::is_some)
+    }
+
+    /// A validated class; `solved_for` names a flag that may be absent because it is
+    /// the unknown of an inverse search (a placeholder value is used).
+    fn class(&self, solved_for: Option<&str>) -> Result<VehicleClass> {
+        let required = |value: Option<f64>, flag: &str, what: &str| match value {
+            Some(v) => Ok(v),
+            None if solved_for == Some(flag) => Ok(f64::NAN),
+            None => bail!("{flag} is required: {what} (or give a team file with --config)"),
+        };
+        let mut params = ClassParams {
+            accel_bound: required(
+                self.accel_bound,
+                "--accel-bound",
+                "the acceleration bound μ, m/s²",
+            )?,
+            disturbance_bound: self.disturbance_bound.unwrap_or(0.0),
+            desired_speed_bound: self.desired_speed_bound.unwrap_or(0.0),
+            planner_speed: required(
+                self.planner_speed,
+                "--planner-speed",
+                "the planner speed ρ, m/s",
+            )?,
+            sigma: self.sigma.unwrap_or(1.0),
+            gamma: self.gamma.unwrap_or(0.05),
+        };
+        // The unknown of an inverse search gets a valid placeholder.
+        match solved_for {
+            Some("--accel-bound") => params.accel_bound = 4.0 * params.disturbance_bound + 1.0,
+            Some("--planner-speed") => params.planner_speed = 1.0,
+            _ => {}
+        }
+        VehicleClass::new(params, "").map_err(flag_error)
+    }
+}
+
+/// Renames a design-crate field (`accel_bound`) to its flag (`--accel-bound`).
+fn flag_error(e: ParamError) -> anyhow::Error {
+    let flag = format!("--{}", e.field.replace('_', "-"));
+    anyhow::Error::new(ParamError { field: flag, ..e })
+}
+
+/// Team-level flags.
+#[derive(Debug, Args, Default)]
+struct TeamArgs {
+    /// r: the safety radius, m. Vehicles must stay farther apart than r.
+    #[arg(long, value_name = "M")]
+    safety_radius: Option<f64>,
+    /// R: the sensing (or communication) radius, m. Without it, the least certified R
+    /// is reported.
+    #[arg(long, value_name = "M")]
+    sensing_radius: Option<f64>,
+    /// n: the dimension of the space, 2 or 3 (for the neighbour bound of Remark 3).
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    dimension: u8,
+    /// How vehicles learn their neighbours: communicated virtual positions
+    /// (r_p = r + 2ε) or sensed vehicle positions (r_p = r + 3ε).
+    #[arg(long, value_enum, default_value_t = VariantArg::Communicated)]
+    variant: VariantArg,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+enum VariantArg {
+    #[default]
+    Communicated,
+    Sensed,
+}
+
+impl From<VariantArg> for Variant {
+    fn from(v: VariantArg) -> Self {
+        match v {
+            VariantArg::Communicated => Variant::Communicated,
+            VariantArg::Sensed => Variant::Sensed,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+enum BackendArg {
+    /// clarabel's own sparse LDLᵀ (fastest on these tiny programs).
+    #[default]
+    Qdldl,
+    /// faer's sparse LDLᵀ.
+    Faer,
+}
+
+/// Flags every design command shares.
+#[derive(Debug, Args)]
+struct CommonArgs {
+    /// Print one JSON document on stdout instead of tables.
+    #[arg(long)]
+    json: bool,
+    /// The relative margin kept inside (9): designs satisfy ψ ≤ (1 − margin)(μ−Δ)/2.
+    #[arg(long, default_value_t = 1e-6, value_name = "FRACTION")]
+    margin: f64,
+    /// clarabel's linear-system backend.
+    #[arg(long, value_enum, default_value_t = BackendArg::Qdldl)]
+    backend: BackendArg,
+}
+
+impl CommonArgs {
+    fn options(&self) -> Result<DesignOptions> {
+        if !(self.margin > 0.0 && self.margin < 0.5) {
+            bail!(
+                "invalid `--margin` = {}: the relative margin inside (9) must lie in (0, 0.5); \
+                 the default 1e-6 suits almost every use",
+                self.margin
+            );
+        }
+        Ok(DesignOptions {
+            margin: self.margin,
+            backend: match self.backend {
+                BackendArg::Qdldl => KktBackend::Qdldl,
+                BackendArg::Faer => KktBackend::Faer,
+            },
+            ..DesignOptions::default()
+        })
+    }
+}
+
+#[derive(Debug, Args)]
+struct OptimiseArgs {
+    /// A team file (TOML): classes, r, R, dimension, variant. Classes with a `gains`
+    /// table are analysed at those gains; the others are optimised.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    #[command(flatten)]
+    class: ClassArgs,
+    #[command(flatten)]
+    team: TeamArgs,
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+#[derive(Debug, Args)]
+struct AnalyseArgs {
+    /// α: the derivative (velocity) gain of (8), 1/s.
+    #[arg(long, value_name = "1/S")]
+    alpha: f64,
+    /// β: the proportional (position) gain of (8), 1/s².
+    #[arg(long, value_name = "1/S²")]
+    beta: f64,
+    /// λ: the proof's window δ = λ/α. Without it, the λ that suits (α, β) best is
+    /// searched, and if (9) fails for every λ that is proven.
+    #[arg(long)]
+    lambda: Option<f64>,
+    #[command(flatten)]
+    class: ClassArgs,
+    #[command(flatten)]
+    team: TeamArgs,
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Unknown {
+    /// The largest planner speed ρ, m/s (for given μ, Δ, v^d, r, R).
+    PlannerSpeed,
+    /// The least acceleration bound μ, m/s² (for given Δ, v^d, ρ, r, R).
+    AccelBound,
+}
+
+#[derive(Debug, Args)]
+struct InverseArgs {
+    /// What to solve for.
+    #[arg(long, value_enum)]
+    solve_for: Unknown,
+    #[command(flatten)]
+    class: ClassArgs,
+    #[command(flatten)]
+    team: TeamArgs,
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+#[derive(Debug, Args)]
+struct SweepArgs {
+    /// The acceleration bounds μ to design for, m/s², comma-separated.
+    #[arg(long, value_delimiter = ',', value_name = "M/S²,...")]
+    accel_bounds: Vec<f64>,
+    /// Masses m, kg, comma-separated, with μ = thrust/m.
+    #[arg(long, value_delimiter = ',', value_name = "KG,...")]
+    masses: Vec<f64>,
+    /// A range of masses from FROM to TO kg, with --points points.
+    #[arg(long, value_names = ["FROM", "TO"], num_args = 2)]
+    mass_range: Option<Vec<f64>>,
+    /// A range of acceleration bounds from FROM to TO m/s², with --points points.
+    #[arg(long, value_names = ["FROM", "TO"], num_args = 2)]
+    accel_range: Option<Vec<f64>>,
+    /// Points in a range (at least 2).
+    #[arg(long, default_value_t = 10)]
+    points: usize,
+    /// Space range points geometrically instead of evenly.
+    #[arg(long)]
+    log_spacing: bool,
+    /// The force bound c, N, in μ = c/m (the paper's Sec. VI uses 25).
+    #[arg(long, default_value_t = 25.0, value_name = "N")]
+    thrust: f64,
+    #[command(flatten)]
+    class: ClassArgs,
+    #[command(flatten)]
+    team: TeamArgs,
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+/// Runs `tether design`.
+pub fn run(args: DesignArgs) -> Result<Outcome> {
+    match args.command {
+        None => run_optimise(args.optimise),
+        Some(DesignCommand::Optimise(a)) => run_optimise(a),
+        Some(DesignCommand::Analyse(a)) => run_analyse(a),
+        Some(DesignCommand::Inverse(a)) => run_inverse(a),
+        Some(DesignCommand::Sweep(a)) => run_sweep(a),
+    }
+}
+
+fn finite_positive(flag: &str, value: f64, what: &str) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        bail!("invalid `{flag}` = {value}: {what} must be a finite positive number")
+    }
+}
+
+/// A one-class team from flags, when a safety radius is given.
+fn team_from_flags(
+    class: VehicleClass,
+    gains: Option<(f64, f64, Option<f64>)>,
+    team: &TeamArgs,
+) -> Result<Option<Team>> {
+    let Some(r) = team.safety_radius else {
+        if team.sensing_radius.is_some() {
+            bail!("--sensing-radius needs --safety-radius (r, m) to be checked");
+        }
+        return Ok(None);
+    };
+    let dimension = Dimension::try_from(team.dimension)
+        .map_err(|e| anyhow::anyhow!("invalid `--dimension` = {}: {e}", team.dimension))?;
+    let class = TeamClass {
+        name: "class-0".into(),
+        count: 1,
+        vehicle: class,
+        gains,
+    };
+    let team = Team::new(
+        r,
+        team.sensing_radius,
+        dimension,
+        team.variant.into(),
+        vec![class],
+    )
+    .map_err(flag_error)?;
+    Ok(Some(team))
+}
+
+#[derive(Serialize)]
+struct ClassDesignJson<'a> {
+    command: &'a str,
+    class: &'a ClassParams,
+    certified: bool,
+    design: Option<&'a Analysis>,
+    no_design: Option<&'a NoDesign>,
+}
+
+#[derive(Serialize)]
+struct TeamJson<'a> {
+    command: &'a str,
+    certified: bool,
+    team: &'a TeamReport,
+}
+
+fn print_json(value: &impl Serialize) -> Result<()> {
+    println!("{}", serde_json::to_string_pretty(value)?);
+    Ok(())
+}
+
+fn outcome(certified: bool) -> Outcome {
+    if certified {
+        Outcome::Certified
+    } else {
+        Outcome::NotCertified
+    }
+}
+
+fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
+    let opts = a.common.options()?;
+    if let Some(path) = &a.config {
+        if a.class.any() || a.team.safety_radius.is_some() || a.team.sensing_radius.is_some() {
+            bail!(
+                "--config gives the whole team: drop the class and radius flags, or drop --config"
+            );
+        }
+        let team = Team::load(path)?;
+        return report_team("optimise", &team, &opts, a.common.json);
+    }
+    let class = a.class.class(None)?;
+    if let Some(team) = team_from_flags(class, None, &a.team)? {
+        return report_team("optimise", &team, &opts, a.common.json);
+    }
+    let result = optimise(&class, &opts);
+    let (analysis, no_design) = match &result {
+        Ok(d) => (Some(&d.analysis), None),
+        Err(no) => (None, Some(no)),
+    };
+    let certified = analysis.is_some_and(|a| a.verdict.is_certified());
+    if a.common.json {
+        print_json(&ClassDesignJson {
+            command: "optimise",
+            class: class.params(),
+            certified,
+            design: analysis,
+            no_design,
+        })?;
+    } else {
+        print_class_header("Optimal design", "class-0", &class);
+        match &result {
+            Ok(d) => print_analysis(&d.analysis, Some(d)),
+            Err(no) => println!("not certified: {}", no.reason()),
+        }
+        println!("\nGive --safety-radius (and --sensing-radius) for r_p, R_p and the least R.");
+    }
+    Ok(outcome(certified))
+}
+
+fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
+    let opts = a.common.options()?;
+    let class = a.class.class(None)?;
+    finite_positive("--alpha", a.alpha, "the derivative gain α (1/s)")?;
+    finite_positive("--beta", a.beta, "the proportional gain β (1/s²)")?;
+    if let Some(l) = a.lambda {
+        finite_positive("--lambda", l, "the window λ")?;
+    }
+    if let Some(team) = team_from_flags(class, Some((a.alpha, a.beta, a.lambda)), &a.team)? {
+        return report_team("analyse", &team, &opts, a.common.json);
+    }
+    let analysis = match a.lambda {
+        Some(lambda) => analyse(
+            &class,
+            Gains::new(a.alpha, a.beta, lambda).map_err(flag_error)?,
+        ),
+        None => analyse_best_lambda(&class, a.alpha, a.beta, &opts),
+    };
+    let certified = analysis.verdict.is_certified();
+    if a.common.json {
+        print_json(&ClassDesignJson {
+            command: "analyse",
+            class: class.params(),
+            certified,
+            design: Some(&analysis),
+            no_design: None,
+        })?;
+    } else {
+        print_class_header("Analysis of given gains", "class-0", &class);
+        print_analysis(&analysis, None);
+    }
+    Ok(outcome(certified))
+}
+
+fn report_team(command: &str, team: &Team, opts: &DesignOptions, json: bool) -> Result<Outcome> {
+    let report = design_team(team, opts);
+    let certified = report.verdict.is_certified();
+    if json {
+        print_json(&TeamJson {
+            command,
+            certified,
+            team: &report,
+        })?;
+        return Ok(outcome(certified));
+    }
+    for (class, entry) in report.classes.iter().zip(&team.classes) {
+        let title = match class.source {
+            GainSource::Optimal => "Optimal design",
+            GainSource::Given => "Analysis of given gains",
+            GainSource::GivenBestLambda => "Analysis of given gains (best λ)",
+        };
+        print_class_header(title, &class.name, &entry.vehicle);
+        match &class.analysis {
+            Some(a) => print_analysis(a, None),
+            None => println!("not certified: {}", class.verdict.reason().unwrap_or("")),
+        }
+        println!();
+    }
+    print_team(&report);
+    Ok(outcome(certified))
+}
+
+fn print_class_header(title: &str, name: &str, class: &VehicleClass) {
+    let p = class.params();
+    println!(
+        "{title}: class `{name}`\n  μ = {} m/s², Δ = {} m/s², v^d = {} m/s, ρ = {} m/s (ω = {} m/s)\n",
+        p.accel_bound,
+        p.disturbance_bound,
+        p.desired_speed_bound,
+        p.planner_speed,
+        class.virtual_speed_bound()
+    );
+}
+
+fn print_analysis(a: &Analysis, design: Option<&Design>) {
+    let mut t = Table::with_header(&["quantity", "", "value", "unit"]);
+    let g = &a.gains;
+    t.row(&["α", "derivative gain", &num(g.alpha, 7), "1/s"]);
+    t.row(&["β", "proportional gain", &num(g.beta, 7), "1/s²"]);
+    t.row(&["λ", "proof window, δ = λ/α", &num(g.lambda, 7), "-"]);
+    t.row(&["v̄", "speed bound (μ+Δ)/(2α)", &num(a.speed_bound, 7), "m/s"]);
+    t.row(&[
+        "ε̄",
+        "error saturation (μ−Δ)/(2β)",
+        &num(a.error_saturation, 7),
+        "m",
+    ]);
+    t.row(&["ψ", "left side of (9)", &num(a.psi, 9), "m/s²"]);
+    t.row(&["(μ−Δ)/2", "right side of (9)", &num(a.psi_limit, 9), "m/s²"]);
+    t.row(&[
+        "margin",
+        "(μ−Δ)/2 − ψ",
+        &format!(
+            "{} ({} relative)",
+            num(a.margin, 4),
+            num(a.relative_margin, 3)
+        ),
+        "m/s²",
+    ]);
+    t.row(&["ψ/β", "ultimate bound", &num(a.ultimate_bound, 7), "m"]);
+    t.row(&[
+        "(v̄+ω)λ/α",
+        "transient bound",
+        &num(a.transient_bound, 7),
+        "m",
+    ]);
+    if a.verdict.is_certified() {
+        t.row(&["ε", "tracking bound (10)", &num(a.epsilon, 7), "m"]);
+    } else {
+        t.row(&["ε", "(10), NOT a bound: (9) fails", &num(a.epsilon, 7), "m"]);
+    }
+    print!("{}", t.render());
+    if let Some(d) = design {
+        println!(
+            "(λ searched above λ_min = {}, {} geometric programs solved)",
+            num(d.lambda_min, 6),
+            d.solves
+        );
+    }
+    match a.verdict.reason() {
+        None => {
+            println!("verdict: certified, (9) holds (interval check), ‖q − p‖ < ε at all times")
+        }
+        Some(why) => println!("verdict: NOT certified: {why}"),
+    }
+}
+
+fn opt_num(x: Option<f64>, unit: &str) -> String {
+    x.map_or_else(|| "-".to_owned(), |v| format!("{} {unit}", num(v, 7)))
+}
+
+fn print_team(r: &TeamReport) {
+    let variant = match r.variant {
+        Variant::Communicated => "communicated virtual positions",
+        Variant::Sensed => "sensed vehicle positions",
+    };
+    println!(
+        "Team: r = {} m, n = {}, {variant}\n",
+        r.safety_radius, r.dimension
+    );
+    let mut t = Table::with_header(&["quantity", "value"]);
+    t.row(&["max ε", &opt_num(r.max_epsilon, "m")]);
+    t.row(&[
+        "r_p, virtual safety radius",
+        &opt_num(r.virtual_safety_radius, "m"),
+    ]);
+    t.row(&[
+        "least sensing radius (R must exceed)",
+        &opt_num(r.min_sensing_radius, "m"),
+    ]);
+    t.row(&["R, sensing radius", &opt_num(r.sensing_radius, "m")]);
+    t.row(&[
+        "R_p, virtual sensing radius",
+        &opt_num(r.virtual_sensing_radius, "m"),
+    ]);
+    t.row(&["R margin", &opt_num(r.sensing_margin, "m")]);
+    t.row(&[
+        "neighbour bound (Remark 3)",
+        &r.neighbour_bound
+            .map_or("-".into(), |b| format!("{} (≤ {})", num(b, 4), b.floor())),
+    ]);
+    t.row(&["initial spacing at least", &opt_num(r.initial_spacing, "m")]);
+    for (name, v) in &r.initial_speed_bounds {
+        t.row(&[
+            &format!("initial speed of `{name}` at most"),
+            &format!("{} m/s", num(*v, 7)),
+        ]);
+    }
+    print!("{}", t.render());
+    match r.verdict.reason() {
+        None if r.sensing_radius.is_some() => {
+            println!("verdict: CERTIFIED, no two vehicles closer than r")
+        }
+        None => println!(
+            "verdict: CERTIFIED for any R above the least sensing radius (give --sensing-radius to check one)"
+        ),
+        Some(why) => println!("verdict: NOT certified: {why}"),
+    }
+}
+
+#[derive(Serialize)]
+struct InverseJson<'a> {
+    command: &'a str,
+    solve_for: &'a str,
+    certified: bool,
+    result: Option<&'a InverseResult>,
+    no_design: Option<&'a NoDesign>,
+}
+
+fn run_inverse(a: InverseArgs) -> Result<Outcome> {
+    let opts = a.common.options()?;
+    let (flag, name) = match a.solve_for {
+        Unknown::PlannerSpeed => ("--planner-speed", "planner-speed"),
+        Unknown::AccelBound => ("--accel-bound", "accel-bound"),
+    };
+    let given = match a.solve_for {
+        Unknown::PlannerSpeed => a.class.planner_speed,
+        Unknown::AccelBound => a.class.accel_bound,
+    };
+    if given.is_some() {
+        bail!("{flag} is the unknown of `--solve-for {name}`: leave it out");
+    }
+    let class = a.class.class(Some(flag))?;
+    let r = a
+        .team
+        .safety_radius
+        .context("--safety-radius (r, m) is required for inverse design")?;
+    let big_r = a
+        .team
+        .sensing_radius
+        .context("--sensing-radius (R, m) is required for inverse design")?;
+    finite_positive("--safety-radius", r, "the safety radius r (m)")?;
+    if !(big_r.is_finite() && big_r > r) {
+        bail!("invalid `--sensing-radius` = {big_r}: R must be finite and exceed r = {r} m");
+    }
+    let variant: Variant = a.team.variant.into();
+    let result = match a.solve_for {
+        Unknown::PlannerSpeed => max_planner_speed(&class, r, big_r, variant, &opts),
+        Unknown::AccelBound => min_accel_bound(&class, r, big_r, variant, &opts),
+    };
+    let certified = result.is_ok();
+    if a.common.json {
+        print_json(&InverseJson {
+            command: "inverse",
+            solve_for: name,
+            certified,
+            result: result.as_ref().ok(),
+            no_design: result.as_ref().err(),
+        })?;
+        return Ok(outcome(certified));
+    }
+    match &result {
+        Ok(res) => {
+            let (what, unit) = match a.solve_for {
+                Unknown::PlannerSpeed => ("largest planner speed ρ", "m/s"),
+                Unknown::AccelBound => ("least acceleration bound μ", "m/s²"),
+            };
+            println!(
+                "{what}: {} {unit} (the exact limit lies in [{}, {}])",
+                num(res.value, 9),
+                num(res.limit_bracket.0, 9),
+                num(res.limit_bracket.1, 9)
+            );
+            println!(
+                "with r = {r} m, R = {big_r} m: R exceeds the least sensing radius by {} m\n",
+                num(res.sensing_margin, 4)
+            );
+            let c = match a.solve_for {
+                Unknown::PlannerSpeed => class.with_planner_speed(res.value),
+                Unknown::AccelBound => class.with_accel_bound(res.value),
+            }
+            .map_err(flag_error)?;
+            print_class_header("Optimal design at that value", "class-0", &c);
+            print_analysis(&res.design.analysis, Some(&res.design));
+        }
+        Err(no) => println!("not certified: {}", no.reason()),
+    }
+    Ok(outcome(certified))
+}
+
+fn range(flag: &str, ends: &[f64], points: usize, log: bool) -> Result<Vec<f64>> {
+    let (a, b) = (ends[0], ends[1]);
+    if !(a.is_finite() && b.is_finite() && a > 0.0 && b > 0.0) {
+        bail!("invalid `{flag}` = {a} {b}: both ends must be finite and positive");
+    }
+    if points < 2 {
+        bail!("invalid `--points` = {points}: a range needs at least 2 points");
+    }
+    let step = |k: usize| k as f64 / (points - 1) as f64;
+    Ok((0..points)
+        .map(|k| {
+            if log {
+                (a.ln() + (b.ln() - a.ln()) * step(k)).exp()
+            } else {
+                a + (b - a) * step(k)
+            }
+        })
+        .collect())
+}
+
+#[derive(Serialize)]
+struct SweepJson<'a> {
+    command: &'a str,
+    class: &'a ClassParams,
+    safety_radius: Option<f64>,
+    rows: &'a [SweepRow],
+}
+
+fn run_sweep(a: SweepArgs) -> Result<Outcome> {
+    let opts = a.common.options()?;
+    if a.class.accel_bound.is_some() {
+        bail!(
+            "--accel-bound is what a sweep varies: use --accel-bounds, --accel-range, --masses or --mass-range"
+        );
+    }
+    let class = a.class.class(Some("--accel-bound"))?;
+    let sources = usize::from(!a.accel_bounds.is_empty())
+        + usize::from(!a.masses.is_empty())
+        + usize::from(a.mass_range.is_some())
+        + usize::from(a.accel_range.is_some());
+    if sources != 1 {
+        bail!("give exactly one of --accel-bounds, --accel-range, --masses, --mass-range");
+    }
+    finite_positive("--thrust", a.thrust, "the force bound c (N)")?;
+    let axis = if let Some(ends) = &a.mass_range {
+        SweepAxis::Mass {
+            thrust: a.thrust,
+            masses: range("--mass-range", ends, a.points, a.log_spacing)?,
+        }
+    } else if let Some(ends) = &a.accel_range {
+        SweepAxis::AccelBound(range("--accel-range", ends, a.points, a.log_spacing)?)
+    } else if !a.masses.is_empty() {
+        for &m in &a.masses {
+            finite_positive("--masses", m, "every mass (kg)")?;
+        }
+        SweepAxis::Mass {
+            thrust: a.thrust,
+            masses: a.masses.clone(),
+        }
+    } else {
+        SweepAxis::AccelBound(a.accel_bounds.clone())
+    };
+    if let Some(r) = a.team.safety_radius {
+        finite_positive("--safety-radius", r, "the safety radius r (m)")?;
+    }
+    let variant: Variant = a.team.variant.into();
+    let rows = sweep(&class, &axis, a.team.safety_radius, variant, &opts);
+    let certified = rows.iter().all(|r| r.epsilon.is_some());
+    if a.common.json {
+        print_json(&SweepJson {
+            command: "sweep",
+            class: class.params(),
+            safety_radius: a.team.safety_radius,
+            rows: &rows,
+        })?;
+        return Ok(outcome(certified));
+    }
+    let mut t = Table::with_header(&[
+        "m (kg)",
+        "μ (m/s²)",
+        "α (1/s)",
+        "β (1/s²)",
+        "λ",
+        "v̄ (m/s)",
+        "ε* (m)",
+        "least R (m)",
+    ]);
+    for row in &rows {
+        let g = row.gains;
+        let cell = |x: Option<f64>| x.map_or("-".to_owned(), |v| num(v, 6));
+        t.row(&[
+            cell(row.mass),
+            num(row.accel_bound, 6),
+            cell(g.map(|g| g.alpha)),
+            cell(g.map(|g| g.beta)),
+            cell(g.map(|g| g.lambda)),
+            cell(row.speed_bound),
+            row.epsilon.map_or_else(|| "none".to_owned(), |v| num(v, 6)),
+            cell(row.min_sensing_radius),
+        ]);
+    }
+    print!("{}", t.render());
+    for row in rows.iter().filter(|r| r.reason.is_some()) {
+        println!(
+            "μ = {}: no design: {}",
+            row.accel_bound,
+            row.reason.as_deref().unwrap_or("")
+        );
+    }
+    if a.team.safety_radius.is_none() {
+        println!("(give --safety-radius for the least certified sensing radius, r + 4ε*)");
+    }
+    Ok(outcome(certified))
+}
