@@ -37,7 +37,11 @@ Verdicts are sound: (9) is checked with outward-rounded interval arithmetic and 
 
 /// Arguments of `tether design`.
 #[derive(Debug, Args)]
-#[command(args_conflicts_with_subcommands = true, after_long_help = QUANTITIES)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    allow_negative_numbers = true,
+    after_long_help = QUANTITIES
+)]
 pub struct DesignArgs {
     #[command(subcommand)]
     command: Option<DesignCommand>,
@@ -49,18 +53,18 @@ pub struct DesignArgs {
 #[derive(Debug, Subcommand)]
 enum DesignCommand {
     /// The gains (α, β, λ) that minimise ε subject to (9) (the default).
-    #[command(after_long_help = QUANTITIES)]
+    #[command(allow_negative_numbers = true, after_long_help = QUANTITIES)]
     Optimise(OptimiseArgs),
     /// Prop. 3 for given gains: v̄, ε̄, ψ, the margin of (9), ε and a verdict.
-    #[command(after_long_help = QUANTITIES)]
+    #[command(allow_negative_numbers = true, after_long_help = QUANTITIES)]
     Analyse(AnalyseArgs),
     /// The fastest planner speed ρ, or the least acceleration bound μ, for which an
     /// optimal design certifies the sensing radius R.
-    #[command(after_long_help = QUANTITIES)]
+    #[command(allow_negative_numbers = true, after_long_help = QUANTITIES)]
     Inverse(InverseArgs),
     /// ε* and the least sensing radius over a range of μ or of mass (μ = thrust/m):
     /// the Prop. 3 line of the paper's Fig. 5.
-    #[command(after_long_help = QUANTITIES)]
+    #[command(allow_negative_numbers = true, after_long_help = QUANTITIES)]
     Sweep(SweepArgs),
 }
 
@@ -178,11 +182,11 @@ impl From<VariantArg> for Variant {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
 enum BackendArg {
-    /// clarabel's own sparse LDLᵀ (fastest on these tiny programs).
-    #[default]
-    Qdldl,
     /// faer's sparse LDLᵀ.
+    #[default]
     Faer,
+    /// clarabel's own sparse LDLᵀ (slightly faster on these tiny programs).
+    Qdldl,
 }
 
 /// Flags every design command shares.
@@ -195,7 +199,7 @@ struct CommonArgs {
     #[arg(long, default_value_t = 1e-6, value_name = "FRACTION")]
     margin: f64,
     /// clarabel's linear-system backend.
-    #[arg(long, value_enum, default_value_t = BackendArg::Qdldl)]
+    #[arg(long, value_enum, default_value_t = BackendArg::Faer)]
     backend: BackendArg,
 }
 

@@ -1,1 +1,63 @@
-fn main() {}
+//! Benchmarks of the design kernels: one Prop. 3 analysis, one optimal design
+//! (about 30 geometric programs), and a 100-point sweep.
+
+// criterion_group! generates an undocumented public function.
+#![allow(missing_docs)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use tether_design::{
+    ClassParams, DesignOptions, Gains, KktBackend, SweepAxis, Variant, VehicleClass, analyse,
+    optimise, sweep,
+};
+
+fn class() -> VehicleClass {
+    VehicleClass::new(
+        ClassParams {
+            accel_bound: 12.5,
+            disturbance_bound: 0.5,
+            desired_speed_bound: 0.0,
+            planner_speed: 0.5,
+            sigma: 1.0,
+            gamma: 0.05,
+        },
+        "",
+    )
+    .expect("valid class")
+}
+
+fn benches(c: &mut Criterion) {
+    let class = class();
+    let gains = Gains::new(8.0, 12.0, 3.1).expect("valid gains");
+    c.bench_function("analyse", |b| b.iter(|| analyse(black_box(&class), gains)));
+    for (name, backend) in [
+        ("optimise/faer", KktBackend::Faer),
+        ("optimise/qdldl", KktBackend::Qdldl),
+    ] {
+        let opts = DesignOptions {
+            backend,
+            ..DesignOptions::default()
+        };
+        c.bench_function(name, |b| b.iter(|| optimise(black_box(&class), &opts)));
+    }
+    let axis = SweepAxis::AccelBound((1..=100).map(|k| 2.0 + k as f64).collect());
+    let opts = DesignOptions::default();
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(10);
+    group.bench_function("100 designs", |b| {
+        b.iter(|| {
+            sweep(
+                black_box(&class),
+                &axis,
+                Some(0.3),
+                Variant::Communicated,
+                &opts,
+            )
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(design, benches);
+criterion_main!(design);

@@ -22,11 +22,12 @@ use crate::params::VehicleClass;
 /// The linear-system backend of clarabel's interior-point iterations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum KktBackend {
-    /// clarabel's built-in sparse LDLᵀ (fastest on these tiny systems).
+    /// faer's sparse LDLᵀ (clarabel's `faer-sparse` feature), the default.
     #[default]
-    Qdldl,
-    /// faer's sparse LDLᵀ (clarabel's `faer-sparse` feature).
     Faer,
+    /// clarabel's built-in sparse LDLᵀ (about 10 % faster on these tiny systems;
+    /// results agree to about 1e-8 relative).
+    Qdldl,
 }
 
 /// The optimum of the fixed-λ problem.
@@ -56,7 +57,8 @@ fn posynomials(class: &VehicleClass, lambda: Real, margin: Real) -> Option<[Vec<
     let d = -(-lambda).exp_m1();
     let k = 1.0 - lambda * e / d;
     let b = target - delta - c_v * e / d;
-    if !(b > 0.0) || !(k > 0.0) {
+    // NaN-safe: a NaN b or k also ends here.
+    if b.is_nan() || k.is_nan() || b <= 0.0 || k <= 0.0 {
         return None;
     }
     let t = |coef: Real, g: [Real; 3]| Term { coef, g };

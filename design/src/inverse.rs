@@ -44,7 +44,7 @@ fn fits(
     let need = (point(safety_radius)
         + point(variant.sensing_inflation()) * point(design.analysis.epsilon))
     .sup();
-    (need < sensing_radius).then(|| (design, sensing_radius - need))
+    (need < sensing_radius).then_some((design, sensing_radius - need))
 }
 
 fn check_radii(safety_radius: Real, sensing_radius: Real) -> Result<(), NoDesign> {

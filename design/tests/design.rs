@@ -232,7 +232,7 @@ fn psi_matches_the_proofs_integrals_by_quadrature() {
                 ((quad - closed) / closed).abs() < 1e-11,
                 "Φ: {quad} vs {closed}"
             );
-            let psi = g.alpha * (omega + quad) / (1.0 - (-lambda as f64).exp());
+            let psi = g.alpha * (omega + quad) / (1.0 - (-lambda).exp());
             let a = analyse(&c, g);
             assert!(((a.psi - psi) / psi).abs() < 1e-10, "ψ: {} vs {psi}", a.psi);
             let v_bar = (mu + delta) / (2.0 * alpha);
