@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod design_cmd;
+mod sim_cmd;
 mod table;
 
 /// Verified design and analysis of two-layer decentralized collision avoidance.
@@ -31,7 +32,10 @@ struct Cli {
 enum Command {
     /// Gain design: the gains that minimise ε, the radii they need, inverse design
     /// and sweeps (Prop. 3 and Remark 3 of the paper).
-    Design(design_cmd::DesignArgs),
+    Design(Box<design_cmd::DesignArgs>),
+    /// Simulate a scenario under the two-layer controller or the paper's baseline, and
+    /// report distances, bounds, arrivals, deadlocks and violations.
+    Sim(sim_cmd::SimArgs),
 }
 
 /// What a command concluded; `main` turns it into the exit code.
@@ -46,7 +50,8 @@ pub enum Outcome {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Design(args) => design_cmd::run(args),
+        Command::Design(args) => design_cmd::run(*args),
+        Command::Sim(args) => sim_cmd::run(args),
     };
     match result {
         Ok(Outcome::Certified) => ExitCode::SUCCESS,

@@ -1,0 +1,3 @@
+//! Benchmarks of the simulation step.
+#![allow(missing_docs)]
+fn main() {}

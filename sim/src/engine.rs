@@ -1,0 +1,743 @@
+//! The time-stepping engine: one control period at a time.
+//!
+//! Per period `[t, t + h]` (two-layer controller):
+//!
+//! 1. **tracker**: every vehicle's input (8) from its state at `t`, held over the
+//!    period (zero-order hold), and its disturbance, sampled at `t` and held;
+//! 2. **neighbours**: the pairs of virtual agents closer than `R_p + 2ω_max h` (the
+//!    only pairs that can interact during the period), grouped into islands;
+//! 3. **planner**: each island integrates (7) over the period with its own adaptive
+//!    substeps (explicit midpoint with an embedded Euler error estimate, and a
+//!    barrier check that no pair's straight-line motion comes within r_p); agents
+//!    in no island integrate alone;
+//! 4. **dynamics**: the exact solution of `q̈ = u + d` for constant `u + d`;
+//! 5. **metrics**: distances, bounds, arrivals, stalls, violations.
+//!
+//! Everything that runs in parallel (tracker, islands, lone agents, pair search)
+//! writes only its own outputs and sums in a fixed order, so results are the same
+//! bit for bit whatever the thread count.
+
+use rayon::prelude::*;
+
+use crate::controllers::{
+    BaselineLaw, PlannerGains, TrackerGains, barrier_gradient, baseline_input, planner_velocity,
+    tracker_input,
+};
+use crate::disturbance::Disturbance;
+use crate::islands::Islands;
+use crate::metrics::{Metrics, RunReport, Violation};
+use crate::neighbours::{NeighbourGrid, Pair};
+use crate::potential::segment_min_distance2;
+use crate::trajectory::Trajectory;
+use crate::{Real, Vector};
+
+/// One vehicle class as the simulator sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClassModel {
+    /// A name for reports.
+    pub name: String,
+    /// μ, m/s².
+    pub accel_bound: Real,
+    /// Δ, m/s².
+    pub disturbance_bound: Real,
+    /// The tracker (8).
+    pub tracker: TrackerGains,
+    /// The planner (7).
+    pub planner: PlannerGains,
+    /// The tracking bound ε that the radii assume, m.
+    pub epsilon: Real,
+}
+
+/// Which controller runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Controller {
+    /// Planner (7) + tracker (8).
+    TwoLayer,
+    /// The paper's baseline (11).
+    Baseline {
+        /// k_p, 1/s².
+        kp: Real,
+        /// k_v, 1/s.
+        kv: Real,
+    },
+    /// The speed-matched baseline (see [`BaselineLaw::SpeedMatched`]).
+    BaselineMatched {
+        /// k_v, 1/s.
+        kv: Real,
+    },
+}
+
+impl Controller {
+    /// A short name for reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::TwoLayer => "two-layer",
+            Self::Baseline { .. } => "baseline",
+            Self::BaselineMatched { .. } => "baseline-matched",
+        }
+    }
+}
+
+/// Settings of a run, validated by the scenario layer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Simulated time, s.
+    pub duration: Real,
+    /// The control period h (1/rate), s.
+    pub control_step: Real,
+    /// The planner's error tolerance per control period, m.
+    pub planner_tolerance: Real,
+    /// Assumption IV.2: pause a desired trajectory's clock while another virtual
+    /// agent is within R_p.
+    pub pause_clocks: bool,
+    /// The controller.
+    pub controller: Controller,
+    /// r, m.
+    pub safety_radius: Real,
+    /// R, m.
+    pub sensing_radius: Real,
+    /// r_p, m.
+    pub virtual_safety_radius: Real,
+    /// R_p, m.
+    pub virtual_sensing_radius: Real,
+    /// A vehicle has arrived while within this distance of q^d, m.
+    pub arrival_tolerance: Real,
+    /// A vehicle that moved less than `stall_distance` for this long is stalled, s.
+    pub stall_window: Real,
+    /// See `stall_window`, m.
+    pub stall_distance: Real,
+}
+
+/// One vehicle at t = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleInit<const D: usize> {
+    /// Index into the classes.
+    pub class: usize,
+    /// q(0) = p(0), m.
+    pub start: Vector<D>,
+    /// q̇(0), m/s.
+    pub velocity: Vector<D>,
+    /// q^d.
+    pub trajectory: Trajectory<D>,
+}
+
+/// The state of one agent: vehicle and virtual agent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Agent<const D: usize> {
+    /// q, m.
+    pub position: Vector<D>,
+    /// q̇, m/s.
+    pub velocity: Vector<D>,
+    /// p, m.
+    pub virtual_position: Vector<D>,
+    /// τ, the desired trajectory's own clock, s.
+    pub clock: Real,
+    /// The last accepted planner substep, s (the next one starts from it).
+    substep: Real,
+}
+
+/// What an observer sees at each tick.
+pub trait Observer<const D: usize> {
+    /// Called at t = 0 and after every control period, with the inputs applied
+    /// over the period that starts at `t`.
+    fn on_tick(&mut self, t: Real, agents: &[Agent<D>], inputs: &[Vector<D>]);
+}
+
+/// An observer that ignores everything.
+pub struct NoObserver;
+
+impl<const D: usize> Observer<D> for NoObserver {
+    fn on_tick(&mut self, _: Real, _: &[Agent<D>], _: &[Vector<D>]) {}
+}
+
+/// The read-only context the planner needs.
+struct PlannerContext<'a, const D: usize> {
+    trajectories: &'a [Trajectory<D>],
+    class_of: &'a [u32],
+    classes: &'a [ClassModel],
+    inner2: Real,
+    outer2: Real,
+    pause: bool,
+    control_step: Real,
+    tolerance: Real,
+}
+
+/// The result of integrating one island (or one lone agent) over a period.
+struct Advance<const D: usize> {
+    positions: Vec<Vector<D>>,
+    clocks: Vec<Real>,
+    paused: Vec<bool>,
+    speeds: Vec<Real>,
+    substep: Real,
+    substeps: u32,
+    closest: Option<(Real, u32, u32, Real)>,
+}
+
+/// The smallest substep a barrier rejection may reach, as a fraction of h.
+const BARRIER_FLOOR: Real = 1e-10;
+/// Below this fraction of h the error test is waived. The planner's field jumps where
+/// η switches on or off (at R_p) or turns over (at g = 0); a pair can slide along
+/// such a surface (a Filippov sliding mode), where no step size meets an error test.
+/// There the substep stays at this floor (1 µs at 1 kHz), so the chattering it
+/// leaves is below ρ·h_floor ≈ 1e-7 m per substep.
+const ERROR_FLOOR: Real = 1e-3;
+
+impl<const D: usize> PlannerContext<'_, D> {
+    fn gains(&self, i: u32) -> &PlannerGains {
+        &self.classes[self.class_of[i as usize] as usize].planner
+    }
+
+    /// w for every member at positions `p` and clocks `clock`; fills `paused`.
+    #[allow(clippy::too_many_arguments)]
+    fn velocities(
+        &self,
+        members: &[u32],
+        pairs: &[(u32, u32)],
+        p: &[Vector<D>],
+        clock: &[Real],
+        grad: &mut [Vector<D>],
+        in_range: &mut [bool],
+        w: &mut [Vector<D>],
+    ) {
+        grad.fill(Vector::<D>::zeros());
+        in_range.fill(false);
+        for &(a, b) in pairs {
+            let off = p[a as usize] - p[b as usize];
+            if off.norm_squared() < self.outer2 {
+                let g = barrier_gradient(&off, self.inner2, self.outer2);
+                grad[a as usize] += g;
+                grad[b as usize] -= g; // (3): antisymmetric
+                in_range[a as usize] = true;
+                in_range[b as usize] = true;
+            }
+        }
+        for (k, &i) in members.iter().enumerate() {
+            let (goal, mut goal_velocity) = self.trajectories[i as usize].sample(clock[k]);
+            if self.pause && in_range[k] {
+                goal_velocity = Vector::<D>::zeros(); // Assumption IV.2
+            }
+            w[k] = planner_velocity(
+                &p[k],
+                &goal,
+                &goal_velocity,
+                &grad[k],
+                in_range[k],
+                self.gains(i),
+            )
+            .velocity;
+        }
+    }
+
+    /// Whether every pair stays farther than r_p along the straight motion `a → b`;
+    /// returns the first offending pair otherwise.
+    fn barrier_holds(
+        &self,
+        pairs: &[(u32, u32)],
+        a: &[Vector<D>],
+        b: &[Vector<D>],
+    ) -> Result<(), (u32, u32)> {
+        for &(i, j) in pairs {
+            let d0 = a[i as usize] - a[j as usize];
+            let d1 = b[i as usize] - b[j as usize];
+            if segment_min_distance2(&d0, &d1) <= self.inner2 {
+                return Err((i, j));
+            }
+        }
+        Ok(())
+    }
+
+    /// Integrates the members over `[t0, t0 + h]`.
+    fn advance(
+        &self,
+        members: &[u32],
+        pairs: &[(u32, u32)],
+        agents: &[Agent<D>],
+        t0: Real,
+    ) -> Result<Advance<D>, Violation> {
+        let m = members.len();
+        let h_total = self.control_step;
+        let mut p: Vec<Vector<D>> = members
+            .iter()
+            .map(|&i| agents[i as usize].virtual_position)
+            .collect();
+        let mut clock: Vec<Real> = members.iter().map(|&i| agents[i as usize].clock).collect();
+        let mut h = members
+            .iter()
+            .map(|&i| agents[i as usize].substep)
+            .fold(h_total, Real::min);
+        let zero = Vector::<D>::zeros();
+        let (mut grad, mut w0, mut w1) = (vec![zero; m], vec![zero; m], vec![zero; m]);
+        let (mut half, mut next) = (vec![zero; m], vec![zero; m]);
+        let mut half_clock = vec![0.0; m];
+        let (mut range0, mut range1) = (vec![false; m], vec![false; m]);
+        let mut done = 0.0;
+        let mut substeps = 0;
+        let mut closest: Option<(Real, u32, u32, Real)> = None;
+        let mut paused = vec![false; m];
+        while done < h_total {
+            let hs = h.min(h_total - done);
+            self.velocities(members, pairs, &p, &clock, &mut grad, &mut range0, &mut w0);
+            for k in 0..m {
+                half[k] = p[k] + w0[k] * (0.5 * hs);
+                let run = !(self.pause && range0[k]);
+                half_clock[k] = clock[k] + if run { 0.5 * hs } else { 0.0 };
+            }
+            let crossing = self.barrier_holds(pairs, &p, &half).err().or_else(|| {
+                self.velocities(
+                    members,
+                    pairs,
+                    &half,
+                    &half_clock,
+                    &mut grad,
+                    &mut range1,
+                    &mut w1,
+                );
+                for k in 0..m {
+                    next[k] = p[k] + w1[k] * hs; // explicit midpoint
+                }
+                self.barrier_holds(pairs, &p, &next).err()
+            });
+            if let Some((a, b)) = crossing {
+                if hs <= BARRIER_FLOOR * h_total {
+                    let (i, j) = (members[a as usize], members[b as usize]);
+                    return Err(Violation::BarrierCrossing {
+                        vehicles: (i.min(j) as usize, i.max(j) as usize),
+                        time: t0 + done,
+                    });
+                }
+                h = 0.25 * hs;
+                continue;
+            }
+            // The embedded Euler step differs from the midpoint step by (h/2)‖w1 − w0‖.
+            let err = (0..m).map(|k| (w1[k] - w0[k]).norm()).fold(0.0, Real::max) * 0.5 * hs;
+            let allowed = self.tolerance * hs / h_total;
+            if err > allowed && hs > ERROR_FLOOR * h_total {
+                h = hs * (0.9 * allowed / err).max(0.2);
+                continue;
+            }
+            for k in 0..m {
+                p[k] = next[k];
+                let run = !(self.pause && range1[k]);
+                clock[k] = half_clock[k] + if run { 0.5 * hs } else { 0.0 };
+                paused[k] = !run || (self.pause && range0[k]);
+            }
+            done += hs;
+            substeps += 1;
+            for &(a, b) in pairs {
+                let d2 = (p[a as usize] - p[b as usize]).norm_squared();
+                if closest.is_none_or(|c| d2 < c.0) {
+                    closest = Some((d2, members[a as usize], members[b as usize], t0 + done));
+                }
+            }
+            // Grow or shrink for the next substep, but not below the error floor: only a
+            // barrier rejection may go lower.
+            h = if err > 0.0 {
+                hs * (0.9 * allowed / err).clamp(0.2, 2.0)
+            } else {
+                2.0 * hs
+            };
+            h = h.max(ERROR_FLOOR * h_total);
+        }
+        let speeds = w1.iter().map(|w| w.norm()).collect();
+        Ok(Advance {
+            positions: p,
+            clocks: clock,
+            paused,
+            speeds,
+            substep: h.min(h_total),
+            substeps,
+            closest,
+        })
+    }
+}
+
+/// A simulation of one scenario in D dimensions.
+pub struct Simulation<const D: usize> {
+    settings: Settings,
+    classes: Vec<ClassModel>,
+    trajectories: Vec<Trajectory<D>>,
+    class_of: Vec<u32>,
+    disturbance: Disturbance<D>,
+    agents: Vec<Agent<D>>,
+    inputs: Vec<Vector<D>>,
+    accels: Vec<Vector<D>>,
+    time: Real,
+    steps: u64,
+    metrics: Metrics<D>,
+    grid: NeighbourGrid,
+    pairs: Vec<Pair>,
+    islands: Islands,
+    paused: Vec<bool>,
+    planner_speed: Vec<Real>,
+    stall_since: Option<Real>,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// A simulation at t = 0 with `p(0) = q(0)` and every clock at 0.
+    pub fn new(
+        settings: Settings,
+        classes: Vec<ClassModel>,
+        vehicles: Vec<VehicleInit<D>>,
+        disturbance: Disturbance<D>,
+    ) -> Self {
+        let n = vehicles.len();
+        let agents = vehicles
+            .iter()
+            .map(|v| Agent {
+                position: v.start,
+                velocity: v.velocity,
+                virtual_position: v.start,
+                clock: 0.0,
+                substep: settings.control_step,
+            })
+            .collect::<Vec<_>>();
+        let class_of = vehicles.iter().map(|v| v.class as u32).collect();
+        let trajectories: Vec<Trajectory<D>> = vehicles.into_iter().map(|v| v.trajectory).collect();
+        let metrics = Metrics::new(&agents, &trajectories);
+        Self {
+            settings,
+            classes,
+            trajectories,
+            class_of,
+            disturbance,
+            agents,
+            inputs: vec![Vector::<D>::zeros(); n],
+            accels: vec![Vector::<D>::zeros(); n],
+            time: 0.0,
+            steps: 0,
+            metrics,
+            grid: NeighbourGrid::new(),
+            pairs: Vec::new(),
+            islands: Islands::default(),
+            paused: vec![false; n],
+            planner_speed: vec![0.0; n],
+            stall_since: None,
+        }
+    }
+
+    /// The agents' current states.
+    pub fn agents(&self) -> &[Agent<D>] {
+        &self.agents
+    }
+
+    /// The current time, s.
+    pub fn time(&self) -> Real {
+        self.time
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Runs to the end (or to the first fatal violation) and reports.
+    pub fn run(&mut self, observer: &mut impl Observer<D>) -> RunReport {
+        let total = (self.settings.duration / self.settings.control_step).round() as u64;
+        self.record_vehicle_pairs();
+        let mut stopped = None;
+        while self.steps < total {
+            match self.step() {
+                Ok(()) => observer.on_tick(self.time, &self.agents, &self.inputs),
+                Err(reason) => {
+                    stopped = Some(reason);
+                    break;
+                }
+            }
+        }
+        self.metrics.report(
+            &self.settings,
+            &self.classes,
+            &self.class_of,
+            &self.agents,
+            &self.trajectories,
+            self.time,
+            self.steps,
+            stopped,
+        )
+    }
+
+    /// One control period. `Err` ends the run, with the reason.
+    pub fn step(&mut self) -> Result<(), String> {
+        let h = self.settings.control_step;
+        let t = self.time;
+        self.compute_inputs();
+        if let Some(i) =
+            (0..self.agents.len()).find(|&i| !self.inputs[i].iter().all(|x| x.is_finite()))
+        {
+            self.metrics.violation(Violation::NonFinite {
+                vehicle: i,
+                time: t,
+            });
+            return Err(format!("non-finite input for vehicle {i} at t = {t} s"));
+        }
+        if self.settings.controller == Controller::TwoLayer {
+            self.advance_planner()?;
+        }
+        // (1) with u + d held over the period: exact.
+        self.agents
+            .par_iter_mut()
+            .zip(self.accels.par_iter())
+            .for_each(|(a, acc)| {
+                a.position += a.velocity * h + acc * (0.5 * h * h);
+                a.velocity += acc * h;
+            });
+        self.steps += 1;
+        self.time = self.steps as Real * h;
+        if let Some(i) = self.agents.iter().position(|a| {
+            !(a.position
+                .iter()
+                .chain(a.velocity.iter())
+                .chain(a.virtual_position.iter())
+                .all(|x| x.is_finite()))
+        }) {
+            self.metrics.violation(Violation::NonFinite {
+                vehicle: i,
+                time: self.time,
+            });
+            return Err(format!(
+                "non-finite state of vehicle {i} at t = {} s",
+                self.time
+            ));
+        }
+        self.record_vehicle_pairs();
+        self.metrics
+            .after_step(&self.settings, &self.agents, &self.trajectories, self.time);
+        self.check_clock_deadlock()
+    }
+
+    /// Step 1: inputs (ZOH) and disturbances; per-vehicle bound metrics.
+    fn compute_inputs(&mut self) {
+        let t = self.time;
+        let settings = &self.settings;
+        let (classes, class_of, trajectories) = (&self.classes, &self.class_of, &self.trajectories);
+        let disturbance = &self.disturbance;
+        let agents = &self.agents;
+        match settings.controller {
+            Controller::TwoLayer => {
+                self.inputs
+                    .par_iter_mut()
+                    .zip(self.accels.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(i, (u, acc))| {
+                        let a = &agents[i];
+                        let c = &classes[class_of[i] as usize];
+                        *u = tracker_input(
+                            &a.position,
+                            &a.velocity,
+                            &a.virtual_position,
+                            &c.tracker,
+                        );
+                        let d = disturbance.sample(
+                            i,
+                            c.disturbance_bound,
+                            t,
+                            &(a.position - a.virtual_position),
+                        );
+                        *acc = *u + d;
+                    });
+            }
+            Controller::Baseline { .. } | Controller::BaselineMatched { .. } => {
+                // Σ_j ∂A(q_i, q_j, r, R)/∂q_i over the pairs within R, in pair order.
+                let positions: Vec<Vector<D>> = agents.iter().map(|a| a.position).collect();
+                self.grid
+                    .pairs_within(&positions, settings.sensing_radius, &mut self.pairs);
+                let (inner2, outer2) = (
+                    settings.safety_radius.powi(2),
+                    settings.sensing_radius.powi(2),
+                );
+                let mut grad = vec![Vector::<D>::zeros(); agents.len()];
+                for &(i, j) in &self.pairs {
+                    let off = positions[i as usize] - positions[j as usize];
+                    // Inside r the vehicles have collided (recorded by the metrics); the
+                    // paper's formula gives 0 there and so does the baseline.
+                    if off.norm_squared() > inner2 {
+                        let g = barrier_gradient(&off, inner2, outer2);
+                        grad[i as usize] += g;
+                        grad[j as usize] -= g;
+                    }
+                }
+                self.inputs
+                    .par_iter_mut()
+                    .zip(self.accels.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(i, (u, acc))| {
+                        let a = &agents[i];
+                        let c = &classes[class_of[i] as usize];
+                        let (goal, _) = trajectories[i].sample(t);
+                        let law = match settings.controller {
+                            Controller::Baseline { kp, kv } => BaselineLaw::Paper { kp, kv },
+                            Controller::BaselineMatched { kv } => BaselineLaw::SpeedMatched {
+                                kv,
+                                planner_speed: c.planner.planner_speed,
+                                sigma: c.planner.sigma,
+                            },
+                            Controller::TwoLayer => unreachable!("handled above"),
+                        };
+                        *u = baseline_input(
+                            &a.position,
+                            &a.velocity,
+                            &goal,
+                            &grad[i],
+                            &law,
+                            c.accel_bound,
+                        );
+                        let d = disturbance.sample(i, c.disturbance_bound, t, &(a.position - goal));
+                        *acc = *u + d;
+                    });
+            }
+        }
+        self.metrics
+            .record_inputs(&self.settings, classes, class_of, agents, &self.inputs, t);
+    }
+
+    /// Steps 2-3: the planner over one period, island by island.
+    fn advance_planner(&mut self) -> Result<(), String> {
+        let s = &self.settings;
+        let omega_max = self
+            .trajectories
+            .iter()
+            .zip(&self.class_of)
+            .map(|(tr, &c)| tr.speed_bound() + self.classes[c as usize].planner.planner_speed)
+            .fold(0.0, Real::max);
+        let reach = s.virtual_sensing_radius + 2.0 * omega_max * s.control_step;
+        let virtual_positions: Vec<Vector<D>> =
+            self.agents.iter().map(|a| a.virtual_position).collect();
+        self.grid
+            .pairs_within(&virtual_positions, reach, &mut self.pairs);
+        self.islands.build(self.agents.len(), &self.pairs);
+        let ctx = PlannerContext {
+            trajectories: &self.trajectories,
+            class_of: &self.class_of,
+            classes: &self.classes,
+            inner2: s.virtual_safety_radius.powi(2),
+            outer2: s.virtual_sensing_radius.powi(2),
+            pause: s.pause_clocks,
+            control_step: s.control_step,
+            tolerance: s.planner_tolerance,
+        };
+        let t = self.time;
+        let agents = &self.agents;
+        let islands = &self.islands;
+        let results: Vec<Result<Advance<D>, Violation>> = (0..islands.len())
+            .into_par_iter()
+            .map(|k| {
+                let (members, pairs) = islands.island(k);
+                ctx.advance(members, pairs, agents, t)
+            })
+            .collect();
+        // Lone agents: no neighbour can reach them this period.
+        let lone: Vec<(usize, Advance<D>)> = (0..self.agents.len())
+            .into_par_iter()
+            .filter(|&i| !islands.is_linked(i))
+            .map(|i| {
+                let adv = ctx
+                    .advance(&[i as u32], &[], agents, t)
+                    .expect("a lone agent has no barrier to cross");
+                (i, adv)
+            })
+            .collect();
+        for (k, result) in results.into_iter().enumerate() {
+            let adv = match result {
+                Ok(adv) => adv,
+                Err(v) => {
+                    let msg = v.describe();
+                    self.metrics.violation(v);
+                    return Err(msg);
+                }
+            };
+            let (members, _) = self.islands.island(k);
+            for (x, &i) in members.iter().enumerate() {
+                let a = &mut self.agents[i as usize];
+                a.virtual_position = adv.positions[x];
+                a.clock = adv.clocks[x];
+                a.substep = adv.substep;
+                self.paused[i as usize] = adv.paused[x];
+                self.planner_speed[i as usize] = adv.speeds[x];
+            }
+            self.metrics.planner_substeps += u64::from(adv.substeps);
+            if let Some((d2, i, j, time)) = adv.closest {
+                self.metrics
+                    .record_virtual_pair(d2.sqrt(), i as usize, j as usize, time);
+            }
+        }
+        for (i, adv) in lone {
+            let a = &mut self.agents[i];
+            a.virtual_position = adv.positions[0];
+            a.clock = adv.clocks[0];
+            a.substep = adv.substep;
+            self.paused[i] = false;
+            self.planner_speed[i] = adv.speeds[0];
+            self.metrics.planner_substeps += u64::from(adv.substeps);
+        }
+        Ok(())
+    }
+
+    /// Vehicle pairs within R: the least distance and collisions.
+    fn record_vehicle_pairs(&mut self) {
+        let cutoff = self
+            .settings
+            .sensing_radius
+            .max(self.settings.safety_radius);
+        let positions: Vec<Vector<D>> = self.agents.iter().map(|a| a.position).collect();
+        self.grid.pairs_within(&positions, cutoff, &mut self.pairs);
+        for &(i, j) in &self.pairs {
+            let d = (positions[i as usize] - positions[j as usize]).norm();
+            self.metrics
+                .record_vehicle_pair(&self.settings, d, i as usize, j as usize, self.time);
+        }
+        if self.settings.controller == Controller::TwoLayer {
+            let virtual_positions: Vec<Vector<D>> =
+                self.agents.iter().map(|a| a.virtual_position).collect();
+            self.grid.pairs_within(
+                &virtual_positions,
+                self.settings.virtual_sensing_radius,
+                &mut self.pairs,
+            );
+            for &(i, j) in &self.pairs {
+                let d = (virtual_positions[i as usize] - virtual_positions[j as usize]).norm();
+                self.metrics
+                    .record_virtual_pair(d, i as usize, j as usize, self.time);
+            }
+        }
+    }
+
+    /// Assumption IV.2 can stop a team for good: every moving trajectory's clock
+    /// paused and nobody moving. Ends the run once that lasted `stall_window`.
+    fn check_clock_deadlock(&mut self) -> Result<(), String> {
+        if self.settings.controller != Controller::TwoLayer || !self.settings.pause_clocks {
+            return Ok(());
+        }
+        let mut any_moving_trajectory = false;
+        let all_paused = (0..self.agents.len()).all(|i| {
+            if self.trajectories[i].is_moving() {
+                any_moving_trajectory = true;
+                self.paused[i]
+            } else {
+                true
+            }
+        });
+        let still = self.agents.iter().zip(&self.planner_speed).all(|(a, &w)| {
+            w < 1e-3 * self.settings.stall_distance / self.settings.stall_window
+                && a.velocity.norm() < self.settings.stall_distance / self.settings.stall_window
+        });
+        if any_moving_trajectory && all_paused && still {
+            let since = *self.stall_since.get_or_insert(self.time);
+            if self.time - since >= self.settings.stall_window {
+                self.metrics.clock_deadlock = Some(since);
+                return Err(format!(
+                    "every desired trajectory is paused by Assumption IV.2 and nobody moves (since t = {since} s)"
+                ));
+            }
+        } else {
+            self.stall_since = None;
+        }
+        Ok(())
+    }
+}
+
+impl<const D: usize> Agent<D> {
+    /// The agent's class index is kept by the simulation; this is its state only.
+    pub fn tracking_error(&self) -> Real {
+        (self.position - self.virtual_position).norm()
+    }
+}

@@ -1,0 +1,143 @@
+//! Islands: the connected groups of virtual agents that may interact within a step.
+//!
+//! Only an island's own members constrain its step size, so one stiff pair refines
+//! its island alone (as rapier refines its islands of touching bodies).
+
+use crate::neighbours::Pair;
+
+/// Agents grouped into islands, each with the pairs inside it, in a deterministic
+/// order (islands by their least member; members ascending; pairs as given).
+#[derive(Debug, Default, Clone)]
+pub struct Islands {
+    /// For island k, its members are `members[starts[k]..starts[k+1]]`.
+    pub starts: Vec<u32>,
+    /// Member indices, island by island.
+    pub members: Vec<u32>,
+    /// For island k, its pairs (as local member positions) are
+    /// `pairs[pair_starts[k]..pair_starts[k+1]]`.
+    pub pair_starts: Vec<u32>,
+    /// Pairs in local indices.
+    pub pairs: Vec<(u32, u32)>,
+    parent: Vec<u32>,
+    island_of: Vec<u32>,
+    local: Vec<u32>,
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let up = parent[parent[x as usize] as usize];
+        parent[x as usize] = up;
+        x = up;
+    }
+    x
+}
+
+impl Islands {
+    /// Groups `n` agents by the `pairs` that link them; agents in no pair are left
+    /// out (they move alone). Returns whether agent `i` is in an island via
+    /// [`Islands::is_linked`].
+    pub fn build(&mut self, n: usize, pairs: &[Pair]) {
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
+        for &(i, j) in pairs {
+            let (a, b) = (find(&mut self.parent, i), find(&mut self.parent, j));
+            if a != b {
+                // The smaller index becomes the root: deterministic.
+                let (lo, hi) = (a.min(b), a.max(b));
+                self.parent[hi as usize] = lo;
+            }
+        }
+        let mut linked = vec![false; n];
+        for &(i, j) in pairs {
+            linked[i as usize] = true;
+            linked[j as usize] = true;
+        }
+        self.island_of.clear();
+        self.island_of.resize(n, u32::MAX);
+        self.local.clear();
+        self.local.resize(n, u32::MAX);
+        // Count members per island (islands numbered by their root's first appearance).
+        let mut sizes: Vec<u32> = Vec::new();
+        for (i, _) in linked.iter().enumerate().filter(|(_, l)| **l) {
+            let root = find(&mut self.parent, i as u32) as usize;
+            if self.island_of[root] == u32::MAX {
+                self.island_of[root] = sizes.len() as u32;
+                sizes.push(0);
+            }
+            let k = self.island_of[root];
+            self.island_of[i] = k;
+            self.local[i] = sizes[k as usize];
+            sizes[k as usize] += 1;
+        }
+        self.starts.clear();
+        self.starts.push(0);
+        for s in &sizes {
+            let last = *self.starts.last().expect("non-empty");
+            self.starts.push(last + s);
+        }
+        self.members.clear();
+        self.members
+            .resize(*self.starts.last().expect("non-empty") as usize, 0);
+        for (i, _) in linked.iter().enumerate().filter(|(_, l)| **l) {
+            let k = self.island_of[i] as usize;
+            self.members[(self.starts[k] + self.local[i]) as usize] = i as u32;
+        }
+        let mut pair_counts = vec![0u32; sizes.len()];
+        for &(i, _) in pairs {
+            pair_counts[self.island_of[i as usize] as usize] += 1;
+        }
+        self.pair_starts.clear();
+        self.pair_starts.push(0);
+        for c in &pair_counts {
+            let last = *self.pair_starts.last().expect("non-empty");
+            self.pair_starts.push(last + c);
+        }
+        self.pairs.clear();
+        self.pairs.resize(pairs.len(), (0, 0));
+        let mut fill = self.pair_starts.clone();
+        for &(i, j) in pairs {
+            let k = self.island_of[i as usize] as usize;
+            self.pairs[fill[k] as usize] = (self.local[i as usize], self.local[j as usize]);
+            fill[k] += 1;
+        }
+    }
+
+    /// How many islands.
+    pub fn len(&self) -> usize {
+        self.starts.len() - 1
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Whether agent `i` belongs to an island (has a partner).
+    pub fn is_linked(&self, i: usize) -> bool {
+        self.island_of[i] != u32::MAX
+    }
+
+    /// Island k: (members, local pairs).
+    pub fn island(&self, k: usize) -> (&[u32], &[(u32, u32)]) {
+        let m = &self.members[self.starts[k] as usize..self.starts[k + 1] as usize];
+        let p = &self.pairs[self.pair_starts[k] as usize..self.pair_starts[k + 1] as usize];
+        (m, p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chains_form_one_island_and_loners_none() {
+        let mut isl = Islands::default();
+        isl.build(7, &[(0, 3), (3, 5), (1, 2)]);
+        assert_eq!(isl.len(), 2);
+        assert_eq!(isl.island(0).0, &[0, 3, 5]);
+        assert_eq!(isl.island(0).1, &[(0, 1), (1, 2)]);
+        assert_eq!(isl.island(1).0, &[1, 2]);
+        assert_eq!(isl.island(1).1, &[(0, 1)]);
+        assert!(!isl.is_linked(4) && !isl.is_linked(6));
+    }
+}

@@ -1,0 +1,498 @@
+//! The metrics of a run: distances, bounds, arrivals, deadlocks and violations.
+
+use serde::Serialize;
+
+use crate::engine::{Agent, ClassModel, Controller, Settings};
+use crate::trajectory::Trajectory;
+use crate::{Real, Vector};
+
+/// A pair of vehicles at a time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PairAt {
+    /// The distance, m.
+    pub distance: Real,
+    /// The two vehicles (indices, the smaller first).
+    pub vehicles: (usize, usize),
+    /// When, s.
+    pub time: Real,
+}
+
+/// The worst value of a per-vehicle quantity against its bound.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WorstAt {
+    /// Which vehicle.
+    pub vehicle: usize,
+    /// The value.
+    pub value: Real,
+    /// Its bound.
+    pub bound: Real,
+    /// value / bound.
+    pub ratio: Real,
+    /// When, s.
+    pub time: Real,
+}
+
+/// Something that must not happen.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Violation {
+    /// `‖q_i − q_j‖ ≤ r` (first time for the pair).
+    Collision {
+        /// The pair.
+        vehicles: (usize, usize),
+        /// When, s.
+        time: Real,
+        /// The distance, m.
+        distance: Real,
+    },
+    /// The planner could not keep a virtual pair outside r_p (the run stops).
+    BarrierCrossing {
+        /// The pair.
+        vehicles: (usize, usize),
+        /// When, s.
+        time: Real,
+    },
+    /// `‖q − p‖ ≥ ε` (first time for the vehicle).
+    TrackingBound {
+        /// The vehicle.
+        vehicle: usize,
+        /// When, s.
+        time: Real,
+        /// ‖q − p‖, m.
+        error: Real,
+        /// ε, m.
+        epsilon: Real,
+    },
+    /// `‖q̇‖ > v̄` (first time for the vehicle).
+    SpeedBound {
+        /// The vehicle.
+        vehicle: usize,
+        /// When, s.
+        time: Real,
+        /// ‖q̇‖, m/s.
+        speed: Real,
+        /// v̄, m/s.
+        bound: Real,
+    },
+    /// `‖u‖ > μ` (first time for the vehicle).
+    InputBound {
+        /// The vehicle.
+        vehicle: usize,
+        /// When, s.
+        time: Real,
+        /// ‖u‖, m/s².
+        input: Real,
+        /// μ, m/s².
+        bound: Real,
+    },
+    /// A state or input became NaN or infinite (the run stops).
+    NonFinite {
+        /// The vehicle.
+        vehicle: usize,
+        /// When, s.
+        time: Real,
+    },
+}
+
+impl Violation {
+    /// A one-line description.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Collision {
+                vehicles: (i, j),
+                time,
+                distance,
+            } => {
+                format!(
+                    "collision: vehicles {i} and {j} at {distance:.6} m (≤ r) at t = {time:.4} s"
+                )
+            }
+            Self::BarrierCrossing {
+                vehicles: (i, j),
+                time,
+            } => format!(
+                "virtual agents {i} and {j} would cross r_p at t = {time:.6} s: step refinement \
+                 could not keep them outside"
+            ),
+            Self::TrackingBound {
+                vehicle,
+                time,
+                error,
+                epsilon,
+            } => format!(
+                "tracking bound: vehicle {vehicle} at ‖q − p‖ = {error:.6} m ≥ ε = {epsilon:.6} m at t = {time:.4} s"
+            ),
+            Self::SpeedBound {
+                vehicle,
+                time,
+                speed,
+                bound,
+            } => format!(
+                "speed bound: vehicle {vehicle} at ‖q̇‖ = {speed:.6} m/s > v̄ = {bound:.6} m/s at t = {time:.4} s"
+            ),
+            Self::InputBound {
+                vehicle,
+                time,
+                input,
+                bound,
+            } => format!(
+                "input bound: vehicle {vehicle} at ‖u‖ = {input:.6} m/s² > μ = {bound:.6} m/s² at t = {time:.4} s"
+            ),
+            Self::NonFinite { vehicle, time } => {
+                format!("non-finite state or input of vehicle {vehicle} at t = {time:.6} s")
+            }
+        }
+    }
+
+    fn bit(&self) -> u8 {
+        match self {
+            Self::TrackingBound { .. } => 1,
+            Self::SpeedBound { .. } => 2,
+            Self::InputBound { .. } => 4,
+            _ => 0,
+        }
+    }
+}
+
+/// What happened to one vehicle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VehicleReport {
+    /// Its class.
+    pub class: String,
+    /// The time after which it stayed within the arrival tolerance of q^d, s.
+    pub arrival_time: Option<Real>,
+    /// ‖q − q^d‖ at the end, m.
+    pub final_goal_error: Real,
+    /// max ‖q − p‖ over the run (two-layer), m.
+    pub max_tracking_error: Real,
+    /// max ‖q̇‖, m/s.
+    pub max_speed: Real,
+    /// max ‖u‖, m/s².
+    pub max_input: Real,
+    /// Stalled away from q^d at the end.
+    pub deadlocked: bool,
+}
+
+/// The report of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunReport {
+    /// Which controller ran.
+    pub controller: String,
+    /// How many vehicles.
+    pub vehicles_count: usize,
+    /// Simulated time reached, s.
+    pub time: Real,
+    /// Control periods run.
+    pub steps: u64,
+    /// Planner substeps taken, over all islands and lone agents.
+    pub planner_substeps: u64,
+    /// Why the run stopped early, if it did.
+    pub stopped_early: Option<String>,
+    /// The closest two vehicles came (among pairs within R), if any came within R.
+    pub min_vehicle_distance: Option<PairAt>,
+    /// The closest two virtual agents came (two-layer), if any came within R_p.
+    pub min_virtual_distance: Option<PairAt>,
+    /// The worst ‖q − p‖/ε (two-layer).
+    pub worst_tracking: Option<WorstAt>,
+    /// The worst ‖q̇‖/v̄ (two-layer).
+    pub worst_speed: Option<WorstAt>,
+    /// The worst ‖u‖/μ.
+    pub worst_input: Option<WorstAt>,
+    /// How many vehicles ended within the arrival tolerance.
+    pub arrived: usize,
+    /// The latest arrival time, s, if all arrived.
+    pub last_arrival: Option<Real>,
+    /// Vehicles stalled away from q^d at the end.
+    pub deadlocked: Vec<usize>,
+    /// Assumption IV.2 stopped the team (every clock paused, nobody moving) since t.
+    pub clock_deadlock: Option<Real>,
+    /// No collision, no barrier crossing, no non-finite state.
+    pub safe: bool,
+    /// Violations: the first of each kind per vehicle (or pair), at most 1,000 listed.
+    pub violations: Vec<Violation>,
+    /// How many such first violations, listed or not.
+    pub violation_count: u64,
+    /// Per vehicle.
+    pub vehicles: Vec<VehicleReport>,
+}
+
+const MAX_LISTED: usize = 1000;
+
+/// Running metrics.
+pub(crate) struct Metrics<const D: usize> {
+    min_vehicle: Option<PairAt>,
+    min_virtual: Option<PairAt>,
+    max_tracking: Vec<(Real, Real)>,
+    max_speed: Vec<(Real, Real)>,
+    max_input: Vec<(Real, Real)>,
+    arrival: Vec<Option<Real>>,
+    anchor: Vec<Vector<D>>,
+    anchor_time: Vec<Real>,
+    flags: Vec<u8>,
+    collided: std::collections::BTreeSet<(usize, usize)>,
+    violations: Vec<Violation>,
+    violation_count: u64,
+    fatal: bool,
+    pub planner_substeps: u64,
+    pub clock_deadlock: Option<Real>,
+}
+
+impl<const D: usize> Metrics<D> {
+    pub fn new(agents: &[Agent<D>], _trajectories: &[Trajectory<D>]) -> Self {
+        let n = agents.len();
+        Self {
+            min_vehicle: None,
+            min_virtual: None,
+            max_tracking: vec![(0.0, 0.0); n],
+            max_speed: vec![(0.0, 0.0); n],
+            max_input: vec![(0.0, 0.0); n],
+            arrival: vec![None; n],
+            anchor: agents.iter().map(|a| a.position).collect(),
+            anchor_time: vec![0.0; n],
+            flags: vec![0; n],
+            collided: Default::default(),
+            violations: Vec::new(),
+            violation_count: 0,
+            fatal: false,
+            planner_substeps: 0,
+            clock_deadlock: None,
+        }
+    }
+
+    pub fn violation(&mut self, v: Violation) {
+        if matches!(
+            v,
+            Violation::Collision { .. }
+                | Violation::BarrierCrossing { .. }
+                | Violation::NonFinite { .. }
+        ) {
+            self.fatal = true;
+        }
+        self.violation_count += 1;
+        if self.violations.len() < MAX_LISTED {
+            self.violations.push(v);
+        }
+    }
+
+    fn per_vehicle(&mut self, vehicle: usize, v: Violation) {
+        let bit = v.bit();
+        if self.flags[vehicle] & bit == 0 {
+            self.flags[vehicle] |= bit;
+            self.violation(v);
+        }
+    }
+
+    pub fn record_vehicle_pair(
+        &mut self,
+        settings: &Settings,
+        d: Real,
+        i: usize,
+        j: usize,
+        t: Real,
+    ) {
+        if self.min_vehicle.is_none_or(|m| d < m.distance) {
+            self.min_vehicle = Some(PairAt {
+                distance: d,
+                vehicles: (i, j),
+                time: t,
+            });
+        }
+        if d <= settings.safety_radius && self.collided.insert((i, j)) {
+            self.violation(Violation::Collision {
+                vehicles: (i, j),
+                time: t,
+                distance: d,
+            });
+        }
+    }
+
+    pub fn record_virtual_pair(&mut self, d: Real, i: usize, j: usize, t: Real) {
+        let (i, j) = (i.min(j), i.max(j));
+        if self.min_virtual.is_none_or(|m| d < m.distance) {
+            self.min_virtual = Some(PairAt {
+                distance: d,
+                vehicles: (i, j),
+                time: t,
+            });
+        }
+    }
+
+    pub fn record_inputs(
+        &mut self,
+        settings: &Settings,
+        classes: &[ClassModel],
+        class_of: &[u32],
+        agents: &[Agent<D>],
+        inputs: &[Vector<D>],
+        t: Real,
+    ) {
+        let two_layer = settings.controller == Controller::TwoLayer;
+        for (i, (a, u)) in agents.iter().zip(inputs).enumerate() {
+            let c = &classes[class_of[i] as usize];
+            let un = u.norm();
+            if un > self.max_input[i].0 {
+                self.max_input[i] = (un, t);
+            }
+            if un > c.accel_bound * (1.0 + 1e-12) {
+                self.per_vehicle(
+                    i,
+                    Violation::InputBound {
+                        vehicle: i,
+                        time: t,
+                        input: un,
+                        bound: c.accel_bound,
+                    },
+                );
+            }
+            let speed = a.velocity.norm();
+            if speed > self.max_speed[i].0 {
+                self.max_speed[i] = (speed, t);
+            }
+            if !two_layer {
+                continue;
+            }
+            let bound = c.tracker.speed_bound;
+            if speed > bound * (1.0 + 1e-9) {
+                self.per_vehicle(
+                    i,
+                    Violation::SpeedBound {
+                        vehicle: i,
+                        time: t,
+                        speed,
+                        bound,
+                    },
+                );
+            }
+            let err = a.tracking_error();
+            if err > self.max_tracking[i].0 {
+                self.max_tracking[i] = (err, t);
+            }
+            if err >= c.epsilon {
+                self.per_vehicle(
+                    i,
+                    Violation::TrackingBound {
+                        vehicle: i,
+                        time: t,
+                        error: err,
+                        epsilon: c.epsilon,
+                    },
+                );
+            }
+        }
+    }
+
+    fn goal_of(settings: &Settings, a: &Agent<D>, traj: &Trajectory<D>, t: Real) -> Vector<D> {
+        let tau = if settings.controller == Controller::TwoLayer {
+            a.clock
+        } else {
+            t
+        };
+        traj.sample(tau).0
+    }
+
+    pub fn after_step(
+        &mut self,
+        settings: &Settings,
+        agents: &[Agent<D>],
+        trajectories: &[Trajectory<D>],
+        t: Real,
+    ) {
+        for (i, a) in agents.iter().enumerate() {
+            let goal = Self::goal_of(settings, a, &trajectories[i], t);
+            if (a.position - goal).norm() <= settings.arrival_tolerance {
+                if self.arrival[i].is_none() {
+                    self.arrival[i] = Some(t);
+                }
+            } else {
+                self.arrival[i] = None;
+            }
+            if (a.position - self.anchor[i]).norm() > settings.stall_distance {
+                self.anchor[i] = a.position;
+                self.anchor_time[i] = t;
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub fn report(
+        &self,
+        settings: &Settings,
+        classes: &[ClassModel],
+        class_of: &[u32],
+        agents: &[Agent<D>],
+        trajectories: &[Trajectory<D>],
+        time: Real,
+        steps: u64,
+        stopped: Option<String>,
+    ) -> RunReport {
+        let two_layer = settings.controller == Controller::TwoLayer;
+        let worst = |values: &[(Real, Real)], bound: &dyn Fn(usize) -> Real| {
+            values
+                .iter()
+                .enumerate()
+                .map(|(i, &(v, t))| WorstAt {
+                    vehicle: i,
+                    value: v,
+                    bound: bound(i),
+                    ratio: v / bound(i),
+                    time: t,
+                })
+                .max_by(|a, b| a.ratio.total_cmp(&b.ratio).then(b.vehicle.cmp(&a.vehicle)))
+        };
+        let class = |i: usize| &classes[class_of[i] as usize];
+        let vehicles: Vec<VehicleReport> = agents
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let goal = Self::goal_of(settings, a, &trajectories[i], time);
+                let err = (a.position - goal).norm();
+                VehicleReport {
+                    class: class(i).name.clone(),
+                    arrival_time: self.arrival[i],
+                    final_goal_error: err,
+                    max_tracking_error: self.max_tracking[i].0,
+                    max_speed: self.max_speed[i].0,
+                    max_input: self.max_input[i].0,
+                    deadlocked: self.arrival[i].is_none()
+                        && time - self.anchor_time[i] >= settings.stall_window,
+                }
+            })
+            .collect();
+        let arrived = vehicles.iter().filter(|v| v.arrival_time.is_some()).count();
+        RunReport {
+            controller: settings.controller.name().to_owned(),
+            vehicles_count: agents.len(),
+            time,
+            steps,
+            planner_substeps: self.planner_substeps,
+            stopped_early: stopped,
+            min_vehicle_distance: self.min_vehicle,
+            min_virtual_distance: self.min_virtual,
+            worst_tracking: two_layer
+                .then(|| worst(&self.max_tracking, &|i| class(i).epsilon))
+                .flatten(),
+            worst_speed: two_layer
+                .then(|| worst(&self.max_speed, &|i| class(i).tracker.speed_bound))
+                .flatten(),
+            worst_input: worst(&self.max_input, &|i| class(i).accel_bound),
+            arrived,
+            last_arrival: (arrived == agents.len()).then(|| {
+                vehicles
+                    .iter()
+                    .filter_map(|v| v.arrival_time)
+                    .fold(0.0, Real::max)
+            }),
+            deadlocked: vehicles
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.deadlocked)
+                .map(|(i, _)| i)
+                .collect(),
+            clock_deadlock: self.clock_deadlock,
+            safe: !self.fatal,
+            violations: self.violations.clone(),
+            violation_count: self.violation_count,
+            vehicles,
+        }
+    }
+}

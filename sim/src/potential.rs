@@ -1,0 +1,121 @@
+//! The potentials of Sec. II-D: the attractive `T` and the repulsive barrier `A` of (2).
+
+use crate::{Real, Vector};
+
+/// `T(x, y) = ½‖x − y‖²`, m².
+pub fn attractive<const D: usize>(x: &Vector<D>, y: &Vector<D>) -> Real {
+    0.5 * (x - y).norm_squared()
+}
+
+/// The barrier (2) as a function of `s = ‖x − y‖²`, with `a² = inner2 < outer2 = b²`:
+/// `A = (min{0, (s − b²)/(s − a²)})²`, dimensionless.
+///
+/// Edges: 0 for `s ≥ b²`; +∞ for `s ≤ a²`. (The paper's formula gives 0 again inside
+/// `a`; Tether never lets a pair get there, and reports it if it would.)
+pub fn barrier(s: Real, inner2: Real, outer2: Real) -> Real {
+    if s >= outer2 {
+        0.0
+    } else if s <= inner2 {
+        Real::INFINITY
+    } else {
+        let f = (s - outer2) / (s - inner2);
+        f * f
+    }
+}
+
+/// The coefficient `c(s)` of the barrier's gradient, `∂A/∂x = c(s) (x − y)` with
+/// `c(s) = 4(b² − a²)(s − b²)/(s − a²)³` (1/m²), for `a² < s < b²`; 0 for `s ≥ b²`.
+///
+/// The gradient is antisymmetric, `∂A/∂y = −∂A/∂x` (3), since it depends on `x − y`
+/// only through `c(‖x − y‖²)(x − y)`. Domain: `s > a²`; at or below `a²` it returns
+/// −∞ (an infinitely strong pull-back that callers must never integrate).
+pub fn barrier_gradient_coefficient(s: Real, inner2: Real, outer2: Real) -> Real {
+    if s >= outer2 {
+        0.0
+    } else if s <= inner2 {
+        Real::NEG_INFINITY
+    } else {
+        let x = s - inner2;
+        4.0 * (outer2 - inner2) * (s - outer2) / (x * x * x)
+    }
+}
+
+/// The least value of `‖d₀ + θ(d₁ − d₀)‖²` over `θ ∈ [0, 1]`: the closest approach of
+/// a pair whose relative position moves linearly from `d₀` to `d₁` within a step.
+pub fn segment_min_distance2<const D: usize>(d0: &Vector<D>, d1: &Vector<D>) -> Real {
+    let delta = d1 - d0;
+    let dd = delta.norm_squared();
+    if dd == 0.0 {
+        return d0.norm_squared();
+    }
+    let theta = (-d0.dot(&delta) / dd).clamp(0.0, 1.0);
+    (d0 + delta * theta).norm_squared()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn v2(x: Real, y: Real) -> Vector<2> {
+        Vector::<2>::new(x, y)
+    }
+
+    proptest! {
+        #[test]
+        fn the_gradient_matches_finite_differences(
+            x in -1.0f64..1.0, y in -1.0f64..1.0, a in 0.1f64..0.5, width in 0.01f64..0.5,
+            frac in 0.02f64..0.98, angle in 0.0f64..std::f64::consts::TAU,
+        ) {
+            let b = a + width;
+            let d = a + frac * width;
+            let p = v2(x, y);
+            let q = p - v2(d * angle.cos(), d * angle.sin());
+            let c = barrier_gradient_coefficient((p - q).norm_squared(), a * a, b * b);
+            let grad = (p - q) * c;
+            let h = 1e-7 * width * frac.min(1.0 - frac);
+            for k in 0..2 {
+                let mut e = Vector::<2>::zeros();
+                e[k] = h;
+                let fd = (barrier((p + e - q).norm_squared(), a * a, b * b)
+                    - barrier((p - e - q).norm_squared(), a * a, b * b)) / (2.0 * h);
+                let scale = grad.norm().max(1e-8);
+                prop_assert!((fd - grad[k]).abs() <= 1e-4 * scale, "k={k} fd={fd} grad={}", grad[k]);
+            }
+        }
+
+        #[test]
+        fn the_gradient_is_antisymmetric(x in -2.0f64..2.0, y in -2.0f64..2.0, u in -2.0f64..2.0, w in -2.0f64..2.0) {
+            let (p, q) = (v2(x, y), v2(u, w));
+            let (a2, b2) = (0.01, 9.0);
+            prop_assume!((p - q).norm_squared() > a2);
+            let gp = (p - q) * barrier_gradient_coefficient((p - q).norm_squared(), a2, b2);
+            let gq = (q - p) * barrier_gradient_coefficient((q - p).norm_squared(), a2, b2);
+            prop_assert_eq!(gp, -gq);
+        }
+    }
+
+    #[test]
+    fn the_barrier_is_zero_outside_and_infinite_at_the_inner_radius() {
+        assert_eq!(barrier(1.0, 0.25, 1.0), 0.0);
+        assert_eq!(barrier(2.0, 0.25, 1.0), 0.0);
+        assert_eq!(barrier(0.25, 0.25, 1.0), Real::INFINITY);
+        assert!(barrier(0.2500001, 0.25, 1.0) > 1e12);
+        assert_eq!(barrier_gradient_coefficient(1.5, 0.25, 1.0), 0.0);
+        assert!(
+            barrier_gradient_coefficient(0.5, 0.25, 1.0) < 0.0,
+            "points the pull towards the neighbour negative: −g repels"
+        );
+    }
+
+    #[test]
+    fn closest_approach_along_a_segment() {
+        // Passing through the origin: the minimum is zero, though both ends are at 1.
+        let m = segment_min_distance2(&v2(-1.0, 0.0), &v2(1.0, 0.0));
+        assert_eq!(m, 0.0);
+        let m = segment_min_distance2(&v2(-1.0, 0.5), &v2(1.0, 0.5));
+        assert!((m - 0.25).abs() < 1e-15);
+        let m = segment_min_distance2(&v2(2.0, 0.0), &v2(3.0, 0.0));
+        assert_eq!(m, 4.0);
+    }
+}

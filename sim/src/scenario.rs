@@ -1,0 +1,1181 @@
+//! Scenario files: the format, its validation, the standard generated layouts, and
+//! the check of the guarantee's hypotheses before a run.
+//!
+//! A scenario names its classes (gains optimal from the design crate, or given), its
+//! radii (r; R given or certified; the ε behind r_p and R_p: certified, the paper's
+//! rule R = r + 4ε + margin, or given), its vehicles (listed, or generated), a
+//! disturbance, a controller and the time stepping.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use tether_design::{ClassParams, DesignOptions, VehicleClass, analyse_best_lambda, optimise};
+
+use crate::controllers::{PlannerGains, TrackerGains};
+use crate::disturbance::Disturbance;
+use crate::engine::{
+    ClassModel, Controller, NoObserver, Observer, Settings, Simulation, VehicleInit,
+};
+use crate::error::SimError;
+use crate::metrics::RunReport;
+use crate::neighbours::NeighbourGrid;
+use crate::trajectory::{Trajectory, Turn};
+use crate::{Real, Vector};
+
+/// A number, or a rule that computes it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum RadiusChoice {
+    /// Given, m.
+    Value(Real),
+    /// A named rule.
+    Rule(RadiusRule),
+}
+
+/// How R is chosen when not given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RadiusRule {
+    /// R = r + 4 max ε_certified + margin.
+    Certified,
+}
+
+/// Which ε sets r_p = r + 2ε and R_p = R − 2ε.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum EpsilonChoice {
+    /// Given, m.
+    Value(Real),
+    /// A named rule.
+    Rule(EpsilonRule),
+}
+
+/// The named rules for ε.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EpsilonRule {
+    /// The certified ε of each class (Prop. 3 at its gains); r_p, R_p use the max.
+    Certified,
+    /// The paper's Sec. VI rule R = r + 4ε + margin, solved for ε.
+    PaperRule,
+}
+
+fn default_margin() -> Real {
+    0.02
+}
+
+/// The radii of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadiiFile {
+    /// r, m.
+    pub safety: Real,
+    /// R, m, or "certified".
+    pub sensing: RadiusChoice,
+    /// The ε for r_p and R_p: a number, "certified" or "paper-rule". Default certified.
+    #[serde(default = "default_epsilon")]
+    pub epsilon: EpsilonChoice,
+    /// The margin in R = r + 4ε + margin, m (default 0.02, the paper's).
+    #[serde(default = "default_margin")]
+    pub sensing_margin: Real,
+}
+
+fn default_epsilon() -> EpsilonChoice {
+    EpsilonChoice::Rule(EpsilonRule::Certified)
+}
+
+/// A class in a scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassFile {
+    /// Its name, used by vehicles.
+    pub name: String,
+    /// μ, m/s².
+    pub accel_bound: Real,
+    /// Δ, m/s².
+    #[serde(default)]
+    pub disturbance_bound: Real,
+    /// v^d, m/s: every trajectory of the class must respect it.
+    #[serde(default)]
+    pub desired_speed_bound: Real,
+    /// ρ, m/s.
+    pub planner_speed: Real,
+    /// σ, m.
+    #[serde(default = "one")]
+    pub sigma: Real,
+    /// γ, m.
+    #[serde(default = "default_gamma")]
+    pub gamma: Real,
+    /// α, 1/s (with β; both absent: optimal gains).
+    pub alpha: Option<Real>,
+    /// β, 1/s².
+    pub beta: Option<Real>,
+}
+
+fn one() -> Real {
+    1.0
+}
+
+fn default_gamma() -> Real {
+    0.05
+}
+
+/// A desired trajectory in a file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum TrajectoryFile {
+    /// A fixed goal.
+    Goal {
+        /// m.
+        goal: Vec<Real>,
+    },
+    /// A circle in the x–y plane.
+    Circle {
+        /// m.
+        center: Vec<Real>,
+        /// m.
+        radius: Real,
+        /// s.
+        period: Real,
+        /// "ccw" (default) or "cw".
+        #[serde(default)]
+        turn: Turn,
+        /// rad.
+        #[serde(default)]
+        phase: Real,
+    },
+    /// Gerono's lemniscate in the x–y plane.
+    Lemniscate {
+        /// m.
+        center: Vec<Real>,
+        /// Half-width, m.
+        size: Real,
+        /// s.
+        period: Real,
+        /// rad.
+        #[serde(default)]
+        phase: Real,
+    },
+    /// A polyline at constant speed.
+    Waypoints {
+        /// m.
+        points: Vec<Vec<Real>>,
+        /// m/s.
+        speed: Real,
+    },
+}
+
+/// A vehicle in a file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleFile {
+    /// Its class (may be left out when there is one class).
+    pub class: Option<String>,
+    /// q(0), m (default: the trajectory's point at τ = 0).
+    pub start: Option<Vec<Real>>,
+    /// q̇(0), m/s (default 0).
+    pub velocity: Option<Vec<Real>>,
+    /// Shorthand for a fixed-goal trajectory.
+    pub goal: Option<Vec<Real>>,
+    /// The desired trajectory.
+    pub trajectory: Option<TrajectoryFile>,
+}
+
+/// A generated layout.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum GeneratorFile {
+    /// `count` vehicles evenly on a circle (2-D) or a Fibonacci sphere (3-D) of
+    /// `radius`, each going to its antipode.
+    AntipodalCircle {
+        /// How many.
+        count: usize,
+        /// m.
+        radius: Real,
+        /// The class (default: the only one).
+        class: Option<String>,
+    },
+    /// `count` random start/goal pairs in a box of side lengths `size` centred at the
+    /// origin, with starts and goals each at least `min_spacing` apart.
+    RandomPairs {
+        /// How many.
+        count: usize,
+        /// m, one per axis.
+        size: Vec<Real>,
+        /// m.
+        min_spacing: Real,
+        /// The class.
+        class: Option<String>,
+    },
+    /// A `rows × columns (× layers)` grid whose vehicles swap to the mirrored position
+    /// through the centre.
+    GridSwap {
+        /// Rows.
+        rows: usize,
+        /// Columns.
+        columns: usize,
+        /// Layers (3-D only, default 1).
+        #[serde(default = "one_usize")]
+        layers: usize,
+        /// m.
+        spacing: Real,
+        /// The class.
+        class: Option<String>,
+    },
+}
+
+fn one_usize() -> usize {
+    1
+}
+
+/// A disturbance in a file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum DisturbanceFile {
+    /// d = 0.
+    None,
+    /// Constant wind `f Δ u`.
+    Wind {
+        /// f ∈ [0, 1).
+        fraction: Real,
+        /// A non-zero direction.
+        direction: Vec<Real>,
+    },
+    /// Piecewise-constant random draws in the ball of radius `f Δ`.
+    Random {
+        /// f ∈ [0, 1).
+        fraction: Real,
+        /// Hold time, s.
+        period: Real,
+    },
+    /// Sinusoidal gusts `f Δ u sin(2πt/T + φ_i)`.
+    Gusts {
+        /// f ∈ [0, 1).
+        fraction: Real,
+        /// A non-zero direction.
+        direction: Vec<Real>,
+        /// s.
+        period: Real,
+    },
+    /// Always pushing each vehicle away from its virtual agent, at `f Δ`.
+    Adversarial {
+        /// f ∈ [0, 1) (default 0.999).
+        #[serde(default = "adversarial_default")]
+        fraction: Real,
+    },
+}
+
+fn adversarial_default() -> Real {
+    0.999
+}
+
+/// The baseline's gains.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselineFile {
+    /// k_p of (11), 1/s² (default 100).
+    #[serde(default = "default_kp")]
+    pub kp: Real,
+    /// k_v of (11), 1/s (default 60).
+    #[serde(default = "default_kv")]
+    pub kv: Real,
+    /// k_v of the speed-matched variant, 1/s (default 60).
+    #[serde(default = "default_kv")]
+    pub matched_kv: Real,
+}
+
+fn default_kp() -> Real {
+    100.0
+}
+
+fn default_kv() -> Real {
+    60.0
+}
+
+impl Default for BaselineFile {
+    fn default() -> Self {
+        Self {
+            kp: default_kp(),
+            kv: default_kv(),
+            matched_kv: default_kv(),
+        }
+    }
+}
+
+/// The controller named in a file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerName {
+    /// Planner + tracker.
+    #[default]
+    TwoLayer,
+    /// The paper's (11).
+    Baseline,
+    /// The speed-matched baseline.
+    BaselineMatched,
+}
+
+/// A scenario file as written (not yet validated).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// A name.
+    pub name: Option<String>,
+    /// What it shows.
+    pub description: Option<String>,
+    /// 2 or 3.
+    #[serde(default = "two")]
+    pub dimension: u8,
+    /// Simulated time, s.
+    pub duration: Real,
+    /// The controller's rate, Hz (default 1000).
+    #[serde(default = "default_rate")]
+    pub control_rate: Real,
+    /// The planner's error tolerance per control period, m (default 1e-7).
+    #[serde(default = "default_tolerance")]
+    pub planner_tolerance: Real,
+    /// Which controller.
+    #[serde(default)]
+    pub controller: ControllerName,
+    /// Assumption IV.2 (default true). Turning it off voids the guarantee.
+    #[serde(default = "yes")]
+    pub pause_clocks: bool,
+    /// Seed of the random disturbance and generators.
+    #[serde(default)]
+    pub seed: u64,
+    /// Arrival tolerance, m (default 0.05).
+    #[serde(default = "default_arrival")]
+    pub arrival_tolerance: Real,
+    /// Stall window for deadlocks, s (default 2).
+    #[serde(default = "default_stall")]
+    pub stall_window: Real,
+    /// The radii.
+    pub radii: RadiiFile,
+    /// The baseline's gains.
+    #[serde(default)]
+    pub baseline: BaselineFile,
+    /// Classes.
+    #[serde(rename = "class")]
+    pub classes: Vec<ClassFile>,
+    /// The disturbance (default none).
+    pub disturbance: Option<DisturbanceFile>,
+    /// Listed vehicles.
+    #[serde(default, rename = "vehicle")]
+    pub vehicles: Vec<VehicleFile>,
+    /// A generated layout, added after the listed vehicles.
+    pub generator: Option<GeneratorFile>,
+}
+
+fn two() -> u8 {
+    2
+}
+fn default_rate() -> Real {
+    1000.0
+}
+fn default_tolerance() -> Real {
+    1e-7
+}
+fn yes() -> bool {
+    true
+}
+fn default_arrival() -> Real {
+    0.05
+}
+fn default_stall() -> Real {
+    2.0
+}
+
+impl ScenarioFile {
+    /// The controller name for the two-layer controller.
+    pub fn two_layer() -> ControllerName {
+        ControllerName::TwoLayer
+    }
+    /// The controller name for the paper's baseline.
+    pub fn baseline() -> ControllerName {
+        ControllerName::Baseline
+    }
+    /// The controller name for the speed-matched baseline.
+    pub fn baseline_matched() -> ControllerName {
+        ControllerName::BaselineMatched
+    }
+}
+
+/// A parsed scenario file with its path (for messages).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The content.
+    pub file: ScenarioFile,
+}
+
+/// What was found about the guarantee's hypotheses, before running.
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct Hypotheses {
+    /// Hypotheses of Props. 1, 3, 4 that the start violates (the run is refused
+    /// unless forced).
+    pub violations: Vec<String>,
+    /// Why the guarantee does not apply even if the run is safe (radii or gains not
+    /// certified, IV.2 off, baseline).
+    pub not_certified: Vec<String>,
+    /// Whether Props. 3-4 guarantee this run (no violations, nothing uncertified).
+    pub guaranteed: bool,
+    /// The ε behind r_p and R_p, m.
+    pub epsilon: Real,
+    /// r, R, r_p, R_p, m.
+    pub radii: [Real; 4],
+    /// Certified ε per class, when the class's gains are certified, m.
+    pub certified_epsilon: Vec<(String, Option<Real>)>,
+}
+
+/// A scenario ready to run, in its dimension.
+pub enum BuiltScenario {
+    /// n = 2.
+    Two(Simulation<2>),
+    /// n = 3.
+    Three(Simulation<3>),
+}
+
+/// A built scenario with its hypotheses report.
+pub struct SimRun {
+    /// The simulation.
+    pub simulation: BuiltScenario,
+    /// The hypotheses check.
+    pub hypotheses: Hypotheses,
+    /// The scenario's name.
+    pub name: String,
+}
+
+impl SimRun {
+    /// Runs with no observer.
+    pub fn run(&mut self) -> RunReport {
+        match &mut self.simulation {
+            BuiltScenario::Two(s) => s.run(&mut NoObserver),
+            BuiltScenario::Three(s) => s.run(&mut NoObserver),
+        }
+    }
+
+    /// Runs with an observer for either dimension.
+    pub fn run_observed<O: Observer<2> + Observer<3>>(&mut self, observer: &mut O) -> RunReport {
+        match &mut self.simulation {
+            BuiltScenario::Two(s) => s.run(observer),
+            BuiltScenario::Three(s) => s.run(observer),
+        }
+    }
+}
+
+fn finite_positive(field: &str, v: Real, what: &str) -> Result<Real, SimError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(SimError::invalid(
+            field,
+            format!("{what} must be a finite positive number, not {v}"),
+        ))
+    }
+}
+
+fn fraction(field: &str, f: Real) -> Result<Real, SimError> {
+    if f.is_finite() && (0.0..1.0).contains(&f) {
+        Ok(f)
+    } else {
+        Err(SimError::invalid(
+            field,
+            format!("must lie in [0, 1) so that ‖d‖ < Δ strictly, not {f}"),
+        ))
+    }
+}
+
+fn vector<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D>, SimError> {
+    if v.len() != D {
+        return Err(SimError::invalid(
+            field,
+            format!(
+                "needs {D} coordinates (the scenario is {D}-D), got {}",
+                v.len()
+            ),
+        ));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(SimError::invalid(
+            field,
+            format!("coordinates must be finite, got {x}"),
+        ));
+    }
+    Ok(Vector::<D>::from_column_slice(v))
+}
+
+fn direction<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D>, SimError> {
+    let d = vector::<D>(field, v)?;
+    let n = d.norm();
+    if n > 0.0 {
+        Ok(d / n)
+    } else {
+        Err(SimError::invalid(field, "a direction must be non-zero"))
+    }
+}
+
+impl Scenario {
+    /// Parses scenario TOML; `path` names it in errors.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, SimError> {
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| SimError::Parse {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        Ok(Self { file })
+    }
+
+    /// Reads and parses a scenario file.
+    pub fn load(path: &Path) -> Result<Self, SimError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SimError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Validates, designs the gains, generates the layout, checks the hypotheses and
+    /// builds the simulation.
+    pub fn build(&self) -> Result<SimRun, SimError> {
+        match self.file.dimension {
+            2 => build::<2>(&self.file).map(|(s, h)| SimRun {
+                simulation: BuiltScenario::Two(s),
+                hypotheses: h,
+                name: self.name(),
+            }),
+            3 => build::<3>(&self.file).map(|(s, h)| SimRun {
+                simulation: BuiltScenario::Three(s),
+                hypotheses: h,
+                name: self.name(),
+            }),
+            n => Err(SimError::invalid(
+                "dimension",
+                format!("must be 2 or 3, not {n}"),
+            )),
+        }
+    }
+
+    /// The scenario's name.
+    pub fn name(&self) -> String {
+        self.file
+            .name
+            .clone()
+            .unwrap_or_else(|| "scenario".to_owned())
+    }
+}
+
+/// A class resolved: its model plus its certified ε (if its gains are certified).
+struct ResolvedClass {
+    model: ClassModel,
+    params: ClassParams,
+    certified_epsilon: Option<Real>,
+    note: Option<String>,
+}
+
+fn resolve_class(k: usize, c: &ClassFile) -> Result<ResolvedClass, SimError> {
+    let prefix = format!("class[{k}].");
+    let params = ClassParams {
+        accel_bound: c.accel_bound,
+        disturbance_bound: c.disturbance_bound,
+        desired_speed_bound: c.desired_speed_bound,
+        planner_speed: c.planner_speed,
+        sigma: c.sigma,
+        gamma: c.gamma,
+    };
+    let vehicle = VehicleClass::new(params, &prefix)?;
+    let opts = DesignOptions::default();
+    let (alpha, beta, certified_epsilon, note) = match (c.alpha, c.beta) {
+        (None, None) => match optimise(&vehicle, &opts) {
+            Ok(d) if d.analysis.verdict.is_certified() => (
+                d.analysis.gains.alpha,
+                d.analysis.gains.beta,
+                Some(d.analysis.epsilon),
+                None,
+            ),
+            Ok(d) => {
+                return Err(SimError::invalid(
+                    format!("class[{k}]"),
+                    format!(
+                        "no certified optimal gains: {}",
+                        d.analysis.verdict.reason().unwrap_or("")
+                    ),
+                ));
+            }
+            Err(no) => {
+                return Err(SimError::invalid(
+                    format!("class[{k}]"),
+                    format!(
+                        "no optimal gains exist ({}); give alpha and beta to simulate anyway",
+                        no.reason()
+                    ),
+                ));
+            }
+        },
+        (Some(a), Some(b)) => {
+            let a = finite_positive(&format!("{prefix}alpha"), a, "α (1/s)")?;
+            let b = finite_positive(&format!("{prefix}beta"), b, "β (1/s²)")?;
+            let analysis = analyse_best_lambda(&vehicle, a, b, &opts);
+            if analysis.verdict.is_certified() {
+                (a, b, Some(analysis.epsilon), None)
+            } else {
+                let why = analysis.verdict.reason().unwrap_or("").to_owned();
+                (
+                    a,
+                    b,
+                    None,
+                    Some(format!(
+                        "class `{}`: its gains are not certified by Prop. 3: {why}",
+                        c.name
+                    )),
+                )
+            }
+        }
+        _ => {
+            return Err(SimError::invalid(
+                format!("{prefix}alpha"),
+                "give both alpha and beta, or neither (for the optimal gains)",
+            ));
+        }
+    };
+    let model = ClassModel {
+        name: c.name.clone(),
+        accel_bound: c.accel_bound,
+        disturbance_bound: c.disturbance_bound,
+        tracker: TrackerGains::new(alpha, beta, c.accel_bound, c.disturbance_bound),
+        planner: PlannerGains {
+            planner_speed: c.planner_speed,
+            sigma: c.sigma,
+            gamma: c.gamma,
+        },
+        epsilon: Real::NAN, // set once the ε rule is known
+    };
+    Ok(ResolvedClass {
+        model,
+        params,
+        certified_epsilon,
+        note,
+    })
+}
+
+fn class_index(
+    classes: &[ResolvedClass],
+    name: Option<&str>,
+    field: &str,
+) -> Result<usize, SimError> {
+    match name {
+        Some(n) => classes
+            .iter()
+            .position(|c| c.model.name == n)
+            .ok_or_else(|| {
+                let known: Vec<&str> = classes.iter().map(|c| c.model.name.as_str()).collect();
+                SimError::invalid(
+                    field,
+                    format!("no class named `{n}` (classes: {})", known.join(", ")),
+                )
+            }),
+        None if classes.len() == 1 => Ok(0),
+        None => Err(SimError::invalid(field, "several classes exist: name one")),
+    }
+}
+
+fn trajectory<const D: usize>(field: &str, t: &TrajectoryFile) -> Result<Trajectory<D>, SimError> {
+    Ok(match t {
+        TrajectoryFile::Goal { goal } => {
+            Trajectory::Goal(vector::<D>(&format!("{field}.goal"), goal)?)
+        }
+        TrajectoryFile::Circle {
+            center,
+            radius,
+            period,
+            turn,
+            phase,
+        } => Trajectory::Circle {
+            center: vector::<D>(&format!("{field}.center"), center)?,
+            radius: finite_positive(&format!("{field}.radius"), *radius, "the radius (m)")?,
+            period: finite_positive(&format!("{field}.period"), *period, "the period (s)")?,
+            turn: *turn,
+            phase: if phase.is_finite() {
+                *phase
+            } else {
+                return Err(SimError::invalid(
+                    format!("{field}.phase"),
+                    "must be finite",
+                ));
+            },
+        },
+        TrajectoryFile::Lemniscate {
+            center,
+            size,
+            period,
+            phase,
+        } => Trajectory::Lemniscate {
+            center: vector::<D>(&format!("{field}.center"), center)?,
+            size: finite_positive(&format!("{field}.size"), *size, "the size (m)")?,
+            period: finite_positive(&format!("{field}.period"), *period, "the period (s)")?,
+            phase: if phase.is_finite() {
+                *phase
+            } else {
+                return Err(SimError::invalid(
+                    format!("{field}.phase"),
+                    "must be finite",
+                ));
+            },
+        },
+        TrajectoryFile::Waypoints { points, speed } => {
+            if points.is_empty() {
+                return Err(SimError::invalid(
+                    format!("{field}.points"),
+                    "needs at least one point",
+                ));
+            }
+            let points = points
+                .iter()
+                .enumerate()
+                .map(|(k, p)| vector::<D>(&format!("{field}.points[{k}]"), p))
+                .collect::<Result<Vec<_>, _>>()?;
+            Trajectory::Waypoints {
+                points,
+                speed: finite_positive(&format!("{field}.speed"), *speed, "the speed (m/s)")?,
+            }
+        }
+    })
+}
+
+/// The generated vehicles of a layout.
+fn generate<const D: usize>(
+    g: &GeneratorFile,
+    classes: &[ResolvedClass],
+    seed: u64,
+) -> Result<Vec<VehicleInit<D>>, SimError> {
+    use rand::{Rng, SeedableRng};
+    let zero = Vector::<D>::zeros();
+    let goal_vehicle = |class, start: Vector<D>, goal: Vector<D>| VehicleInit {
+        class,
+        start,
+        velocity: zero,
+        trajectory: Trajectory::Goal(goal),
+    };
+    match g {
+        GeneratorFile::AntipodalCircle {
+            count,
+            radius,
+            class,
+        } => {
+            let class = class_index(classes, class.as_deref(), "generator.class")?;
+            let radius = finite_positive("generator.radius", *radius, "the radius (m)")?;
+            if *count < 2 {
+                return Err(SimError::invalid(
+                    "generator.count",
+                    "needs at least 2 vehicles",
+                ));
+            }
+            Ok((0..*count)
+                .map(|k| {
+                    let mut p = zero;
+                    if D == 2 {
+                        let theta = std::f64::consts::TAU * k as Real / *count as Real;
+                        p[0] = radius * theta.cos();
+                        p[1] = radius * theta.sin();
+                    } else {
+                        // Fibonacci sphere.
+                        let z = 1.0 - 2.0 * (k as Real + 0.5) / *count as Real;
+                        let rho = (1.0 - z * z).sqrt();
+                        let theta = k as Real * 2.399_963_229_728_653;
+                        p[0] = radius * rho * theta.cos();
+                        p[1] = radius * rho * theta.sin();
+                        p[2] = radius * z;
+                    }
+                    goal_vehicle(class, p, -p)
+                })
+                .collect())
+        }
+        GeneratorFile::RandomPairs {
+            count,
+            size,
+            min_spacing,
+            class,
+        } => {
+            let class = class_index(classes, class.as_deref(), "generator.class")?;
+            let size = vector::<D>("generator.size", size)?;
+            let spacing =
+                finite_positive("generator.min_spacing", *min_spacing, "the spacing (m)")?;
+            let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed ^ 0x05ee_d0f1_a7e5);
+            let mut draw = |taken: &[Vector<D>]| -> Option<Vector<D>> {
+                for _ in 0..10_000 {
+                    let p = Vector::<D>::from_fn(|k, _| (rng.r#gen::<Real>() - 0.5) * size[k]);
+                    if taken.iter().all(|q| (p - q).norm() >= spacing) {
+                        return Some(p);
+                    }
+                }
+                None
+            };
+            let (mut starts, mut goals) = (Vec::new(), Vec::new());
+            for _ in 0..*count {
+                let s = draw(&starts).ok_or_else(|| {
+                    SimError::invalid(
+                        "generator.count",
+                        "the box is too small for that many vehicles at that spacing",
+                    )
+                })?;
+                starts.push(s);
+                let g = draw(&goals).ok_or_else(|| {
+                    SimError::invalid(
+                        "generator.count",
+                        "the box is too small for that many vehicles at that spacing",
+                    )
+                })?;
+                goals.push(g);
+            }
+            Ok(starts
+                .into_iter()
+                .zip(goals)
+                .map(|(s, g)| goal_vehicle(class, s, g))
+                .collect())
+        }
+        GeneratorFile::GridSwap {
+            rows,
+            columns,
+            layers,
+            spacing,
+            class,
+        } => {
+            let class = class_index(classes, class.as_deref(), "generator.class")?;
+            let spacing = finite_positive("generator.spacing", *spacing, "the spacing (m)")?;
+            let layers = if D == 3 { *layers } else { 1 };
+            if rows * columns * layers < 2 {
+                return Err(SimError::invalid(
+                    "generator.rows",
+                    "needs at least 2 vehicles",
+                ));
+            }
+            let mut out = Vec::new();
+            for l in 0..layers {
+                for r in 0..*rows {
+                    for c in 0..*columns {
+                        let mut p = zero;
+                        p[0] = (c as Real - (*columns as Real - 1.0) / 2.0) * spacing;
+                        p[1] = (r as Real - (*rows as Real - 1.0) / 2.0) * spacing;
+                        if D == 3 {
+                            p[2] = (l as Real - (layers as Real - 1.0) / 2.0) * spacing;
+                        }
+                        out.push(goal_vehicle(class, p, -p));
+                    }
+                }
+            }
+            Ok(out)
+        }
+    }
+}
+
+fn build<const D: usize>(f: &ScenarioFile) -> Result<(Simulation<D>, Hypotheses), SimError> {
+    let duration = finite_positive("duration", f.duration, "the duration (s)")?;
+    let rate = finite_positive("control_rate", f.control_rate, "the control rate (Hz)")?;
+    let tolerance = finite_positive(
+        "planner_tolerance",
+        f.planner_tolerance,
+        "the planner tolerance (m)",
+    )?;
+    let arrival = finite_positive(
+        "arrival_tolerance",
+        f.arrival_tolerance,
+        "the arrival tolerance (m)",
+    )?;
+    let stall = finite_positive("stall_window", f.stall_window, "the stall window (s)")?;
+    let b = &f.baseline;
+    finite_positive("baseline.kp", b.kp, "k_p")?;
+    finite_positive("baseline.kv", b.kv, "k_v")?;
+    finite_positive("baseline.matched_kv", b.matched_kv, "k_v")?;
+    if (duration * rate).round() < 1.0 {
+        return Err(SimError::invalid(
+            "duration",
+            "shorter than one control period",
+        ));
+    }
+    if f.classes.is_empty() {
+        return Err(SimError::invalid(
+            "class",
+            "a scenario needs at least one [[class]]",
+        ));
+    }
+    let mut classes = f
+        .classes
+        .iter()
+        .enumerate()
+        .map(|(k, c)| resolve_class(k, c))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (k, c) in classes.iter().enumerate() {
+        if classes[..k].iter().any(|o| o.model.name == c.model.name) {
+            return Err(SimError::invalid(
+                format!("class[{k}].name"),
+                format!("`{}` is used twice", c.model.name),
+            ));
+        }
+    }
+    let controller = match f.controller {
+        ControllerName::TwoLayer => Controller::TwoLayer,
+        ControllerName::Baseline => Controller::Baseline { kp: b.kp, kv: b.kv },
+        ControllerName::BaselineMatched => Controller::BaselineMatched { kv: b.matched_kv },
+    };
+
+    // Radii.
+    let r = finite_positive("radii.safety", f.radii.safety, "the safety radius r (m)")?;
+    let margin = f.radii.sensing_margin;
+    if !(margin.is_finite() && margin >= 0.0) {
+        return Err(SimError::invalid(
+            "radii.sensing_margin",
+            "must be finite and non-negative (m)",
+        ));
+    }
+    let mut hyp = Hypotheses::default();
+    let certified_max = classes
+        .iter()
+        .map(|c| c.certified_epsilon)
+        .try_fold(0.0, |m: Real, e| e.map(|e| m.max(e)));
+    hyp.certified_epsilon = classes
+        .iter()
+        .map(|c| (c.model.name.clone(), c.certified_epsilon))
+        .collect();
+    let big_r = match f.radii.sensing {
+        RadiusChoice::Value(v) => finite_positive("radii.sensing", v, "the sensing radius R (m)")?,
+        RadiusChoice::Rule(RadiusRule::Certified) => {
+            let e = certified_max.ok_or_else(|| {
+                SimError::invalid(
+                    "radii.sensing",
+                    "\"certified\" needs every class's gains certified",
+                )
+            })?;
+            r + 4.0 * e + margin
+        }
+    };
+    if big_r <= r {
+        return Err(SimError::invalid(
+            "radii.sensing",
+            format!("R = {big_r} m must exceed r = {r} m"),
+        ));
+    }
+    let epsilon = match f.radii.epsilon {
+        EpsilonChoice::Value(e) => finite_positive("radii.epsilon", e, "ε (m)")?,
+        EpsilonChoice::Rule(EpsilonRule::Certified) => certified_max.ok_or_else(|| {
+            SimError::invalid(
+                "radii.epsilon",
+                "\"certified\" needs every class's gains certified: give ε, or \"paper-rule\"",
+            )
+        })?,
+        EpsilonChoice::Rule(EpsilonRule::PaperRule) => {
+            let e = (big_r - r - margin) / 4.0;
+            if e.is_nan() || e <= 0.0 {
+                return Err(SimError::invalid(
+                    "radii.epsilon",
+                    format!("the paper's rule R = r + 4ε + {margin} gives ε = {e} ≤ 0"),
+                ));
+            }
+            e
+        }
+    };
+    let (rp, big_rp) = (r + 2.0 * epsilon, big_r - 2.0 * epsilon);
+    if controller == Controller::TwoLayer && big_rp <= rp {
+        return Err(SimError::invalid(
+            "radii",
+            format!("R_p = R − 2ε = {big_rp} m must exceed r_p = r + 2ε = {rp} m (R > r + 4ε)"),
+        ));
+    }
+    hyp.epsilon = epsilon;
+    hyp.radii = [r, big_r, rp, big_rp];
+    for c in &mut classes {
+        c.model.epsilon = match f.radii.epsilon {
+            EpsilonChoice::Rule(EpsilonRule::Certified) => {
+                c.certified_epsilon.expect("checked above")
+            }
+            _ => epsilon,
+        };
+    }
+
+    // Vehicles.
+    let mut vehicles = Vec::new();
+    for (k, v) in f.vehicles.iter().enumerate() {
+        let field = format!("vehicle[{k}]");
+        let class = class_index(&classes, v.class.as_deref(), &format!("{field}.class"))?;
+        let traj = match (&v.goal, &v.trajectory) {
+            (Some(g), None) => Trajectory::Goal(vector::<D>(&format!("{field}.goal"), g)?),
+            (None, Some(t)) => trajectory::<D>(&format!("{field}.trajectory"), t)?,
+            _ => {
+                return Err(SimError::invalid(
+                    &field,
+                    "give exactly one of `goal` and `trajectory`",
+                ));
+            }
+        };
+        let start = match &v.start {
+            Some(s) => vector::<D>(&format!("{field}.start"), s)?,
+            None => traj.sample(0.0).0,
+        };
+        let velocity = match &v.velocity {
+            Some(s) => vector::<D>(&format!("{field}.velocity"), s)?,
+            None => Vector::<D>::zeros(),
+        };
+        vehicles.push(VehicleInit {
+            class,
+            start,
+            velocity,
+            trajectory: traj,
+        });
+    }
+    if let Some(g) = &f.generator {
+        vehicles.extend(generate::<D>(g, &classes, f.seed)?);
+    }
+    if vehicles.is_empty() {
+        return Err(SimError::invalid(
+            "vehicle",
+            "a scenario needs vehicles: [[vehicle]] tables or a [generator]",
+        ));
+    }
+
+    // Disturbance.
+    let disturbance = match f.disturbance.as_ref().unwrap_or(&DisturbanceFile::None) {
+        DisturbanceFile::None => Disturbance::None,
+        DisturbanceFile::Wind {
+            fraction: fr,
+            direction: d,
+        } => Disturbance::Wind {
+            fraction: fraction("disturbance.fraction", *fr)?,
+            direction: direction::<D>("disturbance.direction", d)?,
+        },
+        DisturbanceFile::Random {
+            fraction: fr,
+            period,
+        } => Disturbance::Random {
+            fraction: fraction("disturbance.fraction", *fr)?,
+            period: finite_positive("disturbance.period", *period, "the hold time (s)")?,
+            seed: f.seed,
+        },
+        DisturbanceFile::Gusts {
+            fraction: fr,
+            direction: d,
+            period,
+        } => Disturbance::Gusts {
+            fraction: fraction("disturbance.fraction", *fr)?,
+            direction: direction::<D>("disturbance.direction", d)?,
+            period: finite_positive("disturbance.period", *period, "the period (s)")?,
+        },
+        DisturbanceFile::Adversarial { fraction: fr } => Disturbance::Adversarial {
+            fraction: fraction("disturbance.fraction", *fr)?,
+        },
+    };
+
+    check_hypotheses(f, &classes, &vehicles, controller, &mut hyp)?;
+    let settings = Settings {
+        duration,
+        control_step: 1.0 / rate,
+        planner_tolerance: tolerance,
+        pause_clocks: f.pause_clocks,
+        controller,
+        safety_radius: r,
+        sensing_radius: big_r,
+        virtual_safety_radius: rp,
+        virtual_sensing_radius: big_rp,
+        arrival_tolerance: arrival,
+        stall_window: stall,
+        stall_distance: 0.01,
+    };
+    let models = classes.into_iter().map(|c| c.model).collect();
+    Ok((
+        Simulation::new(settings, models, vehicles, disturbance),
+        hyp,
+    ))
+}
+
+/// The start checks: collisions at t = 0 are errors; the hypotheses of Props. 1 and
+/// 4 (spacing, initial speed, v^d) are reported; so is everything that voids the
+/// guarantee.
+fn check_hypotheses<const D: usize>(
+    f: &ScenarioFile,
+    classes: &[ResolvedClass],
+    vehicles: &[VehicleInit<D>],
+    controller: Controller,
+    hyp: &mut Hypotheses,
+) -> Result<(), SimError> {
+    let [r, big_r, rp, _] = hyp.radii;
+    let eps = hyp.epsilon;
+    let starts: Vec<Vector<D>> = vehicles.iter().map(|v| v.start).collect();
+    let need = rp + 2.0 * eps;
+    let mut pairs = Vec::new();
+    NeighbourGrid::new().pairs_within(&starts, need.max(r), &mut pairs);
+    pairs.sort_unstable();
+    for &(i, j) in &pairs {
+        let d = (starts[i as usize] - starts[j as usize]).norm();
+        if d <= r {
+            return Err(SimError::invalid(
+                format!("vehicle[{i}].start"),
+                format!("vehicles {i} and {j} start {d} m apart, a collision at t = 0 (r = {r} m)"),
+            ));
+        }
+        if controller == Controller::TwoLayer && d <= rp {
+            return Err(SimError::invalid(
+                format!("vehicle[{i}].start"),
+                format!(
+                    "vehicles {i} and {j} start {d} m apart, inside r_p = {rp} m where the barrier is undefined"
+                ),
+            ));
+        }
+        if controller == Controller::TwoLayer && hyp.violations.len() < 20 {
+            hyp.violations.push(format!(
+                "Prop. 4: vehicles {i} and {j} start {d:.6} m apart, less than r_p + 2ε = {need:.6} m"
+            ));
+        }
+    }
+    if controller == Controller::TwoLayer {
+        for (i, v) in vehicles.iter().enumerate() {
+            let c = &classes[v.class];
+            let bound = c.model.tracker.speed_bound;
+            if v.velocity.norm() > bound {
+                hyp.violations.push(format!(
+                    "Prop. 1: vehicle {i} starts at {:.6} m/s, above v̄ = {bound:.6} m/s",
+                    v.velocity.norm()
+                ));
+            }
+            let vd = v.trajectory.speed_bound();
+            if vd > c.params.desired_speed_bound * (1.0 + 1e-12) {
+                hyp.violations.push(format!(
+                    "Assumption IV.1: vehicle {i}'s trajectory reaches {vd:.6} m/s, above its class's \
+                     desired_speed_bound = {} m/s (raise it in [[class]] `{}`: the design must know it)",
+                    c.params.desired_speed_bound, c.model.name
+                ));
+            }
+            if hyp.violations.len() > 40 {
+                break;
+            }
+        }
+        for c in classes {
+            if let Some(note) = &c.note {
+                hyp.not_certified.push(note.clone());
+            }
+        }
+        if let Some(cert) = classes
+            .iter()
+            .map(|c| c.certified_epsilon)
+            .try_fold(0.0, |m: Real, e| e.map(|e| m.max(e)))
+        {
+            if eps < cert {
+                hyp.not_certified.push(format!(
+                    "the radii assume ε = {eps:.6} m, below the certified max ε = {cert:.6} m"
+                ));
+            }
+            if big_r <= r + 4.0 * cert {
+                hyp.not_certified.push(format!(
+                    "R = {big_r} m does not exceed r + 4 max ε = {:.6} m (the least certified sensing radius)",
+                    r + 4.0 * cert
+                ));
+            }
+        }
+        if !f.pause_clocks {
+            hyp.not_certified.push(
+                "pause_clocks = false: Assumption IV.2 is off, so Prop. 4's proof no longer applies".to_owned(),
+            );
+        }
+    } else {
+        hyp.not_certified.push(format!(
+            "the {} controller carries no guarantee",
+            controller.name()
+        ));
+    }
+    hyp.guaranteed = hyp.violations.is_empty() && hyp.not_certified.is_empty();
+    Ok(())
+}

@@ -1,0 +1,307 @@
+//! `tether sim`: run one scenario and report its metrics.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+use tether_sim::{CsvTrace, Hypotheses, RunReport, Scenario};
+
+use crate::Outcome;
+use crate::table::{Table, num};
+
+/// Arguments of `tether sim`.
+#[derive(Debug, Args)]
+#[command(after_long_help = "\
+Exit codes: 0 the run was safe, free of violations and every vehicle arrived; 1 it was
+not (collision, a bound exceeded, a deadlock, a vehicle short of its goal: the reason is
+printed); 2 bad input, or a start that violates the guarantee's hypotheses (spacing
+r_p + 2ε, initial speed ≤ v̄, v^d within the design) without --force.")]
+pub struct SimArgs {
+    /// The scenario file (TOML); shipped ones are in scenarios/.
+    file: PathBuf,
+    /// Run this controller instead of the file's.
+    #[arg(long, value_enum)]
+    controller: Option<ControllerArg>,
+    /// Print one JSON document (hypotheses and metrics) instead of tables.
+    #[arg(long)]
+    json: bool,
+    /// Write the time series (t, vehicle, q, q̇, p, u, clock) to this CSV file.
+    #[arg(long, value_name = "FILE.csv")]
+    trace: Option<PathBuf>,
+    /// Write every K-th control period to the trace.
+    #[arg(long, default_value_t = 10, value_name = "K")]
+    trace_every: u64,
+    /// Run even if the start violates the guarantee's hypotheses.
+    #[arg(long)]
+    force: bool,
+    /// Override the duration, s.
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Override the control rate, Hz.
+    #[arg(long, value_name = "HZ")]
+    control_rate: Option<f64>,
+    /// Override the planner's error tolerance per control period, m.
+    #[arg(long, value_name = "M")]
+    planner_tolerance: Option<f64>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, value_name = "T")]
+    threads: Option<usize>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ControllerArg {
+    /// Planner (7) + tracker (8).
+    TwoLayer,
+    /// The paper's baseline (11).
+    Baseline,
+    /// The baseline with its attractive term matched to the planner's speed.
+    BaselineMatched,
+}
+
+#[derive(Serialize)]
+struct SimJson<'a> {
+    scenario: &'a str,
+    hypotheses: &'a Hypotheses,
+    passed: bool,
+    reasons: &'a [String],
+    report: &'a RunReport,
+}
+
+/// Why a run did not pass (empty when it did).
+pub fn failures(report: &RunReport) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(why) = &report.stopped_early {
+        out.push(format!("stopped at t = {} s: {why}", report.time));
+    }
+    if report.violation_count > 0 {
+        out.push(format!("{} violation(s)", report.violation_count));
+    }
+    if !report.deadlocked.is_empty() {
+        out.push(format!(
+            "deadlock: vehicles {:?} stalled away from their goals",
+            report.deadlocked
+        ));
+    }
+    if report.arrived < report.vehicles_count {
+        out.push(format!(
+            "{} of {} vehicles did not arrive",
+            report.vehicles_count - report.arrived,
+            report.vehicles_count
+        ));
+    }
+    out
+}
+
+/// Runs `tether sim`.
+pub fn run(a: SimArgs) -> Result<Outcome> {
+    if let Some(t) = a.threads {
+        if t == 0 {
+            bail!("invalid `--threads` = 0: give at least 1");
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .context("starting the thread pool")?;
+    }
+    let mut scenario = Scenario::load(&a.file)?;
+    let f = &mut scenario.file;
+    if let Some(c) = a.controller {
+        f.controller = match c {
+            ControllerArg::TwoLayer => tether_sim::ScenarioFile::two_layer(),
+            ControllerArg::Baseline => tether_sim::ScenarioFile::baseline(),
+            ControllerArg::BaselineMatched => tether_sim::ScenarioFile::baseline_matched(),
+        };
+    }
+    if let Some(d) = a.duration {
+        f.duration = d;
+    }
+    if let Some(r) = a.control_rate {
+        f.control_rate = r;
+    }
+    if let Some(t) = a.planner_tolerance {
+        f.planner_tolerance = t;
+    }
+    let mut run = scenario.build()?;
+    let hyp = run.hypotheses.clone();
+    if !hyp.violations.is_empty() && !a.force {
+        let mut msg = String::from(
+            "the start violates the guarantee's hypotheses (use --force to run anyway):",
+        );
+        for v in &hyp.violations {
+            msg.push_str("\n  - ");
+            msg.push_str(v);
+        }
+        bail!(msg);
+    }
+    if !a.json {
+        print_hypotheses(&run.name, &hyp, a.force);
+    }
+    let report = match &a.trace {
+        Some(path) => {
+            let file = std::fs::File::create(path)
+                .with_context(|| format!("cannot create `{}`", path.display()))?;
+            let out = std::io::BufWriter::new(file);
+            let mut trace = match &run.simulation {
+                tether_sim::BuiltScenario::Two(_) => CsvTrace::new::<2>(out, a.trace_every)?,
+                tether_sim::BuiltScenario::Three(_) => CsvTrace::new::<3>(out, a.trace_every)?,
+            };
+            let report = run.run_observed(&mut trace);
+            trace
+                .finish()
+                .with_context(|| format!("writing `{}`", path.display()))?;
+            report
+        }
+        None => run.run(),
+    };
+    let reasons = failures(&report);
+    let passed = reasons.is_empty();
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&SimJson {
+                scenario: &run.name,
+                hypotheses: &hyp,
+                passed,
+                reasons: &reasons,
+                report: &report
+            })?
+        );
+    } else {
+        print_report(&report);
+        if passed {
+            println!("result: PASSED: safe, no violations, every vehicle arrived");
+        } else {
+            println!("result: FAILED: {}", reasons.join("; "));
+        }
+    }
+    Ok(if passed {
+        Outcome::Certified
+    } else {
+        Outcome::NotCertified
+    })
+}
+
+fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
+    let [r, big_r, rp, big_rp] = h.radii;
+    println!(
+        "Scenario `{name}`: r = {r} m, R = {} m, ε = {} m, r_p = {} m, R_p = {} m",
+        num(big_r, 6),
+        num(h.epsilon, 6),
+        num(rp, 6),
+        num(big_rp, 6)
+    );
+    for (class, e) in &h.certified_epsilon {
+        match e {
+            Some(e) => println!("  class `{class}`: certified ε = {} m", num(*e, 6)),
+            None => println!("  class `{class}`: gains not certified by Prop. 3"),
+        }
+    }
+    if h.guaranteed {
+        println!("guarantee: Props. 3-4 apply: no two vehicles can come closer than r");
+    } else {
+        println!("guarantee: NOT certified:");
+        for why in h.not_certified.iter().chain(&h.violations) {
+            println!("  - {why}");
+        }
+        if forced && !h.violations.is_empty() {
+            println!("  (running anyway: --force)");
+        }
+    }
+    println!();
+}
+
+fn print_report(r: &RunReport) {
+    let mut t = Table::with_header(&["metric", "value", "where"]);
+    t.row(&["controller", &r.controller, ""]);
+    t.row(&[
+        "simulated",
+        &format!(
+            "{} s, {} steps, {} planner substeps",
+            num(r.time, 6),
+            r.steps,
+            r.planner_substeps
+        ),
+        "",
+    ]);
+    let pair = |p: &Option<tether_sim::PairAt>| match p {
+        Some(p) => (
+            format!("{} m", num(p.distance, 7)),
+            format!(
+                "vehicles {} and {} at t = {} s",
+                p.vehicles.0,
+                p.vehicles.1,
+                num(p.time, 5)
+            ),
+        ),
+        None => ("none within range".to_owned(), String::new()),
+    };
+    let (d, w) = pair(&r.min_vehicle_distance);
+    t.row(&["min vehicle distance", &d, &w]);
+    let (d, w) = pair(&r.min_virtual_distance);
+    t.row(&["min virtual distance", &d, &w]);
+    let worst = |name: &str, x: &Option<tether_sim::WorstAt>, unit: &str, t: &mut Table| {
+        if let Some(x) = x {
+            t.row(&[
+                name,
+                &format!(
+                    "{} {unit} of {} ({}%)",
+                    num(x.value, 6),
+                    num(x.bound, 6),
+                    num(100.0 * x.ratio, 4)
+                ),
+                &format!("vehicle {} at t = {} s", x.vehicle, num(x.time, 5)),
+            ]);
+        }
+    };
+    worst("max ‖q − p‖ vs ε", &r.worst_tracking, "m", &mut t);
+    worst("max ‖q̇‖ vs v̄", &r.worst_speed, "m/s", &mut t);
+    worst("max ‖u‖ vs μ", &r.worst_input, "m/s²", &mut t);
+    t.row(&[
+        "arrived",
+        &format!("{} of {}", r.arrived, r.vehicles_count),
+        &r.last_arrival
+            .map_or(String::new(), |a| format!("last at t = {} s", num(a, 5))),
+    ]);
+    t.row(&[
+        "deadlocked",
+        &format!("{}", r.deadlocked.len()),
+        &format!("{:?}", r.deadlocked),
+    ]);
+    if let Some(since) = r.clock_deadlock {
+        t.row(&[
+            "IV.2 clock deadlock",
+            "every clock paused, nobody moving",
+            &format!("since t = {} s", num(since, 5)),
+        ]);
+    }
+    t.row(&["violations", &r.violation_count.to_string(), ""]);
+    print!("{}", t.render());
+    for v in r.violations.iter().take(10) {
+        println!("  - {}", v.describe());
+    }
+    if r.vehicles_count <= 12 {
+        let mut v = Table::with_header(&[
+            "vehicle",
+            "class",
+            "arrival (s)",
+            "final error (m)",
+            "max ‖q − p‖ (m)",
+            "max ‖q̇‖ (m/s)",
+            "max ‖u‖ (m/s²)",
+        ]);
+        for (i, x) in r.vehicles.iter().enumerate() {
+            v.row(&[
+                i.to_string(),
+                x.class.clone(),
+                x.arrival_time.map_or("-".into(), |a| num(a, 5)),
+                num(x.final_goal_error, 4),
+                num(x.max_tracking_error, 4),
+                num(x.max_speed, 4),
+                num(x.max_input, 4),
+            ]);
+        }
+        println!();
+        print!("{}", v.render());
+    }
+}
