@@ -44,6 +44,10 @@ pub struct SimArgs {
     /// Override the planner's error tolerance per control period, m.
     #[arg(long, value_name = "M")]
     planner_tolerance: Option<f64>,
+    /// Turn Assumption IV.2 off: desired trajectories keep their clocks running while a
+    /// neighbour is within R_p. The guarantee of Prop. 4 then no longer applies.
+    #[arg(long)]
+    no_pause_clocks: bool,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
@@ -121,6 +125,12 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
     }
     if let Some(t) = a.planner_tolerance {
         f.planner_tolerance = t;
+    }
+    if a.no_pause_clocks {
+        f.pause_clocks = false;
+        eprintln!(
+            "warning: --no-pause-clocks: Assumption IV.2 is off, Prop. 4 no longer guarantees safety"
+        );
     }
     let mut run = scenario.build()?;
     let hyp = run.hypotheses.clone();

@@ -33,7 +33,8 @@ pub use engine::{
 pub use error::SimError;
 pub use metrics::{PairAt, RunReport, VehicleReport, Violation, WorstAt};
 pub use scenario::{
-    BuiltScenario, EpsilonChoice, Hypotheses, RadiusChoice, Scenario, ScenarioFile, SimRun,
+    BuiltScenario, DisturbanceFile, EpsilonChoice, Hypotheses, RadiusChoice, Scenario,
+    ScenarioFile, SimRun,
 };
 pub use trace::CsvTrace;
 

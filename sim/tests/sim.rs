@@ -1,0 +1,376 @@
+//! Integration tests of the simulator: the paper's cases pinned, determinism across
+//! thread counts, convergence in step and tolerance, certified runs free of
+//! violations, the hypotheses check, and bad scenarios.
+
+use std::path::{Path, PathBuf};
+
+use tether_sim::{RunReport, Scenario, SimError, Violation};
+
+fn shipped(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../scenarios")
+        .join(name)
+}
+
+fn load(name: &str) -> Scenario {
+    Scenario::load(&shipped(name)).expect("shipped scenarios parse")
+}
+
+fn run(s: &Scenario) -> RunReport {
+    let mut built = s.build().expect("shipped scenarios build");
+    built.run()
+}
+
+fn min_vehicle(r: &RunReport) -> f64 {
+    r.min_vehicle_distance.expect("vehicles met").distance
+}
+
+fn min_virtual(r: &RunReport) -> f64 {
+    r.min_virtual_distance.expect("virtual agents met").distance
+}
+
+// ---------------------------------------------------------------------------
+// The paper's Sec. VI, as published and as certified.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn paper_swap_two_layer_resolves_the_conflict_as_the_paper_reports() {
+    let r = run(&load("paper-swap.toml"));
+    let closest = r.min_vehicle_distance.unwrap();
+    // The paper: closest approach near t ≈ 7 s, above r = 0.3 m, both goals reached.
+    assert!(
+        closest.distance > 0.3 && closest.time > 6.5 && closest.time < 7.5,
+        "{closest:?}"
+    );
+    assert_eq!(r.arrived, 2);
+    assert!(r.safe);
+    // Tether's own numbers, pinned (1 kHz, tolerance 1e-7 m).
+    assert!(
+        (closest.distance - 0.308_666_6).abs() < 1e-6,
+        "{}",
+        closest.distance
+    );
+    assert!(
+        (min_virtual(&r) - 0.334_452_4).abs() < 1e-6,
+        "{}",
+        min_virtual(&r)
+    );
+    // The virtual agents never entered r_p = 0.315 m.
+    assert!(min_virtual(&r) > 0.315);
+    // The paper's ε = 0.0075 m (from its rule R = r + 4ε + 0.02) is not a tracking
+    // bound of this controller: ‖q − p‖ reaches 6.2 cm.
+    let worst = r.worst_tracking.unwrap();
+    assert!(worst.ratio > 8.0 && worst.value > 0.06, "{worst:?}");
+    assert!(
+        r.violations
+            .iter()
+            .all(|v| matches!(v, Violation::TrackingBound { .. }))
+    );
+}
+
+#[test]
+fn paper_swap_with_the_printed_baseline_gains_collides_instead_of_deadlocking() {
+    // k_p = 100, k_v = 60 saturate at μ and reach ~6.8 m/s: with R = 0.35 m there is
+    // no room to stop, and the vehicles pass through each other. The paper reports a
+    // deadlock at 0.31 m: its printed gains cannot be those it simulated.
+    let r = run(&load("paper-swap-baseline.toml"));
+    assert!(min_vehicle(&r) < 0.3, "{:?}", r.min_vehicle_distance);
+    assert!(matches!(r.violations[0], Violation::Collision { .. }));
+    assert!(r.vehicles.iter().all(|v| v.max_speed > 6.0));
+}
+
+#[test]
+fn paper_swap_with_the_speed_matched_baseline_deadlocks_near_the_published_distance() {
+    let r = run(&load("paper-swap-matched-baseline.toml"));
+    assert_eq!(r.deadlocked, vec![0, 1]);
+    assert_eq!(r.arrived, 0);
+    let d = min_vehicle(&r);
+    // The paper's steady distance is about 0.31 m; Tether's matched baseline settles at
+    // 0.333 m, inside R = 0.35 m where the barrier balances the attraction.
+    assert!(d > 0.3 && d < 0.35, "{d}");
+    assert!((d - 0.332_774_5).abs() < 1e-6, "{d}");
+    assert!(r.safe);
+}
+
+#[test]
+fn paper_swap_certified_is_safe_with_margin_and_within_epsilon() {
+    let s = load("paper-swap-certified.toml");
+    let built = s.build().unwrap();
+    assert!(built.hypotheses.guaranteed, "{:?}", built.hypotheses);
+    let r = run(&s);
+    assert!(r.safe && r.violation_count == 0, "{:?}", r.violations);
+    assert_eq!(r.arrived, 2);
+    assert!(r.worst_tracking.unwrap().ratio < 1.0);
+    assert!(r.worst_speed.unwrap().ratio <= 1.0 + 1e-9);
+    assert!(min_vehicle(&r) > 0.3);
+}
+
+// ---------------------------------------------------------------------------
+// Table 1.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn four_corners_as_published_avoids_collisions_but_not_the_measured_epsilon() {
+    let r = run(&load("four-corners.toml"));
+    assert!(r.safe, "{:?}", r.violations);
+    assert!(min_vehicle(&r) > 0.1);
+    assert_eq!(r.arrived, 4);
+    // α = 11.2 with μ = 5 gives v̄ = 0.223 m/s, below ρ = 0.5 m/s: the vehicles cannot
+    // keep up with their virtual agents, and ‖q − p‖ far exceeds the measured 0.2 m.
+    let worst = r.worst_tracking.unwrap();
+    assert!(worst.value > 0.4, "{worst:?}");
+}
+
+#[test]
+fn concentric_circles_as_published_stop_for_good_under_assumption_iv2() {
+    let r = run(&load("concentric-circles.toml"));
+    let since = r.clock_deadlock.expect("a clock deadlock");
+    assert!(since > 1.0 && since < 20.0, "{since}");
+    assert!(
+        r.stopped_early
+            .as_deref()
+            .unwrap_or("")
+            .contains("Assumption IV.2")
+    );
+    assert!(r.safe);
+}
+
+// ---------------------------------------------------------------------------
+// Certified scenarios: a certified design never produces a violation.
+// ---------------------------------------------------------------------------
+
+#[test]
+fn every_certified_shipped_scenario_passes() {
+    for name in [
+        "four-corners-certified.toml",
+        "antipodal-circle-2d.toml",
+        "antipodal-sphere-3d.toml",
+        "random-pairs-2d.toml",
+        "random-pairs-3d.toml",
+        "grid-swap-2d.toml",
+        "grid-swap-3d.toml",
+    ] {
+        let s = load(name);
+        assert!(s.build().unwrap().hypotheses.guaranteed, "{name}");
+        let r = run(&s);
+        assert!(
+            r.safe && r.violation_count == 0,
+            "{name}: {:?}",
+            r.violations
+        );
+        assert_eq!(r.arrived, r.vehicles_count, "{name}");
+        assert!(r.worst_tracking.unwrap().ratio < 1.0, "{name}");
+    }
+}
+
+#[test]
+fn an_adversarial_disturbance_stays_within_the_certified_epsilon() {
+    let mut s = load("grid-swap-2d.toml");
+    s.file.disturbance = Some(tether_sim::DisturbanceFile::Adversarial { fraction: 0.999 });
+    let r = run(&s);
+    assert!(r.safe && r.violation_count == 0, "{:?}", r.violations);
+    let worst = r.worst_tracking.unwrap();
+    assert!(worst.ratio < 1.0 && worst.ratio > 0.3, "{worst:?}");
+}
+
+// ---------------------------------------------------------------------------
+// Determinism and convergence.
+// ---------------------------------------------------------------------------
+
+fn run_on_threads(s: &Scenario, threads: usize) -> String {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let report = pool.install(|| run(s));
+    format!("{report:?}")
+}
+
+#[test]
+fn results_are_identical_on_one_and_two_threads() {
+    for name in ["random-pairs-2d.toml", "grid-swap-3d.toml"] {
+        let mut s = load(name);
+        s.file.duration = 15.0;
+        assert_eq!(run_on_threads(&s, 1), run_on_threads(&s, 2), "{name}");
+    }
+}
+
+/// Halving the control step, or the planner tolerance, moves the minimum distances
+/// by less than 1e-4 m.
+fn assert_converged(name: &str) {
+    let base = load(name);
+    let r0 = run(&base);
+    let mut fine_step = base.clone();
+    fine_step.file.control_rate *= 2.0;
+    let r1 = run(&fine_step);
+    let mut fine_tol = base.clone();
+    fine_tol.file.planner_tolerance *= 0.5;
+    let r2 = run(&fine_tol);
+    for (label, r) in [("step", &r1), ("tolerance", &r2)] {
+        let dv = (min_vehicle(r) - min_vehicle(&r0)).abs();
+        let dp = (min_virtual(r) - min_virtual(&r0)).abs();
+        assert!(
+            dv < 1e-4 && dp < 1e-4,
+            "{name}, halved {label}: vehicle Δ {dv:e}, virtual Δ {dp:e}"
+        );
+    }
+}
+
+#[test]
+fn the_paper_swap_converges_in_step_and_tolerance() {
+    assert_converged("paper-swap.toml");
+}
+
+#[test]
+fn the_certified_swap_and_corners_converge_in_step_and_tolerance() {
+    assert_converged("paper-swap-certified.toml");
+    assert_converged("four-corners.toml");
+}
+
+// ---------------------------------------------------------------------------
+// The hypotheses check and bad input.
+// ---------------------------------------------------------------------------
+
+const SWAP: &str = r#"
+duration = 1.0
+[radii]
+safety = 0.3
+sensing = "certified"
+[[class]]
+name = "q"
+accel_bound = 12.5
+planner_speed = 0.5
+[[vehicle]]
+start = [-3.0, 0.0]
+goal = [3.0, 0.0]
+[[vehicle]]
+start = [3.0, 0.0]
+goal = [-3.0, 0.0]
+"#;
+
+fn scenario(text: &str) -> Result<Scenario, SimError> {
+    Scenario::from_toml_str(text, Path::new("test.toml"))
+}
+
+fn build_error(text: &str) -> String {
+    match scenario(text).and_then(|s| s.build().map(|_| ())) {
+        Ok(()) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn a_valid_start_satisfies_the_hypotheses() {
+    let b = scenario(SWAP).unwrap().build().unwrap();
+    assert!(b.hypotheses.guaranteed, "{:?}", b.hypotheses);
+}
+
+#[test]
+fn starts_that_break_the_hypotheses_are_reported() {
+    // Closer than r_p + 2ε = r + 4ε ≈ 2.25 m, but outside r_p ≈ 1.28 m.
+    let close = SWAP.replace("start = [3.0, 0.0]", "start = [-1.3, 0.0]");
+    let b = scenario(&close).unwrap().build().unwrap();
+    assert!(
+        b.hypotheses
+            .violations
+            .iter()
+            .any(|v| v.contains("Prop. 4")),
+        "{:?}",
+        b.hypotheses
+    );
+    let fast = SWAP.replace(
+        "goal = [3.0, 0.0]",
+        "goal = [3.0, 0.0]\nvelocity = [2.0, 0.0]",
+    );
+    let b = scenario(&fast).unwrap().build().unwrap();
+    assert!(
+        b.hypotheses
+            .violations
+            .iter()
+            .any(|v| v.contains("Prop. 1")),
+        "{:?}",
+        b.hypotheses
+    );
+    let circling = SWAP.replace(
+        "goal = [3.0, 0.0]\n",
+        "trajectory = { kind = \"circle\", center = [0.0, 0.0], radius = 3.0, period = 10.0 }\n",
+    );
+    let b = scenario(&circling).unwrap().build().unwrap();
+    assert!(
+        b.hypotheses.violations.iter().any(|v| v.contains("IV.1")),
+        "{:?}",
+        b.hypotheses
+    );
+}
+
+#[test]
+fn bad_scenarios_are_errors_that_name_the_field() {
+    let cases = [
+        (
+            SWAP.replace("start = [3.0, 0.0]", "start = [-2.9, 0.0]"),
+            "collision at t = 0",
+        ),
+        (
+            SWAP.replace("start = [3.0, 0.0]", "start = [-2.0, 0.0]"),
+            "inside r_p",
+        ),
+        (
+            SWAP.replace("start = [3.0, 0.0]", "start = [3.0]"),
+            "vehicle[1].start",
+        ),
+        (
+            SWAP.replace("duration = 1.0", "duration = -1.0"),
+            "duration",
+        ),
+        (
+            SWAP.replace("accel_bound = 12.5", "accel_bound = nan"),
+            "class[0].accel_bound",
+        ),
+        (
+            SWAP.replace("safety = 0.3", "safety = 0.3\ncolour = 1"),
+            "colour",
+        ),
+        (
+            SWAP.replace("sensing = \"certified\"", "sensing = 0.2"),
+            "radii.sensing",
+        ),
+        (
+            SWAP.replace("sensing = \"certified\"", "sensing = 0.35"),
+            "radii",
+        ),
+        (
+            format!(
+                "{SWAP}\n[disturbance]\nkind = \"wind\"\nfraction = 1.0\ndirection = [1.0, 0.0]\n"
+            ),
+            "disturbance.fraction",
+        ),
+        (
+            SWAP.replace("goal = [3.0, 0.0]", "goal = [3.0, 0.0]\nclass = \"nobody\""),
+            "no class named",
+        ),
+        (
+            SWAP.replace("dimension", "x")
+                .replace("duration = 1.0", "duration = 1.0\ndimension = 4"),
+            "dimension",
+        ),
+        ("duration = 1.0\n".to_owned(), "missing field"),
+    ];
+    for (text, needle) in &cases {
+        let e = build_error(text);
+        assert!(e.contains(needle), "expected `{needle}` in: {e}");
+    }
+}
+
+#[test]
+fn turning_assumption_iv2_off_voids_the_guarantee() {
+    let mut s = scenario(SWAP).unwrap();
+    s.file.pause_clocks = false;
+    let b = s.build().unwrap();
+    assert!(!b.hypotheses.guaranteed);
+    assert!(
+        b.hypotheses
+            .not_certified
+            .iter()
+            .any(|w| w.contains("IV.2"))
+    );
+}
