@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench_cmd;
 mod design_cmd;
 mod sim_cmd;
 mod table;
@@ -36,6 +37,8 @@ enum Command {
     /// Simulate a scenario under the two-layer controller or the paper's baseline, and
     /// report distances, bounds, arrivals, deadlocks and violations.
     Sim(sim_cmd::SimArgs),
+    /// Measure performance: `tether bench sim` reports agent-steps per second.
+    Bench(bench_cmd::BenchArgs),
 }
 
 /// What a command concluded; `main` turns it into the exit code.
@@ -52,6 +55,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Design(args) => design_cmd::run(*args),
         Command::Sim(args) => sim_cmd::run(args),
+        Command::Bench(args) => bench_cmd::run(args),
     };
     match result {
         Ok(Outcome::Certified) => ExitCode::SUCCESS,

@@ -246,6 +246,50 @@ impl<const D: usize> PlannerContext<'_, D> {
         Ok(())
     }
 
+    /// Integrates one agent with no neighbour in reach over the period, in place:
+    /// the same scheme as [`Self::advance`] without pairs (so no barrier, no η and no
+    /// paused clock). Returns the substeps taken and the last ‖w‖.
+    fn advance_lone(&self, i: usize, a: &mut Agent<D>) -> (u32, Real) {
+        let h_total = self.control_step;
+        let trajectory = &self.trajectories[i];
+        let gains = self.gains(i as u32);
+        let zero = Vector::<D>::zeros();
+        let field = |p: &Vector<D>, tau: Real| {
+            let (goal, goal_velocity) = trajectory.sample(tau);
+            planner_velocity(p, &goal, &goal_velocity, &zero, false, gains).velocity
+        };
+        let mut h = a.substep.min(h_total);
+        let (mut done, mut substeps, mut speed) = (0.0, 0, 0.0);
+        let mut w0 = field(&a.virtual_position, a.clock);
+        while done < h_total {
+            let hs = h.min(h_total - done);
+            let half = a.virtual_position + w0 * (0.5 * hs);
+            let w1 = field(&half, a.clock + 0.5 * hs);
+            let err = (w1 - w0).norm() * 0.5 * hs;
+            let allowed = self.tolerance * hs / h_total;
+            if err > allowed && hs > ERROR_FLOOR * h_total {
+                h = hs * (0.9 * allowed / err).max(0.2);
+                continue;
+            }
+            a.virtual_position += w1 * hs;
+            a.clock += hs;
+            done += hs;
+            substeps += 1;
+            speed = w1.norm();
+            h = if err > 0.0 {
+                hs * (0.9 * allowed / err).clamp(0.2, 2.0)
+            } else {
+                2.0 * hs
+            };
+            h = h.max(ERROR_FLOOR * h_total);
+            if done < h_total {
+                w0 = field(&a.virtual_position, a.clock);
+            }
+        }
+        a.substep = h.min(h_total);
+        (substeps, speed)
+    }
+
     /// Integrates the members over `[t0, t0 + h]`.
     fn advance(
         &self,
@@ -625,17 +669,6 @@ impl<const D: usize> Simulation<D> {
                 ctx.advance(members, pairs, agents, t)
             })
             .collect();
-        // Lone agents: no neighbour can reach them this period.
-        let lone: Vec<(usize, Advance<D>)> = (0..self.agents.len())
-            .into_par_iter()
-            .filter(|&i| !islands.is_linked(i))
-            .map(|i| {
-                let adv = ctx
-                    .advance(&[i as u32], &[], agents, t)
-                    .expect("a lone agent has no barrier to cross");
-                (i, adv)
-            })
-            .collect();
         for (k, result) in results.into_iter().enumerate() {
             let adv = match result {
                 Ok(adv) => adv,
@@ -660,15 +693,34 @@ impl<const D: usize> Simulation<D> {
                     .record_virtual_pair(d2.sqrt(), i as usize, j as usize, time);
             }
         }
-        for (i, adv) in lone {
-            let a = &mut self.agents[i];
-            a.virtual_position = adv.positions[0];
-            a.clock = adv.clocks[0];
-            a.substep = adv.substep;
-            self.paused[i] = false;
-            self.planner_speed[i] = adv.speeds[0];
-            self.metrics.planner_substeps += u64::from(adv.substeps);
-        }
+        // Lone agents: no neighbour can reach them this period.
+        let islands = &self.islands;
+        let ctx = PlannerContext {
+            trajectories: &self.trajectories,
+            class_of: &self.class_of,
+            classes: &self.classes,
+            inner2: s.virtual_safety_radius.powi(2),
+            outer2: s.virtual_sensing_radius.powi(2),
+            pause: s.pause_clocks,
+            control_step: s.control_step,
+            tolerance: s.planner_tolerance,
+        };
+        let substeps: u64 = self
+            .agents
+            .par_iter_mut()
+            .zip(self.paused.par_iter_mut())
+            .zip(self.planner_speed.par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .filter(|(i, _)| !islands.is_linked(*i))
+            .map(|(i, ((a, paused), speed))| {
+                *paused = false;
+                let (n, w) = ctx.advance_lone(i, a);
+                *speed = w;
+                u64::from(n)
+            })
+            .sum();
+        self.metrics.planner_substeps += substeps;
         Ok(())
     }
 

@@ -18,11 +18,10 @@ pub type Pair = (u32, u32);
 pub struct NeighbourGrid {
     keyed: Vec<(u64, u32)>,
     runs: Vec<(u64, u32, u32)>,
-    coords: Vec<[i64; 3]>,
 }
 
 /// Runs of occupied cells handled per parallel task.
-const RUNS_PER_TASK: usize = 512;
+const RUNS_PER_TASK: usize = 2048;
 
 impl NeighbourGrid {
     /// An empty grid.
@@ -32,7 +31,12 @@ impl NeighbourGrid {
 
     /// Fills `out` with every pair `(i, j)`, `i < j`, with `‖x_i − x_j‖ < radius`.
     ///
-    /// Non-finite positions are never paired (the caller reports them).
+    /// Cells are keyed linearly (`key = Σ c_k · stride_k`, with a one-cell border so
+    /// that no neighbour of an occupied cell wraps around), so the key of a
+    /// neighbouring cell is the key plus a constant per offset, and the occupied
+    /// cells' neighbours are found by one merge-like sweep per offset over the sorted
+    /// keys: O(N log N) for the sort, O(N) after it. Non-finite positions are never
+    /// paired (the caller reports them).
     pub fn pairs_within<const D: usize>(
         &mut self,
         points: &[Vector<D>],
@@ -43,9 +47,10 @@ impl NeighbourGrid {
         if points.len() < 2 || radius.is_nan() || radius <= 0.0 {
             return;
         }
+        let finite = |p: &Vector<D>| p.iter().all(|x| x.is_finite());
         let mut lo = [Real::INFINITY; D];
         let mut hi = [Real::NEG_INFINITY; D];
-        for p in points.iter().filter(|p| p.iter().all(|x| x.is_finite())) {
+        for p in points.iter().filter(|p| finite(p)) {
             for k in 0..D {
                 lo[k] = lo[k].min(p[k]);
                 hi[k] = hi[k].max(p[k]);
@@ -57,44 +62,46 @@ impl NeighbourGrid {
         // Cells of width ≥ radius; widen them if the grid would not fit a u64 key.
         let mut cell = radius;
         let dims = loop {
-            let dims: Vec<u64> = (0..D)
-                .map(|k| ((hi[k] - lo[k]) / cell).floor() as u64 + 3)
-                .collect();
-            let fits = dims
+            let mut dims = [1u64; 3];
+            for k in 0..D {
+                dims[k] = ((hi[k] - lo[k]) / cell).floor() as u64 + 3;
+            }
+            if dims[..D]
                 .iter()
                 .try_fold(1u64, |acc, &d| acc.checked_mul(d))
-                .is_some();
-            if fits {
+                .is_some()
+            {
                 break dims;
             }
             cell *= 2.0;
         };
-        let key_of = |c: &[i64; 3]| -> Option<u64> {
-            let mut key = 0u64;
-            for k in 0..D {
-                if c[k] < 0 || c[k] as u64 >= dims[k] {
-                    return None;
-                }
-                key = key * dims[k] + c[k] as u64;
-            }
-            Some(key)
-        };
-        self.coords.clear();
-        self.keyed.clear();
-        for (i, p) in points.iter().enumerate() {
-            let mut c = [0i64; 3];
-            if !p.iter().all(|x| x.is_finite()) {
-                self.coords.push(c);
-                continue;
-            }
-            for k in 0..D {
-                c[k] = ((p[k] - lo[k]) / cell).floor() as i64 + 1;
-            }
-            self.coords.push(c);
-            self.keyed
-                .push((key_of(&c).expect("inside the grid"), i as u32));
+        let mut strides = [0i64; 3];
+        let mut stride = 1u64;
+        for k in (0..D).rev() {
+            strides[k] = stride as i64;
+            stride = stride.saturating_mul(dims[k]);
         }
-        self.keyed.sort_unstable();
+        let inv = 1.0 / cell;
+        self.keyed.clear();
+        self.keyed.extend(
+            points
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| finite(p))
+                .map(|(i, p)| {
+                    let mut key = 0u64;
+                    for k in 0..D {
+                        let c = (((p[k] - lo[k]) * inv).floor() as u64 + 1).min(dims[k] - 2);
+                        key += c * strides[k] as u64;
+                    }
+                    (key, i as u32)
+                }),
+        );
+        if self.keyed.len() > 4 * RUNS_PER_TASK {
+            self.keyed.par_sort_unstable();
+        } else {
+            self.keyed.sort_unstable();
+        }
         self.runs.clear();
         let mut start = 0;
         for k in 1..=self.keyed.len() {
@@ -104,38 +111,43 @@ impl NeighbourGrid {
                 start = k;
             }
         }
-        let offsets = half_offsets(D);
+        let deltas: Vec<u64> = half_offsets(D)
+            .iter()
+            .map(|off| (0..D).map(|k| off[k] * strides[k]).sum::<i64>() as u64)
+            .collect();
         let r2 = radius * radius;
-        let (keyed, runs, coords) = (&self.keyed, &self.runs, &self.coords);
+        let (keyed, runs) = (&self.keyed, &self.runs);
+        let close = |i: u32, j: u32| (points[i as usize] - points[j as usize]).norm_squared() < r2;
         let chunks: Vec<Vec<Pair>> = runs
             .par_chunks(RUNS_PER_TASK)
             .map(|chunk| {
                 let mut local = Vec::new();
-                for &(_, a0, a1) in chunk {
+                // One cursor per offset into `runs`, advanced monotonically.
+                let mut cursors: Vec<usize> = deltas
+                    .iter()
+                    .map(|&d| runs.partition_point(|r| r.0 < chunk[0].0 + d))
+                    .collect();
+                for &(key, a0, a1) in chunk {
                     let members = &keyed[a0 as usize..a1 as usize];
-                    let base = coords[members[0].1 as usize];
-                    // Within the cell.
                     for (x, &(_, i)) in members.iter().enumerate() {
                         for &(_, j) in &members[x + 1..] {
-                            if (points[i as usize] - points[j as usize]).norm_squared() < r2 {
+                            if close(i, j) {
                                 local.push((i.min(j), i.max(j)));
                             }
                         }
                     }
-                    // With the later half of the neighbouring cells.
-                    for off in &offsets {
-                        let mut c = base;
-                        for k in 0..D {
-                            c[k] += off[k];
+                    for (cursor, &delta) in cursors.iter_mut().zip(&deltas) {
+                        let target = key + delta;
+                        while *cursor < runs.len() && runs[*cursor].0 < target {
+                            *cursor += 1;
                         }
-                        let Some(key) = key_of(&c) else { continue };
-                        let Ok(r) = runs.binary_search_by_key(&key, |run| run.0) else {
+                        if *cursor == runs.len() || runs[*cursor].0 != target {
                             continue;
-                        };
-                        let (_, b0, b1) = runs[r];
+                        }
+                        let (_, b0, b1) = runs[*cursor];
                         for &(_, i) in members {
                             for &(_, j) in &keyed[b0 as usize..b1 as usize] {
-                                if (points[i as usize] - points[j as usize]).norm_squared() < r2 {
+                                if close(i, j) {
                                     local.push((i.min(j), i.max(j)));
                                 }
                             }

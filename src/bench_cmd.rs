@@ -1,0 +1,180 @@
+//! `tether bench sim`: simulation throughput on the antipodal circle.
+
+use std::time::Instant;
+
+use anyhow::{Result, bail};
+use clap::{Args, Subcommand};
+use serde::Serialize;
+use tether_sim::{BuiltScenario, Scenario};
+
+use crate::Outcome;
+use crate::table::{Table, num};
+
+/// Arguments of `tether bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    what: BenchCommand,
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// Agent-steps per second of the two-layer controller on N agents on a circle
+    /// (2-D, fixed spacing along the circle, each flying to its antipode).
+    Sim(SimBenchArgs),
+}
+
+#[derive(Debug, Args)]
+struct SimBenchArgs {
+    /// Numbers of agents [default: 1000, 10000, 100000].
+    #[arg(long, value_delimiter = ',')]
+    agents: Vec<usize>,
+    /// Thread counts [default: 1 and all cores].
+    #[arg(long, value_delimiter = ',')]
+    threads: Vec<usize>,
+    /// Control periods timed (after 10 untimed ones).
+    #[arg(long, default_value_t = 100)]
+    steps: u64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct SimBenchRow {
+    agents: usize,
+    threads: usize,
+    steps: u64,
+    seconds: f64,
+    agent_steps_per_second: f64,
+    agent_steps_per_second_per_thread: f64,
+    bytes_per_agent: f64,
+}
+
+/// The resident set size, bytes (Linux; 0 elsewhere).
+fn resident_bytes() -> f64 {
+    std::fs::read_to_string("/proc/self/statm")
+        .ok()
+        .and_then(|s| {
+            s.split_whitespace()
+                .nth(1)
+                .and_then(|p| p.parse::<f64>().ok())
+        })
+        .map_or(0.0, |pages| pages * 4096.0)
+}
+
+/// The antipodal circle with N agents 2 m apart along it, certified radii.
+fn antipodal(n: usize) -> Result<Scenario> {
+    let radius = 2.0 * n as f64 / std::f64::consts::TAU;
+    let text = format!(
+        r#"
+name = "bench-antipodal-{n}"
+duration = 1000.0
+[radii]
+safety = 0.2
+sensing = "certified"
+[[class]]
+name = "quadrotor"
+accel_bound = 25.0
+disturbance_bound = 1.0
+planner_speed = 0.5
+[generator]
+kind = "antipodal-circle"
+count = {n}
+radius = {radius}
+"#
+    );
+    Ok(Scenario::from_toml_str(
+        &text,
+        std::path::Path::new("<bench>"),
+    )?)
+}
+
+fn bench_one(n: usize, threads: usize, steps: u64) -> Result<SimBenchRow> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    pool.install(|| {
+        let before = resident_bytes();
+        let mut run = antipodal(n)?.build()?;
+        let mut step = |k: u64| -> Result<()> {
+            for _ in 0..k {
+                let r = match &mut run.simulation {
+                    BuiltScenario::Two(s) => s.step(),
+                    BuiltScenario::Three(s) => s.step(),
+                };
+                if let Err(why) = r {
+                    bail!("the benchmark run stopped: {why}");
+                }
+            }
+            Ok(())
+        };
+        step(10)?;
+        let memory = (resident_bytes() - before).max(0.0) / n as f64;
+        let start = Instant::now();
+        step(steps)?;
+        let seconds = start.elapsed().as_secs_f64();
+        let rate = (n as f64 * steps as f64) / seconds;
+        Ok(SimBenchRow {
+            agents: n,
+            threads,
+            steps,
+            seconds,
+            agent_steps_per_second: rate,
+            agent_steps_per_second_per_thread: rate / threads as f64,
+            bytes_per_agent: memory,
+        })
+    })
+}
+
+/// Runs `tether bench`.
+pub fn run(a: BenchArgs) -> Result<Outcome> {
+    let BenchCommand::Sim(b) = a.what;
+    let agents = if b.agents.is_empty() {
+        vec![1000, 10_000, 100_000]
+    } else {
+        b.agents
+    };
+    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut threads = if b.threads.is_empty() {
+        vec![1, all]
+    } else {
+        b.threads
+    };
+    threads.dedup();
+    if agents.iter().any(|&n| n < 2) || threads.contains(&0) || b.steps == 0 {
+        bail!("--agents must be at least 2, --threads and --steps at least 1");
+    }
+    let mut rows = Vec::new();
+    for &n in &agents {
+        for &t in &threads {
+            rows.push(bench_one(n, t, b.steps)?);
+        }
+    }
+    if b.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        let mut t = Table::with_header(&[
+            "agents",
+            "threads",
+            "steps",
+            "seconds",
+            "agent-steps/s",
+            "per thread",
+            "bytes/agent",
+        ]);
+        for r in &rows {
+            t.row(&[
+                r.agents.to_string(),
+                r.threads.to_string(),
+                r.steps.to_string(),
+                num(r.seconds, 4),
+                format!("{:.3e}", r.agent_steps_per_second),
+                format!("{:.3e}", r.agent_steps_per_second_per_thread),
+                format!("{:.0}", r.bytes_per_agent),
+            ]);
+        }
+        print!("{}", t.render());
+    }
+    Ok(Outcome::Certified)
+}
