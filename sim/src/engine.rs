@@ -409,6 +409,7 @@ pub struct Simulation<const D: usize> {
     steps: u64,
     metrics: Metrics<D>,
     grid: NeighbourGrid,
+    vehicle_grid: NeighbourGrid,
     pairs: Vec<Pair>,
     islands: Islands,
     paused: Vec<bool>,
@@ -451,6 +452,7 @@ impl<const D: usize> Simulation<D> {
             steps: 0,
             metrics,
             grid: NeighbourGrid::new(),
+            vehicle_grid: NeighbourGrid::new(),
             pairs: Vec::new(),
             islands: Islands::default(),
             paused: vec![false; n],
@@ -517,23 +519,23 @@ impl<const D: usize> Simulation<D> {
         if self.settings.controller == Controller::TwoLayer {
             self.advance_planner()?;
         }
-        // (1) with u + d held over the period: exact.
-        self.agents
+        // (1) with u + d held over the period: exact. Also finds the first non-finite state.
+        let bad = self
+            .agents
             .par_iter_mut()
             .zip(self.accels.par_iter())
-            .for_each(|(a, acc)| {
+            .enumerate()
+            .with_min_len(1024)
+            .filter_map(|(i, (a, acc))| {
                 a.position += a.velocity * h + acc * (0.5 * h * h);
                 a.velocity += acc * h;
-            });
+                let state = [a.position, a.velocity, a.virtual_position];
+                (!state.iter().all(|v| v.iter().all(|x| x.is_finite()))).then_some(i)
+            })
+            .min();
         self.steps += 1;
         self.time = self.steps as Real * h;
-        if let Some(i) = self.agents.iter().position(|a| {
-            !(a.position
-                .iter()
-                .chain(a.velocity.iter())
-                .chain(a.virtual_position.iter())
-                .all(|x| x.is_finite()))
-        }) {
+        if let Some(i) = bad {
             self.metrics.violation(Violation::NonFinite {
                 vehicle: i,
                 time: self.time,
@@ -724,33 +726,37 @@ impl<const D: usize> Simulation<D> {
         Ok(())
     }
 
-    /// Vehicle pairs within R: the least distance and collisions.
+    /// Vehicle pairs within R: the least distance and collisions; and, at t = 0, the
+    /// virtual pairs within R_p (later, the islands record them at every substep).
     fn record_vehicle_pairs(&mut self) {
         let cutoff = self
             .settings
             .sensing_radius
             .max(self.settings.safety_radius);
         let positions: Vec<Vector<D>> = self.agents.iter().map(|a| a.position).collect();
-        self.grid.pairs_within(&positions, cutoff, &mut self.pairs);
-        for &(i, j) in &self.pairs {
+        let mut pairs = std::mem::take(&mut self.pairs);
+        self.vehicle_grid
+            .pairs_within(&positions, cutoff, &mut pairs);
+        for &(i, j) in &pairs {
             let d = (positions[i as usize] - positions[j as usize]).norm();
             self.metrics
                 .record_vehicle_pair(&self.settings, d, i as usize, j as usize, self.time);
         }
-        if self.settings.controller == Controller::TwoLayer {
+        if self.settings.controller == Controller::TwoLayer && self.steps == 0 {
             let virtual_positions: Vec<Vector<D>> =
                 self.agents.iter().map(|a| a.virtual_position).collect();
             self.grid.pairs_within(
                 &virtual_positions,
                 self.settings.virtual_sensing_radius,
-                &mut self.pairs,
+                &mut pairs,
             );
-            for &(i, j) in &self.pairs {
+            for &(i, j) in &pairs {
                 let d = (virtual_positions[i as usize] - virtual_positions[j as usize]).norm();
                 self.metrics
                     .record_virtual_pair(d, i as usize, j as usize, self.time);
             }
         }
+        self.pairs = pairs;
     }
 
     /// Assumption IV.2 can stop a team for good: every moving trajectory's clock

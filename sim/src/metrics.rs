@@ -1,5 +1,6 @@
 //! The metrics of a run: distances, bounds, arrivals, deadlocks and violations.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::engine::{Agent, ClassModel, Controller, Settings};
@@ -143,15 +144,6 @@ impl Violation {
             }
         }
     }
-
-    fn bit(&self) -> u8 {
-        match self {
-            Self::TrackingBound { .. } => 1,
-            Self::SpeedBound { .. } => 2,
-            Self::InputBound { .. } => 4,
-            _ => 0,
-        }
-    }
 }
 
 /// What happened to one vehicle.
@@ -219,16 +211,23 @@ pub struct RunReport {
 const MAX_LISTED: usize = 1000;
 
 /// Running metrics.
+/// Per-vehicle running metrics: each (value, time) is a running maximum.
+#[derive(Debug, Clone, Copy)]
+struct VehicleMetrics<const D: usize> {
+    max_tracking: (Real, Real),
+    max_speed: (Real, Real),
+    max_input: (Real, Real),
+    arrival: Option<Real>,
+    anchor: Vector<D>,
+    anchor_time: Real,
+    /// Which per-vehicle violation kinds were recorded already.
+    flags: u8,
+}
+
 pub(crate) struct Metrics<const D: usize> {
     min_vehicle: Option<PairAt>,
     min_virtual: Option<PairAt>,
-    max_tracking: Vec<(Real, Real)>,
-    max_speed: Vec<(Real, Real)>,
-    max_input: Vec<(Real, Real)>,
-    arrival: Vec<Option<Real>>,
-    anchor: Vec<Vector<D>>,
-    anchor_time: Vec<Real>,
-    flags: Vec<u8>,
+    per_vehicle: Vec<VehicleMetrics<D>>,
     collided: std::collections::BTreeSet<(usize, usize)>,
     violations: Vec<Violation>,
     violation_count: u64,
@@ -239,17 +238,21 @@ pub(crate) struct Metrics<const D: usize> {
 
 impl<const D: usize> Metrics<D> {
     pub fn new(agents: &[Agent<D>], _trajectories: &[Trajectory<D>]) -> Self {
-        let n = agents.len();
         Self {
             min_vehicle: None,
             min_virtual: None,
-            max_tracking: vec![(0.0, 0.0); n],
-            max_speed: vec![(0.0, 0.0); n],
-            max_input: vec![(0.0, 0.0); n],
-            arrival: vec![None; n],
-            anchor: agents.iter().map(|a| a.position).collect(),
-            anchor_time: vec![0.0; n],
-            flags: vec![0; n],
+            per_vehicle: agents
+                .iter()
+                .map(|a| VehicleMetrics {
+                    max_tracking: (0.0, 0.0),
+                    max_speed: (0.0, 0.0),
+                    max_input: (0.0, 0.0),
+                    arrival: None,
+                    anchor: a.position,
+                    anchor_time: 0.0,
+                    flags: 0,
+                })
+                .collect(),
             collided: Default::default(),
             violations: Vec::new(),
             violation_count: 0,
@@ -271,14 +274,6 @@ impl<const D: usize> Metrics<D> {
         self.violation_count += 1;
         if self.violations.len() < MAX_LISTED {
             self.violations.push(v);
-        }
-    }
-
-    fn per_vehicle(&mut self, vehicle: usize, v: Violation) {
-        let bit = v.bit();
-        if self.flags[vehicle] & bit == 0 {
-            self.flags[vehicle] |= bit;
-            self.violation(v);
         }
     }
 
@@ -317,6 +312,8 @@ impl<const D: usize> Metrics<D> {
         }
     }
 
+    /// Bounds at a tick, in parallel: running maxima per vehicle, and the first
+    /// violation of each kind per vehicle (collected in vehicle order).
     pub fn record_inputs(
         &mut self,
         settings: &Settings,
@@ -327,57 +324,78 @@ impl<const D: usize> Metrics<D> {
         t: Real,
     ) {
         let two_layer = settings.controller == Controller::TwoLayer;
-        for (i, (a, u)) in agents.iter().zip(inputs).enumerate() {
-            let c = &classes[class_of[i] as usize];
-            let un = u.norm();
-            if un > self.max_input[i].0 {
-                self.max_input[i] = (un, t);
-            }
-            if un > c.accel_bound * (1.0 + 1e-12) {
-                self.per_vehicle(
-                    i,
-                    Violation::InputBound {
-                        vehicle: i,
-                        time: t,
-                        input: un,
-                        bound: c.accel_bound,
-                    },
-                );
-            }
-            let speed = a.velocity.norm();
-            if speed > self.max_speed[i].0 {
-                self.max_speed[i] = (speed, t);
-            }
-            if !two_layer {
-                continue;
-            }
-            let bound = c.tracker.speed_bound;
-            if speed > bound * (1.0 + 1e-9) {
-                self.per_vehicle(
-                    i,
-                    Violation::SpeedBound {
-                        vehicle: i,
-                        time: t,
-                        speed,
-                        bound,
-                    },
-                );
-            }
-            let err = a.tracking_error();
-            if err > self.max_tracking[i].0 {
-                self.max_tracking[i] = (err, t);
-            }
-            if err >= c.epsilon {
-                self.per_vehicle(
-                    i,
-                    Violation::TrackingBound {
-                        vehicle: i,
-                        time: t,
-                        error: err,
-                        epsilon: c.epsilon,
-                    },
-                );
-            }
+        let found: Vec<Violation> = self
+            .per_vehicle
+            .par_iter_mut()
+            .zip(agents.par_iter().zip(inputs.par_iter()))
+            .enumerate()
+            .with_min_len(1024)
+            .flat_map_iter(|(i, (m, (a, u)))| {
+                let c = &classes[class_of[i] as usize];
+                let mut out: [Option<Violation>; 3] = [None, None, None];
+                let mut flag = |m: &mut VehicleMetrics<D>, k: usize, v: Violation| {
+                    let bit = 1u8 << k;
+                    if m.flags & bit == 0 {
+                        m.flags |= bit;
+                        out[k] = Some(v);
+                    }
+                };
+                let un = u.norm();
+                if un > m.max_input.0 {
+                    m.max_input = (un, t);
+                }
+                if un > c.accel_bound * (1.0 + 1e-12) {
+                    flag(
+                        m,
+                        0,
+                        Violation::InputBound {
+                            vehicle: i,
+                            time: t,
+                            input: un,
+                            bound: c.accel_bound,
+                        },
+                    );
+                }
+                let speed = a.velocity.norm();
+                if speed > m.max_speed.0 {
+                    m.max_speed = (speed, t);
+                }
+                if two_layer {
+                    let bound = c.tracker.speed_bound;
+                    if speed > bound * (1.0 + 1e-9) {
+                        flag(
+                            m,
+                            1,
+                            Violation::SpeedBound {
+                                vehicle: i,
+                                time: t,
+                                speed,
+                                bound,
+                            },
+                        );
+                    }
+                    let err = a.tracking_error();
+                    if err > m.max_tracking.0 {
+                        m.max_tracking = (err, t);
+                    }
+                    if err >= c.epsilon {
+                        flag(
+                            m,
+                            2,
+                            Violation::TrackingBound {
+                                vehicle: i,
+                                time: t,
+                                error: err,
+                                epsilon: c.epsilon,
+                            },
+                        );
+                    }
+                }
+                out.into_iter().flatten()
+            })
+            .collect();
+        for v in found {
+            self.violation(v);
         }
     }
 
@@ -390,6 +408,7 @@ impl<const D: usize> Metrics<D> {
         traj.sample(tau).0
     }
 
+    /// Arrivals and stalls, in parallel.
     pub fn after_step(
         &mut self,
         settings: &Settings,
@@ -397,20 +416,22 @@ impl<const D: usize> Metrics<D> {
         trajectories: &[Trajectory<D>],
         t: Real,
     ) {
-        for (i, a) in agents.iter().enumerate() {
-            let goal = Self::goal_of(settings, a, &trajectories[i], t);
-            if (a.position - goal).norm() <= settings.arrival_tolerance {
-                if self.arrival[i].is_none() {
-                    self.arrival[i] = Some(t);
+        self.per_vehicle
+            .par_iter_mut()
+            .zip(agents.par_iter().zip(trajectories.par_iter()))
+            .with_min_len(1024)
+            .for_each(|(m, (a, traj))| {
+                let goal = Self::goal_of(settings, a, traj, t);
+                if (a.position - goal).norm() <= settings.arrival_tolerance {
+                    m.arrival.get_or_insert(t);
+                } else {
+                    m.arrival = None;
                 }
-            } else {
-                self.arrival[i] = None;
-            }
-            if (a.position - self.anchor[i]).norm() > settings.stall_distance {
-                self.anchor[i] = a.position;
-                self.anchor_time[i] = t;
-            }
-        }
+                if (a.position - m.anchor).norm() > settings.stall_distance {
+                    m.anchor = a.position;
+                    m.anchor_time = t;
+                }
+            });
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -426,11 +447,13 @@ impl<const D: usize> Metrics<D> {
         stopped: Option<String>,
     ) -> RunReport {
         let two_layer = settings.controller == Controller::TwoLayer;
-        let worst = |values: &[(Real, Real)], bound: &dyn Fn(usize) -> Real| {
-            values
+        let worst = |value: &dyn Fn(&VehicleMetrics<D>) -> (Real, Real),
+                     bound: &dyn Fn(usize) -> Real| {
+            self.per_vehicle
                 .iter()
+                .map(value)
                 .enumerate()
-                .map(|(i, &(v, t))| WorstAt {
+                .map(|(i, (v, t))| WorstAt {
                     vehicle: i,
                     value: v,
                     bound: bound(i),
@@ -448,13 +471,13 @@ impl<const D: usize> Metrics<D> {
                 let err = (a.position - goal).norm();
                 VehicleReport {
                     class: class(i).name.clone(),
-                    arrival_time: self.arrival[i],
+                    arrival_time: self.per_vehicle[i].arrival,
                     final_goal_error: err,
-                    max_tracking_error: self.max_tracking[i].0,
-                    max_speed: self.max_speed[i].0,
-                    max_input: self.max_input[i].0,
-                    deadlocked: self.arrival[i].is_none()
-                        && time - self.anchor_time[i] >= settings.stall_window,
+                    max_tracking_error: self.per_vehicle[i].max_tracking.0,
+                    max_speed: self.per_vehicle[i].max_speed.0,
+                    max_input: self.per_vehicle[i].max_input.0,
+                    deadlocked: self.per_vehicle[i].arrival.is_none()
+                        && time - self.per_vehicle[i].anchor_time >= settings.stall_window,
                 }
             })
             .collect();
@@ -469,12 +492,12 @@ impl<const D: usize> Metrics<D> {
             min_vehicle_distance: self.min_vehicle,
             min_virtual_distance: self.min_virtual,
             worst_tracking: two_layer
-                .then(|| worst(&self.max_tracking, &|i| class(i).epsilon))
+                .then(|| worst(&|m| m.max_tracking, &|i| class(i).epsilon))
                 .flatten(),
             worst_speed: two_layer
-                .then(|| worst(&self.max_speed, &|i| class(i).tracker.speed_bound))
+                .then(|| worst(&|m| m.max_speed, &|i| class(i).tracker.speed_bound))
                 .flatten(),
-            worst_input: worst(&self.max_input, &|i| class(i).accel_bound),
+            worst_input: worst(&|m| m.max_input, &|i| class(i).accel_bound),
             arrived,
             last_arrival: (arrived == agents.len()).then(|| {
                 vehicles

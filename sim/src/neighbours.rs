@@ -18,6 +18,10 @@ pub type Pair = (u32, u32);
 pub struct NeighbourGrid {
     keyed: Vec<(u64, u32)>,
     runs: Vec<(u64, u32, u32)>,
+    /// The previous call's sorted order: points move little between calls, so keying
+    /// them in this order leaves an almost sorted array, which the adaptive sort
+    /// finishes in about linear time.
+    order: Vec<u32>,
 }
 
 /// Runs of occupied cells handled per parallel task.
@@ -82,25 +86,35 @@ impl NeighbourGrid {
             stride = stride.saturating_mul(dims[k]);
         }
         let inv = 1.0 / cell;
+        let key_of = |p: &Vector<D>| {
+            let mut key = 0u64;
+            for k in 0..D {
+                let c = (((p[k] - lo[k]) * inv).floor() as u64 + 1).min(dims[k] - 2);
+                key += c * strides[k] as u64;
+            }
+            key
+        };
+        if self.order.len() != points.len() {
+            self.order.clear();
+            self.order.extend(0..points.len() as u32);
+        }
         self.keyed.clear();
         self.keyed.extend(
-            points
+            self.order
                 .iter()
-                .enumerate()
+                .map(|&i| (i, &points[i as usize]))
                 .filter(|(_, p)| finite(p))
-                .map(|(i, p)| {
-                    let mut key = 0u64;
-                    for k in 0..D {
-                        let c = (((p[k] - lo[k]) * inv).floor() as u64 + 1).min(dims[k] - 2);
-                        key += c * strides[k] as u64;
-                    }
-                    (key, i as u32)
-                }),
+                .map(|(i, p)| (key_of(p), i)),
         );
+        // (key, index) pairs are distinct, so any correct sort gives the same order.
         if self.keyed.len() > 4 * RUNS_PER_TASK {
-            self.keyed.par_sort_unstable();
+            self.keyed.par_sort();
         } else {
-            self.keyed.sort_unstable();
+            self.keyed.sort();
+        }
+        if self.keyed.len() == points.len() {
+            self.order.clear();
+            self.order.extend(self.keyed.iter().map(|&(_, i)| i));
         }
         self.runs.clear();
         let mut start = 0;
