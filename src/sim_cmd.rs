@@ -12,11 +12,14 @@ use crate::table::{Table, num};
 
 /// Arguments of `tether sim`.
 #[derive(Debug, Args)]
-#[command(after_long_help = "\
+#[command(
+    allow_negative_numbers = true,
+    after_long_help = "\
 Exit codes: 0 the run was safe, free of violations and every vehicle arrived; 1 it was
 not (collision, a bound exceeded, a deadlock, a vehicle short of its goal: the reason is
 printed); 2 bad input, or a start that violates the guarantee's hypotheses (spacing
-r_p + 2ε, initial speed ≤ v̄, v^d within the design) without --force.")]
+r_p + 2ε, initial speed ≤ v̄, v^d within the design) without --force."
+)]
 pub struct SimArgs {
     /// The scenario file (TOML); shipped ones are in scenarios/.
     file: PathBuf,

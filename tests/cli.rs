@@ -500,3 +500,142 @@ fn help_teaches_the_quantities() {
         .code(0)
         .stdout(predicate::str::contains("--mass-range"));
 }
+
+// ---------------------------------------------------------------------------
+// tether sim and tether bench
+// ---------------------------------------------------------------------------
+
+#[test]
+fn sim_certified_swap_passes_and_reports_json() {
+    let out = tether()
+        .args(["sim", "scenarios/paper-swap-certified.toml", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["passed"], true);
+    assert_eq!(v["hypotheses"]["guaranteed"], true);
+    let r = &v["report"];
+    assert_eq!(r["arrived"], 2);
+    assert!(r["min_vehicle_distance"]["distance"].as_f64().unwrap() > 0.3);
+    assert!(r["worst_tracking"]["ratio"].as_f64().unwrap() < 1.0);
+}
+
+#[test]
+fn sim_controller_override_and_failures_exit_one() {
+    tether()
+        .args([
+            "sim",
+            "scenarios/paper-swap.toml",
+            "--controller",
+            "baseline",
+        ])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("collision"));
+    tether()
+        .args([
+            "sim",
+            "scenarios/paper-swap.toml",
+            "--controller",
+            "baseline-matched",
+        ])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("deadlock"));
+    tether()
+        .args(["sim", "scenarios/concentric-circles.toml"])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("IV.2"));
+}
+
+#[test]
+fn sim_writes_a_trace() {
+    let path = std::env::temp_dir().join(format!("tether-trace-{}.csv", std::process::id()));
+    tether()
+        .args([
+            "sim",
+            "scenarios/paper-swap-certified.toml",
+            "--duration",
+            "1",
+            "--trace-every",
+            "100",
+            "--trace",
+        ])
+        .arg(&path)
+        .assert()
+        .code(1); // 1 s is too short to arrive
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t,vehicle,qx,qy,vx,vy,px,py,ux,uy,clock")
+    );
+    // 1000 periods, every 100th, 2 vehicles.
+    assert_eq!(lines.count(), 20);
+}
+
+#[test]
+fn sim_refuses_a_start_that_breaks_the_hypotheses_unless_forced() {
+    let dir = std::env::temp_dir().join(format!("tether-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string("scenarios/paper-swap-certified.toml")
+        .unwrap()
+        .replace("start = [3.0, 0.0]", "start = [-1.6, 0.0]");
+    let path = dir.join("close.toml");
+    std::fs::write(&path, text).unwrap();
+    tether()
+        .args(["sim"])
+        .arg(&path)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("Prop. 4").and(predicate::str::contains("--force")));
+    tether()
+        .args(["sim", "--force", "--duration", "2"])
+        .arg(&path)
+        .assert()
+        .stdout(predicate::str::contains("running anyway"));
+}
+
+#[test]
+fn sim_bad_input_exits_two() {
+    tether()
+        .args(["sim", "no-such-file.toml"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("no-such-file.toml"));
+    tether()
+        .args(["sim", "scenarios/paper-swap.toml", "--duration", "-3"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("duration"));
+    tether()
+        .args(["sim", "scenarios/paper-swap.toml", "--threads", "0"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--threads"));
+}
+
+#[test]
+fn bench_sim_reports_agent_steps_per_second() {
+    let out = tether()
+        .args([
+            "bench",
+            "sim",
+            "--agents",
+            "200",
+            "--threads",
+            "1",
+            "--steps",
+            "5",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let row = &v[0];
+    assert_eq!(row["agents"], 200);
+    assert!(row["agent_steps_per_second"].as_f64().unwrap() > 0.0);
+}
