@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
-use tether_sim::{CsvTrace, Hypotheses, RunReport, Scenario};
+use tether_sim::{Agent, CsvTrace, Hypotheses, Observer, RunReport, Scenario, Vector};
 
 use crate::Outcome;
 use crate::table::{Table, num};
@@ -73,6 +73,47 @@ struct SimJson<'a> {
     passed: bool,
     reasons: &'a [String],
     report: &'a RunReport,
+}
+
+/// Shows simulated time on stderr (only when stderr is a terminal), then forwards to
+/// an inner observer.
+struct Progress<O> {
+    bar: indicatif::ProgressBar,
+    inner: O,
+    ticks: u64,
+}
+
+impl<O> Progress<O> {
+    fn new(steps: u64, inner: O) -> Self {
+        let bar = indicatif::ProgressBar::with_draw_target(
+            Some(steps),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {percent}% simulated, ETA {eta}",
+            )
+            .expect("a valid template"),
+        );
+        Self {
+            bar,
+            inner,
+            ticks: 0,
+        }
+    }
+}
+
+impl<O: Observer<2> + Observer<3>, const D: usize> Observer<D> for Progress<O>
+where
+    O: Observer<D>,
+{
+    fn on_tick(&mut self, t: f64, agents: &[Agent<D>], inputs: &[Vector<D>]) {
+        self.ticks += 1;
+        if self.ticks % 100 == 0 {
+            self.bar.set_position(self.ticks);
+        }
+        self.inner.on_tick(t, agents, inputs);
+    }
 }
 
 /// Why a run did not pass (empty when it did).
@@ -150,22 +191,31 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
     if !a.json {
         print_hypotheses(&run.name, &hyp, a.force);
     }
+    let steps = (scenario.file.duration * scenario.file.control_rate).round() as u64;
     let report = match &a.trace {
         Some(path) => {
             let file = std::fs::File::create(path)
                 .with_context(|| format!("cannot create `{}`", path.display()))?;
             let out = std::io::BufWriter::new(file);
-            let mut trace = match &run.simulation {
+            let trace = match &run.simulation {
                 tether_sim::BuiltScenario::Two(_) => CsvTrace::new::<2>(out, a.trace_every)?,
                 tether_sim::BuiltScenario::Three(_) => CsvTrace::new::<3>(out, a.trace_every)?,
             };
-            let report = run.run_observed(&mut trace);
-            trace
+            let mut progress = Progress::new(steps, trace);
+            let report = run.run_observed(&mut progress);
+            progress.bar.finish_and_clear();
+            progress
+                .inner
                 .finish()
                 .with_context(|| format!("writing `{}`", path.display()))?;
             report
         }
-        None => run.run(),
+        None => {
+            let mut progress = Progress::new(steps, tether_sim::NoObserver);
+            let report = run.run_observed(&mut progress);
+            progress.bar.finish_and_clear();
+            report
+        }
     };
     let reasons = failures(&report);
     let passed = reasons.is_empty();

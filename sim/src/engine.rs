@@ -182,7 +182,25 @@ const BARRIER_FLOOR: Real = 1e-10;
 /// leaves is below ρ·h_floor ≈ 1e-7 m per substep.
 const ERROR_FLOOR: Real = 1e-3;
 
-impl<const D: usize> PlannerContext<'_, D> {
+impl<'a, const D: usize> PlannerContext<'a, D> {
+    fn new(
+        s: &Settings,
+        trajectories: &'a [Trajectory<D>],
+        class_of: &'a [u32],
+        classes: &'a [ClassModel],
+    ) -> Self {
+        Self {
+            trajectories,
+            class_of,
+            classes,
+            inner2: s.virtual_safety_radius.powi(2),
+            outer2: s.virtual_sensing_radius.powi(2),
+            pause: s.pause_clocks,
+            control_step: s.control_step,
+            tolerance: s.planner_tolerance,
+        }
+    }
+
     fn gains(&self, i: u32) -> &PlannerGains {
         &self.classes[self.class_of[i as usize] as usize].planner
     }
@@ -438,7 +456,7 @@ impl<const D: usize> Simulation<D> {
             .collect::<Vec<_>>();
         let class_of = vehicles.iter().map(|v| v.class as u32).collect();
         let trajectories: Vec<Trajectory<D>> = vehicles.into_iter().map(|v| v.trajectory).collect();
-        let metrics = Metrics::new(&agents, &trajectories);
+        let metrics = Metrics::new(&agents);
         Self {
             settings,
             classes,
@@ -651,16 +669,7 @@ impl<const D: usize> Simulation<D> {
         self.grid
             .pairs_within(&virtual_positions, reach, &mut self.pairs);
         self.islands.build(self.agents.len(), &self.pairs);
-        let ctx = PlannerContext {
-            trajectories: &self.trajectories,
-            class_of: &self.class_of,
-            classes: &self.classes,
-            inner2: s.virtual_safety_radius.powi(2),
-            outer2: s.virtual_sensing_radius.powi(2),
-            pause: s.pause_clocks,
-            control_step: s.control_step,
-            tolerance: s.planner_tolerance,
-        };
+        let ctx = PlannerContext::new(s, &self.trajectories, &self.class_of, &self.classes);
         let t = self.time;
         let agents = &self.agents;
         let islands = &self.islands;
@@ -697,16 +706,7 @@ impl<const D: usize> Simulation<D> {
         }
         // Lone agents: no neighbour can reach them this period.
         let islands = &self.islands;
-        let ctx = PlannerContext {
-            trajectories: &self.trajectories,
-            class_of: &self.class_of,
-            classes: &self.classes,
-            inner2: s.virtual_safety_radius.powi(2),
-            outer2: s.virtual_sensing_radius.powi(2),
-            pause: s.pause_clocks,
-            control_step: s.control_step,
-            tolerance: s.planner_tolerance,
-        };
+        let ctx = PlannerContext::new(s, &self.trajectories, &self.class_of, &self.classes);
         let substeps: u64 = self
             .agents
             .par_iter_mut()
@@ -794,7 +794,7 @@ impl<const D: usize> Simulation<D> {
 }
 
 impl<const D: usize> Agent<D> {
-    /// The agent's class index is kept by the simulation; this is its state only.
+    /// ‖q − p‖, m.
     pub fn tracking_error(&self) -> Real {
         (self.position - self.virtual_position).norm()
     }

@@ -237,7 +237,7 @@ pub(crate) struct Metrics<const D: usize> {
 }
 
 impl<const D: usize> Metrics<D> {
-    pub fn new(agents: &[Agent<D>], _trajectories: &[Trajectory<D>]) -> Self {
+    pub fn new(agents: &[Agent<D>]) -> Self {
         Self {
             min_vehicle: None,
             min_virtual: None,
