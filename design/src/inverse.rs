@@ -47,6 +47,31 @@ fn fits(
     (need < sensing_radius).then_some((design, sensing_radius - need))
 }
 
+/// Bisects between a certified value `good` (with its fit) and an uncertified
+/// `bad` to relative width [`RELATIVE_TOLERANCE`], and returns the certified end with
+/// its design and the bracket `(lower, upper)`.
+fn bisect(
+    at: impl Fn(Real) -> Option<(Design, Real)>,
+    mut good: Real,
+    mut good_fit: (Design, Real),
+    mut bad: Real,
+) -> InverseResult {
+    while (bad - good).abs() > RELATIVE_TOLERANCE * bad.abs().max(good.abs()) {
+        let mid = 0.5 * (good + bad);
+        match at(mid) {
+            Some(fit) => (good, good_fit) = (mid, fit),
+            None => bad = mid,
+        }
+    }
+    let (design, sensing_margin) = good_fit;
+    InverseResult {
+        value: good,
+        limit_bracket: (good.min(bad), good.max(bad)),
+        design,
+        sensing_margin,
+    }
+}
+
 fn check_radii(safety_radius: Real, sensing_radius: Real) -> Result<(), NoDesign> {
     if safety_radius > 0.0 && sensing_radius > safety_radius && sensing_radius.is_finite() {
         Ok(())
@@ -99,20 +124,7 @@ pub fn max_planner_speed(
             break;
         }
     }
-    while hi - lo > RELATIVE_TOLERANCE * hi {
-        let mid = 0.5 * (lo + hi);
-        match at(mid) {
-            Some(fit) => (lo, lo_fit) = (mid, Some(fit)),
-            None => hi = mid,
-        }
-    }
-    let (design, sensing_margin) = lo_fit.expect("lo always fits");
-    Ok(InverseResult {
-        value: lo,
-        limit_bracket: (lo, hi),
-        design,
-        sensing_margin,
-    })
+    Ok(bisect(at, lo, lo_fit.expect("lo always fits"), hi))
 }
 
 /// The smallest acceleration bound μ for which the optimal design of `class` (its
@@ -154,18 +166,5 @@ pub fn min_accel_bound(
             break;
         }
     }
-    while hi - lo > RELATIVE_TOLERANCE * hi {
-        let mid = 0.5 * (lo + hi);
-        match at(mid) {
-            Some(fit) => (hi, hi_fit) = (mid, Some(fit)),
-            None => lo = mid,
-        }
-    }
-    let (design, sensing_margin) = hi_fit.expect("hi always fits");
-    Ok(InverseResult {
-        value: hi,
-        limit_bracket: (lo, hi),
-        design,
-        sensing_margin,
-    })
+    Ok(bisect(at, hi, hi_fit.expect("hi always fits"), lo))
 }
