@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 mod bench_cmd;
 mod design_cmd;
 mod sim_cmd;
+mod sweep_cmd;
 mod table;
 
 /// Verified design and analysis of two-layer decentralized collision avoidance.
@@ -37,6 +38,9 @@ enum Command {
     /// Simulate a scenario under the two-layer controller or the paper's baseline, and
     /// report distances, bounds, arrivals, deadlocks and violations.
     Sim(sim_cmd::SimArgs),
+    /// Sweeps over simulations: `tether sweep rmin` gives the least collision-free
+    /// sensing radius per acceleration bound (the paper's Fig. 5).
+    Sweep(sweep_cmd::SweepArgs),
     /// Measure performance: `tether bench sim` reports agent-steps per second.
     Bench(bench_cmd::BenchArgs),
 }
@@ -55,6 +59,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Design(args) => design_cmd::run(*args),
         Command::Sim(args) => sim_cmd::run(args),
+        Command::Sweep(args) => sweep_cmd::run(args),
         Command::Bench(args) => bench_cmd::run(args),
     };
     match result {

@@ -639,3 +639,44 @@ fn bench_sim_reports_agent_steps_per_second() {
     assert_eq!(row["agents"], 200);
     assert!(row["agent_steps_per_second"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn sweep_rmin_reports_json_and_rejects_bad_ranges() {
+    let out = tether()
+        .args([
+            "sweep",
+            "rmin",
+            "--points",
+            "2",
+            "--duration",
+            "12",
+            "--controllers",
+            "two-layer",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len(), 2);
+    for p in points {
+        let r_min = p["r_min"].as_f64().unwrap();
+        assert!(r_min > 0.3 && r_min < p["prop3_line"].as_f64().unwrap());
+    }
+    tether()
+        .args(["sweep", "rmin", "--mass-range", "0", "5"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--mass-range"));
+    tether()
+        .args(["sweep", "rmin", "--epsilon-value", "-1"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--epsilon-value"));
+}

@@ -23,6 +23,7 @@ pub mod islands;
 mod metrics;
 pub mod neighbours;
 pub mod potential;
+mod rmin;
 mod scenario;
 mod trace;
 pub mod trajectory;
@@ -32,9 +33,10 @@ pub use engine::{
 };
 pub use error::SimError;
 pub use metrics::{PairAt, RunReport, VehicleReport, Violation, WorstAt};
+pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_sweep};
 pub use scenario::{
-    BuiltScenario, DisturbanceFile, EpsilonChoice, Hypotheses, RadiusChoice, Scenario,
-    ScenarioFile, SimRun,
+    BuiltScenario, ControllerName, DisturbanceFile, EpsilonChoice, Hypotheses, RadiusChoice,
+    Scenario, ScenarioFile, SimRun,
 };
 pub use trace::CsvTrace;
 

@@ -374,3 +374,49 @@ fn turning_assumption_iv2_off_voids_the_guarantee() {
             .any(|w| w.contains("IV.2"))
     );
 }
+
+// ---------------------------------------------------------------------------
+// R_min sweeps (Fig. 5).
+// ---------------------------------------------------------------------------
+
+fn safe_at(base: &Scenario, mass: f64, big_r: f64) -> bool {
+    let mut s = base.clone();
+    for c in &mut s.file.classes {
+        c.accel_bound = 25.0 / mass;
+    }
+    s.file.radii.sensing = tether_sim::RadiusChoice::Value(big_r);
+    let r = s.build().map(|mut b| b.run());
+    r.is_ok_and(|r| r.safe)
+}
+
+#[test]
+fn rmin_brackets_the_least_collision_free_radius_and_grows_as_mu_shrinks() {
+    let mut base = load("paper-swap.toml");
+    base.file.duration = 15.0;
+    let settings = tether_sim::RminSettings {
+        thrust: 25.0,
+        epsilon: tether_sim::RminEpsilon::PaperRule,
+        tolerance: 1e-3,
+        max_radius: 10.0,
+    };
+    let points = tether_sim::rmin_sweep(
+        &base,
+        &[0.5, 5.0],
+        &[tether_sim::ControllerName::TwoLayer],
+        &settings,
+    );
+    assert_eq!(points.len(), 2);
+    for p in &points {
+        let (lo, hi) = p.bracket.expect("an R_min exists");
+        assert!(hi - lo <= 1e-3 && p.r_min == Some(hi));
+        // Checked independently: safe at the upper end, not at the lower end.
+        assert!(safe_at(&base, p.mass, hi), "{p:?}");
+        assert!(!safe_at(&base, p.mass, lo), "{p:?}");
+        // The Prop. 3 line lies far above what simulation needs.
+        assert!(p.prop3_line.unwrap() > hi);
+    }
+    assert!(
+        points[1].r_min.unwrap() > points[0].r_min.unwrap(),
+        "{points:?}"
+    );
+}

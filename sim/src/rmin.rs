@@ -1,0 +1,205 @@
+//! R_min sweeps, the paper's Fig. 5: for each acceleration bound, the smallest
+//! sensing radius R at which a scenario runs collision-free, found by bisection,
+//! beside the Prop. 3 line r + 4ε*(μ).
+//!
+//! Bisection assumes that a larger R never causes a collision (it only widens the
+//! barrier's reach); each point reports its final bracket, and a point whose upper
+//! end never became collision-free says so instead of guessing.
+
+use rayon::prelude::*;
+use serde::Serialize;
+use tether_design::{ClassParams, DesignOptions, VehicleClass, optimise};
+
+use crate::Real;
+use crate::error::SimError;
+use crate::metrics::Violation;
+use crate::scenario::{ControllerName, EpsilonChoice, EpsilonRule, RadiusChoice, Scenario};
+
+/// Which ε sets r_p and R_p for the two-layer controller at each R.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RminEpsilon {
+    /// The paper's rule R = r + 4ε + margin, so ε follows R.
+    PaperRule,
+    /// The certified ε* of each class's gains: R must exceed r + 4ε*.
+    Certified,
+    /// A given ε, m.
+    Given(Real),
+}
+
+/// One point of the sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RminPoint {
+    /// m, kg (μ = thrust/m).
+    pub mass: Real,
+    /// μ, m/s².
+    pub accel_bound: Real,
+    /// Which controller.
+    pub controller: String,
+    /// The smallest collision-free R found (the upper end of the final bracket), m.
+    pub r_min: Option<Real>,
+    /// The final bracket (collides at the lower end, collision-free at the upper), m.
+    pub bracket: Option<(Real, Real)>,
+    /// r + 4ε*(μ) for the optimal design (the Prop. 3 line), m.
+    pub prop3_line: Option<Real>,
+    /// Simulations run.
+    pub runs: u32,
+    /// Why there is no R_min, when there is none.
+    pub reason: Option<String>,
+}
+
+/// Settings of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RminSettings {
+    /// The force bound c in μ = c/m, N.
+    pub thrust: Real,
+    /// The ε rule for the two-layer controller.
+    pub epsilon: RminEpsilon,
+    /// Bisection stops at this bracket width, m.
+    pub tolerance: Real,
+    /// The largest R tried, m.
+    pub max_radius: Real,
+}
+
+/// Whether the scenario runs collision-free (no collision, no barrier crossing, no
+/// non-finite state) at sensing radius `big_r`. `Err` for a scenario that cannot be
+/// built there (e.g. R_p ≤ r_p): that R counts as not collision-free.
+fn collision_free(base: &Scenario, big_r: Real) -> Result<bool, SimError> {
+    let mut s = base.clone();
+    s.file.radii.sensing = RadiusChoice::Value(big_r);
+    let mut run = s.build()?;
+    let report = run.run();
+    Ok(report.safe
+        && !report.violations.iter().any(|v| {
+            matches!(
+                v,
+                Violation::Collision { .. } | Violation::BarrierCrossing { .. }
+            )
+        }))
+}
+
+fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSettings) -> RminPoint {
+    let mu = st.thrust / mass;
+    let mut s = base.clone();
+    s.file.controller = controller;
+    for c in &mut s.file.classes {
+        c.accel_bound = mu;
+    }
+    s.file.radii.epsilon = match st.epsilon {
+        RminEpsilon::PaperRule => EpsilonChoice::Rule(EpsilonRule::PaperRule),
+        RminEpsilon::Certified => EpsilonChoice::Rule(EpsilonRule::Certified),
+        RminEpsilon::Given(e) => EpsilonChoice::Value(e),
+    };
+    let r = s.file.radii.safety;
+    let prop3_line = s
+        .file
+        .classes
+        .iter()
+        .map(|c| {
+            let class = VehicleClass::new(
+                ClassParams {
+                    accel_bound: mu,
+                    disturbance_bound: c.disturbance_bound,
+                    desired_speed_bound: c.desired_speed_bound,
+                    planner_speed: c.planner_speed,
+                    sigma: c.sigma,
+                    gamma: c.gamma,
+                },
+                "",
+            )
+            .ok()?;
+            optimise(&class, &DesignOptions::default())
+                .ok()
+                .map(|d| d.analysis.epsilon)
+        })
+        .try_fold(0.0, |m: Real, e| e.map(|e| m.max(e)))
+        .map(|e| r + 4.0 * e);
+    let name = match controller {
+        ControllerName::TwoLayer => "two-layer",
+        ControllerName::Baseline => "baseline",
+        ControllerName::BaselineMatched => "baseline-matched",
+    };
+    let mut runs = 0;
+    // A scenario that cannot be built even at the largest R (e.g. "certified" ε with
+    // uncertified gains) has no R_min: say why.
+    let mut widest = s.clone();
+    widest.file.radii.sensing = RadiusChoice::Value(st.max_radius);
+    if let Err(e) = widest.build() {
+        return RminPoint {
+            mass,
+            accel_bound: mu,
+            controller: name.to_owned(),
+            r_min: None,
+            bracket: None,
+            prop3_line,
+            runs,
+            reason: Some(e.to_string()),
+        };
+    }
+    let mut test = |big_r: Real| {
+        runs += 1;
+        collision_free(&s, big_r).unwrap_or(false)
+    };
+    // The lower end: just above r (and above the paper rule's margin).
+    let mut lo = r * (1.0 + 1e-9)
+        + if st.epsilon == RminEpsilon::PaperRule {
+            s.file.radii.sensing_margin
+        } else {
+            0.0
+        };
+    let mut hi = (2.0 * lo).max(lo + 0.05);
+    while !test(hi) {
+        lo = hi;
+        hi *= 1.5;
+        if hi > st.max_radius {
+            return RminPoint {
+                mass,
+                accel_bound: mu,
+                controller: name.to_owned(),
+                r_min: None,
+                bracket: None,
+                prop3_line,
+                runs,
+                reason: Some(format!(
+                    "not collision-free at any R up to {} m",
+                    st.max_radius
+                )),
+            };
+        }
+    }
+    while hi - lo > st.tolerance {
+        let mid = 0.5 * (lo + hi);
+        if test(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    RminPoint {
+        mass,
+        accel_bound: mu,
+        controller: name.to_owned(),
+        r_min: Some(hi),
+        bracket: Some((lo, hi)),
+        prop3_line,
+        runs,
+        reason: None,
+    }
+}
+
+/// The R_min of `base` for each mass and controller, in parallel; the points come
+/// back mass by mass, controllers in the order given, whatever the thread count.
+pub fn rmin_sweep(
+    base: &Scenario,
+    masses: &[Real],
+    controllers: &[ControllerName],
+    settings: &RminSettings,
+) -> Vec<RminPoint> {
+    let jobs: Vec<(Real, ControllerName)> = masses
+        .iter()
+        .flat_map(|&m| controllers.iter().map(move |&c| (m, c)))
+        .collect();
+    jobs.into_par_iter()
+        .map(|(m, c)| point(base, m, c, settings))
+        .collect()
+}

@@ -1,0 +1,189 @@
+//! `tether sweep rmin`: the smallest collision-free sensing radius per acceleration
+//! bound, for each controller, beside the Prop. 3 line (the paper's Fig. 5).
+
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+use clap::{Args, Subcommand, ValueEnum};
+use serde::Serialize;
+use tether_sim::{ControllerName, RminEpsilon, RminPoint, RminSettings, Scenario, rmin_sweep};
+
+use crate::Outcome;
+use crate::table::{Table, num};
+
+/// Arguments of `tether sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    what: SweepCommand,
+}
+
+#[derive(Debug, Subcommand)]
+enum SweepCommand {
+    /// For each mass (μ = thrust/m), the smallest R at which the scenario runs
+    /// collision-free, by bisection, for each controller, beside r + 4ε*(μ).
+    #[command(allow_negative_numbers = true)]
+    Rmin(RminArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ControllerArg {
+    TwoLayer,
+    Baseline,
+    BaselineMatched,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum EpsilonArg {
+    /// ε from the paper's rule R = r + 4ε + margin: r_p and R_p follow R.
+    PaperRule,
+    /// The certified ε* of the scenario's gains (they must be certified).
+    Certified,
+}
+
+#[derive(Debug, Args)]
+struct RminArgs {
+    /// The base scenario (its classes' μ is replaced by thrust/m).
+    #[arg(long, default_value = "scenarios/paper-swap.toml")]
+    scenario: PathBuf,
+    /// Masses from FROM to TO kg.
+    #[arg(long, value_names = ["FROM", "TO"], num_args = 2, default_values_t = [0.5, 5.0])]
+    mass_range: Vec<f64>,
+    /// Points in the mass range (at least 2).
+    #[arg(long, default_value_t = 10)]
+    points: usize,
+    /// The force bound c in μ = c/m, N.
+    #[arg(long, default_value_t = 25.0)]
+    thrust: f64,
+    /// Controllers, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ControllerArg::TwoLayer, ControllerArg::Baseline])]
+    controllers: Vec<ControllerArg>,
+    /// The ε behind r_p and R_p of the two-layer controller.
+    #[arg(long, value_enum, default_value_t = EpsilonArg::PaperRule, conflicts_with = "epsilon_value")]
+    epsilon: EpsilonArg,
+    /// A given ε instead, m.
+    #[arg(long, value_name = "M")]
+    epsilon_value: Option<f64>,
+    /// Bisection tolerance on R, m.
+    #[arg(long, default_value_t = 1e-3)]
+    tolerance: f64,
+    /// The largest R tried, m.
+    #[arg(long, default_value_t = 10.0)]
+    max_radius: f64,
+    /// Shorten every run to this duration, s (default: the scenario's).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct RminJson<'a> {
+    scenario: &'a str,
+    epsilon: RminEpsilon,
+    points: &'a [RminPoint],
+}
+
+/// Runs `tether sweep`.
+pub fn run(a: SweepArgs) -> Result<Outcome> {
+    let SweepCommand::Rmin(a) = a.what;
+    let (from, to) = (a.mass_range[0], a.mass_range[1]);
+    if !(from.is_finite() && to.is_finite() && from > 0.0 && to > 0.0) {
+        bail!("invalid `--mass-range` = {from} {to}: masses must be finite and positive (kg)");
+    }
+    if a.points < 2 {
+        bail!(
+            "invalid `--points` = {}: a range needs at least 2 points",
+            a.points
+        );
+    }
+    for (flag, v) in [
+        ("--thrust", a.thrust),
+        ("--tolerance", a.tolerance),
+        ("--max-radius", a.max_radius),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("invalid `{flag}` = {v}: must be a finite positive number");
+        }
+    }
+    let epsilon = match (a.epsilon_value, a.epsilon) {
+        (Some(e), _) if e.is_finite() && e > 0.0 => RminEpsilon::Given(e),
+        (Some(e), _) => {
+            bail!("invalid `--epsilon-value` = {e}: ε must be a finite positive number (m)")
+        }
+        (None, EpsilonArg::PaperRule) => RminEpsilon::PaperRule,
+        (None, EpsilonArg::Certified) => RminEpsilon::Certified,
+    };
+    let mut base = Scenario::load(&a.scenario)?;
+    if let Some(d) = a.duration {
+        base.file.duration = d;
+    }
+    base.build()?; // validate once, with the scenario's own radii
+    let masses: Vec<f64> = (0..a.points)
+        .map(|k| from + (to - from) * k as f64 / (a.points - 1) as f64)
+        .collect();
+    let controllers: Vec<ControllerName> = a
+        .controllers
+        .iter()
+        .map(|c| match c {
+            ControllerArg::TwoLayer => ControllerName::TwoLayer,
+            ControllerArg::Baseline => ControllerName::Baseline,
+            ControllerArg::BaselineMatched => ControllerName::BaselineMatched,
+        })
+        .collect();
+    let settings = RminSettings {
+        thrust: a.thrust,
+        epsilon,
+        tolerance: a.tolerance,
+        max_radius: a.max_radius,
+    };
+    let points = rmin_sweep(&base, &masses, &controllers, &settings);
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&RminJson {
+                scenario: &base.name(),
+                epsilon,
+                points: &points
+            })?
+        );
+    } else {
+        let mut t = Table::with_header(&[
+            "m (kg)",
+            "μ (m/s²)",
+            "controller",
+            "R_min (m)",
+            "bracket (m)",
+            "r + 4ε* (m)",
+            "runs",
+        ]);
+        for p in &points {
+            t.row(&[
+                num(p.mass, 4),
+                num(p.accel_bound, 5),
+                p.controller.clone(),
+                p.r_min.map_or("none".into(), |r| num(r, 5)),
+                p.bracket.map_or(String::new(), |(lo, hi)| {
+                    format!("[{}, {}]", num(lo, 5), num(hi, 5))
+                }),
+                p.prop3_line.map_or("-".into(), |r| num(r, 5)),
+                p.runs.to_string(),
+            ]);
+        }
+        print!("{}", t.render());
+        for p in points.iter().filter(|p| p.reason.is_some()) {
+            println!(
+                "m = {} kg, {}: {}",
+                p.mass,
+                p.controller,
+                p.reason.as_deref().unwrap_or("")
+            );
+        }
+    }
+    Ok(if points.iter().all(|p| p.r_min.is_some()) {
+        Outcome::Certified
+    } else {
+        Outcome::NotCertified
+    })
+}
