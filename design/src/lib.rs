@@ -4,15 +4,15 @@
 //!
 //! # The pipeline
 //!
-//! 1. [`params`]: a vehicle class (μ, Δ, v^d, ρ, σ, γ) and a team, validated once
+//! 1. `params`: a vehicle class (μ, Δ, v^d, ρ, σ, γ) and a team, validated once
 //!    when built ([`VehicleClass::new`], [`Team::from_config`]).
-//! 2. [`analysis`]: for given gains (α, β, λ), the quantities of Prop. 3 and a
+//! 2. `analysis`: for given gains (α, β, λ), the quantities of Prop. 3 and a
 //!    sound [`Verdict`] on condition (9).
-//! 3. [`optimise`]: the gains minimising ε of (10) subject to (9): a geometric
+//! 3. `optimise`: the gains minimising ε of (10) subject to (9): a geometric
 //!    program in (α, β) for each λ, solved with clarabel's exponential cones, inside
 //!    a one-dimensional search over λ.
-//! 4. [`team`]: per-class designs and the team's radii, margins and hypotheses.
-//! 5. [`inverse`] and [`sweep`]: monotone searches and tables around the optimiser.
+//! 4. `team`: per-class designs and the team's radii, margins and hypotheses.
+//! 5. `inverse` and `sweep`: monotone searches and tables around the optimiser.
 //!
 //! # Proposition 3, step by step
 //!

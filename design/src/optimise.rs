@@ -1,7 +1,7 @@
 //! The optimal design: minimise ε of (10) over α, β, λ > 0 subject to (9).
 //!
 //! For each λ the problem is the geometric program of
-//! [`geometric_program`](crate::geometric_program); an outer search over λ finishes
+//! `geometric_program`; an outer search over λ finishes
 //! it. λ lives on `(λ_min, ∞)` (see [`lambda_min`]); the search runs on
 //! `τ = ln(λ − λ_min)`: a coarse scan brackets the best λ, then Brent's method
 //! polishes it. At the optimum of each fixed-λ program β sits on the boundary of

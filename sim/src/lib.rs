@@ -1,7 +1,7 @@
 //! Simulation of the two-layer controller of Tether's reference paper and of its
 //! baseline: double-integrator vehicles with bounded inputs and disturbances.
 //!
-//! # The pipeline of one control period (see [`engine`])
+//! # The pipeline of one control period (see `engine`)
 //!
 //! 1. [`controllers`]: the tracker (8) (or the baseline (11)), held over the period;
 //!    [`disturbance`]: d sampled and held.
@@ -10,10 +10,10 @@
 //! 3. The planner (7) ([`controllers`], [`potential`]): each island integrates with
 //!    its own adaptive substeps, never letting a pair's motion cross r_p.
 //! 4. The dynamics (1): the exact solution for the held input.
-//! 5. [`metrics`]: distances, bounds, arrivals, deadlocks, violations.
+//! 5. `metrics`: distances, bounds, arrivals, deadlocks, violations.
 //!
-//! [`scenario`] reads scenario files (and generates the standard layouts) and
-//! builds a [`Simulation`]; [`trace`] writes time series.
+//! `scenario` reads scenario files (and generates the standard layouts) and
+//! builds a [`Simulation`]; `trace` writes time series.
 
 pub mod controllers;
 pub mod disturbance;
