@@ -433,6 +433,8 @@ pub struct Simulation<const D: usize> {
     paused: Vec<bool>,
     planner_speed: Vec<Real>,
     stall_since: Option<Real>,
+    /// max over vehicles of v^d + ρ: how fast any virtual agent can move, m/s.
+    omega_max: Real,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -456,6 +458,13 @@ impl<const D: usize> Simulation<D> {
             .collect::<Vec<_>>();
         let class_of = vehicles.iter().map(|v| v.class as u32).collect();
         let trajectories: Vec<Trajectory<D>> = vehicles.into_iter().map(|v| v.trajectory).collect();
+        let omega_max = trajectories
+            .iter()
+            .zip(&class_of)
+            .map(|(tr, &c): (&Trajectory<D>, &u32)| {
+                tr.speed_bound() + classes[c as usize].planner.planner_speed
+            })
+            .fold(0.0, Real::max);
         let metrics = Metrics::new(&agents);
         Self {
             settings,
@@ -476,6 +485,7 @@ impl<const D: usize> Simulation<D> {
             paused: vec![false; n],
             planner_speed: vec![0.0; n],
             stall_since: None,
+            omega_max,
         }
     }
 
@@ -657,15 +667,13 @@ impl<const D: usize> Simulation<D> {
     /// Steps 2-3: the planner over one period, island by island.
     fn advance_planner(&mut self) -> Result<(), String> {
         let s = &self.settings;
-        let omega_max = self
-            .trajectories
-            .iter()
-            .zip(&self.class_of)
-            .map(|(tr, &c)| tr.speed_bound() + self.classes[c as usize].planner.planner_speed)
-            .fold(0.0, Real::max);
-        let reach = s.virtual_sensing_radius + 2.0 * omega_max * s.control_step;
-        let virtual_positions: Vec<Vector<D>> =
-            self.agents.iter().map(|a| a.virtual_position).collect();
+        let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
+        let virtual_positions: Vec<Vector<D>> = self
+            .agents
+            .par_iter()
+            .with_min_len(4096)
+            .map(|a| a.virtual_position)
+            .collect();
         self.grid
             .pairs_within(&virtual_positions, reach, &mut self.pairs);
         self.islands.build(self.agents.len(), &self.pairs);
@@ -733,7 +741,12 @@ impl<const D: usize> Simulation<D> {
             .settings
             .sensing_radius
             .max(self.settings.safety_radius);
-        let positions: Vec<Vector<D>> = self.agents.iter().map(|a| a.position).collect();
+        let positions: Vec<Vector<D>> = self
+            .agents
+            .par_iter()
+            .with_min_len(4096)
+            .map(|a| a.position)
+            .collect();
         let mut pairs = std::mem::take(&mut self.pairs);
         self.vehicle_grid
             .pairs_within(&positions, cutoff, &mut pairs);
