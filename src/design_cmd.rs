@@ -748,6 +748,9 @@ fn run_sweep(a: SweepArgs) -> Result<Outcome> {
             masses: a.masses.clone(),
         }
     } else {
+        for &mu in &a.accel_bounds {
+            finite_positive("--accel-bounds", mu, "every acceleration bound (m/s²)")?;
+        }
         SweepAxis::AccelBound(a.accel_bounds.clone())
     };
     if let Some(r) = a.team.safety_radius {

@@ -595,6 +595,7 @@ fn sim_refuses_a_start_that_breaks_the_hypotheses_unless_forced() {
         .args(["sim", "--force", "--duration", "2"])
         .arg(&path)
         .assert()
+        .code(1) // it runs, but 2 s is too short to arrive
         .stdout(predicate::str::contains("running anyway"));
 }
 

@@ -10,7 +10,7 @@ use serde::Serialize;
 use crate::Real;
 use crate::analysis::{Analysis, Gains, Verdict, analyse};
 use crate::enclosure::point;
-use crate::optimise::{DesignOptions, analyse_best_lambda, optimise};
+use crate::optimise::{DesignOptions, NoDesign, analyse_best_lambda, optimise};
 use crate::params::{Team, Variant};
 
 /// How a class's gains were obtained.
@@ -79,7 +79,7 @@ fn class_report(class: &crate::params::TeamClass, opts: &DesignOptions) -> Class
     let (source, analysis) = match class.gains {
         None => match optimise(&class.vehicle, opts) {
             Ok(design) => (GainSource::Optimal, Ok(design.analysis)),
-            Err(no) => (GainSource::Optimal, Err(no.reason().to_owned())),
+            Err(no) => (GainSource::Optimal, Err(no)),
         },
         Some((alpha, beta, Some(lambda))) => (
             GainSource::Given,
@@ -105,12 +105,15 @@ fn class_report(class: &crate::params::TeamClass, opts: &DesignOptions) -> Class
             verdict: a.verdict.clone(),
             analysis: Some(a),
         },
-        Err(reason) => ClassReport {
+        Err(no) => ClassReport {
             name: class.name.clone(),
             count: class.count,
             source,
             analysis: None,
-            verdict: Verdict::Violated { reason },
+            verdict: match no {
+                NoDesign::Infeasible { reason } => Verdict::Violated { reason },
+                NoDesign::SolverFailure { reason } => Verdict::Inconclusive { reason },
+            },
         },
     }
 }

@@ -138,8 +138,8 @@ pub struct Agent<const D: usize> {
 
 /// What an observer sees at each tick.
 pub trait Observer<const D: usize> {
-    /// Called at t = 0 and after every control period, with the inputs applied
-    /// over the period that starts at `t`.
+    /// Called after every control period, with `t` its end, the states at `t`, and
+    /// the inputs that were held over the period just ended.
     fn on_tick(&mut self, t: Real, agents: &[Agent<D>], inputs: &[Vector<D>]);
 }
 
@@ -179,7 +179,7 @@ const BARRIER_FLOOR: Real = 1e-10;
 /// η switches on or off (at R_p) or turns over (at g = 0); a pair can slide along
 /// such a surface (a Filippov sliding mode), where no step size meets an error test.
 /// There the substep stays at this floor (1 µs at 1 kHz), so the chattering it
-/// leaves is below ρ·h_floor ≈ 1e-7 m per substep.
+/// leaves is below ω_max·1e-3·h per substep (5e-7 m at ω = 0.5 m/s and 1 kHz).
 const ERROR_FLOOR: Real = 1e-3;
 
 impl<'a, const D: usize> PlannerContext<'a, D> {
@@ -283,7 +283,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             let hs = h.min(h_total - done);
             let half = a.virtual_position + w0 * (0.5 * hs);
             let w1 = field(&half, a.clock + 0.5 * hs);
-            let err = (w1 - w0).norm() * 0.5 * hs;
+            let err = (w1 - w0).norm() * hs; // Euler vs midpoint
             let allowed = self.tolerance * hs / h_total;
             if err > allowed && hs > ERROR_FLOOR * h_total {
                 h = hs * (0.9 * allowed / err).max(0.2);
@@ -370,8 +370,8 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
                 h = 0.25 * hs;
                 continue;
             }
-            // The embedded Euler step differs from the midpoint step by (h/2)‖w1 − w0‖.
-            let err = (0..m).map(|k| (w1[k] - w0[k]).norm()).fold(0.0, Real::max) * 0.5 * hs;
+            // The embedded Euler step differs from the midpoint step by h‖w1 − w0‖, the local error estimate.
+            let err = (0..m).map(|k| (w1[k] - w0[k]).norm()).fold(0.0, Real::max) * hs;
             let allowed = self.tolerance * hs / h_total;
             if err > allowed && hs > ERROR_FLOOR * h_total {
                 h = hs * (0.9 * allowed / err).max(0.2);

@@ -210,7 +210,6 @@ pub struct RunReport {
 
 const MAX_LISTED: usize = 1000;
 
-/// Running metrics.
 /// Per-vehicle running metrics: each (value, time) is a running maximum.
 #[derive(Debug, Clone, Copy)]
 struct VehicleMetrics<const D: usize> {
@@ -224,6 +223,7 @@ struct VehicleMetrics<const D: usize> {
     flags: u8,
 }
 
+/// Running metrics of a whole run.
 pub(crate) struct Metrics<const D: usize> {
     min_vehicle: Option<PairAt>,
     min_virtual: Option<PairAt>,

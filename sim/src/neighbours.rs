@@ -64,17 +64,23 @@ impl NeighbourGrid {
             return;
         }
         // Cells of width ≥ radius; widen them if the grid would not fit a u64 key.
+        if (0..D).any(|k| !(hi[k] - lo[k]).is_finite()) {
+            // Coordinates near ±f64::MAX: no grid spans them; pair by brute force.
+            out.extend(pairs_within_brute_force(points, radius));
+            return;
+        }
         let mut cell = radius;
         let dims = loop {
             let mut dims = [1u64; 3];
             for k in 0..D {
-                dims[k] = ((hi[k] - lo[k]) / cell).floor() as u64 + 3;
+                // Saturating: a span beyond 2^64 cells widens the cells instead.
+                dims[k] = (((hi[k] - lo[k]) / cell).floor() as u64).saturating_add(3);
             }
-            if dims[..D]
+            let fits = dims[..D]
                 .iter()
                 .try_fold(1u64, |acc, &d| acc.checked_mul(d))
-                .is_some()
-            {
+                .is_some();
+            if fits && dims[..D].iter().all(|&d| d < u64::MAX / 4) {
                 break dims;
             }
             cell *= 2.0;
@@ -89,7 +95,9 @@ impl NeighbourGrid {
         let key_of = |p: &Vector<D>| {
             let mut key = 0u64;
             for k in 0..D {
-                let c = (((p[k] - lo[k]) * inv).floor() as u64 + 1).min(dims[k] - 2);
+                let c = (((p[k] - lo[k]) * inv).floor() as u64)
+                    .saturating_add(1)
+                    .min(dims[k] - 2);
                 key += c * strides[k] as u64;
             }
             key
@@ -240,6 +248,18 @@ mod tests {
             NeighbourGrid::new().pairs_within(&points, radius, &mut out);
             prop_assert_eq!(sorted(out), pairs_within_brute_force(&points, radius));
         }
+    }
+
+    #[test]
+    fn extreme_coordinates_do_not_panic() {
+        let points = vec![
+            Vector::<2>::new(-1.7e308, 0.0),
+            Vector::<2>::new(1.7e308, 0.0),
+            Vector::<2>::new(1.7e308, 0.5),
+        ];
+        let mut out = Vec::new();
+        NeighbourGrid::new().pairs_within(&points, 1.0, &mut out);
+        assert_eq!(out, vec![(1, 2)]);
     }
 
     #[test]

@@ -1,11 +1,7 @@
-//! The potentials of Sec. II-D: the attractive `T` and the repulsive barrier `A` of (2).
+//! The repulsive barrier `A` of (2) (Sec. II-D). The attractive `T(x, y) = ½‖x − y‖²`
+//! enters the planner only through its gradient `x − y`.
 
 use crate::{Real, Vector};
-
-/// `T(x, y) = ½‖x − y‖²`, m².
-pub fn attractive<const D: usize>(x: &Vector<D>, y: &Vector<D>) -> Real {
-    0.5 * (x - y).norm_squared()
-}
 
 /// The barrier (2) as a function of `s = ‖x − y‖²`, with `a² = inner2 < outer2 = b²`:
 /// `A = (min{0, (s − b²)/(s − a²)})²`, dimensionless.
@@ -86,12 +82,19 @@ mod tests {
 
         #[test]
         fn the_gradient_is_antisymmetric(x in -2.0f64..2.0, y in -2.0f64..2.0, u in -2.0f64..2.0, w in -2.0f64..2.0) {
+            // (3): ∂A/∂y = −∂A/∂x, with ∂A/∂y taken by finite differences in y.
             let (p, q) = (v2(x, y), v2(u, w));
-            let (a2, b2) = (0.01, 9.0);
-            prop_assume!((p - q).norm_squared() > a2);
-            let gp = (p - q) * barrier_gradient_coefficient((p - q).norm_squared(), a2, b2);
-            let gq = (q - p) * barrier_gradient_coefficient((q - p).norm_squared(), a2, b2);
-            prop_assert_eq!(gp, -gq);
+            let (a2, b2) = (0.04, 9.0);
+            let s = (p - q).norm_squared();
+            prop_assume!(s > 1.5 * a2 && s < 0.9 * b2);
+            let dx = (p - q) * barrier_gradient_coefficient(s, a2, b2);
+            let h = 1e-6;
+            for k in 0..2 {
+                let mut e = Vector::<2>::zeros();
+                e[k] = h;
+                let dy = (barrier((p - q - e).norm_squared(), a2, b2) - barrier((p - q + e).norm_squared(), a2, b2)) / (2.0 * h);
+                prop_assert!((dy + dx[k]).abs() <= 1e-4 * dx.norm().max(1e-6), "k={k}: ∂A/∂y {dy} vs −∂A/∂x {}", -dx[k]);
+            }
         }
     }
 

@@ -38,13 +38,14 @@ pub struct RminPoint {
     pub controller: String,
     /// The smallest collision-free R found (the upper end of the final bracket), m.
     pub r_min: Option<Real>,
-    /// The final bracket (collides at the lower end, collision-free at the upper), m.
+    /// The final bracket, m: the run collides at the lower end (or cannot be set up
+    /// there) and is collision-free at the upper end; both ends were simulated.
     pub bracket: Option<(Real, Real)>,
     /// r + 4ε*(μ) for the optimal design (the Prop. 3 line), m.
     pub prop3_line: Option<Real>,
     /// Simulations run.
     pub runs: u32,
-    /// Why there is no R_min, when there is none.
+    /// Why there is no R_min or no bracket, when there is none.
     pub reason: Option<String>,
 }
 
@@ -124,34 +125,9 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
     // uncertified gains) has no R_min: say why.
     let mut widest = s.clone();
     widest.file.radii.sensing = RadiusChoice::Value(st.max_radius);
-    if let Err(e) = widest.build() {
-        return RminPoint {
-            mass,
-            accel_bound: mu,
-            controller: name.to_owned(),
-            r_min: None,
-            bracket: None,
-            prop3_line,
-            runs,
-            reason: Some(e.to_string()),
-        };
-    }
-    let mut test = |big_r: Real| {
-        runs += 1;
-        collision_free(&s, big_r).unwrap_or(false)
-    };
-    // The lower end: just above r (and above the paper rule's margin).
-    let mut lo = r * (1.0 + 1e-9)
-        + if st.epsilon == RminEpsilon::PaperRule {
-            s.file.radii.sensing_margin
-        } else {
-            0.0
-        };
-    let mut hi = (2.0 * lo).max(lo + 0.05);
-    while !test(hi) {
-        lo = hi;
-        hi *= 1.5;
-        if hi > st.max_radius {
+    let eps = match widest.build() {
+        Ok(b) => b.hypotheses.epsilon,
+        Err(e) => {
             return RminPoint {
                 mass,
                 accel_bound: mu,
@@ -160,12 +136,50 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
                 bracket: None,
                 prop3_line,
                 runs,
-                reason: Some(format!(
-                    "not collision-free at any R up to {} m",
-                    st.max_radius
-                )),
+                reason: Some(e.to_string()),
             };
         }
+    };
+    // The search floor: the least R at which the run is defined at all. For the
+    // two-layer controller R_p > r_p needs R > r + 4ε (ε fixed), or R > r + margin
+    // under the paper's rule (ε > 0); the baselines only need R > r.
+    let floor = match (controller, st.epsilon) {
+        (ControllerName::TwoLayer, RminEpsilon::PaperRule) => r + s.file.radii.sensing_margin,
+        (ControllerName::TwoLayer, _) => r + 4.0 * eps,
+        _ => r,
+    } * (1.0 + 1e-9);
+    let mut test = |big_r: Real| {
+        runs += 1;
+        collision_free(&s, big_r).unwrap_or(false)
+    };
+    let result = |r_min, bracket, runs, reason| RminPoint {
+        mass,
+        accel_bound: mu,
+        controller: name.to_owned(),
+        r_min,
+        bracket,
+        prop3_line,
+        runs,
+        reason,
+    };
+    if test(floor) {
+        let why = format!(
+            "collision-free already at the search floor R = {floor:.6} m: R_min is at most that"
+        );
+        return result(Some(floor), None, runs, Some(why));
+    }
+    let mut lo = floor;
+    let mut hi = (2.0 * lo).max(lo + 0.05).min(st.max_radius);
+    while !test(hi) {
+        if hi >= st.max_radius {
+            let why = format!(
+                "not collision-free at any R tried, up to {} m",
+                st.max_radius
+            );
+            return result(None, None, runs, Some(why));
+        }
+        lo = hi;
+        hi = (hi * 1.5).min(st.max_radius);
     }
     while hi - lo > st.tolerance {
         let mid = 0.5 * (lo + hi);

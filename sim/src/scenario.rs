@@ -400,7 +400,7 @@ impl ScenarioFile {
     }
 }
 
-/// A parsed scenario file with its path (for messages).
+/// A parsed scenario file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
     /// The content.
@@ -739,6 +739,11 @@ fn trajectory<const D: usize>(field: &str, t: &TrajectoryFile) -> Result<Traject
     })
 }
 
+/// The most vehicles a generator makes.
+const MAX_GENERATED: usize = 10_000_000;
+/// The most random pairs (rejection sampling against every earlier draw).
+const MAX_RANDOM_PAIRS: usize = 20_000;
+
 /// The generated vehicles of a layout.
 fn generate<const D: usize>(
     g: &GeneratorFile,
@@ -761,6 +766,12 @@ fn generate<const D: usize>(
         } => {
             let class = class_index(classes, class.as_deref(), "generator.class")?;
             let radius = finite_positive("generator.radius", *radius, "the radius (m)")?;
+            if *count > MAX_GENERATED {
+                return Err(SimError::invalid(
+                    "generator.count",
+                    format!("at most {MAX_GENERATED} vehicles"),
+                ));
+            }
             if *count < 2 {
                 return Err(SimError::invalid(
                     "generator.count",
@@ -798,6 +809,14 @@ fn generate<const D: usize>(
             let spacing =
                 finite_positive("generator.min_spacing", *min_spacing, "the spacing (m)")?;
             let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed ^ 0x05ee_d0f1_a7e5);
+            if *count > MAX_RANDOM_PAIRS {
+                return Err(SimError::invalid(
+                    "generator.count",
+                    format!(
+                        "at most {MAX_RANDOM_PAIRS} random pairs (each draw checks every earlier one)"
+                    ),
+                ));
+            }
             let mut draw = |taken: &[Vector<D>]| -> Option<Vector<D>> {
                 for _ in 0..10_000 {
                     let p = Vector::<D>::from_fn(|k, _| (rng.r#gen::<Real>() - 0.5) * size[k]);
@@ -840,6 +859,15 @@ fn generate<const D: usize>(
             let class = class_index(classes, class.as_deref(), "generator.class")?;
             let spacing = finite_positive("generator.spacing", *spacing, "the spacing (m)")?;
             let layers = if D == 3 { *layers } else { 1 };
+            let total = rows
+                .checked_mul(*columns)
+                .and_then(|x| x.checked_mul(layers));
+            if total.is_none_or(|n| n > MAX_GENERATED) {
+                return Err(SimError::invalid(
+                    "generator.rows",
+                    format!("at most {MAX_GENERATED} vehicles"),
+                ));
+            }
             if rows * columns * layers < 2 {
                 return Err(SimError::invalid(
                     "generator.rows",

@@ -140,16 +140,6 @@ impl<const D: usize> Trajectory<D> {
         }
     }
 
-    /// Where the trajectory ends up: the goal, the last waypoint; `None` for the
-    /// periodic ones.
-    pub fn final_point(&self) -> Option<Vector<D>> {
-        match self {
-            Self::Goal(g) => Some(*g),
-            Self::Waypoints { points, .. } => points.last().copied(),
-            _ => None,
-        }
-    }
-
     /// Whether τ matters (everything but a fixed goal).
     pub fn is_moving(&self) -> bool {
         self.speed_bound() > 0.0

@@ -336,7 +336,7 @@ fn bad_scenarios_are_errors_that_name_the_field() {
         ),
         (
             SWAP.replace("sensing = \"certified\"", "sensing = 0.35"),
-            "radii",
+            "R_p",
         ),
         (
             format!(
@@ -349,8 +349,7 @@ fn bad_scenarios_are_errors_that_name_the_field() {
             "no class named",
         ),
         (
-            SWAP.replace("dimension", "x")
-                .replace("duration = 1.0", "duration = 1.0\ndimension = 4"),
+            SWAP.replace("duration = 1.0", "duration = 1.0\ndimension = 4"),
             "dimension",
         ),
         ("duration = 1.0\n".to_owned(), "missing field"),
