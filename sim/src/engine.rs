@@ -435,6 +435,8 @@ pub struct Simulation<const D: usize> {
     stall_since: Option<Real>,
     /// max over vehicles of v^d + ρ: how fast any virtual agent can move, m/s.
     omega_max: Real,
+    /// Whether any desired trajectory moves (has a clock that matters).
+    any_moving: bool,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -465,6 +467,7 @@ impl<const D: usize> Simulation<D> {
                 tr.speed_bound() + classes[c as usize].planner.planner_speed
             })
             .fold(0.0, Real::max);
+        let any_moving = trajectories.iter().any(Trajectory::is_moving);
         let metrics = Metrics::new(&agents);
         Self {
             settings,
@@ -486,6 +489,7 @@ impl<const D: usize> Simulation<D> {
             planner_speed: vec![0.0; n],
             stall_since: None,
             omega_max,
+            any_moving,
         }
     }
 
@@ -775,7 +779,11 @@ impl<const D: usize> Simulation<D> {
     /// Assumption IV.2 can stop a team for good: every moving trajectory's clock
     /// paused and nobody moving. Ends the run once that lasted `stall_window`.
     fn check_clock_deadlock(&mut self) -> Result<(), String> {
-        if self.settings.controller != Controller::TwoLayer || !self.settings.pause_clocks {
+        // Only moving trajectories have clocks that matter (known from the start).
+        if self.settings.controller != Controller::TwoLayer
+            || !self.settings.pause_clocks
+            || !self.any_moving
+        {
             return Ok(());
         }
         let mut any_moving_trajectory = false;
