@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 
 mod bench_cmd;
 mod design_cmd;
+mod plot;
 mod sim_cmd;
 mod sweep_cmd;
 mod table;

@@ -76,6 +76,9 @@ struct RminArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also write the plot (R_min against μ, with the Prop. 3 line) to this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    svg: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -139,6 +142,15 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
         max_radius: a.max_radius,
     };
     let points = rmin_sweep(&base, &masses, &controllers, &settings);
+    if let Some(path) = &a.svg {
+        crate::plot::write_svg(
+            path,
+            &format!("Minimum collision-free sensing radius ({})", base.name()),
+            "acceleration bound μ (m/s²)",
+            "R (m)",
+            &crate::plot::rmin_lines(&points),
+        )?;
+    }
     if a.json {
         println!(
             "{}",

@@ -670,6 +670,24 @@ fn sweep_rmin_reports_json_and_rejects_bad_ranges() {
         let r_min = p["r_min"].as_f64().unwrap();
         assert!(r_min > 0.3 && r_min < p["prop3_line"].as_f64().unwrap());
     }
+    let svg = std::env::temp_dir().join(format!("tether-fig5-{}.svg", std::process::id()));
+    tether()
+        .args([
+            "sweep",
+            "rmin",
+            "--points",
+            "2",
+            "--duration",
+            "12",
+            "--controllers",
+            "two-layer",
+            "--svg",
+        ])
+        .arg(&svg)
+        .assert()
+        .code(0);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.contains("Prop. 3") && text.contains("two-layer"));
     tether()
         .args(["sweep", "rmin", "--mass-range", "0", "5"])
         .assert()
