@@ -68,11 +68,15 @@ pub fn write_svg(
         x1 = x1.max(x);
         y1 = y1.max(y);
     }
-    if !(x0 < x1) || !(y1 > 0.0) {
+    if x0 > x1 || y1 <= 0.0 {
         return Err(anyhow!(
             "nothing to plot in `{}`: no point has a value",
             path.display()
         ));
+    }
+    if x0 == x1 {
+        // A single abscissa: give the axis some width.
+        (x0, x1) = (x0 - 0.5, x1 + 0.5);
     }
     let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
     let draw = || -> Result<(), Box<dyn std::error::Error + '_>> {
