@@ -1186,7 +1186,9 @@ fn check_hypotheses<const D: usize>(
                     "the radii assume ε = {eps:.6} m, below the certified max ε = {cert:.6} m"
                 ));
             }
-            if big_r <= r + 4.0 * cert {
+            // r + 4ε in floats is within 2 ulp of its exact value (every ε here is
+            // already an upper bound): the factor makes the comparison sound.
+            if big_r <= (r + 4.0 * cert) * (1.0 + 4.0 * Real::EPSILON) {
                 hyp.not_certified.push(format!(
                     "R = {big_r} m does not exceed r + 4 max ε = {:.6} m (the least certified sensing radius)",
                     r + 4.0 * cert
