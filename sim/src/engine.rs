@@ -11,7 +11,8 @@
 //!    barrier check that no pair's straight-line motion comes within r_p); agents
 //!    in no island integrate alone;
 //! 4. **dynamics**: the exact solution of `q̈ = u + d` for constant `u + d`;
-//! 5. **metrics**: distances, bounds, arrivals, stalls, violations.
+//! 5. **metrics**: distances (vehicle pairs at their closest point within the period),
+//!    bounds, arrivals, stalls, violations.
 //!
 //! Everything that runs in parallel (tracker, islands, lone agents, pair search)
 //! writes only its own outputs and sums in a fixed order, so results are the same
@@ -754,10 +755,26 @@ impl<const D: usize> Simulation<D> {
         let mut pairs = std::mem::take(&mut self.pairs);
         self.vehicle_grid
             .pairs_within(&positions, cutoff, &mut pairs);
+        let h = if self.steps == 0 {
+            0.0
+        } else {
+            self.settings.control_step
+        };
         for &(i, j) in &pairs {
-            let d = (positions[i as usize] - positions[j as usize]).norm();
-            self.metrics
-                .record_vehicle_pair(&self.settings, d, i as usize, j as usize, self.time);
+            let (a, b) = (&self.agents[i as usize], &self.agents[j as usize]);
+            let (d, back) = closest_in_period(
+                &(a.position - b.position),
+                &(a.velocity - b.velocity),
+                &(self.accels[i as usize] - self.accels[j as usize]),
+                h,
+            );
+            self.metrics.record_vehicle_pair(
+                &self.settings,
+                d,
+                i as usize,
+                j as usize,
+                self.time - back,
+            );
         }
         if self.settings.controller == Controller::TwoLayer && self.steps == 0 {
             let virtual_positions: Vec<Vector<D>> =
@@ -814,9 +831,66 @@ impl<const D: usize> Simulation<D> {
     }
 }
 
+/// The closest approach of a vehicle pair during the period that just ended, from
+/// the relative state at its end: relative position `d`, velocity `dv` and the held
+/// relative acceleration `da`. Over the period the relative position was
+/// `d − dv σ + ½ da σ²` for `σ ∈ [0, h]` back in time (exact for the held input). The
+/// quartic is minimised at the closest point of its linear part, where the quadratic
+/// term is at most ½‖da‖h²; returns (distance, σ). With `h = 0`, just ‖d‖.
+fn closest_in_period<const D: usize>(
+    d: &Vector<D>,
+    dv: &Vector<D>,
+    da: &Vector<D>,
+    h: Real,
+) -> (Real, Real) {
+    let end = d.norm();
+    let speed2 = dv.norm_squared();
+    if h == 0.0 || speed2 == 0.0 {
+        return (end, 0.0);
+    }
+    let sigma = (d.dot(dv) / speed2).clamp(0.0, h);
+    let inside = (d - dv * sigma + da * (0.5 * sigma * sigma)).norm();
+    let start = (d - dv * h + da * (0.5 * h * h)).norm();
+    if inside < end && inside <= start {
+        (inside, sigma)
+    } else if start < end {
+        (start, h)
+    } else {
+        (end, 0.0)
+    }
+}
+
 impl<const D: usize> Agent<D> {
     /// ‖q − p‖, m.
     pub fn tracking_error(&self) -> Real {
         (self.position - self.virtual_position).norm()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_closest_approach_inside_a_period_is_found() {
+        // Passing each other at 0.1 m, the closest point half a period before the tick.
+        let v = |x, y| Vector::<2>::new(x, y);
+        let (d, back) = closest_in_period(&v(0.0005, 0.1), &v(1.0, 0.0), &v(0.0, 0.0), 1e-3);
+        assert!(
+            (d - 0.1).abs() < 1e-15 && (back - 5e-4).abs() < 1e-15,
+            "{d} {back}"
+        );
+        // Receding all period: the start was closest.
+        let (d, back) = closest_in_period(&v(0.3, 0.0), &v(1.0, 0.0), &v(0.0, 0.0), 1e-3);
+        assert!((d - 0.299).abs() < 1e-12 && back == 1e-3);
+        // Approaching all period: the end is closest; at t = 0 nothing is looked back at.
+        assert_eq!(
+            closest_in_period(&v(0.3, 0.0), &v(-1.0, 0.0), &v(0.0, 0.0), 1e-3),
+            (0.3, 0.0)
+        );
+        assert_eq!(
+            closest_in_period(&v(0.3, 0.0), &v(1.0, 0.0), &v(0.0, 0.0), 0.0),
+            (0.3, 0.0)
+        );
     }
 }
