@@ -23,7 +23,8 @@ mod table;
 /// through a saturated tracking controller. Prop. 3 bounds the tracking error by ε,
 /// so a sensing radius R > r + 4ε guarantees that no two vehicles come closer than r.
 ///
-/// Exit codes: 0 certified, 1 not certified (the reason is printed), 2 bad input.
+/// Exit codes: 0 certified (a simulation: passed), 1 not certified or failed (the reason is
+/// printed), 2 bad input.
 #[derive(Debug, Parser)]
 #[command(name = "tether", version, propagate_version = true)]
 struct Cli {
