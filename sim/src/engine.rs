@@ -174,6 +174,12 @@ struct Advance<const D: usize> {
     closest: Option<(Real, u32, u32, Real)>,
 }
 
+/// Agents per parallel task: below this a loop runs on the calling thread alone, so
+/// small teams do not pay for waking the thread pool at every period.
+pub(crate) const PER_TASK: usize = 1024;
+/// Islands per parallel task (an island's work is larger than an agent's).
+const ISLANDS_PER_TASK: usize = 8;
+
 /// The smallest substep a barrier rejection may reach, as a fraction of h.
 const BARRIER_FLOOR: Real = 1e-10;
 /// Below this fraction of h the error test is waived. The planner's field jumps where
@@ -558,7 +564,7 @@ impl<const D: usize> Simulation<D> {
             .par_iter_mut()
             .zip(self.accels.par_iter())
             .enumerate()
-            .with_min_len(1024)
+            .with_min_len(PER_TASK)
             .filter_map(|(i, (a, acc))| {
                 a.position += a.velocity * h + acc * (0.5 * h * h);
                 a.velocity += acc * h;
@@ -597,6 +603,7 @@ impl<const D: usize> Simulation<D> {
                     .par_iter_mut()
                     .zip(self.accels.par_iter_mut())
                     .enumerate()
+                    .with_min_len(PER_TASK)
                     .for_each(|(i, (u, acc))| {
                         let a = &agents[i];
                         let c = &classes[class_of[i] as usize];
@@ -639,6 +646,7 @@ impl<const D: usize> Simulation<D> {
                     .par_iter_mut()
                     .zip(self.accels.par_iter_mut())
                     .enumerate()
+                    .with_min_len(PER_TASK)
                     .for_each(|(i, (u, acc))| {
                         let a = &agents[i];
                         let c = &classes[class_of[i] as usize];
@@ -676,7 +684,7 @@ impl<const D: usize> Simulation<D> {
         let virtual_positions: Vec<Vector<D>> = self
             .agents
             .par_iter()
-            .with_min_len(4096)
+            .with_min_len(PER_TASK)
             .map(|a| a.virtual_position)
             .collect();
         self.grid
@@ -688,6 +696,7 @@ impl<const D: usize> Simulation<D> {
         let islands = &self.islands;
         let results: Vec<Result<Advance<D>, Violation>> = (0..islands.len())
             .into_par_iter()
+            .with_min_len(ISLANDS_PER_TASK)
             .map(|k| {
                 let (members, pairs) = islands.island(k);
                 ctx.advance(members, pairs, agents, t)
@@ -726,7 +735,7 @@ impl<const D: usize> Simulation<D> {
             .zip(self.paused.par_iter_mut())
             .zip(self.planner_speed.par_iter_mut())
             .enumerate()
-            .with_min_len(256)
+            .with_min_len(PER_TASK)
             .filter(|(i, _)| !islands.is_linked(*i))
             .map(|(i, ((a, paused), speed))| {
                 *paused = false;
@@ -749,7 +758,7 @@ impl<const D: usize> Simulation<D> {
         let positions: Vec<Vector<D>> = self
             .agents
             .par_iter()
-            .with_min_len(4096)
+            .with_min_len(PER_TASK)
             .map(|a| a.position)
             .collect();
         let mut pairs = std::mem::take(&mut self.pairs);

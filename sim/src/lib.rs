@@ -35,8 +35,8 @@ pub use error::SimError;
 pub use metrics::{PairAt, RunReport, VehicleReport, Violation, WorstAt};
 pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_sweep};
 pub use scenario::{
-    BuiltScenario, ControllerName, DisturbanceFile, EpsilonChoice, Hypotheses, RadiusChoice,
-    Scenario, ScenarioFile, SimRun,
+    BuiltScenario, ControllerName, DisturbanceFile, EpsilonChoice, GeneratorFile, Hypotheses,
+    RadiusChoice, Scenario, ScenarioFile, SimRun,
 };
 pub use trace::CsvTrace;
 

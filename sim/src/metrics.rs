@@ -3,7 +3,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::engine::{Agent, ClassModel, Controller, Settings};
+use crate::engine::{Agent, ClassModel, Controller, PER_TASK, Settings};
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
 
@@ -329,7 +329,7 @@ impl<const D: usize> Metrics<D> {
             .par_iter_mut()
             .zip(agents.par_iter().zip(inputs.par_iter()))
             .enumerate()
-            .with_min_len(1024)
+            .with_min_len(PER_TASK)
             .flat_map_iter(|(i, (m, (a, u)))| {
                 let c = &classes[class_of[i] as usize];
                 let mut out: [Option<Violation>; 3] = [None, None, None];
@@ -419,7 +419,7 @@ impl<const D: usize> Metrics<D> {
         self.per_vehicle
             .par_iter_mut()
             .zip(agents.par_iter().zip(trajectories.par_iter()))
-            .with_min_len(1024)
+            .with_min_len(PER_TASK)
             .for_each(|(m, (a, traj))| {
                 let goal = Self::goal_of(settings, a, traj, t);
                 if (a.position - goal).norm() <= settings.arrival_tolerance {

@@ -143,6 +143,7 @@ fn concentric_circles_as_published_stop_for_good_under_assumption_iv2() {
 fn every_certified_shipped_scenario_passes() {
     for name in [
         "four-corners-certified.toml",
+        "concentric-circles-certified.toml",
         "antipodal-circle-2d.toml",
         "antipodal-sphere-3d.toml",
         "random-pairs-2d.toml",
@@ -193,6 +194,28 @@ fn results_are_identical_on_one_and_two_threads() {
         s.file.duration = 15.0;
         assert_eq!(run_on_threads(&s, 1), run_on_threads(&s, 2), "{name}");
     }
+}
+
+#[test]
+fn a_large_interacting_team_is_identical_on_one_and_two_threads() {
+    // 3,000 random start/goal pairs at 2.5 agents per 10 m², so that the parallel
+    // loops split and islands form within the run.
+    let mut s = load("random-pairs-2d.toml");
+    s.file.generator = Some(tether_sim::GeneratorFile::RandomPairs {
+        count: 3000,
+        size: vec![110.0, 110.0],
+        min_spacing: 1.6,
+        class: None,
+    });
+    s.file.duration = 3.0;
+    let one = run_on_threads(&s, 1);
+    assert!(one.contains("planner_substeps"), "a report");
+    assert_eq!(one, run_on_threads(&s, 2));
+    let r = run(&s);
+    assert!(
+        r.min_virtual_distance.is_some(),
+        "virtual agents interacted"
+    );
 }
 
 /// Halving the control step, or the planner tolerance, moves the minimum distances
