@@ -239,6 +239,10 @@ pub struct GainsConfig {
 }
 
 /// A class entry of a team file.
+///
+/// The fields of [`ClassParams`] are spelled out rather than `#[serde(flatten)]`ed:
+/// serde cannot combine `flatten` with `deny_unknown_fields`, and unknown keys must be
+/// errors. (The sim crate's scenario classes do the same, for the same reason.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClassConfig {
