@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod bench_cmd;
+mod campaign_cmd;
 mod design_cmd;
 mod plot;
 mod sim_cmd;
@@ -24,7 +25,7 @@ mod table;
 /// so a sensing radius R > r + 4ε guarantees that no two vehicles come closer than r.
 ///
 /// Exit codes: 0 certified (a simulation: passed), 1 not certified or failed (the reason is
-/// printed), 2 bad input.
+/// printed), 2 bad input, 130 interrupted (a campaign: the same command resumes).
 #[derive(Debug, Parser)]
 #[command(name = "tether", version, propagate_version = true)]
 struct Cli {
@@ -40,6 +41,9 @@ enum Command {
     /// Simulate a scenario under the two-layer controller or the paper's baseline, and
     /// report distances, bounds, arrivals, deadlocks and violations.
     Sim(sim_cmd::SimArgs),
+    /// Campaigns: thousands of runs over a grid of parameters and random draws, in
+    /// parallel, resumable, sharded over a cluster, with Parquet results.
+    Campaign(Box<campaign_cmd::CampaignArgs>),
     /// Sweeps over simulations: `tether sweep rmin` gives the least collision-free
     /// sensing radius per acceleration bound (the paper's Fig. 5).
     Sweep(sweep_cmd::SweepArgs),
@@ -54,6 +58,23 @@ pub enum Outcome {
     Certified,
     /// Something is not certified; the reason was printed.
     NotCertified,
+    /// Interrupted (Ctrl-C); the command resumes where it stopped.
+    Interrupted,
+}
+
+/// Sizes the global thread pool from `--threads` (none: all cores).
+pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
+    use anyhow::Context;
+    if let Some(t) = threads {
+        if t == 0 {
+            anyhow::bail!("invalid `--threads` = 0: give at least 1");
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .context("starting the thread pool")?;
+    }
+    Ok(())
 }
 
 fn main() -> ExitCode {
@@ -61,12 +82,14 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Design(args) => design_cmd::run(*args),
         Command::Sim(args) => sim_cmd::run(args),
+        Command::Campaign(args) => campaign_cmd::run(*args),
         Command::Sweep(args) => sweep_cmd::run(args),
         Command::Bench(args) => bench_cmd::run(args),
     };
     match result {
         Ok(Outcome::Certified) => ExitCode::SUCCESS,
         Ok(Outcome::NotCertified) => ExitCode::from(1),
+        Ok(Outcome::Interrupted) => ExitCode::from(130),
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::from(2)

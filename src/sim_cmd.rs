@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
+use tether_sim::campaign::{Campaign, failures};
 use tether_sim::{Agent, CsvTrace, Hypotheses, Observer, RunReport, Scenario, Vector};
 
 use crate::Outcome;
@@ -22,7 +23,20 @@ r_p + 2ε, initial speed ≤ v̄, v^d within the design) without --force."
 )]
 pub struct SimArgs {
     /// The scenario file (TOML); shipped ones are in scenarios/.
-    file: PathBuf,
+    #[arg(required_unless_present = "from_campaign")]
+    file: Option<PathBuf>,
+    /// Run one run of a campaign instead of a scenario file (with --run): the same
+    /// scenario, seed and policy as in the campaign, so the report equals its row.
+    #[arg(
+        long,
+        value_name = "CAMPAIGN.toml",
+        conflicts_with = "file",
+        requires = "run"
+    )]
+    from_campaign: Option<PathBuf>,
+    /// The run's index in the campaign (from 0).
+    #[arg(long, value_name = "K", requires = "from_campaign")]
+    run: Option<u64>,
     /// Run this controller instead of the file's.
     #[arg(long, value_enum)]
     controller: Option<ControllerArg>,
@@ -116,43 +130,18 @@ where
     }
 }
 
-/// Why a run did not pass (empty when it did).
-pub fn failures(report: &RunReport) -> Vec<String> {
-    let mut out = Vec::new();
-    if let Some(why) = &report.stopped_early {
-        out.push(format!("stopped at t = {} s: {why}", report.time));
-    }
-    if report.violation_count > 0 {
-        out.push(format!("{} violation(s)", report.violation_count));
-    }
-    if !report.deadlocked.is_empty() {
-        out.push(format!(
-            "deadlock: vehicles {:?} stalled away from their goals",
-            report.deadlocked
-        ));
-    }
-    if report.arrived < report.vehicles_count {
-        out.push(format!(
-            "{} of {} vehicles did not arrive",
-            report.vehicles_count - report.arrived,
-            report.vehicles_count
-        ));
-    }
-    out
-}
-
 /// Runs `tether sim`.
 pub fn run(a: SimArgs) -> Result<Outcome> {
-    if let Some(t) = a.threads {
-        if t == 0 {
-            bail!("invalid `--threads` = 0: give at least 1");
+    crate::set_threads(a.threads)?;
+    let (mut scenario, force) = match (&a.file, &a.from_campaign, a.run) {
+        (_, Some(c), Some(k)) => {
+            let campaign = Campaign::load(c)?;
+            let spec = campaign.run(k)?;
+            (spec.scenario, a.force || campaign.file.force)
         }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build_global()
-            .context("starting the thread pool")?;
-    }
-    let mut scenario = Scenario::load(&a.file)?;
+        (Some(f), _, _) => (Scenario::load(f)?, a.force),
+        _ => bail!("give a scenario file, or --from-campaign FILE --run K"),
+    };
     let f = &mut scenario.file;
     if let Some(c) = a.controller {
         f.controller = match c {
@@ -178,7 +167,7 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
     }
     let mut run = scenario.build()?;
     let hyp = run.hypotheses.clone();
-    if !hyp.violations.is_empty() && !a.force {
+    if !hyp.violations.is_empty() && !force {
         let mut msg = String::from(
             "the start violates the guarantee's hypotheses (use --force to run anyway):",
         );
@@ -189,7 +178,7 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
         bail!(msg);
     }
     if !a.json {
-        print_hypotheses(&run.name, &hyp, a.force);
+        print_hypotheses(&run.name, &hyp, force);
     }
     let steps = (scenario.file.duration * scenario.file.control_rate).round() as u64;
     let report = match &a.trace {

@@ -15,6 +15,7 @@
 //! `scenario` reads scenario files (and generates the standard layouts) and
 //! builds a [`Simulation`]; `trace` writes time series.
 
+pub mod campaign;
 pub mod controllers;
 pub mod disturbance;
 mod engine;
@@ -35,8 +36,8 @@ pub use error::SimError;
 pub use metrics::{PairAt, RunReport, VehicleReport, Violation, WorstAt};
 pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_sweep};
 pub use scenario::{
-    BuiltScenario, ControllerName, DisturbanceFile, EpsilonChoice, GeneratorFile, Hypotheses,
-    RadiusChoice, Scenario, ScenarioFile, SimRun,
+    BuiltScenario, ControllerName, DesignCache, DisturbanceFile, EpsilonChoice, GeneratorFile,
+    Hypotheses, PerturbFile, RadiusChoice, Scenario, ScenarioFile, SimRun,
 };
 pub use trace::CsvTrace;
 

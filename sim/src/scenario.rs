@@ -364,6 +364,36 @@ pub struct ScenarioFile {
     pub vehicles: Vec<VehicleFile>,
     /// A generated layout, added after the listed vehicles.
     pub generator: Option<GeneratorFile>,
+    /// Seeded random perturbations of every vehicle's start, goal and initial
+    /// velocity (default none).
+    #[serde(default)]
+    pub perturb: PerturbFile,
+}
+
+/// Random perturbations of the vehicles, drawn from the scenario's seed: what a
+/// Monte Carlo campaign varies between runs.
+///
+/// Each vehicle, in order (listed ones, then generated ones), draws its start offset,
+/// its goal offset and its extra initial velocity, each uniform in a ball.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PerturbFile {
+    /// Each start moves by a uniform draw from the ball of this radius, m (default 0).
+    #[serde(default)]
+    pub start_jitter: Real,
+    /// Each fixed goal moves likewise, m (default 0; other trajectories are kept).
+    #[serde(default)]
+    pub goal_jitter: Real,
+    /// Each initial velocity gains a uniform draw from the ball of this radius, m/s
+    /// (default 0).
+    #[serde(default)]
+    pub initial_speed: Real,
+}
+
+impl PerturbFile {
+    fn is_none(&self) -> bool {
+        self.start_jitter == 0.0 && self.goal_jitter == 0.0 && self.initial_speed == 0.0
+    }
 }
 
 fn two() -> u8 {
@@ -535,13 +565,18 @@ impl Scenario {
     /// Validates, designs the gains, generates the layout, checks the hypotheses and
     /// builds the simulation.
     pub fn build(&self) -> Result<SimRun, SimError> {
+        self.build_with(&DesignCache::new())
+    }
+
+    /// [`Scenario::build`], taking class designs from (and adding them to) `cache`.
+    pub fn build_with(&self, cache: &DesignCache) -> Result<SimRun, SimError> {
         match self.file.dimension {
-            2 => build::<2>(&self.file).map(|(s, h)| SimRun {
+            2 => build::<2>(&self.file, cache).map(|(s, h)| SimRun {
                 simulation: BuiltScenario::Two(s),
                 hypotheses: h,
                 name: self.name(),
             }),
-            3 => build::<3>(&self.file).map(|(s, h)| SimRun {
+            3 => build::<3>(&self.file, cache).map(|(s, h)| SimRun {
                 simulation: BuiltScenario::Three(s),
                 hypotheses: h,
                 name: self.name(),
@@ -562,7 +597,69 @@ impl Scenario {
     }
 }
 
+/// Class designs shared between builds: a class with the same parameters is
+/// designed (or analysed) once. Campaigns build thousands of scenarios from a few
+/// classes, and a design costs milliseconds.
+#[derive(Debug, Default)]
+pub struct DesignCache {
+    designs: std::sync::Mutex<std::collections::HashMap<ClassKey, ResolvedClass>>,
+}
+
+/// A class's parameters, bit for bit (so equal keys mean equal designs).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+struct ClassKey {
+    name: String,
+    numbers: [u64; 6],
+    gains: Option<(u64, u64)>,
+}
+
+impl ClassKey {
+    fn of(c: &ClassFile) -> Option<Self> {
+        let gains = match (c.alpha, c.beta) {
+            (None, None) => None,
+            (Some(a), Some(b)) => Some((a.to_bits(), b.to_bits())),
+            _ => return None,
+        };
+        Some(Self {
+            name: c.name.clone(),
+            numbers: [
+                c.accel_bound,
+                c.disturbance_bound,
+                c.desired_speed_bound,
+                c.planner_speed,
+                c.sigma,
+                c.gamma,
+            ]
+            .map(Real::to_bits),
+            gains,
+        })
+    }
+}
+
+impl DesignCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn resolve(&self, k: usize, c: &ClassFile) -> Result<ResolvedClass, SimError> {
+        let Some(key) = ClassKey::of(c) else {
+            return resolve_class(k, c);
+        };
+        let lock = || self.designs.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(found) = lock().get(&key) {
+            return Ok(found.clone());
+        }
+        // Designed outside the lock: two threads may both design a new class, and
+        // get the same answer.
+        let resolved = resolve_class(k, c)?;
+        lock().insert(key, resolved.clone());
+        Ok(resolved)
+    }
+}
+
 /// A class resolved: its model plus its certified ε (if its gains are certified).
+#[derive(Debug, Clone)]
 struct ResolvedClass {
     model: ClassModel,
     params: ClassParams,
@@ -893,7 +990,57 @@ fn generate<const D: usize>(
     }
 }
 
-fn build<const D: usize>(f: &ScenarioFile) -> Result<(Simulation<D>, Hypotheses), SimError> {
+/// Draws uniformly from the ball of `radius` (rejection from its cube).
+fn in_ball<const D: usize>(rng: &mut impl rand::Rng, radius: Real) -> Vector<D> {
+    if radius == 0.0 {
+        return Vector::<D>::zeros();
+    }
+    loop {
+        let v = Vector::<D>::from_fn(|_, _| 2.0 * rng.r#gen::<Real>() - 1.0);
+        if v.norm_squared() <= 1.0 {
+            return v * radius;
+        }
+    }
+}
+
+/// Applies the seeded perturbations, vehicle by vehicle in order.
+fn perturb<const D: usize>(
+    p: &PerturbFile,
+    seed: u64,
+    vehicles: &mut [VehicleInit<D>],
+) -> Result<(), SimError> {
+    use rand::SeedableRng;
+    for (field, v) in [
+        ("perturb.start_jitter", p.start_jitter),
+        ("perturb.goal_jitter", p.goal_jitter),
+        ("perturb.initial_speed", p.initial_speed),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(SimError::invalid(
+                field,
+                format!("must be a finite radius ≥ 0, not {v}"),
+            ));
+        }
+    }
+    if p.is_none() {
+        return Ok(());
+    }
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed ^ 0x9e27_b5a1_0c3d_4f68);
+    for v in vehicles {
+        v.start += in_ball::<D>(&mut rng, p.start_jitter);
+        let goal_offset = in_ball::<D>(&mut rng, p.goal_jitter);
+        if let Trajectory::Goal(g) = &mut v.trajectory {
+            *g += goal_offset;
+        }
+        v.velocity += in_ball::<D>(&mut rng, p.initial_speed);
+    }
+    Ok(())
+}
+
+fn build<const D: usize>(
+    f: &ScenarioFile,
+    cache: &DesignCache,
+) -> Result<(Simulation<D>, Hypotheses), SimError> {
     let duration = finite_positive("duration", f.duration, "the duration (s)")?;
     let rate = finite_positive("control_rate", f.control_rate, "the control rate (Hz)")?;
     let tolerance = finite_positive(
@@ -927,7 +1074,7 @@ fn build<const D: usize>(f: &ScenarioFile) -> Result<(Simulation<D>, Hypotheses)
         .classes
         .iter()
         .enumerate()
-        .map(|(k, c)| resolve_class(k, c))
+        .map(|(k, c)| cache.resolve(k, c))
         .collect::<Result<Vec<_>, _>>()?;
     for (k, c) in classes.iter().enumerate() {
         if classes[..k].iter().any(|o| o.model.name == c.model.name) {
@@ -1049,6 +1196,7 @@ fn build<const D: usize>(f: &ScenarioFile) -> Result<(Simulation<D>, Hypotheses)
     if let Some(g) = &f.generator {
         vehicles.extend(generate::<D>(g, &classes, f.seed)?);
     }
+    perturb(&f.perturb, f.seed, &mut vehicles)?;
     if vehicles.is_empty() {
         return Err(SimError::invalid(
             "vehicle",

@@ -1,0 +1,228 @@
+//! The columns of a results file, and rows to and from cells.
+
+use super::row::{AxisValue, RunRow, Status};
+use crate::Real;
+
+/// A column's type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// An unsigned integer (Parquet INT64, logical UINT_64).
+    Count,
+    /// A float (DOUBLE).
+    Real,
+    /// A flag (BOOLEAN).
+    Flag,
+    /// UTF-8 text (BYTE_ARRAY, logical STRING).
+    Text,
+}
+
+/// One column.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Column {
+    /// Its name.
+    pub name: String,
+    /// Its type.
+    pub kind: Kind,
+    /// Whether every row has a value.
+    pub required: bool,
+}
+
+/// One value of a row (None: null).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A count.
+    Count(Option<u64>),
+    /// A float.
+    Real(Option<Real>),
+    /// A flag.
+    Flag(Option<bool>),
+    /// Text.
+    Text(Option<String>),
+}
+
+/// The fixed columns after `run`, `seed`, `replicate` and the axes, in order.
+const METRICS: &[(&str, Kind)] = &[
+    ("status", Kind::Text),
+    ("reason", Kind::Text),
+    ("guaranteed", Kind::Flag),
+    ("controller", Kind::Text),
+    ("vehicles", Kind::Count),
+    ("safety_radius", Kind::Real),
+    ("sensing_radius", Kind::Real),
+    ("epsilon", Kind::Real),
+    ("time", Kind::Real),
+    ("steps", Kind::Count),
+    ("planner_substeps", Kind::Count),
+    ("stopped_early", Kind::Text),
+    ("safe", Kind::Flag),
+    ("collided", Kind::Flag),
+    ("min_vehicle_distance", Kind::Real),
+    ("min_vehicle_i", Kind::Count),
+    ("min_vehicle_j", Kind::Count),
+    ("min_vehicle_time", Kind::Real),
+    ("min_virtual_distance", Kind::Real),
+    ("min_virtual_time", Kind::Real),
+    ("worst_tracking_ratio", Kind::Real),
+    ("worst_tracking_vehicle", Kind::Count),
+    ("worst_speed_ratio", Kind::Real),
+    ("worst_input_ratio", Kind::Real),
+    ("arrived", Kind::Count),
+    ("last_arrival", Kind::Real),
+    ("mean_arrival", Kind::Real),
+    ("deadlocked", Kind::Count),
+    ("clock_deadlock", Kind::Real),
+    ("violation_count", Kind::Count),
+    ("first_violation", Kind::Text),
+];
+
+/// The columns of a campaign whose axes are `fields`, numeric or not.
+pub fn columns(axes: &[(String, bool)]) -> Vec<Column> {
+    let required = |name: &str, kind| Column {
+        name: name.to_owned(),
+        kind,
+        required: true,
+    };
+    let mut out = vec![
+        required("run", Kind::Count),
+        required("seed", Kind::Count),
+        required("replicate", Kind::Count),
+    ];
+    for (field, numeric) in axes {
+        out.push(required(
+            &format!("vary.{field}"),
+            if *numeric { Kind::Real } else { Kind::Text },
+        ));
+    }
+    for &(name, kind) in METRICS {
+        out.push(Column {
+            name: name.to_owned(),
+            kind,
+            required: name == "status",
+        });
+    }
+    out
+}
+
+impl RunRow {
+    /// The row's cells, in the order of [`columns`].
+    pub fn cells(&self) -> Vec<Cell> {
+        use Cell::{Count, Flag, Real, Text};
+        let mut out = vec![
+            Count(Some(self.run)),
+            Count(Some(self.seed)),
+            Count(Some(self.replicate)),
+        ];
+        out.extend(self.values.iter().map(|v| match v {
+            AxisValue::Number(x) => Real(Some(*x)),
+            AxisValue::Text(t) => Text(Some(t.clone())),
+        }));
+        out.extend([
+            Text(Some(self.status.name().to_owned())),
+            Text(self.reason.clone()),
+            Flag(self.guaranteed),
+            Text(self.controller.clone()),
+            Count(self.vehicles),
+            Real(self.safety_radius),
+            Real(self.sensing_radius),
+            Real(self.epsilon),
+            Real(self.time),
+            Count(self.steps),
+            Count(self.planner_substeps),
+            Text(self.stopped_early.clone()),
+            Flag(self.safe),
+            Flag(self.collided),
+            Real(self.min_vehicle_distance),
+            Count(self.min_vehicle_i),
+            Count(self.min_vehicle_j),
+            Real(self.min_vehicle_time),
+            Real(self.min_virtual_distance),
+            Real(self.min_virtual_time),
+            Real(self.worst_tracking_ratio),
+            Count(self.worst_tracking_vehicle),
+            Real(self.worst_speed_ratio),
+            Real(self.worst_input_ratio),
+            Count(self.arrived),
+            Real(self.last_arrival),
+            Real(self.mean_arrival),
+            Count(self.deadlocked),
+            Real(self.clock_deadlock),
+            Count(self.violation_count),
+            Text(self.first_violation.clone()),
+        ]);
+        out
+    }
+
+    /// The inverse of [`RunRow::cells`] for a campaign with `axes` axes; `None` if the
+    /// cells do not fit the columns.
+    pub fn from_cells(cells: Vec<Cell>, axes: usize) -> Option<Self> {
+        if cells.len() != 3 + axes + METRICS.len() {
+            return None;
+        }
+        let mut it = cells.into_iter();
+        let mut next = || it.next();
+        let count = |c: Option<Cell>| match c {
+            Some(Cell::Count(v)) => Some(v),
+            _ => None,
+        };
+        let real = |c: Option<Cell>| match c {
+            Some(Cell::Real(v)) => Some(v),
+            _ => None,
+        };
+        let flag = |c: Option<Cell>| match c {
+            Some(Cell::Flag(v)) => Some(v),
+            _ => None,
+        };
+        let text = |c: Option<Cell>| match c {
+            Some(Cell::Text(v)) => Some(v),
+            _ => None,
+        };
+        let run = count(next())??;
+        let seed = count(next())??;
+        let replicate = count(next())??;
+        let mut values = Vec::with_capacity(axes);
+        for _ in 0..axes {
+            values.push(match next()? {
+                Cell::Real(Some(x)) => AxisValue::Number(x),
+                Cell::Text(Some(t)) => AxisValue::Text(t),
+                _ => return None,
+            });
+        }
+        Some(Self {
+            run,
+            seed,
+            replicate,
+            values,
+            status: Status::from_name(&text(next())??)?,
+            reason: text(next())?,
+            guaranteed: flag(next())?,
+            controller: text(next())?,
+            vehicles: count(next())?,
+            safety_radius: real(next())?,
+            sensing_radius: real(next())?,
+            epsilon: real(next())?,
+            time: real(next())?,
+            steps: count(next())?,
+            planner_substeps: count(next())?,
+            stopped_early: text(next())?,
+            safe: flag(next())?,
+            collided: flag(next())?,
+            min_vehicle_distance: real(next())?,
+            min_vehicle_i: count(next())?,
+            min_vehicle_j: count(next())?,
+            min_vehicle_time: real(next())?,
+            min_virtual_distance: real(next())?,
+            min_virtual_time: real(next())?,
+            worst_tracking_ratio: real(next())?,
+            worst_tracking_vehicle: count(next())?,
+            worst_speed_ratio: real(next())?,
+            worst_input_ratio: real(next())?,
+            arrived: count(next())?,
+            last_arrival: real(next())?,
+            mean_arrival: real(next())?,
+            deadlocked: count(next())?,
+            clock_deadlock: real(next())?,
+            violation_count: count(next())?,
+            first_violation: text(next())?,
+        })
+    }
+}

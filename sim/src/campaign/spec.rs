@@ -1,0 +1,458 @@
+//! Campaign files: a base scenario, the fields that vary over a grid, and the
+//! seeds of the runs.
+//!
+//! A run's index k counts through the grid in file order, the last `[[vary]]`
+//! varying fastest, and through the replicates fastest of all:
+//! k = ((i₀·n₁ + i₁)·n₂ + …)·replicates + replicate. Its seed is
+//! `splitmix64(campaign seed ⊕ splitmix64(k))`, so every run can be re-run alone,
+//! and its random draws (random start/goal layouts, `[perturb]`, random
+//! disturbances) differ from every other run's.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+use crate::scenario::{Scenario, ScenarioFile};
+
+/// The most runs a campaign may have.
+pub const MAX_RUNS: u64 = 1 << 40;
+
+/// A campaign file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignFile {
+    /// A name.
+    pub name: Option<String>,
+    /// What it shows.
+    pub description: Option<String>,
+    /// The base scenario, relative to the campaign file.
+    pub scenario: PathBuf,
+    /// The campaign seed (default 0).
+    #[serde(default)]
+    pub seed: u64,
+    /// Runs per grid point (default 1).
+    #[serde(default = "one")]
+    pub replicates: u64,
+    /// Run starts that violate the guarantee's hypotheses anyway (default false:
+    /// such runs are recorded as refused).
+    #[serde(default)]
+    pub force: bool,
+    /// The grid, one axis per table.
+    #[serde(default, rename = "vary")]
+    pub axes: Vec<AxisFile>,
+}
+
+fn one() -> u64 {
+    1
+}
+
+/// One axis of the grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisFile {
+    /// A path into the scenario: table keys and array indices joined by dots, e.g.
+    /// `radii.sensing`, `class.0.accel_bound`, `generator.count`, `controller`.
+    pub field: String,
+    /// The values it takes, as they would be written in the scenario.
+    pub values: Vec<toml::Value>,
+}
+
+/// A validated campaign.
+#[derive(Debug, Clone)]
+pub struct Campaign {
+    /// The file.
+    pub file: CampaignFile,
+    /// Where it was read from.
+    pub path: PathBuf,
+    base: toml::Value,
+    runs: u64,
+    fingerprint: String,
+}
+
+/// One run of a campaign.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// Its index.
+    pub index: u64,
+    /// Its seed (the scenario's `seed`).
+    pub seed: u64,
+    /// The replicate at its grid point.
+    pub replicate: u64,
+    /// Each axis's value, as TOML text.
+    pub values: Vec<String>,
+    /// The scenario it runs.
+    pub scenario: Scenario,
+}
+
+/// SplitMix64's output function: a bijection of u64 that mixes every bit.
+pub fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The FNV-1a hash of bytes (a fingerprint, not a cryptographic hash).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Sets `path` (dotted keys and indices) in `root` to `value`.
+fn set_path(root: &mut toml::Value, path: &str, value: toml::Value) -> Result<(), String> {
+    let segments: Vec<&str> = path.split('.').collect();
+    if segments.iter().any(|s| s.is_empty()) {
+        return Err(format!("`{path}` has an empty segment"));
+    }
+    let (last, parents) = segments.split_last().expect("split gives one segment");
+    let mut at = root;
+    let mut walked = String::new();
+    for seg in parents {
+        at = match at {
+            toml::Value::Table(t) => t
+                .entry(seg.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            toml::Value::Array(a) => {
+                let k: usize = seg
+                    .parse()
+                    .map_err(|_| format!("`{walked}` is an array: `{seg}` must be an index"))?;
+                let n = a.len();
+                a.get_mut(k).ok_or_else(|| {
+                    format!("`{walked}` has {n} entries, so index {k} does not exist")
+                })?
+            }
+            _ => return Err(format!("`{walked}` is a value, not a table or an array")),
+        };
+        if !walked.is_empty() {
+            walked.push('.');
+        }
+        walked.push_str(seg);
+    }
+    match at {
+        toml::Value::Table(t) => {
+            t.insert(last.to_string(), value);
+            Ok(())
+        }
+        toml::Value::Array(a) => {
+            let n = a.len();
+            let k: usize = last
+                .parse()
+                .map_err(|_| format!("`{walked}` is an array: `{last}` must be an index"))?;
+            let slot = a.get_mut(k).ok_or_else(|| {
+                format!("`{walked}` has {n} entries, so index {k} does not exist")
+            })?;
+            *slot = value;
+            Ok(())
+        }
+        _ => Err(format!("`{walked}` is a value, not a table or an array")),
+    }
+}
+
+/// A TOML value as one line of text (strings without quotes).
+pub fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+impl Campaign {
+    /// Reads and validates a campaign file and its base scenario: every value of
+    /// every axis must give a valid scenario on its own.
+    pub fn load(path: &Path) -> Result<Self, SimError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SimError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
+        let file: CampaignFile = toml::from_str(&text).map_err(|e| SimError::Parse {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
+        let base_text = std::fs::read_to_string(&base_path).map_err(|source| SimError::Read {
+            path: base_path.clone(),
+            source,
+        })?;
+        Self::new(file, path, &base_text, &base_path)
+    }
+
+    /// Validates a parsed campaign against its base scenario's text.
+    pub fn new(
+        file: CampaignFile,
+        path: &Path,
+        base_text: &str,
+        base_path: &Path,
+    ) -> Result<Self, SimError> {
+        let base: toml::Value = toml::from_str(base_text).map_err(|e| SimError::Parse {
+            path: base_path.to_owned(),
+            message: e.to_string(),
+        })?;
+        // The base must be a valid scenario by itself.
+        Scenario::from_toml_str(base_text, base_path)?;
+        if file.replicates == 0 {
+            return Err(SimError::invalid(
+                "replicates",
+                "must be at least 1 (runs per grid point)",
+            ));
+        }
+        let mut runs = file.replicates;
+        for (a, axis) in file.axes.iter().enumerate() {
+            if axis.values.is_empty() {
+                return Err(SimError::invalid(
+                    format!("vary[{a}].values"),
+                    "needs at least one value",
+                ));
+            }
+            if axis.field == "seed" {
+                return Err(SimError::invalid(
+                    format!("vary[{a}].field"),
+                    "the seed is set per run from the campaign seed; use `replicates`",
+                ));
+            }
+            if file.axes[..a].iter().any(|o| o.field == axis.field) {
+                return Err(SimError::invalid(
+                    format!("vary[{a}].field"),
+                    format!("`{}` varies twice", axis.field),
+                ));
+            }
+            for (v, value) in axis.values.iter().enumerate() {
+                let mut doc = base.clone();
+                set_path(&mut doc, &axis.field, value.clone())
+                    .and_then(|()| {
+                        ScenarioFile::deserialize(doc)
+                            .map(drop)
+                            .map_err(|e| e.to_string())
+                    })
+                    .map_err(|e| {
+                        SimError::invalid(
+                            format!("vary[{a}].values[{v}]"),
+                            format!("setting `{}` = {}: {e}", axis.field, value_text(value)),
+                        )
+                    })?;
+            }
+            runs = runs
+                .checked_mul(axis.values.len() as u64)
+                .filter(|&n| n <= MAX_RUNS)
+                .ok_or_else(|| SimError::invalid("vary", format!("more than {MAX_RUNS} runs")))?;
+        }
+        // The fingerprint covers what determines the results: the campaign as parsed
+        // (not its comments) and the base scenario as parsed.
+        let canonical = format!(
+            "{}\n{}",
+            toml::to_string(&file).unwrap_or_default(),
+            toml::to_string(&base).unwrap_or_default()
+        );
+        let fingerprint = format!("{:016x}", fnv1a(canonical.as_bytes()));
+        Ok(Self {
+            file,
+            path: path.to_owned(),
+            base,
+            runs,
+            fingerprint,
+        })
+    }
+
+    /// The campaign's name.
+    pub fn name(&self) -> String {
+        self.file.name.clone().unwrap_or_else(|| {
+            self.path
+                .file_stem()
+                .map_or("campaign".to_owned(), |s| s.to_string_lossy().into_owned())
+        })
+    }
+
+    /// How many runs.
+    pub fn runs(&self) -> u64 {
+        self.runs
+    }
+
+    /// A hash of everything that determines the results; results of another
+    /// fingerprint are never mixed in.
+    pub fn fingerprint(&self) -> &str {
+        &self.fingerprint
+    }
+
+    /// The varying fields, in order.
+    pub fn fields(&self) -> Vec<&str> {
+        self.file.axes.iter().map(|a| a.field.as_str()).collect()
+    }
+
+    /// Whether every value of axis `a` is a number.
+    pub fn axis_is_numeric(&self, a: usize) -> bool {
+        self.file.axes[a]
+            .values
+            .iter()
+            .all(|v| matches!(v, toml::Value::Integer(_) | toml::Value::Float(_)))
+    }
+
+    /// The seed of run `index`.
+    pub fn seed(&self, index: u64) -> u64 {
+        splitmix64(self.file.seed ^ splitmix64(index))
+    }
+
+    /// Run `index`'s replicate and the index of each axis's value.
+    fn grid_point(&self, index: u64) -> (u64, Vec<usize>) {
+        let replicate = index % self.file.replicates;
+        let mut rest = index / self.file.replicates;
+        let mut picks = vec![0; self.file.axes.len()];
+        for (a, axis) in self.file.axes.iter().enumerate().rev() {
+            let n = axis.values.len() as u64;
+            picks[a] = (rest % n) as usize;
+            rest /= n;
+        }
+        (replicate, picks)
+    }
+
+    /// Run `index`'s replicate at its grid point.
+    pub fn replicate(&self, index: u64) -> u64 {
+        index % self.file.replicates
+    }
+
+    /// Run `index`'s axis values, as TOML text.
+    pub fn values(&self, index: u64) -> Vec<String> {
+        let (_, picks) = self.grid_point(index);
+        self.file
+            .axes
+            .iter()
+            .zip(picks)
+            .map(|(axis, v)| value_text(&axis.values[v]))
+            .collect()
+    }
+
+    /// Run `index`: its grid point, seed and scenario.
+    pub fn run(&self, index: u64) -> Result<RunSpec, SimError> {
+        if index >= self.runs {
+            return Err(SimError::invalid(
+                "--run",
+                format!(
+                    "the campaign has {} runs, numbered 0 to {}",
+                    self.runs,
+                    self.runs - 1
+                ),
+            ));
+        }
+        let (replicate, picks) = self.grid_point(index);
+        let mut doc = self.base.clone();
+        for (axis, &v) in self.file.axes.iter().zip(&picks) {
+            set_path(&mut doc, &axis.field, axis.values[v].clone())
+                .map_err(|e| SimError::invalid(&axis.field, e))?;
+        }
+        let seed = self.seed(index);
+        let mut file = ScenarioFile::deserialize(doc).map_err(|e| SimError::Parse {
+            path: self.path.clone(),
+            message: format!("run {index}: {e}"),
+        })?;
+        file.seed = seed;
+        file.name = Some(format!("{} run {index}", self.name()));
+        Ok(RunSpec {
+            index,
+            seed,
+            replicate,
+            values: self.values(index),
+            scenario: Scenario { file },
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = r#"
+duration = 1.0
+[radii]
+safety = 0.1
+sensing = 1.1
+epsilon = 0.2
+[[class]]
+name = "q"
+accel_bound = 5.0
+planner_speed = 0.5
+alpha = 11.2
+beta = 13.9
+[[vehicle]]
+start = [0.0, 0.0]
+goal = [1.0, 0.0]
+"#;
+
+    fn campaign(extra: &str) -> Result<Campaign, SimError> {
+        let text = format!("scenario = \"base.toml\"\n{extra}");
+        let file: CampaignFile = toml::from_str(&text).expect("campaign parses");
+        Campaign::new(file, Path::new("c.toml"), BASE, Path::new("base.toml"))
+    }
+
+    #[test]
+    fn runs_count_through_the_grid_with_the_last_axis_fastest() {
+        let c = campaign(
+            r#"
+replicates = 2
+[[vary]]
+field = "radii.sensing"
+values = [1.0, 2.0, 3.0]
+[[vary]]
+field = "class.0.accel_bound"
+values = [4.0, 6.0]
+"#,
+        )
+        .expect("valid");
+        assert_eq!(c.runs(), 12);
+        let mut seen = std::collections::BTreeSet::new();
+        for k in 0..12 {
+            let r = c.run(k).expect("run");
+            let f = &r.scenario.file;
+            let expect_r = [1.0, 2.0, 3.0][(k / 4) as usize];
+            let expect_mu = [4.0, 6.0][((k / 2) % 2) as usize];
+            assert_eq!(f.radii.sensing, crate::RadiusChoice::Value(expect_r));
+            assert_eq!(f.classes[0].accel_bound, expect_mu);
+            assert_eq!(r.replicate, k % 2);
+            assert_eq!(f.seed, c.seed(k));
+            assert!(seen.insert(f.seed), "seeds differ between runs");
+        }
+        assert!(c.run(12).is_err());
+    }
+
+    #[test]
+    fn bad_axes_name_the_value_at_fault() {
+        let err = campaign("[[vary]]\nfield = \"radii.sensing\"\nvalues = [1.0, \"wide\"]\n")
+            .expect_err("a string is no radius")
+            .to_string();
+        assert!(err.contains("vary[0].values[1]"), "{err}");
+        let err = campaign("[[vary]]\nfield = \"class.3.sigma\"\nvalues = [1.0]\n")
+            .expect_err("no class 3")
+            .to_string();
+        assert!(err.contains("index 3 does not exist"), "{err}");
+        let err = campaign("replicates = 0\n")
+            .expect_err("no runs")
+            .to_string();
+        assert!(err.contains("replicates"), "{err}");
+        let err = campaign("[[vary]]\nfield = \"seed\"\nvalues = [1]\n")
+            .expect_err("seed is per run")
+            .to_string();
+        assert!(err.contains("replicates"), "{err}");
+    }
+
+    #[test]
+    fn the_fingerprint_follows_the_content() {
+        let a = campaign("seed = 1\n").expect("valid");
+        let b = campaign("seed = 2\n").expect("valid");
+        let a2 = campaign("seed = 1 # a comment\n").expect("valid");
+        assert_ne!(a.fingerprint(), b.fingerprint());
+        assert_eq!(a.fingerprint(), a2.fingerprint());
+    }
+
+    #[test]
+    fn value_text_is_one_line() {
+        assert_eq!(value_text(&toml::Value::Float(0.35)), "0.35");
+        assert_eq!(
+            value_text(&toml::Value::String("baseline".into())),
+            "baseline"
+        );
+        let t: toml::Value = toml::from_str::<toml::Table>("v = { kind = \"a\", count = 3 }")
+            .expect("table")["v"]
+            .clone();
+        let text = value_text(&t);
+        assert!(!text.contains('\n') && text.contains("count = 3"), "{text}");
+    }
+}

@@ -1,0 +1,466 @@
+//! Results on disk: Parquet files of rows, written atomically and read back with
+//! every check that lets a resumed campaign trust them.
+//!
+//! A file carries, in its key-value metadata, the campaign's fingerprint, its run
+//! count, the shard, what the file is (a part of a running campaign or the final
+//! results), its row count and a hash of its rows. Reading checks all of them: a
+//! truncated file fails at its footer, a damaged one at its pages or at the hash.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use parquet::basic::{Compression, IntType, LogicalType, Repetition, Type as Physical};
+use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::file::writer::SerializedFileWriter;
+use parquet::record::Field;
+use parquet::schema::types::Type;
+
+use super::columns::{Cell, Column, Kind, columns};
+use super::row::RunRow;
+use super::spec::Campaign;
+
+/// What a results file is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FileTag {
+    /// The campaign's fingerprint.
+    pub fingerprint: String,
+    /// The campaign's run count.
+    pub runs: u64,
+    /// The shard, `K/N` (1-based).
+    pub shard: Shard,
+    /// `part` or `results`.
+    pub kind: &'static str,
+}
+
+/// The K-th of N disjoint slices of a campaign: runs with index ≡ K − 1 (mod N).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// K, from 1.
+    pub index: u64,
+    /// N.
+    pub count: u64,
+}
+
+impl Shard {
+    /// The whole campaign.
+    pub const WHOLE: Self = Self { index: 1, count: 1 };
+
+    /// Parses `K/N`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let (k, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("`{s}` is not K/N (e.g. 3/8)"))?;
+        let k: u64 = k
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{k}` in `{s}` is not a whole number"))?;
+        let n: u64 = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{n}` in `{s}` is not a whole number"))?;
+        if n == 0 || k == 0 || k > n {
+            return Err(format!(
+                "`{s}`: shards are numbered 1 to N, with N ≥ 1 (a Kubernetes index i is shard i+1)"
+            ));
+        }
+        Ok(Self { index: k, count: n })
+    }
+
+    /// Whether run `run` belongs to this shard.
+    pub fn contains(&self, run: u64) -> bool {
+        run % self.count == self.index - 1
+    }
+
+    /// How many of `runs` runs it holds.
+    pub fn len(&self, runs: u64) -> u64 {
+        let first = self.index - 1;
+        if runs <= first {
+            0
+        } else {
+            (runs - first).div_ceil(self.count)
+        }
+    }
+
+    /// Whether it holds no run of `runs`.
+    pub fn is_empty(&self, runs: u64) -> bool {
+        self.len(runs) == 0
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// Why a results file cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// I/O.
+    #[error("`{path}`: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// Not readable as what Tether writes.
+    #[error(
+        "`{path}` is corrupt or truncated ({why}); Tether never reuses it: delete it to re-run \
+         its runs, or restore it from a copy"
+    )]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        why: String,
+    },
+    /// Readable, but of another campaign or shard.
+    #[error("`{path}` belongs to {found}, not to {expected}; use another --out directory")]
+    Foreign {
+        /// The file.
+        path: PathBuf,
+        /// What it is.
+        found: String,
+        /// What was expected.
+        expected: String,
+    },
+}
+
+/// A hash of rows, over their cells' exact bits.
+pub fn rows_hash(rows: &[RunRow]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for row in rows {
+        for cell in row.cells() {
+            match cell {
+                Cell::Count(v) => {
+                    eat(&[1, v.is_some() as u8]);
+                    eat(&v.unwrap_or(0).to_le_bytes());
+                }
+                Cell::Real(v) => {
+                    eat(&[2, v.is_some() as u8]);
+                    eat(&v.unwrap_or(0.0).to_bits().to_le_bytes());
+                }
+                Cell::Flag(v) => eat(&[3, v.is_some() as u8, u8::from(v == Some(true))]),
+                Cell::Text(v) => {
+                    let s = v.as_deref().unwrap_or("");
+                    eat(&[4, v.is_some() as u8]);
+                    eat(&(s.len() as u64).to_le_bytes());
+                    eat(s.as_bytes());
+                }
+            }
+        }
+    }
+    h
+}
+
+fn axes_of(campaign: &Campaign) -> Vec<(String, bool)> {
+    campaign
+        .fields()
+        .iter()
+        .enumerate()
+        .map(|(a, f)| ((*f).to_owned(), campaign.axis_is_numeric(a)))
+        .collect()
+}
+
+fn schema(cols: &[Column]) -> parquet::errors::Result<Type> {
+    let fields = cols
+        .iter()
+        .map(|c| {
+            let (physical, logical) = match c.kind {
+                Kind::Count => (
+                    Physical::INT64,
+                    Some(LogicalType::Integer(IntType {
+                        bit_width: 64,
+                        is_signed: false,
+                    })),
+                ),
+                Kind::Real => (Physical::DOUBLE, None),
+                Kind::Flag => (Physical::BOOLEAN, None),
+                Kind::Text => (Physical::BYTE_ARRAY, Some(LogicalType::String)),
+            };
+            Type::primitive_type_builder(&c.name, physical)
+                .with_repetition(if c.required {
+                    Repetition::REQUIRED
+                } else {
+                    Repetition::OPTIONAL
+                })
+                .with_logical_type(logical)
+                .build()
+                .map(Arc::new)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Type::group_type_builder("tether_run")
+        .with_fields(fields)
+        .build()
+}
+
+fn corrupt(path: &Path, why: impl std::fmt::Display) -> StoreError {
+    StoreError::Corrupt {
+        path: path.to_owned(),
+        why: why.to_string(),
+    }
+}
+
+/// Writes `rows` to `path` atomically: to a temporary file in the same directory,
+/// flushed to disk, then renamed over `path`.
+pub fn write_rows(
+    path: &Path,
+    campaign: &Campaign,
+    tag: &FileTag,
+    rows: &[RunRow],
+) -> Result<(), StoreError> {
+    let io = |source| StoreError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let tmp = path.with_extension("parquet.tmp");
+    let bytes = encode(campaign, tag, rows).map_err(|e| {
+        io(std::io::Error::other(format!(
+            "cannot encode the results: {e}"
+        )))
+    })?;
+    let mut f = File::create(&tmp).map_err(io)?;
+    f.write_all(&bytes).map_err(io)?;
+    f.sync_all().map_err(io)?;
+    drop(f);
+    std::fs::rename(&tmp, path).map_err(io)?;
+    if let Some(dir) = path.parent() {
+        // Make the rename itself durable (best effort: not every platform allows it).
+        if let Ok(d) = File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+    Ok(())
+}
+
+/// The Parquet bytes of `rows`.
+pub fn encode(
+    campaign: &Campaign,
+    tag: &FileTag,
+    rows: &[RunRow],
+) -> parquet::errors::Result<Vec<u8>> {
+    let cols = columns(&axes_of(campaign));
+    let meta = vec![
+        KeyValue::new("tether.fingerprint".into(), tag.fingerprint.clone()),
+        KeyValue::new("tether.campaign".into(), campaign.name()),
+        KeyValue::new("tether.runs".into(), tag.runs.to_string()),
+        KeyValue::new("tether.shard".into(), tag.shard.to_string()),
+        KeyValue::new("tether.kind".into(), tag.kind.to_owned()),
+        KeyValue::new("tether.rows".into(), rows.len().to_string()),
+        KeyValue::new(
+            "tether.rows_hash".into(),
+            format!("{:016x}", rows_hash(rows)),
+        ),
+    ];
+    let props = WriterProperties::builder()
+        .set_compression(Compression::SNAPPY)
+        .set_created_by(format!("tether {}", env!("CARGO_PKG_VERSION")))
+        .set_key_value_metadata(Some(meta))
+        .build();
+    let cells: Vec<Vec<Cell>> = rows.iter().map(RunRow::cells).collect();
+    let mut out = Vec::new();
+    let mut writer =
+        SerializedFileWriter::new(&mut out, Arc::new(schema(&cols)?), Arc::new(props))?;
+    // Row groups of at most 65,536 rows keep memory bounded for big campaigns.
+    for chunk in cells.chunks(65_536) {
+        let mut group = writer.next_row_group()?;
+        let mut c = 0;
+        while let Some(mut column) = group.next_column()? {
+            let required = cols[c].required;
+            let defs: Vec<i16> = chunk.iter().map(|r| i16::from(!is_null(&r[c]))).collect();
+            let defs = (!required).then_some(defs.as_slice());
+            match cols[c].kind {
+                Kind::Count => {
+                    let v: Vec<i64> = chunk
+                        .iter()
+                        .filter_map(|r| match r[c] {
+                            // UINT_64 is stored as the same 64 bits.
+                            Cell::Count(Some(x)) => Some(x as i64),
+                            _ => None,
+                        })
+                        .collect();
+                    column.typed::<Int64Type>().write_batch(&v, defs, None)?;
+                }
+                Kind::Real => {
+                    let v: Vec<f64> = chunk
+                        .iter()
+                        .filter_map(|r| match r[c] {
+                            Cell::Real(Some(x)) => Some(x),
+                            _ => None,
+                        })
+                        .collect();
+                    column.typed::<DoubleType>().write_batch(&v, defs, None)?;
+                }
+                Kind::Flag => {
+                    let v: Vec<bool> = chunk
+                        .iter()
+                        .filter_map(|r| match r[c] {
+                            Cell::Flag(Some(x)) => Some(x),
+                            _ => None,
+                        })
+                        .collect();
+                    column.typed::<BoolType>().write_batch(&v, defs, None)?;
+                }
+                Kind::Text => {
+                    let v: Vec<ByteArray> = chunk
+                        .iter()
+                        .filter_map(|r| match &r[c] {
+                            Cell::Text(Some(x)) => Some(ByteArray::from(x.as_str())),
+                            _ => None,
+                        })
+                        .collect();
+                    column
+                        .typed::<ByteArrayType>()
+                        .write_batch(&v, defs, None)?;
+                }
+            }
+            column.close()?;
+            c += 1;
+        }
+        group.close()?;
+    }
+    writer.close()?;
+    Ok(out)
+}
+
+fn is_null(c: &Cell) -> bool {
+    matches!(
+        c,
+        Cell::Count(None) | Cell::Real(None) | Cell::Flag(None) | Cell::Text(None)
+    )
+}
+
+/// Reads a file Tether wrote, checks it against the campaign (and the `expected`
+/// shard, if given), and returns its tag and rows.
+pub fn read_rows(
+    path: &Path,
+    campaign: &Campaign,
+    expected: Option<Shard>,
+) -> Result<(FileTag, Vec<RunRow>), StoreError> {
+    let file = File::open(path).map_err(|source| StoreError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let reader = SerializedFileReader::new(file).map_err(|e| corrupt(path, e))?;
+    let meta = reader.metadata().file_metadata();
+    let kv = |key: &str| -> Option<String> {
+        meta.key_value_metadata()?
+            .iter()
+            .find(|k| k.key == key)
+            .and_then(|k| k.value.clone())
+    };
+    let need = |key: &str| {
+        kv(key).ok_or_else(|| corrupt(path, format!("no `{key}` metadata: not a Tether file")))
+    };
+    let fingerprint = need("tether.fingerprint")?;
+    let runs: u64 = need("tether.runs")?
+        .parse()
+        .map_err(|_| corrupt(path, "bad `tether.runs`"))?;
+    let shard = Shard::parse(&need("tether.shard")?).map_err(|e| corrupt(path, e))?;
+    let kind = match need("tether.kind")?.as_str() {
+        "part" => "part",
+        "results" => "results",
+        other => return Err(corrupt(path, format!("unknown kind `{other}`"))),
+    };
+    let count: usize = need("tether.rows")?
+        .parse()
+        .map_err(|_| corrupt(path, "bad `tether.rows`"))?;
+    let hash = need("tether.rows_hash")?;
+    if fingerprint != campaign.fingerprint() || runs != campaign.runs() {
+        return Err(StoreError::Foreign {
+            path: path.to_owned(),
+            found: format!("a campaign of fingerprint {fingerprint} ({runs} runs)"),
+            expected: format!(
+                "`{}` (fingerprint {}, {} runs): the campaign file or its scenario changed",
+                campaign.name(),
+                campaign.fingerprint(),
+                campaign.runs()
+            ),
+        });
+    }
+    if let Some(expected) = expected.filter(|&e| e != shard) {
+        return Err(StoreError::Foreign {
+            path: path.to_owned(),
+            found: format!("shard {shard}"),
+            expected: format!("shard {expected}"),
+        });
+    }
+    let cols = columns(&axes_of(campaign));
+    let names: Vec<&str> = meta
+        .schema_descr()
+        .columns()
+        .iter()
+        .map(|c| c.name())
+        .collect();
+    let want: Vec<&str> = cols.iter().map(|c| c.name.as_str()).collect();
+    if names != want {
+        return Err(corrupt(path, "its columns are not the campaign's"));
+    }
+    let mut rows = Vec::with_capacity(count);
+    let iter = reader.get_row_iter(None).map_err(|e| corrupt(path, e))?;
+    for row in iter {
+        let row = row.map_err(|e| corrupt(path, e))?;
+        let cells = row
+            .get_column_iter()
+            .zip(&cols)
+            .map(|((_, field), col)| cell(field, col.kind))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| corrupt(path, "a value has the wrong type"))?;
+        let row = RunRow::from_cells(cells, campaign.fields().len())
+            .ok_or_else(|| corrupt(path, "a row does not fit the columns"))?;
+        rows.push(row);
+    }
+    if rows.len() != count {
+        return Err(corrupt(
+            path,
+            format!("{} rows, its metadata says {count}", rows.len()),
+        ));
+    }
+    if format!("{:016x}", rows_hash(&rows)) != hash {
+        return Err(corrupt(path, "its rows do not match their hash"));
+    }
+    if let Some(r) = rows
+        .iter()
+        .find(|r| r.run >= runs || !shard.contains(r.run))
+    {
+        return Err(corrupt(
+            path,
+            format!("run {} is not in shard {shard}", r.run),
+        ));
+    }
+    Ok((
+        FileTag {
+            fingerprint,
+            runs,
+            shard,
+            kind,
+        },
+        rows,
+    ))
+}
+
+fn cell(field: &Field, kind: Kind) -> Option<Cell> {
+    Some(match (kind, field) {
+        (Kind::Count, Field::Null) => Cell::Count(None),
+        (Kind::Count, Field::ULong(x)) => Cell::Count(Some(*x)),
+        (Kind::Count, Field::Long(x)) => Cell::Count(Some(*x as u64)),
+        (Kind::Real, Field::Null) => Cell::Real(None),
+        (Kind::Real, Field::Double(x)) => Cell::Real(Some(*x)),
+        (Kind::Flag, Field::Null) => Cell::Flag(None),
+        (Kind::Flag, Field::Bool(x)) => Cell::Flag(Some(*x)),
+        (Kind::Text, Field::Null) => Cell::Text(None),
+        (Kind::Text, Field::Str(x)) => Cell::Text(Some(x.clone())),
+        _ => return None,
+    })
+}

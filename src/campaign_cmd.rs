@@ -1,0 +1,336 @@
+//! `tether campaign`: run a campaign (in parallel, resumably, one shard of it) and
+//! merge shards.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use anyhow::{Result, bail};
+use clap::{Args, Subcommand};
+use tether_sim::campaign::{
+    self, Campaign, CampaignProgress, Extreme, RunOptions, RunRow, Shard, Status, Summary,
+};
+
+use crate::Outcome;
+use crate::table::{Table, num};
+
+/// Arguments of `tether campaign`.
+#[derive(Debug, Args)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    after_long_help = "\
+A campaign file names a base scenario, the fields that vary ([[vary]] tables: a field path
+such as radii.sensing or class.0.accel_bound, and its values), `replicates` per grid point
+and a `seed`. Run k's seed is splitmix64(seed ^ splitmix64(k)); `tether sim --from-campaign
+FILE --run K` re-runs any run alone. Shipped campaigns are in campaigns/.
+
+Results: DIR/parts/*.parquet while running (one file at most every second), then
+DIR/results.parquet (one row per run, every metric) and DIR/summary.json. Interrupted
+(Ctrl-C, kill, even kill -9), the same command resumes and skips finished runs; a
+damaged or foreign results file is reported, never reused.
+
+Exit codes: 0 every run passed; 1 some run failed or was refused (the summary says which);
+2 bad input, an invalid run or unusable results; 130 interrupted (run again to resume)."
+)]
+pub struct CampaignArgs {
+    #[command(subcommand)]
+    command: Option<CampaignCommand>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[derive(Debug, Subcommand)]
+enum CampaignCommand {
+    /// Join the results of shard directories into one, checking that every run
+    /// appears exactly once; the files equal those of an unsharded run, bit for bit.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+struct RunArgs {
+    /// The campaign file (TOML).
+    #[arg(required = true)]
+    file: Option<PathBuf>,
+    /// The results directory (created if needed; resumed if it holds results).
+    #[arg(long, value_name = "DIR", required = true)]
+    out: Option<PathBuf>,
+    /// Run only the K-th of N disjoint slices (runs k with k mod N = K − 1); K from 1.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, value_name = "T")]
+    threads: Option<usize>,
+    /// Print the summary as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Args)]
+struct MergeArgs {
+    /// The campaign file the shards ran.
+    file: PathBuf,
+    /// The merged results directory.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// The shards' results directories.
+    #[arg(required = true, value_name = "SHARD_DIR")]
+    shards: Vec<PathBuf>,
+    /// Print the summary as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `tether campaign`.
+pub fn run(a: CampaignArgs) -> Result<Outcome> {
+    match a.command {
+        Some(CampaignCommand::Merge(m)) => merge(m),
+        None => run_campaign(a.run),
+    }
+}
+
+/// Set by Ctrl-C or SIGTERM: no new runs start, finished ones are written.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+fn install_interrupt() {
+    // A second signal exits at once: every file on disk is complete at any instant.
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: finishing the runs in progress (again to quit now)");
+    });
+}
+
+/// The progress bar on a terminal; otherwise a line every 10 % (for batch logs).
+struct Bar {
+    bar: indicatif::ProgressBar,
+    terminal: bool,
+    total: AtomicU64,
+    done: AtomicU64,
+    failures: AtomicU64,
+}
+
+impl Bar {
+    fn new() -> Self {
+        let bar =
+            indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} runs, {per_sec}, ETA {eta}, {msg}",
+            )
+            .expect("a valid template"),
+        );
+        Self {
+            bar,
+            terminal: std::io::stderr().is_terminal(),
+            total: AtomicU64::new(0),
+            done: AtomicU64::new(0),
+            failures: AtomicU64::new(0),
+        }
+    }
+}
+
+impl CampaignProgress for Bar {
+    fn begin(&self, total: u64, done: u64) {
+        self.total.store(total, Ordering::Relaxed);
+        self.done.store(done, Ordering::Relaxed);
+        self.bar.set_length(total);
+        self.bar.set_position(done);
+        self.bar.reset_eta();
+        self.bar.set_message("0 failed");
+        if done > 0 {
+            eprintln!("resuming: {done} of {total} runs already done");
+        }
+    }
+
+    fn finished(&self, row: &RunRow) {
+        let failed = if row.status == Status::Passed {
+            self.failures.load(Ordering::Relaxed)
+        } else {
+            self.failures.fetch_add(1, Ordering::Relaxed) + 1
+        };
+        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        self.bar.set_message(format!("{failed} failed"));
+        self.bar.inc(1);
+        let total = self.total.load(Ordering::Relaxed).max(1);
+        if !self.terminal && (done * 10 / total) > ((done - 1) * 10 / total) {
+            eprintln!(
+                "campaign: {done}/{total} runs ({}%), {failed} failed, {:.1} runs/s",
+                done * 100 / total,
+                self.bar.per_sec()
+            );
+        }
+    }
+}
+
+fn run_campaign(a: RunArgs) -> Result<Outcome> {
+    let (Some(file), Some(out)) = (a.file, a.out) else {
+        bail!("give the campaign file and --out DIR");
+    };
+    crate::set_threads(a.threads)?;
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s).map_err(|e| anyhow::anyhow!("invalid `--shard`: {e}"))?,
+        None => Shard::WHOLE,
+    };
+    let campaign = Campaign::load(&file)?;
+    if !a.json {
+        println!(
+            "Campaign `{}` ({}): {} runs{}, results in `{}`",
+            campaign.name(),
+            campaign.fingerprint(),
+            campaign.runs(),
+            if shard == Shard::WHOLE {
+                String::new()
+            } else {
+                format!(", shard {shard} of {} runs", shard.len(campaign.runs()))
+            },
+            out.display()
+        );
+    }
+    install_interrupt();
+    let bar = Bar::new();
+    let outcome = campaign::run_campaign(
+        &campaign,
+        &out,
+        &RunOptions {
+            shard,
+            ..RunOptions::default()
+        },
+        &bar,
+        &STOP,
+    )?;
+    bar.bar.finish_and_clear();
+    for note in &outcome.notes {
+        eprintln!("note: {note}");
+    }
+    if outcome.interrupted {
+        eprintln!(
+            "interrupted after {} of {} runs; the same command resumes",
+            outcome.rows.len(),
+            shard.len(campaign.runs())
+        );
+        return Ok(Outcome::Interrupted);
+    }
+    report(&outcome.summary, a.json, &out)
+}
+
+fn merge(m: MergeArgs) -> Result<Outcome> {
+    let campaign = Campaign::load(&m.file)?;
+    let summary = campaign::merge(&campaign, &m.shards, &m.out)?;
+    report(&summary, m.json, &m.out)
+}
+
+fn report(s: &Summary, json: bool, out: &std::path::Path) -> Result<Outcome> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(s)?);
+    } else {
+        print_summary(s, out);
+    }
+    if s.invalid > 0 {
+        bail!(
+            "{} run(s) are invalid (their scenario cannot be built), e.g. run {}: {}",
+            s.invalid,
+            s.failures
+                .iter()
+                .find(|f| f.status == Status::Invalid)
+                .map_or(String::new(), |f| f.run.to_string()),
+            s.failures
+                .iter()
+                .find(|f| f.status == Status::Invalid)
+                .map_or("", |f| f.reason.as_str())
+        );
+    }
+    Ok(if s.all_passed() {
+        Outcome::Certified
+    } else {
+        Outcome::NotCertified
+    })
+}
+
+fn print_summary(s: &Summary, out: &std::path::Path) {
+    let mut t = Table::with_header(&["metric", "value", "run"]);
+    let ext = |name: &str, e: &Option<Extreme>, unit: &str, t: &mut Table| match e {
+        Some(e) => t.row(&[
+            name,
+            &format!("{} {unit}", num(e.value, 7)),
+            &e.run.to_string(),
+        ]),
+        None => t.row(&[name, "none", ""]),
+    };
+    t.row(&["runs", &s.runs.to_string(), ""]);
+    t.row(&["passed", &s.passed.to_string(), ""]);
+    t.row(&["failed", &s.failed.to_string(), ""]);
+    t.row(&["refused (hypotheses)", &s.refused.to_string(), ""]);
+    t.row(&["invalid", &s.invalid.to_string(), ""]);
+    t.row(&["with a collision", &s.collisions.to_string(), ""]);
+    t.row(&["with a deadlock", &s.deadlocks.to_string(), ""]);
+    t.row(&[
+        "with an IV.2 clock deadlock",
+        &s.clock_deadlocks.to_string(),
+        "",
+    ]);
+    t.row(&[
+        "with violations",
+        &format!("{} ({} in all)", s.runs_with_violations, s.violations),
+        "",
+    ]);
+    ext(
+        "worst min vehicle distance",
+        &s.worst_min_vehicle_distance,
+        "m",
+        &mut t,
+    );
+    ext(
+        "worst min virtual distance",
+        &s.worst_min_virtual_distance,
+        "m",
+        &mut t,
+    );
+    ext("worst ‖q − p‖/ε", &s.worst_tracking_ratio, "", &mut t);
+    ext("worst ‖q̇‖/v̄", &s.worst_speed_ratio, "", &mut t);
+    ext("worst ‖u‖/μ", &s.worst_input_ratio, "", &mut t);
+    match &s.arrival {
+        Some(a) => {
+            t.row(&[
+                "last arrival: min",
+                &format!("{} s", num(a.min.value, 5)),
+                &a.min.run.to_string(),
+            ]);
+            t.row(&[
+                "last arrival: mean / median / p95",
+                &format!(
+                    "{} / {} / {} s",
+                    num(a.mean, 5),
+                    num(a.median, 5),
+                    num(a.p95, 5)
+                ),
+                &format!("over {} runs", a.runs),
+            ]);
+            t.row(&[
+                "last arrival: max",
+                &format!("{} s", num(a.max.value, 5)),
+                &a.max.run.to_string(),
+            ]);
+        }
+        None => t.row(&["last arrival", "no run had every vehicle arrive", ""]),
+    }
+    print!("{}", t.render());
+    for f in s.failures.iter().take(10) {
+        println!("  - run {} {}: {}", f.run, f.status.name(), f.reason);
+    }
+    println!(
+        "results: {}, {}",
+        out.join(campaign::RESULTS).display(),
+        out.join(campaign::SUMMARY).display()
+    );
+    if s.all_passed() {
+        println!("result: PASSED: every run passed");
+    } else {
+        println!(
+            "result: FAILED: {} of {} runs did not pass",
+            s.runs - s.passed,
+            s.runs
+        );
+    }
+}
