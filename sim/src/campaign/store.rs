@@ -14,7 +14,7 @@ use std::sync::Arc;
 use parquet::basic::{Compression, IntType, LogicalType, Repetition, Type as Physical};
 use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::metadata::KeyValue;
-use parquet::file::properties::WriterProperties;
+use parquet::file::properties::{EnabledStatistics, WriterProperties};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
@@ -263,8 +263,11 @@ pub fn encode(
             format!("{:016x}", rows_hash(rows)),
         ),
     ];
+    // No page indexes: close() then writes the footer alone after the data.
     let props = WriterProperties::builder()
         .set_compression(Compression::SNAPPY)
+        .set_statistics_enabled(EnabledStatistics::Chunk)
+        .set_offset_index_disabled(true)
         .set_created_by(format!("tether {}", env!("CARGO_PKG_VERSION")))
         .set_key_value_metadata(Some(meta))
         .build();
@@ -330,8 +333,31 @@ pub fn encode(
         }
         group.close()?;
     }
+    // The hash of every byte before the footer, checked before any page is decoded.
+    writer.flush()?;
+    let data: &[u8] = writer.inner();
+    let (data_len, data_hash) = (data.len(), fnv1a(data));
+    writer.append_key_value_metadata(KeyValue::new(
+        "tether.data_hash".into(),
+        format!("{data_len}:{data_hash:016x}"),
+    ));
     writer.close()?;
     Ok(out)
+}
+
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Whether a file ends as a Parquet file does (its footer's length, then `PAR1`).
+fn has_footer(bytes: &[u8]) -> bool {
+    let n = bytes.len();
+    n >= 12 && &bytes[n - 4..] == b"PAR1" && {
+        let footer = u32::from_le_bytes([bytes[n - 8], bytes[n - 7], bytes[n - 6], bytes[n - 5]]);
+        (footer as usize) + 12 <= n
+    }
 }
 
 fn is_null(c: &Cell) -> bool {
@@ -343,16 +369,36 @@ fn is_null(c: &Cell) -> bool {
 
 /// Reads a file Tether wrote, checks it against the campaign (and the `expected`
 /// shard, if given), and returns its tag and rows.
+///
+/// The bytes before the footer are checked against their hash before any page is
+/// decoded; should the Parquet decoder still panic on damaged input, the panic is
+/// reported as a corrupt file.
 pub fn read_rows(
     path: &Path,
     campaign: &Campaign,
     expected: Option<Shard>,
 ) -> Result<(FileTag, Vec<RunRow>), StoreError> {
-    let file = File::open(path).map_err(|source| StoreError::Io {
+    let bytes = std::fs::read(path).map_err(|source| StoreError::Io {
         path: path.to_owned(),
         source,
     })?;
-    let reader = SerializedFileReader::new(file).map_err(|e| corrupt(path, e))?;
+    let decoded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        decode(path, bytes, campaign, expected)
+    }));
+    decoded.unwrap_or_else(|_| Err(corrupt(path, "the Parquet decoder failed on it")))
+}
+
+fn decode(
+    path: &Path,
+    bytes: Vec<u8>,
+    campaign: &Campaign,
+    expected: Option<Shard>,
+) -> Result<(FileTag, Vec<RunRow>), StoreError> {
+    if !has_footer(&bytes) {
+        return Err(corrupt(path, "no Parquet footer: the file is cut short"));
+    }
+    let bytes = bytes::Bytes::from(bytes);
+    let reader = SerializedFileReader::new(bytes.clone()).map_err(|e| corrupt(path, e))?;
     let meta = reader.metadata().file_metadata();
     let kv = |key: &str| -> Option<String> {
         meta.key_value_metadata()?
@@ -377,6 +423,15 @@ pub fn read_rows(
         .parse()
         .map_err(|_| corrupt(path, "bad `tether.rows`"))?;
     let hash = need("tether.rows_hash")?;
+    let data_hash = need("tether.data_hash")?;
+    let data_ok = data_hash
+        .split_once(':')
+        .and_then(|(len, _)| len.parse::<usize>().ok())
+        .and_then(|len| bytes.get(..len))
+        .is_some_and(|data| data_hash.ends_with(&format!(":{:016x}", fnv1a(data))));
+    if !data_ok {
+        return Err(corrupt(path, "its bytes do not match their hash"));
+    }
     if fingerprint != campaign.fingerprint() || runs != campaign.runs() {
         return Err(StoreError::Foreign {
             path: path.to_owned(),

@@ -1,0 +1,365 @@
+//! Campaign tests: shards merged equal one whole run bit for bit, results do not
+//! depend on the thread count, an interrupted campaign resumes to the same bytes,
+//! and damaged or foreign results are refused.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use tether_sim::campaign::{
+    self, Campaign, CampaignError, CampaignProgress, Quiet, RunOptions, RunRow, Shard, Status,
+    StoreError,
+};
+
+/// A two-vehicle swap, short: 12 runs of about 10 ms each.
+const BASE: &str = r#"
+name = "swap"
+duration = 6.0
+control_rate = 500.0
+[radii]
+safety = 0.3
+sensing = 0.35
+epsilon = "paper-rule"
+[[class]]
+name = "rotorcraft"
+accel_bound = 12.5
+planner_speed = 0.5
+alpha = 8.9
+beta = 80.0
+[[vehicle]]
+start = [-1.0, 0.0]
+goal = [1.0, 0.0]
+[[vehicle]]
+start = [1.0, 0.0]
+goal = [-1.0, 0.0]
+"#;
+
+const CAMPAIGN: &str = r#"
+name = "test-grid"
+scenario = "base.toml"
+seed = 7
+replicates = 2
+[[vary]]
+field = "controller"
+values = ["two-layer", "baseline-matched"]
+[[vary]]
+field = "radii.sensing"
+values = [0.35, 0.6, 1.0]
+[[vary]]
+field = "perturb.start_jitter"
+values = [0.01]
+"#;
+
+fn setup(campaign: &str) -> (tempfile::TempDir, Campaign) {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    std::fs::write(dir.path().join("base.toml"), BASE).expect("write base");
+    let path = dir.path().join("campaign.toml");
+    std::fs::write(&path, campaign).expect("write campaign");
+    let c = Campaign::load(&path).expect("the test campaign is valid");
+    (dir, c)
+}
+
+fn run_into(c: &Campaign, out: &Path, shard: Shard, threads: usize) -> campaign::Outcome {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a pool");
+    let options = RunOptions {
+        shard,
+        ..RunOptions::default()
+    };
+    pool.install(|| campaign::run_campaign(c, out, &options, &Quiet, &AtomicBool::new(false)))
+        .expect("the campaign runs")
+}
+
+fn bytes(p: PathBuf) -> Vec<u8> {
+    std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn a_campaign_runs_every_run_once_with_its_metrics() {
+    let (dir, c) = setup(CAMPAIGN);
+    assert_eq!(c.runs(), 12);
+    let out = dir.path().join("whole");
+    let o = run_into(&c, &out, Shard::WHOLE, 2);
+    assert!(!o.interrupted);
+    let runs: Vec<u64> = o.rows.iter().map(|r| r.run).collect();
+    assert_eq!(runs, (0..12).collect::<Vec<_>>());
+    // What was written is what was returned.
+    let (_, read) = campaign::read_results(&c, &out).expect("readable");
+    assert_eq!(read, o.rows);
+    assert!(!out.join(campaign::PARTS).exists(), "parts are removed");
+    // Each row agrees with running its scenario directly.
+    for k in [0, 7, 11] {
+        let spec = c.run(k).expect("run");
+        let mut sim = spec.scenario.build().expect("builds");
+        let report = sim.run();
+        let row = RunRow::from_report(&c, k, &sim.hypotheses, &report);
+        assert_eq!(row, o.rows[k as usize]);
+        assert_eq!(
+            row.min_vehicle_distance,
+            report.min_vehicle_distance.map(|m| m.distance)
+        );
+    }
+    // The grid: the controller is the slowest axis.
+    assert_eq!(o.rows[0].controller.as_deref(), Some("two-layer"));
+    assert_eq!(o.rows[6].controller.as_deref(), Some("baseline-matched"));
+    assert_eq!(o.rows[2].sensing_radius, Some(0.6));
+    // The summary's extremes are the rows' extremes.
+    let least = o
+        .rows
+        .iter()
+        .filter_map(|r| r.min_vehicle_distance)
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(
+        o.summary.worst_min_vehicle_distance.map(|e| e.value),
+        Some(least)
+    );
+    let e = o.summary.worst_min_vehicle_distance.expect("some");
+    assert_eq!(o.rows[e.run as usize].min_vehicle_distance, Some(least));
+    assert_eq!(
+        o.summary.passed + o.summary.failed + o.summary.refused + o.summary.invalid,
+        12
+    );
+}
+
+#[test]
+fn shards_merged_equal_one_whole_run_bit_for_bit_whatever_the_threads() {
+    let (dir, c) = setup(CAMPAIGN);
+    let whole = dir.path().join("whole");
+    run_into(&c, &whole, Shard::WHOLE, 1);
+    let two = dir.path().join("two-threads");
+    run_into(&c, &two, Shard::WHOLE, 2);
+    assert_eq!(
+        bytes(whole.join(campaign::RESULTS)),
+        bytes(two.join(campaign::RESULTS))
+    );
+    let shards: Vec<PathBuf> = (1..=5)
+        .map(|k| {
+            let d = dir.path().join(format!("shard-{k}"));
+            let o = run_into(&c, &d, Shard::parse(&format!("{k}/5")).expect("K/N"), 2);
+            assert!(o.rows.iter().all(|r| r.run % 5 == k - 1));
+            d
+        })
+        .collect();
+    let merged = dir.path().join("merged");
+    let summary = campaign::merge(&c, &shards, &merged).expect("the shards make the campaign");
+    assert_eq!(summary.runs, 12);
+    for file in [campaign::RESULTS, campaign::SUMMARY] {
+        assert_eq!(
+            bytes(whole.join(file)),
+            bytes(merged.join(file)),
+            "{file} differs"
+        );
+    }
+    // Missing and duplicated shards are caught.
+    let err = campaign::merge(&c, &shards[..4], &dir.path().join("m2")).expect_err("missing");
+    assert!(
+        matches!(&err, CampaignError::Incomplete(m) if m.contains("missing")),
+        "{err}"
+    );
+    let mut twice = shards.clone();
+    twice.push(shards[0].clone());
+    let err = campaign::merge(&c, &twice, &dir.path().join("m3")).expect_err("duplicated");
+    assert!(
+        matches!(&err, CampaignError::Incomplete(m) if m.contains("more than one shard")),
+        "{err}"
+    );
+}
+
+/// Stops the campaign after `after` runs, as Ctrl-C would.
+struct StopAfter<'a> {
+    after: u64,
+    seen: AtomicU64,
+    stop: &'a AtomicBool,
+}
+
+impl CampaignProgress for StopAfter<'_> {
+    fn finished(&self, _: &RunRow) {
+        if self.seen.fetch_add(1, Ordering::SeqCst) + 1 >= self.after {
+            self.stop.store(true, Ordering::SeqCst);
+        }
+    }
+}
+
+#[test]
+fn an_interrupted_campaign_resumes_to_the_same_results() {
+    let (dir, c) = setup(CAMPAIGN);
+    let whole = dir.path().join("whole");
+    run_into(&c, &whole, Shard::WHOLE, 2);
+
+    let out = dir.path().join("interrupted");
+    let stop = AtomicBool::new(false);
+    let progress = StopAfter {
+        after: 5,
+        seen: AtomicU64::new(0),
+        stop: &stop,
+    };
+    let first = campaign::run_campaign(&c, &out, &RunOptions::default(), &progress, &stop)
+        .expect("runs until stopped");
+    assert!(first.interrupted);
+    assert!(first.rows.len() >= 5 && first.rows.len() < 12);
+    assert!(!out.join(campaign::RESULTS).exists());
+    // A part whose writing was cut short (as by kill -9) is discarded, not read.
+    std::fs::write(
+        out.join(campaign::PARTS).join("part-000099.parquet.tmp"),
+        b"PAR1 half a file",
+    )
+    .expect("write");
+    let second = run_into(&c, &out, Shard::WHOLE, 1);
+    assert!(!second.interrupted);
+    assert_eq!(second.resumed, first.rows.len() as u64);
+    assert_eq!(second.notes.len(), 1, "{:?}", second.notes);
+    for file in [campaign::RESULTS, campaign::SUMMARY] {
+        assert_eq!(bytes(whole.join(file)), bytes(out.join(file)), "{file}");
+    }
+    // Running a finished campaign again changes nothing.
+    let third = run_into(&c, &out, Shard::WHOLE, 2);
+    assert_eq!(third.resumed, 12);
+    assert_eq!(
+        bytes(whole.join(campaign::RESULTS)),
+        bytes(out.join(campaign::RESULTS))
+    );
+}
+
+fn interrupted_parts(c: &Campaign, out: &Path) -> Vec<PathBuf> {
+    let stop = AtomicBool::new(false);
+    let progress = StopAfter {
+        after: 4,
+        seen: AtomicU64::new(0),
+        stop: &stop,
+    };
+    let options = RunOptions {
+        // Every run in its own part.
+        flush_every: std::time::Duration::ZERO,
+        ..RunOptions::default()
+    };
+    campaign::run_campaign(c, out, &options, &progress, &stop).expect("runs until stopped");
+    let mut parts: Vec<PathBuf> = std::fs::read_dir(out.join(campaign::PARTS))
+        .expect("parts")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    parts.sort();
+    assert!(parts.len() >= 2, "{parts:?}");
+    parts
+}
+
+fn resume_error(c: &Campaign, out: &Path) -> CampaignError {
+    campaign::run_campaign(
+        c,
+        out,
+        &RunOptions::default(),
+        &Quiet,
+        &AtomicBool::new(false),
+    )
+    .expect_err("damaged results are refused")
+}
+
+#[test]
+fn truncated_or_damaged_results_are_reported_never_reused() {
+    let (dir, c) = setup(CAMPAIGN);
+
+    // Truncated: the footer is gone.
+    let out = dir.path().join("truncated");
+    let parts = interrupted_parts(&c, &out);
+    let full = bytes(parts[0].clone());
+    std::fs::write(&parts[0], &full[..full.len() / 2]).expect("truncate");
+    let err = resume_error(&c, &out);
+    assert!(
+        matches!(&err, CampaignError::Store(StoreError::Corrupt { path, .. }) if path == &parts[0]),
+        "{err}"
+    );
+    assert!(err.to_string().contains("corrupt or truncated"), "{err}");
+    // Nothing was overwritten: the damaged file is still there for the user to see.
+    assert_eq!(bytes(parts[0].clone()).len(), full.len() / 2);
+
+    // Damaged: a byte changed anywhere is either reported, or changes nothing that
+    // is read back (a byte of an unused statistic, say); rows that differ from what
+    // was written are never returned.
+    let out = dir.path().join("damaged");
+    let parts = interrupted_parts(&c, &out);
+    let good = bytes(parts[1].clone());
+    let (_, written) = campaign::read_rows(&parts[1], &c, Some(Shard::WHOLE)).expect("intact");
+    let mut caught = 0;
+    for at in (0..good.len()).step_by(3) {
+        let mut bad = good.clone();
+        bad[at] ^= 0x5a;
+        std::fs::write(&parts[1], &bad).expect("damage");
+        match campaign::read_rows(&parts[1], &c, Some(Shard::WHOLE)) {
+            Err(StoreError::Corrupt { .. } | StoreError::Foreign { .. }) => caught += 1,
+            Err(other) => panic!("byte {at}: {other}"),
+            Ok((_, rows)) => assert_eq!(rows, written, "byte {at}: damaged rows accepted"),
+        }
+    }
+    assert!(
+        caught * 2 > good.len() / 3,
+        "{caught} of {} caught",
+        good.len() / 3
+    );
+    std::fs::write(&parts[1], &good).expect("restore");
+
+    // Another campaign's results (the seed changed) are refused by name.
+    let other = CAMPAIGN.replace("seed = 7", "seed = 8");
+    std::fs::write(dir.path().join("campaign.toml"), other).expect("write");
+    let changed = Campaign::load(&dir.path().join("campaign.toml")).expect("valid");
+    let err = resume_error(&changed, &out);
+    assert!(
+        matches!(&err, CampaignError::Store(StoreError::Foreign { .. })),
+        "{err}"
+    );
+    assert!(err.to_string().contains("changed"), "{err}");
+    // And another shard's.
+    let err = campaign::run_campaign(
+        &c,
+        &out,
+        &RunOptions {
+            shard: Shard::parse("1/2").expect("K/N"),
+            ..RunOptions::default()
+        },
+        &Quiet,
+        &AtomicBool::new(false),
+    )
+    .expect_err("another shard");
+    assert!(err.to_string().contains("shard 1/1"), "{err}");
+}
+
+#[test]
+fn refused_and_invalid_runs_are_rows_not_crashes() {
+    // Starts 0.32 m apart: inside r_p + 2ε (refused unless forced); at R = 0.33 m
+    // the paper rule gives ε ≤ 0 (invalid).
+    let base_close = BASE.replace("start = [1.0, 0.0]", "start = [-0.68, 0.0]");
+    let dir = tempfile::tempdir().expect("tmp");
+    std::fs::write(dir.path().join("base.toml"), base_close).expect("write");
+    let text = r#"
+scenario = "base.toml"
+[[vary]]
+field = "radii.sensing"
+values = [0.35, 0.31]
+"#;
+    std::fs::write(dir.path().join("c.toml"), text).expect("write");
+    let c = Campaign::load(&dir.path().join("c.toml")).expect("each value is valid alone");
+    let o = run_into(&c, &dir.path().join("out"), Shard::WHOLE, 1);
+    assert_eq!(o.rows[0].status, Status::Refused);
+    assert!(
+        o.rows[0].reason.as_deref().unwrap_or("").contains("force"),
+        "{:?}",
+        o.rows[0].reason
+    );
+    assert_eq!(o.rows[1].status, Status::Invalid);
+    assert!(
+        o.rows[1].reason.as_deref().unwrap_or("").contains("radii"),
+        "{:?}",
+        o.rows[1].reason
+    );
+    assert_eq!((o.summary.refused, o.summary.invalid), (1, 1));
+}
+
+#[test]
+fn shard_parsing_names_the_rule() {
+    assert_eq!(Shard::parse("3/8"), Ok(Shard { index: 3, count: 8 }));
+    for bad in ["0/4", "5/4", "1/0", "2", "a/b"] {
+        assert!(Shard::parse(bad).is_err(), "{bad}");
+    }
+    let s = Shard::parse("2/3").expect("K/N");
+    assert_eq!(s.len(10), 3); // 1, 4, 7
+    assert_eq!((0..10).filter(|&k| s.contains(k)).count(), 3);
+}
