@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use tether_sim::campaign::{
-    self, Campaign, CampaignProgress, Extreme, RunOptions, RunRow, Shard, Status, Summary,
+    self, Campaign, CampaignProgress, Cell, Extreme, RunOptions, RunRow, Shard, Status, Summary,
 };
 
 use crate::Outcome;
@@ -45,6 +45,24 @@ enum CampaignCommand {
     /// Join the results of shard directories into one, checking that every run
     /// appears exactly once; the files equal those of an unsharded run, bit for bit.
     Merge(MergeArgs),
+    /// Show a results directory (finished or not): its summary, or one run's row.
+    /// Read-only.
+    Show(ShowArgs),
+}
+
+#[derive(Debug, Args)]
+struct ShowArgs {
+    /// The campaign file.
+    file: PathBuf,
+    /// The results directory.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Show this run's row (every column) instead of the summary.
+    #[arg(long, value_name = "K")]
+    run: Option<u64>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -85,6 +103,7 @@ struct MergeArgs {
 pub fn run(a: CampaignArgs) -> Result<Outcome> {
     match a.command {
         Some(CampaignCommand::Merge(m)) => merge(m),
+        Some(CampaignCommand::Show(s)) => show(s),
         None => run_campaign(a.run),
     }
 }
@@ -219,6 +238,82 @@ fn merge(m: MergeArgs) -> Result<Outcome> {
     let campaign = Campaign::load(&m.file)?;
     let summary = campaign::merge(&campaign, &m.shards, &m.out)?;
     report(&summary, m.json, &m.out)
+}
+
+fn show(a: ShowArgs) -> Result<Outcome> {
+    let campaign = Campaign::load(&a.file)?;
+    if !a.out.join(campaign::RESULTS).exists() && !a.out.join(campaign::PARTS).exists() {
+        bail!(
+            "`{}` holds no results (no {} and no {}/): run `tether campaign {} --out {}` first",
+            a.out.display(),
+            campaign::RESULTS,
+            campaign::PARTS,
+            a.file.display(),
+            a.out.display()
+        );
+    }
+    let contents = campaign::read_dir(&campaign, &a.out)?;
+    let Some(k) = a.run else {
+        let summary = campaign::summarise(&campaign, contents.shard, &contents.rows);
+        if !contents.complete && !a.json {
+            println!(
+                "unfinished: {} of {} runs done",
+                contents.rows.len(),
+                contents.shard.len(campaign.runs())
+            );
+        }
+        return report(&summary, a.json, &a.out);
+    };
+    let Some(row) = contents.rows.iter().find(|r| r.run == k) else {
+        if k >= campaign.runs() {
+            bail!(
+                "invalid `--run` = {k}: the campaign has {} runs, numbered from 0",
+                campaign.runs()
+            );
+        }
+        bail!(
+            "run {k} is not in `{}` (not run yet, or another shard's)",
+            a.out.display()
+        );
+    };
+    let cols = campaign::columns(
+        &campaign
+            .fields()
+            .iter()
+            .enumerate()
+            .map(|(i, f)| ((*f).to_owned(), campaign.axis_is_numeric(i)))
+            .collect::<Vec<_>>(),
+    );
+    let cells = row.cells();
+    if a.json {
+        let mut object = serde_json::Map::new();
+        for (c, cell) in cols.iter().zip(cells) {
+            let v = match cell {
+                Cell::Count(v) => serde_json::json!(v),
+                Cell::Real(v) => serde_json::json!(v),
+                Cell::Flag(v) => serde_json::json!(v),
+                Cell::Text(v) => serde_json::json!(v),
+            };
+            object.insert(c.name.clone(), v);
+        }
+        println!("{}", serde_json::to_string_pretty(&object)?);
+    } else {
+        let mut t = Table::with_header(&["column", "value"]);
+        for (c, cell) in cols.iter().zip(cells) {
+            let v = match cell {
+                Cell::Count(v) => v.map(|x| x.to_string()),
+                Cell::Real(v) => v.map(|x| x.to_string()),
+                Cell::Flag(v) => v.map(|x| x.to_string()),
+                Cell::Text(v) => v,
+            };
+            t.row(&[c.name.as_str(), v.as_deref().unwrap_or("null")]);
+        }
+        print!("{}", t.render());
+    }
+    Ok(match row.status {
+        Status::Passed => Outcome::Certified,
+        _ => Outcome::NotCertified,
+    })
 }
 
 fn report(s: &Summary, json: bool, out: &std::path::Path) -> Result<Outcome> {

@@ -699,3 +699,261 @@ fn sweep_rmin_reports_json_and_rejects_bad_ranges() {
         .code(2)
         .stderr(predicate::str::contains("--epsilon-value"));
 }
+
+// ---------------------------------------------------------------------------
+// Campaigns.
+// ---------------------------------------------------------------------------
+
+/// A campaign of `replicates` jittered Sec. VI swaps, in a temporary directory.
+fn swap_campaign(dir: &std::path::Path, replicates: u32, duration: f64) -> std::path::PathBuf {
+    let scenario = std::fs::canonicalize("scenarios/paper-swap.toml").expect("shipped");
+    let path = dir.join("campaign.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "scenario = {:?}\nseed = 11\nreplicates = {replicates}\n\
+             [[vary]]\nfield = \"perturb.start_jitter\"\nvalues = [0.02]\n\
+             [[vary]]\nfield = \"duration\"\nvalues = [{duration:?}]\n",
+            scenario.display().to_string()
+        ),
+    )
+    .expect("write");
+    path
+}
+
+fn arg(p: &std::path::Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+#[test]
+fn a_campaign_killed_with_sigkill_resumes_to_the_uninterrupted_results() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let campaign = swap_campaign(dir.path(), 100, 30.0);
+    let whole = dir.path().join("whole");
+    tether()
+        .args(["campaign", arg(&campaign), "--out", arg(&whole)])
+        .assert()
+        .code(1) // the paper's ε is exceeded: runs report violations
+        .stdout(predicate::str::is_match(r"\nruns +100\n").unwrap());
+
+    let out = dir.path().join("killed");
+    let bin = assert_cmd::cargo::cargo_bin("tether");
+    let mut child = std::process::Command::new(&bin)
+        .args([
+            "campaign",
+            arg(&campaign),
+            "--out",
+            arg(&out),
+            "--threads",
+            "1",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("spawn");
+    // Kill it once some runs are on disk, and before it is done.
+    let parts = out.join("parts");
+    let started = std::time::Instant::now();
+    while std::fs::read_dir(&parts).map_or(0, |d| d.count()) == 0 {
+        assert!(
+            !out.join("results.parquet").exists(),
+            "the campaign finished before the kill: make it longer"
+        );
+        assert!(started.elapsed().as_secs() < 300, "no part written");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().expect("SIGKILL");
+    child.wait().expect("reaped");
+    assert!(
+        !out.join("results.parquet").exists(),
+        "killed before the end"
+    );
+
+    let resumed = tether()
+        .args(["campaign", arg(&campaign), "--out", arg(&out)])
+        .output()
+        .expect("runs");
+    assert_eq!(resumed.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&resumed.stderr);
+    assert!(err.contains("resuming:"), "{err}");
+    for file in ["results.parquet", "summary.json"] {
+        assert_eq!(
+            std::fs::read(whole.join(file)).expect("whole"),
+            std::fs::read(out.join(file)).expect("resumed"),
+            "{file} differs"
+        );
+    }
+}
+
+#[test]
+fn sim_from_campaign_reproduces_a_run_alone() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let campaign = swap_campaign(dir.path(), 4, 12.0);
+    let out = dir.path().join("out");
+    tether()
+        .args(["campaign", arg(&campaign), "--out", arg(&out), "--json"])
+        .assert()
+        .code(1);
+    for k in ["0", "3"] {
+        let (_, row) = json(&[
+            "campaign",
+            "show",
+            arg(&campaign),
+            "--out",
+            arg(&out),
+            "--run",
+            k,
+        ]);
+        let (code, sim) = json(&["sim", "--from-campaign", arg(&campaign), "--run", k]);
+        assert_eq!(code, 1);
+        let report = &sim["report"];
+        assert_eq!(row["run"], serde_json::json!(k.parse::<u64>().unwrap()));
+        assert_eq!(
+            row["min_vehicle_distance"],
+            report["min_vehicle_distance"]["distance"]
+        );
+        assert_eq!(
+            row["min_vehicle_time"],
+            report["min_vehicle_distance"]["time"]
+        );
+        assert_eq!(row["planner_substeps"], report["planner_substeps"]);
+        assert_eq!(
+            row["worst_tracking_ratio"],
+            report["worst_tracking"]["ratio"]
+        );
+        assert_eq!(row["violation_count"], report["violation_count"]);
+        assert_eq!(row["arrived"], report["arrived"]);
+    }
+    // Different runs draw different starts.
+    let (_, a) = json(&[
+        "campaign",
+        "show",
+        arg(&campaign),
+        "--out",
+        arg(&out),
+        "--run",
+        "0",
+    ]);
+    let (_, b) = json(&[
+        "campaign",
+        "show",
+        arg(&campaign),
+        "--out",
+        arg(&out),
+        "--run",
+        "1",
+    ]);
+    assert_ne!(a["min_vehicle_distance"], b["min_vehicle_distance"]);
+    assert_ne!(a["seed"], b["seed"]);
+    // The summary as JSON.
+    let (code, summary) = json(&["campaign", "show", arg(&campaign), "--out", arg(&out)]);
+    assert_eq!(code, 1);
+    assert_eq!(summary["runs"], 4);
+    assert_eq!(summary["collisions"], 0);
+}
+
+#[test]
+fn campaign_shards_merge_on_the_command_line() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let campaign = swap_campaign(dir.path(), 5, 12.0);
+    let whole = dir.path().join("whole");
+    tether()
+        .args(["campaign", arg(&campaign), "--out", arg(&whole)])
+        .assert()
+        .code(1);
+    let mut shards = Vec::new();
+    for k in 1..=2 {
+        let d = dir.path().join(format!("shard-{k}"));
+        tether()
+            .args(["campaign", arg(&campaign), "--out", arg(&d)])
+            .args(["--shard", &format!("{k}/2")])
+            .assert()
+            .code(1);
+        shards.push(d);
+    }
+    let merged = dir.path().join("merged");
+    tether()
+        .args(["campaign", "merge", arg(&campaign), "--out", arg(&merged)])
+        .args([arg(&shards[0]), arg(&shards[1])])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::is_match(r"\nruns +5\n").unwrap());
+    for file in ["results.parquet", "summary.json"] {
+        assert_eq!(
+            std::fs::read(whole.join(file)).expect("whole"),
+            std::fs::read(merged.join(file)).expect("merged"),
+            "{file} differs"
+        );
+    }
+    tether()
+        .args(["campaign", "merge", arg(&campaign), "--out", arg(&merged)])
+        .arg(arg(&shards[0]))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("missing"));
+}
+
+#[test]
+fn campaign_bad_input_exits_two_and_names_the_field() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let campaign = swap_campaign(dir.path(), 2, 12.0);
+    let out = dir.path().join("out");
+    let write = |text: &str| {
+        let p = dir.path().join("bad.toml");
+        std::fs::write(&p, text).expect("write");
+        p
+    };
+    let no_scenario = write("seed = 1\n");
+    tether()
+        .args(["campaign", arg(&no_scenario), "--out", arg(&out)])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("scenario"));
+    let bad_value = std::fs::read_to_string(&campaign)
+        .unwrap()
+        .replace("[12.0]", "[-1.0]");
+    let bad_value = write(&bad_value);
+    tether()
+        .args(["campaign", arg(&bad_value), "--out", arg(&out)])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("duration"));
+    let unknown = std::fs::read_to_string(&campaign).unwrap() + "colour = \"red\"\n";
+    let unknown = write(&unknown);
+    tether()
+        .args(["campaign", arg(&unknown), "--out", arg(&out)])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("colour"));
+    tether()
+        .args([
+            "campaign",
+            arg(&campaign),
+            "--out",
+            arg(&out),
+            "--shard",
+            "0/3",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("numbered 1 to N"));
+    // A truncated results file is reported, and left alone.
+    tether()
+        .args(["campaign", arg(&campaign), "--out", arg(&out)])
+        .assert()
+        .code(1);
+    let results = out.join("results.parquet");
+    let full = std::fs::read(&results).unwrap();
+    std::fs::write(&results, &full[..full.len() - 100]).unwrap();
+    tether()
+        .args(["campaign", arg(&campaign), "--out", arg(&out)])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("corrupt or truncated"));
+    assert_eq!(std::fs::read(&results).unwrap().len(), full.len() - 100);
+    tether()
+        .args(["sim", "--from-campaign", arg(&campaign), "--run", "2"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("numbered 0 to 1"));
+}

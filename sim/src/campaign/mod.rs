@@ -170,7 +170,7 @@ fn load_existing(
     campaign: &Campaign,
     out: &Path,
     shard: Shard,
-    notes: &mut Vec<String>,
+    notes: &mut Option<&mut Vec<String>>,
 ) -> Result<(BTreeMap<u64, RunRow>, u64, bool), StoreError> {
     let results = out.join(RESULTS);
     let mut rows = BTreeMap::new();
@@ -203,12 +203,14 @@ fn load_existing(
             .unwrap_or_default();
         if name.ends_with(".parquet.tmp") {
             // A part whose writing was interrupted: its runs were never counted as
-            // done, so they run again.
-            std::fs::remove_file(&path).map_err(io(&path))?;
-            notes.push(format!(
-                "removed `{}`, a part left unfinished by an interrupted run",
-                path.display()
-            ));
+            // done, so they run again. (Only a run cleans up; readers skip it.)
+            if let Some(notes) = notes {
+                std::fs::remove_file(&path).map_err(io(&path))?;
+                notes.push(format!(
+                    "removed `{}`, a part left unfinished by an interrupted run",
+                    path.display()
+                ));
+            }
             continue;
         }
         let number = name
@@ -247,7 +249,8 @@ pub fn run_campaign(
     let shard = options.shard;
     std::fs::create_dir_all(out).map_err(io(out))?;
     let mut notes = Vec::new();
-    let (mut done, mut next_part, complete) = load_existing(campaign, out, shard, &mut notes)?;
+    let (mut done, mut next_part, complete) =
+        load_existing(campaign, out, shard, &mut Some(&mut notes))?;
     let resumed = done.len() as u64;
     let total = shard.len(campaign.runs());
     if complete {
@@ -360,6 +363,50 @@ fn remove_parts(out: &Path) -> Result<(), StoreError> {
 /// Reads the complete results of a directory (`results.parquet`, any shard).
 pub fn read_results(campaign: &Campaign, dir: &Path) -> Result<(FileTag, Vec<RunRow>), StoreError> {
     read_rows(&dir.join(RESULTS), campaign, None)
+}
+
+/// What a results directory holds, complete or not, without changing it.
+#[derive(Debug, Clone)]
+pub struct DirContents {
+    /// Its shard.
+    pub shard: Shard,
+    /// Its rows, sorted by run.
+    pub rows: Vec<RunRow>,
+    /// Whether every run of the shard is done.
+    pub complete: bool,
+}
+
+/// Reads a results directory of `campaign` (finished, or running, or interrupted),
+/// read-only.
+pub fn read_dir(campaign: &Campaign, dir: &Path) -> Result<DirContents, StoreError> {
+    let results = dir.join(RESULTS);
+    if results.exists() {
+        let (tag, rows) = read_rows(&results, campaign, None)?;
+        let complete = rows.len() as u64 == tag.shard.len(campaign.runs());
+        return Ok(DirContents {
+            shard: tag.shard,
+            rows,
+            complete,
+        });
+    }
+    // The shard of the first part; every part must agree with it.
+    let parts = dir.join(PARTS);
+    let first = std::fs::read_dir(&parts)
+        .map_err(io(&parts))?
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "parquet"))
+        .min();
+    let shard = match first {
+        Some(p) => read_rows(&p, campaign, None)?.0.shard,
+        None => Shard::WHOLE,
+    };
+    let (rows, _, _) = load_existing(campaign, dir, shard, &mut None)?;
+    Ok(DirContents {
+        shard,
+        rows: rows.into_values().collect(),
+        complete: false,
+    })
 }
 
 /// Joins the complete results of shard directories into `out`, checking that every

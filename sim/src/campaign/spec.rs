@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
-use crate::scenario::{Scenario, ScenarioFile};
+use crate::scenario::{DesignCache, Scenario, ScenarioFile};
 
 /// The most runs a campaign may have.
 pub const MAX_RUNS: u64 = 1 << 40;
@@ -160,7 +160,9 @@ pub fn value_text(v: &toml::Value) -> String {
 
 impl Campaign {
     /// Reads and validates a campaign file and its base scenario: every value of
-    /// every axis must give a valid scenario on its own.
+    /// every axis must give a valid scenario on its own (built, with the base's
+    /// seed). Combinations are checked when they run: an invalid one is a row with
+    /// status `invalid`.
     pub fn load(path: &Path) -> Result<Self, SimError> {
         let text = std::fs::read_to_string(path).map_err(|source| SimError::Read {
             path: path.to_owned(),
@@ -198,6 +200,7 @@ impl Campaign {
             ));
         }
         let mut runs = file.replicates;
+        let cache = DesignCache::new();
         for (a, axis) in file.axes.iter().enumerate() {
             if axis.values.is_empty() {
                 return Err(SimError::invalid(
@@ -220,8 +223,10 @@ impl Campaign {
             for (v, value) in axis.values.iter().enumerate() {
                 let mut doc = base.clone();
                 set_path(&mut doc, &axis.field, value.clone())
-                    .and_then(|()| {
-                        ScenarioFile::deserialize(doc)
+                    .and_then(|()| ScenarioFile::deserialize(doc).map_err(|e| e.to_string()))
+                    .and_then(|file| {
+                        Scenario { file }
+                            .build_with(&cache)
                             .map(drop)
                             .map_err(|e| e.to_string())
                     })
