@@ -22,6 +22,9 @@ enum BenchCommand {
     /// Agent-steps per second of the two-layer controller on N agents on a circle
     /// (2-D, fixed spacing along the circle, each flying to its antipode).
     Sim(SimBenchArgs),
+    /// Runs per second of a campaign: the four-corner Monte Carlo (Table 1 #1,
+    /// jittered, 20 s per run), on 1 thread and on all, with the parallel efficiency.
+    Campaign(crate::bench_campaign::CampaignBenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -129,7 +132,10 @@ fn bench_one(n: usize, threads: usize, steps: u64) -> Result<SimBenchRow> {
 
 /// Runs `tether bench`.
 pub fn run(a: BenchArgs) -> Result<Outcome> {
-    let BenchCommand::Sim(b) = a.what;
+    let b = match a.what {
+        BenchCommand::Sim(b) => b,
+        BenchCommand::Campaign(c) => return crate::bench_campaign::run(c),
+    };
     let agents = if b.agents.is_empty() {
         vec![1000, 10_000, 100_000]
     } else {

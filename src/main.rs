@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench_campaign;
 mod bench_cmd;
 mod campaign_cmd;
 mod design_cmd;
