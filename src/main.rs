@@ -13,6 +13,7 @@ mod bench_cmd;
 mod campaign_cmd;
 mod design_cmd;
 mod plot;
+mod reproduce_cmd;
 mod sim_cmd;
 mod sweep_cmd;
 mod table;
@@ -48,6 +49,9 @@ enum Command {
     /// Sweeps over simulations: `tether sweep rmin` gives the least collision-free
     /// sensing radius per acceleration bound (the paper's Fig. 5).
     Sweep(sweep_cmd::SweepArgs),
+    /// Reproduce the paper: Sec. VI (Fig. 4), Fig. 5 and Table 1 #1 and #2, each
+    /// reported figure beside Tether's, with SVG plots.
+    Reproduce(reproduce_cmd::ReproduceArgs),
     /// Measure performance: `tether bench sim` reports agent-steps per second.
     Bench(bench_cmd::BenchArgs),
 }
@@ -85,6 +89,7 @@ fn main() -> ExitCode {
         Command::Sim(args) => sim_cmd::run(args),
         Command::Campaign(args) => campaign_cmd::run(*args),
         Command::Sweep(args) => sweep_cmd::run(args),
+        Command::Reproduce(args) => reproduce_cmd::run(args),
         Command::Bench(args) => bench_cmd::run(args),
     };
     match result {

@@ -149,6 +149,7 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
             "acceleration bound μ (m/s²)",
             "R (m)",
             &crate::plot::rmin_lines(&points),
+            crate::plot::YScale::Linear,
         )?;
     }
     if a.json {

@@ -957,3 +957,48 @@ fn campaign_bad_input_exits_two_and_names_the_field() {
         .code(2)
         .stderr(predicate::str::contains("numbered 0 to 1"));
 }
+
+#[test]
+fn reproduce_writes_the_comparison_and_the_plots() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("repro");
+    let (code, rows) = json(&["reproduce", "--out", arg(&out)]);
+    // The paper and Tether differ in places; the command says so with exit 1.
+    assert_eq!(code, 1);
+    let rows = rows.as_array().expect("rows");
+    for file in [
+        "paper-vs-tether.md",
+        "paper-vs-tether.json",
+        "fig4-distance.svg",
+        "fig5-rmin.svg",
+        "table1-1-distance.svg",
+        "table1-2-distance.svg",
+    ] {
+        let text = std::fs::read_to_string(out.join(file)).expect(file);
+        assert!(text.len() > 200, "{file}");
+    }
+    let row = |q: &str| {
+        rows.iter()
+            .find(|r| r["quantity"].as_str().unwrap().starts_with(q))
+            .unwrap_or_else(|| panic!("no row `{q}`"))
+    };
+    // The closest approach agrees, and is the one `tether sim` reports.
+    let closest = row("time of closest approach, two-layer");
+    assert_eq!(closest["agrees"], true);
+    let (_, sim) = json(&["sim", "scenarios/paper-swap.toml"]);
+    let t = sim["report"]["min_vehicle_distance"]["time"]
+        .as_f64()
+        .unwrap();
+    assert_eq!(closest["tether"], format!("{t:.3} s").as_str());
+    // The printed baseline collides, which the paper does not report.
+    let base = row("stays above r = 0.3 m, baseline, printed");
+    assert_eq!(base["agrees"], false);
+    assert!(base["tether"].as_str().unwrap().starts_with("collision"));
+    // Prop. 3 does not certify R = 0.35 m.
+    assert_eq!(row("R = 0.35 m satisfies Prop. 3")["agrees"], false);
+    let md = std::fs::read_to_string(out.join("paper-vs-tether.md")).unwrap();
+    assert_eq!(
+        md.matches("\n| Sec. VI").count() + md.matches("\n| Table 1").count(),
+        rows.len()
+    );
+}
