@@ -754,7 +754,16 @@ fn a_campaign_killed_with_sigkill_resumes_to_the_uninterrupted_results() {
     // Kill it once some runs are on disk, and before it is done.
     let parts = out.join("parts");
     let started = std::time::Instant::now();
-    while std::fs::read_dir(&parts).map_or(0, |d| d.count()) == 0 {
+    let finished_parts = || {
+        std::fs::read_dir(&parts).map_or(0, |d| {
+            d.filter(|e| {
+                e.as_ref()
+                    .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "parquet"))
+            })
+            .count()
+        })
+    };
+    while finished_parts() == 0 {
         assert!(
             !out.join("results.parquet").exists(),
             "the campaign finished before the kill: make it longer"
