@@ -1011,3 +1011,48 @@ fn reproduce_writes_the_comparison_and_the_plots() {
         rows.len()
     );
 }
+
+#[test]
+fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let campaign = swap_campaign(dir.path(), 100, 30.0);
+    let out = dir.path().join("out");
+    let bin = assert_cmd::cargo::cargo_bin("tether");
+    let child = std::process::Command::new(&bin)
+        .args([
+            "campaign",
+            arg(&campaign),
+            "--out",
+            arg(&out),
+            "--threads",
+            "1",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let parts = out.join("parts");
+    let started = std::time::Instant::now();
+    while std::fs::read_dir(&parts).map_or(0, |d| d.count()) == 0 {
+        assert!(started.elapsed().as_secs() < 300, "no part written");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let pid = child.id().to_string();
+    let sent = std::process::Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .expect("kill");
+    assert!(sent.success());
+    let done = child.wait_with_output().expect("exits");
+    let err = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(130), "{err}");
+    assert!(err.contains("the same command resumes"), "{err}");
+    assert!(!out.join("results.parquet").exists());
+    tether()
+        .args(["campaign", arg(&campaign), "--out", arg(&out), "--json"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("resuming:"));
+    let (_, summary) = json(&["campaign", "show", arg(&campaign), "--out", arg(&out)]);
+    assert_eq!(summary["runs"], 100);
+}
