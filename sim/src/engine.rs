@@ -433,8 +433,10 @@ pub struct Simulation<const D: usize> {
     time: Real,
     steps: u64,
     metrics: Metrics<D>,
+    /// The neighbour search, keeping the virtual agents' sorted order.
     grid: NeighbourGrid,
-    vehicle_grid: NeighbourGrid,
+    /// The vehicles' sorted order, for the same search.
+    vehicle_order: Vec<u32>,
     pairs: Vec<Pair>,
     islands: Islands,
     paused: Vec<bool>,
@@ -489,7 +491,7 @@ impl<const D: usize> Simulation<D> {
             steps: 0,
             metrics,
             grid: NeighbourGrid::new(),
-            vehicle_grid: NeighbourGrid::new(),
+            vehicle_order: Vec::new(),
             pairs: Vec::new(),
             islands: Islands::default(),
             paused: vec![false; n],
@@ -681,14 +683,14 @@ impl<const D: usize> Simulation<D> {
     fn advance_planner(&mut self) -> Result<(), String> {
         let s = &self.settings;
         let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
-        let virtual_positions: Vec<Vector<D>> = self
-            .agents
-            .par_iter()
-            .with_min_len(PER_TASK)
-            .map(|a| a.virtual_position)
-            .collect();
-        self.grid
-            .pairs_within(&virtual_positions, reach, &mut self.pairs);
+        let agents = &self.agents;
+        self.grid.pairs_within_by(
+            agents.len(),
+            |i| agents[i].virtual_position,
+            reach,
+            None,
+            &mut self.pairs,
+        );
         self.islands.build(self.agents.len(), &self.pairs);
         let ctx = PlannerContext::new(s, &self.trajectories, &self.class_of, &self.classes);
         let t = self.time;
@@ -755,15 +757,15 @@ impl<const D: usize> Simulation<D> {
             .settings
             .sensing_radius
             .max(self.settings.safety_radius);
-        let positions: Vec<Vector<D>> = self
-            .agents
-            .par_iter()
-            .with_min_len(PER_TASK)
-            .map(|a| a.position)
-            .collect();
         let mut pairs = std::mem::take(&mut self.pairs);
-        self.vehicle_grid
-            .pairs_within(&positions, cutoff, &mut pairs);
+        let agents = &self.agents;
+        self.grid.pairs_within_by(
+            agents.len(),
+            |i| agents[i].position,
+            cutoff,
+            Some(&mut self.vehicle_order),
+            &mut pairs,
+        );
         let h = if self.steps == 0 {
             0.0
         } else {
@@ -786,15 +788,16 @@ impl<const D: usize> Simulation<D> {
             );
         }
         if self.settings.controller == Controller::TwoLayer && self.steps == 0 {
-            let virtual_positions: Vec<Vector<D>> =
-                self.agents.iter().map(|a| a.virtual_position).collect();
-            self.grid.pairs_within(
-                &virtual_positions,
+            self.grid.pairs_within_by(
+                agents.len(),
+                |i| agents[i].virtual_position,
                 self.settings.virtual_sensing_radius,
+                None,
                 &mut pairs,
             );
             for &(i, j) in &pairs {
-                let d = (virtual_positions[i as usize] - virtual_positions[j as usize]).norm();
+                let d = (agents[i as usize].virtual_position - agents[j as usize].virtual_position)
+                    .norm();
                 self.metrics
                     .record_virtual_pair(d, i as usize, j as usize, self.time);
             }
