@@ -478,6 +478,12 @@ impl<const D: usize> Simulation<D> {
             .fold(0.0, Real::max);
         let any_moving = trajectories.iter().any(Trajectory::is_moving);
         let metrics = Metrics::new(&agents);
+        // With no disturbance u + d is u: not stored.
+        let accels = if disturbance == Disturbance::None {
+            Vec::new()
+        } else {
+            vec![Vector::<D>::zeros(); n]
+        };
         Self {
             settings,
             classes,
@@ -486,7 +492,7 @@ impl<const D: usize> Simulation<D> {
             disturbance,
             agents,
             inputs: vec![Vector::<D>::zeros(); n],
-            accels: vec![Vector::<D>::zeros(); n],
+            accels,
             time: 0.0,
             steps: 0,
             metrics,
@@ -531,6 +537,8 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         }
+        self.metrics
+            .flush_after_step(&self.settings, &self.agents, &self.trajectories, self.steps);
         self.metrics.report(
             &self.settings,
             &self.classes,
@@ -545,12 +553,8 @@ impl<const D: usize> Simulation<D> {
 
     /// One control period. `Err` ends the run, with the reason.
     pub fn step(&mut self) -> Result<(), String> {
-        let h = self.settings.control_step;
         let t = self.time;
-        self.compute_inputs();
-        if let Some(i) =
-            (0..self.agents.len()).find(|&i| !self.inputs[i].iter().all(|x| x.is_finite()))
-        {
+        if let Some(i) = self.compute_inputs() {
             self.metrics.violation(Violation::NonFinite {
                 vehicle: i,
                 time: t,
@@ -558,24 +562,11 @@ impl<const D: usize> Simulation<D> {
             return Err(format!("non-finite input for vehicle {i} at t = {t} s"));
         }
         if self.settings.controller == Controller::TwoLayer {
-            self.advance_planner()?;
+            self.advance_islands()?;
         }
-        // (1) with u + d held over the period: exact. Also finds the first non-finite state.
-        let bad = self
-            .agents
-            .par_iter_mut()
-            .zip(self.accels.par_iter())
-            .enumerate()
-            .with_min_len(PER_TASK)
-            .filter_map(|(i, (a, acc))| {
-                a.position += a.velocity * h + acc * (0.5 * h * h);
-                a.velocity += acc * h;
-                let state = [a.position, a.velocity, a.virtual_position];
-                (!state.iter().all(|v| v.iter().all(|x| x.is_finite()))).then_some(i)
-            })
-            .min();
+        let bad = self.advance_alone_and_move();
         self.steps += 1;
-        self.time = self.steps as Real * h;
+        self.time = self.steps as Real * self.settings.control_step;
         if let Some(i) = bad {
             self.metrics.violation(Violation::NonFinite {
                 vehicle: i,
@@ -587,100 +578,128 @@ impl<const D: usize> Simulation<D> {
             ));
         }
         self.record_vehicle_pairs();
-        self.metrics
-            .after_step(&self.settings, &self.agents, &self.trajectories, self.time);
+        self.metrics.pending_after_step = true;
         self.check_clock_deadlock()
     }
 
-    /// Step 1: inputs (ZOH) and disturbances; per-vehicle bound metrics.
-    fn compute_inputs(&mut self) {
+    /// The acceleration `u + d` held over the last period by vehicle `i`.
+    fn accel(&self, i: usize) -> Vector<D> {
+        accel_of(&self.inputs, &self.accels, i)
+    }
+
+    /// Step 1: inputs (ZOH) and disturbances, with the bound metrics at `t`, in one
+    /// pass (which also records the arrivals and stalls pending from the last
+    /// period). Returns the first vehicle whose input is not finite.
+    fn compute_inputs(&mut self) -> Option<usize> {
         let t = self.time;
+        let steps = self.steps;
         let settings = &self.settings;
         let (classes, class_of, trajectories) = (&self.classes, &self.class_of, &self.trajectories);
         let disturbance = &self.disturbance;
         let agents = &self.agents;
-        match settings.controller {
-            Controller::TwoLayer => {
-                self.inputs
-                    .par_iter_mut()
-                    .zip(self.accels.par_iter_mut())
-                    .enumerate()
-                    .with_min_len(PER_TASK)
-                    .for_each(|(i, (u, acc))| {
-                        let a = &agents[i];
-                        let c = &classes[class_of[i] as usize];
-                        *u = tracker_input(
-                            &a.position,
-                            &a.velocity,
-                            &a.virtual_position,
-                            &c.tracker,
-                        );
-                        let d = disturbance.sample(
-                            i,
-                            c.disturbance_bound,
-                            t,
-                            &(a.position - a.virtual_position),
-                        );
-                        *acc = *u + d;
-                    });
-            }
-            Controller::Baseline { .. } | Controller::BaselineMatched { .. } => {
-                // Σ_j ∂A(q_i, q_j, r, R)/∂q_i over the pairs within R, in pair order.
-                let positions: Vec<Vector<D>> = agents.iter().map(|a| a.position).collect();
-                self.grid
-                    .pairs_within(&positions, settings.sensing_radius, &mut self.pairs);
-                let (inner2, outer2) = (
-                    settings.safety_radius.powi(2),
-                    settings.sensing_radius.powi(2),
-                );
-                let mut grad = vec![Vector::<D>::zeros(); agents.len()];
-                for &(i, j) in &self.pairs {
-                    let off = positions[i as usize] - positions[j as usize];
-                    // Inside r the vehicles have collided (recorded by the metrics); the
-                    // paper's formula gives 0 there and so does the baseline.
-                    if off.norm_squared() > inner2 {
-                        let g = barrier_gradient(&off, inner2, outer2);
-                        grad[i as usize] += g;
-                        grad[j as usize] -= g;
-                    }
+        // Σ_j ∂A(q_i, q_j, r, R)/∂q_i over the pairs within R, in pair order (baseline).
+        let mut grad = Vec::new();
+        if settings.controller != Controller::TwoLayer {
+            self.grid.pairs_within_by(
+                agents.len(),
+                |i| agents[i].position,
+                settings.sensing_radius,
+                Some(&mut self.vehicle_order),
+                &mut self.pairs,
+            );
+            let (inner2, outer2) = (
+                settings.safety_radius.powi(2),
+                settings.sensing_radius.powi(2),
+            );
+            grad = vec![Vector::<D>::zeros(); agents.len()];
+            for &(i, j) in &self.pairs {
+                let off = agents[i as usize].position - agents[j as usize].position;
+                // Inside r the vehicles have collided (recorded by the metrics); the
+                // paper's formula gives 0 there and so does the baseline.
+                if off.norm_squared() > inner2 {
+                    let g = barrier_gradient(&off, inner2, outer2);
+                    grad[i as usize] += g;
+                    grad[j as usize] -= g;
                 }
-                self.inputs
-                    .par_iter_mut()
-                    .zip(self.accels.par_iter_mut())
-                    .enumerate()
-                    .with_min_len(PER_TASK)
-                    .for_each(|(i, (u, acc))| {
-                        let a = &agents[i];
-                        let c = &classes[class_of[i] as usize];
-                        let (goal, _) = trajectories[i].sample(t);
-                        let law = match settings.controller {
-                            Controller::Baseline { kp, kv } => BaselineLaw::Paper { kp, kv },
-                            Controller::BaselineMatched { kv } => BaselineLaw::SpeedMatched {
-                                kv,
-                                planner_speed: c.planner.planner_speed,
-                                sigma: c.planner.sigma,
-                            },
-                            Controller::TwoLayer => unreachable!("handled above"),
-                        };
-                        *u = baseline_input(
-                            &a.position,
-                            &a.velocity,
-                            &goal,
-                            &grad[i],
-                            &law,
-                            c.accel_bound,
-                        );
-                        let d = disturbance.sample(i, c.disturbance_bound, t, &(a.position - goal));
-                        *acc = *u + d;
-                    });
             }
         }
-        self.metrics
-            .record_inputs(&self.settings, classes, class_of, agents, &self.inputs, t);
+        let grad = &grad;
+        let pending = std::mem::take(&mut self.metrics.pending_after_step);
+        let two_layer = settings.controller == Controller::TwoLayer;
+        let input = |i: usize, a: &Agent<D>, c: &ClassModel| -> (Vector<D>, Vector<D>) {
+            match settings.controller {
+                Controller::TwoLayer => {
+                    let u =
+                        tracker_input(&a.position, &a.velocity, &a.virtual_position, &c.tracker);
+                    let away = a.position - a.virtual_position;
+                    (u, disturbance.sample(i, c.disturbance_bound, t, &away))
+                }
+                Controller::Baseline { .. } | Controller::BaselineMatched { .. } => {
+                    let (goal, _) = trajectories[i].sample(t);
+                    let law = match settings.controller {
+                        Controller::Baseline { kp, kv } => BaselineLaw::Paper { kp, kv },
+                        Controller::BaselineMatched { kv } => BaselineLaw::SpeedMatched {
+                            kv,
+                            planner_speed: c.planner.planner_speed,
+                            sigma: c.planner.sigma,
+                        },
+                        Controller::TwoLayer => unreachable!("handled above"),
+                    };
+                    let u = baseline_input(
+                        &a.position,
+                        &a.velocity,
+                        &goal,
+                        &grad[i],
+                        &law,
+                        c.accel_bound,
+                    );
+                    let away = a.position - goal;
+                    (u, disturbance.sample(i, c.disturbance_bound, t, &away))
+                }
+            }
+        };
+        let accels = chunks_if_stored(&mut self.accels, agents.len());
+        let found: Vec<(Vec<Violation>, Option<usize>)> = self
+            .inputs
+            .par_chunks_mut(PER_TASK)
+            .zip(self.metrics.per_vehicle.par_chunks_mut(PER_TASK))
+            .zip(accels)
+            .enumerate()
+            .map(|(chunk, ((us, ms), mut accs))| {
+                let mut found = Vec::new();
+                let mut bad = None;
+                for (k, (u, m)) in us.iter_mut().zip(ms).enumerate() {
+                    let i = chunk * PER_TASK + k;
+                    let a = &agents[i];
+                    if pending {
+                        m.after_step(settings, a, &trajectories[i], steps);
+                    }
+                    let c = &classes[class_of[i] as usize];
+                    let (ui, d) = input(i, a, c);
+                    *u = ui;
+                    if let Some(accs) = accs.as_deref_mut() {
+                        accs[k] = ui + d;
+                    }
+                    m.record_inputs(i, c, a, u, two_layer, steps, t, &mut found);
+                    if bad.is_none() && !u.iter().all(|x| x.is_finite()) {
+                        bad = Some(i);
+                    }
+                }
+                (found, bad)
+            })
+            .collect();
+        let mut bad = None;
+        for (violations, b) in found {
+            for v in violations {
+                self.metrics.violation(v);
+            }
+            bad = bad.or(b);
+        }
+        bad
     }
 
-    /// Steps 2-3: the planner over one period, island by island.
-    fn advance_planner(&mut self) -> Result<(), String> {
+    /// Steps 2-3 for the islands: the planner over one period, island by island.
+    fn advance_islands(&mut self) -> Result<(), String> {
         let s = &self.settings;
         let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
         let agents = &self.agents;
@@ -692,9 +711,11 @@ impl<const D: usize> Simulation<D> {
             &mut self.pairs,
         );
         self.islands.build(self.agents.len(), &self.pairs);
+        if self.islands.is_empty() {
+            return Ok(());
+        }
         let ctx = PlannerContext::new(s, &self.trajectories, &self.class_of, &self.classes);
         let t = self.time;
-        let agents = &self.agents;
         let islands = &self.islands;
         let results: Vec<Result<Advance<D>, Violation>> = (0..islands.len())
             .into_par_iter()
@@ -728,26 +749,59 @@ impl<const D: usize> Simulation<D> {
                     .record_virtual_pair(d2.sqrt(), i as usize, j as usize, time);
             }
         }
-        // Lone agents: no neighbour can reach them this period.
-        let islands = &self.islands;
-        let ctx = PlannerContext::new(s, &self.trajectories, &self.class_of, &self.classes);
-        let substeps: u64 = self
-            .agents
-            .par_iter_mut()
-            .zip(self.paused.par_iter_mut())
-            .zip(self.planner_speed.par_iter_mut())
-            .enumerate()
-            .with_min_len(PER_TASK)
-            .filter(|(i, _)| !islands.is_linked(*i))
-            .map(|(i, ((a, paused), speed))| {
-                *paused = false;
-                let (n, w) = ctx.advance_lone(i, a);
-                *speed = w;
-                u64::from(n)
-            })
-            .sum();
-        self.metrics.planner_substeps += substeps;
         Ok(())
+    }
+
+    /// Step 3 for the agents in no island (no neighbour can reach them this period)
+    /// and step 4 (1) for every vehicle, with u + d held over the period: exact, in
+    /// one pass. Returns the first vehicle whose state is not finite.
+    fn advance_alone_and_move(&mut self) -> Option<usize> {
+        let h = self.settings.control_step;
+        let two_layer = self.settings.controller == Controller::TwoLayer;
+        let islands = &self.islands;
+        let ctx = PlannerContext::new(
+            &self.settings,
+            &self.trajectories,
+            &self.class_of,
+            &self.classes,
+        );
+        let (inputs, accels) = (&self.inputs, &self.accels);
+        let done: Vec<(u64, Option<usize>)> = self
+            .agents
+            .par_chunks_mut(PER_TASK)
+            .zip(self.paused.par_chunks_mut(PER_TASK))
+            .zip(self.planner_speed.par_chunks_mut(PER_TASK))
+            .enumerate()
+            .map(|(chunk, ((agents, paused), speeds))| {
+                let mut substeps = 0;
+                let mut bad = None;
+                for (k, ((a, paused), speed)) in
+                    agents.iter_mut().zip(paused).zip(speeds).enumerate()
+                {
+                    let i = chunk * PER_TASK + k;
+                    if two_layer && !islands.is_linked(i) {
+                        *paused = false;
+                        let (n, w) = ctx.advance_lone(i, a);
+                        *speed = w;
+                        substeps += u64::from(n);
+                    }
+                    let acc = accel_of(inputs, accels, i);
+                    a.position += a.velocity * h + acc * (0.5 * h * h);
+                    a.velocity += acc * h;
+                    let state = [a.position, a.velocity, a.virtual_position];
+                    if bad.is_none() && !state.iter().all(|v| v.iter().all(|x| x.is_finite())) {
+                        bad = Some(i);
+                    }
+                }
+                (substeps, bad)
+            })
+            .collect();
+        let mut bad = None;
+        for (substeps, b) in done {
+            self.metrics.planner_substeps += substeps;
+            bad = bad.or(b);
+        }
+        bad
     }
 
     /// Vehicle pairs within R: the least distance and collisions; and, at t = 0, the
@@ -776,7 +830,7 @@ impl<const D: usize> Simulation<D> {
             let (d, back) = closest_in_period(
                 &(a.position - b.position),
                 &(a.velocity - b.velocity),
-                &(self.accels[i as usize] - self.accels[j as usize]),
+                &(self.accel(i as usize) - self.accel(j as usize)),
                 h,
             );
             self.metrics.record_vehicle_pair(
@@ -840,6 +894,26 @@ impl<const D: usize> Simulation<D> {
             self.stall_since = None;
         }
         Ok(())
+    }
+}
+
+/// The acceleration `u + d` of vehicle `i`: stored in `accels`, unless there is no
+/// disturbance (`accels` empty), where it is `u + 0` (computed as the input pass
+/// would, so that even the signs of zeros agree).
+fn accel_of<const D: usize>(inputs: &[Vector<D>], accels: &[Vector<D>], i: usize) -> Vector<D> {
+    match accels.get(i) {
+        Some(acc) => *acc,
+        None => inputs[i] + Vector::<D>::zeros(),
+    }
+}
+
+/// `v` in chunks of [`PER_TASK`], or as many `None`s as `n` agents make chunks if it
+/// is not stored (empty).
+fn chunks_if_stored<T: Send>(v: &mut [T], n: usize) -> Vec<Option<&mut [T]>> {
+    if v.is_empty() {
+        (0..n.div_ceil(PER_TASK)).map(|_| None).collect()
+    } else {
+        v.chunks_mut(PER_TASK).map(Some).collect()
     }
 }
 

@@ -210,15 +210,40 @@ pub struct RunReport {
 
 const MAX_LISTED: usize = 1000;
 
-/// Per-vehicle running metrics: each (value, time) is a running maximum.
+/// A tick, as the index of the control period it ends: every time the engine
+/// records is `k · h` exactly (`Simulation::time` is computed so), so four bytes
+/// stand for eight. Saturates past 2³² − 2 periods (50 days at 1 kHz), where the
+/// recorded times would stop: see [`Tick::time`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Tick(u32);
+
+impl Tick {
+    const NONE: Self = Self(u32::MAX);
+
+    fn of(steps: u64) -> Self {
+        Self(steps.min(u64::from(u32::MAX - 1)) as u32)
+    }
+
+    /// `k · h`, s: the same value as the engine's clock at that tick.
+    fn time(self, h: Real) -> Real {
+        u64::from(self.0) as Real * h
+    }
+}
+
+/// Per-vehicle running metrics: each (value, tick) is a running maximum. Ticks
+/// rather than times, and arrival as a tick, keep it at 8 words in 2-D.
 #[derive(Debug, Clone, Copy)]
-struct VehicleMetrics<const D: usize> {
-    max_tracking: (Real, Real),
-    max_speed: (Real, Real),
-    max_input: (Real, Real),
-    arrival: Option<Real>,
+pub(crate) struct VehicleMetrics<const D: usize> {
+    max_tracking: Real,
+    max_speed: Real,
+    max_input: Real,
     anchor: Vector<D>,
-    anchor_time: Real,
+    max_tracking_at: Tick,
+    max_speed_at: Tick,
+    max_input_at: Tick,
+    /// `Tick::NONE` while not within the arrival tolerance.
+    arrival: Tick,
+    anchor_at: Tick,
     /// Which per-vehicle violation kinds were recorded already.
     flags: u8,
 }
@@ -227,13 +252,16 @@ struct VehicleMetrics<const D: usize> {
 pub(crate) struct Metrics<const D: usize> {
     min_vehicle: Option<PairAt>,
     min_virtual: Option<PairAt>,
-    per_vehicle: Vec<VehicleMetrics<D>>,
+    pub per_vehicle: Vec<VehicleMetrics<D>>,
     collided: std::collections::BTreeSet<(usize, usize)>,
     violations: Vec<Violation>,
     violation_count: u64,
     fatal: bool,
     pub planner_substeps: u64,
     pub clock_deadlock: Option<Real>,
+    /// The arrivals and stalls at the end of the last period, not recorded yet: the
+    /// engine records them in its next pass over the vehicles (or before a report).
+    pub pending_after_step: bool,
 }
 
 impl<const D: usize> Metrics<D> {
@@ -244,12 +272,15 @@ impl<const D: usize> Metrics<D> {
             per_vehicle: agents
                 .iter()
                 .map(|a| VehicleMetrics {
-                    max_tracking: (0.0, 0.0),
-                    max_speed: (0.0, 0.0),
-                    max_input: (0.0, 0.0),
-                    arrival: None,
+                    max_tracking: 0.0,
+                    max_speed: 0.0,
+                    max_input: 0.0,
                     anchor: a.position,
-                    anchor_time: 0.0,
+                    max_tracking_at: Tick(0),
+                    max_speed_at: Tick(0),
+                    max_input_at: Tick(0),
+                    arrival: Tick::NONE,
+                    anchor_at: Tick(0),
                     flags: 0,
                 })
                 .collect(),
@@ -259,6 +290,7 @@ impl<const D: usize> Metrics<D> {
             fatal: false,
             planner_substeps: 0,
             clock_deadlock: None,
+            pending_after_step: false,
         }
     }
 
@@ -312,91 +344,23 @@ impl<const D: usize> Metrics<D> {
         }
     }
 
-    /// Bounds at a tick, in parallel: running maxima per vehicle, and the first
-    /// violation of each kind per vehicle (collected in vehicle order).
-    pub fn record_inputs(
+    /// Records the pending arrivals and stalls at tick `steps`, if any (every
+    /// vehicle's state is still the one at that tick).
+    pub fn flush_after_step(
         &mut self,
         settings: &Settings,
-        classes: &[ClassModel],
-        class_of: &[u32],
         agents: &[Agent<D>],
-        inputs: &[Vector<D>],
-        t: Real,
+        trajectories: &[Trajectory<D>],
+        steps: u64,
     ) {
-        let two_layer = settings.controller == Controller::TwoLayer;
-        let found: Vec<Violation> = self
-            .per_vehicle
-            .par_iter_mut()
-            .zip(agents.par_iter().zip(inputs.par_iter()))
-            .enumerate()
-            .with_min_len(PER_TASK)
-            .flat_map_iter(|(i, (m, (a, u)))| {
-                let c = &classes[class_of[i] as usize];
-                let mut out: [Option<Violation>; 3] = [None, None, None];
-                let mut flag = |m: &mut VehicleMetrics<D>, k: usize, v: Violation| {
-                    let bit = 1u8 << k;
-                    if m.flags & bit == 0 {
-                        m.flags |= bit;
-                        out[k] = Some(v);
-                    }
-                };
-                let un = u.norm();
-                if un > m.max_input.0 {
-                    m.max_input = (un, t);
-                }
-                if un > c.accel_bound * (1.0 + 1e-12) {
-                    flag(
-                        m,
-                        0,
-                        Violation::InputBound {
-                            vehicle: i,
-                            time: t,
-                            input: un,
-                            bound: c.accel_bound,
-                        },
-                    );
-                }
-                let speed = a.velocity.norm();
-                if speed > m.max_speed.0 {
-                    m.max_speed = (speed, t);
-                }
-                if two_layer {
-                    let bound = c.tracker.speed_bound;
-                    if speed > bound * (1.0 + 1e-9) {
-                        flag(
-                            m,
-                            1,
-                            Violation::SpeedBound {
-                                vehicle: i,
-                                time: t,
-                                speed,
-                                bound,
-                            },
-                        );
-                    }
-                    let err = a.tracking_error();
-                    if err > m.max_tracking.0 {
-                        m.max_tracking = (err, t);
-                    }
-                    if err >= c.epsilon {
-                        flag(
-                            m,
-                            2,
-                            Violation::TrackingBound {
-                                vehicle: i,
-                                time: t,
-                                error: err,
-                                epsilon: c.epsilon,
-                            },
-                        );
-                    }
-                }
-                out.into_iter().flatten()
-            })
-            .collect();
-        for v in found {
-            self.violation(v);
+        if !std::mem::take(&mut self.pending_after_step) {
+            return;
         }
+        self.per_vehicle
+            .par_iter_mut()
+            .zip(agents.par_iter().zip(trajectories.par_iter()))
+            .with_min_len(PER_TASK)
+            .for_each(|(m, (a, traj))| m.after_step(settings, a, traj, steps));
     }
 
     fn goal_of(settings: &Settings, a: &Agent<D>, traj: &Trajectory<D>, t: Real) -> Vector<D> {
@@ -406,32 +370,6 @@ impl<const D: usize> Metrics<D> {
             t
         };
         traj.sample(tau).0
-    }
-
-    /// Arrivals and stalls, in parallel.
-    pub fn after_step(
-        &mut self,
-        settings: &Settings,
-        agents: &[Agent<D>],
-        trajectories: &[Trajectory<D>],
-        t: Real,
-    ) {
-        self.per_vehicle
-            .par_iter_mut()
-            .zip(agents.par_iter().zip(trajectories.par_iter()))
-            .with_min_len(PER_TASK)
-            .for_each(|(m, (a, traj))| {
-                let goal = Self::goal_of(settings, a, traj, t);
-                if (a.position - goal).norm() <= settings.arrival_tolerance {
-                    m.arrival.get_or_insert(t);
-                } else {
-                    m.arrival = None;
-                }
-                if (a.position - m.anchor).norm() > settings.stall_distance {
-                    m.anchor = a.position;
-                    m.anchor_time = t;
-                }
-            });
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -446,8 +384,10 @@ impl<const D: usize> Metrics<D> {
         steps: u64,
         stopped: Option<String>,
     ) -> RunReport {
+        debug_assert!(!self.pending_after_step, "flushed before the report");
         let two_layer = settings.controller == Controller::TwoLayer;
-        let worst = |value: &dyn Fn(&VehicleMetrics<D>) -> (Real, Real),
+        let h = settings.control_step;
+        let worst = |value: &dyn Fn(&VehicleMetrics<D>) -> (Real, Tick),
                      bound: &dyn Fn(usize) -> Real| {
             self.per_vehicle
                 .iter()
@@ -458,7 +398,7 @@ impl<const D: usize> Metrics<D> {
                     value: v,
                     bound: bound(i),
                     ratio: v / bound(i),
-                    time: t,
+                    time: t.time(h),
                 })
                 .max_by(|a, b| a.ratio.total_cmp(&b.ratio).then(b.vehicle.cmp(&a.vehicle)))
         };
@@ -469,15 +409,17 @@ impl<const D: usize> Metrics<D> {
             .map(|(i, a)| {
                 let goal = Self::goal_of(settings, a, &trajectories[i], time);
                 let err = (a.position - goal).norm();
+                let m = &self.per_vehicle[i];
+                let arrival = (m.arrival != Tick::NONE).then(|| m.arrival.time(h));
                 VehicleReport {
                     class: class(i).name.clone(),
-                    arrival_time: self.per_vehicle[i].arrival,
+                    arrival_time: arrival,
                     final_goal_error: err,
-                    max_tracking_error: self.per_vehicle[i].max_tracking.0,
-                    max_speed: self.per_vehicle[i].max_speed.0,
-                    max_input: self.per_vehicle[i].max_input.0,
-                    deadlocked: self.per_vehicle[i].arrival.is_none()
-                        && time - self.per_vehicle[i].anchor_time >= settings.stall_window,
+                    max_tracking_error: m.max_tracking,
+                    max_speed: m.max_speed,
+                    max_input: m.max_input,
+                    deadlocked: arrival.is_none()
+                        && time - m.anchor_at.time(h) >= settings.stall_window,
                 }
             })
             .collect();
@@ -492,12 +434,22 @@ impl<const D: usize> Metrics<D> {
             min_vehicle_distance: self.min_vehicle,
             min_virtual_distance: self.min_virtual,
             worst_tracking: two_layer
-                .then(|| worst(&|m| m.max_tracking, &|i| class(i).epsilon))
+                .then(|| {
+                    worst(&|m| (m.max_tracking, m.max_tracking_at), &|i| {
+                        class(i).epsilon
+                    })
+                })
                 .flatten(),
             worst_speed: two_layer
-                .then(|| worst(&|m| m.max_speed, &|i| class(i).tracker.speed_bound))
+                .then(|| {
+                    worst(&|m| (m.max_speed, m.max_speed_at), &|i| {
+                        class(i).tracker.speed_bound
+                    })
+                })
                 .flatten(),
-            worst_input: worst(&|m| m.max_input, &|i| class(i).accel_bound),
+            worst_input: worst(&|m| (m.max_input, m.max_input_at), &|i| {
+                class(i).accel_bound
+            }),
             arrived,
             last_arrival: (arrived == agents.len()).then(|| {
                 vehicles
@@ -516,6 +468,107 @@ impl<const D: usize> Metrics<D> {
             violations: self.violations.clone(),
             violation_count: self.violation_count,
             vehicles,
+        }
+    }
+}
+
+impl<const D: usize> VehicleMetrics<D> {
+    /// The bounds at tick `steps` (time `t`) for vehicle `i` of class `c`, with the
+    /// input `u` held from then: running maxima, and the first violation of each
+    /// kind, appended to `found` in kind order.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_inputs(
+        &mut self,
+        i: usize,
+        c: &ClassModel,
+        a: &Agent<D>,
+        u: &Vector<D>,
+        two_layer: bool,
+        steps: u64,
+        t: Real,
+        found: &mut Vec<Violation>,
+    ) {
+        let tick = Tick::of(steps);
+        let mut flag = |m: &mut Self, k: u8, v: Violation| {
+            let bit = 1u8 << k;
+            if m.flags & bit == 0 {
+                m.flags |= bit;
+                found.push(v);
+            }
+        };
+        let un = u.norm();
+        if un > self.max_input {
+            (self.max_input, self.max_input_at) = (un, tick);
+        }
+        if un > c.accel_bound * (1.0 + 1e-12) {
+            flag(
+                self,
+                0,
+                Violation::InputBound {
+                    vehicle: i,
+                    time: t,
+                    input: un,
+                    bound: c.accel_bound,
+                },
+            );
+        }
+        let speed = a.velocity.norm();
+        if speed > self.max_speed {
+            (self.max_speed, self.max_speed_at) = (speed, tick);
+        }
+        if two_layer {
+            let bound = c.tracker.speed_bound;
+            if speed > bound * (1.0 + 1e-9) {
+                flag(
+                    self,
+                    1,
+                    Violation::SpeedBound {
+                        vehicle: i,
+                        time: t,
+                        speed,
+                        bound,
+                    },
+                );
+            }
+            let err = a.tracking_error();
+            if err > self.max_tracking {
+                (self.max_tracking, self.max_tracking_at) = (err, tick);
+            }
+            if err >= c.epsilon {
+                flag(
+                    self,
+                    2,
+                    Violation::TrackingBound {
+                        vehicle: i,
+                        time: t,
+                        error: err,
+                        epsilon: c.epsilon,
+                    },
+                );
+            }
+        }
+    }
+
+    /// Arrival and stall at tick `steps`.
+    pub fn after_step(
+        &mut self,
+        settings: &Settings,
+        a: &Agent<D>,
+        traj: &Trajectory<D>,
+        steps: u64,
+    ) {
+        let t = steps as Real * settings.control_step;
+        let goal = Metrics::<D>::goal_of(settings, a, traj, t);
+        if (a.position - goal).norm() <= settings.arrival_tolerance {
+            if self.arrival == Tick::NONE {
+                self.arrival = Tick::of(steps);
+            }
+        } else {
+            self.arrival = Tick::NONE;
+        }
+        if (a.position - self.anchor).norm() > settings.stall_distance {
+            self.anchor = a.position;
+            self.anchor_at = Tick::of(steps);
         }
     }
 }
