@@ -27,7 +27,7 @@ use crate::controllers::{
 use crate::disturbance::Disturbance;
 use crate::islands::Islands;
 use crate::metrics::{Metrics, RunReport, Violation};
-use crate::neighbours::{NeighbourGrid, Pair};
+use crate::neighbours::{Frame, NeighbourGrid, Pair, include};
 use crate::potential::segment_min_distance2;
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
@@ -420,6 +420,35 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
     }
 }
 
+/// What the dynamics pass saw of the new states: the bounding boxes of the vehicles
+/// and of the virtual agents, and the largest ‖q − p‖ (its square while summing up).
+struct Moved<const D: usize> {
+    q: ([Real; D], [Real; D]),
+    p: ([Real; D], [Real; D]),
+    max_error: Real,
+}
+
+impl<const D: usize> Moved<D> {
+    fn new() -> Self {
+        Self {
+            q: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
+            p: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
+            max_error: 0.0,
+        }
+    }
+
+    fn merge(mut self, o: &Self) -> Self {
+        for k in 0..D {
+            self.q.0[k] = self.q.0[k].min(o.q.0[k]);
+            self.q.1[k] = self.q.1[k].max(o.q.1[k]);
+            self.p.0[k] = self.p.0[k].min(o.p.0[k]);
+            self.p.1[k] = self.p.1[k].max(o.p.1[k]);
+        }
+        self.max_error = self.max_error.max(o.max_error);
+        self
+    }
+}
+
 /// A simulation of one scenario in D dimensions.
 pub struct Simulation<const D: usize> {
     settings: Settings,
@@ -437,6 +466,10 @@ pub struct Simulation<const D: usize> {
     grid: NeighbourGrid,
     /// The vehicles' sorted order, for the same search.
     vehicle_order: Vec<u32>,
+    /// Whether `pairs` holds the virtual pairs the next period needs.
+    next_pairs_ready: bool,
+    /// Scratch: candidate vehicle pairs.
+    vehicle_pairs: Vec<Pair>,
     pairs: Vec<Pair>,
     islands: Islands,
     paused: Vec<bool>,
@@ -498,6 +531,8 @@ impl<const D: usize> Simulation<D> {
             metrics,
             grid: NeighbourGrid::new(),
             vehicle_order: Vec::new(),
+            next_pairs_ready: false,
+            vehicle_pairs: Vec::new(),
             pairs: Vec::new(),
             islands: Islands::default(),
             paused: vec![false; n],
@@ -526,7 +561,7 @@ impl<const D: usize> Simulation<D> {
     /// Runs to the end (or to the first fatal violation) and reports.
     pub fn run(&mut self, observer: &mut impl Observer<D>) -> RunReport {
         let total = (self.settings.duration / self.settings.control_step).round() as u64;
-        self.record_vehicle_pairs();
+        self.record_vehicle_pairs(None);
         let mut stopped = None;
         while self.steps < total {
             match self.step() {
@@ -564,7 +599,7 @@ impl<const D: usize> Simulation<D> {
         if self.settings.controller == Controller::TwoLayer {
             self.advance_islands()?;
         }
-        let bad = self.advance_alone_and_move();
+        let (bad, moved) = self.advance_alone_and_move();
         self.steps += 1;
         self.time = self.steps as Real * self.settings.control_step;
         if let Some(i) = bad {
@@ -577,7 +612,7 @@ impl<const D: usize> Simulation<D> {
                 self.time
             ));
         }
-        self.record_vehicle_pairs();
+        self.record_vehicle_pairs(Some(&moved));
         self.metrics.pending_after_step = true;
         self.check_clock_deadlock()
     }
@@ -703,13 +738,15 @@ impl<const D: usize> Simulation<D> {
         let s = &self.settings;
         let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
         let agents = &self.agents;
-        self.grid.pairs_within_by(
-            agents.len(),
-            |i| agents[i].virtual_position,
-            reach,
-            None,
-            &mut self.pairs,
-        );
+        if !std::mem::take(&mut self.next_pairs_ready) {
+            self.grid.pairs_within_by(
+                agents.len(),
+                |i| agents[i].virtual_position,
+                reach,
+                None,
+                &mut self.pairs,
+            );
+        }
         self.islands.build(self.agents.len(), &self.pairs);
         if self.islands.is_empty() {
             return Ok(());
@@ -755,7 +792,7 @@ impl<const D: usize> Simulation<D> {
     /// Step 3 for the agents in no island (no neighbour can reach them this period)
     /// and step 4 (1) for every vehicle, with u + d held over the period: exact, in
     /// one pass. Returns the first vehicle whose state is not finite.
-    fn advance_alone_and_move(&mut self) -> Option<usize> {
+    fn advance_alone_and_move(&mut self) -> (Option<usize>, Moved<D>) {
         let h = self.settings.control_step;
         let two_layer = self.settings.controller == Controller::TwoLayer;
         let islands = &self.islands;
@@ -766,7 +803,7 @@ impl<const D: usize> Simulation<D> {
             &self.classes,
         );
         let (inputs, accels) = (&self.inputs, &self.accels);
-        let done: Vec<(u64, Option<usize>)> = self
+        let done: Vec<(u64, Option<usize>, Moved<D>)> = self
             .agents
             .par_chunks_mut(PER_TASK)
             .zip(self.paused.par_chunks_mut(PER_TASK))
@@ -775,6 +812,7 @@ impl<const D: usize> Simulation<D> {
             .map(|(chunk, ((agents, paused), speeds))| {
                 let mut substeps = 0;
                 let mut bad = None;
+                let mut moved = Moved::new();
                 for (k, ((a, paused), speed)) in
                     agents.iter_mut().zip(paused).zip(speeds).enumerate()
                 {
@@ -792,25 +830,39 @@ impl<const D: usize> Simulation<D> {
                     if bad.is_none() && !state.iter().all(|v| v.iter().all(|x| x.is_finite())) {
                         bad = Some(i);
                     }
+                    include(&mut moved.q, &a.position);
+                    include(&mut moved.p, &a.virtual_position);
+                    moved.max_error = moved
+                        .max_error
+                        .max((a.position - a.virtual_position).norm_squared());
                 }
-                (substeps, bad)
+                (substeps, bad, moved)
             })
             .collect();
         let mut bad = None;
-        for (substeps, b) in done {
+        let mut moved = Moved::new();
+        for (substeps, b, m) in &done {
             self.metrics.planner_substeps += substeps;
-            bad = bad.or(b);
+            bad = bad.or(*b);
+            moved = moved.merge(m);
         }
-        bad
+        // The largest ‖q − p‖² above; √ is monotone, so this is the largest ‖q − p‖.
+        moved.max_error = moved.max_error.sqrt();
+        (bad, moved)
     }
 
     /// Vehicle pairs within R: the least distance and collisions; and, at t = 0, the
     /// virtual pairs within R_p (later, the islands record them at every substep).
-    fn record_vehicle_pairs(&mut self) {
+    fn record_vehicle_pairs(&mut self, moved: Option<&Moved<D>>) {
         let cutoff = self
             .settings
             .sensing_radius
             .max(self.settings.safety_radius);
+        if let Some(moved) = moved {
+            if self.record_vehicle_pairs_finding_virtual(moved, cutoff) {
+                return;
+            }
+        }
         let mut pairs = std::mem::take(&mut self.pairs);
         let agents = &self.agents;
         self.grid.pairs_within_by(
@@ -826,13 +878,7 @@ impl<const D: usize> Simulation<D> {
             self.settings.control_step
         };
         for &(i, j) in &pairs {
-            let (a, b) = (&self.agents[i as usize], &self.agents[j as usize]);
-            let (d, back) = closest_in_period(
-                &(a.position - b.position),
-                &(a.velocity - b.velocity),
-                &(self.accel(i as usize) - self.accel(j as usize)),
-                h,
-            );
+            let (d, back) = self.closest_in_period(i as usize, j as usize, h);
             self.metrics.record_vehicle_pair(
                 &self.settings,
                 d,
@@ -857,6 +903,88 @@ impl<const D: usize> Simulation<D> {
             }
         }
         self.pairs = pairs;
+    }
+
+    /// The closest approach of vehicles `i` and `j` in the period of length `h` that
+    /// just ended: see [`closest_in_period`].
+    fn closest_in_period(&self, i: usize, j: usize, h: Real) -> (Real, Real) {
+        let (a, b) = (&self.agents[i], &self.agents[j]);
+        closest_in_period(
+            &(a.position - b.position),
+            &(a.velocity - b.velocity),
+            &(self.accel(i) - self.accel(j)),
+            h,
+        )
+    }
+
+    /// The vehicles' search of [`Self::record_vehicle_pairs`] that also finds the
+    /// virtual pairs the next period needs (two-layer): a vehicle is within `e` of
+    /// its virtual agent, so virtual pairs within the planner's reach are vehicle
+    /// pairs within `reach + 2 e_max`, which the vehicles' search looks at while that
+    /// is under its cell (at least `cutoff`). The virtual pairs are then put in the
+    /// order of their own search. Returns `false` (and does nothing) where that
+    /// does not apply.
+    fn record_vehicle_pairs_finding_virtual(&mut self, moved: &Moved<D>, cutoff: Real) -> bool {
+        let s = &self.settings;
+        if s.controller != Controller::TwoLayer {
+            return false;
+        }
+        let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
+        // Rounding in the cell indices and in ‖q − p‖: far below this margin.
+        let scale = moved
+            .q
+            .0
+            .iter()
+            .chain(&moved.q.1)
+            .chain(&moved.p.0)
+            .chain(&moved.p.1);
+        let slack = 64.0 * Real::EPSILON * scale.fold(0.0, |m: Real, x| m.max(x.abs()));
+        if reach + 2.0 * moved.max_error + slack > 0.95 * cutoff {
+            return false;
+        }
+        let Some(frame) = Frame::new(&moved.p, reach) else {
+            return false;
+        };
+        let agents = &self.agents;
+        let reach2 = reach * reach;
+        let mut pairs = std::mem::take(&mut self.vehicle_pairs);
+        let found = self.grid.pairs_within_and_by(
+            agents.len(),
+            |i| agents[i].position,
+            cutoff,
+            |i, j| {
+                (agents[i as usize].virtual_position - agents[j as usize].virtual_position)
+                    .norm_squared()
+                    < reach2
+            },
+            &mut self.vehicle_order,
+            &mut pairs,
+            &mut self.pairs,
+        );
+        if !found {
+            self.vehicle_pairs = pairs;
+            return false;
+        }
+        self.pairs.sort_by_cached_key(|&(i, j)| {
+            frame.pair_rank(
+                (i, &agents[i as usize].virtual_position),
+                (j, &agents[j as usize].virtual_position),
+            )
+        });
+        self.next_pairs_ready = true;
+        let h = s.control_step;
+        for &(i, j) in &pairs {
+            let (d, back) = self.closest_in_period(i as usize, j as usize, h);
+            self.metrics.record_vehicle_pair(
+                &self.settings,
+                d,
+                i as usize,
+                j as usize,
+                self.time - back,
+            );
+        }
+        self.vehicle_pairs = pairs;
+        true
     }
 
     /// Assumption IV.2 can stop a team for good: every moving trajectory's clock

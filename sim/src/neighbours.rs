@@ -23,18 +23,18 @@ pub struct NeighbourGrid {
     order: Vec<u32>,
 }
 
-/// The buffers of one search that need not survive it: shared by grids that search
+/// The buffers of one search that need not survive it: shared by searches of
 /// different point sets one after the other (each keeps its own `order`).
 #[derive(Debug, Default, Clone)]
-pub(crate) struct GridScratch {
+struct GridScratch {
     /// (cell key, point), sorted.
     keyed: Vec<(u64, u32)>,
     /// The occupied cells' keys, ascending, and where each starts in `keyed` (one
     /// more start than keys: the end).
     run_keys: Vec<u64>,
     run_starts: Vec<u32>,
-    /// Pairs found per parallel task, concatenated in task order.
-    chunks: Vec<Vec<Pair>>,
+    /// Pairs found per parallel task (two lists each), concatenated in task order.
+    chunks: Vec<(Vec<Pair>, Vec<Pair>)>,
 }
 
 /// Occupied cells handled per parallel task.
@@ -45,6 +45,143 @@ const POINTS_PER_TASK: usize = 8192;
 /// product of the grid's dimensions, which fits a u64), so such points sort last.
 const NO_CELL: u64 = u64::MAX;
 
+/// The bounding box of the finite points among `point(0..n)`: `(lo, hi)`, with
+/// `lo[0] > hi[0]` if there is none.
+pub(crate) fn bounds<const D: usize>(
+    n: usize,
+    point: impl Fn(usize) -> Vector<D>,
+) -> ([Real; D], [Real; D]) {
+    let mut b = ([Real::INFINITY; D], [Real::NEG_INFINITY; D]);
+    for i in 0..n {
+        include(&mut b, &point(i));
+    }
+    b
+}
+
+/// Grows the box `b` to hold `p`, if `p` is finite.
+pub(crate) fn include<const D: usize>(b: &mut ([Real; D], [Real; D]), p: &Vector<D>) {
+    if p.iter().all(|x| x.is_finite()) {
+        for k in 0..D {
+            b.0[k] = b.0[k].min(p[k]);
+            b.1[k] = b.1[k].max(p[k]);
+        }
+    }
+}
+
+/// The grid laid over a bounding box for a radius: cells of width ≥ radius, keyed
+/// linearly (`key = Σ c_k · stride_k`, with a one-cell border so that no neighbour
+/// of an occupied cell wraps around).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Frame<const D: usize> {
+    lo: [Real; D],
+    inv: Real,
+    dims: [u64; 3],
+    strides: [i64; 3],
+}
+
+/// What a search can do on a bounding box.
+enum Layout<const D: usize> {
+    /// No finite point.
+    Empty,
+    /// Coordinates near ±f64::MAX: no grid spans them.
+    BruteForce,
+    Grid(Frame<D>),
+}
+
+impl<const D: usize> Frame<D> {
+    fn layout(b: &([Real; D], [Real; D]), radius: Real) -> Layout<D> {
+        let (lo, hi) = b;
+        if lo[0] > hi[0] {
+            return Layout::Empty;
+        }
+        if (0..D).any(|k| !(hi[k] - lo[k]).is_finite()) {
+            return Layout::BruteForce;
+        }
+        // Cells of width ≥ radius; widen them if the grid would not fit a u64 key.
+        let mut cell = radius;
+        let dims = loop {
+            let mut dims = [1u64; 3];
+            for k in 0..D {
+                // Saturating: a span beyond 2^64 cells widens the cells instead.
+                dims[k] = (((hi[k] - lo[k]) / cell).floor() as u64).saturating_add(3);
+            }
+            let fits = dims[..D]
+                .iter()
+                .try_fold(1u64, |acc, &d| acc.checked_mul(d))
+                .is_some();
+            if fits && dims[..D].iter().all(|&d| d < u64::MAX / 4) {
+                break dims;
+            }
+            cell *= 2.0;
+        };
+        let mut strides = [0i64; 3];
+        let mut stride = 1u64;
+        for k in (0..D).rev() {
+            strides[k] = stride as i64;
+            stride = stride.saturating_mul(dims[k]);
+        }
+        Layout::Grid(Self {
+            lo: *lo,
+            inv: 1.0 / cell,
+            dims,
+            strides,
+        })
+    }
+
+    /// The grid for `radius` over the box `b`, if a grid spans it.
+    pub(crate) fn new(b: &([Real; D], [Real; D]), radius: Real) -> Option<Self> {
+        match Self::layout(b, radius) {
+            Layout::Grid(f) => Some(f),
+            Layout::Empty | Layout::BruteForce => None,
+        }
+    }
+
+    /// The key of the cell of `p` ([`NO_CELL`] if `p` is not finite).
+    fn key(&self, p: &Vector<D>) -> u64 {
+        if !p.iter().all(|x| x.is_finite()) {
+            return NO_CELL;
+        }
+        let mut key = 0u64;
+        for k in 0..D {
+            let c = (((p[k] - self.lo[k]) * self.inv).floor() as u64)
+                .saturating_add(1)
+                .min(self.dims[k] - 2);
+            key += c * self.strides[k] as u64;
+        }
+        key
+    }
+
+    /// The linear key step of an offset in cells.
+    fn delta(&self, off: &[i64; 3]) -> u64 {
+        (0..D).map(|k| off[k] * self.strides[k]).sum::<i64>() as u64
+    }
+
+    /// Where the search of this grid (see [`NeighbourGrid::pairs_within`]) lists the
+    /// pair of points `i` at `pi` and `j` at `pj`, if they are within the radius:
+    /// pairs sort in the search's order by this key.
+    pub(crate) fn pair_rank(
+        &self,
+        (i, pi): (u32, &Vector<D>),
+        (j, pj): (u32, &Vector<D>),
+    ) -> (u64, usize, u32, u32) {
+        let (ki, kj) = (self.key(pi), self.key(pj));
+        if ki == kj {
+            return (ki, 0, i.min(j), i.max(j));
+        }
+        // Listed from the cell with the smaller key, the other being a half offset.
+        let ((ka, a), (kb, b)) = if ki < kj {
+            ((ki, i), (kj, j))
+        } else {
+            ((kj, j), (ki, i))
+        };
+        let section = half_offsets(D)
+            .iter()
+            .position(|off| self.delta(off) == kb - ka)
+            .map_or(usize::MAX, |o| o + 1);
+        (ka, section, a, b)
+    }
+}
+
 impl NeighbourGrid {
     /// An empty grid.
     pub fn new() -> Self {
@@ -53,26 +190,20 @@ impl NeighbourGrid {
 
     /// Fills `out` with every pair `(i, j)`, `i < j`, with `‖x_i − x_j‖ < radius`.
     ///
-    /// Cells are keyed linearly (`key = Σ c_k · stride_k`, with a one-cell border so
-    /// that no neighbour of an occupied cell wraps around), so the key of a
-    /// neighbouring cell is the key plus a constant per offset, and the occupied
-    /// cells' neighbours are found by one merge-like sweep per row of offsets over
-    /// the sorted keys: O(N log N) for the sort at worst, O(N) after it. Non-finite
-    /// positions are never paired (the caller reports them).
+    /// The occupied cells are found by sorting the points' cell keys. The key of a
+    /// neighbouring cell is the key plus a constant per offset, and the offsets form
+    /// rows along the last axis (stride 1), so the occupied cells' neighbours are
+    /// found by one merge-like sweep per row over the sorted keys: O(N log N) for
+    /// the sort at worst, O(N) after it. Each cell lists its own pairs, then those
+    /// with each later neighbouring cell in turn. Non-finite positions are never
+    /// paired (the caller reports them).
     pub fn pairs_within<const D: usize>(
         &mut self,
         points: &[Vector<D>],
         radius: Real,
         out: &mut Vec<Pair>,
     ) {
-        pairs_within_by(
-            points.len(),
-            |i| points[i],
-            radius,
-            &mut self.order,
-            &mut self.scratch,
-            out,
-        );
+        self.pairs_within_by(points.len(), |i| points[i], radius, None, out);
     }
 
     /// [`Self::pairs_within`] on the points `point(0..n)`, with this grid's buffers
@@ -85,208 +216,234 @@ impl NeighbourGrid {
         order: Option<&mut Vec<u32>>,
         out: &mut Vec<Pair>,
     ) {
+        out.clear();
+        if n < 2 || radius.is_nan() || radius <= 0.0 {
+            return;
+        }
+        let b = bounds(n, &point);
+        let frame = match Frame::layout(&b, radius) {
+            Layout::Empty => return,
+            Layout::BruteForce => {
+                let points: Vec<Vector<D>> = (0..n).map(&point).collect();
+                out.extend(pairs_within_brute_force(&points, radius));
+                return;
+            }
+            Layout::Grid(f) => f,
+        };
         let order = order.unwrap_or(&mut self.order);
-        pairs_within_by(n, point, radius, order, &mut self.scratch, out);
+        let r2 = radius * radius;
+        let close = |i: u32, j: u32| (point(i as usize) - point(j as usize)).norm_squared() < r2;
+        self.scratch.sort(n, &point, &frame, order);
+        self.scratch
+            .search(&frame, |i, j| (close(i, j), false), out, &mut Vec::new());
+    }
+
+    /// [`Self::pairs_within_by`] into `near`, and at the same time, into `other`,
+    /// the pairs among the candidates it looks at (all those within the radius, and
+    /// more) for which `other_test(i, j)` holds, in the same order.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn pairs_within_and_by<const D: usize>(
+        &mut self,
+        n: usize,
+        point: impl Fn(usize) -> Vector<D> + Sync,
+        radius: Real,
+        other_test: impl Fn(u32, u32) -> bool + Sync,
+        order: &mut Vec<u32>,
+        near: &mut Vec<Pair>,
+        other: &mut Vec<Pair>,
+    ) -> bool {
+        near.clear();
+        other.clear();
+        if n < 2 || radius.is_nan() || radius <= 0.0 {
+            return true;
+        }
+        let b = bounds(n, &point);
+        let frame = match Frame::layout(&b, radius) {
+            Layout::Empty => return true,
+            Layout::BruteForce => return false,
+            Layout::Grid(f) => f,
+        };
+        let r2 = radius * radius;
+        let close = |i: u32, j: u32| (point(i as usize) - point(j as usize)).norm_squared() < r2;
+        self.scratch.sort(n, &point, &frame, order);
+        self.scratch
+            .search(&frame, |i, j| (close(i, j), other_test(i, j)), near, other);
+        true
     }
 }
 
-/// The shared body of the searches: see [`NeighbourGrid::pairs_within`].
-fn pairs_within_by<const D: usize>(
-    n: usize,
-    point: impl Fn(usize) -> Vector<D> + Sync,
-    radius: Real,
-    order: &mut Vec<u32>,
-    scratch: &mut GridScratch,
-    out: &mut Vec<Pair>,
-) {
-    out.clear();
-    if n < 2 || radius.is_nan() || radius <= 0.0 {
-        return;
-    }
-    let finite = |p: &Vector<D>| p.iter().all(|x| x.is_finite());
-    let mut lo = [Real::INFINITY; D];
-    let mut hi = [Real::NEG_INFINITY; D];
-    for i in 0..n {
-        let p = point(i);
-        if finite(&p) {
-            for k in 0..D {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
+impl GridScratch {
+    /// Sorts the points into their cells: `keyed` by (key, index) and the runs of
+    /// equal keys. Keys them in `order` (the last sorted order, updated).
+    fn sort<const D: usize>(
+        &mut self,
+        n: usize,
+        point: &(impl Fn(usize) -> Vector<D> + Sync),
+        frame: &Frame<D>,
+        order: &mut Vec<u32>,
+    ) {
+        if order.len() != n {
+            order.clear();
+            order.extend(0..n as u32);
         }
-    }
-    if lo[0] > hi[0] {
-        return;
-    }
-    // Cells of width ≥ radius; widen them if the grid would not fit a u64 key.
-    if (0..D).any(|k| !(hi[k] - lo[k]).is_finite()) {
-        // Coordinates near ±f64::MAX: no grid spans them; pair by brute force.
-        let points: Vec<Vector<D>> = (0..n).map(&point).collect();
-        out.extend(pairs_within_brute_force(&points, radius));
-        return;
-    }
-    let mut cell = radius;
-    let dims = loop {
-        let mut dims = [1u64; 3];
-        for k in 0..D {
-            // Saturating: a span beyond 2^64 cells widens the cells instead.
-            dims[k] = (((hi[k] - lo[k]) / cell).floor() as u64).saturating_add(3);
-        }
-        let fits = dims[..D]
-            .iter()
-            .try_fold(1u64, |acc, &d| acc.checked_mul(d))
-            .is_some();
-        if fits && dims[..D].iter().all(|&d| d < u64::MAX / 4) {
-            break dims;
-        }
-        cell *= 2.0;
-    };
-    let mut strides = [0i64; 3];
-    let mut stride = 1u64;
-    for k in (0..D).rev() {
-        strides[k] = stride as i64;
-        stride = stride.saturating_mul(dims[k]);
-    }
-    let inv = 1.0 / cell;
-    let key_of = |p: &Vector<D>| {
-        if !finite(p) {
-            return NO_CELL;
-        }
-        let mut key = 0u64;
-        for k in 0..D {
-            let c = (((p[k] - lo[k]) * inv).floor() as u64)
-                .saturating_add(1)
-                .min(dims[k] - 2);
-            key += c * strides[k] as u64;
-        }
-        key
-    };
-    if order.len() != n {
-        order.clear();
-        order.extend(0..n as u32);
-    }
-    let keyed = &mut scratch.keyed;
-    keyed.clear();
-    keyed.resize(n, (0, 0));
-    keyed
-        .par_chunks_mut(POINTS_PER_TASK)
-        .zip(order.par_chunks(POINTS_PER_TASK))
-        .for_each(|(keyed, order)| {
-            for (slot, &i) in keyed.iter_mut().zip(order) {
-                *slot = (key_of(&point(i as usize)), i);
-            }
-        });
-    // (key, index) pairs are distinct, so any correct sort gives the same order.
-    sort_almost_sorted(keyed);
-    let finite_count = keyed.partition_point(|&(key, _)| key != NO_CELL);
-    if finite_count == n {
-        order.clear();
-        order.extend(keyed.iter().map(|&(_, i)| i));
-    }
-    keyed.truncate(finite_count);
-    let (run_keys, run_starts) = (&mut scratch.run_keys, &mut scratch.run_starts);
-    run_keys.clear();
-    run_starts.clear();
-    let mut previous = NO_CELL;
-    for (k, &(key, _)) in keyed.iter().enumerate() {
-        if key != previous {
-            run_keys.push(key);
-            run_starts.push(k as u32);
-            previous = key;
-        }
-    }
-    run_starts.push(keyed.len() as u32);
-    // The half offsets in order, each as (row, position in the row): a row is three
-    // cells consecutive along the last axis (stride 1), so one cursor per row finds
-    // them. Row 0 is the cell's own row, where only the next cell (`+1`) is a half
-    // offset: it can only be the next occupied cell.
-    let offsets = half_offsets(D);
-    let mut row_bases = [0u64; 5];
-    let mut rows = 1;
-    let mut plan = [(0usize, 0u64); 13];
-    for (o, off) in offsets.iter().enumerate() {
-        let last = off[D - 1];
-        let delta = (0..D).map(|k| off[k] * strides[k]).sum::<i64>() as u64;
-        let own = off[..D - 1].iter().all(|&x| x == 0);
-        let row = if own {
-            0
-        } else {
-            let base = delta.wrapping_sub((last + 1) as u64);
-            match row_bases[1..rows].iter().position(|&b| b == base) {
-                Some(r) => r + 1,
-                None => {
-                    row_bases[rows] = base;
-                    rows += 1;
-                    rows - 1
+        let keyed = &mut self.keyed;
+        keyed.clear();
+        keyed.resize(n, (0, 0));
+        keyed
+            .par_chunks_mut(POINTS_PER_TASK)
+            .zip(order.par_chunks(POINTS_PER_TASK))
+            .for_each(|(keyed, order)| {
+                for (slot, &i) in keyed.iter_mut().zip(order) {
+                    *slot = (frame.key(&point(i as usize)), i);
                 }
-            }
-        };
-        plan[o] = (row, delta);
-    }
-    let plan = &plan[..offsets.len()];
-    let r2 = radius * radius;
-    let (keyed, run_keys, run_starts) = (&*keyed, &*run_keys, &*run_starts);
-    let runs = run_keys.len();
-    let close = |i: u32, j: u32| (point(i as usize) - point(j as usize)).norm_squared() < r2;
-    let members_of = |r: usize| &keyed[run_starts[r] as usize..run_starts[r + 1] as usize];
-    let tasks = runs.div_ceil(RUNS_PER_TASK);
-    let chunks = &mut scratch.chunks;
-    chunks.resize_with(tasks, Vec::new);
-    chunks.par_iter_mut().enumerate().for_each(|(task, local)| {
-        local.clear();
-        let first = task * RUNS_PER_TASK;
-        let last = (first + RUNS_PER_TASK).min(runs);
-        // One cursor per row (but the own one) into the runs, advanced monotonically:
-        // the first run at or after the row's first cell.
-        let mut cursors = [0usize; 5];
-        for r in 1..rows {
-            let target = run_keys[first].wrapping_add(row_bases[r]);
-            cursors[r] = run_keys.partition_point(|&k| k < target);
+            });
+        // (key, index) pairs are distinct, so any correct sort gives the same order.
+        sort_almost_sorted(keyed);
+        let finite_count = keyed.partition_point(|&(key, _)| key != NO_CELL);
+        if finite_count == n {
+            order.clear();
+            order.extend(keyed.iter().map(|&(_, i)| i));
         }
-        for a in first..last {
-            let key = run_keys[a];
-            let members = members_of(a);
-            for (x, &(_, i)) in members.iter().enumerate() {
-                for &(_, j) in &members[x + 1..] {
-                    if close(i, j) {
-                        local.push((i.min(j), i.max(j)));
-                    }
-                }
+        keyed.truncate(finite_count);
+        let (run_keys, run_starts) = (&mut self.run_keys, &mut self.run_starts);
+        run_keys.clear();
+        run_starts.clear();
+        let mut previous = NO_CELL;
+        for (k, &(key, _)) in keyed.iter().enumerate() {
+            if key != previous {
+                run_keys.push(key);
+                run_starts.push(k as u32);
+                previous = key;
             }
-            let mut any = a + 1 < runs && run_keys[a + 1] == key.wrapping_add(1);
-            for r in 1..rows {
-                let target = key.wrapping_add(row_bases[r]);
-                let c = &mut cursors[r];
-                while *c < runs && run_keys[*c] < target {
-                    *c += 1;
-                }
-                any |= *c < runs && run_keys[*c] <= target.saturating_add(2);
-            }
-            if !any {
+        }
+        run_starts.push(keyed.len() as u32);
+    }
+
+    /// Every pair of points in the same or neighbouring cells, each once, in the
+    /// search's order: per cell, its own pairs, then those with each half offset in
+    /// [`half_offsets`] order, members by index. `test(i, j)` says whether to list
+    /// the pair in `first` and in `second`.
+    fn search<const D: usize>(
+        &mut self,
+        frame: &Frame<D>,
+        test: impl Fn(u32, u32) -> (bool, bool) + Sync,
+        first: &mut Vec<Pair>,
+        second: &mut Vec<Pair>,
+    ) {
+        // The half offsets in order: a row is three cells consecutive along the last
+        // axis (stride 1), found by one cursor at its first cell. Row 0 is the
+        // cell's own row, where the one half offset is the next cell.
+        let offsets = half_offsets(D);
+        let mut row_bases: Vec<u64> = vec![0];
+        // (row, position in the row) per offset; in the own row, the position is
+        // the key step itself.
+        let mut plan: Vec<(usize, usize)> = Vec::with_capacity(offsets.len());
+        for off in &offsets {
+            let last = off[D - 1];
+            let delta = frame.delta(off);
+            if off[..D - 1].iter().all(|&x| x == 0) {
+                plan.push((0, last as usize));
                 continue;
             }
-            for &(row, delta) in plan {
-                let target = key.wrapping_add(delta);
-                // The cell, if occupied, is within three runs of its row's cursor.
-                let from = if row == 0 { a + 1 } else { cursors[row] };
-                let Some(b) = (from..(from + 3).min(runs)).find(|&b| run_keys[b] == target) else {
-                    continue;
+            let base = delta.wrapping_sub((last + 1) as u64);
+            let row = match row_bases[1..].iter().position(|&b| b == base) {
+                Some(r) => r + 1,
+                None => {
+                    row_bases.push(base);
+                    row_bases.len() - 1
+                }
+            };
+            plan.push((row, (last + 1) as usize));
+        }
+        const SPAN: u64 = 2; // a row's last cell, from its first
+        let (keyed, run_keys, run_starts) = (&self.keyed, &self.run_keys, &self.run_starts);
+        let runs = run_keys.len();
+        let members_of = |r: usize| &keyed[run_starts[r] as usize..run_starts[r + 1] as usize];
+        let tasks = runs.div_ceil(RUNS_PER_TASK);
+        let chunks = &mut self.chunks;
+        chunks.resize_with(tasks, Default::default);
+        chunks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(task, (one, two))| {
+                one.clear();
+                two.clear();
+                let mut emit = |i: u32, j: u32| {
+                    let (a, b) = test(i, j);
+                    if a {
+                        one.push((i.min(j), i.max(j)));
+                    }
+                    if b {
+                        two.push((i.min(j), i.max(j)));
+                    }
                 };
-                let others = members_of(b);
-                for &(_, i) in members {
-                    for &(_, j) in others {
-                        if close(i, j) {
-                            local.push((i.min(j), i.max(j)));
+                let first = task * RUNS_PER_TASK;
+                let last = (first + RUNS_PER_TASK).min(runs);
+                // One cursor per row (but the own one) into the runs, advanced
+                // monotonically: the first run at or after the row's first cell.
+                let mut cursors: Vec<usize> = row_bases
+                    .iter()
+                    .map(|&b| {
+                        let target = run_keys[first].wrapping_add(b);
+                        run_keys.partition_point(|&k| k < target)
+                    })
+                    .collect();
+                // The occupied cells of each row, by position (NONE if empty).
+                const NONE: usize = usize::MAX;
+                let mut found = vec![[NONE; 3]; row_bases.len()];
+                for a in first..last {
+                    let key = run_keys[a];
+                    let members = members_of(a);
+                    for (x, &(_, i)) in members.iter().enumerate() {
+                        for &(_, j) in &members[x + 1..] {
+                            emit(i, j);
+                        }
+                    }
+                    let mut any = a + 1 < runs && run_keys[a + 1] == key.wrapping_add(1);
+                    for (c, &base) in cursors.iter_mut().zip(&row_bases).skip(1) {
+                        let target = key.wrapping_add(base);
+                        while *c < runs && run_keys[*c] < target {
+                            *c += 1;
+                        }
+                        any |= *c < runs && run_keys[*c] <= target.saturating_add(SPAN);
+                    }
+                    if !any {
+                        continue;
+                    }
+                    for (r, row) in found.iter_mut().enumerate() {
+                        *row = [NONE; 3];
+                        let (start, mut b) = if r == 0 {
+                            (key, a + 1)
+                        } else {
+                            (key.wrapping_add(row_bases[r]), cursors[r])
+                        };
+                        while b < runs && run_keys[b] - start <= SPAN {
+                            row[(run_keys[b] - start) as usize] = b;
+                            b += 1;
+                        }
+                    }
+                    for &(row, at) in &plan {
+                        let b = found[row][at];
+                        if b == NONE {
+                            continue;
+                        }
+                        for &(_, i) in members {
+                            for &(_, j) in members_of(b) {
+                                emit(i, j);
+                            }
                         }
                     }
                 }
-            }
+            });
+        let (n1, n2) = chunks
+            .iter()
+            .fold((0, 0), |(x, y), c| (x + c.0.len(), y + c.1.len()));
+        first.reserve(n1);
+        second.reserve(n2);
+        for (one, two) in chunks.iter() {
+            first.extend_from_slice(one);
+            second.extend_from_slice(two);
         }
-    });
-    let total = chunks.iter().map(Vec::len).sum();
-    out.reserve(total);
-    for c in chunks.iter() {
-        out.extend_from_slice(c);
     }
 }
 
@@ -319,22 +476,28 @@ fn sort_almost_sorted(v: &mut [(u64, u32)]) {
     }
 }
 
-/// The offsets in {−1, 0, 1}^D whose first non-zero entry is +1.
-fn half_offsets(d: usize) -> Vec<[i64; 3]> {
+/// The offsets in {−m, …, m}^D whose first non-zero entry is positive, in the
+/// order of their codes (the first axis varying fastest).
+fn half_offsets_within(d: usize, m: i64) -> Vec<[i64; 3]> {
+    let side = (2 * m + 1) as usize;
     let mut out = Vec::new();
-    let total = 3usize.pow(d as u32);
-    for code in 0..total {
+    for code in 0..side.pow(d as u32) {
         let mut off = [0i64; 3];
         let mut c = code;
         for o in off.iter_mut().take(d) {
-            *o = (c % 3) as i64 - 1;
-            c /= 3;
+            *o = (c % side) as i64 - m;
+            c /= side;
         }
-        if off[..d].iter().find(|&&x| x != 0) == Some(&1) {
+        if off[..d].iter().find(|&&x| x != 0).is_some_and(|&x| x > 0) {
             out.push(off);
         }
     }
     out
+}
+
+/// The offsets in {−1, 0, 1}^D whose first non-zero entry is +1.
+fn half_offsets(d: usize) -> Vec<[i64; 3]> {
+    half_offsets_within(d, 1)
 }
 
 /// The reference: every pair within `radius` by brute force, in (i, j) order.
@@ -441,6 +604,21 @@ mod tests {
             prop_assert_eq!(&out, &reference_order(&p2, radius));
             NeighbourGrid::new().pairs_within(&p3, radius, &mut out);
             prop_assert_eq!(&out, &reference_order(&p3, radius));
+        }
+
+        #[test]
+        fn pair_ranks_sort_pairs_into_the_search_order(
+            pts in proptest::collection::vec((-8.0f64..8.0, -8.0f64..8.0, -2.0f64..2.0), 0..200),
+            radius in 0.3f64..3.0,
+        ) {
+            let p3: Vec<Vector<3>> = pts.iter().map(|&(x, y, z)| Vector::<3>::new(x, y, z)).collect();
+            prop_assume!(!p3.is_empty());
+            let frame = Frame::new(&bounds(p3.len(), |i| p3[i]), radius).expect("a grid");
+            let mut pairs = pairs_within_brute_force(&p3, radius);
+            pairs.sort_by_key(|&(i, j)| frame.pair_rank((i, &p3[i as usize]), (j, &p3[j as usize])));
+            let mut out = Vec::new();
+            NeighbourGrid::new().pairs_within(&p3, radius, &mut out);
+            prop_assert_eq!(pairs, out);
         }
 
         #[test]
