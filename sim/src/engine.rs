@@ -472,6 +472,8 @@ pub struct Simulation<const D: usize> {
     vehicle_pairs: Vec<Pair>,
     pairs: Vec<Pair>,
     islands: Islands,
+    /// Per agent, whether its clock was paused in the last period, and its last
+    /// planner speed ‖w‖: kept only where the clock-deadlock check needs them.
     paused: Vec<bool>,
     planner_speed: Vec<Real>,
     stall_since: Option<Real>,
@@ -501,7 +503,10 @@ impl<const D: usize> Simulation<D> {
             })
             .collect::<Vec<_>>();
         let class_of = vehicles.iter().map(|v| v.class as u32).collect();
-        let trajectories: Vec<Trajectory<D>> = vehicles.into_iter().map(|v| v.trajectory).collect();
+        // Collected afresh: collecting in place would keep the larger buffer of the
+        // vehicles (88 bytes a vehicle in 2-D, for 48).
+        let mut trajectories: Vec<Trajectory<D>> = Vec::with_capacity(n);
+        trajectories.extend(vehicles.into_iter().map(|v| v.trajectory));
         let omega_max = trajectories
             .iter()
             .zip(&class_of)
@@ -510,6 +515,9 @@ impl<const D: usize> Simulation<D> {
             })
             .fold(0.0, Real::max);
         let any_moving = trajectories.iter().any(Trajectory::is_moving);
+        // Only the clock-deadlock check reads the paused clocks and planner speeds.
+        let watch_stall =
+            settings.controller == Controller::TwoLayer && settings.pause_clocks && any_moving;
         let metrics = Metrics::new(&agents);
         // With no disturbance u + d is u: not stored.
         let accels = if disturbance == Disturbance::None {
@@ -535,8 +543,16 @@ impl<const D: usize> Simulation<D> {
             vehicle_pairs: Vec::new(),
             pairs: Vec::new(),
             islands: Islands::default(),
-            paused: vec![false; n],
-            planner_speed: vec![0.0; n],
+            paused: if watch_stall {
+                vec![false; n]
+            } else {
+                Vec::new()
+            },
+            planner_speed: if watch_stall {
+                vec![0.0; n]
+            } else {
+                Vec::new()
+            },
             stall_since: None,
             omega_max,
             any_moving,
@@ -777,8 +793,10 @@ impl<const D: usize> Simulation<D> {
                 a.virtual_position = adv.positions[x];
                 a.clock = adv.clocks[x];
                 a.substep = adv.substep;
-                self.paused[i as usize] = adv.paused[x];
-                self.planner_speed[i as usize] = adv.speeds[x];
+                if let Some(paused) = self.paused.get_mut(i as usize) {
+                    *paused = adv.paused[x];
+                    self.planner_speed[i as usize] = adv.speeds[x];
+                }
             }
             self.metrics.planner_substeps += u64::from(adv.substeps);
             if let Some((d2, i, j, time)) = adv.closest {
@@ -803,24 +821,27 @@ impl<const D: usize> Simulation<D> {
             &self.classes,
         );
         let (inputs, accels) = (&self.inputs, &self.accels);
+        let n = self.agents.len();
         let done: Vec<(u64, Option<usize>, Moved<D>)> = self
             .agents
             .par_chunks_mut(PER_TASK)
-            .zip(self.paused.par_chunks_mut(PER_TASK))
-            .zip(self.planner_speed.par_chunks_mut(PER_TASK))
+            .zip(chunks_if_stored(&mut self.paused, n))
+            .zip(chunks_if_stored(&mut self.planner_speed, n))
             .enumerate()
-            .map(|(chunk, ((agents, paused), speeds))| {
+            .map(|(chunk, ((agents, mut paused), mut speeds))| {
                 let mut substeps = 0;
                 let mut bad = None;
                 let mut moved = Moved::new();
-                for (k, ((a, paused), speed)) in
-                    agents.iter_mut().zip(paused).zip(speeds).enumerate()
-                {
+                for (k, a) in agents.iter_mut().enumerate() {
                     let i = chunk * PER_TASK + k;
                     if two_layer && !islands.is_linked(i) {
-                        *paused = false;
                         let (n, w) = ctx.advance_lone(i, a);
-                        *speed = w;
+                        if let (Some(paused), Some(speeds)) =
+                            (paused.as_deref_mut(), speeds.as_deref_mut())
+                        {
+                            paused[k] = false;
+                            speeds[k] = w;
+                        }
                         substeps += u64::from(n);
                     }
                     let acc = accel_of(inputs, accels, i);

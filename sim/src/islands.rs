@@ -18,9 +18,10 @@ pub struct Islands {
     pub pair_starts: Vec<u32>,
     /// Pairs in local indices.
     pub pairs: Vec<(u32, u32)>,
+    /// Union-find parents, then each member's position in its island.
     parent: Vec<u32>,
+    /// Each agent's island (`u32::MAX`: none); meaningful only while there are pairs.
     island_of: Vec<u32>,
-    local: Vec<u32>,
 }
 
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
@@ -35,8 +36,17 @@ fn find(parent: &mut [u32], mut x: u32) -> u32 {
 impl Islands {
     /// Groups `n` agents by the `pairs` that link them; agents in no pair are left
     /// out (they move alone). Returns whether agent `i` is in an island via
-    /// [`Islands::is_linked`].
+    /// [`Islands::is_linked`]. Without pairs this touches no per-agent buffer.
     pub fn build(&mut self, n: usize, pairs: &[Pair]) {
+        self.starts.clear();
+        self.starts.push(0);
+        self.members.clear();
+        self.pair_starts.clear();
+        self.pair_starts.push(0);
+        self.pairs.clear();
+        if pairs.is_empty() {
+            return;
+        }
         self.parent.clear();
         self.parent.extend(0..n as u32);
         for &(i, j) in pairs {
@@ -47,57 +57,62 @@ impl Islands {
                 self.parent[hi as usize] = lo;
             }
         }
-        let mut linked = vec![false; n];
+        // Linked agents first get their root (the least member of their island).
+        let island_of = &mut self.island_of;
+        island_of.clear();
+        island_of.resize(n, u32::MAX);
         for &(i, j) in pairs {
-            linked[i as usize] = true;
-            linked[j as usize] = true;
+            island_of[i as usize] = 0;
+            island_of[j as usize] = 0;
         }
-        self.island_of.clear();
-        self.island_of.resize(n, u32::MAX);
-        self.local.clear();
-        self.local.resize(n, u32::MAX);
-        // Count members per island (islands numbered by their root's first appearance).
-        let mut sizes: Vec<u32> = Vec::new();
-        for (i, _) in linked.iter().enumerate().filter(|(_, l)| **l) {
-            let root = find(&mut self.parent, i as u32) as usize;
-            if self.island_of[root] == u32::MAX {
-                self.island_of[root] = sizes.len() as u32;
-                sizes.push(0);
+        for (i, root) in island_of.iter_mut().enumerate() {
+            if *root != u32::MAX {
+                *root = find(&mut self.parent, i as u32);
             }
-            let k = self.island_of[root];
-            self.island_of[i] = k;
-            self.local[i] = sizes[k as usize];
+        }
+        // Then, in ascending order (so each root comes before its island's other
+        // members), their island (numbered by root) and their position in it.
+        let mut sizes: Vec<u32> = Vec::new();
+        for i in 0..n {
+            let root = island_of[i];
+            if root == u32::MAX {
+                continue;
+            }
+            let k = if root as usize == i {
+                sizes.push(0);
+                sizes.len() as u32 - 1
+            } else {
+                island_of[root as usize]
+            };
+            island_of[i] = k;
+            self.parent[i] = sizes[k as usize];
             sizes[k as usize] += 1;
         }
-        self.starts.clear();
-        self.starts.push(0);
+        let local = &self.parent;
         for s in &sizes {
             let last = *self.starts.last().expect("non-empty");
             self.starts.push(last + s);
         }
-        self.members.clear();
         self.members
             .resize(*self.starts.last().expect("non-empty") as usize, 0);
-        for (i, _) in linked.iter().enumerate().filter(|(_, l)| **l) {
-            let k = self.island_of[i] as usize;
-            self.members[(self.starts[k] + self.local[i]) as usize] = i as u32;
+        for (i, &k) in island_of.iter().enumerate() {
+            if k != u32::MAX {
+                self.members[(self.starts[k as usize] + local[i]) as usize] = i as u32;
+            }
         }
         let mut pair_counts = vec![0u32; sizes.len()];
         for &(i, _) in pairs {
-            pair_counts[self.island_of[i as usize] as usize] += 1;
+            pair_counts[island_of[i as usize] as usize] += 1;
         }
-        self.pair_starts.clear();
-        self.pair_starts.push(0);
         for c in &pair_counts {
             let last = *self.pair_starts.last().expect("non-empty");
             self.pair_starts.push(last + c);
         }
-        self.pairs.clear();
         self.pairs.resize(pairs.len(), (0, 0));
         let mut fill = self.pair_starts.clone();
         for &(i, j) in pairs {
-            let k = self.island_of[i as usize] as usize;
-            self.pairs[fill[k] as usize] = (self.local[i as usize], self.local[j as usize]);
+            let k = island_of[i as usize] as usize;
+            self.pairs[fill[k] as usize] = (local[i as usize], local[j as usize]);
             fill[k] += 1;
         }
     }
@@ -114,7 +129,7 @@ impl Islands {
 
     /// Whether agent `i` belongs to an island (has a partner).
     pub fn is_linked(&self, i: usize) -> bool {
-        self.island_of[i] != u32::MAX
+        !self.pairs.is_empty() && self.island_of[i] != u32::MAX
     }
 
     /// Island k: (members, local pairs).

@@ -308,6 +308,9 @@ impl GridScratch {
         let (run_keys, run_starts) = (&mut self.run_keys, &mut self.run_starts);
         run_keys.clear();
         run_starts.clear();
+        // At most one run a point: exact, not doubling, capacities.
+        run_keys.reserve_exact(keyed.len());
+        run_starts.reserve_exact(keyed.len() + 1);
         let mut previous = NO_CELL;
         for (k, &(key, _)) in keyed.iter().enumerate() {
             if key != previous {
@@ -448,7 +451,7 @@ impl GridScratch {
 }
 
 /// Sorts `v`, fast when it is almost sorted (points move little between calls): an
-/// insertion sort, abandoned for a merge sort once it has moved more than a few
+/// insertion sort, abandoned for a quicksort once it has moved more than a few
 /// elements per entry. Any correct sort gives the same result on distinct entries.
 fn sort_almost_sorted(v: &mut [(u64, u32)]) {
     let budget = 4 * v.len() + 64;
@@ -466,10 +469,11 @@ fn sort_almost_sorted(v: &mut [(u64, u32)]) {
         v[j] = x;
         moved += k - j;
         if moved > budget {
+            // Unstable (in place, no buffer): the entries are distinct.
             if v.len() > 4 * RUNS_PER_TASK {
-                v.par_sort();
+                v.par_sort_unstable();
             } else {
-                v.sort();
+                v.sort_unstable();
             }
             return;
         }
