@@ -284,7 +284,8 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             planner_velocity(p, &goal, &goal_velocity, &zero, false, gains).velocity
         };
         let mut h = a.substep.min(h_total);
-        let (mut done, mut substeps, mut speed) = (0.0, 0, 0.0);
+        let (mut done, mut substeps) = (0.0, 0);
+        let mut last_w = None;
         let mut w0 = field(&a.virtual_position, a.clock);
         while done < h_total {
             let hs = h.min(h_total - done);
@@ -300,7 +301,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             a.clock += hs;
             done += hs;
             substeps += 1;
-            speed = w1.norm();
+            last_w = Some(w1);
             h = if err > 0.0 {
                 hs * (0.9 * allowed / err).clamp(0.2, 2.0)
             } else {
@@ -312,7 +313,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             }
         }
         a.substep = h.min(h_total);
-        (substeps, speed)
+        (substeps, last_w.map_or(0.0, |w| w.norm()))
     }
 
     /// Integrates the members over `[t0, t0 + h]`.
@@ -972,6 +973,7 @@ impl<const D: usize> Simulation<D> {
         let found = self.grid.pairs_within_and_by(
             agents.len(),
             |i| agents[i].position,
+            &moved.q,
             cutoff,
             |i, j| {
                 (agents[i as usize].virtual_position - agents[j as usize].virtual_position)

@@ -240,12 +240,14 @@ impl NeighbourGrid {
 
     /// [`Self::pairs_within_by`] into `near`, and at the same time, into `other`,
     /// the pairs among the candidates it looks at (all those within the radius, and
-    /// more) for which `other_test(i, j)` holds, in the same order.
+    /// more) for which `other_test(i, j)` holds, in the same order. `b` is the
+    /// bounding box of the finite points (see [`bounds`]).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn pairs_within_and_by<const D: usize>(
         &mut self,
         n: usize,
         point: impl Fn(usize) -> Vector<D> + Sync,
+        b: &([Real; D], [Real; D]),
         radius: Real,
         other_test: impl Fn(u32, u32) -> bool + Sync,
         order: &mut Vec<u32>,
@@ -257,8 +259,7 @@ impl NeighbourGrid {
         if n < 2 || radius.is_nan() || radius <= 0.0 {
             return true;
         }
-        let b = bounds(n, &point);
-        let frame = match Frame::layout(&b, radius) {
+        let frame = match Frame::layout(b, radius) {
             Layout::Empty => return true,
             Layout::BruteForce => return false,
             Layout::Grid(f) => f,
