@@ -177,6 +177,8 @@ struct Advance<const D: usize> {
 /// Agents per parallel task: below this a loop runs on the calling thread alone, so
 /// small teams do not pay for waking the thread pool at every period.
 pub(crate) const PER_TASK: usize = 1024;
+/// Lone agents planned side by side (see `PlannerContext::advance_lone_block`).
+const BLOCK: usize = 8;
 /// Islands per parallel task (an island's work is larger than an agent's).
 const ISLANDS_PER_TASK: usize = 8;
 
@@ -314,6 +316,64 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         }
         a.substep = h.min(h_total);
         (substeps, last_w.map_or(0.0, |w| w.norm()))
+    }
+
+    /// [`Self::advance_lone`] for the agents `block` (numbered from `first`) marked
+    /// `lone`, into `out`. Most take one full substep: those first steps are taken
+    /// side by side, stage by stage (so the processor overlaps the agents' chains of
+    /// roots and divisions), with the same operations in the same order as
+    /// [`Self::advance_lone`]; any other agent, or one whose step is rejected, runs
+    /// that from its start.
+    fn advance_lone_block(
+        &self,
+        first: usize,
+        block: &mut [Agent<D>],
+        lone: &[bool; BLOCK],
+        out: &mut [(u32, Real); BLOCK],
+    ) {
+        let h_total = self.control_step;
+        let hs = h_total; // a full first substep: h_total − 0
+        let zero = Vector::<D>::zeros();
+        let field = |i: usize, p: &Vector<D>, tau: Real| {
+            let (goal, goal_velocity) = self.trajectories[i].sample(tau);
+            planner_velocity(p, &goal, &goal_velocity, &zero, false, self.gains(i as u32)).velocity
+        };
+        let mut full = [false; BLOCK];
+        let (mut w0, mut w1) = ([zero; BLOCK], [zero; BLOCK]);
+        for (k, a) in block.iter().enumerate() {
+            full[k] = lone[k] && a.substep.min(h_total) == h_total;
+            if full[k] {
+                w0[k] = field(first + k, &a.virtual_position, a.clock);
+            }
+        }
+        for (k, a) in block.iter().enumerate() {
+            if full[k] {
+                let half = a.virtual_position + w0[k] * (0.5 * hs);
+                w1[k] = field(first + k, &half, a.clock + 0.5 * hs);
+            }
+        }
+        for (k, a) in block.iter_mut().enumerate() {
+            if !lone[k] {
+                continue;
+            }
+            if full[k] {
+                let err = (w1[k] - w0[k]).norm() * hs;
+                let allowed = self.tolerance * hs / h_total;
+                if !(err > allowed && hs > ERROR_FLOOR * h_total) {
+                    a.virtual_position += w1[k] * hs;
+                    a.clock += hs;
+                    let h = if err > 0.0 {
+                        hs * (0.9 * allowed / err).clamp(0.2, 2.0)
+                    } else {
+                        2.0 * hs
+                    };
+                    a.substep = h.max(ERROR_FLOOR * h_total).min(h_total);
+                    out[k] = (1, w1[k].norm());
+                    continue;
+                }
+            }
+            out[k] = self.advance_lone(first + k, a);
+        }
     }
 
     /// Integrates the members over `[t0, t0 + h]`.
@@ -823,6 +883,22 @@ impl<const D: usize> Simulation<D> {
         );
         let (inputs, accels) = (&self.inputs, &self.accels);
         let n = self.agents.len();
+        // Step 4 for vehicle i, noting the first non-finite state and the boxes.
+        let move_one =
+            |a: &mut Agent<D>, i: usize, bad: &mut Option<usize>, moved: &mut Moved<D>| {
+                let acc = accel_of(inputs, accels, i);
+                a.position += a.velocity * h + acc * (0.5 * h * h);
+                a.velocity += acc * h;
+                let state = [a.position, a.velocity, a.virtual_position];
+                if bad.is_none() && !state.iter().all(|v| v.iter().all(|x| x.is_finite())) {
+                    *bad = Some(i);
+                }
+                include(&mut moved.q, &a.position);
+                include(&mut moved.p, &a.virtual_position);
+                moved.max_error = moved
+                    .max_error
+                    .max((a.position - a.virtual_position).norm_squared());
+            };
         let done: Vec<(u64, Option<usize>, Moved<D>)> = self
             .agents
             .par_chunks_mut(PER_TASK)
@@ -833,30 +909,30 @@ impl<const D: usize> Simulation<D> {
                 let mut substeps = 0;
                 let mut bad = None;
                 let mut moved = Moved::new();
-                for (k, a) in agents.iter_mut().enumerate() {
-                    let i = chunk * PER_TASK + k;
-                    if two_layer && !islands.is_linked(i) {
-                        let (n, w) = ctx.advance_lone(i, a);
-                        if let (Some(paused), Some(speeds)) =
-                            (paused.as_deref_mut(), speeds.as_deref_mut())
-                        {
-                            paused[k] = false;
-                            speeds[k] = w;
+                let mut lone = [false; BLOCK];
+                let mut planned = [(0, 0.0); BLOCK];
+                for (b, block) in agents.chunks_mut(BLOCK).enumerate() {
+                    let first = chunk * PER_TASK + b * BLOCK;
+                    if two_layer {
+                        for (k, l) in lone.iter_mut().enumerate() {
+                            *l = k < block.len() && !islands.is_linked(first + k);
                         }
-                        substeps += u64::from(n);
+                        ctx.advance_lone_block(first, block, &lone, &mut planned);
                     }
-                    let acc = accel_of(inputs, accels, i);
-                    a.position += a.velocity * h + acc * (0.5 * h * h);
-                    a.velocity += acc * h;
-                    let state = [a.position, a.velocity, a.virtual_position];
-                    if bad.is_none() && !state.iter().all(|v| v.iter().all(|x| x.is_finite())) {
-                        bad = Some(i);
+                    for (k, a) in block.iter_mut().enumerate() {
+                        let (i, at) = (first + k, b * BLOCK + k);
+                        if two_layer && lone[k] {
+                            let (n, w) = planned[k];
+                            if let (Some(paused), Some(speeds)) =
+                                (paused.as_deref_mut(), speeds.as_deref_mut())
+                            {
+                                paused[at] = false;
+                                speeds[at] = w;
+                            }
+                            substeps += u64::from(n);
+                        }
+                        move_one(a, i, &mut bad, &mut moved);
                     }
-                    include(&mut moved.q, &a.position);
-                    include(&mut moved.p, &a.virtual_position);
-                    moved.max_error = moved
-                        .max_error
-                        .max((a.position - a.virtual_position).norm_squared());
                 }
                 (substeps, bad, moved)
             })
