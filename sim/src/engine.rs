@@ -487,6 +487,8 @@ struct Moved<const D: usize> {
     q: ([Real; D], [Real; D]),
     p: ([Real; D], [Real; D]),
     max_error: Real,
+    /// The largest distance of a vehicle from its Verlet reference (0 without one).
+    max_shift: Real,
 }
 
 impl<const D: usize> Moved<D> {
@@ -495,6 +497,7 @@ impl<const D: usize> Moved<D> {
             q: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
             p: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
             max_error: 0.0,
+            max_shift: 0.0,
         }
     }
 
@@ -506,8 +509,24 @@ impl<const D: usize> Moved<D> {
             self.p.1[k] = self.p.1[k].max(o.p.1[k]);
         }
         self.max_error = self.max_error.max(o.max_error);
+        self.max_shift = self.max_shift.max(o.max_shift);
         self
     }
+}
+
+/// Candidate vehicle pairs kept over many periods (a Verlet list): every pair whose
+/// reference points (the vehicles' positions when it was made, rounded to f32) were
+/// within `cutoff + skin`. While every vehicle stays within `skin / 2` of its
+/// reference, every pair within `cutoff` is among them.
+struct Verlet<const D: usize> {
+    refs: Vec<[f32; D]>,
+    candidates: Vec<Pair>,
+    skin: Real,
+}
+
+/// A reference point as a vector (exactly).
+fn reference<const D: usize>(r: &[f32; D]) -> Vector<D> {
+    Vector::<D>::from_fn(|k, _| Real::from(r[k]))
 }
 
 /// A simulation of one scenario in D dimensions.
@@ -531,6 +550,8 @@ pub struct Simulation<const D: usize> {
     next_pairs_ready: bool,
     /// Scratch: candidate vehicle pairs.
     vehicle_pairs: Vec<Pair>,
+    /// The vehicles' Verlet list, while it serves.
+    verlet: Option<Verlet<D>>,
     pairs: Vec<Pair>,
     islands: Islands,
     /// Per agent, whether its clock was paused in the last period, and its last
@@ -602,6 +623,7 @@ impl<const D: usize> Simulation<D> {
             vehicle_order: Vec::new(),
             next_pairs_ready: false,
             vehicle_pairs: Vec::new(),
+            verlet: None,
             pairs: Vec::new(),
             islands: Islands::default(),
             paused: if watch_stall {
@@ -882,6 +904,7 @@ impl<const D: usize> Simulation<D> {
             &self.classes,
         );
         let (inputs, accels) = (&self.inputs, &self.accels);
+        let refs = self.verlet.as_ref().map(|v| &v.refs[..]);
         let n = self.agents.len();
         // Step 4 for vehicle i, noting the first non-finite state and the boxes.
         let move_one =
@@ -898,6 +921,10 @@ impl<const D: usize> Simulation<D> {
                 moved.max_error = moved
                     .max_error
                     .max((a.position - a.virtual_position).norm_squared());
+                if let Some(refs) = refs {
+                    let shift = (a.position - reference(&refs[i])).norm_squared();
+                    moved.max_shift = moved.max_shift.max(shift);
+                }
             };
         let done: Vec<(u64, Option<usize>, Moved<D>)> = self
             .agents
@@ -944,8 +971,9 @@ impl<const D: usize> Simulation<D> {
             bad = bad.or(*b);
             moved = moved.merge(m);
         }
-        // The largest ‖q − p‖² above; √ is monotone, so this is the largest ‖q − p‖.
+        // The largest squares above; √ is monotone, so these are the largest norms.
         moved.max_error = moved.max_error.sqrt();
+        moved.max_shift = moved.max_shift.sqrt();
         (bad, moved)
     }
 
@@ -1043,6 +1071,9 @@ impl<const D: usize> Simulation<D> {
         let Some(frame) = Frame::new(&moved.p, reach) else {
             return false;
         };
+        if self.record_vehicle_pairs_from_verlet(moved, cutoff, reach, slack, &frame) {
+            return true;
+        }
         let agents = &self.agents;
         let reach2 = reach * reach;
         let mut pairs = std::mem::take(&mut self.vehicle_pairs);
@@ -1071,7 +1102,7 @@ impl<const D: usize> Simulation<D> {
             )
         });
         self.next_pairs_ready = true;
-        let h = s.control_step;
+        let h = self.settings.control_step;
         for &(i, j) in &pairs {
             let (d, back) = self.closest_in_period(i as usize, j as usize, h);
             self.metrics.record_vehicle_pair(
@@ -1083,6 +1114,121 @@ impl<const D: usize> Simulation<D> {
             );
         }
         self.vehicle_pairs = pairs;
+        true
+    }
+
+    /// [`Self::record_vehicle_pairs_finding_virtual`] from the Verlet list (made
+    /// anew when a vehicle has moved too far from its reference): the vehicle pairs
+    /// and the virtual pairs are among its candidates. The virtual pairs are put in
+    /// the order of their own search (`virtual_frame`); of the vehicle pairs, those
+    /// that change the metrics (the least distance, collisions) are put in the
+    /// order of the vehicles' search, and recorded in it. Returns `false` (and does
+    /// nothing) where that does not apply.
+    fn record_vehicle_pairs_from_verlet(
+        &mut self,
+        moved: &Moved<D>,
+        cutoff: Real,
+        reach: Real,
+        slack: Real,
+        virtual_frame: &Frame<D>,
+    ) -> bool {
+        let Some(vehicle_frame) = Frame::new(&moved.q, cutoff) else {
+            return false;
+        };
+        // References in f32 must be finite.
+        if moved.q.0.iter().chain(&moved.q.1).any(|x| x.abs() > 1e30) {
+            self.verlet = None;
+            return false;
+        }
+        let agents = &self.agents;
+        let n = agents.len();
+        let valid = self
+            .verlet
+            .as_ref()
+            .is_some_and(|v| 2.0 * moved.max_shift + slack <= v.skin);
+        if !valid {
+            let mut v = self.verlet.take().unwrap_or(Verlet {
+                refs: Vec::new(),
+                candidates: Vec::new(),
+                skin: 0.25 * cutoff,
+            });
+            v.refs.clear();
+            v.refs.reserve_exact(n);
+            v.refs.extend(
+                agents
+                    .iter()
+                    .map(|a| std::array::from_fn(|k| a.position[k] as f32)),
+            );
+            let shift = agents
+                .iter()
+                .zip(&v.refs)
+                .map(|(a, r)| (a.position - reference(r)).norm_squared())
+                .fold(0.0, Real::max)
+                .sqrt();
+            if 2.0 * shift + slack > v.skin {
+                return false;
+            }
+            let refs = &v.refs;
+            self.grid.pairs_within_by(
+                n,
+                |i| reference(&refs[i]),
+                cutoff + v.skin,
+                Some(&mut self.vehicle_order),
+                &mut v.candidates,
+            );
+            self.verlet = Some(v);
+        }
+        let candidates = &self.verlet.as_ref().expect("made above").candidates;
+        let (cutoff2, reach2) = (cutoff * cutoff, reach * reach);
+        self.pairs.clear();
+        self.pairs
+            .extend(candidates.iter().copied().filter(|&(i, j)| {
+                (agents[i as usize].virtual_position - agents[j as usize].virtual_position)
+                    .norm_squared()
+                    < reach2
+            }));
+        self.pairs.sort_by_cached_key(|&(i, j)| {
+            virtual_frame.pair_rank(
+                (i, &agents[i as usize].virtual_position),
+                (j, &agents[j as usize].virtual_position),
+            )
+        });
+        self.next_pairs_ready = true;
+        let h = self.settings.control_step;
+        let mut met: Vec<(Real, Real, u32, u32)> = candidates
+            .iter()
+            .filter(|&&(i, j)| {
+                (agents[i as usize].position - agents[j as usize].position).norm_squared() < cutoff2
+            })
+            .map(|&(i, j)| {
+                let (d, back) = self.closest_in_period(i as usize, j as usize, h);
+                (d, back, i, j)
+            })
+            .collect();
+        // In the search's order, a pair changes the least distance only if it is the
+        // first at the least of this period (and that beats the least so far).
+        let least = met.iter().map(|m| m.0).fold(Real::INFINITY, Real::min);
+        let record = self
+            .metrics
+            .min_vehicle_distance()
+            .is_none_or(|m| least < m);
+        let r = self.settings.safety_radius;
+        met.retain(|m| (record && m.0 == least) || m.0 <= r);
+        met.sort_by_cached_key(|m| {
+            vehicle_frame.pair_rank(
+                (m.2, &agents[m.2 as usize].position),
+                (m.3, &agents[m.3 as usize].position),
+            )
+        });
+        for (d, back, i, j) in met {
+            self.metrics.record_vehicle_pair(
+                &self.settings,
+                d,
+                i as usize,
+                j as usize,
+                self.time - back,
+            );
+        }
         true
     }
 

@@ -333,6 +333,11 @@ impl<const D: usize> Metrics<D> {
         }
     }
 
+    /// The least vehicle distance so far, m.
+    pub fn min_vehicle_distance(&self) -> Option<Real> {
+        self.min_vehicle.map(|m| m.distance)
+    }
+
     pub fn record_virtual_pair(&mut self, d: Real, i: usize, j: usize, t: Real) {
         let (i, j) = (i.min(j), i.max(j));
         if self.min_virtual.is_none_or(|m| d < m.distance) {
