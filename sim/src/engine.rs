@@ -1169,11 +1169,12 @@ impl<const D: usize> Simulation<D> {
                 return false;
             }
             let refs = &v.refs;
+            // Rare: with the virtual agents' sorted order (close to the vehicles').
             self.grid.pairs_within_by(
                 n,
                 |i| reference(&refs[i]),
                 cutoff + v.skin,
-                Some(&mut self.vehicle_order),
+                None,
                 &mut v.candidates,
             );
             self.verlet = Some(v);

@@ -29,9 +29,8 @@ pub struct NeighbourGrid {
 struct GridScratch {
     /// (cell key, point), sorted.
     keyed: Vec<(u64, u32)>,
-    /// The occupied cells' keys, ascending, and where each starts in `keyed` (one
-    /// more start than keys: the end).
-    run_keys: Vec<u64>,
+    /// Where each occupied cell (run of equal keys) starts in `keyed`, ascending,
+    /// and the end.
     run_starts: Vec<u32>,
     /// Pairs found per parallel task (two lists each), concatenated in task order.
     chunks: Vec<(Vec<Pair>, Vec<Pair>)>,
@@ -306,16 +305,13 @@ impl GridScratch {
             order.extend(keyed.iter().map(|&(_, i)| i));
         }
         keyed.truncate(finite_count);
-        let (run_keys, run_starts) = (&mut self.run_keys, &mut self.run_starts);
-        run_keys.clear();
+        let run_starts = &mut self.run_starts;
         run_starts.clear();
-        // At most one run a point: exact, not doubling, capacities.
-        run_keys.reserve_exact(keyed.len());
+        // At most one run a point: an exact, not doubling, capacity.
         run_starts.reserve_exact(keyed.len() + 1);
         let mut previous = NO_CELL;
         for (k, &(key, _)) in keyed.iter().enumerate() {
             if key != previous {
-                run_keys.push(key);
                 run_starts.push(k as u32);
                 previous = key;
             }
@@ -360,8 +356,9 @@ impl GridScratch {
             plan.push((row, (last + 1) as usize));
         }
         const SPAN: u64 = 2; // a row's last cell, from its first
-        let (keyed, run_keys, run_starts) = (&self.keyed, &self.run_keys, &self.run_starts);
-        let runs = run_keys.len();
+        let (keyed, run_starts) = (&self.keyed, &self.run_starts);
+        let runs = run_starts.len() - 1;
+        let run_key = |r: usize| keyed[run_starts[r] as usize].0;
         let members_of = |r: usize| &keyed[run_starts[r] as usize..run_starts[r + 1] as usize];
         let tasks = runs.div_ceil(RUNS_PER_TASK);
         let chunks = &mut self.chunks;
@@ -388,28 +385,28 @@ impl GridScratch {
                 let mut cursors: Vec<usize> = row_bases
                     .iter()
                     .map(|&b| {
-                        let target = run_keys[first].wrapping_add(b);
-                        run_keys.partition_point(|&k| k < target)
+                        let target = run_key(first).wrapping_add(b);
+                        run_starts[..runs].partition_point(|&st| keyed[st as usize].0 < target)
                     })
                     .collect();
                 // The occupied cells of each row, by position (NONE if empty).
                 const NONE: usize = usize::MAX;
                 let mut found = vec![[NONE; 3]; row_bases.len()];
                 for a in first..last {
-                    let key = run_keys[a];
+                    let key = run_key(a);
                     let members = members_of(a);
                     for (x, &(_, i)) in members.iter().enumerate() {
                         for &(_, j) in &members[x + 1..] {
                             emit(i, j);
                         }
                     }
-                    let mut any = a + 1 < runs && run_keys[a + 1] == key.wrapping_add(1);
+                    let mut any = a + 1 < runs && run_key(a + 1) == key.wrapping_add(1);
                     for (c, &base) in cursors.iter_mut().zip(&row_bases).skip(1) {
                         let target = key.wrapping_add(base);
-                        while *c < runs && run_keys[*c] < target {
+                        while *c < runs && run_key(*c) < target {
                             *c += 1;
                         }
-                        any |= *c < runs && run_keys[*c] <= target.saturating_add(SPAN);
+                        any |= *c < runs && run_key(*c) <= target.saturating_add(SPAN);
                     }
                     if !any {
                         continue;
@@ -421,8 +418,8 @@ impl GridScratch {
                         } else {
                             (key.wrapping_add(row_bases[r]), cursors[r])
                         };
-                        while b < runs && run_keys[b] - start <= SPAN {
-                            row[(run_keys[b] - start) as usize] = b;
+                        while b < runs && run_key(b) - start <= SPAN {
+                            row[(run_key(b) - start) as usize] = b;
                             b += 1;
                         }
                     }
