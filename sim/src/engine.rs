@@ -17,6 +17,26 @@
 //! Everything that runs in parallel (tracker, islands, lone agents, pair search)
 //! writes only its own outputs and sums in a fixed order, so results are the same
 //! bit for bit whatever the thread count.
+//!
+//! # How the stages run
+//!
+//! The stages are the paper's; their execution is fused for speed, with the same
+//! floating-point operations in the same order, so results do not depend on it:
+//!
+//! - one pass over the vehicles computes the inputs (1) and records the bounds at
+//!   `t`, and the arrivals and stalls left pending from the end of the last period
+//!   (the state has not changed since);
+//! - one pass integrates the lone agents (3), moves every vehicle (4) and notes the
+//!   bounding boxes and the largest ‖q − p‖;
+//! - the pair searches of both layers share one candidate list (two-layer): a
+//!   Verlet list of vehicle pairs, kept while no vehicle has moved far from where
+//!   it was made. Virtual pairs are vehicle pairs within `reach + 2 e_max`, so they
+//!   are among its candidates too. Only the order of the search matters for the
+//!   results (the planner's sums, ties of the least distance, the list of
+//!   collisions), and the pairs are put back in that order
+//!   ([`crate::neighbours::Frame`]'s ranks). Where the premises fail (large
+//!   tracking errors, huge coordinates, the baseline), the separate grid searches
+//!   run instead.
 
 use rayon::prelude::*;
 
