@@ -568,10 +568,11 @@ pub struct Simulation<const D: usize> {
     vehicle_order: Vec<u32>,
     /// Whether `pairs` holds the virtual pairs the next period needs.
     next_pairs_ready: bool,
-    /// Scratch: candidate vehicle pairs.
-    vehicle_pairs: Vec<Pair>,
     /// The vehicles' Verlet list, while it serves.
     verlet: Option<Verlet<D>>,
+    /// Whether the layers may share their pair search (always, but in the tests
+    /// that compare it with the separate searches).
+    shared_search: bool,
     pairs: Vec<Pair>,
     islands: Islands,
     /// Per agent, whether its clock was paused in the last period, and its last
@@ -642,8 +643,8 @@ impl<const D: usize> Simulation<D> {
             grid: NeighbourGrid::new(),
             vehicle_order: Vec::new(),
             next_pairs_ready: false,
-            vehicle_pairs: Vec::new(),
             verlet: None,
+            shared_search: true,
             pairs: Vec::new(),
             islands: Islands::default(),
             paused: if watch_stall {
@@ -1063,20 +1064,19 @@ impl<const D: usize> Simulation<D> {
         )
     }
 
-    /// The vehicles' search of [`Self::record_vehicle_pairs`] that also finds the
-    /// virtual pairs the next period needs (two-layer): a vehicle is within `e` of
-    /// its virtual agent, so virtual pairs within the planner's reach are vehicle
-    /// pairs within `reach + 2 e_max`, which the vehicles' search looks at while that
-    /// is under its cell (at least `cutoff`). The virtual pairs are then put in the
-    /// order of their own search. Returns `false` (and does nothing) where that
-    /// does not apply.
+    /// [`Self::record_vehicle_pairs`], also finding the virtual pairs the next period
+    /// needs (two-layer): a vehicle is within `e` of its virtual agent, so virtual
+    /// pairs within the planner's reach are vehicle pairs within `reach + 2 e_max`,
+    /// below `cutoff` while the tracking errors are small. Returns `false` (and does
+    /// nothing) where that does not apply.
     fn record_vehicle_pairs_finding_virtual(&mut self, moved: &Moved<D>, cutoff: Real) -> bool {
         let s = &self.settings;
-        if s.controller != Controller::TwoLayer {
+        if s.controller != Controller::TwoLayer || !self.shared_search {
             return false;
         }
         let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
-        // Rounding in the cell indices and in ‖q − p‖: far below this margin.
+        // The rounding of the norms, at these coordinates, is far below this margin
+        // of the triangle inequalities used here and in the Verlet list.
         let scale = moved
             .q
             .0
@@ -1091,55 +1091,12 @@ impl<const D: usize> Simulation<D> {
         let Some(frame) = Frame::new(&moved.p, reach) else {
             return false;
         };
-        if self.record_vehicle_pairs_from_verlet(moved, cutoff, reach, slack, &frame) {
-            return true;
-        }
-        let agents = &self.agents;
-        let reach2 = reach * reach;
-        let mut pairs = std::mem::take(&mut self.vehicle_pairs);
-        let found = self.grid.pairs_within_and_by(
-            agents.len(),
-            |i| agents[i].position,
-            &moved.q,
-            cutoff,
-            |i, j| {
-                (agents[i as usize].virtual_position - agents[j as usize].virtual_position)
-                    .norm_squared()
-                    < reach2
-            },
-            &mut self.vehicle_order,
-            &mut pairs,
-            &mut self.pairs,
-        );
-        if !found {
-            self.vehicle_pairs = pairs;
-            return false;
-        }
-        self.pairs.sort_by_cached_key(|&(i, j)| {
-            frame.pair_rank(
-                (i, &agents[i as usize].virtual_position),
-                (j, &agents[j as usize].virtual_position),
-            )
-        });
-        self.next_pairs_ready = true;
-        let h = self.settings.control_step;
-        for &(i, j) in &pairs {
-            let (d, back) = self.closest_in_period(i as usize, j as usize, h);
-            self.metrics.record_vehicle_pair(
-                &self.settings,
-                d,
-                i as usize,
-                j as usize,
-                self.time - back,
-            );
-        }
-        self.vehicle_pairs = pairs;
-        true
+        self.record_vehicle_pairs_from_verlet(moved, cutoff, reach, slack, &frame)
     }
 
     /// [`Self::record_vehicle_pairs_finding_virtual`] from the Verlet list (made
-    /// anew when a vehicle has moved too far from its reference): the vehicle pairs
-    /// and the virtual pairs are among its candidates. The virtual pairs are put in
+    /// anew when a vehicle has moved too far from its reference): the vehicle pairs,
+    /// and so the virtual pairs, are among its candidates. The virtual pairs are put in
     /// the order of their own search (`virtual_frame`); of the vehicle pairs, those
     /// that change the metrics (the least distance, collisions) are put in the
     /// order of the vehicles' search, and recorded in it. Returns `false` (and does
@@ -1350,6 +1307,74 @@ impl<const D: usize> Agent<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Twelve vehicles on a circle swapping with their antipodes, with r_p far
+    /// below r (settings no scenario would pass), so that they collide, in
+    /// symmetric (tied) pairs, while their virtual agents interact.
+    fn colliding_swap(shared_search: bool) -> RunReport {
+        let (mu, delta) = (25.0, 1.0);
+        let class = ClassModel {
+            name: "q".to_owned(),
+            accel_bound: mu,
+            disturbance_bound: delta,
+            tracker: TrackerGains::new(8.0, 40.0, mu, delta),
+            planner: PlannerGains {
+                planner_speed: 0.5,
+                sigma: 1.0,
+                gamma: 0.05,
+            },
+            epsilon: 0.1,
+        };
+        let settings = Settings {
+            duration: 16.0,
+            control_step: 1e-3,
+            planner_tolerance: 1e-7,
+            pause_clocks: true,
+            controller: Controller::TwoLayer,
+            safety_radius: 1.0,
+            sensing_radius: 2.0,
+            virtual_safety_radius: 0.3,
+            virtual_sensing_radius: 0.9,
+            arrival_tolerance: 0.05,
+            stall_window: 5.0,
+            stall_distance: 0.01,
+        };
+        let vehicles = (0..12)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as Real / 12.0;
+                let at = |a: Real| Vector::<2>::new(3.0 * a.cos(), 3.0 * a.sin());
+                VehicleInit {
+                    class: 0,
+                    start: at(a),
+                    velocity: Vector::<2>::zeros(),
+                    trajectory: Trajectory::Goal(at(a + std::f64::consts::PI)),
+                }
+            })
+            .collect();
+        let mut sim = Simulation::new(settings, vec![class], vehicles, Disturbance::None);
+        sim.shared_search = shared_search;
+        sim.run(&mut NoObserver)
+    }
+
+    #[test]
+    fn the_shared_pair_search_gives_the_separate_searches_results() {
+        let shared = colliding_swap(true);
+        assert!(
+            shared
+                .violations
+                .iter()
+                .filter(|v| matches!(v, Violation::Collision { .. }))
+                .count()
+                > 2,
+            "{:?}",
+            shared.violations
+        );
+        assert!(shared.min_virtual_distance.is_some());
+        assert_eq!(
+            format!("{shared:?}"),
+            format!("{:?}", colliding_swap(false))
+        );
+    }
 
     #[test]
     fn the_closest_approach_inside_a_period_is_found() {

@@ -32,8 +32,8 @@ struct GridScratch {
     /// Where each occupied cell (run of equal keys) starts in `keyed`, ascending,
     /// and the end.
     run_starts: Vec<u32>,
-    /// Pairs found per parallel task (two lists each), concatenated in task order.
-    chunks: Vec<(Vec<Pair>, Vec<Pair>)>,
+    /// Pairs found per parallel task, concatenated in task order.
+    chunks: Vec<Vec<Pair>>,
 }
 
 /// Occupied cells handled per parallel task.
@@ -233,42 +233,7 @@ impl NeighbourGrid {
         let r2 = radius * radius;
         let close = |i: u32, j: u32| (point(i as usize) - point(j as usize)).norm_squared() < r2;
         self.scratch.sort(n, &point, &frame, order);
-        self.scratch
-            .search(&frame, |i, j| (close(i, j), false), out, &mut Vec::new());
-    }
-
-    /// [`Self::pairs_within_by`] into `near`, and at the same time, into `other`,
-    /// the pairs among the candidates it looks at (all those within the radius, and
-    /// more) for which `other_test(i, j)` holds, in the same order. `b` is the
-    /// bounding box of the finite points (see [`bounds`]).
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn pairs_within_and_by<const D: usize>(
-        &mut self,
-        n: usize,
-        point: impl Fn(usize) -> Vector<D> + Sync,
-        b: &([Real; D], [Real; D]),
-        radius: Real,
-        other_test: impl Fn(u32, u32) -> bool + Sync,
-        order: &mut Vec<u32>,
-        near: &mut Vec<Pair>,
-        other: &mut Vec<Pair>,
-    ) -> bool {
-        near.clear();
-        other.clear();
-        if n < 2 || radius.is_nan() || radius <= 0.0 {
-            return true;
-        }
-        let frame = match Frame::layout(b, radius) {
-            Layout::Empty => return true,
-            Layout::BruteForce => return false,
-            Layout::Grid(f) => f,
-        };
-        let r2 = radius * radius;
-        let close = |i: u32, j: u32| (point(i as usize) - point(j as usize)).norm_squared() < r2;
-        self.scratch.sort(n, &point, &frame, order);
-        self.scratch
-            .search(&frame, |i, j| (close(i, j), other_test(i, j)), near, other);
-        true
+        self.scratch.search(&frame, close, out);
     }
 }
 
@@ -319,16 +284,14 @@ impl GridScratch {
         run_starts.push(keyed.len() as u32);
     }
 
-    /// Every pair of points in the same or neighbouring cells, each once, in the
-    /// search's order: per cell, its own pairs, then those with each half offset in
-    /// [`half_offsets`] order, members by index. `test(i, j)` says whether to list
-    /// the pair in `first` and in `second`.
+    /// Every pair of points in the same or neighbouring cells for which `test(i, j)`
+    /// holds, each once, in the search's order: per cell, its own pairs, then those
+    /// with each half offset in [`half_offsets`] order, members by index.
     fn search<const D: usize>(
         &mut self,
         frame: &Frame<D>,
-        test: impl Fn(u32, u32) -> (bool, bool) + Sync,
-        first: &mut Vec<Pair>,
-        second: &mut Vec<Pair>,
+        test: impl Fn(u32, u32) -> bool + Sync,
+        out: &mut Vec<Pair>,
     ) {
         // The half offsets in order: a row is three cells consecutive along the last
         // axis (stride 1), found by one cursor at its first cell. Row 0 is the
@@ -363,87 +326,75 @@ impl GridScratch {
         let tasks = runs.div_ceil(RUNS_PER_TASK);
         let chunks = &mut self.chunks;
         chunks.resize_with(tasks, Default::default);
-        chunks
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(task, (one, two))| {
-                one.clear();
-                two.clear();
-                let mut emit = |i: u32, j: u32| {
-                    let (a, b) = test(i, j);
-                    if a {
-                        one.push((i.min(j), i.max(j)));
+        chunks.par_iter_mut().enumerate().for_each(|(task, local)| {
+            local.clear();
+            let mut emit = |i: u32, j: u32| {
+                if test(i, j) {
+                    local.push((i.min(j), i.max(j)));
+                }
+            };
+            let first = task * RUNS_PER_TASK;
+            let last = (first + RUNS_PER_TASK).min(runs);
+            // One cursor per row (but the own one) into the runs, advanced
+            // monotonically: the first run at or after the row's first cell.
+            let mut cursors: Vec<usize> = row_bases
+                .iter()
+                .map(|&b| {
+                    let target = run_key(first).wrapping_add(b);
+                    run_starts[..runs].partition_point(|&st| keyed[st as usize].0 < target)
+                })
+                .collect();
+            // The occupied cells of each row, by position (NONE if empty).
+            const NONE: usize = usize::MAX;
+            let mut found = vec![[NONE; 3]; row_bases.len()];
+            for a in first..last {
+                let key = run_key(a);
+                let members = members_of(a);
+                for (x, &(_, i)) in members.iter().enumerate() {
+                    for &(_, j) in &members[x + 1..] {
+                        emit(i, j);
                     }
-                    if b {
-                        two.push((i.min(j), i.max(j)));
+                }
+                let mut any = a + 1 < runs && run_key(a + 1) == key.wrapping_add(1);
+                for (c, &base) in cursors.iter_mut().zip(&row_bases).skip(1) {
+                    let target = key.wrapping_add(base);
+                    while *c < runs && run_key(*c) < target {
+                        *c += 1;
                     }
-                };
-                let first = task * RUNS_PER_TASK;
-                let last = (first + RUNS_PER_TASK).min(runs);
-                // One cursor per row (but the own one) into the runs, advanced
-                // monotonically: the first run at or after the row's first cell.
-                let mut cursors: Vec<usize> = row_bases
-                    .iter()
-                    .map(|&b| {
-                        let target = run_key(first).wrapping_add(b);
-                        run_starts[..runs].partition_point(|&st| keyed[st as usize].0 < target)
-                    })
-                    .collect();
-                // The occupied cells of each row, by position (NONE if empty).
-                const NONE: usize = usize::MAX;
-                let mut found = vec![[NONE; 3]; row_bases.len()];
-                for a in first..last {
-                    let key = run_key(a);
-                    let members = members_of(a);
-                    for (x, &(_, i)) in members.iter().enumerate() {
-                        for &(_, j) in &members[x + 1..] {
+                    any |= *c < runs && run_key(*c) <= target.saturating_add(SPAN);
+                }
+                if !any {
+                    continue;
+                }
+                for (r, row) in found.iter_mut().enumerate() {
+                    *row = [NONE; 3];
+                    let (start, mut b) = if r == 0 {
+                        (key, a + 1)
+                    } else {
+                        (key.wrapping_add(row_bases[r]), cursors[r])
+                    };
+                    while b < runs && run_key(b) - start <= SPAN {
+                        row[(run_key(b) - start) as usize] = b;
+                        b += 1;
+                    }
+                }
+                for &(row, at) in &plan {
+                    let b = found[row][at];
+                    if b == NONE {
+                        continue;
+                    }
+                    for &(_, i) in members {
+                        for &(_, j) in members_of(b) {
                             emit(i, j);
                         }
                     }
-                    let mut any = a + 1 < runs && run_key(a + 1) == key.wrapping_add(1);
-                    for (c, &base) in cursors.iter_mut().zip(&row_bases).skip(1) {
-                        let target = key.wrapping_add(base);
-                        while *c < runs && run_key(*c) < target {
-                            *c += 1;
-                        }
-                        any |= *c < runs && run_key(*c) <= target.saturating_add(SPAN);
-                    }
-                    if !any {
-                        continue;
-                    }
-                    for (r, row) in found.iter_mut().enumerate() {
-                        *row = [NONE; 3];
-                        let (start, mut b) = if r == 0 {
-                            (key, a + 1)
-                        } else {
-                            (key.wrapping_add(row_bases[r]), cursors[r])
-                        };
-                        while b < runs && run_key(b) - start <= SPAN {
-                            row[(run_key(b) - start) as usize] = b;
-                            b += 1;
-                        }
-                    }
-                    for &(row, at) in &plan {
-                        let b = found[row][at];
-                        if b == NONE {
-                            continue;
-                        }
-                        for &(_, i) in members {
-                            for &(_, j) in members_of(b) {
-                                emit(i, j);
-                            }
-                        }
-                    }
                 }
-            });
-        let (n1, n2) = chunks
-            .iter()
-            .fold((0, 0), |(x, y), c| (x + c.0.len(), y + c.1.len()));
-        first.reserve(n1);
-        second.reserve(n2);
-        for (one, two) in chunks.iter() {
-            first.extend_from_slice(one);
-            second.extend_from_slice(two);
+            }
+        });
+        let total = chunks.iter().map(Vec::len).sum();
+        out.reserve(total);
+        for c in chunks.iter() {
+            out.extend_from_slice(c);
         }
     }
 }
