@@ -17,6 +17,26 @@
 //! Everything that runs in parallel (tracker, islands, lone agents, pair search)
 //! writes only its own outputs and sums in a fixed order, so results are the same
 //! bit for bit whatever the thread count.
+//!
+//! # How the stages run
+//!
+//! The stages are the paper's; their execution is fused for speed, with the same
+//! floating-point operations in the same order, so results do not depend on it:
+//!
+//! - one pass over the vehicles computes the inputs (1) and records the bounds at
+//!   `t`, and the arrivals and stalls left pending from the end of the last period
+//!   (the state has not changed since);
+//! - one pass integrates the lone agents (3), moves every vehicle (4) and notes the
+//!   bounding boxes and the largest ‖q − p‖;
+//! - the pair searches of both layers share one candidate list (two-layer): a
+//!   Verlet list of vehicle pairs, kept while no vehicle has moved far from where
+//!   it was made. Virtual pairs are vehicle pairs within `reach + 2 e_max`, so they
+//!   are among its candidates too. Only the order of the search matters for the
+//!   results (the planner's sums, ties of the least distance, the list of
+//!   collisions), and the pairs are put back in that order
+//!   ([`crate::neighbours::Frame`]'s ranks). Where the premises fail (large
+//!   tracking errors, huge coordinates, the baseline), the separate grid searches
+//!   run instead.
 
 use rayon::prelude::*;
 
@@ -27,7 +47,7 @@ use crate::controllers::{
 use crate::disturbance::Disturbance;
 use crate::islands::Islands;
 use crate::metrics::{Metrics, RunReport, Violation};
-use crate::neighbours::{NeighbourGrid, Pair};
+use crate::neighbours::{Frame, NeighbourGrid, Pair, include};
 use crate::potential::segment_min_distance2;
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
@@ -177,6 +197,8 @@ struct Advance<const D: usize> {
 /// Agents per parallel task: below this a loop runs on the calling thread alone, so
 /// small teams do not pay for waking the thread pool at every period.
 pub(crate) const PER_TASK: usize = 1024;
+/// Lone agents planned side by side (see `PlannerContext::advance_lone_block`).
+const BLOCK: usize = 8;
 /// Islands per parallel task (an island's work is larger than an agent's).
 const ISLANDS_PER_TASK: usize = 8;
 
@@ -284,7 +306,8 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             planner_velocity(p, &goal, &goal_velocity, &zero, false, gains).velocity
         };
         let mut h = a.substep.min(h_total);
-        let (mut done, mut substeps, mut speed) = (0.0, 0, 0.0);
+        let (mut done, mut substeps) = (0.0, 0);
+        let mut last_w = None;
         let mut w0 = field(&a.virtual_position, a.clock);
         while done < h_total {
             let hs = h.min(h_total - done);
@@ -300,7 +323,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             a.clock += hs;
             done += hs;
             substeps += 1;
-            speed = w1.norm();
+            last_w = Some(w1);
             h = if err > 0.0 {
                 hs * (0.9 * allowed / err).clamp(0.2, 2.0)
             } else {
@@ -312,7 +335,65 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             }
         }
         a.substep = h.min(h_total);
-        (substeps, speed)
+        (substeps, last_w.map_or(0.0, |w| w.norm()))
+    }
+
+    /// [`Self::advance_lone`] for the agents `block` (numbered from `first`) marked
+    /// `lone`, into `out`. Most take one full substep: those first steps are taken
+    /// side by side, stage by stage (so the processor overlaps the agents' chains of
+    /// roots and divisions), with the same operations in the same order as
+    /// [`Self::advance_lone`]; any other agent, or one whose step is rejected, runs
+    /// that from its start.
+    fn advance_lone_block(
+        &self,
+        first: usize,
+        block: &mut [Agent<D>],
+        lone: &[bool; BLOCK],
+        out: &mut [(u32, Real); BLOCK],
+    ) {
+        let h_total = self.control_step;
+        let hs = h_total; // a full first substep: h_total − 0
+        let zero = Vector::<D>::zeros();
+        let field = |i: usize, p: &Vector<D>, tau: Real| {
+            let (goal, goal_velocity) = self.trajectories[i].sample(tau);
+            planner_velocity(p, &goal, &goal_velocity, &zero, false, self.gains(i as u32)).velocity
+        };
+        let mut full = [false; BLOCK];
+        let (mut w0, mut w1) = ([zero; BLOCK], [zero; BLOCK]);
+        for (k, a) in block.iter().enumerate() {
+            full[k] = lone[k] && a.substep.min(h_total) == h_total;
+            if full[k] {
+                w0[k] = field(first + k, &a.virtual_position, a.clock);
+            }
+        }
+        for (k, a) in block.iter().enumerate() {
+            if full[k] {
+                let half = a.virtual_position + w0[k] * (0.5 * hs);
+                w1[k] = field(first + k, &half, a.clock + 0.5 * hs);
+            }
+        }
+        for (k, a) in block.iter_mut().enumerate() {
+            if !lone[k] {
+                continue;
+            }
+            if full[k] {
+                let err = (w1[k] - w0[k]).norm() * hs;
+                let allowed = self.tolerance * hs / h_total;
+                if !(err > allowed && hs > ERROR_FLOOR * h_total) {
+                    a.virtual_position += w1[k] * hs;
+                    a.clock += hs;
+                    let h = if err > 0.0 {
+                        hs * (0.9 * allowed / err).clamp(0.2, 2.0)
+                    } else {
+                        2.0 * hs
+                    };
+                    a.substep = h.max(ERROR_FLOOR * h_total).min(h_total);
+                    out[k] = (1, w1[k].norm());
+                    continue;
+                }
+            }
+            out[k] = self.advance_lone(first + k, a);
+        }
     }
 
     /// Integrates the members over `[t0, t0 + h]`.
@@ -420,6 +501,54 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
     }
 }
 
+/// What the dynamics pass saw of the new states: the bounding boxes of the vehicles
+/// and of the virtual agents, and the largest ‖q − p‖ (its square while summing up).
+struct Moved<const D: usize> {
+    q: ([Real; D], [Real; D]),
+    p: ([Real; D], [Real; D]),
+    max_error: Real,
+    /// The largest distance of a vehicle from its Verlet reference (0 without one).
+    max_shift: Real,
+}
+
+impl<const D: usize> Moved<D> {
+    fn new() -> Self {
+        Self {
+            q: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
+            p: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
+            max_error: 0.0,
+            max_shift: 0.0,
+        }
+    }
+
+    fn merge(mut self, o: &Self) -> Self {
+        for k in 0..D {
+            self.q.0[k] = self.q.0[k].min(o.q.0[k]);
+            self.q.1[k] = self.q.1[k].max(o.q.1[k]);
+            self.p.0[k] = self.p.0[k].min(o.p.0[k]);
+            self.p.1[k] = self.p.1[k].max(o.p.1[k]);
+        }
+        self.max_error = self.max_error.max(o.max_error);
+        self.max_shift = self.max_shift.max(o.max_shift);
+        self
+    }
+}
+
+/// Candidate vehicle pairs kept over many periods (a Verlet list): every pair whose
+/// reference points (the vehicles' positions when it was made, rounded to f32) were
+/// within `cutoff + skin`. While every vehicle stays within `skin / 2` of its
+/// reference, every pair within `cutoff` is among them.
+struct Verlet<const D: usize> {
+    refs: Vec<[f32; D]>,
+    candidates: Vec<Pair>,
+    skin: Real,
+}
+
+/// A reference point as a vector (exactly).
+fn reference<const D: usize>(r: &[f32; D]) -> Vector<D> {
+    Vector::<D>::from_fn(|k, _| Real::from(r[k]))
+}
+
 /// A simulation of one scenario in D dimensions.
 pub struct Simulation<const D: usize> {
     settings: Settings,
@@ -433,10 +562,21 @@ pub struct Simulation<const D: usize> {
     time: Real,
     steps: u64,
     metrics: Metrics<D>,
+    /// The neighbour search, keeping the virtual agents' sorted order.
     grid: NeighbourGrid,
-    vehicle_grid: NeighbourGrid,
+    /// The vehicles' sorted order, for the same search.
+    vehicle_order: Vec<u32>,
+    /// Whether `pairs` holds the virtual pairs the next period needs.
+    next_pairs_ready: bool,
+    /// The vehicles' Verlet list, while it serves.
+    verlet: Option<Verlet<D>>,
+    /// Whether the layers may share their pair search (always, but in the tests
+    /// that compare it with the separate searches).
+    shared_search: bool,
     pairs: Vec<Pair>,
     islands: Islands,
+    /// Per agent, whether its clock was paused in the last period, and its last
+    /// planner speed ‖w‖: kept only where the clock-deadlock check needs them.
     paused: Vec<bool>,
     planner_speed: Vec<Real>,
     stall_since: Option<Real>,
@@ -466,7 +606,10 @@ impl<const D: usize> Simulation<D> {
             })
             .collect::<Vec<_>>();
         let class_of = vehicles.iter().map(|v| v.class as u32).collect();
-        let trajectories: Vec<Trajectory<D>> = vehicles.into_iter().map(|v| v.trajectory).collect();
+        // Collected afresh: collecting in place would keep the larger buffer of the
+        // vehicles (88 bytes a vehicle in 2-D, for 48).
+        let mut trajectories: Vec<Trajectory<D>> = Vec::with_capacity(n);
+        trajectories.extend(vehicles.into_iter().map(|v| v.trajectory));
         let omega_max = trajectories
             .iter()
             .zip(&class_of)
@@ -475,7 +618,16 @@ impl<const D: usize> Simulation<D> {
             })
             .fold(0.0, Real::max);
         let any_moving = trajectories.iter().any(Trajectory::is_moving);
+        // Only the clock-deadlock check reads the paused clocks and planner speeds.
+        let watch_stall =
+            settings.controller == Controller::TwoLayer && settings.pause_clocks && any_moving;
         let metrics = Metrics::new(&agents);
+        // With no disturbance u + d is u: not stored.
+        let accels = if disturbance == Disturbance::None {
+            Vec::new()
+        } else {
+            vec![Vector::<D>::zeros(); n]
+        };
         Self {
             settings,
             classes,
@@ -484,16 +636,27 @@ impl<const D: usize> Simulation<D> {
             disturbance,
             agents,
             inputs: vec![Vector::<D>::zeros(); n],
-            accels: vec![Vector::<D>::zeros(); n],
+            accels,
             time: 0.0,
             steps: 0,
             metrics,
             grid: NeighbourGrid::new(),
-            vehicle_grid: NeighbourGrid::new(),
+            vehicle_order: Vec::new(),
+            next_pairs_ready: false,
+            verlet: None,
+            shared_search: true,
             pairs: Vec::new(),
             islands: Islands::default(),
-            paused: vec![false; n],
-            planner_speed: vec![0.0; n],
+            paused: if watch_stall {
+                vec![false; n]
+            } else {
+                Vec::new()
+            },
+            planner_speed: if watch_stall {
+                vec![0.0; n]
+            } else {
+                Vec::new()
+            },
             stall_since: None,
             omega_max,
             any_moving,
@@ -518,7 +681,7 @@ impl<const D: usize> Simulation<D> {
     /// Runs to the end (or to the first fatal violation) and reports.
     pub fn run(&mut self, observer: &mut impl Observer<D>) -> RunReport {
         let total = (self.settings.duration / self.settings.control_step).round() as u64;
-        self.record_vehicle_pairs();
+        self.record_vehicle_pairs(None);
         let mut stopped = None;
         while self.steps < total {
             match self.step() {
@@ -529,6 +692,8 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         }
+        self.metrics
+            .flush_after_step(&self.settings, &self.agents, &self.trajectories, self.steps);
         self.metrics.report(
             &self.settings,
             &self.classes,
@@ -543,12 +708,8 @@ impl<const D: usize> Simulation<D> {
 
     /// One control period. `Err` ends the run, with the reason.
     pub fn step(&mut self) -> Result<(), String> {
-        let h = self.settings.control_step;
         let t = self.time;
-        self.compute_inputs();
-        if let Some(i) =
-            (0..self.agents.len()).find(|&i| !self.inputs[i].iter().all(|x| x.is_finite()))
-        {
+        if let Some(i) = self.compute_inputs() {
             self.metrics.violation(Violation::NonFinite {
                 vehicle: i,
                 time: t,
@@ -556,24 +717,11 @@ impl<const D: usize> Simulation<D> {
             return Err(format!("non-finite input for vehicle {i} at t = {t} s"));
         }
         if self.settings.controller == Controller::TwoLayer {
-            self.advance_planner()?;
+            self.advance_islands()?;
         }
-        // (1) with u + d held over the period: exact. Also finds the first non-finite state.
-        let bad = self
-            .agents
-            .par_iter_mut()
-            .zip(self.accels.par_iter())
-            .enumerate()
-            .with_min_len(PER_TASK)
-            .filter_map(|(i, (a, acc))| {
-                a.position += a.velocity * h + acc * (0.5 * h * h);
-                a.velocity += acc * h;
-                let state = [a.position, a.velocity, a.virtual_position];
-                (!state.iter().all(|v| v.iter().all(|x| x.is_finite()))).then_some(i)
-            })
-            .min();
+        let (bad, moved) = self.advance_alone_and_move();
         self.steps += 1;
-        self.time = self.steps as Real * h;
+        self.time = self.steps as Real * self.settings.control_step;
         if let Some(i) = bad {
             self.metrics.violation(Violation::NonFinite {
                 vehicle: i,
@@ -584,115 +732,147 @@ impl<const D: usize> Simulation<D> {
                 self.time
             ));
         }
-        self.record_vehicle_pairs();
-        self.metrics
-            .after_step(&self.settings, &self.agents, &self.trajectories, self.time);
+        self.record_vehicle_pairs(Some(&moved));
+        self.metrics.pending_after_step = true;
         self.check_clock_deadlock()
     }
 
-    /// Step 1: inputs (ZOH) and disturbances; per-vehicle bound metrics.
-    fn compute_inputs(&mut self) {
+    /// The acceleration `u + d` held over the last period by vehicle `i`.
+    fn accel(&self, i: usize) -> Vector<D> {
+        accel_of(&self.inputs, &self.accels, i)
+    }
+
+    /// Step 1: inputs (ZOH) and disturbances, with the bound metrics at `t`, in one
+    /// pass (which also records the arrivals and stalls pending from the last
+    /// period). Returns the first vehicle whose input is not finite.
+    fn compute_inputs(&mut self) -> Option<usize> {
         let t = self.time;
+        let steps = self.steps;
         let settings = &self.settings;
         let (classes, class_of, trajectories) = (&self.classes, &self.class_of, &self.trajectories);
         let disturbance = &self.disturbance;
         let agents = &self.agents;
-        match settings.controller {
-            Controller::TwoLayer => {
-                self.inputs
-                    .par_iter_mut()
-                    .zip(self.accels.par_iter_mut())
-                    .enumerate()
-                    .with_min_len(PER_TASK)
-                    .for_each(|(i, (u, acc))| {
-                        let a = &agents[i];
-                        let c = &classes[class_of[i] as usize];
-                        *u = tracker_input(
-                            &a.position,
-                            &a.velocity,
-                            &a.virtual_position,
-                            &c.tracker,
-                        );
-                        let d = disturbance.sample(
-                            i,
-                            c.disturbance_bound,
-                            t,
-                            &(a.position - a.virtual_position),
-                        );
-                        *acc = *u + d;
-                    });
-            }
-            Controller::Baseline { .. } | Controller::BaselineMatched { .. } => {
-                // Σ_j ∂A(q_i, q_j, r, R)/∂q_i over the pairs within R, in pair order.
-                let positions: Vec<Vector<D>> = agents.iter().map(|a| a.position).collect();
-                self.grid
-                    .pairs_within(&positions, settings.sensing_radius, &mut self.pairs);
-                let (inner2, outer2) = (
-                    settings.safety_radius.powi(2),
-                    settings.sensing_radius.powi(2),
-                );
-                let mut grad = vec![Vector::<D>::zeros(); agents.len()];
-                for &(i, j) in &self.pairs {
-                    let off = positions[i as usize] - positions[j as usize];
-                    // Inside r the vehicles have collided (recorded by the metrics); the
-                    // paper's formula gives 0 there and so does the baseline.
-                    if off.norm_squared() > inner2 {
-                        let g = barrier_gradient(&off, inner2, outer2);
-                        grad[i as usize] += g;
-                        grad[j as usize] -= g;
-                    }
+        // Σ_j ∂A(q_i, q_j, r, R)/∂q_i over the pairs within R, in pair order (baseline).
+        let mut grad = Vec::new();
+        if settings.controller != Controller::TwoLayer {
+            self.grid.pairs_within_by(
+                agents.len(),
+                |i| agents[i].position,
+                settings.sensing_radius,
+                Some(&mut self.vehicle_order),
+                &mut self.pairs,
+            );
+            let (inner2, outer2) = (
+                settings.safety_radius.powi(2),
+                settings.sensing_radius.powi(2),
+            );
+            grad = vec![Vector::<D>::zeros(); agents.len()];
+            for &(i, j) in &self.pairs {
+                let off = agents[i as usize].position - agents[j as usize].position;
+                // Inside r the vehicles have collided (recorded by the metrics); the
+                // paper's formula gives 0 there and so does the baseline.
+                if off.norm_squared() > inner2 {
+                    let g = barrier_gradient(&off, inner2, outer2);
+                    grad[i as usize] += g;
+                    grad[j as usize] -= g;
                 }
-                self.inputs
-                    .par_iter_mut()
-                    .zip(self.accels.par_iter_mut())
-                    .enumerate()
-                    .with_min_len(PER_TASK)
-                    .for_each(|(i, (u, acc))| {
-                        let a = &agents[i];
-                        let c = &classes[class_of[i] as usize];
-                        let (goal, _) = trajectories[i].sample(t);
-                        let law = match settings.controller {
-                            Controller::Baseline { kp, kv } => BaselineLaw::Paper { kp, kv },
-                            Controller::BaselineMatched { kv } => BaselineLaw::SpeedMatched {
-                                kv,
-                                planner_speed: c.planner.planner_speed,
-                                sigma: c.planner.sigma,
-                            },
-                            Controller::TwoLayer => unreachable!("handled above"),
-                        };
-                        *u = baseline_input(
-                            &a.position,
-                            &a.velocity,
-                            &goal,
-                            &grad[i],
-                            &law,
-                            c.accel_bound,
-                        );
-                        let d = disturbance.sample(i, c.disturbance_bound, t, &(a.position - goal));
-                        *acc = *u + d;
-                    });
             }
         }
-        self.metrics
-            .record_inputs(&self.settings, classes, class_of, agents, &self.inputs, t);
+        let grad = &grad;
+        let pending = std::mem::take(&mut self.metrics.pending_after_step);
+        let two_layer = settings.controller == Controller::TwoLayer;
+        let input = |i: usize, a: &Agent<D>, c: &ClassModel| -> (Vector<D>, Vector<D>) {
+            match settings.controller {
+                Controller::TwoLayer => {
+                    let u =
+                        tracker_input(&a.position, &a.velocity, &a.virtual_position, &c.tracker);
+                    let away = a.position - a.virtual_position;
+                    (u, disturbance.sample(i, c.disturbance_bound, t, &away))
+                }
+                Controller::Baseline { .. } | Controller::BaselineMatched { .. } => {
+                    let (goal, _) = trajectories[i].sample(t);
+                    let law = match settings.controller {
+                        Controller::Baseline { kp, kv } => BaselineLaw::Paper { kp, kv },
+                        Controller::BaselineMatched { kv } => BaselineLaw::SpeedMatched {
+                            kv,
+                            planner_speed: c.planner.planner_speed,
+                            sigma: c.planner.sigma,
+                        },
+                        Controller::TwoLayer => unreachable!("handled above"),
+                    };
+                    let u = baseline_input(
+                        &a.position,
+                        &a.velocity,
+                        &goal,
+                        &grad[i],
+                        &law,
+                        c.accel_bound,
+                    );
+                    let away = a.position - goal;
+                    (u, disturbance.sample(i, c.disturbance_bound, t, &away))
+                }
+            }
+        };
+        let accels = chunks_if_stored(&mut self.accels, agents.len());
+        let found: Vec<(Vec<Violation>, Option<usize>)> = self
+            .inputs
+            .par_chunks_mut(PER_TASK)
+            .zip(self.metrics.per_vehicle.par_chunks_mut(PER_TASK))
+            .zip(accels)
+            .enumerate()
+            .map(|(chunk, ((us, ms), mut accs))| {
+                let mut found = Vec::new();
+                let mut bad = None;
+                for (k, (u, m)) in us.iter_mut().zip(ms).enumerate() {
+                    let i = chunk * PER_TASK + k;
+                    let a = &agents[i];
+                    if pending {
+                        m.after_step(settings, a, &trajectories[i], steps);
+                    }
+                    let c = &classes[class_of[i] as usize];
+                    let (ui, d) = input(i, a, c);
+                    *u = ui;
+                    if let Some(accs) = accs.as_deref_mut() {
+                        accs[k] = ui + d;
+                    }
+                    m.record_inputs(i, c, a, u, two_layer, steps, t, &mut found);
+                    if bad.is_none() && !u.iter().all(|x| x.is_finite()) {
+                        bad = Some(i);
+                    }
+                }
+                (found, bad)
+            })
+            .collect();
+        let mut bad = None;
+        for (violations, b) in found {
+            for v in violations {
+                self.metrics.violation(v);
+            }
+            bad = bad.or(b);
+        }
+        bad
     }
 
-    /// Steps 2-3: the planner over one period, island by island.
-    fn advance_planner(&mut self) -> Result<(), String> {
+    /// Steps 2-3 for the islands: the planner over one period, island by island.
+    fn advance_islands(&mut self) -> Result<(), String> {
         let s = &self.settings;
         let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
-        let virtual_positions: Vec<Vector<D>> = self
-            .agents
-            .par_iter()
-            .with_min_len(PER_TASK)
-            .map(|a| a.virtual_position)
-            .collect();
-        self.grid
-            .pairs_within(&virtual_positions, reach, &mut self.pairs);
+        let agents = &self.agents;
+        if !std::mem::take(&mut self.next_pairs_ready) {
+            self.grid.pairs_within_by(
+                agents.len(),
+                |i| agents[i].virtual_position,
+                reach,
+                None,
+                &mut self.pairs,
+            );
+        }
         self.islands.build(self.agents.len(), &self.pairs);
+        if self.islands.is_empty() {
+            return Ok(());
+        }
         let ctx = PlannerContext::new(s, &self.trajectories, &self.class_of, &self.classes);
         let t = self.time;
-        let agents = &self.agents;
         let islands = &self.islands;
         let results: Vec<Result<Advance<D>, Violation>> = (0..islands.len())
             .into_par_iter()
@@ -717,8 +897,10 @@ impl<const D: usize> Simulation<D> {
                 a.virtual_position = adv.positions[x];
                 a.clock = adv.clocks[x];
                 a.substep = adv.substep;
-                self.paused[i as usize] = adv.paused[x];
-                self.planner_speed[i as usize] = adv.speeds[x];
+                if let Some(paused) = self.paused.get_mut(i as usize) {
+                    *paused = adv.paused[x];
+                    self.planner_speed[i as usize] = adv.speeds[x];
+                }
             }
             self.metrics.planner_substeps += u64::from(adv.substeps);
             if let Some((d2, i, j, time)) = adv.closest {
@@ -726,57 +908,124 @@ impl<const D: usize> Simulation<D> {
                     .record_virtual_pair(d2.sqrt(), i as usize, j as usize, time);
             }
         }
-        // Lone agents: no neighbour can reach them this period.
-        let islands = &self.islands;
-        let ctx = PlannerContext::new(s, &self.trajectories, &self.class_of, &self.classes);
-        let substeps: u64 = self
-            .agents
-            .par_iter_mut()
-            .zip(self.paused.par_iter_mut())
-            .zip(self.planner_speed.par_iter_mut())
-            .enumerate()
-            .with_min_len(PER_TASK)
-            .filter(|(i, _)| !islands.is_linked(*i))
-            .map(|(i, ((a, paused), speed))| {
-                *paused = false;
-                let (n, w) = ctx.advance_lone(i, a);
-                *speed = w;
-                u64::from(n)
-            })
-            .sum();
-        self.metrics.planner_substeps += substeps;
         Ok(())
+    }
+
+    /// Step 3 for the agents in no island (no neighbour can reach them this period)
+    /// and step 4 (1) for every vehicle, with u + d held over the period: exact, in
+    /// one pass. Returns the first vehicle whose state is not finite.
+    fn advance_alone_and_move(&mut self) -> (Option<usize>, Moved<D>) {
+        let h = self.settings.control_step;
+        let two_layer = self.settings.controller == Controller::TwoLayer;
+        let islands = &self.islands;
+        let ctx = PlannerContext::new(
+            &self.settings,
+            &self.trajectories,
+            &self.class_of,
+            &self.classes,
+        );
+        let (inputs, accels) = (&self.inputs, &self.accels);
+        let refs = self.verlet.as_ref().map(|v| &v.refs[..]);
+        let n = self.agents.len();
+        // Step 4 for vehicle i, noting the first non-finite state and the boxes.
+        let move_one =
+            |a: &mut Agent<D>, i: usize, bad: &mut Option<usize>, moved: &mut Moved<D>| {
+                let acc = accel_of(inputs, accels, i);
+                a.position += a.velocity * h + acc * (0.5 * h * h);
+                a.velocity += acc * h;
+                let state = [a.position, a.velocity, a.virtual_position];
+                if bad.is_none() && !state.iter().all(|v| v.iter().all(|x| x.is_finite())) {
+                    *bad = Some(i);
+                }
+                include(&mut moved.q, &a.position);
+                include(&mut moved.p, &a.virtual_position);
+                moved.max_error = moved
+                    .max_error
+                    .max((a.position - a.virtual_position).norm_squared());
+                if let Some(refs) = refs {
+                    let shift = (a.position - reference(&refs[i])).norm_squared();
+                    moved.max_shift = moved.max_shift.max(shift);
+                }
+            };
+        let done: Vec<(u64, Option<usize>, Moved<D>)> = self
+            .agents
+            .par_chunks_mut(PER_TASK)
+            .zip(chunks_if_stored(&mut self.paused, n))
+            .zip(chunks_if_stored(&mut self.planner_speed, n))
+            .enumerate()
+            .map(|(chunk, ((agents, mut paused), mut speeds))| {
+                let mut substeps = 0;
+                let mut bad = None;
+                let mut moved = Moved::new();
+                let mut lone = [false; BLOCK];
+                let mut planned = [(0, 0.0); BLOCK];
+                for (b, block) in agents.chunks_mut(BLOCK).enumerate() {
+                    let first = chunk * PER_TASK + b * BLOCK;
+                    if two_layer {
+                        for (k, l) in lone.iter_mut().enumerate() {
+                            *l = k < block.len() && !islands.is_linked(first + k);
+                        }
+                        ctx.advance_lone_block(first, block, &lone, &mut planned);
+                    }
+                    for (k, a) in block.iter_mut().enumerate() {
+                        let (i, at) = (first + k, b * BLOCK + k);
+                        if two_layer && lone[k] {
+                            let (n, w) = planned[k];
+                            if let (Some(paused), Some(speeds)) =
+                                (paused.as_deref_mut(), speeds.as_deref_mut())
+                            {
+                                paused[at] = false;
+                                speeds[at] = w;
+                            }
+                            substeps += u64::from(n);
+                        }
+                        move_one(a, i, &mut bad, &mut moved);
+                    }
+                }
+                (substeps, bad, moved)
+            })
+            .collect();
+        let mut bad = None;
+        let mut moved = Moved::new();
+        for (substeps, b, m) in &done {
+            self.metrics.planner_substeps += substeps;
+            bad = bad.or(*b);
+            moved = moved.merge(m);
+        }
+        // The largest squares above; √ is monotone, so these are the largest norms.
+        moved.max_error = moved.max_error.sqrt();
+        moved.max_shift = moved.max_shift.sqrt();
+        (bad, moved)
     }
 
     /// Vehicle pairs within R: the least distance and collisions; and, at t = 0, the
     /// virtual pairs within R_p (later, the islands record them at every substep).
-    fn record_vehicle_pairs(&mut self) {
+    fn record_vehicle_pairs(&mut self, moved: Option<&Moved<D>>) {
         let cutoff = self
             .settings
             .sensing_radius
             .max(self.settings.safety_radius);
-        let positions: Vec<Vector<D>> = self
-            .agents
-            .par_iter()
-            .with_min_len(PER_TASK)
-            .map(|a| a.position)
-            .collect();
+        if let Some(moved) = moved {
+            if self.record_vehicle_pairs_finding_virtual(moved, cutoff) {
+                return;
+            }
+        }
         let mut pairs = std::mem::take(&mut self.pairs);
-        self.vehicle_grid
-            .pairs_within(&positions, cutoff, &mut pairs);
+        let agents = &self.agents;
+        self.grid.pairs_within_by(
+            agents.len(),
+            |i| agents[i].position,
+            cutoff,
+            Some(&mut self.vehicle_order),
+            &mut pairs,
+        );
         let h = if self.steps == 0 {
             0.0
         } else {
             self.settings.control_step
         };
         for &(i, j) in &pairs {
-            let (a, b) = (&self.agents[i as usize], &self.agents[j as usize]);
-            let (d, back) = closest_in_period(
-                &(a.position - b.position),
-                &(a.velocity - b.velocity),
-                &(self.accels[i as usize] - self.accels[j as usize]),
-                h,
-            );
+            let (d, back) = self.closest_in_period(i as usize, j as usize, h);
             self.metrics.record_vehicle_pair(
                 &self.settings,
                 d,
@@ -786,20 +1035,179 @@ impl<const D: usize> Simulation<D> {
             );
         }
         if self.settings.controller == Controller::TwoLayer && self.steps == 0 {
-            let virtual_positions: Vec<Vector<D>> =
-                self.agents.iter().map(|a| a.virtual_position).collect();
-            self.grid.pairs_within(
-                &virtual_positions,
+            self.grid.pairs_within_by(
+                agents.len(),
+                |i| agents[i].virtual_position,
                 self.settings.virtual_sensing_radius,
+                None,
                 &mut pairs,
             );
             for &(i, j) in &pairs {
-                let d = (virtual_positions[i as usize] - virtual_positions[j as usize]).norm();
+                let d = (agents[i as usize].virtual_position - agents[j as usize].virtual_position)
+                    .norm();
                 self.metrics
                     .record_virtual_pair(d, i as usize, j as usize, self.time);
             }
         }
         self.pairs = pairs;
+    }
+
+    /// The closest approach of vehicles `i` and `j` in the period of length `h` that
+    /// just ended: see [`closest_in_period`].
+    fn closest_in_period(&self, i: usize, j: usize, h: Real) -> (Real, Real) {
+        let (a, b) = (&self.agents[i], &self.agents[j]);
+        closest_in_period(
+            &(a.position - b.position),
+            &(a.velocity - b.velocity),
+            &(self.accel(i) - self.accel(j)),
+            h,
+        )
+    }
+
+    /// [`Self::record_vehicle_pairs`], also finding the virtual pairs the next period
+    /// needs (two-layer): a vehicle is within `e` of its virtual agent, so virtual
+    /// pairs within the planner's reach are vehicle pairs within `reach + 2 e_max`,
+    /// below `cutoff` while the tracking errors are small. Returns `false` (and does
+    /// nothing) where that does not apply.
+    fn record_vehicle_pairs_finding_virtual(&mut self, moved: &Moved<D>, cutoff: Real) -> bool {
+        let s = &self.settings;
+        if s.controller != Controller::TwoLayer || !self.shared_search {
+            return false;
+        }
+        let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
+        // The rounding of the norms, at these coordinates, is far below this margin
+        // of the triangle inequalities used here and in the Verlet list.
+        let scale = moved
+            .q
+            .0
+            .iter()
+            .chain(&moved.q.1)
+            .chain(&moved.p.0)
+            .chain(&moved.p.1);
+        let slack = 64.0 * Real::EPSILON * scale.fold(0.0, |m: Real, x| m.max(x.abs()));
+        if reach + 2.0 * moved.max_error + slack > 0.95 * cutoff {
+            return false;
+        }
+        let Some(frame) = Frame::new(&moved.p, reach) else {
+            return false;
+        };
+        self.record_vehicle_pairs_from_verlet(moved, cutoff, reach, slack, &frame)
+    }
+
+    /// [`Self::record_vehicle_pairs_finding_virtual`] from the Verlet list (made
+    /// anew when a vehicle has moved too far from its reference): the vehicle pairs,
+    /// and so the virtual pairs, are among its candidates. The virtual pairs are put in
+    /// the order of their own search (`virtual_frame`); of the vehicle pairs, those
+    /// that change the metrics (the least distance, collisions) are put in the
+    /// order of the vehicles' search, and recorded in it. Returns `false` (and does
+    /// nothing) where that does not apply.
+    fn record_vehicle_pairs_from_verlet(
+        &mut self,
+        moved: &Moved<D>,
+        cutoff: Real,
+        reach: Real,
+        slack: Real,
+        virtual_frame: &Frame<D>,
+    ) -> bool {
+        let Some(vehicle_frame) = Frame::new(&moved.q, cutoff) else {
+            return false;
+        };
+        // References in f32 must be finite.
+        if moved.q.0.iter().chain(&moved.q.1).any(|x| x.abs() > 1e30) {
+            self.verlet = None;
+            return false;
+        }
+        let agents = &self.agents;
+        let n = agents.len();
+        let valid = self
+            .verlet
+            .as_ref()
+            .is_some_and(|v| 2.0 * moved.max_shift + slack <= v.skin);
+        if !valid {
+            let mut v = self.verlet.take().unwrap_or(Verlet {
+                refs: Vec::new(),
+                candidates: Vec::new(),
+                skin: 0.25 * cutoff,
+            });
+            v.refs.clear();
+            v.refs.reserve_exact(n);
+            v.refs.extend(
+                agents
+                    .iter()
+                    .map(|a| std::array::from_fn(|k| a.position[k] as f32)),
+            );
+            let shift = agents
+                .iter()
+                .zip(&v.refs)
+                .map(|(a, r)| (a.position - reference(r)).norm_squared())
+                .fold(0.0, Real::max)
+                .sqrt();
+            if 2.0 * shift + slack > v.skin {
+                return false;
+            }
+            let refs = &v.refs;
+            // Rare: with the virtual agents' sorted order (close to the vehicles').
+            self.grid.pairs_within_by(
+                n,
+                |i| reference(&refs[i]),
+                cutoff + v.skin,
+                None,
+                &mut v.candidates,
+            );
+            self.verlet = Some(v);
+        }
+        let candidates = &self.verlet.as_ref().expect("made above").candidates;
+        let (cutoff2, reach2) = (cutoff * cutoff, reach * reach);
+        self.pairs.clear();
+        self.pairs
+            .extend(candidates.iter().copied().filter(|&(i, j)| {
+                (agents[i as usize].virtual_position - agents[j as usize].virtual_position)
+                    .norm_squared()
+                    < reach2
+            }));
+        self.pairs.sort_by_cached_key(|&(i, j)| {
+            virtual_frame.pair_rank(
+                (i, &agents[i as usize].virtual_position),
+                (j, &agents[j as usize].virtual_position),
+            )
+        });
+        self.next_pairs_ready = true;
+        let h = self.settings.control_step;
+        let mut met: Vec<(Real, Real, u32, u32)> = candidates
+            .iter()
+            .filter(|&&(i, j)| {
+                (agents[i as usize].position - agents[j as usize].position).norm_squared() < cutoff2
+            })
+            .map(|&(i, j)| {
+                let (d, back) = self.closest_in_period(i as usize, j as usize, h);
+                (d, back, i, j)
+            })
+            .collect();
+        // In the search's order, a pair changes the least distance only if it is the
+        // first at the least of this period (and that beats the least so far).
+        let least = met.iter().map(|m| m.0).fold(Real::INFINITY, Real::min);
+        let record = self
+            .metrics
+            .min_vehicle_distance()
+            .is_none_or(|m| least < m);
+        let r = self.settings.safety_radius;
+        met.retain(|m| (record && m.0 == least) || m.0 <= r);
+        met.sort_by_cached_key(|m| {
+            vehicle_frame.pair_rank(
+                (m.2, &agents[m.2 as usize].position),
+                (m.3, &agents[m.3 as usize].position),
+            )
+        });
+        for (d, back, i, j) in met {
+            self.metrics.record_vehicle_pair(
+                &self.settings,
+                d,
+                i as usize,
+                j as usize,
+                self.time - back,
+            );
+        }
+        true
     }
 
     /// Assumption IV.2 can stop a team for good: every moving trajectory's clock
@@ -837,6 +1245,26 @@ impl<const D: usize> Simulation<D> {
             self.stall_since = None;
         }
         Ok(())
+    }
+}
+
+/// The acceleration `u + d` of vehicle `i`: stored in `accels`, unless there is no
+/// disturbance (`accels` empty), where it is `u + 0` (computed as the input pass
+/// would, so that even the signs of zeros agree).
+fn accel_of<const D: usize>(inputs: &[Vector<D>], accels: &[Vector<D>], i: usize) -> Vector<D> {
+    match accels.get(i) {
+        Some(acc) => *acc,
+        None => inputs[i] + Vector::<D>::zeros(),
+    }
+}
+
+/// `v` in chunks of [`PER_TASK`], or as many `None`s as `n` agents make chunks if it
+/// is not stored (empty).
+fn chunks_if_stored<T: Send>(v: &mut [T], n: usize) -> Vec<Option<&mut [T]>> {
+    if v.is_empty() {
+        (0..n.div_ceil(PER_TASK)).map(|_| None).collect()
+    } else {
+        v.chunks_mut(PER_TASK).map(Some).collect()
     }
 }
 
@@ -879,6 +1307,74 @@ impl<const D: usize> Agent<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Twelve vehicles on a circle swapping with their antipodes, with r_p far
+    /// below r (settings no scenario would pass), so that they collide, in
+    /// symmetric (tied) pairs, while their virtual agents interact.
+    fn colliding_swap(shared_search: bool) -> RunReport {
+        let (mu, delta) = (25.0, 1.0);
+        let class = ClassModel {
+            name: "q".to_owned(),
+            accel_bound: mu,
+            disturbance_bound: delta,
+            tracker: TrackerGains::new(8.0, 40.0, mu, delta),
+            planner: PlannerGains {
+                planner_speed: 0.5,
+                sigma: 1.0,
+                gamma: 0.05,
+            },
+            epsilon: 0.1,
+        };
+        let settings = Settings {
+            duration: 16.0,
+            control_step: 1e-3,
+            planner_tolerance: 1e-7,
+            pause_clocks: true,
+            controller: Controller::TwoLayer,
+            safety_radius: 1.0,
+            sensing_radius: 2.0,
+            virtual_safety_radius: 0.3,
+            virtual_sensing_radius: 0.9,
+            arrival_tolerance: 0.05,
+            stall_window: 5.0,
+            stall_distance: 0.01,
+        };
+        let vehicles = (0..12)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as Real / 12.0;
+                let at = |a: Real| Vector::<2>::new(3.0 * a.cos(), 3.0 * a.sin());
+                VehicleInit {
+                    class: 0,
+                    start: at(a),
+                    velocity: Vector::<2>::zeros(),
+                    trajectory: Trajectory::Goal(at(a + std::f64::consts::PI)),
+                }
+            })
+            .collect();
+        let mut sim = Simulation::new(settings, vec![class], vehicles, Disturbance::None);
+        sim.shared_search = shared_search;
+        sim.run(&mut NoObserver)
+    }
+
+    #[test]
+    fn the_shared_pair_search_gives_the_separate_searches_results() {
+        let shared = colliding_swap(true);
+        assert!(
+            shared
+                .violations
+                .iter()
+                .filter(|v| matches!(v, Violation::Collision { .. }))
+                .count()
+                > 2,
+            "{:?}",
+            shared.violations
+        );
+        assert!(shared.min_virtual_distance.is_some());
+        assert_eq!(
+            format!("{shared:?}"),
+            format!("{:?}", colliding_swap(false))
+        );
+    }
 
     #[test]
     fn the_closest_approach_inside_a_period_is_found() {

@@ -16,59 +16,87 @@ pub type Pair = (u32, u32);
 /// Reusable buffers of the grid search.
 #[derive(Debug, Default, Clone)]
 pub struct NeighbourGrid {
-    keyed: Vec<(u64, u32)>,
-    runs: Vec<(u64, u32, u32)>,
+    scratch: GridScratch,
     /// The previous call's sorted order: points move little between calls, so keying
-    /// them in this order leaves an almost sorted array, which the adaptive sort
-    /// finishes in about linear time.
+    /// them in this order leaves an almost sorted array, which is finished in about
+    /// linear time.
     order: Vec<u32>,
 }
 
-/// Runs of occupied cells handled per parallel task.
+/// The buffers of one search that need not survive it: shared by searches of
+/// different point sets one after the other (each keeps its own `order`).
+#[derive(Debug, Default, Clone)]
+struct GridScratch {
+    /// (cell key, point), sorted.
+    keyed: Vec<(u64, u32)>,
+    /// Where each occupied cell (run of equal keys) starts in `keyed`, ascending,
+    /// and the end.
+    run_starts: Vec<u32>,
+    /// Pairs found per parallel task, concatenated in task order.
+    chunks: Vec<Vec<Pair>>,
+}
+
+/// Occupied cells handled per parallel task.
 const RUNS_PER_TASK: usize = 2048;
+/// Points keyed per parallel task.
+const POINTS_PER_TASK: usize = 8192;
+/// The key of a non-finite point: larger than any cell's (a cell key is below the
+/// product of the grid's dimensions, which fits a u64), so such points sort last.
+const NO_CELL: u64 = u64::MAX;
 
-impl NeighbourGrid {
-    /// An empty grid.
-    pub fn new() -> Self {
-        Self::default()
+/// The bounding box of the finite points among `point(0..n)`: `(lo, hi)`, with
+/// `lo[0] > hi[0]` if there is none.
+pub(crate) fn bounds<const D: usize>(
+    n: usize,
+    point: impl Fn(usize) -> Vector<D>,
+) -> ([Real; D], [Real; D]) {
+    let mut b = ([Real::INFINITY; D], [Real::NEG_INFINITY; D]);
+    for i in 0..n {
+        include(&mut b, &point(i));
     }
+    b
+}
 
-    /// Fills `out` with every pair `(i, j)`, `i < j`, with `‖x_i − x_j‖ < radius`.
-    ///
-    /// Cells are keyed linearly (`key = Σ c_k · stride_k`, with a one-cell border so
-    /// that no neighbour of an occupied cell wraps around), so the key of a
-    /// neighbouring cell is the key plus a constant per offset, and the occupied
-    /// cells' neighbours are found by one merge-like sweep per offset over the sorted
-    /// keys: O(N log N) for the sort, O(N) after it. Non-finite positions are never
-    /// paired (the caller reports them).
-    pub fn pairs_within<const D: usize>(
-        &mut self,
-        points: &[Vector<D>],
-        radius: Real,
-        out: &mut Vec<Pair>,
-    ) {
-        out.clear();
-        if points.len() < 2 || radius.is_nan() || radius <= 0.0 {
-            return;
+/// Grows the box `b` to hold `p`, if `p` is finite.
+pub(crate) fn include<const D: usize>(b: &mut ([Real; D], [Real; D]), p: &Vector<D>) {
+    if p.iter().all(|x| x.is_finite()) {
+        for k in 0..D {
+            b.0[k] = b.0[k].min(p[k]);
+            b.1[k] = b.1[k].max(p[k]);
         }
-        let finite = |p: &Vector<D>| p.iter().all(|x| x.is_finite());
-        let mut lo = [Real::INFINITY; D];
-        let mut hi = [Real::NEG_INFINITY; D];
-        for p in points.iter().filter(|p| finite(p)) {
-            for k in 0..D {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
+    }
+}
+
+/// The grid laid over a bounding box for a radius: cells of width ≥ radius, keyed
+/// linearly (`key = Σ c_k · stride_k`, with a one-cell border so that no neighbour
+/// of an occupied cell wraps around).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Frame<const D: usize> {
+    lo: [Real; D],
+    inv: Real,
+    dims: [u64; 3],
+    strides: [i64; 3],
+}
+
+/// What a search can do on a bounding box.
+enum Layout<const D: usize> {
+    /// No finite point.
+    Empty,
+    /// Coordinates near ±f64::MAX: no grid spans them.
+    BruteForce,
+    Grid(Frame<D>),
+}
+
+impl<const D: usize> Frame<D> {
+    fn layout(b: &([Real; D], [Real; D]), radius: Real) -> Layout<D> {
+        let (lo, hi) = b;
         if lo[0] > hi[0] {
-            return;
+            return Layout::Empty;
+        }
+        if (0..D).any(|k| !(hi[k] - lo[k]).is_finite()) {
+            return Layout::BruteForce;
         }
         // Cells of width ≥ radius; widen them if the grid would not fit a u64 key.
-        if (0..D).any(|k| !(hi[k] - lo[k]).is_finite()) {
-            // Coordinates near ±f64::MAX: no grid spans them; pair by brute force.
-            out.extend(pairs_within_brute_force(points, radius));
-            return;
-        }
         let mut cell = radius;
         let dims = loop {
             let mut dims = [1u64; 3];
@@ -91,116 +119,338 @@ impl NeighbourGrid {
             strides[k] = stride as i64;
             stride = stride.saturating_mul(dims[k]);
         }
-        let inv = 1.0 / cell;
-        let key_of = |p: &Vector<D>| {
-            let mut key = 0u64;
-            for k in 0..D {
-                let c = (((p[k] - lo[k]) * inv).floor() as u64)
-                    .saturating_add(1)
-                    .min(dims[k] - 2);
-                key += c * strides[k] as u64;
-            }
-            key
-        };
-        if self.order.len() != points.len() {
-            self.order.clear();
-            self.order.extend(0..points.len() as u32);
+        Layout::Grid(Self {
+            lo: *lo,
+            inv: 1.0 / cell,
+            dims,
+            strides,
+        })
+    }
+
+    /// The grid for `radius` over the box `b`, if a grid spans it.
+    pub(crate) fn new(b: &([Real; D], [Real; D]), radius: Real) -> Option<Self> {
+        match Self::layout(b, radius) {
+            Layout::Grid(f) => Some(f),
+            Layout::Empty | Layout::BruteForce => None,
         }
-        self.keyed.clear();
-        self.keyed.extend(
-            self.order
-                .iter()
-                .map(|&i| (i, &points[i as usize]))
-                .filter(|(_, p)| finite(p))
-                .map(|(i, p)| (key_of(p), i)),
-        );
-        // (key, index) pairs are distinct, so any correct sort gives the same order.
-        if self.keyed.len() > 4 * RUNS_PER_TASK {
-            self.keyed.par_sort();
+    }
+
+    /// The key of the cell of `p` ([`NO_CELL`] if `p` is not finite).
+    fn key(&self, p: &Vector<D>) -> u64 {
+        if !p.iter().all(|x| x.is_finite()) {
+            return NO_CELL;
+        }
+        let mut key = 0u64;
+        for k in 0..D {
+            let c = (((p[k] - self.lo[k]) * self.inv).floor() as u64)
+                .saturating_add(1)
+                .min(self.dims[k] - 2);
+            key += c * self.strides[k] as u64;
+        }
+        key
+    }
+
+    /// The linear key step of an offset in cells.
+    fn delta(&self, off: &[i64; 3]) -> u64 {
+        (0..D).map(|k| off[k] * self.strides[k]).sum::<i64>() as u64
+    }
+
+    /// Where the search of this grid (see [`NeighbourGrid::pairs_within`]) lists the
+    /// pair of points `i` at `pi` and `j` at `pj`, if they are within the radius:
+    /// pairs sort in the search's order by this key.
+    pub(crate) fn pair_rank(
+        &self,
+        (i, pi): (u32, &Vector<D>),
+        (j, pj): (u32, &Vector<D>),
+    ) -> (u64, usize, u32, u32) {
+        let (ki, kj) = (self.key(pi), self.key(pj));
+        if ki == kj {
+            return (ki, 0, i.min(j), i.max(j));
+        }
+        // Listed from the cell with the smaller key, the other being a half offset.
+        let ((ka, a), (kb, b)) = if ki < kj {
+            ((ki, i), (kj, j))
         } else {
-            self.keyed.sort();
+            ((kj, j), (ki, i))
+        };
+        let section = half_offsets(D)
+            .iter()
+            .position(|off| self.delta(off) == kb - ka)
+            .map_or(usize::MAX, |o| o + 1);
+        (ka, section, a, b)
+    }
+}
+
+impl NeighbourGrid {
+    /// An empty grid.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Fills `out` with every pair `(i, j)`, `i < j`, with `‖x_i − x_j‖ < radius`.
+    ///
+    /// The occupied cells are found by sorting the points' cell keys. The key of a
+    /// neighbouring cell is the key plus a constant per offset, and the offsets form
+    /// rows along the last axis (stride 1), so the occupied cells' neighbours are
+    /// found by one merge-like sweep per row over the sorted keys: O(N log N) for
+    /// the sort at worst, O(N) after it. Each cell lists its own pairs, then those
+    /// with each later neighbouring cell in turn. Non-finite positions are never
+    /// paired (the caller reports them).
+    pub fn pairs_within<const D: usize>(
+        &mut self,
+        points: &[Vector<D>],
+        radius: Real,
+        out: &mut Vec<Pair>,
+    ) {
+        self.pairs_within_by(points.len(), |i| points[i], radius, None, out);
+    }
+
+    /// [`Self::pairs_within`] on the points `point(0..n)`, with this grid's buffers
+    /// and the sorted order `order` of a (possibly different) point set.
+    pub(crate) fn pairs_within_by<const D: usize>(
+        &mut self,
+        n: usize,
+        point: impl Fn(usize) -> Vector<D> + Sync,
+        radius: Real,
+        order: Option<&mut Vec<u32>>,
+        out: &mut Vec<Pair>,
+    ) {
+        out.clear();
+        if n < 2 || radius.is_nan() || radius <= 0.0 {
+            return;
         }
-        if self.keyed.len() == points.len() {
-            self.order.clear();
-            self.order.extend(self.keyed.iter().map(|&(_, i)| i));
+        let b = bounds(n, &point);
+        let frame = match Frame::layout(&b, radius) {
+            Layout::Empty => return,
+            Layout::BruteForce => {
+                let points: Vec<Vector<D>> = (0..n).map(&point).collect();
+                out.extend(pairs_within_brute_force(&points, radius));
+                return;
+            }
+            Layout::Grid(f) => f,
+        };
+        let order = order.unwrap_or(&mut self.order);
+        let r2 = radius * radius;
+        let close = |i: u32, j: u32| (point(i as usize) - point(j as usize)).norm_squared() < r2;
+        self.scratch.sort(n, &point, &frame, order);
+        self.scratch.search(&frame, close, out);
+    }
+}
+
+impl GridScratch {
+    /// Sorts the points into their cells: `keyed` by (key, index) and the runs of
+    /// equal keys. Keys them in `order` (the last sorted order, updated).
+    fn sort<const D: usize>(
+        &mut self,
+        n: usize,
+        point: &(impl Fn(usize) -> Vector<D> + Sync),
+        frame: &Frame<D>,
+        order: &mut Vec<u32>,
+    ) {
+        if order.len() != n {
+            order.clear();
+            order.extend(0..n as u32);
         }
-        self.runs.clear();
-        let mut start = 0;
-        for k in 1..=self.keyed.len() {
-            if k == self.keyed.len() || self.keyed[k].0 != self.keyed[start].0 {
-                self.runs
-                    .push((self.keyed[start].0, start as u32, k as u32));
-                start = k;
+        let keyed = &mut self.keyed;
+        keyed.clear();
+        keyed.resize(n, (0, 0));
+        keyed
+            .par_chunks_mut(POINTS_PER_TASK)
+            .zip(order.par_chunks(POINTS_PER_TASK))
+            .for_each(|(keyed, order)| {
+                for (slot, &i) in keyed.iter_mut().zip(order) {
+                    *slot = (frame.key(&point(i as usize)), i);
+                }
+            });
+        // (key, index) pairs are distinct, so any correct sort gives the same order.
+        sort_almost_sorted(keyed);
+        let finite_count = keyed.partition_point(|&(key, _)| key != NO_CELL);
+        if finite_count == n {
+            order.clear();
+            order.extend(keyed.iter().map(|&(_, i)| i));
+        }
+        keyed.truncate(finite_count);
+        let run_starts = &mut self.run_starts;
+        run_starts.clear();
+        // At most one run a point: an exact, not doubling, capacity.
+        run_starts.reserve_exact(keyed.len() + 1);
+        let mut previous = NO_CELL;
+        for (k, &(key, _)) in keyed.iter().enumerate() {
+            if key != previous {
+                run_starts.push(k as u32);
+                previous = key;
             }
         }
-        let deltas: Vec<u64> = half_offsets(D)
-            .iter()
-            .map(|off| (0..D).map(|k| off[k] * strides[k]).sum::<i64>() as u64)
-            .collect();
-        let r2 = radius * radius;
-        let (keyed, runs) = (&self.keyed, &self.runs);
-        let close = |i: u32, j: u32| (points[i as usize] - points[j as usize]).norm_squared() < r2;
-        let chunks: Vec<Vec<Pair>> = runs
-            .par_chunks(RUNS_PER_TASK)
-            .map(|chunk| {
-                let mut local = Vec::new();
-                // One cursor per offset into `runs`, advanced monotonically.
-                let mut cursors: Vec<usize> = deltas
-                    .iter()
-                    .map(|&d| runs.partition_point(|r| r.0 < chunk[0].0 + d))
-                    .collect();
-                for &(key, a0, a1) in chunk {
-                    let members = &keyed[a0 as usize..a1 as usize];
-                    for (x, &(_, i)) in members.iter().enumerate() {
-                        for &(_, j) in &members[x + 1..] {
-                            if close(i, j) {
-                                local.push((i.min(j), i.max(j)));
-                            }
-                        }
+        run_starts.push(keyed.len() as u32);
+    }
+
+    /// Every pair of points in the same or neighbouring cells for which `test(i, j)`
+    /// holds, each once, in the search's order: per cell, its own pairs, then those
+    /// with each half offset in [`half_offsets`] order, members by index.
+    fn search<const D: usize>(
+        &mut self,
+        frame: &Frame<D>,
+        test: impl Fn(u32, u32) -> bool + Sync,
+        out: &mut Vec<Pair>,
+    ) {
+        // The half offsets in order: a row is three cells consecutive along the last
+        // axis (stride 1), found by one cursor at its first cell. Row 0 is the
+        // cell's own row, where the one half offset is the next cell.
+        let offsets = half_offsets(D);
+        let mut row_bases: Vec<u64> = vec![0];
+        // (row, position in the row) per offset; in the own row, the position is
+        // the key step itself.
+        let mut plan: Vec<(usize, usize)> = Vec::with_capacity(offsets.len());
+        for off in &offsets {
+            let last = off[D - 1];
+            let delta = frame.delta(off);
+            if off[..D - 1].iter().all(|&x| x == 0) {
+                plan.push((0, last as usize));
+                continue;
+            }
+            let base = delta.wrapping_sub((last + 1) as u64);
+            let row = match row_bases[1..].iter().position(|&b| b == base) {
+                Some(r) => r + 1,
+                None => {
+                    row_bases.push(base);
+                    row_bases.len() - 1
+                }
+            };
+            plan.push((row, (last + 1) as usize));
+        }
+        const SPAN: u64 = 2; // a row's last cell, from its first
+        let (keyed, run_starts) = (&self.keyed, &self.run_starts);
+        let runs = run_starts.len() - 1;
+        let run_key = |r: usize| keyed[run_starts[r] as usize].0;
+        let members_of = |r: usize| &keyed[run_starts[r] as usize..run_starts[r + 1] as usize];
+        let tasks = runs.div_ceil(RUNS_PER_TASK);
+        let chunks = &mut self.chunks;
+        chunks.resize_with(tasks, Default::default);
+        chunks.par_iter_mut().enumerate().for_each(|(task, local)| {
+            local.clear();
+            let mut emit = |i: u32, j: u32| {
+                if test(i, j) {
+                    local.push((i.min(j), i.max(j)));
+                }
+            };
+            let first = task * RUNS_PER_TASK;
+            let last = (first + RUNS_PER_TASK).min(runs);
+            // One cursor per row (but the own one) into the runs, advanced
+            // monotonically: the first run at or after the row's first cell.
+            let mut cursors: Vec<usize> = row_bases
+                .iter()
+                .map(|&b| {
+                    let target = run_key(first).wrapping_add(b);
+                    run_starts[..runs].partition_point(|&st| keyed[st as usize].0 < target)
+                })
+                .collect();
+            // The occupied cells of each row, by position (NONE if empty).
+            const NONE: usize = usize::MAX;
+            let mut found = vec![[NONE; 3]; row_bases.len()];
+            for a in first..last {
+                let key = run_key(a);
+                let members = members_of(a);
+                for (x, &(_, i)) in members.iter().enumerate() {
+                    for &(_, j) in &members[x + 1..] {
+                        emit(i, j);
                     }
-                    for (cursor, &delta) in cursors.iter_mut().zip(&deltas) {
-                        let target = key + delta;
-                        while *cursor < runs.len() && runs[*cursor].0 < target {
-                            *cursor += 1;
-                        }
-                        if *cursor == runs.len() || runs[*cursor].0 != target {
-                            continue;
-                        }
-                        let (_, b0, b1) = runs[*cursor];
-                        for &(_, i) in members {
-                            for &(_, j) in &keyed[b0 as usize..b1 as usize] {
-                                if close(i, j) {
-                                    local.push((i.min(j), i.max(j)));
-                                }
-                            }
+                }
+                let mut any = a + 1 < runs && run_key(a + 1) == key.wrapping_add(1);
+                for (c, &base) in cursors.iter_mut().zip(&row_bases).skip(1) {
+                    let target = key.wrapping_add(base);
+                    while *c < runs && run_key(*c) < target {
+                        *c += 1;
+                    }
+                    any |= *c < runs && run_key(*c) <= target.saturating_add(SPAN);
+                }
+                if !any {
+                    continue;
+                }
+                for (r, row) in found.iter_mut().enumerate() {
+                    *row = [NONE; 3];
+                    let (start, mut b) = if r == 0 {
+                        (key, a + 1)
+                    } else {
+                        (key.wrapping_add(row_bases[r]), cursors[r])
+                    };
+                    while b < runs && run_key(b) - start <= SPAN {
+                        row[(run_key(b) - start) as usize] = b;
+                        b += 1;
+                    }
+                }
+                for &(row, at) in &plan {
+                    let b = found[row][at];
+                    if b == NONE {
+                        continue;
+                    }
+                    for &(_, i) in members {
+                        for &(_, j) in members_of(b) {
+                            emit(i, j);
                         }
                     }
                 }
-                local
-            })
-            .collect();
-        for c in chunks {
-            out.extend_from_slice(&c);
+            }
+        });
+        let total = chunks.iter().map(Vec::len).sum();
+        out.reserve(total);
+        for c in chunks.iter() {
+            out.extend_from_slice(c);
         }
     }
 }
 
-/// The offsets in {−1, 0, 1}^D whose first non-zero entry is +1.
-fn half_offsets(d: usize) -> Vec<[i64; 3]> {
+/// Sorts `v`, fast when it is almost sorted (points move little between calls): an
+/// insertion sort, abandoned for a quicksort once it has moved more than a few
+/// elements per entry. Any correct sort gives the same result on distinct entries.
+fn sort_almost_sorted(v: &mut [(u64, u32)]) {
+    let budget = 4 * v.len() + 64;
+    let mut moved = 0usize;
+    for k in 1..v.len() {
+        if v[k] >= v[k - 1] {
+            continue;
+        }
+        let x = v[k];
+        let mut j = k;
+        while j > 0 && v[j - 1] > x {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+        moved += k - j;
+        if moved > budget {
+            // Unstable (in place, no buffer): the entries are distinct.
+            if v.len() > 4 * RUNS_PER_TASK {
+                v.par_sort_unstable();
+            } else {
+                v.sort_unstable();
+            }
+            return;
+        }
+    }
+}
+
+/// The offsets in {−m, …, m}^D whose first non-zero entry is positive, in the
+/// order of their codes (the first axis varying fastest).
+fn half_offsets_within(d: usize, m: i64) -> Vec<[i64; 3]> {
+    let side = (2 * m + 1) as usize;
     let mut out = Vec::new();
-    let total = 3usize.pow(d as u32);
-    for code in 0..total {
+    for code in 0..side.pow(d as u32) {
         let mut off = [0i64; 3];
         let mut c = code;
         for o in off.iter_mut().take(d) {
-            *o = (c % 3) as i64 - 1;
-            c /= 3;
+            *o = (c % side) as i64 - m;
+            c /= side;
         }
-        if off[..d].iter().find(|&&x| x != 0) == Some(&1) {
+        if off[..d].iter().find(|&&x| x != 0).is_some_and(|&x| x > 0) {
             out.push(off);
         }
     }
     out
+}
+
+/// The offsets in {−1, 0, 1}^D whose first non-zero entry is +1.
+fn half_offsets(d: usize) -> Vec<[i64; 3]> {
+    half_offsets_within(d, 1)
 }
 
 /// The reference: every pair within `radius` by brute force, in (i, j) order.
@@ -226,7 +476,104 @@ mod tests {
         v
     }
 
+    /// The search's order, written plainly: cells by key, and in each cell its own
+    /// pairs, then the pairs with each half offset's cell in `half_offsets` order,
+    /// members by index. The simulation's sums run in this order.
+    fn reference_order<const D: usize>(points: &[Vector<D>], radius: Real) -> Vec<Pair> {
+        let mut lo = [Real::INFINITY; D];
+        let mut hi = [Real::NEG_INFINITY; D];
+        for p in points {
+            for k in 0..D {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let mut dims = [1u64; 3];
+        let mut strides = [0u64; 3];
+        let mut stride = 1;
+        for k in (0..D).rev() {
+            dims[k] = ((hi[k] - lo[k]) / radius).floor() as u64 + 3;
+            strides[k] = stride;
+            stride *= dims[k];
+        }
+        let key = |p: &Vector<D>| {
+            (0..D)
+                .map(|k| {
+                    (((p[k] - lo[k]) * (1.0 / radius)).floor() as u64 + 1).min(dims[k] - 2)
+                        * strides[k]
+                })
+                .sum::<u64>()
+        };
+        let mut keyed: Vec<(u64, u32)> = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (key(p), i as u32))
+            .collect();
+        keyed.sort();
+        let cell = |k: u64| keyed.iter().filter(move |e| e.0 == k).map(|e| e.1);
+        let mut keys: Vec<u64> = keyed.iter().map(|e| e.0).collect();
+        keys.dedup();
+        let close = |i: u32, j: u32| {
+            (points[i as usize] - points[j as usize]).norm_squared() < radius * radius
+        };
+        let mut out = Vec::new();
+        for &k in &keys {
+            let members: Vec<u32> = cell(k).collect();
+            for (x, &i) in members.iter().enumerate() {
+                for &j in &members[x + 1..] {
+                    if close(i, j) {
+                        out.push((i.min(j), i.max(j)));
+                    }
+                }
+            }
+            for off in half_offsets(D) {
+                let delta: i64 = (0..D).map(|d| off[d] * strides[d] as i64).sum();
+                for &i in &members {
+                    for j in cell(k + delta as u64) {
+                        if close(i, j) {
+                            out.push((i.min(j), i.max(j)));
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
     proptest! {
+        #[test]
+        fn the_grid_keeps_the_reference_order(
+            pts in proptest::collection::vec((-8.0f64..8.0, -8.0f64..8.0, -2.0f64..2.0), 0..200),
+            radius in 0.3f64..3.0,
+        ) {
+            let p2: Vec<Vector<2>> = pts.iter().map(|&(x, y, _)| Vector::<2>::new(x, y)).collect();
+            let p3: Vec<Vector<3>> = pts.iter().map(|&(x, y, z)| Vector::<3>::new(x, y, z)).collect();
+            let mut grid = NeighbourGrid::new();
+            let mut out = Vec::new();
+            grid.pairs_within(&p2, radius, &mut out);
+            prop_assert_eq!(&out, &reference_order(&p2, radius));
+            // Again, from the previous call's order.
+            grid.pairs_within(&p2, radius, &mut out);
+            prop_assert_eq!(&out, &reference_order(&p2, radius));
+            NeighbourGrid::new().pairs_within(&p3, radius, &mut out);
+            prop_assert_eq!(&out, &reference_order(&p3, radius));
+        }
+
+        #[test]
+        fn pair_ranks_sort_pairs_into_the_search_order(
+            pts in proptest::collection::vec((-8.0f64..8.0, -8.0f64..8.0, -2.0f64..2.0), 0..200),
+            radius in 0.3f64..3.0,
+        ) {
+            let p3: Vec<Vector<3>> = pts.iter().map(|&(x, y, z)| Vector::<3>::new(x, y, z)).collect();
+            prop_assume!(!p3.is_empty());
+            let frame = Frame::new(&bounds(p3.len(), |i| p3[i]), radius).expect("a grid");
+            let mut pairs = pairs_within_brute_force(&p3, radius);
+            pairs.sort_by_key(|&(i, j)| frame.pair_rank((i, &p3[i as usize]), (j, &p3[j as usize])));
+            let mut out = Vec::new();
+            NeighbourGrid::new().pairs_within(&p3, radius, &mut out);
+            prop_assert_eq!(pairs, out);
+        }
+
         #[test]
         fn the_grid_finds_exactly_the_brute_force_pairs_2d(
             pts in proptest::collection::vec((-20.0f64..20.0, -20.0f64..20.0), 0..300),
