@@ -836,6 +836,9 @@ fn trajectory<const D: usize>(field: &str, t: &TrajectoryFile) -> Result<Traject
     })
 }
 
+/// The most control periods a run may have.
+const MAX_PERIODS: u64 = (u32::MAX - 2) as u64;
+
 /// The most vehicles a generator makes.
 const MAX_GENERATED: usize = 10_000_000;
 /// The most random pairs (rejection sampling against every earlier draw).
@@ -1062,6 +1065,16 @@ fn build<const D: usize>(
         return Err(SimError::invalid(
             "duration",
             "shorter than one control period",
+        ));
+    }
+    // Metrics record times as 32-bit period counts (see `metrics::Tick`).
+    if duration * rate >= MAX_PERIODS as Real {
+        return Err(SimError::invalid(
+            "duration",
+            format!(
+                "{duration} s at {rate} Hz is {:.3e} control periods, more than the {MAX_PERIODS} a run can record: shorten it or lower control_rate",
+                duration * rate
+            ),
         ));
     }
     if f.classes.is_empty() {

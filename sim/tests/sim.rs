@@ -346,6 +346,14 @@ fn bad_scenarios_are_errors_that_name_the_field() {
             "duration",
         ),
         (
+            SWAP.replace("duration = 1.0", "duration = 5e6"),
+            "more than the 4294967293 a run can record",
+        ),
+        (
+            format!("{SWAP}\n[perturb]\nstart_jitter = -0.1\n"),
+            "perturb.start_jitter",
+        ),
+        (
             SWAP.replace("accel_bound = 12.5", "accel_bound = nan"),
             "class[0].accel_bound",
         ),
@@ -441,4 +449,34 @@ fn rmin_brackets_the_least_collision_free_radius_and_grows_as_mu_shrinks() {
         points[1].r_min.unwrap() > points[0].r_min.unwrap(),
         "{points:?}"
     );
+}
+
+#[test]
+fn perturbations_are_seeded_and_stay_in_their_balls() {
+    let starts = |seed: u64, jitter: f64| -> Vec<[f64; 2]> {
+        let text = format!(
+            "seed = {seed}\n{SWAP}\n[perturb]\nstart_jitter = {jitter}\ninitial_speed = 0.01\n"
+        );
+        let s = Scenario::from_toml_str(&text, Path::new("perturbed.toml")).expect("parses");
+        let built = s.build().expect("builds");
+        match &built.simulation {
+            tether_sim::BuiltScenario::Two(sim) => sim
+                .agents()
+                .iter()
+                .map(|a| {
+                    assert!(a.velocity.norm() <= 0.01, "{}", a.velocity.norm());
+                    [a.position[0], a.position[1]]
+                })
+                .collect(),
+            tether_sim::BuiltScenario::Three(_) => unreachable!("a 2-D scenario"),
+        }
+    };
+    let plain = starts(1, 0.0);
+    let a = starts(1, 0.05);
+    assert_eq!(a, starts(1, 0.05), "the same seed draws the same");
+    assert_ne!(a, starts(2, 0.05), "another seed draws differently");
+    for (p, q) in plain.iter().zip(&a) {
+        let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+        assert!(d > 0.0 && d <= 0.05, "moved {d} m");
+    }
 }
