@@ -30,8 +30,9 @@ DIR/results.parquet (one row per run, every metric) and DIR/summary.json. Interr
 (Ctrl-C, kill, even kill -9), the same command resumes and skips finished runs; a
 damaged or foreign results file is reported, never reused.
 
-Exit codes: 0 every run passed; 1 some run failed or was refused (the summary says which);
-2 bad input, an invalid run or unusable results; 130 interrupted (run again to resume)."
+Exit codes: 0 every run passed (or --exit-zero and the campaign is complete); 1 some run
+failed or was refused (the summary says which); 2 bad input, an invalid run or unusable
+results (or another tether writing into DIR); 130 interrupted (run again to resume)."
 )]
 pub struct CampaignArgs {
     #[command(subcommand)]
@@ -82,6 +83,11 @@ struct RunArgs {
     /// Print the summary as JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Exit 0 once the campaign is complete even if some runs failed or were refused
+    /// (for batch schedulers, whose dependent jobs wait for success); bad input,
+    /// invalid runs and unusable results still exit 2.
+    #[arg(long)]
+    exit_zero: bool,
 }
 
 #[derive(Debug, Args)]
@@ -97,6 +103,9 @@ struct MergeArgs {
     /// Print the summary as JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Exit 0 once merged even if some runs failed (as `tether campaign --exit-zero`).
+    #[arg(long)]
+    exit_zero: bool,
 }
 
 /// Runs `tether campaign`.
@@ -151,13 +160,14 @@ impl Bar {
 }
 
 impl CampaignProgress for Bar {
-    fn begin(&self, total: u64, done: u64) {
+    fn begin(&self, total: u64, done: u64, failed: u64) {
         self.total.store(total, Ordering::Relaxed);
         self.done.store(done, Ordering::Relaxed);
+        self.failures.store(failed, Ordering::Relaxed);
         self.bar.set_length(total);
         self.bar.set_position(done);
         self.bar.reset_eta();
-        self.bar.set_message("0 failed");
+        self.bar.set_message(format!("{failed} failed"));
         if done > 0 {
             eprintln!("resuming: {done} of {total} runs already done");
         }
@@ -231,13 +241,13 @@ fn run_campaign(a: RunArgs) -> Result<Outcome> {
         );
         return Ok(Outcome::Interrupted);
     }
-    report(&outcome.summary, a.json, &out)
+    report(&outcome.summary, a.json, &out, a.exit_zero)
 }
 
 fn merge(m: MergeArgs) -> Result<Outcome> {
     let campaign = Campaign::load(&m.file)?;
     let summary = campaign::merge(&campaign, &m.shards, &m.out)?;
-    report(&summary, m.json, &m.out)
+    report(&summary, m.json, &m.out, m.exit_zero)
 }
 
 fn show(a: ShowArgs) -> Result<Outcome> {
@@ -262,7 +272,7 @@ fn show(a: ShowArgs) -> Result<Outcome> {
                 contents.shard.len(campaign.runs())
             );
         }
-        return report(&summary, a.json, &a.out);
+        return report(&summary, a.json, &a.out, false);
     };
     let Some(row) = contents.rows.iter().find(|r| r.run == k) else {
         if k >= campaign.runs() {
@@ -316,27 +326,23 @@ fn show(a: ShowArgs) -> Result<Outcome> {
     })
 }
 
-fn report(s: &Summary, json: bool, out: &std::path::Path) -> Result<Outcome> {
+fn report(s: &Summary, json: bool, out: &std::path::Path, exit_zero: bool) -> Result<Outcome> {
     if json {
         println!("{}", serde_json::to_string_pretty(s)?);
     } else {
         print_summary(s, out);
     }
-    if s.invalid > 0 {
+    if let Some(f) = &s.first_invalid {
         bail!(
-            "{} run(s) are invalid (their scenario cannot be built), e.g. run {}: {}",
+            "{} run(s) are invalid and {} hit an internal error; the first, run {} ({}): {}",
             s.invalid,
-            s.failures
-                .iter()
-                .find(|f| f.status == Status::Invalid)
-                .map_or(String::new(), |f| f.run.to_string()),
-            s.failures
-                .iter()
-                .find(|f| f.status == Status::Invalid)
-                .map_or("", |f| f.reason.as_str())
+            s.errors,
+            f.run,
+            f.status.name(),
+            f.reason
         );
     }
-    Ok(if s.all_passed() {
+    Ok(if s.all_passed() || exit_zero {
         Outcome::Certified
     } else {
         Outcome::NotCertified
@@ -358,6 +364,9 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
     t.row(&["failed", &s.failed.to_string(), ""]);
     t.row(&["refused (hypotheses)", &s.refused.to_string(), ""]);
     t.row(&["invalid", &s.invalid.to_string(), ""]);
+    if s.errors > 0 {
+        t.row(&["internal errors", &s.errors.to_string(), ""]);
+    }
     t.row(&["with a collision", &s.collisions.to_string(), ""]);
     t.row(&["with a deadlock", &s.deadlocks.to_string(), ""]);
     t.row(&[

@@ -90,7 +90,7 @@ impl Distances {
 impl<const D: usize> Observer<D> for Distances {
     fn on_tick(&mut self, t: Real, agents: &[Agent<D>], _: &[Vector<D>]) {
         self.ticks += 1;
-        if self.ticks % self.every != 0 {
+        if !self.ticks.is_multiple_of(self.every) {
             return;
         }
         let (mut q, mut p) = (Real::INFINITY, Real::INFINITY);

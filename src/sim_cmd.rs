@@ -123,7 +123,7 @@ where
 {
     fn on_tick(&mut self, t: f64, agents: &[Agent<D>], inputs: &[Vector<D>]) {
         self.ticks += 1;
-        if self.ticks % 100 == 0 {
+        if self.ticks.is_multiple_of(100) {
             self.bar.set_position(self.ticks);
         }
         self.inner.on_tick(t, agents, inputs);

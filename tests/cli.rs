@@ -721,6 +721,17 @@ fn swap_campaign(dir: &std::path::Path, replicates: u32, duration: f64) -> std::
     path
 }
 
+/// How many finished parts (not temporary files) a results directory holds.
+fn finished_parts(out: &std::path::Path) -> usize {
+    std::fs::read_dir(out.join("parts")).map_or(0, |d| {
+        d.filter(|e| {
+            e.as_ref()
+                .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "parquet"))
+        })
+        .count()
+    })
+}
+
 fn arg(p: &std::path::Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
@@ -752,18 +763,8 @@ fn a_campaign_killed_with_sigkill_resumes_to_the_uninterrupted_results() {
         .spawn()
         .expect("spawn");
     // Kill it once some runs are on disk, and before it is done.
-    let parts = out.join("parts");
     let started = std::time::Instant::now();
-    let finished_parts = || {
-        std::fs::read_dir(&parts).map_or(0, |d| {
-            d.filter(|e| {
-                e.as_ref()
-                    .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "parquet"))
-            })
-            .count()
-        })
-    };
-    while finished_parts() == 0 {
+    while finished_parts(&out) == 0 {
         assert!(
             !out.join("results.parquet").exists(),
             "the campaign finished before the kill: make it longer"
@@ -832,6 +833,16 @@ fn sim_from_campaign_reproduces_a_run_alone() {
         );
         assert_eq!(row["violation_count"], report["violation_count"]);
         assert_eq!(row["arrived"], report["arrived"]);
+        assert_eq!(row["last_arrival"], report["last_arrival"]);
+        assert_eq!(row["time"], report["time"]);
+        assert_eq!(row["steps"], report["steps"]);
+        assert_eq!(
+            row["min_virtual_distance"],
+            report["min_virtual_distance"]["distance"]
+        );
+        assert_eq!(row["worst_speed_ratio"], report["worst_speed"]["ratio"]);
+        assert_eq!(row["worst_input_ratio"], report["worst_input"]["ratio"]);
+        assert_eq!(row["stopped_early"], report["stopped_early"]);
     }
     // Different runs draw different starts.
     let (_, a) = json(&[
@@ -894,12 +905,32 @@ fn campaign_shards_merge_on_the_command_line() {
             "{file} differs"
         );
     }
+    // Merging again replaces the merged results with the same bytes; --exit-zero
+    // exits 0 although runs failed.
+    tether()
+        .args(["campaign", "merge", arg(&campaign), "--out", arg(&merged)])
+        .args([arg(&shards[0]), arg(&shards[1]), "--exit-zero"])
+        .assert()
+        .code(0);
     tether()
         .args(["campaign", "merge", arg(&campaign), "--out", arg(&merged)])
         .arg(arg(&shards[0]))
         .assert()
         .code(2)
         .stderr(predicate::str::contains("missing"));
+    // A shard's own directory is never a merge's output.
+    tether()
+        .args([
+            "campaign",
+            "merge",
+            arg(&campaign),
+            "--out",
+            arg(&shards[0]),
+        ])
+        .args([arg(&shards[0]), arg(&shards[1])])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("one of the shards"));
 }
 
 #[test]
@@ -1031,9 +1062,12 @@ fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("spawn");
-    let parts = out.join("parts");
     let started = std::time::Instant::now();
-    while std::fs::read_dir(&parts).map_or(0, |d| d.count()) == 0 {
+    while finished_parts(&out) == 0 {
+        assert!(
+            !out.join("results.parquet").exists(),
+            "the campaign finished before the signal: make it longer"
+        );
         assert!(started.elapsed().as_secs() < 300, "no part written");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }

@@ -1005,10 +1005,10 @@ impl<const D: usize> Simulation<D> {
             .settings
             .sensing_radius
             .max(self.settings.safety_radius);
-        if let Some(moved) = moved {
-            if self.record_vehicle_pairs_finding_virtual(moved, cutoff) {
-                return;
-            }
+        if let Some(moved) = moved
+            && self.record_vehicle_pairs_finding_virtual(moved, cutoff)
+        {
+            return;
         }
         let mut pairs = std::mem::take(&mut self.pairs);
         let agents = &self.agents;

@@ -63,10 +63,11 @@ impl<W: Write> CsvTrace<W> {
 
 impl<W: Write, const D: usize> Observer<D> for CsvTrace<W> {
     fn on_tick(&mut self, t: Real, agents: &[Agent<D>], inputs: &[Vector<D>]) {
-        if self.error.is_none() && self.ticks % self.every == 0 {
-            if let Err(e) = self.write_tick(t, agents, inputs) {
-                self.error = Some(e);
-            }
+        if self.error.is_none()
+            && self.ticks.is_multiple_of(self.every)
+            && let Err(e) = self.write_tick(t, agents, inputs)
+        {
+            self.error = Some(e);
         }
         self.ticks += 1;
     }

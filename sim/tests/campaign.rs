@@ -71,6 +71,14 @@ fn run_into(c: &Campaign, out: &Path, shard: Shard, threads: usize) -> campaign:
         .expect("the campaign runs")
 }
 
+fn one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a pool")
+        .install(f)
+}
+
 fn bytes(p: PathBuf) -> Vec<u8> {
     std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
@@ -194,8 +202,10 @@ fn an_interrupted_campaign_resumes_to_the_same_results() {
         seen: AtomicU64::new(0),
         stop: &stop,
     };
-    let first = campaign::run_campaign(&c, &out, &RunOptions::default(), &progress, &stop)
-        .expect("runs until stopped");
+    // One thread, so that the stop comes while runs remain, whatever the machine.
+    let first =
+        one_thread(|| campaign::run_campaign(&c, &out, &RunOptions::default(), &progress, &stop))
+            .expect("runs until stopped");
     assert!(first.interrupted);
     assert!(first.rows.len() >= 5 && first.rows.len() < 12);
     assert!(!out.join(campaign::RESULTS).exists());
@@ -233,7 +243,8 @@ fn interrupted_parts(c: &Campaign, out: &Path) -> Vec<PathBuf> {
         flush_every: std::time::Duration::ZERO,
         ..RunOptions::default()
     };
-    campaign::run_campaign(c, out, &options, &progress, &stop).expect("runs until stopped");
+    one_thread(|| campaign::run_campaign(c, out, &options, &progress, &stop))
+        .expect("runs until stopped");
     let mut parts: Vec<PathBuf> = std::fs::read_dir(out.join(campaign::PARTS))
         .expect("parts")
         .map(|e| e.expect("entry").path())
@@ -278,13 +289,14 @@ fn truncated_or_damaged_results_are_reported_never_reused() {
     let out = dir.path().join("damaged");
     let parts = interrupted_parts(&c, &out);
     let good = bytes(parts[1].clone());
-    let (_, written) = campaign::read_rows(&parts[1], &c, Some(Shard::WHOLE)).expect("intact");
+    let (_, written) =
+        campaign::read_rows(&parts[1], &c, Some(Shard::WHOLE), "part").expect("intact");
     let mut caught = 0;
     for at in (0..good.len()).step_by(3) {
         let mut bad = good.clone();
         bad[at] ^= 0x5a;
         std::fs::write(&parts[1], &bad).expect("damage");
-        match campaign::read_rows(&parts[1], &c, Some(Shard::WHOLE)) {
+        match campaign::read_rows(&parts[1], &c, Some(Shard::WHOLE), "part") {
             Err(StoreError::Corrupt { .. } | StoreError::Foreign { .. }) => caught += 1,
             Err(other) => panic!("byte {at}: {other}"),
             Ok((_, rows)) => assert_eq!(rows, written, "byte {at}: damaged rows accepted"),
@@ -324,33 +336,72 @@ fn truncated_or_damaged_results_are_reported_never_reused() {
 
 #[test]
 fn refused_and_invalid_runs_are_rows_not_crashes() {
-    // Starts 0.32 m apart: inside r_p + 2ε (refused unless forced); at R = 0.33 m
-    // the paper rule gives ε ≤ 0 (invalid).
-    let base_close = BASE.replace("start = [1.0, 0.0]", "start = [-0.68, 0.0]");
+    // The starts are 0.43 m apart. At R = 0.5 m and the paper's margin 0.02 m, ε =
+    // 0.045 m and r_p + 2ε = 0.48 m: refused. Each axis value is valid with the base,
+    // but R = 0.35 m with a margin of 0.1 m gives ε < 0: that combination is invalid.
+    let base = BASE
+        .replace("sensing = 0.35", "sensing = 0.5")
+        .replace("start = [1.0, 0.0]", "start = [-0.57, 0.0]");
     let dir = tempfile::tempdir().expect("tmp");
-    std::fs::write(dir.path().join("base.toml"), base_close).expect("write");
+    std::fs::write(dir.path().join("base.toml"), base).expect("write");
     let text = r#"
 scenario = "base.toml"
 [[vary]]
 field = "radii.sensing"
-values = [0.35, 0.31]
+values = [0.5, 0.35]
+[[vary]]
+field = "radii.sensing_margin"
+values = [0.02, 0.1]
 "#;
     std::fs::write(dir.path().join("c.toml"), text).expect("write");
     let c = Campaign::load(&dir.path().join("c.toml")).expect("each value is valid alone");
     let o = run_into(&c, &dir.path().join("out"), Shard::WHOLE, 1);
-    assert_eq!(o.rows[0].status, Status::Refused);
+    let status: Vec<Status> = o.rows.iter().map(|r| r.status).collect();
+    assert_eq!(status[0], Status::Refused);
     assert!(
         o.rows[0].reason.as_deref().unwrap_or("").contains("force"),
         "{:?}",
         o.rows[0].reason
     );
-    assert_eq!(o.rows[1].status, Status::Invalid);
+    assert!(matches!(status[1], Status::Passed | Status::Failed));
+    assert!(matches!(status[2], Status::Passed | Status::Failed));
+    assert_eq!(status[3], Status::Invalid);
     assert!(
-        o.rows[1].reason.as_deref().unwrap_or("").contains("radii"),
+        o.rows[3]
+            .reason
+            .as_deref()
+            .unwrap_or("")
+            .contains("radii.epsilon"),
         "{:?}",
-        o.rows[1].reason
+        o.rows[3].reason
     );
     assert_eq!((o.summary.refused, o.summary.invalid), (1, 1));
+    assert_eq!(o.summary.first_invalid.as_ref().map(|f| f.run), Some(3));
+}
+
+#[test]
+fn a_directory_in_use_is_refused() {
+    let (dir, c) = setup(CAMPAIGN);
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&out).expect("dir");
+    let held = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(out.join(campaign::LOCK))
+        .expect("lock file");
+    held.lock().expect("locked");
+    let err = campaign::run_campaign(
+        &c,
+        &out,
+        &RunOptions::default(),
+        &Quiet,
+        &AtomicBool::new(false),
+    )
+    .expect_err("busy");
+    assert!(err.to_string().contains("in use"), "{err}");
+    drop(held);
+    run_into(&c, &out, Shard::WHOLE, 2);
 }
 
 #[test]

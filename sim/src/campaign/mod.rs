@@ -43,6 +43,12 @@ pub const RESULTS: &str = "results.parquet";
 pub const SUMMARY: &str = "summary.json";
 /// The directory of parts.
 pub const PARTS: &str = "parts";
+/// The lock file of a results directory.
+pub const LOCK: &str = ".lock";
+/// The kind of a part file.
+const PART: &str = "part";
+/// The kind of a final results file.
+const FINAL: &str = "results";
 
 /// Why a campaign could not run or finish.
 #[derive(Debug, thiserror::Error)]
@@ -57,10 +63,10 @@ pub enum CampaignError {
 
 /// Receives progress (from any thread).
 pub trait CampaignProgress: Sync {
-    /// Before the first run: how many runs the shard has, and how many were done
-    /// already (resumed).
-    fn begin(&self, total: u64, done: u64) {
-        let _ = (total, done);
+    /// Before the first run: how many runs the shard has, how many were done
+    /// already (resumed), and how many of those did not pass.
+    fn begin(&self, total: u64, done: u64, failed: u64) {
+        let _ = (total, done, failed);
     }
     /// After each run.
     fn finished(&self, row: &RunRow) {
@@ -143,7 +149,7 @@ fn finish(
     write_rows(
         &out.join(RESULTS),
         campaign,
-        &tag(campaign, shard, "results"),
+        &tag(campaign, shard, FINAL),
         rows,
     )?;
     let summary = summarise(campaign, shard, rows);
@@ -158,10 +164,21 @@ fn write_summary(out: &Path, summary: &Summary) -> Result<(), StoreError> {
         source: std::io::Error::other(e),
     })?;
     text.push('\n');
-    let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, text).map_err(io(&tmp))?;
-    std::fs::rename(&tmp, &path).map_err(io(&path))?;
-    Ok(())
+    store::write_atomically(&path, text.as_bytes())
+}
+
+/// Makes a directory's entries durable (best effort: not every platform allows it).
+fn sync_dir(dir: &Path) {
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+}
+
+/// How many rows did not pass.
+fn failed_count<'a>(rows: impl IntoIterator<Item = &'a RunRow>) -> u64 {
+    rows.into_iter()
+        .filter(|r| r.status != Status::Passed)
+        .count() as u64
 }
 
 /// The rows already on disk in `out` for `shard`: the final results if complete,
@@ -175,7 +192,7 @@ fn load_existing(
     let results = out.join(RESULTS);
     let mut rows = BTreeMap::new();
     if results.exists() {
-        let (_, found) = read_rows(&results, campaign, Some(shard))?;
+        let (_, found) = read_rows(&results, campaign, Some(shard), FINAL)?;
         for r in found {
             if rows.insert(r.run, r).is_some() {
                 return Err(StoreError::Corrupt {
@@ -222,7 +239,7 @@ fn load_existing(
                 why: "not a part Tether writes (part-NNNNNN.parquet)".into(),
             })?;
         next = next.max(number + 1);
-        let (_, found) = read_rows(&path, campaign, Some(shard))?;
+        let (_, found) = read_rows(&path, campaign, Some(shard), PART)?;
         for r in found {
             let run = r.run;
             if rows.insert(run, r).is_some() {
@@ -248,6 +265,7 @@ pub fn run_campaign(
 ) -> Result<Outcome, CampaignError> {
     let shard = options.shard;
     std::fs::create_dir_all(out).map_err(io(out))?;
+    let _lock = DirLock::take(out)?;
     let mut notes = Vec::new();
     let (mut done, mut next_part, complete) =
         load_existing(campaign, out, shard, &mut Some(&mut notes))?;
@@ -262,11 +280,11 @@ pub fn run_campaign(
             .into());
         }
         let rows: Vec<RunRow> = done.into_values().collect();
-        progress.begin(total, total);
+        progress.begin(total, total, failed_count(&rows));
         // Rewrite the summary (it may be missing if a kill came between the two).
         let summary = summarise(campaign, shard, &rows);
         write_summary(out, &summary)?;
-        remove_parts(out)?;
+        remove_parts(out, &mut notes);
         return Ok(Outcome {
             rows,
             summary,
@@ -278,25 +296,31 @@ pub fn run_campaign(
     let pending: Vec<u64> = (0..campaign.runs())
         .filter(|&k| shard.contains(k) && !done.contains_key(&k))
         .collect();
-    progress.begin(total, resumed);
+    progress.begin(total, resumed, failed_count(done.values()));
     let parts = out.join(PARTS);
     std::fs::create_dir_all(&parts).map_err(io(&parts))?;
+    sync_dir(out);
 
     let cache = DesignCache::new();
+    // Set when the writer fails: no more runs start, since none could be saved.
+    let failed = AtomicBool::new(false);
     let (send, receive) = mpsc::channel::<RunRow>();
     let written = std::thread::scope(|scope| {
+        let failed = &failed;
         let writer = scope.spawn(move || -> Result<Vec<RunRow>, StoreError> {
             let mut all = Vec::new();
             let mut buffer: Vec<RunRow> = Vec::new();
             let mut last = Instant::now();
-            let flush = |buffer: &mut Vec<RunRow>, next_part: &mut u64| {
+            let mut flush = |buffer: &mut Vec<RunRow>, all: &mut Vec<RunRow>| {
                 if buffer.is_empty() {
                     return Ok(());
                 }
                 buffer.sort_by_key(|r| r.run);
-                let path = parts.join(format!("part-{:06}.parquet", *next_part));
-                write_rows(&path, campaign, &tag(campaign, shard, "part"), buffer)?;
-                *next_part += 1;
+                let path = parts.join(format!("part-{next_part:06}.parquet"));
+                write_rows(&path, campaign, &tag(campaign, shard, PART), buffer)
+                    .inspect_err(|_| failed.store(true, Ordering::SeqCst))?;
+                next_part += 1;
+                all.append(buffer);
                 Ok::<(), StoreError>(())
             };
             loop {
@@ -310,24 +334,23 @@ pub fn run_campaign(
                     Err(mpsc::RecvTimeoutError::Disconnected) => break,
                 }
                 if last.elapsed() >= options.flush_every || buffer.len() >= 100_000 {
-                    flush(&mut buffer, &mut next_part)?;
-                    all.append(&mut buffer);
+                    flush(&mut buffer, &mut all)?;
                     last = Instant::now();
                 }
             }
-            flush(&mut buffer, &mut next_part)?;
-            all.append(&mut buffer);
+            flush(&mut buffer, &mut all)?;
             Ok(all)
         });
         pending
             .par_iter()
             .with_max_len(1)
             .for_each_with(send, |send, &k| {
-                if stop.load(Ordering::Relaxed) {
+                if stop.load(Ordering::Relaxed) || failed.load(Ordering::Relaxed) {
                     return;
                 }
-                // The writer only stops receiving on an error, which it reports.
-                let _ = send.send(run_one(campaign, k, &cache));
+                if send.send(run_guarded(campaign, k, &cache)).is_err() {
+                    failed.store(true, Ordering::SeqCst);
+                }
             });
         writer.join().expect("the results writer does not panic")
     })?;
@@ -340,7 +363,7 @@ pub fn run_campaign(
         summarise(campaign, shard, &rows)
     } else {
         let s = finish(campaign, out, shard, &rows)?;
-        remove_parts(out)?;
+        remove_parts(out, &mut notes);
         s
     };
     Ok(Outcome {
@@ -352,17 +375,64 @@ pub fn run_campaign(
     })
 }
 
-fn remove_parts(out: &Path) -> Result<(), StoreError> {
+/// Removes the parts once `results.parquet` holds their rows; a failure only leaves
+/// them behind (the next run removes them), so it is a note, not an error.
+fn remove_parts(out: &Path, notes: &mut Vec<String>) {
     let parts = out.join(PARTS);
-    if parts.exists() {
-        std::fs::remove_dir_all(&parts).map_err(io(&parts))?;
+    if parts.exists()
+        && let Err(e) = std::fs::remove_dir_all(&parts)
+    {
+        notes.push(format!(
+            "could not remove `{}` ({e}); {RESULTS} is complete, so it can be deleted",
+            parts.display()
+        ));
     }
-    Ok(())
+}
+
+/// [`run_one`], with a panic (a bug in Tether) recorded as the run's row.
+fn run_guarded(campaign: &Campaign, index: u64, cache: &DesignCache) -> RunRow {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run_one(campaign, index, cache)
+    }))
+    .unwrap_or_else(|panic| {
+        let what = panic
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_owned())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic".to_owned());
+        RunRow::error(
+            campaign,
+            index,
+            format!("internal error, a bug in Tether (please report it with this run): {what}"),
+        )
+    })
+}
+
+/// Holds `DIR/.lock` exclusively while a campaign or a merge writes into `DIR`.
+struct DirLock(#[allow(dead_code)] std::fs::File);
+
+impl DirLock {
+    fn take(dir: &Path) -> Result<Self, StoreError> {
+        let path = dir.join(LOCK);
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .map_err(io(&path))?;
+        match file.try_lock() {
+            Ok(()) => Ok(Self(file)),
+            Err(std::fs::TryLockError::WouldBlock) => Err(StoreError::Busy {
+                path: dir.to_owned(),
+            }),
+            Err(std::fs::TryLockError::Error(e)) => Err(io(&path)(e)),
+        }
+    }
 }
 
 /// Reads the complete results of a directory (`results.parquet`, any shard).
 pub fn read_results(campaign: &Campaign, dir: &Path) -> Result<(FileTag, Vec<RunRow>), StoreError> {
-    read_rows(&dir.join(RESULTS), campaign, None)
+    read_rows(&dir.join(RESULTS), campaign, None, FINAL)
 }
 
 /// What a results directory holds, complete or not, without changing it.
@@ -381,7 +451,7 @@ pub struct DirContents {
 pub fn read_dir(campaign: &Campaign, dir: &Path) -> Result<DirContents, StoreError> {
     let results = dir.join(RESULTS);
     if results.exists() {
-        let (tag, rows) = read_rows(&results, campaign, None)?;
+        let (tag, rows) = read_rows(&results, campaign, None, FINAL)?;
         let complete = rows.len() as u64 == tag.shard.len(campaign.runs());
         return Ok(DirContents {
             shard: tag.shard,
@@ -398,7 +468,7 @@ pub fn read_dir(campaign: &Campaign, dir: &Path) -> Result<DirContents, StoreErr
         .filter(|p| p.extension().is_some_and(|x| x == "parquet"))
         .min();
     let shard = match first {
-        Some(p) => read_rows(&p, campaign, None)?.0.shard,
+        Some(p) => read_rows(&p, campaign, None, PART)?.0.shard,
         None => Shard::WHOLE,
     };
     let (rows, _, _) = load_existing(campaign, dir, shard, &mut None)?;
@@ -407,6 +477,13 @@ pub fn read_dir(campaign: &Campaign, dir: &Path) -> Result<DirContents, StoreErr
         rows: rows.into_values().collect(),
         complete: false,
     })
+}
+
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    }
 }
 
 /// Joins the complete results of shard directories into `out`, checking that every
@@ -432,7 +509,7 @@ pub fn merge(
                 }
             )));
         }
-        let (_, found) = read_rows(&path, campaign, None)?;
+        let (_, found) = read_rows(&path, campaign, None, FINAL)?;
         for r in found {
             let run = r.run;
             if rows.insert(run, r).is_some() {
@@ -448,18 +525,33 @@ pub fn merge(
             &duplicates[..duplicates.len().min(10)]
         )));
     }
-    let missing: Vec<u64> = (0..campaign.runs())
-        .filter(|k| !rows.contains_key(k))
-        .collect();
-    if !missing.is_empty() {
+    let mut missing = 0u64;
+    let mut first_missing = Vec::new();
+    for k in (0..campaign.runs()).filter(|k| !rows.contains_key(k)) {
+        missing += 1;
+        if first_missing.len() < 10 {
+            first_missing.push(k);
+        }
+    }
+    if missing > 0 {
         return Err(CampaignError::Incomplete(format!(
-            "{} of {} runs are missing, first {:?}",
-            missing.len(),
-            campaign.runs(),
-            &missing[..missing.len().min(10)]
+            "{missing} of {} runs are missing, first {first_missing:?}",
+            campaign.runs()
+        )));
+    }
+    if shards.iter().any(|d| same_dir(d, out)) {
+        return Err(CampaignError::Incomplete(format!(
+            "--out `{}` is one of the shards: merge into another directory",
+            out.display()
         )));
     }
     std::fs::create_dir_all(out).map_err(io(out))?;
+    let _lock = DirLock::take(out)?;
+    // Only this campaign's own results may be replaced (with the same bytes).
+    let existing = out.join(RESULTS);
+    if existing.exists() {
+        read_rows(&existing, campaign, Some(Shard::WHOLE), FINAL)?;
+    }
     let rows: Vec<RunRow> = rows.into_values().collect();
     Ok(finish(campaign, out, Shard::WHOLE, &rows)?)
 }

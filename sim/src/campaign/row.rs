@@ -20,6 +20,8 @@ pub enum Status {
     Refused,
     /// Not run: this run's scenario is invalid (the reason names the field).
     Invalid,
+    /// The run hit an internal error (a bug in Tether; the reason says what).
+    Error,
 }
 
 impl Status {
@@ -30,14 +32,21 @@ impl Status {
             Self::Failed => "failed",
             Self::Refused => "refused",
             Self::Invalid => "invalid",
+            Self::Error => "error",
         }
     }
 
     /// The inverse of [`Status::name`].
     pub fn from_name(s: &str) -> Option<Self> {
-        [Self::Passed, Self::Failed, Self::Refused, Self::Invalid]
-            .into_iter()
-            .find(|k| k.name() == s)
+        [
+            Self::Passed,
+            Self::Failed,
+            Self::Refused,
+            Self::Invalid,
+            Self::Error,
+        ]
+        .into_iter()
+        .find(|k| k.name() == s)
     }
 }
 
@@ -158,6 +167,11 @@ pub struct RunRow {
 }
 
 impl RunRow {
+    /// The row of a run that hit an internal error.
+    pub fn error(campaign: &Campaign, index: u64, reason: String) -> Self {
+        Self::empty(campaign, index, Status::Error, reason)
+    }
+
     /// A row with every metric absent.
     fn empty(campaign: &Campaign, index: u64, status: Status, reason: String) -> Self {
         Self {

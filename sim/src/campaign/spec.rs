@@ -15,8 +15,12 @@ use serde::{Deserialize, Serialize};
 use crate::error::SimError;
 use crate::scenario::{DesignCache, Scenario, ScenarioFile};
 
-/// The most runs a campaign may have.
-pub const MAX_RUNS: u64 = 1 << 40;
+/// The most runs a campaign may have (every row is held in memory at the end;
+/// split bigger studies into several campaigns).
+pub const MAX_RUNS: u64 = 10_000_000;
+
+/// The version of the results' layout, part of every fingerprint.
+const LAYOUT: u32 = 1;
 
 /// A campaign file as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -98,6 +102,13 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
     })
+}
+
+/// A field path's segments, indices normalised (`class.01` is `class.1`).
+fn segments(path: &str) -> Vec<String> {
+    path.split('.')
+        .map(|s| s.parse::<usize>().map_or(s.to_owned(), |k| k.to_string()))
+        .collect()
 }
 
 /// Sets `path` (dotted keys and indices) in `root` to `value`.
@@ -199,6 +210,12 @@ impl Campaign {
                 "must be at least 1 (runs per grid point)",
             ));
         }
+        if file.replicates > MAX_RUNS {
+            return Err(SimError::invalid(
+                "replicates",
+                format!("at most {MAX_RUNS} runs in one campaign: split it into several"),
+            ));
+        }
         let mut runs = file.replicates;
         let cache = DesignCache::new();
         for (a, axis) in file.axes.iter().enumerate() {
@@ -214,10 +231,24 @@ impl Campaign {
                     "the seed is set per run from the campaign seed; use `replicates`",
                 ));
             }
-            if file.axes[..a].iter().any(|o| o.field == axis.field) {
+            if axis.field == "name" {
                 return Err(SimError::invalid(
                     format!("vary[{a}].field"),
-                    format!("`{}` varies twice", axis.field),
+                    "each run is named after the campaign and its index",
+                ));
+            }
+            let here = segments(&axis.field);
+            if let Some(o) = file.axes[..a].iter().find(|o| {
+                let there = segments(&o.field);
+                here.starts_with(&there) || there.starts_with(&here)
+            }) {
+                return Err(SimError::invalid(
+                    format!("vary[{a}].field"),
+                    format!(
+                        "`{}` overlaps `{}`, which an earlier axis varies: one would override \
+                         the other",
+                        axis.field, o.field
+                    ),
                 ));
             }
             for (v, value) in axis.values.iter().enumerate() {
@@ -242,14 +273,21 @@ impl Campaign {
                 .filter(|&n| n <= MAX_RUNS)
                 .ok_or_else(|| SimError::invalid("vary", format!("more than {MAX_RUNS} runs")))?;
         }
-        // The fingerprint covers what determines the results: the campaign as parsed
-        // (not its comments) and the base scenario as parsed.
-        let canonical = format!(
-            "{}\n{}",
-            toml::to_string(&file).unwrap_or_default(),
-            toml::to_string(&base).unwrap_or_default()
+        // The fingerprint covers what determines the results: Tether's version and
+        // layout, the campaign as parsed (not its comments or description) and the
+        // base scenario as parsed.
+        let canonical = |what: &str, v: Result<String, toml::ser::Error>| {
+            v.map_err(|e| SimError::invalid(what, format!("cannot be fingerprinted: {e}")))
+        };
+        let mut described = file.clone();
+        described.description = None;
+        let text = format!(
+            "tether {} layout {LAYOUT}\n{}\n{}",
+            env!("CARGO_PKG_VERSION"),
+            canonical("campaign", toml::to_string(&described))?,
+            canonical("scenario", toml::to_string(&base))?
         );
-        let fingerprint = format!("{:016x}", fnv1a(canonical.as_bytes()));
+        let fingerprint = format!("{:016x}", fnv1a(text.as_bytes()));
         Ok(Self {
             file,
             path: path.to_owned(),
@@ -345,10 +383,9 @@ impl Campaign {
                 .map_err(|e| SimError::invalid(&axis.field, e))?;
         }
         let seed = self.seed(index);
-        let mut file = ScenarioFile::deserialize(doc).map_err(|e| SimError::Parse {
-            path: self.path.clone(),
-            message: format!("run {index}: {e}"),
-        })?;
+        // No path in the message: rows must not depend on how the file was named.
+        let mut file = ScenarioFile::deserialize(doc)
+            .map_err(|e| SimError::invalid(format!("run {index}"), e.to_string()))?;
         file.seed = seed;
         file.name = Some(format!("{} run {index}", self.name()));
         Ok(RunSpec {
@@ -436,13 +473,24 @@ values = [4.0, 6.0]
             .expect_err("seed is per run")
             .to_string();
         assert!(err.contains("replicates"), "{err}");
+        let err = campaign(
+            "[[vary]]\nfield = \"perturb\"\nvalues = [{}]\n\
+             [[vary]]\nfield = \"perturb.start_jitter\"\nvalues = [0.1]\n",
+        )
+        .expect_err("overlapping axes")
+        .to_string();
+        assert!(err.contains("overlaps"), "{err}");
+        let err = campaign("replicates = 20000000\n")
+            .expect_err("too many runs")
+            .to_string();
+        assert!(err.contains("at most"), "{err}");
     }
 
     #[test]
     fn the_fingerprint_follows_the_content() {
         let a = campaign("seed = 1\n").expect("valid");
         let b = campaign("seed = 2\n").expect("valid");
-        let a2 = campaign("seed = 1 # a comment\n").expect("valid");
+        let a2 = campaign("seed = 1 # a comment\ndescription = \"words\"\n").expect("valid");
         assert_ne!(a.fingerprint(), b.fingerprint());
         assert_eq!(a.fingerprint(), a2.fingerprint());
     }

@@ -120,6 +120,15 @@ pub enum StoreError {
         /// What failed.
         why: String,
     },
+    /// Another process is writing into the directory.
+    #[error(
+        "`{path}` is in use by another tether campaign or merge (it holds the lock `.lock`); \
+         wait for it, or use another --out directory"
+    )]
+    Busy {
+        /// The directory.
+        path: PathBuf,
+    },
     /// Readable, but of another campaign or shard.
     #[error("`{path}` belongs to {found}, not to {expected}; use another --out directory")]
     Foreign {
@@ -224,14 +233,26 @@ pub fn write_rows(
         path: path.to_owned(),
         source,
     };
-    let tmp = path.with_extension("parquet.tmp");
     let bytes = encode(campaign, tag, rows).map_err(|e| {
         io(std::io::Error::other(format!(
             "cannot encode the results: {e}"
         )))
     })?;
+    write_atomically(path, &bytes)
+}
+
+/// Writes `bytes` to `path` atomically: to `path` + `.tmp`, flushed to disk, renamed
+/// over `path`, and the directory synced.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+    let io = |source| StoreError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
     let mut f = File::create(&tmp).map_err(io)?;
-    f.write_all(&bytes).map_err(io)?;
+    f.write_all(bytes).map_err(io)?;
     f.sync_all().map_err(io)?;
     drop(f);
     std::fs::rename(&tmp, path).map_err(io)?;
@@ -367,8 +388,8 @@ fn is_null(c: &Cell) -> bool {
     )
 }
 
-/// Reads a file Tether wrote, checks it against the campaign (and the `expected`
-/// shard, if given), and returns its tag and rows.
+/// Reads a file Tether wrote, checks it against the campaign, the `expected` shard
+/// (if given) and its kind (`part` or `results`), and returns its tag and rows.
 ///
 /// The bytes before the footer are checked against their hash before any page is
 /// decoded; should the Parquet decoder still panic on damaged input, the panic is
@@ -377,6 +398,7 @@ pub fn read_rows(
     path: &Path,
     campaign: &Campaign,
     expected: Option<Shard>,
+    kind: &str,
 ) -> Result<(FileTag, Vec<RunRow>), StoreError> {
     let bytes = std::fs::read(path).map_err(|source| StoreError::Io {
         path: path.to_owned(),
@@ -385,6 +407,14 @@ pub fn read_rows(
     let decoded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         decode(path, bytes, campaign, expected)
     }));
+    if let Ok(Ok((tag, _))) = &decoded
+        && tag.kind != kind
+    {
+        return Err(corrupt(
+            path,
+            format!("a `{}` file where a `{kind}` file belongs", tag.kind),
+        ));
+    }
     decoded.unwrap_or_else(|_| Err(corrupt(path, "the Parquet decoder failed on it")))
 }
 
@@ -462,7 +492,8 @@ fn decode(
     if names != want {
         return Err(corrupt(path, "its columns are not the campaign's"));
     }
-    let mut rows = Vec::with_capacity(count);
+    // The count is checked below; it only sizes the first allocation.
+    let mut rows = Vec::with_capacity(count.min(1 << 16));
     let iter = reader.get_row_iter(None).map_err(|e| corrupt(path, e))?;
     for row in iter {
         let row = row.map_err(|e| corrupt(path, e))?;

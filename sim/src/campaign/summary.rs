@@ -61,6 +61,10 @@ pub struct Summary {
     pub refused: u64,
     /// Runs whose scenario is invalid.
     pub invalid: u64,
+    /// Runs that hit an internal error.
+    pub errors: u64,
+    /// The first run (by index) that is invalid or hit an internal error.
+    pub first_invalid: Option<Failure>,
     /// Runs in which two vehicles came within r.
     pub collisions: u64,
     /// Runs with a vehicle stalled away from its goal.
@@ -151,6 +155,15 @@ impl Summary {
             failed: count(&|r| r.status == Status::Failed),
             refused: count(&|r| r.status == Status::Refused),
             invalid: count(&|r| r.status == Status::Invalid),
+            errors: count(&|r| r.status == Status::Error),
+            first_invalid: rows
+                .iter()
+                .find(|r| matches!(r.status, Status::Invalid | Status::Error))
+                .map(|r| Failure {
+                    run: r.run,
+                    status: r.status,
+                    reason: r.reason.clone().unwrap_or_default(),
+                }),
             collisions: count(&|r| r.collided == Some(true)),
             deadlocks: count(&|r| r.deadlocked.is_some_and(|d| d > 0)),
             clock_deadlocks: count(&|r| r.clock_deadlock.is_some()),
