@@ -296,28 +296,34 @@ impl GridScratch {
         // The half offsets in order: a row is three cells consecutive along the last
         // axis (stride 1), found by one cursor at its first cell. Row 0 is the
         // cell's own row, where the one half offset is the next cell.
+        // Fixed-size tables (a search runs every period: no allocation here): 2-D
+        // has 4 half offsets in 2 rows, 3-D 13 in 5.
         let offsets = half_offsets(D);
-        let mut row_bases: Vec<u64> = vec![0];
+        let mut row_store = [0u64; MAX_ROWS];
+        let mut rows = 1; // row 0, the own row, has base 0
         // (row, position in the row) per offset; in the own row, the position is
         // the key step itself.
-        let mut plan: Vec<(usize, usize)> = Vec::with_capacity(offsets.len());
-        for off in &offsets {
+        let mut plan_store = [(0usize, 0usize); MAX_OFFSETS];
+        for (slot, off) in plan_store.iter_mut().zip(offsets) {
             let last = off[D - 1];
             let delta = frame.delta(off);
             if off[..D - 1].iter().all(|&x| x == 0) {
-                plan.push((0, last as usize));
+                *slot = (0, last as usize);
                 continue;
             }
             let base = delta.wrapping_sub((last + 1) as u64);
-            let row = match row_bases[1..].iter().position(|&b| b == base) {
+            let row = match row_store[1..rows].iter().position(|&b| b == base) {
                 Some(r) => r + 1,
                 None => {
-                    row_bases.push(base);
-                    row_bases.len() - 1
+                    row_store[rows] = base;
+                    rows += 1;
+                    rows - 1
                 }
             };
-            plan.push((row, (last + 1) as usize));
+            *slot = (row, (last + 1) as usize);
         }
+        let row_bases = &row_store[..rows];
+        let plan = &plan_store[..offsets.len()];
         const SPAN: u64 = 2; // a row's last cell, from its first
         let (keyed, run_starts) = (&self.keyed, &self.run_starts);
         let runs = run_starts.len() - 1;
@@ -337,16 +343,16 @@ impl GridScratch {
             let last = (first + RUNS_PER_TASK).min(runs);
             // One cursor per row (but the own one) into the runs, advanced
             // monotonically: the first run at or after the row's first cell.
-            let mut cursors: Vec<usize> = row_bases
-                .iter()
-                .map(|&b| {
-                    let target = run_key(first).wrapping_add(b);
-                    run_starts[..runs].partition_point(|&st| keyed[st as usize].0 < target)
-                })
-                .collect();
+            let mut cursor_store = [0usize; MAX_ROWS];
+            for (c, &b) in cursor_store.iter_mut().zip(row_bases) {
+                let target = run_key(first).wrapping_add(b);
+                *c = run_starts[..runs].partition_point(|&st| keyed[st as usize].0 < target);
+            }
+            let cursors = &mut cursor_store[..row_bases.len()];
             // The occupied cells of each row, by position (NONE if empty).
             const NONE: usize = usize::MAX;
-            let mut found = vec![[NONE; 3]; row_bases.len()];
+            let mut found_store = [[NONE; 3]; MAX_ROWS];
+            let found = &mut found_store[..row_bases.len()];
             for a in first..last {
                 let key = run_key(a);
                 let members = members_of(a);
@@ -356,7 +362,7 @@ impl GridScratch {
                     }
                 }
                 let mut any = a + 1 < runs && run_key(a + 1) == key.wrapping_add(1);
-                for (c, &base) in cursors.iter_mut().zip(&row_bases).skip(1) {
+                for (c, &base) in cursors.iter_mut().zip(row_bases).skip(1) {
                     let target = key.wrapping_add(base);
                     while *c < runs && run_key(*c) < target {
                         *c += 1;
@@ -378,7 +384,7 @@ impl GridScratch {
                         b += 1;
                     }
                 }
-                for &(row, at) in &plan {
+                for &(row, at) in plan {
                     let b = found[row][at];
                     if b == NONE {
                         continue;
@@ -448,9 +454,21 @@ fn half_offsets_within(d: usize, m: i64) -> Vec<[i64; 3]> {
     out
 }
 
-/// The offsets in {−1, 0, 1}^D whose first non-zero entry is +1.
-fn half_offsets(d: usize) -> Vec<[i64; 3]> {
-    half_offsets_within(d, 1)
+/// The most half offsets (3-D: 13).
+const MAX_OFFSETS: usize = 13;
+/// The most rows of half offsets along the last axis (3-D: 5).
+const MAX_ROWS: usize = 5;
+
+/// The offsets in {−1, 0, 1}^D whose first non-zero entry is +1 (D = 2 or 3),
+/// computed once.
+fn half_offsets(d: usize) -> &'static [[i64; 3]] {
+    static TABLES: std::sync::OnceLock<[Vec<[i64; 3]>; 2]> = std::sync::OnceLock::new();
+    let tables = TABLES.get_or_init(|| [half_offsets_within(2, 1), half_offsets_within(3, 1)]);
+    match d {
+        2 => &tables[0],
+        3 => &tables[1],
+        _ => unreachable!("the simulator is 2-D or 3-D"),
+    }
 }
 
 /// The reference: every pair within `radius` by brute force, in (i, j) order.
