@@ -147,6 +147,16 @@ fn collision_text(r: &RunReport, safety: Real) -> String {
     }
 }
 
+/// Whether every vehicle arrived, and what to say of it.
+fn arrivals(r: &RunReport) -> (bool, String) {
+    let all = r.arrived == r.vehicles_count;
+    let text = match r.last_arrival {
+        Some(t) if all => format!("yes, the last at t = {}", s(t)),
+        _ => format!("{} of {} arrived", r.arrived, r.vehicles_count),
+    };
+    (all, text)
+}
+
 fn final_distance(c: &Case) -> Real {
     c.distances.vehicle.last().map_or(Real::NAN, |p| p.1)
 }
@@ -220,18 +230,12 @@ fn sec_vi(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
             },
         });
     }
-    let arrived = two.report.arrived == two.report.vehicles_count;
+    let (arrived, text) = arrivals(&two.report);
     rows.push(Row {
         figure: fig,
         quantity: "two-layer: both vehicles reach their goals".into(),
         paper: "yes".into(),
-        tether: match two.report.last_arrival {
-            Some(t) if arrived => format!("yes, by t = {}", s(t)),
-            _ => format!(
-                "{} of {} arrived",
-                two.report.arrived, two.report.vehicles_count
-            ),
-        },
+        tether: text,
         agrees: arrived,
         tolerance: "every vehicle arrives".into(),
         note: String::new(),
@@ -425,18 +429,12 @@ fn table1(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
         tolerance: "±1 s".into(),
         note: "the vehicles fly at v̄ = 0.223 m/s (α = 11.2, μ = 5), not ρ = 0.5 m/s".into(),
     });
-    let arrived = corners.report.arrived == corners.report.vehicles_count;
+    let (arrived, text) = arrivals(&corners.report);
     rows.push(Row {
         figure: fig,
         quantity: "every vehicle reaches its corner".into(),
         paper: "yes (conflict resolved by t ≈ 6 s)".into(),
-        tether: match corners.report.last_arrival {
-            Some(t) if arrived => format!("yes, the last at t = {}", s(t)),
-            _ => format!(
-                "{} of {} arrived",
-                corners.report.arrived, corners.report.vehicles_count
-            ),
-        },
+        tether: text,
         agrees: arrived,
         tolerance: "every vehicle arrives".into(),
         note: "Tether's vehicles are slower (v̄ = 0.223 m/s at α = 11.2, μ = 5)".into(),

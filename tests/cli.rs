@@ -732,6 +732,39 @@ fn finished_parts(out: &std::path::Path) -> usize {
     })
 }
 
+/// Starts `tether campaign` on one thread and returns once it has a finished part
+/// on disk (and is not done).
+fn spawn_until_a_part(
+    campaign: &std::path::Path,
+    out: &std::path::Path,
+    stderr: std::process::Stdio,
+) -> std::process::Child {
+    let bin = assert_cmd::cargo::cargo_bin("tether");
+    let child = std::process::Command::new(&bin)
+        .args([
+            "campaign",
+            arg(campaign),
+            "--out",
+            arg(out),
+            "--threads",
+            "1",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(stderr)
+        .spawn()
+        .expect("spawn");
+    let started = std::time::Instant::now();
+    while finished_parts(out) == 0 {
+        assert!(
+            !out.join("results.parquet").exists(),
+            "the campaign finished before it could be interrupted: make it longer"
+        );
+        assert!(started.elapsed().as_secs() < 300, "no part written");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child
+}
+
 fn arg(p: &std::path::Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
@@ -748,30 +781,7 @@ fn a_campaign_killed_with_sigkill_resumes_to_the_uninterrupted_results() {
         .stdout(predicate::str::is_match(r"\nruns +100\n").unwrap());
 
     let out = dir.path().join("killed");
-    let bin = assert_cmd::cargo::cargo_bin("tether");
-    let mut child = std::process::Command::new(&bin)
-        .args([
-            "campaign",
-            arg(&campaign),
-            "--out",
-            arg(&out),
-            "--threads",
-            "1",
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("spawn");
-    // Kill it once some runs are on disk, and before it is done.
-    let started = std::time::Instant::now();
-    while finished_parts(&out) == 0 {
-        assert!(
-            !out.join("results.parquet").exists(),
-            "the campaign finished before the kill: make it longer"
-        );
-        assert!(started.elapsed().as_secs() < 300, "no part written");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let mut child = spawn_until_a_part(&campaign, &out, std::process::Stdio::null());
     child.kill().expect("SIGKILL");
     child.wait().expect("reaped");
     assert!(
@@ -1048,29 +1058,7 @@ fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
     let dir = tempfile::tempdir().expect("tmp");
     let campaign = swap_campaign(dir.path(), 100, 30.0);
     let out = dir.path().join("out");
-    let bin = assert_cmd::cargo::cargo_bin("tether");
-    let child = std::process::Command::new(&bin)
-        .args([
-            "campaign",
-            arg(&campaign),
-            "--out",
-            arg(&out),
-            "--threads",
-            "1",
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    let started = std::time::Instant::now();
-    while finished_parts(&out) == 0 {
-        assert!(
-            !out.join("results.parquet").exists(),
-            "the campaign finished before the signal: make it longer"
-        );
-        assert!(started.elapsed().as_secs() < 300, "no part written");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let child = spawn_until_a_part(&campaign, &out, std::process::Stdio::piped());
     let pid = child.id().to_string();
     let sent = std::process::Command::new("kill")
         .args(["-INT", &pid])
