@@ -11,9 +11,10 @@
 //! - `DIR/results.parquet`: every row of the shard, sorted by run, once all are done
 //!   (the parts are then removed); `DIR/summary.json`: the [`Summary`].
 //!
-//! Each file names the campaign's fingerprint and shard in its metadata and carries a
-//! hash of its rows: a file of another campaign, or a damaged one, stops the
-//! campaign with an error naming it; nothing is silently reused or overwritten.
+//! Each file names the campaign's fingerprint and shard in its metadata and carries
+//! hashes of its bytes and rows: a file of another campaign, or a damaged one, stops
+//! the campaign with an error naming it; nothing is silently reused or overwritten.
+//! `DIR/.lock` is held exclusively while a campaign or a merge writes into `DIR`.
 
 mod columns;
 mod row;
@@ -253,9 +254,9 @@ fn load_existing(
     Ok((rows, next, false))
 }
 
-/// Runs (or resumes) a campaign's shard into `out`; sets nothing on `stop`, but
-/// stops starting runs once it is set, writes what finished, and returns with
-/// `interrupted`.
+/// Runs (or resumes) a campaign's shard into `out`. Once `stop` is set (by a
+/// signal handler, say) no new run starts; what finished is written and the outcome
+/// says `interrupted`.
 pub fn run_campaign(
     campaign: &Campaign,
     out: &Path,
