@@ -419,6 +419,11 @@ fn table1(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
         tolerance: "min distance > r".into(),
         note: String::new(),
     });
+    // v̄ of the tracker (8) at the table's gains, as the run checked it.
+    let vbar = corners
+        .report
+        .worst_speed
+        .map_or("?".to_owned(), |w| num(w.bound, 3));
     let meet = corners.distances.first_within(1.1);
     rows.push(Row {
         figure: fig,
@@ -427,7 +432,7 @@ fn table1(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
         tether: meet.map_or("never".into(), s),
         agrees: meet.is_some_and(|t| (t - 4.0).abs() <= 1.0),
         tolerance: "±1 s".into(),
-        note: "the vehicles fly at v̄ = 0.223 m/s (α = 11.2, μ = 5), not ρ = 0.5 m/s".into(),
+        note: format!("the vehicles fly at v̄ = {vbar} m/s (α = 11.2, μ = 5), not ρ = 0.5 m/s"),
     });
     let (arrived, text) = arrivals(&corners.report);
     rows.push(Row {
@@ -437,7 +442,7 @@ fn table1(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
         tether: text,
         agrees: arrived,
         tolerance: "every vehicle arrives".into(),
-        note: "Tether's vehicles are slower (v̄ = 0.223 m/s at α = 11.2, μ = 5)".into(),
+        note: format!("Tether's vehicles are slower (v̄ = {vbar} m/s at α = 11.2, μ = 5)"),
     });
     let track = corners.report.worst_tracking.map_or(Real::NAN, |w| w.value);
     rows.push(Row {
@@ -447,9 +452,10 @@ fn table1(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
         tether: format!("max {}", m(track)),
         agrees: track < 0.2,
         tolerance: "max ‖q − p‖ < 0.2 m".into(),
-        note: "the paper's ε was measured on its quadrotors; in the model, ρ = 0.5 m/s is \
-               above v̄ = 0.223 m/s, so vehicles cannot keep up with their virtual agents"
-            .into(),
+        note: format!(
+            "the paper's ε was measured on its quadrotors; in the model, ρ = 0.5 m/s is \
+             above v̄ = {vbar} m/s, so vehicles cannot keep up with their virtual agents"
+        ),
     });
     let speed = corners.report.worst_speed.map_or(Real::NAN, |w| w.value);
     let input = corners.report.worst_input.map_or(Real::NAN, |w| w.value);
@@ -502,9 +508,10 @@ fn table1(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
         tether: collision_text(&free.report, r),
         agrees: min_distance(&free.report) > r,
         tolerance: "min distance > r".into(),
-        note: "without IV.2 the guarantee does not apply; v̄ = 0.223 m/s is below the \
-               circles' 0.335 m/s"
-            .into(),
+        note: format!(
+            "without IV.2 the guarantee does not apply; v̄ = {vbar} m/s is below the \
+             circles' 0.335 m/s"
+        ),
     });
     for (case, name, title) in [
         (
