@@ -81,16 +81,7 @@ pub fn run(a: CampaignBenchArgs) -> Result<Outcome> {
     if a.runs == 0 {
         bail!("invalid `--runs` = 0: give at least 1");
     }
-    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let mut threads = if a.threads.is_empty() {
-        vec![1, all]
-    } else {
-        a.threads
-    };
-    threads.dedup();
-    if threads.contains(&0) {
-        bail!("invalid `--threads`: give at least 1");
-    }
+    let threads = crate::bench_cmd::thread_counts(a.threads)?;
     let c = campaign(a.runs)?;
     let mut rows: Vec<CampaignBenchRow> = Vec::new();
     for &t in &threads {

@@ -130,6 +130,21 @@ fn bench_one(n: usize, threads: usize, steps: u64) -> Result<SimBenchRow> {
     })
 }
 
+/// The thread counts to bench: as given, or 1 and all cores; each at least 1.
+pub fn thread_counts(given: Vec<usize>) -> Result<Vec<usize>> {
+    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut threads = if given.is_empty() {
+        vec![1, all]
+    } else {
+        given
+    };
+    threads.dedup();
+    if threads.contains(&0) {
+        bail!("invalid `--threads`: give counts of at least 1");
+    }
+    Ok(threads)
+}
+
 /// Runs `tether bench`.
 pub fn run(a: BenchArgs) -> Result<Outcome> {
     let b = match a.what {
@@ -141,15 +156,9 @@ pub fn run(a: BenchArgs) -> Result<Outcome> {
     } else {
         b.agents
     };
-    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let mut threads = if b.threads.is_empty() {
-        vec![1, all]
-    } else {
-        b.threads
-    };
-    threads.dedup();
-    if agents.iter().any(|&n| n < 2) || threads.contains(&0) || b.steps == 0 {
-        bail!("--agents must be at least 2, --threads and --steps at least 1");
+    let threads = thread_counts(b.threads)?;
+    if agents.iter().any(|&n| n < 2) || b.steps == 0 {
+        bail!("--agents must be at least 2, --steps at least 1");
     }
     let mut rows = Vec::new();
     for &n in &agents {

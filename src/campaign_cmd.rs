@@ -286,14 +286,7 @@ fn show(a: ShowArgs) -> Result<Outcome> {
             a.out.display()
         );
     };
-    let cols = campaign::columns(
-        &campaign
-            .fields()
-            .iter()
-            .enumerate()
-            .map(|(i, f)| ((*f).to_owned(), campaign.axis_is_numeric(i)))
-            .collect::<Vec<_>>(),
-    );
+    let cols = campaign.columns();
     let cells = row.cells();
     if a.json {
         let mut object = serde_json::Map::new();

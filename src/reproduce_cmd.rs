@@ -157,6 +157,26 @@ fn arrivals(r: &RunReport) -> (bool, String) {
     (all, text)
 }
 
+/// The row "no two vehicles came within r", as the paper claims for every case.
+fn no_collision_row(
+    figure: &'static str,
+    quantity: String,
+    report: &RunReport,
+    r: Real,
+    note: String,
+) -> Row {
+    let safe = min_distance(report) > r;
+    Row {
+        figure,
+        quantity,
+        paper: "yes".into(),
+        tether: collision_text(report, r),
+        agrees: safe,
+        tolerance: "min distance > r".into(),
+        note: if safe { String::new() } else { note },
+    }
+}
+
 fn final_distance(c: &Case) -> Real {
     c.distances.vehicle.last().map_or(Real::NAN, |p| p.1)
 }
@@ -193,16 +213,13 @@ fn sec_vi(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
         ),
         ("baseline, speed-matched (Tether's variant)", &matched, ""),
     ] {
-        let d = min_distance(&c.report);
-        rows.push(Row {
-            figure: fig,
-            quantity: format!("stays above r = 0.3 m, {name}"),
-            paper: "yes".into(),
-            tether: collision_text(&c.report, r),
-            agrees: d > r,
-            tolerance: "min distance > r".into(),
-            note: if d > r { String::new() } else { note.into() },
-        });
+        rows.push(no_collision_row(
+            fig,
+            format!("stays above r = 0.3 m, {name}"),
+            &c.report,
+            r,
+            note.into(),
+        ));
     }
     for (name, c) in [("printed gains", &base), ("speed-matched", &matched)] {
         let deadlocked = !c.report.deadlocked.is_empty();
@@ -253,19 +270,16 @@ fn sec_vi(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
             .into(),
     });
     // Is R = 0.35 m certified by Prop. 3 at the paper's gains?
-    let class = tether_design::VehicleClass::new(
-        tether_design::ClassParams {
-            accel_bound: 12.5,
-            disturbance_bound: 0.0,
-            desired_speed_bound: 0.0,
-            planner_speed: 0.5,
-            sigma: 1.0,
-            gamma: 0.05,
-        },
-        "sec-vi.",
-    )?;
+    // The class and gains of the shipped scenario, not typed in again.
+    let swap = Scenario::from_toml_str(PAPER_SWAP, Path::new("paper-swap.toml"))?;
+    let c = &swap.file.classes[0];
+    let class = tether_design::VehicleClass::new(c.params(), "class[0].")?;
+    let (alpha, beta) = c
+        .alpha
+        .zip(c.beta)
+        .context("paper-swap.toml gives the paper's gains")?;
     let opts = tether_design::DesignOptions::default();
-    let at_paper = tether_design::analyse_best_lambda(&class, 8.9, 80.0, &opts);
+    let at_paper = tether_design::analyse_best_lambda(&class, alpha, beta, &opts);
     let optimal = tether_design::optimise(&class, &opts).ok();
     let least_r = optimal
         .as_ref()
@@ -410,15 +424,13 @@ fn table1(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
     let r = 0.1;
     let corners = run_case(FOUR_CORNERS, "four-corners.toml", |_| {})?;
     let fig = "Table 1 #1, Figs. 6-9";
-    rows.push(Row {
-        figure: fig,
-        quantity: "no collision (least distance > r = 0.1 m)".into(),
-        paper: "yes".into(),
-        tether: collision_text(&corners.report, r),
-        agrees: min_distance(&corners.report) > r,
-        tolerance: "min distance > r".into(),
-        note: String::new(),
-    });
+    rows.push(no_collision_row(
+        fig,
+        "no collision (least distance > r = 0.1 m)".into(),
+        &corners.report,
+        r,
+        String::new(),
+    ));
     // v̄ of the tracker (8) at the table's gains, as the run checked it.
     let vbar = corners
         .report
@@ -478,15 +490,13 @@ fn table1(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
         s.file.pause_clocks = false;
     })?;
     let fig = "Table 1 #2, Figs. 10-11";
-    rows.push(Row {
-        figure: fig,
-        quantity: "no collision, Assumption IV.2 on".into(),
-        paper: "yes".into(),
-        tether: collision_text(&circles.report, r),
-        agrees: min_distance(&circles.report) > r,
-        tolerance: "min distance > r".into(),
-        note: String::new(),
-    });
+    rows.push(no_collision_row(
+        fig,
+        "no collision, Assumption IV.2 on".into(),
+        &circles.report,
+        r,
+        String::new(),
+    ));
     rows.push(Row {
         figure: fig,
         quantity: "vehicles return to their circles, Assumption IV.2 on".into(),
@@ -501,18 +511,16 @@ fn table1(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
                pauses every desired trajectory for good"
             .into(),
     });
-    rows.push(Row {
-        figure: fig,
-        quantity: "no collision, Assumption IV.2 off".into(),
-        paper: "yes".into(),
-        tether: collision_text(&free.report, r),
-        agrees: min_distance(&free.report) > r,
-        tolerance: "min distance > r".into(),
-        note: format!(
+    rows.push(no_collision_row(
+        fig,
+        "no collision, Assumption IV.2 off".into(),
+        &free.report,
+        r,
+        format!(
             "without IV.2 the guarantee does not apply; v̄ = {vbar} m/s is below the \
              circles' 0.335 m/s"
         ),
-    });
+    ));
     for (case, name, title) in [
         (
             &corners,

@@ -116,6 +116,20 @@ fn one() -> Real {
     1.0
 }
 
+impl ClassFile {
+    /// The class's design parameters (not yet validated).
+    pub fn params(&self) -> ClassParams {
+        ClassParams {
+            accel_bound: self.accel_bound,
+            disturbance_bound: self.disturbance_bound,
+            desired_speed_bound: self.desired_speed_bound,
+            planner_speed: self.planner_speed,
+            sigma: self.sigma,
+            gamma: self.gamma,
+        }
+    }
+}
+
 fn default_gamma() -> Real {
     0.05
 }
@@ -669,14 +683,7 @@ struct ResolvedClass {
 
 fn resolve_class(k: usize, c: &ClassFile) -> Result<ResolvedClass, SimError> {
     let prefix = format!("class[{k}].");
-    let params = ClassParams {
-        accel_bound: c.accel_bound,
-        disturbance_bound: c.disturbance_bound,
-        desired_speed_bound: c.desired_speed_bound,
-        planner_speed: c.planner_speed,
-        sigma: c.sigma,
-        gamma: c.gamma,
-    };
+    let params = c.params();
     let vehicle = VehicleClass::new(params, &prefix)?;
     let opts = DesignOptions::default();
     let (alpha, beta, certified_epsilon, note) = match (c.alpha, c.beta) {

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::spec::{Campaign, RunSpec};
+use super::spec::{Campaign, RunSpec, value_text};
 use crate::metrics::RunReport;
 use crate::scenario::{DesignCache, Hypotheses};
 use crate::{Real, SimError};
@@ -316,18 +316,17 @@ pub fn prepare(
     Ok(Prepared::Ready(Box::new(run)))
 }
 
-/// The axis values of a run, typed as the results file stores them.
+/// The axis values of a run, typed as the results file stores them: a number on a
+/// numeric axis, else the value's TOML text.
 pub fn axis_values(campaign: &Campaign, index: u64) -> Vec<AxisValue> {
     campaign
-        .values(index)
+        .axis_values(index)
         .into_iter()
         .enumerate()
-        .map(|(a, text)| {
-            if campaign.axis_is_numeric(a) {
-                AxisValue::Number(text.parse().unwrap_or(Real::NAN))
-            } else {
-                AxisValue::Text(text)
-            }
+        .map(|(a, v)| match v {
+            toml::Value::Float(x) if campaign.axis_is_numeric(a) => AxisValue::Number(*x),
+            toml::Value::Integer(k) if campaign.axis_is_numeric(a) => AxisValue::Number(*k as Real),
+            other => AxisValue::Text(value_text(other)),
         })
         .collect()
 }

@@ -97,11 +97,30 @@ pub fn splitmix64(x: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The FNV-1a hash of bytes (a fingerprint, not a cryptographic hash).
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
+/// The FNV-1a hash (a fingerprint, not a cryptographic hash), fed in pieces.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fnv1a(u64);
+
+impl Fnv1a {
+    pub(crate) fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+
+    pub(crate) fn eat(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+
+    pub(crate) fn of(bytes: &[u8]) -> u64 {
+        let mut h = Self::new();
+        h.eat(bytes);
+        h.0
+    }
+
+    pub(crate) fn finish(self) -> u64 {
+        self.0
+    }
 }
 
 /// A field path's segments, indices normalised (`class.01` is `class.1`).
@@ -287,7 +306,7 @@ impl Campaign {
             canonical("campaign", toml::to_string(&described))?,
             canonical("scenario", toml::to_string(&base))?
         );
-        let fingerprint = format!("{:016x}", fnv1a(text.as_bytes()));
+        let fingerprint = format!("{:016x}", Fnv1a::of(text.as_bytes()));
         Ok(Self {
             file,
             path: path.to_owned(),
@@ -353,15 +372,34 @@ impl Campaign {
         index % self.file.replicates
     }
 
-    /// Run `index`'s axis values, as TOML text.
-    pub fn values(&self, index: u64) -> Vec<String> {
+    /// Run `index`'s axis values.
+    pub fn axis_values(&self, index: u64) -> Vec<&toml::Value> {
         let (_, picks) = self.grid_point(index);
         self.file
             .axes
             .iter()
             .zip(picks)
-            .map(|(axis, v)| value_text(&axis.values[v]))
+            .map(|(axis, v)| &axis.values[v])
             .collect()
+    }
+
+    /// Run `index`'s axis values, as TOML text.
+    pub fn values(&self, index: u64) -> Vec<String> {
+        self.axis_values(index)
+            .into_iter()
+            .map(value_text)
+            .collect()
+    }
+
+    /// The columns of this campaign's results files.
+    pub fn columns(&self) -> Vec<crate::campaign::Column> {
+        let axes: Vec<(String, bool)> = self
+            .fields()
+            .iter()
+            .enumerate()
+            .map(|(a, f)| ((*f).to_owned(), self.axis_is_numeric(a)))
+            .collect();
+        crate::campaign::columns(&axes)
     }
 
     /// Run `index`: its grid point, seed and scenario.

@@ -20,9 +20,9 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::types::Type;
 
-use super::columns::{Cell, Column, Kind, columns};
+use super::columns::{Cell, Column, Kind};
 use super::row::RunRow;
-use super::spec::Campaign;
+use super::spec::{Campaign, Fnv1a};
 
 /// What a results file is.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -143,12 +143,8 @@ pub enum StoreError {
 
 /// A hash of rows, over their cells' exact bits.
 pub fn rows_hash(rows: &[RunRow]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |bytes: &[u8]| {
-        for &b in bytes {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-        }
-    };
+    let mut h = Fnv1a::new();
+    let mut eat = |bytes: &[u8]| h.eat(bytes);
     for row in rows {
         for cell in row.cells() {
             match cell {
@@ -170,16 +166,7 @@ pub fn rows_hash(rows: &[RunRow]) -> u64 {
             }
         }
     }
-    h
-}
-
-fn axes_of(campaign: &Campaign) -> Vec<(String, bool)> {
-    campaign
-        .fields()
-        .iter()
-        .enumerate()
-        .map(|(a, f)| ((*f).to_owned(), campaign.axis_is_numeric(a)))
-        .collect()
+    h.finish()
 }
 
 fn schema(cols: &[Column]) -> parquet::errors::Result<Type> {
@@ -271,7 +258,7 @@ pub fn encode(
     tag: &FileTag,
     rows: &[RunRow],
 ) -> parquet::errors::Result<Vec<u8>> {
-    let cols = columns(&axes_of(campaign));
+    let cols = campaign.columns();
     let meta = vec![
         KeyValue::new("tether.fingerprint".into(), tag.fingerprint.clone()),
         KeyValue::new("tether.campaign".into(), campaign.name()),
@@ -304,46 +291,38 @@ pub fn encode(
             let required = cols[c].required;
             let defs: Vec<i16> = chunk.iter().map(|r| i16::from(!is_null(&r[c]))).collect();
             let defs = (!required).then_some(defs.as_slice());
+            // The non-null values of column c, as `f` reads them.
+            fn present<T>(chunk: &[Vec<Cell>], c: usize, f: impl Fn(&Cell) -> Option<T>) -> Vec<T> {
+                chunk.iter().filter_map(|r| f(&r[c])).collect()
+            }
             match cols[c].kind {
                 Kind::Count => {
-                    let v: Vec<i64> = chunk
-                        .iter()
-                        .filter_map(|r| match r[c] {
-                            // UINT_64 is stored as the same 64 bits.
-                            Cell::Count(Some(x)) => Some(x as i64),
-                            _ => None,
-                        })
-                        .collect();
+                    // UINT_64 is stored as the same 64 bits.
+                    let v = present(chunk, c, |x| match x {
+                        Cell::Count(Some(x)) => Some(*x as i64),
+                        _ => None,
+                    });
                     column.typed::<Int64Type>().write_batch(&v, defs, None)?;
                 }
                 Kind::Real => {
-                    let v: Vec<f64> = chunk
-                        .iter()
-                        .filter_map(|r| match r[c] {
-                            Cell::Real(Some(x)) => Some(x),
-                            _ => None,
-                        })
-                        .collect();
+                    let v = present(chunk, c, |x| match x {
+                        Cell::Real(x) => *x,
+                        _ => None,
+                    });
                     column.typed::<DoubleType>().write_batch(&v, defs, None)?;
                 }
                 Kind::Flag => {
-                    let v: Vec<bool> = chunk
-                        .iter()
-                        .filter_map(|r| match r[c] {
-                            Cell::Flag(Some(x)) => Some(x),
-                            _ => None,
-                        })
-                        .collect();
+                    let v = present(chunk, c, |x| match x {
+                        Cell::Flag(x) => *x,
+                        _ => None,
+                    });
                     column.typed::<BoolType>().write_batch(&v, defs, None)?;
                 }
                 Kind::Text => {
-                    let v: Vec<ByteArray> = chunk
-                        .iter()
-                        .filter_map(|r| match &r[c] {
-                            Cell::Text(Some(x)) => Some(ByteArray::from(x.as_str())),
-                            _ => None,
-                        })
-                        .collect();
+                    let v = present(chunk, c, |x| match x {
+                        Cell::Text(Some(x)) => Some(ByteArray::from(x.as_str())),
+                        _ => None,
+                    });
                     column
                         .typed::<ByteArrayType>()
                         .write_batch(&v, defs, None)?;
@@ -357,19 +336,13 @@ pub fn encode(
     // The hash of every byte before the footer, checked before any page is decoded.
     writer.flush()?;
     let data: &[u8] = writer.inner();
-    let (data_len, data_hash) = (data.len(), fnv1a(data));
+    let (data_len, data_hash) = (data.len(), Fnv1a::of(data));
     writer.append_key_value_metadata(KeyValue::new(
         "tether.data_hash".into(),
         format!("{data_len}:{data_hash:016x}"),
     ));
     writer.close()?;
     Ok(out)
-}
-
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
 }
 
 /// Whether a file ends as a Parquet file does (its footer's length, then `PAR1`).
@@ -458,7 +431,7 @@ fn decode(
         .split_once(':')
         .and_then(|(len, _)| len.parse::<usize>().ok())
         .and_then(|len| bytes.get(..len))
-        .is_some_and(|data| data_hash.ends_with(&format!(":{:016x}", fnv1a(data))));
+        .is_some_and(|data| data_hash.ends_with(&format!(":{:016x}", Fnv1a::of(data))));
     if !data_ok {
         return Err(corrupt(path, "its bytes do not match their hash"));
     }
@@ -481,7 +454,7 @@ fn decode(
             expected: format!("shard {expected}"),
         });
     }
-    let cols = columns(&axes_of(campaign));
+    let cols = campaign.columns();
     let names: Vec<&str> = meta
         .schema_descr()
         .columns()

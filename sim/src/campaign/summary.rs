@@ -125,12 +125,9 @@ impl Summary {
         let arrival = (!arrivals.is_empty()).then(|| {
             let n = arrivals.len();
             let rank = |p: Real| arrivals[((p * n as Real).ceil() as usize).clamp(1, n) - 1].0;
-            let first_max = arrivals
-                .iter()
-                .filter(|a| a.0 == arrivals[n - 1].0)
-                .map(|a| a.1)
-                .min()
-                .unwrap_or(arrivals[n - 1].1);
+            // Sorted by (time, run): the first entry of the latest time has its least run.
+            let latest = arrivals[n - 1].0;
+            let first_max = arrivals.iter().find(|a| a.0 == latest).map_or(0, |a| a.1);
             ArrivalStats {
                 runs: n as u64,
                 min: Extreme {
