@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use tether_sim::campaign::{
-    self, Campaign, CampaignError, CampaignProgress, Quiet, RunOptions, RunRow, Shard, Status,
-    StoreError,
+    self, Campaign, CampaignError, CampaignProgress, FileKind, Quiet, RunOptions, RunRow, Shard,
+    Status, StoreError,
 };
 
 /// A two-vehicle swap, short: 12 runs of about 10 ms each.
@@ -290,13 +290,13 @@ fn truncated_or_damaged_results_are_reported_never_reused() {
     let parts = interrupted_parts(&c, &out);
     let good = bytes(parts[1].clone());
     let (_, written) =
-        campaign::read_rows(&parts[1], &c, Some(Shard::WHOLE), "part").expect("intact");
+        campaign::read_rows(&parts[1], &c, Some(Shard::WHOLE), FileKind::Part).expect("intact");
     let mut caught = 0;
     for at in (0..good.len()).step_by(3) {
         let mut bad = good.clone();
         bad[at] ^= 0x5a;
         std::fs::write(&parts[1], &bad).expect("damage");
-        match campaign::read_rows(&parts[1], &c, Some(Shard::WHOLE), "part") {
+        match campaign::read_rows(&parts[1], &c, Some(Shard::WHOLE), FileKind::Part) {
             Err(StoreError::Corrupt { .. } | StoreError::Foreign { .. }) => caught += 1,
             Err(other) => panic!("byte {at}: {other}"),
             Ok((_, rows)) => assert_eq!(rows, written, "byte {at}: damaged rows accepted"),

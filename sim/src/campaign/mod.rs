@@ -33,10 +33,11 @@ use rayon::prelude::*;
 pub use columns::{Cell, Column, Kind, columns};
 pub use row::{AxisValue, Prepared, RunRow, Status, failures, prepare, run_one};
 pub use spec::{AxisFile, Campaign, CampaignFile, MAX_RUNS, RunSpec, splitmix64, value_text};
-pub use store::{FileTag, Shard, StoreError, encode, read_rows, rows_hash, write_rows};
+pub use store::{FileKind, FileTag, Shard, StoreError, encode, read_rows, rows_hash, write_rows};
 pub use summary::{ArrivalStats, Extreme, Failure, Summary};
 
 use crate::scenario::DesignCache;
+use store::io;
 
 /// The final results file of a directory.
 pub const RESULTS: &str = "results.parquet";
@@ -46,10 +47,6 @@ pub const SUMMARY: &str = "summary.json";
 pub const PARTS: &str = "parts";
 /// The lock file of a results directory.
 pub const LOCK: &str = ".lock";
-/// The kind of a part file.
-const PART: &str = "part";
-/// The kind of a final results file.
-const FINAL: &str = "results";
 
 /// Why a campaign could not run or finish.
 #[derive(Debug, thiserror::Error)]
@@ -114,14 +111,7 @@ pub struct Outcome {
     pub notes: Vec<String>,
 }
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> StoreError + '_ {
-    move |source| StoreError::Io {
-        path: path.to_owned(),
-        source,
-    }
-}
-
-fn tag(campaign: &Campaign, shard: Shard, kind: &'static str) -> FileTag {
+fn tag(campaign: &Campaign, shard: Shard, kind: FileKind) -> FileTag {
     FileTag {
         fingerprint: campaign.fingerprint().to_owned(),
         runs: campaign.runs(),
@@ -150,7 +140,7 @@ fn finish(
     write_rows(
         &out.join(RESULTS),
         campaign,
-        &tag(campaign, shard, FINAL),
+        &tag(campaign, shard, FileKind::Results),
         rows,
     )?;
     let summary = summarise(campaign, shard, rows);
@@ -160,19 +150,10 @@ fn finish(
 
 fn write_summary(out: &Path, summary: &Summary) -> Result<(), StoreError> {
     let path = out.join(SUMMARY);
-    let mut text = serde_json::to_string_pretty(summary).map_err(|e| StoreError::Io {
-        path: path.clone(),
-        source: std::io::Error::other(e),
-    })?;
+    let mut text =
+        serde_json::to_string_pretty(summary).map_err(|e| io(&path)(std::io::Error::other(e)))?;
     text.push('\n');
     store::write_atomically(&path, text.as_bytes())
-}
-
-/// Makes a directory's entries durable (best effort: not every platform allows it).
-fn sync_dir(dir: &Path) {
-    if let Ok(d) = std::fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
 }
 
 /// How many rows did not pass.
@@ -193,7 +174,7 @@ fn load_existing(
     let results = out.join(RESULTS);
     let mut rows = BTreeMap::new();
     if results.exists() {
-        let (_, found) = read_rows(&results, campaign, Some(shard), FINAL)?;
+        let (_, found) = read_rows(&results, campaign, Some(shard), FileKind::Results)?;
         for r in found {
             if rows.insert(r.run, r).is_some() {
                 return Err(StoreError::Corrupt {
@@ -240,7 +221,7 @@ fn load_existing(
                 why: "not a part Tether writes (part-NNNNNN.parquet)".into(),
             })?;
         next = next.max(number + 1);
-        let (_, found) = read_rows(&path, campaign, Some(shard), PART)?;
+        let (_, found) = read_rows(&path, campaign, Some(shard), FileKind::Part)?;
         for r in found {
             let run = r.run;
             if rows.insert(run, r).is_some() {
@@ -300,7 +281,7 @@ pub fn run_campaign(
     progress.begin(total, resumed, failed_count(done.values()));
     let parts = out.join(PARTS);
     std::fs::create_dir_all(&parts).map_err(io(&parts))?;
-    sync_dir(out);
+    store::sync_dir(out);
 
     let cache = DesignCache::new();
     // Set when the writer fails: no more runs start, since none could be saved.
@@ -318,8 +299,13 @@ pub fn run_campaign(
                 }
                 buffer.sort_by_key(|r| r.run);
                 let path = parts.join(format!("part-{next_part:06}.parquet"));
-                write_rows(&path, campaign, &tag(campaign, shard, PART), buffer)
-                    .inspect_err(|_| failed.store(true, Ordering::SeqCst))?;
+                write_rows(
+                    &path,
+                    campaign,
+                    &tag(campaign, shard, FileKind::Part),
+                    buffer,
+                )
+                .inspect_err(|_| failed.store(true, Ordering::SeqCst))?;
                 next_part += 1;
                 all.append(buffer);
                 Ok::<(), StoreError>(())
@@ -433,7 +419,7 @@ impl DirLock {
 
 /// Reads the complete results of a directory (`results.parquet`, any shard).
 pub fn read_results(campaign: &Campaign, dir: &Path) -> Result<(FileTag, Vec<RunRow>), StoreError> {
-    read_rows(&dir.join(RESULTS), campaign, None, FINAL)
+    read_rows(&dir.join(RESULTS), campaign, None, FileKind::Results)
 }
 
 /// What a results directory holds, complete or not, without changing it.
@@ -452,7 +438,7 @@ pub struct DirContents {
 pub fn read_dir(campaign: &Campaign, dir: &Path) -> Result<DirContents, StoreError> {
     let results = dir.join(RESULTS);
     if results.exists() {
-        let (tag, rows) = read_rows(&results, campaign, None, FINAL)?;
+        let (tag, rows) = read_rows(&results, campaign, None, FileKind::Results)?;
         let complete = rows.len() as u64 == tag.shard.len(campaign.runs());
         return Ok(DirContents {
             shard: tag.shard,
@@ -469,7 +455,7 @@ pub fn read_dir(campaign: &Campaign, dir: &Path) -> Result<DirContents, StoreErr
         .filter(|p| p.extension().is_some_and(|x| x == "parquet"))
         .min();
     let shard = match first {
-        Some(p) => read_rows(&p, campaign, None, PART)?.0.shard,
+        Some(p) => read_rows(&p, campaign, None, FileKind::Part)?.0.shard,
         None => Shard::WHOLE,
     };
     let (rows, _, _) = load_existing(campaign, dir, shard, &mut None)?;
@@ -510,7 +496,7 @@ pub fn merge(
                 }
             )));
         }
-        let (_, found) = read_rows(&path, campaign, None, FINAL)?;
+        let (_, found) = read_rows(&path, campaign, None, FileKind::Results)?;
         for r in found {
             let run = r.run;
             if rows.insert(run, r).is_some() {
@@ -551,7 +537,7 @@ pub fn merge(
     // Only this campaign's own results may be replaced (with the same bytes).
     let existing = out.join(RESULTS);
     if existing.exists() {
-        read_rows(&existing, campaign, Some(Shard::WHOLE), FINAL)?;
+        read_rows(&existing, campaign, Some(Shard::WHOLE), FileKind::Results)?;
     }
     let rows: Vec<RunRow> = rows.into_values().collect();
     Ok(finish(campaign, out, Shard::WHOLE, &rows)?)

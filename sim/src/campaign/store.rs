@@ -33,8 +33,27 @@ pub struct FileTag {
     pub runs: u64,
     /// The shard, `K/N` (1-based).
     pub shard: Shard,
-    /// `part` or `results`.
-    pub kind: &'static str,
+    /// What the file is.
+    pub kind: FileKind,
+}
+
+/// What a results file is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileKind {
+    /// Rows of a running campaign (`parts/part-NNNNNN.parquet`).
+    Part,
+    /// Every row of a finished shard (`results.parquet`).
+    Results,
+}
+
+impl FileKind {
+    /// Its name in the file's metadata.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Part => "part",
+            Self::Results => "results",
+        }
+    }
 }
 
 /// The K-th of N disjoint slices of a campaign: runs with index ≡ K − 1 (mod N).
@@ -216,12 +235,8 @@ pub fn write_rows(
     tag: &FileTag,
     rows: &[RunRow],
 ) -> Result<(), StoreError> {
-    let io = |source| StoreError::Io {
-        path: path.to_owned(),
-        source,
-    };
     let bytes = encode(campaign, tag, rows).map_err(|e| {
-        io(std::io::Error::other(format!(
+        io(path)(std::io::Error::other(format!(
             "cannot encode the results: {e}"
         )))
     })?;
@@ -231,10 +246,7 @@ pub fn write_rows(
 /// Writes `bytes` to `path` atomically: to `path` + `.tmp`, flushed to disk, renamed
 /// over `path`, and the directory synced.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
-    let io = |source| StoreError::Io {
-        path: path.to_owned(),
-        source,
-    };
+    let io = io(path);
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = PathBuf::from(tmp);
@@ -243,13 +255,26 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     f.sync_all().map_err(io)?;
     drop(f);
     std::fs::rename(&tmp, path).map_err(io)?;
+    // Make the rename itself durable.
     if let Some(dir) = path.parent() {
-        // Make the rename itself durable (best effort: not every platform allows it).
-        if let Ok(d) = File::open(dir) {
-            let _ = d.sync_all();
-        }
+        sync_dir(dir);
     }
     Ok(())
+}
+
+/// An I/O error at `path`.
+pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> StoreError + Copy + '_ {
+    move |source| StoreError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// Makes a directory's entries durable (best effort: not every platform allows it).
+pub(crate) fn sync_dir(dir: &Path) {
+    if let Ok(d) = File::open(dir) {
+        let _ = d.sync_all();
+    }
 }
 
 /// The Parquet bytes of `rows`.
@@ -264,7 +289,7 @@ pub fn encode(
         KeyValue::new("tether.campaign".into(), campaign.name()),
         KeyValue::new("tether.runs".into(), tag.runs.to_string()),
         KeyValue::new("tether.shard".into(), tag.shard.to_string()),
-        KeyValue::new("tether.kind".into(), tag.kind.to_owned()),
+        KeyValue::new("tether.kind".into(), tag.kind.name().to_owned()),
         KeyValue::new("tether.rows".into(), rows.len().to_string()),
         KeyValue::new(
             "tether.rows_hash".into(),
@@ -371,12 +396,9 @@ pub fn read_rows(
     path: &Path,
     campaign: &Campaign,
     expected: Option<Shard>,
-    kind: &str,
+    kind: FileKind,
 ) -> Result<(FileTag, Vec<RunRow>), StoreError> {
-    let bytes = std::fs::read(path).map_err(|source| StoreError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(io(path))?;
     let decoded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         decode(path, bytes, campaign, expected)
     }));
@@ -385,7 +407,11 @@ pub fn read_rows(
     {
         return Err(corrupt(
             path,
-            format!("a `{}` file where a `{kind}` file belongs", tag.kind),
+            format!(
+                "a `{}` file where a `{}` file belongs",
+                tag.kind.name(),
+                kind.name()
+            ),
         ));
     }
     decoded.unwrap_or_else(|_| Err(corrupt(path, "the Parquet decoder failed on it")))
@@ -418,8 +444,8 @@ fn decode(
         .map_err(|_| corrupt(path, "bad `tether.runs`"))?;
     let shard = Shard::parse(&need("tether.shard")?).map_err(|e| corrupt(path, e))?;
     let kind = match need("tether.kind")?.as_str() {
-        "part" => "part",
-        "results" => "results",
+        "part" => FileKind::Part,
+        "results" => FileKind::Results,
         other => return Err(corrupt(path, format!("unknown kind `{other}`"))),
     };
     let count: usize = need("tether.rows")?
