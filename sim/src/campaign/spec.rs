@@ -130,16 +130,15 @@ fn segments(path: &str) -> Vec<String> {
         .collect()
 }
 
-/// Sets `path` (dotted keys and indices) in `root` to `value`.
+/// Sets `path` (dotted keys and indices) in `root` to `value`; missing table keys
+/// are created, array indices must exist.
 fn set_path(root: &mut toml::Value, path: &str, value: toml::Value) -> Result<(), String> {
-    let segments: Vec<&str> = path.split('.').collect();
-    if segments.iter().any(|s| s.is_empty()) {
+    if path.split('.').any(str::is_empty) {
         return Err(format!("`{path}` has an empty segment"));
     }
-    let (last, parents) = segments.split_last().expect("split gives one segment");
     let mut at = root;
     let mut walked = String::new();
-    for seg in parents {
+    for seg in path.split('.') {
         at = match at {
             toml::Value::Table(t) => t
                 .entry(seg.to_string())
@@ -160,24 +159,8 @@ fn set_path(root: &mut toml::Value, path: &str, value: toml::Value) -> Result<()
         }
         walked.push_str(seg);
     }
-    match at {
-        toml::Value::Table(t) => {
-            t.insert(last.to_string(), value);
-            Ok(())
-        }
-        toml::Value::Array(a) => {
-            let n = a.len();
-            let k: usize = last
-                .parse()
-                .map_err(|_| format!("`{walked}` is an array: `{last}` must be an index"))?;
-            let slot = a.get_mut(k).ok_or_else(|| {
-                format!("`{walked}` has {n} entries, so index {k} does not exist")
-            })?;
-            *slot = value;
-            Ok(())
-        }
-        _ => Err(format!("`{walked}` is a value, not a table or an array")),
-    }
+    *at = value;
+    Ok(())
 }
 
 /// A TOML value as one line of text (strings without quotes).
