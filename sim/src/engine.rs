@@ -46,7 +46,7 @@ use crate::controllers::{
 };
 use crate::disturbance::Disturbance;
 use crate::islands::Islands;
-use crate::metrics::{Metrics, RunReport, Violation};
+use crate::metrics::{Metrics, RunReport, VehicleMetrics, Violation};
 use crate::neighbours::{Frame, NeighbourGrid, Pair, include};
 use crate::potential::segment_min_distance2;
 use crate::trajectory::Trajectory;
@@ -183,7 +183,8 @@ struct PlannerContext<'a, const D: usize> {
     tolerance: Real,
 }
 
-/// The result of integrating one island (or one lone agent) over a period.
+/// The result of integrating one island over a period.
+#[derive(Clone, Default)]
 struct Advance<const D: usize> {
     positions: Vec<Vector<D>>,
     clocks: Vec<Real>,
@@ -396,56 +397,55 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         }
     }
 
-    /// Integrates the members over `[t0, t0 + h]`.
+    /// Integrates the members over `[t0, t0 + h]`, into `s.out`.
     fn advance(
         &self,
         members: &[u32],
         pairs: &[(u32, u32)],
         agents: &[Agent<D>],
         t0: Real,
-    ) -> Result<Advance<D>, Violation> {
+        s: &mut IslandScratch<D>,
+    ) -> Result<(), Violation> {
         let m = members.len();
         let h_total = self.control_step;
-        let mut p: Vec<Vector<D>> = members
-            .iter()
-            .map(|&i| agents[i as usize].virtual_position)
-            .collect();
-        let mut clock: Vec<Real> = members.iter().map(|&i| agents[i as usize].clock).collect();
+        s.resize(m);
+        let IslandScratch {
+            grad,
+            w0,
+            w1,
+            half,
+            next,
+            half_clock,
+            range0,
+            range1,
+            out,
+        } = s;
+        let (p, clock, paused) = (&mut out.positions, &mut out.clocks, &mut out.paused);
+        for (k, &i) in members.iter().enumerate() {
+            let a = &agents[i as usize];
+            (p[k], clock[k], paused[k]) = (a.virtual_position, a.clock, false);
+        }
         let mut h = members
             .iter()
             .map(|&i| agents[i as usize].substep)
             .fold(h_total, Real::min);
-        let zero = Vector::<D>::zeros();
-        let (mut grad, mut w0, mut w1) = (vec![zero; m], vec![zero; m], vec![zero; m]);
-        let (mut half, mut next) = (vec![zero; m], vec![zero; m]);
-        let mut half_clock = vec![0.0; m];
-        let (mut range0, mut range1) = (vec![false; m], vec![false; m]);
         let mut done = 0.0;
         let mut substeps = 0;
         let mut closest: Option<(Real, u32, u32, Real)> = None;
-        let mut paused = vec![false; m];
         while done < h_total {
             let hs = h.min(h_total - done);
-            self.velocities(members, pairs, &p, &clock, &mut grad, &mut range0, &mut w0);
+            self.velocities(members, pairs, p, clock, grad, range0, w0);
             for k in 0..m {
                 half[k] = p[k] + w0[k] * (0.5 * hs);
                 let run = !(self.pause && range0[k]);
                 half_clock[k] = clock[k] + if run { 0.5 * hs } else { 0.0 };
             }
-            let crossing = self.barrier_holds(pairs, &p, &half).err().or_else(|| {
-                self.velocities(
-                    members,
-                    pairs,
-                    &half,
-                    &half_clock,
-                    &mut grad,
-                    &mut range1,
-                    &mut w1,
-                );
+            let crossing = self.barrier_holds(pairs, p, half).err().or_else(|| {
+                self.velocities(members, pairs, half, half_clock, grad, range1, w1);
                 for k in 0..m {
                     next[k] = p[k] + w1[k] * hs; // explicit midpoint
                 }
-                self.barrier_holds(pairs, &p, &next).err()
+                self.barrier_holds(pairs, p, next).err()
             });
             if let Some((a, b)) = crossing {
                 if hs <= BARRIER_FLOOR * h_total {
@@ -488,16 +488,55 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             };
             h = h.max(ERROR_FLOOR * h_total);
         }
-        let speeds = w1.iter().map(|w| w.norm()).collect();
-        Ok(Advance {
-            positions: p,
-            clocks: clock,
-            paused,
-            speeds,
-            substep: h.min(h_total),
-            substeps,
-            closest,
-        })
+        for (speed, w) in out.speeds.iter_mut().zip(w1.iter()) {
+            *speed = w.norm();
+        }
+        out.substep = h.min(h_total);
+        out.substeps = substeps;
+        out.closest = closest;
+        Ok(())
+    }
+}
+
+/// The buffers of one island's integration, reused island after island; `out`
+/// holds the last island's result.
+#[derive(Default)]
+struct IslandScratch<const D: usize> {
+    grad: Vec<Vector<D>>,
+    w0: Vec<Vector<D>>,
+    w1: Vec<Vector<D>>,
+    half: Vec<Vector<D>>,
+    next: Vec<Vector<D>>,
+    half_clock: Vec<Real>,
+    range0: Vec<bool>,
+    range1: Vec<bool>,
+    out: Advance<D>,
+}
+
+impl<const D: usize> IslandScratch<D> {
+    /// Room for an island of `m` members (contents unspecified).
+    fn resize(&mut self, m: usize) {
+        let zero = Vector::<D>::zeros();
+        for v in [
+            &mut self.grad,
+            &mut self.w0,
+            &mut self.w1,
+            &mut self.half,
+            &mut self.next,
+            &mut self.out.positions,
+        ] {
+            v.resize(m, zero);
+        }
+        for v in [
+            &mut self.half_clock,
+            &mut self.out.clocks,
+            &mut self.out.speeds,
+        ] {
+            v.resize(m, 0.0);
+        }
+        for v in [&mut self.range0, &mut self.range1, &mut self.out.paused] {
+            v.resize(m, false);
+        }
     }
 }
 
@@ -575,6 +614,8 @@ pub struct Simulation<const D: usize> {
     shared_search: bool,
     pairs: Vec<Pair>,
     islands: Islands,
+    /// The buffers of the islands integrated on this thread.
+    island_scratch: IslandScratch<D>,
     /// Per agent, whether its clock was paused in the last period, and its last
     /// planner speed ‖w‖: kept only where the clock-deadlock check needs them.
     paused: Vec<bool>,
@@ -647,6 +688,7 @@ impl<const D: usize> Simulation<D> {
             shared_search: true,
             pairs: Vec::new(),
             islands: Islands::default(),
+            island_scratch: IslandScratch::default(),
             paused: if watch_stall {
                 vec![false; n]
             } else {
@@ -813,36 +855,49 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         };
-        let accels = chunks_if_stored(&mut self.accels, agents.len());
-        let found: Vec<(Vec<Violation>, Option<usize>)> = self
-            .inputs
-            .par_chunks_mut(PER_TASK)
-            .zip(self.metrics.per_vehicle.par_chunks_mut(PER_TASK))
-            .zip(accels)
-            .enumerate()
-            .map(|(chunk, ((us, ms), mut accs))| {
-                let mut found = Vec::new();
-                let mut bad = None;
-                for (k, (u, m)) in us.iter_mut().zip(ms).enumerate() {
-                    let i = chunk * PER_TASK + k;
-                    let a = &agents[i];
-                    if pending {
-                        m.after_step(settings, a, &trajectories[i], steps);
-                    }
-                    let c = &classes[class_of[i] as usize];
-                    let (ui, d) = input(i, a, c);
-                    *u = ui;
-                    if let Some(accs) = accs.as_deref_mut() {
-                        accs[k] = ui + d;
-                    }
-                    m.record_inputs(i, c, a, u, two_layer, steps, t, &mut found);
-                    if bad.is_none() && !u.iter().all(|x| x.is_finite()) {
-                        bad = Some(i);
-                    }
+        let work = |chunk: usize,
+                    us: &mut [Vector<D>],
+                    ms: &mut [VehicleMetrics<D>],
+                    mut accs: Option<&mut [Vector<D>]>| {
+            let mut found = Vec::new();
+            let mut bad = None;
+            for (k, (u, m)) in us.iter_mut().zip(ms).enumerate() {
+                let i = chunk * PER_TASK + k;
+                let a = &agents[i];
+                if pending {
+                    m.after_step(settings, a, &trajectories[i], steps);
                 }
-                (found, bad)
-            })
-            .collect();
+                let c = &classes[class_of[i] as usize];
+                let (ui, d) = input(i, a, c);
+                *u = ui;
+                if let Some(accs) = accs.as_deref_mut() {
+                    accs[k] = ui + d;
+                }
+                m.record_inputs(i, c, a, u, two_layer, steps, t, &mut found);
+                if bad.is_none() && !u.iter().all(|x| x.is_finite()) {
+                    bad = Some(i);
+                }
+            }
+            (found, bad)
+        };
+        let n = agents.len();
+        let found: Vec<(Vec<Violation>, Option<usize>)> = if n <= PER_TASK {
+            // One chunk: on this thread, without the pool's fork and join.
+            let accs = if_stored(&mut self.accels);
+            let one = work(0, &mut self.inputs, &mut self.metrics.per_vehicle, accs);
+            if one.0.is_empty() && one.1.is_none() {
+                return None;
+            }
+            vec![one]
+        } else {
+            self.inputs
+                .par_chunks_mut(PER_TASK)
+                .zip(self.metrics.per_vehicle.par_chunks_mut(PER_TASK))
+                .zip(chunks_if_stored(&mut self.accels, n))
+                .enumerate()
+                .map(|(chunk, ((us, ms), accs))| work(chunk, us, ms, accs))
+                .collect()
+        };
         let mut bad = None;
         for (violations, b) in found {
             for v in violations {
@@ -873,40 +928,51 @@ impl<const D: usize> Simulation<D> {
         }
         let ctx = PlannerContext::new(s, &self.trajectories, &self.class_of, &self.classes);
         let t = self.time;
+        let fail = |metrics: &mut Metrics<D>, v: Violation| {
+            let msg = v.describe();
+            metrics.violation(v);
+            Err(msg)
+        };
+        if self.islands.len() <= ISLANDS_PER_TASK {
+            // A few islands: on this thread, one after the other, in one set of buffers
+            // (an island reads and writes only its own members).
+            let scratch = &mut self.island_scratch;
+            for k in 0..self.islands.len() {
+                let (members, pairs) = self.islands.island(k);
+                if let Err(v) = ctx.advance(members, pairs, &self.agents, t, scratch) {
+                    return fail(&mut self.metrics, v);
+                }
+                let states = (
+                    &mut self.agents[..],
+                    &mut self.paused[..],
+                    &mut self.planner_speed[..],
+                );
+                apply_island(states, &mut self.metrics, members, &scratch.out);
+            }
+            return Ok(());
+        }
         let islands = &self.islands;
         let results: Vec<Result<Advance<D>, Violation>> = (0..islands.len())
             .into_par_iter()
             .with_min_len(ISLANDS_PER_TASK)
-            .map(|k| {
+            .map_init(IslandScratch::default, |scratch, k| {
                 let (members, pairs) = islands.island(k);
-                ctx.advance(members, pairs, agents, t)
+                ctx.advance(members, pairs, agents, t, scratch)?;
+                Ok(scratch.out.clone())
             })
             .collect();
         for (k, result) in results.into_iter().enumerate() {
             let adv = match result {
                 Ok(adv) => adv,
-                Err(v) => {
-                    let msg = v.describe();
-                    self.metrics.violation(v);
-                    return Err(msg);
-                }
+                Err(v) => return fail(&mut self.metrics, v),
             };
             let (members, _) = self.islands.island(k);
-            for (x, &i) in members.iter().enumerate() {
-                let a = &mut self.agents[i as usize];
-                a.virtual_position = adv.positions[x];
-                a.clock = adv.clocks[x];
-                a.substep = adv.substep;
-                if let Some(paused) = self.paused.get_mut(i as usize) {
-                    *paused = adv.paused[x];
-                    self.planner_speed[i as usize] = adv.speeds[x];
-                }
-            }
-            self.metrics.planner_substeps += u64::from(adv.substeps);
-            if let Some((d2, i, j, time)) = adv.closest {
-                self.metrics
-                    .record_virtual_pair(d2.sqrt(), i as usize, j as usize, time);
-            }
+            let states = (
+                &mut self.agents[..],
+                &mut self.paused[..],
+                &mut self.planner_speed[..],
+            );
+            apply_island(states, &mut self.metrics, members, &adv);
         }
         Ok(())
     }
@@ -947,44 +1013,56 @@ impl<const D: usize> Simulation<D> {
                     moved.max_shift = moved.max_shift.max(shift);
                 }
             };
-        let done: Vec<(u64, Option<usize>, Moved<D>)> = self
-            .agents
-            .par_chunks_mut(PER_TASK)
-            .zip(chunks_if_stored(&mut self.paused, n))
-            .zip(chunks_if_stored(&mut self.planner_speed, n))
-            .enumerate()
-            .map(|(chunk, ((agents, mut paused), mut speeds))| {
-                let mut substeps = 0;
-                let mut bad = None;
-                let mut moved = Moved::new();
-                let mut lone = [false; BLOCK];
-                let mut planned = [(0, 0.0); BLOCK];
-                for (b, block) in agents.chunks_mut(BLOCK).enumerate() {
-                    let first = chunk * PER_TASK + b * BLOCK;
-                    if two_layer {
-                        for (k, l) in lone.iter_mut().enumerate() {
-                            *l = k < block.len() && !islands.is_linked(first + k);
-                        }
-                        ctx.advance_lone_block(first, block, &lone, &mut planned);
+        let work = |chunk: usize,
+                    agents: &mut [Agent<D>],
+                    mut paused: Option<&mut [bool]>,
+                    mut speeds: Option<&mut [Real]>| {
+            let mut substeps = 0;
+            let mut bad = None;
+            let mut moved = Moved::new();
+            let mut lone = [false; BLOCK];
+            let mut planned = [(0, 0.0); BLOCK];
+            for (b, block) in agents.chunks_mut(BLOCK).enumerate() {
+                let first = chunk * PER_TASK + b * BLOCK;
+                if two_layer {
+                    for (k, l) in lone.iter_mut().enumerate() {
+                        *l = k < block.len() && !islands.is_linked(first + k);
                     }
-                    for (k, a) in block.iter_mut().enumerate() {
-                        let (i, at) = (first + k, b * BLOCK + k);
-                        if two_layer && lone[k] {
-                            let (n, w) = planned[k];
-                            if let (Some(paused), Some(speeds)) =
-                                (paused.as_deref_mut(), speeds.as_deref_mut())
-                            {
-                                paused[at] = false;
-                                speeds[at] = w;
-                            }
-                            substeps += u64::from(n);
-                        }
-                        move_one(a, i, &mut bad, &mut moved);
-                    }
+                    ctx.advance_lone_block(first, block, &lone, &mut planned);
                 }
-                (substeps, bad, moved)
-            })
-            .collect();
+                for (k, a) in block.iter_mut().enumerate() {
+                    let (i, at) = (first + k, b * BLOCK + k);
+                    if two_layer && lone[k] {
+                        let (n, w) = planned[k];
+                        if let (Some(paused), Some(speeds)) =
+                            (paused.as_deref_mut(), speeds.as_deref_mut())
+                        {
+                            paused[at] = false;
+                            speeds[at] = w;
+                        }
+                        substeps += u64::from(n);
+                    }
+                    move_one(a, i, &mut bad, &mut moved);
+                }
+            }
+            (substeps, bad, moved)
+        };
+        let done: Vec<(u64, Option<usize>, Moved<D>)> = if n <= PER_TASK {
+            // One chunk: on this thread, without the pool's fork and join.
+            let (paused, speeds) = (
+                if_stored(&mut self.paused),
+                if_stored(&mut self.planner_speed),
+            );
+            vec![work(0, &mut self.agents, paused, speeds)]
+        } else {
+            self.agents
+                .par_chunks_mut(PER_TASK)
+                .zip(chunks_if_stored(&mut self.paused, n))
+                .zip(chunks_if_stored(&mut self.planner_speed, n))
+                .enumerate()
+                .map(|(chunk, ((agents, paused), speeds))| work(chunk, agents, paused, speeds))
+                .collect()
+        };
         let mut bad = None;
         let mut moved = Moved::new();
         for (substeps, b, m) in &done {
@@ -1256,6 +1334,35 @@ fn accel_of<const D: usize>(inputs: &[Vector<D>], accels: &[Vector<D>], i: usize
         Some(acc) => *acc,
         None => inputs[i] + Vector::<D>::zeros(),
     }
+}
+
+/// Writes an island's result into its members' states (`agents`, and `paused` and
+/// planner speeds where stored) and the metrics.
+fn apply_island<const D: usize>(
+    (agents, paused, speeds): (&mut [Agent<D>], &mut [bool], &mut [Real]),
+    metrics: &mut Metrics<D>,
+    members: &[u32],
+    adv: &Advance<D>,
+) {
+    for (x, &i) in members.iter().enumerate() {
+        let a = &mut agents[i as usize];
+        a.virtual_position = adv.positions[x];
+        a.clock = adv.clocks[x];
+        a.substep = adv.substep;
+        if let Some(paused) = paused.get_mut(i as usize) {
+            *paused = adv.paused[x];
+            speeds[i as usize] = adv.speeds[x];
+        }
+    }
+    metrics.planner_substeps += u64::from(adv.substeps);
+    if let Some((d2, i, j, time)) = adv.closest {
+        metrics.record_virtual_pair(d2.sqrt(), i as usize, j as usize, time);
+    }
+}
+
+/// `v`, or `None` if it is not stored (empty).
+fn if_stored<T>(v: &mut [T]) -> Option<&mut [T]> {
+    (!v.is_empty()).then_some(v)
 }
 
 /// `v` in chunks of [`PER_TASK`], or as many `None`s as `n` agents make chunks if it

@@ -163,7 +163,11 @@ impl<const D: usize> Frame<D> {
         (i, pi): (u32, &Vector<D>),
         (j, pj): (u32, &Vector<D>),
     ) -> (u64, usize, u32, u32) {
-        let (ki, kj) = (self.key(pi), self.key(pj));
+        self.rank_of_keys((i, self.key(pi)), (j, self.key(pj)))
+    }
+
+    /// [`Self::pair_rank`] of points `i` and `j` in the cells of keys `ki` and `kj`.
+    fn rank_of_keys(&self, (i, ki): (u32, u64), (j, kj): (u32, u64)) -> (u64, usize, u32, u32) {
         if ki == kj {
             return (ki, 0, i.min(j), i.max(j));
         }
@@ -229,12 +233,48 @@ impl NeighbourGrid {
             }
             Layout::Grid(f) => f,
         };
-        let order = order.unwrap_or(&mut self.order);
         let r2 = radius * radius;
         let close = |i: u32, j: u32| (point(i as usize) - point(j as usize)).norm_squared() < r2;
-        self.scratch.sort(n, &point, &frame, order);
-        self.scratch.search(&frame, close, out);
+        if n <= FEW {
+            few_pairs_within(n, &point, &frame, close, out);
+        } else {
+            let order = order.unwrap_or(&mut self.order);
+            self.scratch.sort(n, &point, &frame, order);
+            self.scratch.search(&frame, close, out);
+        }
     }
+}
+
+/// Up to this many points, every pair is tested and the pairs found are put in the
+/// grid search's order ([`Frame::pair_rank`]): cheaper than sorting them into cells.
+const FEW: usize = 16;
+
+/// [`GridScratch::search`]'s result for `n ≤ FEW` points, from all pairs: the pairs
+/// `(i, j)`, `i < j`, for which `close(i, j)` holds, in the search's order on `frame`.
+fn few_pairs_within<const D: usize>(
+    n: usize,
+    point: &impl Fn(usize) -> Vector<D>,
+    frame: &Frame<D>,
+    close: impl Fn(u32, u32) -> bool,
+    out: &mut Vec<Pair>,
+) {
+    debug_assert!(n <= FEW);
+    let mut keys = [0u64; FEW];
+    for (i, key) in keys.iter_mut().enumerate().take(n) {
+        *key = frame.key(&point(i));
+    }
+    for i in 0..n as u32 {
+        for j in i + 1..n as u32 {
+            // A non-finite point has no cell, so the grid never pairs it.
+            let finite = keys[i as usize] != NO_CELL && keys[j as usize] != NO_CELL;
+            if finite && close(i, j) {
+                out.push((i, j));
+            }
+        }
+    }
+    out.sort_unstable_by_key(|&(i, j)| {
+        frame.rank_of_keys((i, keys[i as usize]), (j, keys[j as usize]))
+    });
 }
 
 impl GridScratch {
@@ -558,6 +598,24 @@ mod tests {
         out
     }
 
+    /// The pairs of `points` within `radius` by [`few_pairs_within`] if `few`, else
+    /// by the grid search, however few the points.
+    fn pairs_by<const D: usize>(points: &[Vector<D>], radius: Real, few: bool) -> Vec<Pair> {
+        let mut out = Vec::new();
+        let point = |i: usize| points[i];
+        if let Some(frame) = Frame::new(&bounds(points.len(), point), radius) {
+            let close = |i: u32, j: u32| (points[i as usize] - points[j as usize]).norm() < radius;
+            if few {
+                few_pairs_within(points.len(), &point, &frame, close, &mut out);
+            } else {
+                let mut scratch = GridScratch::default();
+                scratch.sort(points.len(), &point, &frame, &mut Vec::new());
+                scratch.search(&frame, close, &mut out);
+            }
+        }
+        out
+    }
+
     proptest! {
         #[test]
         fn the_grid_keeps_the_reference_order(
@@ -575,6 +633,21 @@ mod tests {
             prop_assert_eq!(&out, &reference_order(&p2, radius));
             NeighbourGrid::new().pairs_within(&p3, radius, &mut out);
             prop_assert_eq!(&out, &reference_order(&p3, radius));
+        }
+
+        #[test]
+        fn a_few_points_are_paired_as_the_grid_pairs_them(
+            pts in proptest::collection::vec((-3.0f64..3.0, -3.0f64..3.0, -1.0f64..1.0), 0..=FEW),
+            radius in 0.3f64..3.0,
+            bad in proptest::option::of(0..FEW),
+        ) {
+            let mut p2: Vec<Vector<2>> = pts.iter().map(|&(x, y, _)| Vector::<2>::new(x, y)).collect();
+            let p3: Vec<Vector<3>> = pts.iter().map(|&(x, y, z)| Vector::<3>::new(x, y, z)).collect();
+            if let Some(b) = bad.filter(|&b| b < p2.len()) {
+                p2[b].x = Real::NAN;
+            }
+            prop_assert_eq!(pairs_by(&p2, radius, true), pairs_by(&p2, radius, false));
+            prop_assert_eq!(pairs_by(&p3, radius, true), pairs_by(&p3, radius, false));
         }
 
         #[test]
