@@ -432,9 +432,15 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         let mut done = 0.0;
         let mut substeps = 0;
         let mut closest: Option<(Real, u32, u32, Real)> = None;
+        // Whether `w0` and `range0` hold the field at `p` (kept across a rejection,
+        // which leaves `p` unchanged).
+        let mut start_known = false;
         while done < h_total {
             let hs = h.min(h_total - done);
-            self.velocities(members, pairs, p, clock, grad, range0, w0);
+            if !start_known {
+                self.velocities(members, pairs, p, clock, grad, range0, w0);
+                start_known = true;
+            }
             for k in 0..m {
                 half[k] = p[k] + w0[k] * (0.5 * hs);
                 let run = !(self.pause && range0[k]);
@@ -471,6 +477,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
                 clock[k] = half_clock[k] + if run { 0.5 * hs } else { 0.0 };
                 paused[k] = !run || (self.pause && range0[k]);
             }
+            start_known = false;
             done += hs;
             substeps += 1;
             for &(a, b) in pairs {
