@@ -44,7 +44,13 @@ pub fn segment_min_distance2<const D: usize>(d0: &Vector<D>, d1: &Vector<D>) -> 
     if dd == 0.0 {
         return d0.norm_squared();
     }
-    let theta = (-d0.dot(&delta) / dd).clamp(0.0, 1.0);
+    let toward = -d0.dot(&delta);
+    if toward <= 0.0 {
+        // Moving apart: the start is the closest point (θ = 0, as the clamp below
+        // would give, without its division).
+        return d0.norm_squared();
+    }
+    let theta = (toward / dd).clamp(0.0, 1.0);
     (d0 + delta * theta).norm_squared()
 }
 
