@@ -27,7 +27,12 @@
 //!   `t`, and the arrivals and stalls left pending from the end of the last period
 //!   (the state has not changed since);
 //! - one pass integrates the lone agents (3), moves every vehicle (4) and notes the
-//!   bounding boxes and the largest ‖q − p‖;
+//!   bounding boxes and the largest ‖q − p‖; in a period with no island (step 2 runs
+//!   first, from positions that step 1 does not change) both passes are one;
+//! - teams of at most [`PER_TASK`] vehicles run these passes, and islands run when
+//!   there are at most [`ISLANDS_PER_TASK`] of them, on the calling thread (waking the
+//!   pool would cost more than it gives), and up to 16 points are paired without a
+//!   grid, in the grid search's order;
 //! - the pair searches of both layers share one candidate list (two-layer): a
 //!   Verlet list of vehicle pairs, kept while no vehicle has moved far from where
 //!   it was made. Virtual pairs are vehicle pairs within `reach + 2 e_max`, so they
@@ -580,6 +585,60 @@ impl<const D: usize> Moved<D> {
     }
 }
 
+/// What a [`Simulation::vehicle_pass`] does.
+#[derive(Clone, Copy)]
+struct Pass {
+    /// Step 1.
+    inputs: bool,
+    /// Steps 3 (agents in no island) and 4.
+    moves: bool,
+}
+
+/// The per-vehicle buffers of one chunk of vehicles.
+struct VehicleSlices<'a, const D: usize> {
+    agents: &'a mut [Agent<D>],
+    inputs: &'a mut [Vector<D>],
+    metrics: &'a mut [VehicleMetrics<D>],
+    accels: Option<&'a mut [Vector<D>]>,
+    paused: Option<&'a mut [bool]>,
+    speeds: Option<&'a mut [Real]>,
+}
+
+/// What a [`Simulation::vehicle_pass`] found, chunk by chunk, then merged in chunk
+/// order.
+struct PassOutcome<const D: usize> {
+    /// The inputs' violations, in vehicle order.
+    found: Vec<Violation>,
+    /// The first vehicle with a non-finite input.
+    bad_input: Option<usize>,
+    /// The first vehicle with a non-finite state after its move.
+    bad_state: Option<usize>,
+    /// The planner substeps of the agents in no island.
+    substeps: u64,
+    moved: Moved<D>,
+}
+
+impl<const D: usize> PassOutcome<D> {
+    fn new() -> Self {
+        Self {
+            found: Vec::new(),
+            bad_input: None,
+            bad_state: None,
+            substeps: 0,
+            moved: Moved::new(),
+        }
+    }
+
+    fn merge(mut self, o: Self) -> Self {
+        self.found.extend(o.found);
+        self.bad_input = self.bad_input.or(o.bad_input);
+        self.bad_state = self.bad_state.or(o.bad_state);
+        self.substeps += o.substeps;
+        self.moved = self.moved.merge(&o.moved);
+        self
+    }
+}
+
 /// Candidate vehicle pairs kept over many periods (a Verlet list): every pair whose
 /// reference points (the vehicles' positions when it was made, rounded to f32) were
 /// within `cutoff + skin`. While every vehicle stays within `skin / 2` of its
@@ -758,20 +817,45 @@ impl<const D: usize> Simulation<D> {
     /// One control period. `Err` ends the run, with the reason.
     pub fn step(&mut self) -> Result<(), String> {
         let t = self.time;
-        if let Some(i) = self.compute_inputs() {
+        let two_layer = self.settings.controller == Controller::TwoLayer;
+        if two_layer {
+            self.find_islands();
+        }
+        let fused = two_layer && self.islands.is_empty();
+        let mut inputs = self.vehicle_pass(Pass {
+            inputs: true,
+            moves: fused,
+        });
+        let found = self.record_found(&mut inputs);
+        // (Fused, the vehicles have moved already; but then the two-layer inputs,
+        // saturated, are finite for the finite states that every earlier period
+        // checked, so this cannot happen.)
+        if let Some(i) = found {
             self.metrics.violation(Violation::NonFinite {
                 vehicle: i,
                 time: t,
             });
             return Err(format!("non-finite input for vehicle {i} at t = {t} s"));
         }
-        if self.settings.controller == Controller::TwoLayer {
-            self.advance_islands()?;
-        }
-        let (bad, moved) = self.advance_alone_and_move();
+        let moves = if fused {
+            inputs
+        } else {
+            if two_layer {
+                self.advance_islands()?;
+            }
+            self.vehicle_pass(Pass {
+                inputs: false,
+                moves: true,
+            })
+        };
+        self.metrics.planner_substeps += moves.substeps;
+        let mut moved = moves.moved;
+        // The largest squares above; √ is monotone, so these are the largest norms.
+        moved.max_error = moved.max_error.sqrt();
+        moved.max_shift = moved.max_shift.sqrt();
         self.steps += 1;
         self.time = self.steps as Real * self.settings.control_step;
-        if let Some(i) = bad {
+        if let Some(i) = moves.bad_state {
             self.metrics.violation(Violation::NonFinite {
                 vehicle: i,
                 time: self.time,
@@ -786,137 +870,56 @@ impl<const D: usize> Simulation<D> {
         self.check_clock_deadlock()
     }
 
+    /// Records the violations an inputs pass found; returns its first vehicle with a
+    /// non-finite input.
+    fn record_found(&mut self, pass: &mut PassOutcome<D>) -> Option<usize> {
+        for v in std::mem::take(&mut pass.found) {
+            self.metrics.violation(v);
+        }
+        pass.bad_input
+    }
+
     /// The acceleration `u + d` held over the last period by vehicle `i`.
     fn accel(&self, i: usize) -> Vector<D> {
         accel_of(&self.inputs, &self.accels, i)
     }
 
-    /// Step 1: inputs (ZOH) and disturbances, with the bound metrics at `t`, in one
-    /// pass (which also records the arrivals and stalls pending from the last
-    /// period). Returns the first vehicle whose input is not finite.
-    fn compute_inputs(&mut self) -> Option<usize> {
-        let t = self.time;
-        let steps = self.steps;
+    /// The baseline's Σ_j ∂A(q_i, q_j, r, R)/∂q_i over the pairs within R, in pair
+    /// order (nothing for the two-layer controller).
+    fn baseline_gradients(&mut self) -> Vec<Vector<D>> {
         let settings = &self.settings;
-        let (classes, class_of, trajectories) = (&self.classes, &self.class_of, &self.trajectories);
-        let disturbance = &self.disturbance;
         let agents = &self.agents;
-        // Σ_j ∂A(q_i, q_j, r, R)/∂q_i over the pairs within R, in pair order (baseline).
-        let mut grad = Vec::new();
-        if settings.controller != Controller::TwoLayer {
-            self.grid.pairs_within_by(
-                agents.len(),
-                |i| agents[i].position,
-                settings.sensing_radius,
-                Some(&mut self.vehicle_order),
-                &mut self.pairs,
-            );
-            let (inner2, outer2) = (
-                settings.safety_radius.powi(2),
-                settings.sensing_radius.powi(2),
-            );
-            grad = vec![Vector::<D>::zeros(); agents.len()];
-            for &(i, j) in &self.pairs {
-                let off = agents[i as usize].position - agents[j as usize].position;
-                // Inside r the vehicles have collided (recorded by the metrics); the
-                // paper's formula gives 0 there and so does the baseline.
-                if off.norm_squared() > inner2 {
-                    let g = barrier_gradient(&off, inner2, outer2);
-                    grad[i as usize] += g;
-                    grad[j as usize] -= g;
-                }
+        if settings.controller == Controller::TwoLayer {
+            return Vec::new();
+        }
+        self.grid.pairs_within_by(
+            agents.len(),
+            |i| agents[i].position,
+            settings.sensing_radius,
+            Some(&mut self.vehicle_order),
+            &mut self.pairs,
+        );
+        let (inner2, outer2) = (
+            settings.safety_radius.powi(2),
+            settings.sensing_radius.powi(2),
+        );
+        let mut grad = vec![Vector::<D>::zeros(); agents.len()];
+        for &(i, j) in &self.pairs {
+            let off = agents[i as usize].position - agents[j as usize].position;
+            // Inside r the vehicles have collided (recorded by the metrics); the
+            // paper's formula gives 0 there and so does the baseline.
+            if off.norm_squared() > inner2 {
+                let g = barrier_gradient(&off, inner2, outer2);
+                grad[i as usize] += g;
+                grad[j as usize] -= g;
             }
         }
-        let grad = &grad;
-        let pending = std::mem::take(&mut self.metrics.pending_after_step);
-        let two_layer = settings.controller == Controller::TwoLayer;
-        let input = |i: usize, a: &Agent<D>, c: &ClassModel| -> (Vector<D>, Vector<D>) {
-            match settings.controller {
-                Controller::TwoLayer => {
-                    let u =
-                        tracker_input(&a.position, &a.velocity, &a.virtual_position, &c.tracker);
-                    let away = a.position - a.virtual_position;
-                    (u, disturbance.sample(i, c.disturbance_bound, t, &away))
-                }
-                Controller::Baseline { .. } | Controller::BaselineMatched { .. } => {
-                    let (goal, _) = trajectories[i].sample(t);
-                    let law = match settings.controller {
-                        Controller::Baseline { kp, kv } => BaselineLaw::Paper { kp, kv },
-                        Controller::BaselineMatched { kv } => BaselineLaw::SpeedMatched {
-                            kv,
-                            planner_speed: c.planner.planner_speed,
-                            sigma: c.planner.sigma,
-                        },
-                        Controller::TwoLayer => unreachable!("handled above"),
-                    };
-                    let u = baseline_input(
-                        &a.position,
-                        &a.velocity,
-                        &goal,
-                        &grad[i],
-                        &law,
-                        c.accel_bound,
-                    );
-                    let away = a.position - goal;
-                    (u, disturbance.sample(i, c.disturbance_bound, t, &away))
-                }
-            }
-        };
-        let work = |chunk: usize,
-                    us: &mut [Vector<D>],
-                    ms: &mut [VehicleMetrics<D>],
-                    mut accs: Option<&mut [Vector<D>]>| {
-            let mut found = Vec::new();
-            let mut bad = None;
-            for (k, (u, m)) in us.iter_mut().zip(ms).enumerate() {
-                let i = chunk * PER_TASK + k;
-                let a = &agents[i];
-                if pending {
-                    m.after_step(settings, a, &trajectories[i], steps);
-                }
-                let c = &classes[class_of[i] as usize];
-                let (ui, d) = input(i, a, c);
-                *u = ui;
-                if let Some(accs) = accs.as_deref_mut() {
-                    accs[k] = ui + d;
-                }
-                m.record_inputs(i, c, a, u, two_layer, steps, t, &mut found);
-                if bad.is_none() && !u.iter().all(|x| x.is_finite()) {
-                    bad = Some(i);
-                }
-            }
-            (found, bad)
-        };
-        let n = agents.len();
-        let found: Vec<(Vec<Violation>, Option<usize>)> = if n <= PER_TASK {
-            // One chunk: on this thread, without the pool's fork and join.
-            let accs = if_stored(&mut self.accels);
-            let one = work(0, &mut self.inputs, &mut self.metrics.per_vehicle, accs);
-            if one.0.is_empty() && one.1.is_none() {
-                return None;
-            }
-            vec![one]
-        } else {
-            self.inputs
-                .par_chunks_mut(PER_TASK)
-                .zip(self.metrics.per_vehicle.par_chunks_mut(PER_TASK))
-                .zip(chunks_if_stored(&mut self.accels, n))
-                .enumerate()
-                .map(|(chunk, ((us, ms), accs))| work(chunk, us, ms, accs))
-                .collect()
-        };
-        let mut bad = None;
-        for (violations, b) in found {
-            for v in violations {
-                self.metrics.violation(v);
-            }
-            bad = bad.or(b);
-        }
-        bad
+        grad
     }
 
-    /// Steps 2-3 for the islands: the planner over one period, island by island.
-    fn advance_islands(&mut self) -> Result<(), String> {
+    /// Step 2: the virtual pairs that may interact in this period (from the last
+    /// period's shared search, or searched now), grouped into islands.
+    fn find_islands(&mut self) {
         let s = &self.settings;
         let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
         let agents = &self.agents;
@@ -930,9 +933,16 @@ impl<const D: usize> Simulation<D> {
             );
         }
         self.islands.build(self.agents.len(), &self.pairs);
+    }
+
+    /// Step 3 for the islands found by [`Self::find_islands`]: the planner over one
+    /// period, island by island.
+    fn advance_islands(&mut self) -> Result<(), String> {
         if self.islands.is_empty() {
             return Ok(());
         }
+        let s = &self.settings;
+        let agents = &self.agents;
         let ctx = PlannerContext::new(s, &self.trajectories, &self.class_of, &self.classes);
         let t = self.time;
         let fail = |metrics: &mut Metrics<D>, v: Violation| {
@@ -984,103 +994,188 @@ impl<const D: usize> Simulation<D> {
         Ok(())
     }
 
-    /// Step 3 for the agents in no island (no neighbour can reach them this period)
-    /// and step 4 (1) for every vehicle, with u + d held over the period: exact, in
-    /// one pass. Returns the first vehicle whose state is not finite.
-    fn advance_alone_and_move(&mut self) -> (Option<usize>, Moved<D>) {
+    /// One pass over the vehicles doing, for each block of [`BLOCK`] of them, what
+    /// `pass` asks, in this order:
+    ///
+    /// - **inputs** (step 1): the input (ZOH) and disturbance, with the bound metrics
+    ///   at `t`, and the arrivals and stalls pending from the last period;
+    /// - **moves**: the planner for the agents in no island (step 3: no neighbour can
+    ///   reach them this period) and the dynamics (step 4, (1)) of every vehicle, with
+    ///   u + d held over the period: exact.
+    ///
+    /// Each vehicle's numbers depend on its own state alone, so doing both in one
+    /// pass (where there is no island) gives the same numbers as two passes.
+    fn vehicle_pass(&mut self, pass: Pass) -> PassOutcome<D> {
+        let t = self.time;
+        let steps = self.steps;
         let h = self.settings.control_step;
-        let two_layer = self.settings.controller == Controller::TwoLayer;
+        let grad = if pass.inputs {
+            self.baseline_gradients()
+        } else {
+            Vec::new()
+        };
+        let settings = &self.settings;
+        let (classes, class_of, trajectories) = (&self.classes, &self.class_of, &self.trajectories);
+        let disturbance = &self.disturbance;
+        let two_layer = settings.controller == Controller::TwoLayer;
+        let pending = pass.inputs && std::mem::take(&mut self.metrics.pending_after_step);
         let islands = &self.islands;
-        let ctx = PlannerContext::new(
-            &self.settings,
-            &self.trajectories,
-            &self.class_of,
-            &self.classes,
-        );
-        let (inputs, accels) = (&self.inputs, &self.accels);
+        let ctx = PlannerContext::new(settings, trajectories, class_of, classes);
         let refs = self.verlet.as_ref().map(|v| &v.refs[..]);
-        let n = self.agents.len();
-        // Step 4 for vehicle i, noting the first non-finite state and the boxes.
-        let move_one =
-            |a: &mut Agent<D>, i: usize, bad: &mut Option<usize>, moved: &mut Moved<D>| {
-                let acc = accel_of(inputs, accels, i);
-                a.position += a.velocity * h + acc * (0.5 * h * h);
-                a.velocity += acc * h;
-                let state = [a.position, a.velocity, a.virtual_position];
-                if bad.is_none() && !state.iter().all(|v| v.iter().all(|x| x.is_finite())) {
-                    *bad = Some(i);
+        let grad = &grad;
+        let input = |i: usize, a: &Agent<D>, c: &ClassModel| -> (Vector<D>, Vector<D>) {
+            match settings.controller {
+                Controller::TwoLayer => {
+                    let u =
+                        tracker_input(&a.position, &a.velocity, &a.virtual_position, &c.tracker);
+                    let away = a.position - a.virtual_position;
+                    (u, disturbance.sample(i, c.disturbance_bound, t, &away))
                 }
-                include(&mut moved.q, &a.position);
-                include(&mut moved.p, &a.virtual_position);
-                moved.max_error = moved
-                    .max_error
-                    .max((a.position - a.virtual_position).norm_squared());
-                if let Some(refs) = refs {
-                    let shift = (a.position - reference(&refs[i])).norm_squared();
-                    moved.max_shift = moved.max_shift.max(shift);
-                }
-            };
-        let work = |chunk: usize,
-                    agents: &mut [Agent<D>],
-                    mut paused: Option<&mut [bool]>,
-                    mut speeds: Option<&mut [Real]>| {
-            let mut substeps = 0;
-            let mut bad = None;
-            let mut moved = Moved::new();
-            let mut lone = [false; BLOCK];
-            let mut planned = [(0, 0.0); BLOCK];
-            for (b, block) in agents.chunks_mut(BLOCK).enumerate() {
-                let first = chunk * PER_TASK + b * BLOCK;
-                if two_layer {
-                    for (k, l) in lone.iter_mut().enumerate() {
-                        *l = k < block.len() && !islands.is_linked(first + k);
-                    }
-                    ctx.advance_lone_block(first, block, &lone, &mut planned);
-                }
-                for (k, a) in block.iter_mut().enumerate() {
-                    let (i, at) = (first + k, b * BLOCK + k);
-                    if two_layer && lone[k] {
-                        let (n, w) = planned[k];
-                        if let (Some(paused), Some(speeds)) =
-                            (paused.as_deref_mut(), speeds.as_deref_mut())
-                        {
-                            paused[at] = false;
-                            speeds[at] = w;
-                        }
-                        substeps += u64::from(n);
-                    }
-                    move_one(a, i, &mut bad, &mut moved);
+                Controller::Baseline { .. } | Controller::BaselineMatched { .. } => {
+                    let (goal, _) = trajectories[i].sample(t);
+                    let law = match settings.controller {
+                        Controller::Baseline { kp, kv } => BaselineLaw::Paper { kp, kv },
+                        Controller::BaselineMatched { kv } => BaselineLaw::SpeedMatched {
+                            kv,
+                            planner_speed: c.planner.planner_speed,
+                            sigma: c.planner.sigma,
+                        },
+                        Controller::TwoLayer => unreachable!("handled above"),
+                    };
+                    let u = baseline_input(
+                        &a.position,
+                        &a.velocity,
+                        &goal,
+                        &grad[i],
+                        &law,
+                        c.accel_bound,
+                    );
+                    let away = a.position - goal;
+                    (u, disturbance.sample(i, c.disturbance_bound, t, &away))
                 }
             }
-            (substeps, bad, moved)
         };
-        let done: Vec<(u64, Option<usize>, Moved<D>)> = if n <= PER_TASK {
+        // Step 4 for vehicle i, noting the first non-finite state and the boxes.
+        let move_one = |a: &mut Agent<D>, acc: Vector<D>, i: usize, out: &mut PassOutcome<D>| {
+            a.position += a.velocity * h + acc * (0.5 * h * h);
+            a.velocity += acc * h;
+            let state = [a.position, a.velocity, a.virtual_position];
+            if out.bad_state.is_none() && !state.iter().all(|v| v.iter().all(|x| x.is_finite())) {
+                out.bad_state = Some(i);
+            }
+            let moved = &mut out.moved;
+            include(&mut moved.q, &a.position);
+            include(&mut moved.p, &a.virtual_position);
+            moved.max_error = moved
+                .max_error
+                .max((a.position - a.virtual_position).norm_squared());
+            if let Some(refs) = refs {
+                let shift = (a.position - reference(&refs[i])).norm_squared();
+                moved.max_shift = moved.max_shift.max(shift);
+            }
+        };
+        let work = |chunk: usize, mut slices: VehicleSlices<'_, D>| {
+            let mut out = PassOutcome::new();
+            let mut lone = [false; BLOCK];
+            let mut planned = [(0, 0.0); BLOCK];
+            let mut start = 0;
+            while start < slices.agents.len() {
+                let end = (start + BLOCK).min(slices.agents.len());
+                let first = chunk * PER_TASK + start;
+                if pass.inputs {
+                    for k in start..end {
+                        let (i, a, m) = (
+                            chunk * PER_TASK + k,
+                            &slices.agents[k],
+                            &mut slices.metrics[k],
+                        );
+                        if pending {
+                            m.after_step(settings, a, &trajectories[i], steps);
+                        }
+                        let c = &classes[class_of[i] as usize];
+                        let (u, d) = input(i, a, c);
+                        slices.inputs[k] = u;
+                        if let Some(accs) = slices.accels.as_deref_mut() {
+                            accs[k] = u + d;
+                        }
+                        m.record_inputs(i, c, a, &u, two_layer, steps, t, &mut out.found);
+                        if out.bad_input.is_none() && !u.iter().all(|x| x.is_finite()) {
+                            out.bad_input = Some(i);
+                        }
+                    }
+                }
+                if pass.moves {
+                    let block = &mut slices.agents[start..end];
+                    if two_layer {
+                        for (k, l) in lone.iter_mut().enumerate() {
+                            *l = k < block.len() && !islands.is_linked(first + k);
+                        }
+                        ctx.advance_lone_block(first, block, &lone, &mut planned);
+                    }
+                    for (k, a) in block.iter_mut().enumerate() {
+                        let (i, at) = (first + k, start + k);
+                        if two_layer && lone[k] {
+                            let (n, w) = planned[k];
+                            if let (Some(paused), Some(speeds)) =
+                                (slices.paused.as_deref_mut(), slices.speeds.as_deref_mut())
+                            {
+                                paused[at] = false;
+                                speeds[at] = w;
+                            }
+                            out.substeps += u64::from(n);
+                        }
+                        move_one(
+                            a,
+                            accel_of(slices.inputs, slices.accels.as_deref().unwrap_or(&[]), at),
+                            i,
+                            &mut out,
+                        );
+                    }
+                }
+                start = end;
+            }
+            out
+        };
+        let n = self.agents.len();
+        if n <= PER_TASK {
             // One chunk: on this thread, without the pool's fork and join.
-            let (paused, speeds) = (
-                if_stored(&mut self.paused),
-                if_stored(&mut self.planner_speed),
-            );
-            vec![work(0, &mut self.agents, paused, speeds)]
-        } else {
-            self.agents
-                .par_chunks_mut(PER_TASK)
-                .zip(chunks_if_stored(&mut self.paused, n))
-                .zip(chunks_if_stored(&mut self.planner_speed, n))
-                .enumerate()
-                .map(|(chunk, ((agents, paused), speeds))| work(chunk, agents, paused, speeds))
-                .collect()
-        };
-        let mut bad = None;
-        let mut moved = Moved::new();
-        for (substeps, b, m) in &done {
-            self.metrics.planner_substeps += substeps;
-            bad = bad.or(*b);
-            moved = moved.merge(m);
+            let slices = VehicleSlices {
+                agents: &mut self.agents,
+                inputs: &mut self.inputs,
+                metrics: &mut self.metrics.per_vehicle,
+                accels: if_stored(&mut self.accels),
+                paused: if_stored(&mut self.paused),
+                speeds: if_stored(&mut self.planner_speed),
+            };
+            return work(0, slices);
         }
-        // The largest squares above; √ is monotone, so these are the largest norms.
-        moved.max_error = moved.max_error.sqrt();
-        moved.max_shift = moved.max_shift.sqrt();
-        (bad, moved)
+        let parts: Vec<PassOutcome<D>> = self
+            .agents
+            .par_chunks_mut(PER_TASK)
+            .zip(self.inputs.par_chunks_mut(PER_TASK))
+            .zip(self.metrics.per_vehicle.par_chunks_mut(PER_TASK))
+            .zip(chunks_if_stored(&mut self.accels, n))
+            .zip(chunks_if_stored(&mut self.paused, n))
+            .zip(chunks_if_stored(&mut self.planner_speed, n))
+            .enumerate()
+            .map(
+                |(chunk, (((((agents, inputs), metrics), accels), paused), speeds))| {
+                    let slices = VehicleSlices {
+                        agents,
+                        inputs,
+                        metrics,
+                        accels,
+                        paused,
+                        speeds,
+                    };
+                    work(chunk, slices)
+                },
+            )
+            .collect();
+        parts
+            .into_iter()
+            .reduce(PassOutcome::merge)
+            .unwrap_or_else(PassOutcome::new)
     }
 
     /// Vehicle pairs within R: the least distance and collisions; and, at t = 0, the
