@@ -20,7 +20,8 @@ pub struct BenchArgs {
 #[derive(Debug, Subcommand)]
 enum BenchCommand {
     /// Agent-steps per second of the two-layer controller on N agents on a circle
-    /// (2-D, fixed spacing along the circle, each flying to its antipode).
+    /// (2-D, fixed spacing along the circle, each flying to its antipode), and the
+    /// heap the simulation holds, in bytes per agent.
     Sim(SimBenchArgs),
     /// Runs per second of a campaign: the four-corner Monte Carlo (Table 1 #1,
     /// jittered, 20 s per run), on 1 thread and on all, with the parallel efficiency.
@@ -54,16 +55,10 @@ struct SimBenchRow {
     bytes_per_agent: f64,
 }
 
-/// The resident set size, bytes (Linux; 0 elsewhere).
-fn resident_bytes() -> f64 {
-    std::fs::read_to_string("/proc/self/statm")
-        .ok()
-        .and_then(|s| {
-            s.split_whitespace()
-                .nth(1)
-                .and_then(|p| p.parse::<f64>().ok())
-        })
-        .map_or(0.0, |pages| pages * 4096.0)
+/// The bytes the process holds on the heap now (from the counting allocator).
+fn heap_bytes() -> f64 {
+    let stats = stats_alloc::INSTRUMENTED_SYSTEM.stats();
+    stats.bytes_allocated as f64 - stats.bytes_deallocated as f64
 }
 
 /// The antipodal circle with N agents 2 m apart along it, certified radii.
@@ -98,7 +93,7 @@ fn bench_one(n: usize, threads: usize, steps: u64) -> Result<SimBenchRow> {
         .num_threads(threads)
         .build()?;
     pool.install(|| {
-        let before = resident_bytes();
+        let before = heap_bytes();
         let mut run = antipodal(n)?.build()?;
         let mut step = |k: u64| -> Result<()> {
             for _ in 0..k {
@@ -113,10 +108,12 @@ fn bench_one(n: usize, threads: usize, steps: u64) -> Result<SimBenchRow> {
             Ok(())
         };
         step(10)?;
-        let memory = (resident_bytes() - before).max(0.0) / n as f64;
+        let warm = heap_bytes();
         let start = Instant::now();
         step(steps)?;
         let seconds = start.elapsed().as_secs_f64();
+        // What the simulation holds on the heap, after the warm-up or at the end.
+        let memory = (warm.max(heap_bytes()) - before).max(0.0) / n as f64;
         let rate = (n as f64 * steps as f64) / seconds;
         Ok(SimBenchRow {
             agents: n,

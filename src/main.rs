@@ -7,6 +7,13 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use stats_alloc::{INSTRUMENTED_SYSTEM, StatsAlloc};
+
+/// The system allocator, counting the bytes it hands out, so that `tether bench sim`
+/// can report the heap a simulation holds (a few atomic additions per allocation;
+/// the engine's periods allocate almost nothing).
+#[global_allocator]
+static ALLOCATOR: &StatsAlloc<std::alloc::System> = &INSTRUMENTED_SYSTEM;
 
 mod bench_campaign;
 mod bench_cmd;
