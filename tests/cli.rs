@@ -779,13 +779,13 @@ fn arg(p: &std::path::Path) -> &str {
 #[test]
 fn a_campaign_killed_with_sigkill_resumes_to_the_uninterrupted_results() {
     let dir = tempfile::tempdir().expect("tmp");
-    let campaign = swap_campaign(dir.path(), 100, 30.0);
+    let campaign = swap_campaign(dir.path(), 400, 30.0);
     let whole = dir.path().join("whole");
     tether()
         .args(["campaign", arg(&campaign), "--out", arg(&whole)])
         .assert()
         .code(1) // the paper's ε is exceeded: runs report violations
-        .stdout(predicate::str::is_match(r"\nruns +100\n").unwrap());
+        .stdout(predicate::str::is_match(r"\nruns +400\n").unwrap());
 
     let out = dir.path().join("killed");
     let mut child = spawn_until_a_part(&campaign, &out, std::process::Stdio::null());
@@ -1063,7 +1063,7 @@ fn reproduce_writes_the_comparison_and_the_plots() {
 #[test]
 fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
     let dir = tempfile::tempdir().expect("tmp");
-    let campaign = swap_campaign(dir.path(), 100, 30.0);
+    let campaign = swap_campaign(dir.path(), 400, 30.0);
     let out = dir.path().join("out");
     let child = spawn_until_a_part(&campaign, &out, std::process::Stdio::piped());
     let pid = child.id().to_string();
@@ -1083,5 +1083,5 @@ fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
         .code(1)
         .stderr(predicate::str::contains("resuming:"));
     let (_, summary) = json(&["campaign", "show", arg(&campaign), "--out", arg(&out)]);
-    assert_eq!(summary["runs"], 100);
+    assert_eq!(summary["runs"], 400);
 }
