@@ -62,7 +62,17 @@ fn unit_ball<const D: usize>(rng: &mut Pcg64Mcg) -> Vector<D> {
 impl<const D: usize> Disturbance<D> {
     /// d for vehicle `index` with bound `delta` at time `t`; `away` is the vector the
     /// adversary pushes along (q − p for the two-layer controller).
+    #[inline]
     pub fn sample(&self, index: usize, delta: Real, t: Real, away: &Vector<D>) -> Vector<D> {
+        // None, the common case, inline at every call; the rest out of line.
+        match self {
+            Self::None => Vector::<D>::zeros(),
+            _ => self.sample_some(index, delta, t, away),
+        }
+    }
+
+    /// [`Self::sample`] for the disturbances that are not none.
+    fn sample_some(&self, index: usize, delta: Real, t: Real, away: &Vector<D>) -> Vector<D> {
         match self {
             Self::None => Vector::<D>::zeros(),
             Self::Wind {

@@ -220,6 +220,7 @@ pub(crate) struct Tick(u32);
 impl Tick {
     const NONE: Self = Self(u32::MAX);
 
+    #[inline]
     fn of(steps: u64) -> Self {
         Self(steps.min(u64::from(u32::MAX - 1)) as u32)
     }

@@ -69,7 +69,17 @@ fn planar_velocity<const D: usize>(x: Real, y: Real) -> Vector<D> {
 
 impl<const D: usize> Trajectory<D> {
     /// `(q^d(τ), q̇^d(τ))`.
+    #[inline]
     pub fn sample(&self, tau: Real) -> (Vector<D>, Vector<D>) {
+        // A fixed goal, the common case, inline at every call; the rest out of line.
+        match self {
+            Self::Goal(g) => (*g, Vector::<D>::zeros()),
+            _ => self.sample_moving(tau),
+        }
+    }
+
+    /// [`Self::sample`] for the trajectories that move.
+    fn sample_moving(&self, tau: Real) -> (Vector<D>, Vector<D>) {
         use std::f64::consts::TAU;
         match self {
             Self::Goal(g) => (*g, Vector::<D>::zeros()),
