@@ -502,29 +502,37 @@ impl<const D: usize> VehicleMetrics<D> {
                 found.push(v);
             }
         };
-        let un = u.norm();
-        if un > self.max_input {
-            (self.max_input, self.max_input_at) = (un, tick);
+        // Each norm is needed only where it may beat its running maximum or break
+        // its bound: elsewhere its square shows that, without the root.
+        let input_bound = c.accel_bound * (1.0 + 1e-12);
+        if let Some(un) = root_unless_below(u.norm_squared(), self.max_input.min(input_bound)) {
+            if un > self.max_input {
+                (self.max_input, self.max_input_at) = (un, tick);
+            }
+            if un > input_bound {
+                flag(
+                    self,
+                    0,
+                    Violation::InputBound {
+                        vehicle: i,
+                        time: t,
+                        input: un,
+                        bound: c.accel_bound,
+                    },
+                );
+            }
         }
-        if un > c.accel_bound * (1.0 + 1e-12) {
-            flag(
-                self,
-                0,
-                Violation::InputBound {
-                    vehicle: i,
-                    time: t,
-                    input: un,
-                    bound: c.accel_bound,
-                },
-            );
-        }
-        let speed = a.velocity.norm();
-        if speed > self.max_speed {
-            (self.max_speed, self.max_speed_at) = (speed, tick);
-        }
-        if two_layer {
-            let bound = c.tracker.speed_bound;
-            if speed > bound * (1.0 + 1e-9) {
+        let speed_bound = c.tracker.speed_bound * (1.0 + 1e-9);
+        let speed_test = if two_layer {
+            self.max_speed.min(speed_bound)
+        } else {
+            self.max_speed
+        };
+        if let Some(speed) = root_unless_below(a.velocity.norm_squared(), speed_test) {
+            if speed > self.max_speed {
+                (self.max_speed, self.max_speed_at) = (speed, tick);
+            }
+            if two_layer && speed > speed_bound {
                 flag(
                     self,
                     1,
@@ -532,25 +540,29 @@ impl<const D: usize> VehicleMetrics<D> {
                         vehicle: i,
                         time: t,
                         speed,
-                        bound,
+                        bound: c.tracker.speed_bound,
                     },
                 );
             }
-            let err = a.tracking_error();
-            if err > self.max_tracking {
-                (self.max_tracking, self.max_tracking_at) = (err, tick);
-            }
-            if err >= c.epsilon {
-                flag(
-                    self,
-                    2,
-                    Violation::TrackingBound {
-                        vehicle: i,
-                        time: t,
-                        error: err,
-                        epsilon: c.epsilon,
-                    },
-                );
+        }
+        if two_layer {
+            let offset = (a.position - a.virtual_position).norm_squared();
+            if let Some(err) = root_unless_below(offset, self.max_tracking.min(c.epsilon)) {
+                if err > self.max_tracking {
+                    (self.max_tracking, self.max_tracking_at) = (err, tick);
+                }
+                if err >= c.epsilon {
+                    flag(
+                        self,
+                        2,
+                        Violation::TrackingBound {
+                            vehicle: i,
+                            time: t,
+                            error: err,
+                            epsilon: c.epsilon,
+                        },
+                    );
+                }
             }
         }
     }
@@ -576,5 +588,52 @@ impl<const D: usize> VehicleMetrics<D> {
             self.anchor = a.position;
             self.anchor_at = Tick::of(steps);
         }
+    }
+}
+
+/// `√n2`, unless that is certainly below `m ≥ 0` (so that both `√n2 > m` and
+/// `√n2 ≥ m` fail): then `None`, without the root. The test is on the squares, with a
+/// margin of 8 ε that covers the rounding of `m²`, of the margin's product and of the
+/// root (each half an ulp), so the decision is the one the roots would give.
+fn root_unless_below(n2: Real, m: Real) -> Option<Real> {
+    if n2 < m * m * (1.0 - 8.0 * Real::EPSILON) {
+        None
+    } else {
+        Some(n2.sqrt())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_skipped_root_is_below_the_threshold() {
+        // Squares within a few ulps of m², where rounding decides, for m spread over
+        // mantissas and exponents (a margin of 0 fails here).
+        let mut x = 0.5f64;
+        for k in 0..40_000 {
+            x = (x + 0.618_033_988_749_894_9) % 1.0;
+            let m = (1.0 + x) * [1e-150, 1e-8, 1.0, 3.0, 1e8, 1e150][k % 6];
+            for ulps in -16i64..=16 {
+                let n2 = f64::from_bits(((m * m).to_bits() as i64 + ulps) as u64);
+                match root_unless_below(n2, m) {
+                    None => assert!(
+                        n2.sqrt() < m,
+                        "skipped √{n2:e} = {:e} against {m:e}",
+                        n2.sqrt()
+                    ),
+                    Some(r) => assert_eq!(r, n2.sqrt()),
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn far_below_is_skipped_and_nan_is_not() {
+        assert_eq!(root_unless_below(0.25, 1.0), None);
+        assert_eq!(root_unless_below(4.0, 1.0), Some(2.0));
+        assert_eq!(root_unless_below(0.0, 0.0), Some(0.0));
+        assert!(root_unless_below(Real::NAN, 1.0).is_some_and(Real::is_nan));
     }
 }
