@@ -57,6 +57,7 @@ pub struct PlannerOutput<const D: usize> {
 ///
 /// `w = q̇^d − ρ (g − η)/(‖g − η‖ + σ)`, `g = (p − q^d) + Σ_j ∂A/∂p`, `η = 0` if
 /// `T(p, q^d) · Σ_j A = 0`, else `γ v/‖v‖`. Hence `‖w − q̇^d‖ < ρ`.
+#[inline]
 pub fn planner_velocity<const D: usize>(
     position: &Vector<D>,
     desired: &Vector<D>,
