@@ -7,6 +7,7 @@ use crate::potential::barrier_gradient_coefficient;
 use crate::{Real, Vector};
 
 /// `sat_x(v) = v` if `‖v‖ ≤ x`, else `x v/‖v‖` (Sec. III-B).
+#[inline]
 pub fn saturate<const D: usize>(v: &Vector<D>, bound: Real) -> Vector<D> {
     let n2 = v.norm_squared();
     if n2 <= bound * bound {
@@ -32,6 +33,7 @@ pub struct PlannerGains {
 /// `v ≠ 0`. In 2-D with `g_x ≠ 0` this is `(−g_y, g_x)`: `g` turned a quarter
 /// anticlockwise, so that `−g + η` veers clockwise off the descent direction. Returns
 /// zero for `g = 0`.
+#[inline]
 pub fn perturbation_direction<const D: usize>(g: &Vector<D>) -> Vector<D> {
     let Some(l) = (0..D).find(|&k| g[k] != 0.0) else {
         return Vector::<D>::zeros();
@@ -85,6 +87,7 @@ pub fn planner_velocity<const D: usize>(
 }
 
 /// `Σ ∂A(p, p_j, a, b)/∂p` contribution of one neighbour at offset `p − p_j`.
+#[inline]
 pub fn barrier_gradient<const D: usize>(
     offset: &Vector<D>,
     inner2: Real,
@@ -119,6 +122,7 @@ impl TrackerGains {
 }
 
 /// The tracker (8): `u = −α sat_v̄(q̇) + β sat_ε̄(p − q)`, so `‖u‖ ≤ (μ+Δ)/2 + (μ−Δ)/2 = μ`.
+#[inline]
 pub fn tracker_input<const D: usize>(
     position: &Vector<D>,
     velocity: &Vector<D>,

@@ -25,6 +25,7 @@ pub fn barrier(s: Real, inner2: Real, outer2: Real) -> Real {
 /// The gradient is antisymmetric, `∂A/∂y = −∂A/∂x` (3), since it depends on `x − y`
 /// only through `c(‖x − y‖²)(x − y)`. Domain: `s > a²`; at or below `a²` it returns
 /// −∞ (an infinitely strong pull-back that callers must never integrate).
+#[inline]
 pub fn barrier_gradient_coefficient(s: Real, inner2: Real, outer2: Real) -> Real {
     if s >= outer2 {
         0.0
@@ -38,6 +39,7 @@ pub fn barrier_gradient_coefficient(s: Real, inner2: Real, outer2: Real) -> Real
 
 /// The least value of `‖d₀ + θ(d₁ − d₀)‖²` over `θ ∈ [0, 1]`: the closest approach of
 /// a pair whose relative position moves linearly from `d₀` to `d₁` within a step.
+#[inline]
 pub fn segment_min_distance2<const D: usize>(d0: &Vector<D>, d1: &Vector<D>) -> Real {
     let delta = d1 - d0;
     let dd = delta.norm_squared();
