@@ -248,6 +248,37 @@ fn the_paper_swap_converges_in_step_and_tolerance() {
 fn the_certified_swap_and_corners_converge_in_step_and_tolerance() {
     assert_converged("paper-swap-certified.toml");
     assert_converged("four-corners.toml");
+    assert_converged("four-corners-certified.toml");
+    assert_converged("concentric-circles.toml");
+}
+
+#[test]
+fn the_random_pairs_converge_in_step_and_tolerance() {
+    assert_converged("random-pairs-2d.toml");
+    assert_converged("random-pairs-3d.toml");
+}
+
+#[test]
+fn the_grid_swap_and_the_sphere_converge_in_step_and_tolerance() {
+    assert_converged("grid-swap-2d.toml");
+    assert_converged("antipodal-sphere-3d.toml");
+}
+
+// Three shipped scenarios do not converge in the control step, for reasons of their
+// own (README, "Convergence"): in `antipodal-circle-2d` and `grid-swap-3d` many pairs
+// come almost equally close, and the held input decides which is closest; in
+// `concentric-circles-certified` (γ = 0) the team stops for good under Assumption IV.2
+// at 2 kHz and above but not at 1 kHz. This pins the last.
+#[test]
+fn the_certified_circles_deadlock_at_a_faster_control_rate_only() {
+    let base = load("concentric-circles-certified.toml");
+    let slow = run(&base);
+    let mut fast = base.clone();
+    fast.file.control_rate *= 2.0;
+    let fast = run(&fast);
+    assert!(slow.clock_deadlock.is_none() && slow.stopped_early.is_none());
+    let since = fast.clock_deadlock.expect("a clock deadlock at 2 kHz");
+    assert!((87.0..88.0).contains(&since), "since {since} s");
 }
 
 // ---------------------------------------------------------------------------
