@@ -639,11 +639,11 @@ fn bench_sim_reports_agent_steps_per_second() {
     let row = &v[0];
     assert_eq!(row["agents"], 200);
     assert!(row["agent_steps_per_second"].as_f64().unwrap() > 0.0);
-    // The heap the simulation holds: at least each agent's state (7 f64), input (2)
+    // The heap the simulation holds: at least each agent's state (8 f64), input (2)
     // and running metrics (8 words), far from a whole page an agent.
     let bytes = row["bytes_per_agent"].as_f64().unwrap();
     assert!(
-        (8.0 * 17.0..4096.0).contains(&bytes),
+        (8.0 * 18.0..4096.0).contains(&bytes),
         "{bytes} bytes an agent"
     );
 }

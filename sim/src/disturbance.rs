@@ -74,7 +74,7 @@ impl<const D: usize> Disturbance<D> {
     /// [`Self::sample`] for the disturbances that are not none.
     fn sample_some(&self, index: usize, delta: Real, t: Real, away: &Vector<D>) -> Vector<D> {
         match self {
-            Self::None => Vector::<D>::zeros(),
+            Self::None => unreachable!("sampled inline"),
             Self::Wind {
                 fraction,
                 direction,

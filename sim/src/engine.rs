@@ -200,8 +200,9 @@ struct Advance<const D: usize> {
     closest: Option<(Real, u32, u32, Real)>,
 }
 
-/// Agents per parallel task: below this a loop runs on the calling thread alone, so
-/// small teams do not pay for waking the thread pool at every period.
+/// Agents per parallel task. A team of at most this many runs its passes over the
+/// vehicles on the calling thread, in one chunk: no job for the pool (which a
+/// caller outside the pool would wait for) and no per-period allocations.
 pub(crate) const PER_TASK: usize = 1024;
 /// Lone agents planned side by side (see `PlannerContext::advance_lone_block`).
 const BLOCK: usize = 8;
@@ -678,6 +679,15 @@ pub struct Simulation<const D: usize> {
     /// Whether the layers may share their pair search (always, but in the tests
     /// that compare it with the separate searches).
     shared_search: bool,
+    /// Whether small teams and few islands may take their shortcuts (the passes and
+    /// islands on the calling thread, the fused pass): always, but in the tests that
+    /// compare them with the general paths.
+    shortcuts: bool,
+    /// Whether the last period left every state finite and below 1e300 in size, so
+    /// that every q − p is finite and so every saturated two-layer input: only then
+    /// may inputs and moves share one pass (a non-finite input must stop the run
+    /// before anything moves).
+    fusable: bool,
     pairs: Vec<Pair>,
     islands: Islands,
     /// The buffers of the islands integrated on this thread.
@@ -752,6 +762,8 @@ impl<const D: usize> Simulation<D> {
             next_pairs_ready: false,
             verlet: None,
             shared_search: true,
+            shortcuts: true,
+            fusable: false,
             pairs: Vec::new(),
             islands: Islands::default(),
             island_scratch: IslandScratch::default(),
@@ -821,15 +833,13 @@ impl<const D: usize> Simulation<D> {
         if two_layer {
             self.find_islands();
         }
-        let fused = two_layer && self.islands.is_empty();
-        let mut inputs = self.vehicle_pass(Pass {
+        let fused = two_layer && self.fusable && self.shortcuts && self.islands.is_empty();
+        let mut first = self.vehicle_pass(Pass {
             inputs: true,
             moves: fused,
         });
-        let found = self.record_found(&mut inputs);
-        // (Fused, the vehicles have moved already; but then the two-layer inputs,
-        // saturated, are finite for the finite states that every earlier period
-        // checked, so this cannot happen.)
+        let found = self.record_found(&mut first);
+        debug_assert!(!fused || found.is_none(), "see `fusable`");
         if let Some(i) = found {
             self.metrics.violation(Violation::NonFinite {
                 vehicle: i,
@@ -838,7 +848,7 @@ impl<const D: usize> Simulation<D> {
             return Err(format!("non-finite input for vehicle {i} at t = {t} s"));
         }
         let moves = if fused {
-            inputs
+            first
         } else {
             if two_layer {
                 self.advance_islands()?;
@@ -850,6 +860,15 @@ impl<const D: usize> Simulation<D> {
         };
         self.metrics.planner_substeps += moves.substeps;
         let mut moved = moves.moved;
+        let size = moved
+            .q
+            .0
+            .iter()
+            .chain(&moved.q.1)
+            .chain(&moved.p.0)
+            .chain(&moved.p.1);
+        self.fusable =
+            moves.bad_state.is_none() && size.fold(0.0, |m: Real, x| m.max(x.abs())) < 1e300;
         // The largest squares above; √ is monotone, so these are the largest norms.
         moved.max_error = moved.max_error.sqrt();
         moved.max_shift = moved.max_shift.sqrt();
@@ -950,7 +969,7 @@ impl<const D: usize> Simulation<D> {
             metrics.violation(v);
             Err(msg)
         };
-        if self.islands.len() <= ISLANDS_PER_TASK {
+        if self.shortcuts && self.islands.len() <= ISLANDS_PER_TASK {
             // A few islands: on this thread, one after the other, in one set of buffers
             // (an island reads and writes only its own members).
             let scratch = &mut self.island_scratch;
@@ -1003,8 +1022,9 @@ impl<const D: usize> Simulation<D> {
     ///   reach them this period) and the dynamics (step 4, (1)) of every vehicle, with
     ///   u + d held over the period: exact.
     ///
-    /// Each vehicle's numbers depend on its own state alone, so doing both in one
-    /// pass (where there is no island) gives the same numbers as two passes.
+    /// Each vehicle's numbers depend on its own state alone (the baseline's barrier
+    /// gradients, which read the others', are summed before the pass), so doing both
+    /// in one pass (where there is no island) gives the same numbers as two passes.
     fn vehicle_pass(&mut self, pass: Pass) -> PassOutcome<D> {
         let t = self.time;
         let steps = self.steps;
@@ -1137,8 +1157,8 @@ impl<const D: usize> Simulation<D> {
             out
         };
         let n = self.agents.len();
-        if n <= PER_TASK {
-            // One chunk: on this thread, without the pool's fork and join.
+        if self.shortcuts && n <= PER_TASK {
+            // One chunk, on this thread (see `PER_TASK`).
             let slices = VehicleSlices {
                 agents: &mut self.agents,
                 inputs: &mut self.inputs,
@@ -1563,6 +1583,36 @@ mod tests {
         let mut sim = Simulation::new(settings, vec![class], vehicles, Disturbance::None);
         sim.shared_search = shared_search;
         sim.run(&mut NoObserver)
+    }
+
+    /// A shipped scenario, `duration` s long, run with or without the shortcuts.
+    fn shipped(name: &str, duration: Real, shortcuts: bool) -> String {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+        let mut scenario = crate::Scenario::load(&path.join(name)).expect("shipped");
+        scenario.file.duration = duration;
+        let mut built = scenario.build().expect("builds");
+        match &mut built.simulation {
+            crate::BuiltScenario::Two(s) => s.shortcuts = shortcuts,
+            crate::BuiltScenario::Three(s) => s.shortcuts = shortcuts,
+        }
+        format!("{:?}", built.run())
+    }
+
+    #[test]
+    fn the_shortcuts_give_the_general_paths_results() {
+        // Islands (a swap), a stored disturbance (the random one of the circle),
+        // paused clocks and planner speeds (moving goals), 3-D, and the baseline.
+        for (name, duration) in [
+            ("paper-swap.toml", 12.0),
+            ("antipodal-circle-2d.toml", 15.0),
+            ("concentric-circles.toml", 6.0),
+            ("antipodal-sphere-3d.toml", 6.0),
+            ("paper-swap-baseline.toml", 12.0),
+        ] {
+            let report = shipped(name, duration, true);
+            assert!(report.contains("planner_substeps"), "a report");
+            assert_eq!(report, shipped(name, duration, false), "{name}");
+        }
     }
 
     #[test]

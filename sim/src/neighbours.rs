@@ -272,9 +272,11 @@ fn few_pairs_within<const D: usize>(
             }
         }
     }
-    out.sort_unstable_by_key(|&(i, j)| {
-        frame.rank_of_keys((i, keys[i as usize]), (j, keys[j as usize]))
-    });
+    let rank = |&(i, j): &Pair| frame.rank_of_keys((i, keys[i as usize]), (j, keys[j as usize]));
+    // A pair that rounding put two cells apart (its section is usize::MAX) is one the
+    // grid does not see either.
+    out.retain(|pair| rank(pair).1 != usize::MAX);
+    out.sort_unstable_by_key(rank);
 }
 
 impl GridScratch {

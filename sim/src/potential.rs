@@ -47,7 +47,7 @@ pub fn segment_min_distance2<const D: usize>(d0: &Vector<D>, d1: &Vector<D>) -> 
         return d0.norm_squared();
     }
     let toward = -d0.dot(&delta);
-    if toward <= 0.0 {
+    if toward <= 0.0 && dd.is_finite() {
         // Moving apart: the start is the closest point (θ = 0, as the clamp below
         // would give, without its division).
         return d0.norm_squared();

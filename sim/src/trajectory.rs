@@ -82,7 +82,7 @@ impl<const D: usize> Trajectory<D> {
     fn sample_moving(&self, tau: Real) -> (Vector<D>, Vector<D>) {
         use std::f64::consts::TAU;
         match self {
-            Self::Goal(g) => (*g, Vector::<D>::zeros()),
+            Self::Goal(_) => unreachable!("sampled inline"),
             Self::Circle {
                 center,
                 radius,
