@@ -28,11 +28,13 @@
 //!   (the state has not changed since);
 //! - one pass integrates the lone agents (3), moves every vehicle (4) and notes the
 //!   bounding boxes and the largest ‖q − p‖; in a period with no island (step 2 runs
-//!   first, from positions that step 1 does not change) both passes are one;
+//!   first, from positions that step 1 does not change) both passes are one, once a
+//!   period has shown every state finite (see `Simulation::fusable`);
 //! - teams of at most [`PER_TASK`] vehicles run these passes, and islands run when
-//!   there are at most [`ISLANDS_PER_TASK`] of them, on the calling thread (waking the
-//!   pool would cost more than it gives), and up to 16 points are paired without a
-//!   grid, in the grid search's order;
+//!   there are at most [`ISLANDS_PER_TASK`] of them, on the calling thread, with no
+//!   job for the pool and no per-period allocations; up to 16 points are paired
+//!   without a grid, in the grid search's order (a test checks that these shortcuts
+//!   give the general paths' reports);
 //! - the pair searches of both layers share one candidate list (two-layer): a
 //!   Verlet list of vehicle pairs, kept while no vehicle has moved far from where
 //!   it was made. Virtual pairs are vehicle pairs within `reach + 2 e_max`, so they
