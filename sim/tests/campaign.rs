@@ -10,28 +10,8 @@ use tether_sim::campaign::{
     Status, StoreError,
 };
 
-/// A two-vehicle swap, short: 12 runs of about 10 ms each.
-const BASE: &str = r#"
-name = "swap"
-duration = 6.0
-control_rate = 500.0
-[radii]
-safety = 0.3
-sensing = 0.35
-epsilon = "paper-rule"
-[[class]]
-name = "rotorcraft"
-accel_bound = 12.5
-planner_speed = 0.5
-alpha = 8.9
-beta = 80.0
-[[vehicle]]
-start = [-1.0, 0.0]
-goal = [1.0, 0.0]
-[[vehicle]]
-start = [1.0, 0.0]
-goal = [-1.0, 0.0]
-"#;
+mod common;
+use common::BASE;
 
 const CAMPAIGN: &str = r#"
 name = "test-grid"

@@ -390,8 +390,8 @@ fn is_null(c: &Cell) -> bool {
 /// (if given) and its kind (`part` or `results`), and returns its tag and rows.
 ///
 /// The bytes before the footer are checked against their hash before any page is
-/// decoded; should the Parquet decoder still panic on damaged input, the panic is
-/// reported as a corrupt file.
+/// decoded; should the Parquet decoder still panic on damaged input (a damaged
+/// footer can make it), the panic is reported as a corrupt file, and prints nothing.
 pub fn read_rows(
     path: &Path,
     campaign: &Campaign,
@@ -399,9 +399,7 @@ pub fn read_rows(
     kind: FileKind,
 ) -> Result<(FileTag, Vec<RunRow>), StoreError> {
     let bytes = std::fs::read(path).map_err(io(path))?;
-    let decoded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        decode(path, bytes, campaign, expected)
-    }));
+    let decoded = quietly(|| decode(path, bytes, campaign, expected));
     if let Ok(Ok((tag, _))) = &decoded
         && tag.kind != kind
     {
@@ -415,6 +413,31 @@ pub fn read_rows(
         ));
     }
     decoded.unwrap_or_else(|_| Err(corrupt(path, "the Parquet decoder failed on it")))
+}
+
+thread_local! {
+    /// Whether a panic on this thread is caught and reported by [`quietly`].
+    static QUIET: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f`, catching a panic, which then prints nothing: the caller reports it (a
+/// damaged file that the Parquet decoder chokes on is an error to report, not a
+/// crash to show). The process's panic hook is wrapped once, to stay silent while
+/// this thread is in here and to do what it did before everywhere else.
+fn quietly<R>(f: impl FnOnce() -> R) -> std::thread::Result<R> {
+    static WRAP: std::sync::Once = std::sync::Once::new();
+    WRAP.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(std::cell::Cell::get) {
+                previous(info);
+            }
+        }));
+    });
+    let was = QUIET.with(|q| q.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    QUIET.with(|q| q.set(was));
+    result
 }
 
 fn decode(
