@@ -644,9 +644,10 @@ mod tests {
             bad in proptest::option::of(0..FEW),
         ) {
             let mut p2: Vec<Vector<2>> = pts.iter().map(|&(x, y, _)| Vector::<2>::new(x, y)).collect();
-            let p3: Vec<Vector<3>> = pts.iter().map(|&(x, y, z)| Vector::<3>::new(x, y, z)).collect();
+            let mut p3: Vec<Vector<3>> = pts.iter().map(|&(x, y, z)| Vector::<3>::new(x, y, z)).collect();
             if let Some(b) = bad.filter(|&b| b < p2.len()) {
                 p2[b].x = Real::NAN;
+                p3[b].z = Real::INFINITY;
             }
             prop_assert_eq!(pairs_by(&p2, radius, true), pairs_by(&p2, radius, false));
             prop_assert_eq!(pairs_by(&p3, radius, true), pairs_by(&p3, radius, false));
