@@ -776,13 +776,21 @@ fn arg(p: &std::path::Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
+/// `tether campaign [SUB...] FILE --out DIR`.
+fn campaign_cmd(sub: &[&str], campaign: &std::path::Path, out: &std::path::Path) -> Command {
+    let mut cmd = tether();
+    cmd.arg("campaign")
+        .args(sub)
+        .args([arg(campaign), "--out", arg(out)]);
+    cmd
+}
+
 #[test]
 fn a_campaign_killed_with_sigkill_resumes_to_the_uninterrupted_results() {
     let dir = tempfile::tempdir().expect("tmp");
     let campaign = swap_campaign(dir.path(), 400, 30.0);
     let whole = dir.path().join("whole");
-    tether()
-        .args(["campaign", arg(&campaign), "--out", arg(&whole)])
+    campaign_cmd(&[], &campaign, &whole)
         .assert()
         .code(1) // the paper's ε is exceeded: runs report violations
         .stdout(predicate::str::is_match(r"\nruns +400\n").unwrap());
@@ -796,10 +804,7 @@ fn a_campaign_killed_with_sigkill_resumes_to_the_uninterrupted_results() {
         "killed before the end"
     );
 
-    let resumed = tether()
-        .args(["campaign", arg(&campaign), "--out", arg(&out)])
-        .output()
-        .expect("runs");
+    let resumed = campaign_cmd(&[], &campaign, &out).output().expect("runs");
     assert_eq!(resumed.status.code(), Some(1));
     let err = String::from_utf8_lossy(&resumed.stderr);
     assert!(err.contains("resuming:"), "{err}");
@@ -817,8 +822,8 @@ fn sim_from_campaign_reproduces_a_run_alone() {
     let dir = tempfile::tempdir().expect("tmp");
     let campaign = swap_campaign(dir.path(), 4, 12.0);
     let out = dir.path().join("out");
-    tether()
-        .args(["campaign", arg(&campaign), "--out", arg(&out), "--json"])
+    campaign_cmd(&[], &campaign, &out)
+        .arg("--json")
         .assert()
         .code(1);
     for k in ["0", "3"] {
@@ -894,23 +899,18 @@ fn campaign_shards_merge_on_the_command_line() {
     let dir = tempfile::tempdir().expect("tmp");
     let campaign = swap_campaign(dir.path(), 5, 12.0);
     let whole = dir.path().join("whole");
-    tether()
-        .args(["campaign", arg(&campaign), "--out", arg(&whole)])
-        .assert()
-        .code(1);
+    campaign_cmd(&[], &campaign, &whole).assert().code(1);
     let mut shards = Vec::new();
     for k in 1..=2 {
         let d = dir.path().join(format!("shard-{k}"));
-        tether()
-            .args(["campaign", arg(&campaign), "--out", arg(&d)])
+        campaign_cmd(&[], &campaign, &d)
             .args(["--shard", &format!("{k}/2")])
             .assert()
             .code(1);
         shards.push(d);
     }
     let merged = dir.path().join("merged");
-    tether()
-        .args(["campaign", "merge", arg(&campaign), "--out", arg(&merged)])
+    campaign_cmd(&["merge"], &campaign, &merged)
         .args([arg(&shards[0]), arg(&shards[1])])
         .assert()
         .code(1)
@@ -924,13 +924,11 @@ fn campaign_shards_merge_on_the_command_line() {
     }
     // Merging again replaces the merged results with the same bytes; --exit-zero
     // exits 0 although runs failed.
-    tether()
-        .args(["campaign", "merge", arg(&campaign), "--out", arg(&merged)])
+    campaign_cmd(&["merge"], &campaign, &merged)
         .args([arg(&shards[0]), arg(&shards[1]), "--exit-zero"])
         .assert()
         .code(0);
-    tether()
-        .args(["campaign", "merge", arg(&campaign), "--out", arg(&merged)])
+    campaign_cmd(&["merge"], &campaign, &merged)
         .arg(arg(&shards[0]))
         .assert()
         .code(2)
@@ -961,8 +959,7 @@ fn campaign_bad_input_exits_two_and_names_the_field() {
         p
     };
     let no_scenario = write("seed = 1\n");
-    tether()
-        .args(["campaign", arg(&no_scenario), "--out", arg(&out)])
+    campaign_cmd(&[], &no_scenario, &out)
         .assert()
         .code(2)
         .stderr(predicate::str::contains("scenario"));
@@ -970,15 +967,13 @@ fn campaign_bad_input_exits_two_and_names_the_field() {
         .unwrap()
         .replace("[12.0]", "[-1.0]");
     let bad_value = write(&bad_value);
-    tether()
-        .args(["campaign", arg(&bad_value), "--out", arg(&out)])
+    campaign_cmd(&[], &bad_value, &out)
         .assert()
         .code(2)
         .stderr(predicate::str::contains("duration"));
     let unknown = std::fs::read_to_string(&campaign).unwrap() + "colour = \"red\"\n";
     let unknown = write(&unknown);
-    tether()
-        .args(["campaign", arg(&unknown), "--out", arg(&out)])
+    campaign_cmd(&[], &unknown, &out)
         .assert()
         .code(2)
         .stderr(predicate::str::contains("colour"));
@@ -995,15 +990,11 @@ fn campaign_bad_input_exits_two_and_names_the_field() {
         .code(2)
         .stderr(predicate::str::contains("numbered 1 to N"));
     // A truncated results file is reported, and left alone.
-    tether()
-        .args(["campaign", arg(&campaign), "--out", arg(&out)])
-        .assert()
-        .code(1);
+    campaign_cmd(&[], &campaign, &out).assert().code(1);
     let results = out.join("results.parquet");
     let full = std::fs::read(&results).unwrap();
     std::fs::write(&results, &full[..full.len() - 100]).unwrap();
-    tether()
-        .args(["campaign", arg(&campaign), "--out", arg(&out)])
+    campaign_cmd(&[], &campaign, &out)
         .assert()
         .code(2)
         .stderr(predicate::str::contains("corrupt or truncated"));
@@ -1077,8 +1068,8 @@ fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
     assert_eq!(done.status.code(), Some(130), "{err}");
     assert!(err.contains("the same command resumes"), "{err}");
     assert!(!out.join("results.parquet").exists());
-    tether()
-        .args(["campaign", arg(&campaign), "--out", arg(&out), "--json"])
+    campaign_cmd(&[], &campaign, &out)
+        .arg("--json")
         .assert()
         .code(1)
         .stderr(predicate::str::contains("resuming:"));
