@@ -476,35 +476,37 @@ values = [4.0, 6.0]
         assert!(c.run(12).is_err());
     }
 
+    /// Asserts that the campaign `text` is refused (`why`), with a message naming `what`.
+    fn assert_refused(text: &str, why: &str, what: &str) {
+        let err = campaign(text).expect_err(why).to_string();
+        assert!(err.contains(what), "{why}: {err}");
+    }
+
     #[test]
     fn bad_axes_name_the_value_at_fault() {
-        let err = campaign("[[vary]]\nfield = \"radii.sensing\"\nvalues = [1.0, \"wide\"]\n")
-            .expect_err("a string is no radius")
-            .to_string();
-        assert!(err.contains("vary[0].values[1]"), "{err}");
-        let err = campaign("[[vary]]\nfield = \"class.3.sigma\"\nvalues = [1.0]\n")
-            .expect_err("no class 3")
-            .to_string();
-        assert!(err.contains("index 3 does not exist"), "{err}");
-        let err = campaign("replicates = 0\n")
-            .expect_err("no runs")
-            .to_string();
-        assert!(err.contains("replicates"), "{err}");
-        let err = campaign("[[vary]]\nfield = \"seed\"\nvalues = [1]\n")
-            .expect_err("seed is per run")
-            .to_string();
-        assert!(err.contains("replicates"), "{err}");
-        let err = campaign(
+        assert_refused(
+            "[[vary]]\nfield = \"radii.sensing\"\nvalues = [1.0, \"wide\"]\n",
+            "a string is no radius",
+            "vary[0].values[1]",
+        );
+        assert_refused(
+            "[[vary]]\nfield = \"class.3.sigma\"\nvalues = [1.0]\n",
+            "no class 3",
+            "index 3 does not exist",
+        );
+        assert_refused("replicates = 0\n", "no runs", "replicates");
+        assert_refused(
+            "[[vary]]\nfield = \"seed\"\nvalues = [1]\n",
+            "seed is per run",
+            "replicates",
+        );
+        assert_refused(
             "[[vary]]\nfield = \"perturb\"\nvalues = [{}]\n\
              [[vary]]\nfield = \"perturb.start_jitter\"\nvalues = [0.1]\n",
-        )
-        .expect_err("overlapping axes")
-        .to_string();
-        assert!(err.contains("overlaps"), "{err}");
-        let err = campaign("replicates = 20000000\n")
-            .expect_err("too many runs")
-            .to_string();
-        assert!(err.contains("at most"), "{err}");
+            "overlapping axes",
+            "overlaps",
+        );
+        assert_refused("replicates = 20000000\n", "too many runs", "at most");
     }
 
     #[test]
