@@ -25,8 +25,9 @@ pub enum KktBackend {
     /// faer's sparse LDLᵀ (clarabel's `faer-sparse` feature), the default.
     #[default]
     Faer,
-    /// clarabel's built-in sparse LDLᵀ (about 10 % faster on these tiny systems;
-    /// results agree to about 1e-8 relative).
+    /// clarabel's built-in sparse LDLᵀ (about 10 % faster on these tiny systems).
+    /// The two reach α within clarabel's tolerance of each other; after the
+    /// optimiser's polish their designs agree to about 1e-15 relative.
     Qdldl,
 }
 

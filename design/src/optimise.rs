@@ -6,7 +6,8 @@
 //! `τ = ln(λ − λ_min)`: a coarse scan brackets the best λ, then Brent's method
 //! polishes it. At the optimum of each fixed-λ program β sits on the boundary of
 //! (9), so β is snapped to that boundary in closed form (this removes the solver's
-//! residual slack without leaving the margin).
+//! residual slack without leaving the margin), and α is polished to rounding by a
+//! one-dimensional search (see [`polish_alpha`]).
 
 use serde::Serialize;
 
@@ -119,7 +120,61 @@ pub(crate) fn beta_on_boundary(
     (beta.is_finite() && beta > 0.0).then_some(beta)
 }
 
-/// ε at the GP's α for one λ, with β snapped to the margin boundary.
+/// ε at (α, λ) with β on the margin boundary of (9), or `None` where no β > 0 fits.
+fn epsilon_on_boundary(
+    class: &VehicleClass,
+    alpha: Real,
+    lambda: Real,
+    margin: Real,
+) -> Option<(Gains, Real)> {
+    let beta = beta_on_boundary(class, alpha, lambda, margin)?;
+    let gains = Gains {
+        alpha,
+        beta,
+        lambda,
+    };
+    Some((gains, epsilon_float(class, &gains)))
+}
+
+/// Half-width, in `ln α`, of the first bracket of the α polish.
+const ALPHA_BRACKET: Real = 0.05;
+
+/// The fixed-λ optimum to rounding: the GP's α refined by Brent's method on
+/// `ln α`, with β on the boundary.
+///
+/// clarabel stops at its tolerances (about 1e-8 relative), and ε at its α inherits
+/// an error of that size that varies irregularly with λ. The outer search over λ
+/// compares values a few 1e-8 apart, so that noise misleads it (it once settled
+/// 1.3e-5 above the optimum). The polish is sound: for fixed λ the program is
+/// convex in `(ln α, ln β, ln t)`, so its value, `ln ε` minimised over `ln β`
+/// (that is, β on the boundary, since ε falls as β grows), is convex in `ln α`
+/// and Brent's unimodal search finds its minimum. The search runs on the offset
+/// from the GP's `ln α`, so that its tolerance is absolute, and widens its
+/// bracket while the minimum sits at an end.
+fn polish_alpha(
+    class: &VehicleClass,
+    alpha: Real,
+    lambda: Real,
+    margin: Real,
+) -> Option<(Gains, Real)> {
+    let at = |offset: Real| epsilon_on_boundary(class, alpha * offset.exp(), lambda, margin);
+    let objective = |offset: Real| at(offset).map_or(Real::INFINITY, |(_, e)| e);
+    let mut best = at(0.0).map_or((0.0, Real::INFINITY), |(_, e)| (0.0, e));
+    let mut half = ALPHA_BRACKET;
+    for _ in 0..8 {
+        let m = brent(objective, -half, half, 1e-12, 200);
+        if m.f < best.1 {
+            best = (m.x, m.f);
+        }
+        if m.x.abs() < 0.99 * half {
+            break;
+        }
+        half *= 4.0;
+    }
+    at(best.0)
+}
+
+/// ε at the fixed-λ optimum: clarabel's α, polished, with β on the boundary.
 fn epsilon_at(
     class: &VehicleClass,
     lambda: Real,
@@ -127,15 +182,7 @@ fn epsilon_at(
     failures: &mut Vec<String>,
 ) -> Option<(Gains, Real)> {
     match solve_fixed_lambda(class, lambda, opts.margin, opts.backend) {
-        Ok(opt) => {
-            let beta = beta_on_boundary(class, opt.alpha, lambda, opts.margin)?;
-            let gains = Gains {
-                alpha: opt.alpha,
-                beta,
-                lambda,
-            };
-            Some((gains, epsilon_float(class, &gains)))
-        }
+        Ok(opt) => polish_alpha(class, opt.alpha, lambda, opts.margin),
         Err(reason) => {
             failures.push(reason);
             None

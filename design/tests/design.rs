@@ -6,9 +6,9 @@ use std::path::Path;
 
 use proptest::prelude::*;
 use tether_design::{
-    ClassParams, DesignOptions, Dimension, Gains, NoDesign, Team, TeamClass, Variant, VehicleClass,
-    analyse, analyse_best_lambda, design_team, lambda_min, max_planner_speed, min_accel_bound,
-    optimise,
+    ClassParams, DesignOptions, Dimension, Gains, KktBackend, NoDesign, Team, TeamClass, Variant,
+    VehicleClass, analyse, analyse_best_lambda, design_team, lambda_min, max_planner_speed,
+    min_accel_bound, optimise,
 };
 
 fn class(mu: f64, delta: f64, vd: f64, rho: f64) -> VehicleClass {
@@ -187,6 +187,12 @@ fn oracle_optimum(mu: f64, delta: f64, omega: f64, margin: f64) -> f64 {
     polished.min(best.0)
 }
 
+/// How closely the optimiser and the oracle agree on ε*. On 3,000 random classes
+/// the largest gap seen was 5e-10 relative. Before α was polished, clarabel's
+/// tolerance left noise of a few 1e-8 in ε(λ), and one class ended 1.3e-5 above
+/// the optimum (see `optimiser_matches_global_search_where_solver_noise_misled_it`).
+const ORACLE_AGREEMENT: f64 = 1e-8;
+
 fn assert_matches_oracle(mu: f64, delta: f64, vd: f64, rho: f64) {
     let opts = DesignOptions::default();
     let c = class(mu, delta, vd, rho);
@@ -200,7 +206,7 @@ fn assert_matches_oracle(mu: f64, delta: f64, vd: f64, rho: f64) {
     let oracle = oracle_optimum(mu, delta, vd + rho, opts.margin);
     let rel = (a.epsilon - oracle) / oracle;
     assert!(
-        rel.abs() < 1e-6,
+        rel.abs() < ORACLE_AGREEMENT,
         "μ={mu} Δ={delta} v^d={vd} ρ={rho}: tether ε* = {} vs oracle {oracle} (rel {rel:e})",
         a.epsilon
     );
@@ -283,6 +289,50 @@ fn optimiser_matches_global_search_near_infeasibility() {
     )
     .unwrap();
     assert!(big.analysis.gains.lambda > 8.0, "{:?}", big.analysis.gains);
+}
+
+#[test]
+fn optimiser_matches_global_search_where_solver_noise_misled_it() {
+    // Found by the random-class property in CI: the outer search over λ settled
+    // 1.3e-5 above the optimum, misled by clarabel's tolerance in ε(λ).
+    let mu = 70.949_715_831_813_65;
+    assert_matches_oracle(
+        mu,
+        0.256_271_826_356_844 * mu,
+        0.222_333_087_865_992_7,
+        0.659_540_247_583_418_9,
+    );
+}
+
+#[test]
+fn both_kkt_backends_reach_the_same_optimum() {
+    for (mu, delta, vd, rho) in [
+        (12.5, 0.0, 0.0, 0.5),
+        (5.0, 1.0, 0.3, 0.8),
+        (
+            70.949_715_831_813_65,
+            18.182_413_255_717_97,
+            0.222_333,
+            0.659_54,
+        ),
+    ] {
+        let c = class(mu, delta, vd, rho);
+        let eps = |backend| {
+            let opts = DesignOptions {
+                backend,
+                ..DesignOptions::default()
+            };
+            optimise(&c, &opts)
+                .expect("a design exists")
+                .analysis
+                .epsilon
+        };
+        let (faer, qdldl) = (eps(KktBackend::Faer), eps(KktBackend::Qdldl));
+        assert!(
+            ((faer - qdldl) / faer).abs() < 1e-10,
+            "μ={mu}: faer {faer} vs qdldl {qdldl}"
+        );
+    }
 }
 
 proptest! {
