@@ -50,7 +50,7 @@ pub struct Design {
     pub analysis: Analysis,
     /// The least λ at which (9) can hold with the margin.
     pub lambda_min: Real,
-    /// How many geometric programs were solved.
+    /// How many fixed-λ programs the search evaluated (clarabel solves attempted).
     pub solves: u32,
 }
 
@@ -174,19 +174,51 @@ fn polish_alpha(
     at(best.0)
 }
 
-/// ε at the fixed-λ optimum: clarabel's α, polished, with β on the boundary.
-fn epsilon_at(
-    class: &VehicleClass,
-    lambda: Real,
-    opts: &DesignOptions,
-    failures: &mut Vec<String>,
-) -> Option<(Gains, Real)> {
-    match solve_fixed_lambda(class, lambda, opts.margin, opts.backend) {
-        Ok(opt) => polish_alpha(class, opt.alpha, lambda, opts.margin),
-        Err(reason) => {
-            failures.push(reason);
-            None
+/// The outer search's evaluations of ε(λ), with the best design seen.
+struct LambdaSearch<'a> {
+    class: &'a VehicleClass,
+    opts: &'a DesignOptions,
+    lambda_min: Real,
+    scale: Real,
+    /// The polished α of the last λ that gave a design: where the polish starts
+    /// when clarabel does not solve the program.
+    start: Option<Real>,
+    best: Option<(Gains, Real)>,
+    failures: Vec<String>,
+    solves: u32,
+}
+
+impl LambdaSearch<'_> {
+    /// ε at the fixed-λ optimum for `λ = λ_min + scale·e^τ`, or ∞ when no design
+    /// was found there.
+    ///
+    /// The polish starts from clarabel's α. Where clarabel ends short of `Solved`
+    /// (it reported `AlmostSolved` at one λ of a random class, which made ε(λ)
+    /// look infinite there and stopped the outer search at that point), the polish
+    /// starts from the last λ's α instead. The unsolved result is never used: the
+    /// polish needs only a starting point, and widens its bracket until the
+    /// minimum is inside.
+    fn epsilon(&mut self, tau: Real) -> Real {
+        let lambda = self.lambda_min + self.scale * tau.exp();
+        self.solves += 1;
+        let start =
+            match solve_fixed_lambda(self.class, lambda, self.opts.margin, self.opts.backend) {
+                Ok(opt) => Some(opt.alpha),
+                Err(reason) => {
+                    self.failures.push(reason);
+                    self.start
+                }
+            };
+        let Some((gains, eps)) =
+            start.and_then(|alpha| polish_alpha(self.class, alpha, lambda, self.opts.margin))
+        else {
+            return Real::INFINITY;
+        };
+        self.start = Some(gains.alpha);
+        if self.best.is_none_or(|(_, best)| eps < best) {
+            self.best = Some((gains, eps));
         }
+        eps
     }
 }
 
@@ -215,18 +247,18 @@ pub fn optimise(class: &VehicleClass, opts: &DesignOptions) -> Result<Design, No
             ),
         });
     };
-    let scale = lambda_min.max(1.0);
-    let mut failures = Vec::new();
-    let mut solves = 0u32;
-    let mut eval = |tau: Real, failures: &mut Vec<String>| {
-        solves += 1;
-        epsilon_at(class, lambda_min + scale * tau.exp(), opts, failures)
+    let mut search = LambdaSearch {
+        class,
+        opts,
+        lambda_min,
+        scale: lambda_min.max(1.0),
+        start: None,
+        best: None,
+        failures: Vec::new(),
+        solves: 0,
     };
     let taus: Vec<Real> = SCAN.iter().map(|s| s.ln()).collect();
-    let values: Vec<Real> = taus
-        .iter()
-        .map(|&tau| eval(tau, &mut failures).map_or(Real::INFINITY, |(_, e)| e))
-        .collect();
+    let values: Vec<Real> = taus.iter().map(|&tau| search.epsilon(tau)).collect();
     let (best, _) = values
         .iter()
         .enumerate()
@@ -236,32 +268,24 @@ pub fn optimise(class: &VehicleClass, opts: &DesignOptions) -> Result<Design, No
         return Err(NoDesign::SolverFailure {
             reason: format!(
                 "no λ of the scan gave a solved program: {}",
-                failures.join("; ")
+                search.failures.join("; ")
             ),
         });
     }
     let lo = taus[best.saturating_sub(1)] - if best == 0 { 2.0 } else { 0.0 };
     let hi = taus[(best + 1).min(taus.len() - 1)] + if best == taus.len() - 1 { 4.0 } else { 0.0 };
-    let minimum = brent(
-        |tau| eval(tau, &mut failures).map_or(Real::INFINITY, |(_, e)| e),
+    brent(
+        |tau| search.epsilon(tau),
         lo,
         hi,
         opts.lambda_tolerance,
         200,
     );
-    let tau = if minimum.f <= values[best] {
-        minimum.x
-    } else {
-        taus[best]
-    };
-    let (gains, _) = epsilon_at(class, lambda_min + scale * tau.exp(), opts, &mut failures)
-        .ok_or_else(|| NoDesign::SolverFailure {
-            reason: format!("the final program failed: {}", failures.join("; ")),
-        })?;
+    let (gains, _) = search.best.expect("the scan found a design");
     Ok(Design {
         analysis: analyse(class, gains),
         lambda_min,
-        solves: solves + 1,
+        solves: search.solves,
     })
 }
 

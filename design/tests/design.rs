@@ -190,7 +190,7 @@ fn oracle_optimum(mu: f64, delta: f64, omega: f64, margin: f64) -> f64 {
 /// How closely the optimiser and the oracle agree on ε*. On 3,000 random classes
 /// the largest gap seen was 5e-10 relative. Before α was polished, clarabel's
 /// tolerance left noise of a few 1e-8 in ε(λ), and one class ended 1.3e-5 above
-/// the optimum (see `optimiser_matches_global_search_where_solver_noise_misled_it`).
+/// the optimum (see `optimiser_matches_global_search_where_the_solver_misled_it`).
 const ORACLE_AGREEMENT: f64 = 1e-8;
 
 fn assert_matches_oracle(mu: f64, delta: f64, vd: f64, rho: f64) {
@@ -292,15 +292,24 @@ fn optimiser_matches_global_search_near_infeasibility() {
 }
 
 #[test]
-fn optimiser_matches_global_search_where_solver_noise_misled_it() {
-    // Found by the random-class property in CI: the outer search over λ settled
-    // 1.3e-5 above the optimum, misled by clarabel's tolerance in ε(λ).
+fn optimiser_matches_global_search_where_the_solver_misled_it() {
+    // Found by the random-class property. Here the outer search over λ settled
+    // 1.3e-5 above the optimum, misled by the noise clarabel's tolerance left in
+    // ε(λ).
     let mu = 70.949_715_831_813_65;
     assert_matches_oracle(
         mu,
         0.256_271_826_356_844 * mu,
         0.222_333_087_865_992_7,
         0.659_540_247_583_418_9,
+    );
+    // Here clarabel ended `AlmostSolved` at one λ near the optimum; taken as
+    // ε = ∞, that point stopped the search 2e-8 above the optimum.
+    assert_matches_oracle(
+        30.177_652_164_775_424,
+        8.581_622_667_427_6,
+        0.426_761_020_062_965_5,
+        1.832_806_062_355_755_6,
     );
 }
 
