@@ -89,12 +89,17 @@ mod tests {
         }
 
         #[test]
-        fn the_gradient_is_antisymmetric(x in -2.0f64..2.0, y in -2.0f64..2.0, u in -2.0f64..2.0, w in -2.0f64..2.0) {
-            // (3): ∂A/∂y = −∂A/∂x, with ∂A/∂y taken by finite differences in y.
-            let (p, q) = (v2(x, y), v2(u, w));
-            let (a2, b2) = (0.04, 9.0);
+        fn the_gradient_is_antisymmetric(
+            u in -2.0f64..2.0, w in -2.0f64..2.0, frac in 0.0f64..1.0,
+            angle in 0.0f64..std::f64::consts::TAU,
+        ) {
+            // (3): ∂A/∂y = −∂A/∂x, with ∂A/∂y taken by finite differences in y, for
+            // ‖x − y‖² in (1.5 a², 0.9 b²).
+            let (a2, b2): (Real, Real) = (0.04, 9.0);
+            let d = (1.5 * a2 + frac * (0.9 * b2 - 1.5 * a2)).sqrt();
+            let q = v2(u, w);
+            let p = q + v2(d * angle.cos(), d * angle.sin());
             let s = (p - q).norm_squared();
-            prop_assume!(s > 1.5 * a2 && s < 0.9 * b2);
             let dx = (p - q) * barrier_gradient_coefficient(s, a2, b2);
             let h = 1e-6;
             for k in 0..2 {
