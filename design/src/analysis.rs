@@ -174,11 +174,23 @@ pub(crate) fn psi_float(class: &VehicleClass, g: &Gains) -> Real {
     let p = class.params();
     let omega = class.virtual_speed_bound();
     let c_v = 0.5 * (p.accel_bound + p.disturbance_bound);
-    let v_bar = c_v / g.alpha;
     let e = (-g.lambda).exp();
     let d = -(-g.lambda).exp_m1();
-    let k = 1.0 - g.lambda * e / d;
-    p.disturbance_bound + g.alpha * omega / d + g.beta * (v_bar + omega) / g.alpha * k + c_v * e / d
+    p.disturbance_bound
+        + g.alpha * omega / d
+        + g.beta * psi_beta_slope(class, g.alpha, g.lambda)
+        + c_v * e / d
+}
+
+/// `∂ψ/∂β = (v̄ + ω)(1 − λE/D)/α` (ψ is affine in β), in closed form: the
+/// difference of ψ at two β cancels catastrophically when this slope is many
+/// orders below ψ (large α, small ω). Returns 1/s².
+pub(crate) fn psi_beta_slope(class: &VehicleClass, alpha: Real, lambda: Real) -> Real {
+    let p = class.params();
+    let c_v = 0.5 * (p.accel_bound + p.disturbance_bound);
+    let e = (-lambda).exp();
+    let d = -(-lambda).exp_m1();
+    (c_v / alpha + class.virtual_speed_bound()) / alpha * (1.0 - lambda * e / d)
 }
 
 /// Nearest-rounded ε of (10) (not for verdicts).
@@ -317,6 +329,34 @@ mod tests {
         assert!(((p3 - p2) - (p2 - p1)).abs() < 1e-12);
         assert!(p2 > p1);
         assert!(p2 / 2.0 < p1 && p3 / 3.0 < p2 / 2.0);
+    }
+
+    #[test]
+    fn the_slope_of_psi_in_beta_is_exact_where_differences_cancel() {
+        // α = 1.4e6, ω = 1e-4: ∂ψ/∂β ≈ 2e-10 against ψ ≈ 170, so ψ(1) − ψ(0) keeps
+        // only about four digits. A β that moves ψ by O(1) measures the slope well.
+        let c = class(500.0, 25.0, 0.0, 1e-4);
+        let (alpha, lambda) = (1.394_43e6, 3.5);
+        let slope = psi_beta_slope(&c, alpha, lambda);
+        let at = |beta| {
+            let g = Gains {
+                alpha,
+                beta,
+                lambda,
+            };
+            psi_float(&c, &g)
+        };
+        let big = 3e11;
+        let measured = (at(big) - at(0.0)) / big;
+        assert!(
+            ((measured - slope) / slope).abs() < 1e-12,
+            "{measured} vs {slope}"
+        );
+        let naive = at(1.0) - at(0.0);
+        assert!(
+            ((naive - slope) / slope).abs() > 1e-8,
+            "the naive difference is not as bad as the test assumes"
+        );
     }
 
     #[test]

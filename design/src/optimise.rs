@@ -13,7 +13,8 @@ use serde::Serialize;
 
 use crate::Real;
 use crate::analysis::{
-    Analysis, Gains, Verdict, analyse, epsilon_float, psi_float, violated_for_every_lambda,
+    Analysis, Gains, Verdict, analyse, epsilon_float, psi_beta_slope, psi_float,
+    violated_for_every_lambda,
 };
 use crate::geometric_program::{KktBackend, solve_fixed_lambda};
 use crate::line_search::brent;
@@ -108,14 +109,7 @@ pub(crate) fn beta_on_boundary(
             lambda,
         },
     );
-    let slope = psi_float(
-        class,
-        &Gains {
-            alpha,
-            beta: 1.0,
-            lambda,
-        },
-    ) - at_zero;
+    let slope = psi_beta_slope(class, alpha, lambda);
     let beta = (target - at_zero) / slope;
     (beta.is_finite() && beta > 0.0).then_some(beta)
 }

@@ -303,6 +303,10 @@ fn optimiser_matches_global_search_where_the_solver_misled_it() {
         0.222_333_087_865_992_7,
         0.659_540_247_583_418_9,
     );
+    // Here β was snapped with a slope of ψ taken as ψ(1) − ψ(0), which cancelled
+    // (the slope is 1e-12 of ψ): the design broke (9) by 2e-5 and was not
+    // certified.
+    assert_matches_oracle(500.0, 25.0, 0.0, 1e-4);
     // Here clarabel ended `AlmostSolved` at one λ near the optimum; taken as
     // ε = ∞, that point stopped the search 2e-8 above the optimum.
     assert_matches_oracle(
@@ -355,6 +359,21 @@ proptest! {
         rho in 0.05f64..2.0,
     ) {
         assert_matches_oracle(mu, delta_frac * mu, vd, rho);
+    }
+
+    #[test]
+    fn optimiser_matches_global_search_across_scales(
+        ln_mu in (1e-2f64).ln()..(1e5f64).ln(),
+        delta_frac in 0.0f64..0.32,
+        ln_rho in (1e-4f64).ln()..(1e2f64).ln(),
+        vd_frac in 0.0f64..2.0,
+    ) {
+        // Classes far from the paper's: the design must stay certified and optimal
+        // whatever the units (the slope of ψ in β once cancelled catastrophically at
+        // μ = 500, ρ = 1e-4).
+        let rho = ln_rho.exp();
+        let mu = ln_mu.exp();
+        assert_matches_oracle(mu, delta_frac * mu, vd_frac * rho, rho);
     }
 
     #[test]
