@@ -1076,3 +1076,26 @@ fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
     let (_, summary) = json(&["campaign", "show", arg(&campaign), "--out", arg(&out)]);
     assert_eq!(summary["runs"], 400);
 }
+
+#[test]
+fn a_file_that_cannot_be_read_is_named_with_its_reason_once() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let missing = dir.path().join("missing.toml");
+    let campaign = swap_campaign(dir.path(), 2, 1.0);
+    let blocked = dir.path().join("a-file");
+    std::fs::write(&blocked, "not a folder").unwrap();
+    let under_a_file = blocked.join("out");
+    let cases: [Vec<&str>; 4] = [
+        vec!["design", "--config", arg(&missing)],
+        vec!["sim", arg(&missing)],
+        vec!["campaign", arg(&missing), "--out", arg(dir.path())],
+        // The results folder's parent is a file.
+        vec!["campaign", arg(&campaign), "--out", arg(&under_a_file)],
+    ];
+    for args in cases {
+        let out = tether().args(&args).output().expect("runs");
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.matches("(os error").count(), 1, "{args:?}: {err}");
+    }
+}

@@ -36,12 +36,13 @@ pub enum DesignError {
     #[error(transparent)]
     Param(#[from] ParamError),
     /// A configuration file could not be read.
-    #[error("cannot read `{path}`: {source}")]
+    #[error("cannot read `{path}`: {error}")]
     Read {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error: in the message, not `source()`, so that a printed chain
+        /// shows it once.
+        error: std::io::Error,
     },
     /// A configuration file is not valid TOML for a team.
     #[error("`{path}` is not a valid team file: {message}")]

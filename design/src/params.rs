@@ -422,9 +422,9 @@ impl Team {
 
     /// Reads, parses and validates a team file.
     pub fn load(path: &Path) -> Result<Self, DesignError> {
-        let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
+        let text = std::fs::read_to_string(path).map_err(|error| DesignError::Read {
             path: path.to_owned(),
-            source,
+            error,
         })?;
         Self::from_toml_str(&text, path)
     }

@@ -16,12 +16,13 @@ pub enum SimError {
         reason: String,
     },
     /// The file could not be read.
-    #[error("cannot read `{path}`: {source}")]
+    #[error("cannot read `{path}`: {error}")]
     Read {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error: in the message, not `source()`, so that a printed chain
+        /// shows it once.
+        error: std::io::Error,
     },
     /// The file is not a valid scenario.
     #[error("`{path}` is not a valid scenario: {message}")]

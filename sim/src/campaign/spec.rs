@@ -177,18 +177,18 @@ impl Campaign {
     /// seed). Combinations are checked when they run: an invalid one is a row with
     /// status `invalid`.
     pub fn load(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Read {
+        let text = std::fs::read_to_string(path).map_err(|error| SimError::Read {
             path: path.to_owned(),
-            source,
+            error,
         })?;
         let file: CampaignFile = toml::from_str(&text).map_err(|e| SimError::Parse {
             path: path.to_owned(),
             message: e.to_string(),
         })?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
-        let base_text = std::fs::read_to_string(&base_path).map_err(|source| SimError::Read {
+        let base_text = std::fs::read_to_string(&base_path).map_err(|error| SimError::Read {
             path: base_path.clone(),
-            source,
+            error,
         })?;
         Self::new(file, path, &base_text, &base_path)
     }

@@ -121,12 +121,13 @@ impl std::fmt::Display for Shard {
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
     /// I/O.
-    #[error("`{path}`: {source}")]
+    #[error("`{path}`: {error}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The error.
-        source: std::io::Error,
+        /// The I/O error: in the message, not `source()`, so that a printed chain
+        /// shows it once.
+        error: std::io::Error,
     },
     /// Not readable as what Tether writes.
     #[error(
@@ -264,9 +265,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
 
 /// An I/O error at `path`.
 pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> StoreError + Copy + '_ {
-    move |source| StoreError::Io {
+    move |error| StoreError::Io {
         path: path.to_owned(),
-        source,
+        error,
     }
 }
 
