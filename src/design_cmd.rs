@@ -542,7 +542,7 @@ fn print_analysis(a: &Analysis, design: Option<&Design>) {
     print!("{}", t.render());
     if let Some(d) = design {
         println!(
-            "(λ searched above λ_min = {}, {} geometric programs solved)",
+            "(λ searched above λ_min = {}, {} values of λ tried)",
             num(d.lambda_min, 6),
             d.solves
         );

@@ -51,7 +51,7 @@ pub struct Design {
     pub analysis: Analysis,
     /// The least λ at which (9) can hold with the margin.
     pub lambda_min: Real,
-    /// How many fixed-λ programs the search evaluated (clarabel solves attempted).
+    /// How many values of λ the search tried (one clarabel solve each).
     pub solves: u32,
 }
 
