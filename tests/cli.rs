@@ -1099,3 +1099,39 @@ fn a_file_that_cannot_be_read_is_named_with_its_reason_once() {
         assert_eq!(err.matches("(os error").count(), 1, "{args:?}: {err}");
     }
 }
+
+/// The README's transcripts (```console blocks starting `$ tether`), but for the
+/// benchmarks, whose numbers are timings.
+fn readme_transcripts() -> Vec<(String, String)> {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+        .expect("README.md");
+    readme
+        .split("```console\n")
+        .skip(1)
+        .filter_map(|block| {
+            let block = block.split("```").next()?;
+            let (command, output) = block.split_once('\n')?;
+            let command = command.strip_prefix("$ tether ")?;
+            (!command.starts_with("bench ")).then(|| (command.to_owned(), output.to_owned()))
+        })
+        .collect()
+}
+
+#[test]
+fn the_readme_transcripts_are_what_tether_prints() {
+    let transcripts = readme_transcripts();
+    assert!(transcripts.len() >= 6, "found {}", transcripts.len());
+    for (command, expected) in transcripts {
+        let out = tether()
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(command.split_whitespace())
+            .output()
+            .expect("runs");
+        assert!(out.stderr.is_empty(), "`{command}` wrote to stderr");
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            expected,
+            "the README's transcript of `tether {command}` is stale: paste the new output"
+        );
+    }
+}
