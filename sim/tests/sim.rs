@@ -1,6 +1,7 @@
 //! Integration tests of the simulator: the paper's cases pinned, determinism across
 //! thread counts, convergence in step and tolerance, certified runs free of
-//! violations, the hypotheses check, and bad scenarios.
+//! violations, invariance under renumbering and turning, the hypotheses check, and
+//! bad scenarios.
 
 use std::path::{Path, PathBuf};
 
@@ -509,5 +510,79 @@ fn perturbations_are_seeded_and_stay_in_their_balls() {
     for (p, q) in plain.iter().zip(&a) {
         let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
         assert!(d > 0.0 && d <= 0.05, "moved {d} m");
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Symmetry: the engine's numbering of vehicles and its axes are not physics.
+// ---------------------------------------------------------------------------
+
+/// Six vehicles on crossing paths, with no symmetry of their own (all arrive, the
+/// closest pass is 0.59 m).
+const CROSSINGS: [([f64; 2], [f64; 2]); 6] = [
+    ([-3.1, -2.2], [2.9, 2.4]),
+    ([2.7, -2.9], [-2.6, 2.1]),
+    ([0.3, 3.2], [0.1, -3.3]),
+    ([-3.4, 0.6], [3.3, -0.4]),
+    ([3.5, 1.3], [-3.0, -1.1]),
+    ([-0.9, -3.6], [1.4, 3.4]),
+];
+
+fn crossings(order: &[usize], turn: bool) -> Scenario {
+    let mut text = String::from(
+        "name = \"crossings\"\ndimension = 2\nduration = 40.0\ncontroller = \"two-layer\"\n\
+         [radii]\nsafety = 0.1\nsensing = \"certified\"\nepsilon = \"certified\"\n\
+         [[class]]\nname = \"quadrotor\"\naccel_bound = 25.0\ndisturbance_bound = 0.0\n\
+         desired_speed_bound = 0.0\nplanner_speed = 0.5\nsigma = 1.0\ngamma = 0.1\n",
+    );
+    // A quarter turn, (x, y) → (−y, x), is exact in floating point.
+    let place = |[x, y]: [f64; 2]| if turn { [-y, x] } else { [x, y] };
+    for &k in order {
+        let (start, goal) = (place(CROSSINGS[k].0), place(CROSSINGS[k].1));
+        text += &format!("[[vehicle]]\nstart = {start:?}\ngoal = {goal:?}\n");
+    }
+    scenario(&text).expect("the crossings parse")
+}
+
+#[test]
+fn renumbering_the_vehicles_and_turning_the_plane_change_nothing_physical() {
+    let natural: Vec<usize> = (0..CROSSINGS.len()).collect();
+    let base = run(&crossings(&natural, false));
+    assert!(
+        base.min_virtual_distance.is_some(),
+        "the crossings interact"
+    );
+    let order = [4, 1, 5, 0, 3, 2];
+    for turn in [false, true] {
+        let other = run(&crossings(&order, turn));
+        // Only rounding differs (the sums over neighbours run in another order),
+        // amplified by the run: about 1e-9 here.
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-7 * (1.0 + a.abs());
+        assert!(
+            close(min_vehicle(&base), min_vehicle(&other)),
+            "turn {turn}: least distance {} vs {}",
+            min_vehicle(&base),
+            min_vehicle(&other)
+        );
+        assert!(close(min_virtual(&base), min_virtual(&other)));
+        let pair = |r: &RunReport, map: &dyn Fn(usize) -> usize| {
+            let p = r.min_vehicle_distance.as_ref().unwrap().vehicles;
+            let (a, b) = (map(p.0), map(p.1));
+            (a.min(b), a.max(b))
+        };
+        assert_eq!(pair(&base, &|i| i), pair(&other, &|i| order[i]));
+        assert_eq!(base.arrived, other.arrived);
+        for (slot, &k) in order.iter().enumerate() {
+            let (a, b) = (&base.vehicles[k], &other.vehicles[slot]);
+            assert!(
+                close(a.max_tracking_error, b.max_tracking_error),
+                "vehicle {k}"
+            );
+            assert!(close(a.final_goal_error, b.final_goal_error), "vehicle {k}");
+            match (a.arrival_time, b.arrival_time) {
+                (Some(x), Some(y)) => assert!((x - y).abs() <= 1e-3 + 1e-9, "vehicle {k}"),
+                (x, y) => assert_eq!(x, y, "vehicle {k}"),
+            }
+        }
     }
 }
