@@ -264,14 +264,9 @@ fn show(a: ShowArgs) -> Result<Outcome> {
     }
     let contents = campaign::read_dir(&campaign, &a.out)?;
     let Some(k) = a.run else {
+        // An unfinished folder is summarised as far as it goes and exits 1: its
+        // verdict is not in yet (`planned` > `runs` in the JSON).
         let summary = campaign::summarise(&campaign, contents.shard, &contents.rows);
-        if !contents.complete && !a.json {
-            println!(
-                "unfinished: {} of {} runs done",
-                contents.rows.len(),
-                contents.shard.len(campaign.runs())
-            );
-        }
         return report(&summary, a.json, &a.out, false);
     };
     let Some(row) = contents.rows.iter().find(|r| r.run == k) else {
@@ -421,7 +416,12 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
         out.join(campaign::RESULTS).display(),
         out.join(campaign::SUMMARY).display()
     );
-    if s.all_passed() {
+    if !s.complete() {
+        println!(
+            "result: UNFINISHED: {} of {} runs done; the campaign's own command resumes it",
+            s.runs, s.planned
+        );
+    } else if s.all_passed() {
         println!("result: PASSED: every run passed");
     } else {
         println!(

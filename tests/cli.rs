@@ -1068,6 +1068,18 @@ fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
     assert_eq!(done.status.code(), Some(130), "{err}");
     assert!(err.contains("the same command resumes"), "{err}");
     assert!(!out.join("results.parquet").exists());
+    // What is done so far can be read, but it is no verdict.
+    let (code, partial) = json(&["campaign", "show", arg(&campaign), "--out", arg(&out)]);
+    assert_eq!(code, 1);
+    assert_eq!(partial["planned"], 400);
+    let done = partial["runs"].as_u64().unwrap();
+    assert!(0 < done && done < 400, "{done}");
+    campaign_cmd(&["show"], &campaign, &out)
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains(format!(
+            "result: UNFINISHED: {done} of 400 runs done"
+        )));
     campaign_cmd(&[], &campaign, &out)
         .arg("--json")
         .assert()

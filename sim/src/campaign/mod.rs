@@ -126,6 +126,7 @@ pub fn summarise(campaign: &Campaign, shard: Shard, rows: &[RunRow]) -> Summary 
         campaign.name(),
         campaign.fingerprint().to_owned(),
         shard.to_string(),
+        shard.len(campaign.runs()),
         rows,
     )
 }

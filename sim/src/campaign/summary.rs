@@ -53,6 +53,9 @@ pub struct Summary {
     pub shard: String,
     /// Runs summarised.
     pub runs: u64,
+    /// Runs the shard holds: more than `runs` in an unfinished results folder
+    /// (`tether campaign show` before the campaign ends).
+    pub planned: u64,
     /// Runs that passed.
     pub passed: u64,
     /// Runs that ran and failed.
@@ -115,7 +118,13 @@ fn extreme(
 
 impl Summary {
     /// Summarises `rows` (sorted by run).
-    pub fn of(campaign: String, fingerprint: String, shard: String, rows: &[RunRow]) -> Self {
+    pub fn of(
+        campaign: String,
+        fingerprint: String,
+        shard: String,
+        planned: u64,
+        rows: &[RunRow],
+    ) -> Self {
         let count = |f: &dyn Fn(&RunRow) -> bool| rows.iter().filter(|r| f(r)).count() as u64;
         let mut arrivals: Vec<(Real, u64)> = rows
             .iter()
@@ -148,6 +157,7 @@ impl Summary {
             fingerprint,
             shard,
             runs: rows.len() as u64,
+            planned,
             passed: count(&|r| r.status == Status::Passed),
             failed: count(&|r| r.status == Status::Failed),
             refused: count(&|r| r.status == Status::Refused),
@@ -185,8 +195,13 @@ impl Summary {
         }
     }
 
-    /// Whether every run passed.
+    /// Whether every run of the shard ran and passed.
     pub fn all_passed(&self) -> bool {
-        self.passed == self.runs
+        self.complete() && self.passed == self.runs
+    }
+
+    /// Whether every run of the shard is summarised.
+    pub fn complete(&self) -> bool {
+        self.runs == self.planned
     }
 }
