@@ -24,13 +24,27 @@ pub enum SimError {
         /// shows it once.
         error: std::io::Error,
     },
-    /// The file is not a valid scenario.
-    #[error("`{path}` is not a valid scenario: {message}")]
+    /// The file is not a valid scenario (or campaign).
+    #[error("`{path}` is not a valid {what}: {message}")]
     Parse {
         /// The file.
         path: PathBuf,
+        /// What it should be: `scenario` or `campaign`.
+        what: &'static str,
         /// The parser's message, with line and column.
         message: String,
+    },
+    /// Two vehicles start within r (a collision at t = 0) or, under the two-layer
+    /// controller, within r_p (where the barrier is undefined): the run cannot
+    /// start. Bad input in a scenario; a refused run when a campaign's random
+    /// draw puts them there.
+    #[error("invalid `{field}`: {reason}")]
+    Start {
+        /// What placed them: `vehicle[k].start`, `generator` or
+        /// `perturb.start_jitter`.
+        field: String,
+        /// The pair, its distance and the fix.
+        reason: String,
     },
     /// A design parameter is invalid.
     #[error(transparent)]

@@ -562,6 +562,7 @@ impl Scenario {
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, SimError> {
         let file: ScenarioFile = toml::from_str(text).map_err(|e| SimError::Parse {
             path: path.to_owned(),
+            what: "scenario",
             message: e.to_string(),
         })?;
         Ok(Self { file })
@@ -1295,21 +1296,48 @@ fn check_hypotheses<const D: usize>(
     let mut pairs = Vec::new();
     NeighbourGrid::new().pairs_within(&starts, need.max(r), &mut pairs);
     pairs.sort_unstable();
+    // What placed vehicle i, for the message: its table, the generator, or the
+    // jitter that moved either.
+    let jitter = f.perturb.start_jitter;
+    let placed_by = |i: u32| {
+        if jitter > 0.0 {
+            "perturb.start_jitter".to_owned()
+        } else if (i as usize) < f.vehicles.len() {
+            format!("vehicle[{i}].start")
+        } else {
+            match &f.generator {
+                Some(GeneratorFile::AntipodalCircle { .. }) => "generator.radius",
+                Some(GeneratorFile::RandomPairs { .. }) => "generator.min_spacing",
+                Some(GeneratorFile::GridSwap { .. }) => "generator.spacing",
+                None => "generator",
+            }
+            .to_owned()
+        }
+    };
+    let how = if jitter > 0.0 {
+        format!(" after jittering the starts by up to {jitter} m")
+    } else {
+        String::new()
+    };
     for &(i, j) in &pairs {
         let d = (starts[i as usize] - starts[j as usize]).norm();
         if d <= r {
-            return Err(SimError::invalid(
-                format!("vehicle[{i}].start"),
-                format!("vehicles {i} and {j} start {d} m apart, a collision at t = 0 (r = {r} m)"),
-            ));
+            return Err(SimError::Start {
+                field: placed_by(i.max(j)),
+                reason: format!(
+                    "vehicles {i} and {j} start {d} m apart{how}, a collision at t = 0 \
+                     (r = {r} m): start them more than {need} m apart (r_p + 2ε)"
+                ),
+            });
         }
         if controller == Controller::TwoLayer && d <= rp {
-            return Err(SimError::invalid(
-                format!("vehicle[{i}].start"),
-                format!(
-                    "vehicles {i} and {j} start {d} m apart, inside r_p = {rp} m where the barrier is undefined"
+            return Err(SimError::Start {
+                field: placed_by(i.max(j)),
+                reason: format!(
+                    "vehicles {i} and {j} start {d} m apart{how}, inside r_p = {rp} m where the \
+                     barrier is undefined: start them more than {need} m apart (r_p + 2ε)"
                 ),
-            ));
+            });
         }
         if controller == Controller::TwoLayer && hyp.violations.len() < 20 {
             hyp.violations.push(format!(

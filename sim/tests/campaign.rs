@@ -360,6 +360,46 @@ values = [0.02, 0.1]
 }
 
 #[test]
+fn a_draw_that_cannot_start_is_refused_even_with_force() {
+    // Starts 2 m apart jittered by up to 1.2 m: some draws put the pair within
+    // r = 0.3 m or r_p = 0.315 m. Those runs cannot start; they are answers of the
+    // campaign (refused), not errors in its file.
+    let dir = tempfile::tempdir().expect("tmp");
+    std::fs::write(dir.path().join("base.toml"), BASE).expect("write");
+    let text = r#"
+scenario = "base.toml"
+replicates = 60
+force = true
+[[vary]]
+field = "duration"
+values = [0.2]
+[[vary]]
+field = "perturb.start_jitter"
+values = [1.2]
+"#;
+    std::fs::write(dir.path().join("c.toml"), text).expect("write");
+    let c = Campaign::load(&dir.path().join("c.toml")).expect("the base seed's draw starts");
+    let o = run_into(&c, &dir.path().join("out"), Shard::WHOLE, 1);
+    let refused: Vec<&RunRow> = o
+        .rows
+        .iter()
+        .filter(|r| r.status == Status::Refused)
+        .collect();
+    assert!(
+        !refused.is_empty() && refused.len() < 60,
+        "{}",
+        refused.len()
+    );
+    for r in &refused {
+        let why = r.reason.as_deref().unwrap_or("");
+        assert!(why.contains("cannot run even with `force`"), "{why}");
+        assert!(why.contains("perturb.start_jitter"), "{why}");
+    }
+    assert_eq!(o.summary.invalid, 0);
+    assert_eq!(o.summary.refused, refused.len() as u64);
+}
+
+#[test]
 fn a_directory_in_use_is_refused() {
     let (dir, c) = setup(CAMPAIGN);
     let out = dir.path().join("out");

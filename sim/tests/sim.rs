@@ -359,6 +359,39 @@ fn starts_that_break_the_hypotheses_are_reported() {
 }
 
 #[test]
+fn starts_inside_the_safety_radii_name_what_placed_them() {
+    let grid = std::fs::read_to_string(shipped("grid-swap-2d.toml"))
+        .unwrap()
+        .replace("spacing = ", "spacing = 0.3 #");
+    let err = build_error(&grid);
+    assert!(err.contains("invalid `generator.spacing`"), "{err}");
+    assert!(err.contains("start them more than"), "{err}");
+    let touching = SWAP.replace("start = [3.0, 0.0]", "start = [-2.9, 0.0]");
+    let err = build_error(&touching);
+    assert!(err.contains("invalid `vehicle[1].start`"), "{err}");
+    assert!(err.contains("a collision at t = 0"), "{err}");
+    // 3 m apart, each moved by up to 1.5 m: some draws come within r_p ≈ 1.28 m.
+    let jittered = SWAP
+        .replace("start = [-3.0, 0.0]", "start = [-1.5, 0.0]")
+        .replace("start = [3.0, 0.0]", "start = [1.5, 0.0]")
+        + "\n[perturb]\nstart_jitter = 1.5\n";
+    let moved = (0..100).find_map(|seed| {
+        let text = format!("seed = {seed}\n{jittered}");
+        scenario(&text)
+            .unwrap()
+            .build()
+            .err()
+            .map(|e| e.to_string())
+    });
+    let err = moved.expect("some seed jitters the pair together");
+    assert!(err.contains("invalid `perturb.start_jitter`"), "{err}");
+    assert!(
+        err.contains("after jittering the starts by up to 1.5 m"),
+        "{err}"
+    );
+}
+
+#[test]
 fn bad_scenarios_are_errors_that_name_the_field() {
     let cases = [
         (

@@ -16,7 +16,8 @@ pub enum Status {
     /// Ran, and something failed (the reason says what).
     Failed,
     /// Not run: the start violates the guarantee's hypotheses (the campaign does not
-    /// force such runs).
+    /// force such runs), or the run's own draw put two vehicles where no run can
+    /// start (within r, or r_p under the two-layer controller).
     Refused,
     /// Not run: this run's scenario is invalid (the reason names the field).
     Invalid,
@@ -306,7 +307,17 @@ pub fn prepare(
     spec: &RunSpec,
     cache: &DesignCache,
 ) -> Result<Prepared, SimError> {
-    let run = spec.scenario.build_with(cache)?;
+    let run = match spec.scenario.build_with(cache) {
+        Ok(run) => run,
+        // The run's own draw put two vehicles where no run can start (the file
+        // itself was checked with the base seed when the campaign was loaded).
+        Err(SimError::Start { field, reason }) => {
+            return Ok(Prepared::Refused(format!(
+                "cannot run even with `force`: `{field}`: {reason}"
+            )));
+        }
+        Err(e) => return Err(e),
+    };
     if !run.hypotheses.violations.is_empty() && !campaign.file.force {
         return Ok(Prepared::Refused(format!(
             "the start violates the guarantee's hypotheses (set `force = true` to run it): {}",

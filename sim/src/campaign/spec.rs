@@ -183,6 +183,7 @@ impl Campaign {
         })?;
         let file: CampaignFile = toml::from_str(&text).map_err(|e| SimError::Parse {
             path: path.to_owned(),
+            what: "campaign",
             message: e.to_string(),
         })?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
@@ -202,10 +203,25 @@ impl Campaign {
     ) -> Result<Self, SimError> {
         let base: toml::Value = toml::from_str(base_text).map_err(|e| SimError::Parse {
             path: base_path.to_owned(),
+            what: "scenario",
             message: e.to_string(),
         })?;
-        // The base must be a valid scenario by itself.
-        Scenario::from_toml_str(base_text, base_path)?;
+        // The base must parse as a scenario by itself. Without axes every run is the
+        // base with its own seed, so it must also build (an axis may instead set
+        // what the base leaves invalid: each axis value is built below).
+        let scenario = Scenario::from_toml_str(base_text, base_path)?;
+        let cache = DesignCache::new();
+        if file.axes.is_empty() {
+            scenario.build_with(&cache).map_err(|e| {
+                SimError::invalid(
+                    "scenario",
+                    format!(
+                        "the base scenario `{}` cannot run: {e}",
+                        base_path.display()
+                    ),
+                )
+            })?;
+        }
         if file.replicates == 0 {
             return Err(SimError::invalid(
                 "replicates",
@@ -219,7 +235,6 @@ impl Campaign {
             ));
         }
         let mut runs = file.replicates;
-        let cache = DesignCache::new();
         for (a, axis) in file.axes.iter().enumerate() {
             if axis.values.is_empty() {
                 return Err(SimError::invalid(
@@ -480,6 +495,38 @@ values = [4.0, 6.0]
     fn assert_refused(text: &str, why: &str, what: &str) {
         let err = campaign(text).expect_err(why).to_string();
         assert!(err.contains(what), "{why}: {err}");
+    }
+
+    #[test]
+    fn without_axes_the_base_itself_must_run() {
+        // A sensing radius below the safety radius: every run would be invalid.
+        let base = BASE.replace("sensing = 1.1", "sensing = 0.05");
+        let file: CampaignFile =
+            toml::from_str("scenario = \"base.toml\"\nreplicates = 3\n").expect("parses");
+        let err = Campaign::new(file, Path::new("c.toml"), &base, Path::new("base.toml"))
+            .expect_err("the base cannot run")
+            .to_string();
+        assert!(err.contains("invalid `scenario`"), "{err}");
+        assert!(err.contains("radii.sensing"), "{err}");
+        // With an axis that sets the radius, the same base is fine.
+        let file: CampaignFile = toml::from_str(
+            "scenario = \"base.toml\"\n[[vary]]\nfield = \"radii.sensing\"\nvalues = [1.1]\n",
+        )
+        .expect("parses");
+        Campaign::new(file, Path::new("c.toml"), &base, Path::new("base.toml"))
+            .expect("the axis makes every run valid");
+    }
+
+    #[test]
+    fn a_malformed_campaign_file_is_called_a_campaign() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let path = dir.path().join("c.toml");
+        std::fs::write(&path, "scenario = \"base.toml\"\ncolour = 3\n").expect("write");
+        let err = Campaign::load(&path)
+            .expect_err("unknown field")
+            .to_string();
+        assert!(err.contains("is not a valid campaign"), "{err}");
+        assert!(err.contains("colour"), "{err}");
     }
 
     #[test]
