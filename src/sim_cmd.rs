@@ -47,7 +47,8 @@ pub struct SimArgs {
     #[arg(long, value_name = "FILE.csv")]
     trace: Option<PathBuf>,
     /// Write every K-th control period to the trace.
-    #[arg(long, default_value_t = 10, value_name = "K")]
+    #[arg(long, default_value_t = 10, value_name = "K",
+          value_parser = clap::value_parser!(u64).range(1..))]
     trace_every: u64,
     /// Run even if the start violates the guarantee's hypotheses.
     #[arg(long)]

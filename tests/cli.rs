@@ -1090,6 +1090,15 @@ fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
 }
 
 #[test]
+fn a_trace_of_every_zeroth_period_is_refused() {
+    tether()
+        .args(["sim", "scenarios/paper-swap.toml", "--trace-every", "0"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--trace-every"));
+}
+
+#[test]
 fn a_file_that_cannot_be_read_is_named_with_its_reason_once() {
     let dir = tempfile::tempdir().expect("tmp");
     let missing = dir.path().join("missing.toml");

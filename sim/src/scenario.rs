@@ -1075,6 +1075,19 @@ fn build<const D: usize>(
             "shorter than one control period",
         ));
     }
+    // A run lasts whole control periods; a duration between two is refused rather
+    // than rounded (up to rounding in the product itself).
+    let periods = duration * rate;
+    if (periods - periods.round()).abs() > 1e-9 * periods.max(1.0) {
+        let (below, above) = (periods.floor() / rate, periods.ceil() / rate);
+        return Err(SimError::invalid(
+            "duration",
+            format!(
+                "{duration} s is {periods} control periods at {rate} Hz; a run lasts whole \
+                 periods: use {below} s or {above} s, or another control_rate"
+            ),
+        ));
+    }
     // Metrics record times as 32-bit period counts (see `metrics::Tick`).
     if duration * rate >= MAX_PERIODS as Real {
         return Err(SimError::invalid(

@@ -415,6 +415,11 @@ fn bad_scenarios_are_errors_that_name_the_field() {
             "more than the 4294967293 a run can record",
         ),
         (
+            // 1000.5 periods at the default 1 kHz.
+            SWAP.replace("duration = 1.0", "duration = 1.0005"),
+            "use 1 s or 1.001 s",
+        ),
+        (
             format!("{SWAP}\n[perturb]\nstart_jitter = -0.1\n"),
             "perturb.start_jitter",
         ),
