@@ -19,7 +19,9 @@ use crate::table::{Table, num};
 Exit codes: 0 the run was safe, free of violations and every vehicle arrived; 1 it was
 not (collision, a bound exceeded, a deadlock, a vehicle short of its goal: the reason is
 printed); 2 bad input, or a start that violates the guarantee's hypotheses (spacing
-r_p + 2ε, initial speed ≤ v̄, v^d within the design) without --force."
+r_p + 2ε, initial speed ≤ v̄, v^d within the design) without --force. The code is the
+run's outcome, whether or not Props. 3-4 guarantee it: the `guarantee` line (and
+`hypotheses.guaranteed` in JSON) says which."
 )]
 pub struct SimArgs {
     /// The scenario file (TOML); shipped ones are in scenarios/.

@@ -108,6 +108,10 @@ fn a_campaign_runs_every_run_once_with_its_metrics() {
         o.summary.passed + o.summary.failed + o.summary.refused + o.summary.invalid,
         12
     );
+    // ε from the paper's rule is not certified, and half the runs are the
+    // baseline: no run that ran is guaranteed.
+    assert_eq!(o.summary.unguaranteed, o.summary.passed + o.summary.failed);
+    assert!(o.summary.unguaranteed > 0);
 }
 
 #[test]

@@ -62,6 +62,10 @@ pub struct Summary {
     pub failed: u64,
     /// Runs refused on the guarantee's hypotheses.
     pub refused: u64,
+    /// Runs that ran outside Props. 3-4's guarantee (forced past its hypotheses,
+    /// radii or gains not certified, IV.2 off, or the baseline): their outcome is
+    /// what happened, not what is proven.
+    pub unguaranteed: u64,
     /// Runs whose scenario is invalid.
     pub invalid: u64,
     /// Runs that hit an internal error.
@@ -161,6 +165,7 @@ impl Summary {
             passed: count(&|r| r.status == Status::Passed),
             failed: count(&|r| r.status == Status::Failed),
             refused: count(&|r| r.status == Status::Refused),
+            unguaranteed: count(&|r| r.guaranteed == Some(false)),
             invalid: count(&|r| r.status == Status::Invalid),
             errors: count(&|r| r.status == Status::Error),
             first_invalid: rows
