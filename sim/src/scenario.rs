@@ -528,6 +528,10 @@ fn fraction(field: &str, f: Real) -> Result<Real, SimError> {
     }
 }
 
+/// The largest coordinate a scenario may give (m, or m/s for a velocity): 10,000
+/// km, beyond Earth-centred coordinates, where a double still resolves 2e-9 m.
+const MAX_COORDINATE: Real = 1e7;
+
 fn vector<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D>, SimError> {
     if v.len() != D {
         return Err(SimError::invalid(
@@ -542,6 +546,16 @@ fn vector<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D>, SimError
         return Err(SimError::invalid(
             field,
             format!("coordinates must be finite, got {x}"),
+        ));
+    }
+    if let Some(x) = v.iter().find(|x| x.abs() > MAX_COORDINATE) {
+        return Err(SimError::invalid(
+            field,
+            format!(
+                "{x} is beyond ±{MAX_COORDINATE:e}: a double resolves only 2e-9 there, and \
+                 farther out the planner's tolerance is lost and squares overflow; move the \
+                 origin into the scene"
+            ),
         ));
     }
     Ok(Vector::<D>::from_column_slice(v))

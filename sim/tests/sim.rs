@@ -407,6 +407,10 @@ fn bad_scenarios_are_errors_that_name_the_field() {
             "vehicle[1].start",
         ),
         (
+            SWAP.replace("start = [3.0, 0.0]", "start = [1e308, 0.0]"),
+            "move the origin into the scene",
+        ),
+        (
             SWAP.replace("duration = 1.0", "duration = -1.0"),
             "duration",
         ),
