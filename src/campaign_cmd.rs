@@ -34,7 +34,7 @@ Exit codes: 0 every run passed (or --exit-zero and the campaign is complete); 1 
 failed or was refused (the summary says which); 2 bad input, an invalid run or unusable
 results (or another tether writing into DIR); 130 interrupted (run again to resume).
 As for `tether sim`, a run passes on its outcome; the summary counts the runs that ran
-outside the guarantee."
+outside the guarantee. `campaign show` of an unfinished DIR exits 1 (no verdict yet)."
 )]
 pub struct CampaignArgs {
     #[command(subcommand)]
@@ -352,7 +352,11 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
     t.row(&["runs", &s.runs.to_string(), ""]);
     t.row(&["passed", &s.passed.to_string(), ""]);
     t.row(&["failed", &s.failed.to_string(), ""]);
-    t.row(&["refused (hypotheses)", &s.refused.to_string(), ""]);
+    t.row(&[
+        "refused (hypotheses, or drawn unstartable)",
+        &s.refused.to_string(),
+        "",
+    ]);
     t.row(&["ran outside the guarantee", &s.unguaranteed.to_string(), ""]);
     t.row(&["invalid", &s.invalid.to_string(), ""]);
     if s.errors > 0 {

@@ -61,6 +61,11 @@ pub struct SimArgs {
     /// Override the control rate, Hz.
     #[arg(long, value_name = "HZ")]
     control_rate: Option<f64>,
+    /// Override the seed of the random draws (disturbance, jitter, generated layouts):
+    /// any u64, such as a campaign row's `seed`, which a TOML file cannot hold above
+    /// 2^63 − 1.
+    #[arg(long, value_name = "N")]
+    seed: Option<u64>,
     /// Override the planner's error tolerance per control period, m.
     #[arg(long, value_name = "M")]
     planner_tolerance: Option<f64>,
@@ -161,6 +166,9 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
     }
     if let Some(t) = a.planner_tolerance {
         f.planner_tolerance = t;
+    }
+    if let Some(seed) = a.seed {
+        f.seed = seed;
     }
     if a.no_pause_clocks {
         f.pause_clocks = false;

@@ -865,6 +865,18 @@ fn sim_from_campaign_reproduces_a_run_alone() {
         assert_eq!(row["worst_speed_ratio"], report["worst_speed"]["ratio"]);
         assert_eq!(row["worst_input_ratio"], report["worst_input"]["ratio"]);
         assert_eq!(row["stopped_early"], report["stopped_early"]);
+        // By hand: the base with the campaign's settings and the row's seed (any u64,
+        // which a TOML file cannot always hold) gives the same run.
+        let by_hand = dir.path().join(format!("by-hand-{k}.toml"));
+        let base = std::fs::read_to_string("scenarios/paper-swap.toml").unwrap();
+        std::fs::write(
+            &by_hand,
+            format!("{base}\n[perturb]\nstart_jitter = 0.02\n"),
+        )
+        .unwrap();
+        let seed = row["seed"].as_u64().expect("a u64 seed").to_string();
+        let (_, alone) = json(&["sim", arg(&by_hand), "--duration", "12", "--seed", &seed]);
+        assert_eq!(alone["report"], sim["report"], "run {k} by hand");
     }
     // Different runs draw different starts.
     let (_, a) = json(&[
@@ -1149,6 +1161,12 @@ fn the_readme_transcripts_are_what_tether_prints() {
             .output()
             .expect("runs");
         assert!(out.stderr.is_empty(), "`{command}` wrote to stderr");
+        // An answer (0 certified or passed, 1 not), never an error.
+        assert!(
+            matches!(out.status.code(), Some(0 | 1)),
+            "`{command}`: {:?}",
+            out.status
+        );
         assert_eq!(
             String::from_utf8_lossy(&out.stdout),
             expected,

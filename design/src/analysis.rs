@@ -184,7 +184,7 @@ pub(crate) fn psi_float(class: &VehicleClass, g: &Gains) -> Real {
 
 /// `∂ψ/∂β = (v̄ + ω)(1 − λE/D)/α` (ψ is affine in β), in closed form: the
 /// difference of ψ at two β cancels catastrophically when this slope is many
-/// orders below ψ (large α, small ω). Returns 1/s².
+/// orders below ψ (large α, small ω). Returns m ((m/s²) per 1/s²).
 pub(crate) fn psi_beta_slope(class: &VehicleClass, alpha: Real, lambda: Real) -> Real {
     let p = class.params();
     let c_v = 0.5 * (p.accel_bound + p.disturbance_bound);
@@ -333,11 +333,20 @@ mod tests {
 
     #[test]
     fn the_slope_of_psi_in_beta_is_exact_where_differences_cancel() {
-        // α = 1.4e6, ω = 1e-4: ∂ψ/∂β ≈ 2e-10 against ψ ≈ 170, so ψ(1) − ψ(0) keeps
-        // only about four digits. A β that moves ψ by O(1) measures the slope well.
+        // α = 1.4e6, ω = 1e-4: ∂ψ/∂β ≈ 2e-10 m against ψ ≈ 170 m/s², so ψ(1) − ψ(0)
+        // keeps only about four digits. The slope is checked against (9)'s β term,
+        // written out here from the proof, (v̄ + ω)(1 − λE/D)/α.
         let c = class(500.0, 25.0, 0.0, 1e-4);
         let (alpha, lambda) = (1.394_43e6, 3.5);
+        let (mu, delta, omega) = (500.0, 25.0, 1e-4);
+        let v_bar = (mu + delta) / (2.0 * alpha);
+        let e = (-lambda as Real).exp();
+        let by_hand = (v_bar + omega) / alpha * (1.0 - lambda * e / (1.0 - e));
         let slope = psi_beta_slope(&c, alpha, lambda);
+        assert!(
+            ((slope - by_hand) / by_hand).abs() < 1e-13,
+            "{slope} vs {by_hand}"
+        );
         let at = |beta| {
             let g = Gains {
                 alpha,
@@ -346,15 +355,9 @@ mod tests {
             };
             psi_float(&c, &g)
         };
-        let big = 3e11;
-        let measured = (at(big) - at(0.0)) / big;
-        assert!(
-            ((measured - slope) / slope).abs() < 1e-12,
-            "{measured} vs {slope}"
-        );
         let naive = at(1.0) - at(0.0);
         assert!(
-            ((naive - slope) / slope).abs() > 1e-8,
+            ((naive - by_hand) / by_hand).abs() > 1e-8,
             "the naive difference is not as bad as the test assumes"
         );
     }

@@ -40,9 +40,13 @@ pub enum SimError {
     /// draw puts them there.
     #[error("invalid `{field}`: {reason}")]
     Start {
-        /// What placed them: `vehicle[k].start`, `generator` or
+        /// What placed them: `vehicle[k].start`, a generator's field or
         /// `perturb.start_jitter`.
         field: String,
+        /// Whether the seed's draw put them there (the jitter, or random pairs), so
+        /// another seed may start: a campaign then refuses the run rather than
+        /// calling it invalid.
+        random: bool,
         /// The pair, its distance and the fix.
         reason: String,
     },

@@ -552,7 +552,7 @@ fn vector<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D>, SimError
         return Err(SimError::invalid(
             field,
             format!(
-                "{x} is beyond ±{MAX_COORDINATE:e}: a double resolves only 2e-9 there, and \
+                "{x:e} is beyond ±{MAX_COORDINATE:e}: a double resolves only 2e-9 there, and \
                  farther out the planner's tolerance is lost and squares overflow; move the \
                  origin into the scene"
             ),
@@ -1083,22 +1083,31 @@ fn build<const D: usize>(
     finite_positive("baseline.kp", b.kp, "k_p")?;
     finite_positive("baseline.kv", b.kv, "k_v")?;
     finite_positive("baseline.matched_kv", b.matched_kv, "k_v")?;
-    if (duration * rate).round() < 1.0 {
+    // A run lasts whole control periods: a duration between two is refused rather
+    // than rounded. The product is allowed its own rounding (a few ulps: 0.1 s at
+    // 1 kHz is 100.000000000000006 periods before rounding).
+    let periods = duration * rate;
+    if periods < 0.5 {
         return Err(SimError::invalid(
             "duration",
-            "shorter than one control period",
+            format!(
+                "{duration} s is shorter than one control period ({} s at {rate} Hz)",
+                1.0 / rate
+            ),
         ));
     }
-    // A run lasts whole control periods; a duration between two is refused rather
-    // than rounded (up to rounding in the product itself).
-    let periods = duration * rate;
-    if (periods - periods.round()).abs() > 1e-9 * periods.max(1.0) {
-        let (below, above) = (periods.floor() / rate, periods.ceil() / rate);
+    if (periods - periods.round()).abs() > 8.0 * Real::EPSILON * periods {
+        let above = periods.ceil() / rate;
+        let choices = if periods >= 1.0 {
+            format!("{} s or {above} s", periods.floor() / rate)
+        } else {
+            format!("{above} s")
+        };
         return Err(SimError::invalid(
             "duration",
             format!(
                 "{duration} s is {periods} control periods at {rate} Hz; a run lasts whole \
-                 periods: use {below} s or {above} s, or another control_rate"
+                 periods: use {choices}, or another control_rate"
             ),
         ));
     }
@@ -1244,12 +1253,38 @@ fn build<const D: usize>(
     if let Some(g) = &f.generator {
         vehicles.extend(generate::<D>(g, &classes, f.seed)?);
     }
+    // The starts before the jitter, to tell whether the jitter caused a conflict.
+    let placed: Vec<Vector<D>> = vehicles.iter().map(|v| v.start).collect();
     perturb(&f.perturb, f.seed, &mut vehicles)?;
     if vehicles.is_empty() {
         return Err(SimError::invalid(
             "vehicle",
             "a scenario needs vehicles: [[vehicle]] tables or a [generator]",
         ));
+    }
+    // Generators and the jitter scale what the file gives: check what they built.
+    for (k, v) in vehicles.iter().enumerate() {
+        let field = if k < f.vehicles.len() {
+            format!("vehicle[{k}]")
+        } else {
+            "generator".to_owned()
+        };
+        for (what, x) in [
+            ("start", v.start),
+            ("velocity", v.velocity),
+            ("desired position at t = 0", v.trajectory.sample(0.0).0),
+        ] {
+            if let Some(c) = x.iter().find(|c| c.is_nan() || c.abs() > MAX_COORDINATE) {
+                return Err(SimError::invalid(
+                    field,
+                    format!(
+                        "vehicle {k}'s {what} has a coordinate {c:e}, beyond ±{MAX_COORDINATE:e}: \
+                         a double resolves only 2e-9 there, and farther out the planner's \
+                         tolerance is lost and squares overflow; move the origin into the scene"
+                    ),
+                ));
+            }
+        }
     }
 
     // Disturbance.
@@ -1284,7 +1319,7 @@ fn build<const D: usize>(
         },
     };
 
-    check_hypotheses(f, &classes, &vehicles, controller, &mut hyp)?;
+    check_hypotheses(f, &classes, &vehicles, &placed, controller, &mut hyp)?;
     let settings = Settings {
         duration,
         control_step: 1.0 / rate,
@@ -1313,6 +1348,7 @@ fn check_hypotheses<const D: usize>(
     f: &ScenarioFile,
     classes: &[ResolvedClass],
     vehicles: &[VehicleInit<D>],
+    placed: &[Vector<D>],
     controller: Controller,
     hyp: &mut Hypotheses,
 ) -> Result<(), SimError> {
@@ -1323,48 +1359,58 @@ fn check_hypotheses<const D: usize>(
     let mut pairs = Vec::new();
     NeighbourGrid::new().pairs_within(&starts, need.max(r), &mut pairs);
     pairs.sort_unstable();
-    // What placed vehicle i, for the message: its table, the generator, or the
-    // jitter that moved either.
+    // What put a pair within `limit`, for the message: the jitter, if the pair was
+    // farther apart before it; else the table or the generator that placed the later
+    // vehicle. Whether that depends on the seed (the jitter, or random pairs) decides
+    // whether a campaign's run is refused or invalid.
     let jitter = f.perturb.start_jitter;
-    let placed_by = |i: u32| {
-        if jitter > 0.0 {
-            "perturb.start_jitter".to_owned()
-        } else if (i as usize) < f.vehicles.len() {
-            format!("vehicle[{i}].start")
+    let conflict = |i: u32, j: u32, limit: Real, what: String| {
+        let (i, j) = (i as usize, j as usize);
+        let d = (starts[i] - starts[j]).norm();
+        let k = i.max(j);
+        let (field, random, how) = if jitter > 0.0 && (placed[i] - placed[j]).norm() > limit {
+            (
+                "perturb.start_jitter".to_owned(),
+                true,
+                format!(" after jittering the starts by up to {jitter} m"),
+            )
+        } else if k < f.vehicles.len() {
+            (format!("vehicle[{k}].start"), false, String::new())
         } else {
-            match &f.generator {
-                Some(GeneratorFile::AntipodalCircle { .. }) => "generator.radius",
-                Some(GeneratorFile::RandomPairs { .. }) => "generator.min_spacing",
-                Some(GeneratorFile::GridSwap { .. }) => "generator.spacing",
-                None => "generator",
-            }
-            .to_owned()
+            let (field, random) = match &f.generator {
+                Some(GeneratorFile::AntipodalCircle { .. }) => ("generator.radius", false),
+                Some(GeneratorFile::RandomPairs { .. }) => ("generator.min_spacing", true),
+                Some(GeneratorFile::GridSwap { .. }) => ("generator.spacing", false),
+                None => ("generator", false),
+            };
+            (field.to_owned(), random, String::new())
+        };
+        SimError::Start {
+            field,
+            random,
+            reason: format!(
+                "vehicles {i} and {j} start {d} m apart{how}, {what}: start them more than \
+                 {need} m apart (r_p + 2ε)"
+            ),
         }
-    };
-    let how = if jitter > 0.0 {
-        format!(" after jittering the starts by up to {jitter} m")
-    } else {
-        String::new()
     };
     for &(i, j) in &pairs {
         let d = (starts[i as usize] - starts[j as usize]).norm();
         if d <= r {
-            return Err(SimError::Start {
-                field: placed_by(i.max(j)),
-                reason: format!(
-                    "vehicles {i} and {j} start {d} m apart{how}, a collision at t = 0 \
-                     (r = {r} m): start them more than {need} m apart (r_p + 2ε)"
-                ),
-            });
+            return Err(conflict(
+                i,
+                j,
+                r,
+                format!("a collision at t = 0 (r = {r} m)"),
+            ));
         }
         if controller == Controller::TwoLayer && d <= rp {
-            return Err(SimError::Start {
-                field: placed_by(i.max(j)),
-                reason: format!(
-                    "vehicles {i} and {j} start {d} m apart{how}, inside r_p = {rp} m where the \
-                     barrier is undefined: start them more than {need} m apart (r_p + 2ε)"
-                ),
-            });
+            return Err(conflict(
+                i,
+                j,
+                rp,
+                format!("inside r_p = {rp} m where the barrier is undefined"),
+            ));
         }
         if controller == Controller::TwoLayer && hyp.violations.len() < 20 {
             hyp.violations.push(format!(

@@ -401,6 +401,31 @@ values = [1.2]
     }
     assert_eq!(o.summary.invalid, 0);
     assert_eq!(o.summary.refused, refused.len() as u64);
+
+    // Two axis values, each fine alone, that together start the pair 0.25 m apart:
+    // no seed changes that, so the run is invalid (the file's fault), not refused.
+    let text = r#"
+scenario = "base.toml"
+[[vary]]
+field = "duration"
+values = [0.2]
+[[vary]]
+field = "vehicle.0.start"
+values = [[-1.0, 0.0], [-0.2, 0.0]]
+[[vary]]
+field = "vehicle.1.start"
+values = [[1.0, 0.0], [0.05, 0.0]]
+"#;
+    std::fs::write(dir.path().join("d.toml"), text).expect("write");
+    let c = Campaign::load(&dir.path().join("d.toml")).expect("each value is valid alone");
+    let o = run_into(&c, &dir.path().join("out-d"), Shard::WHOLE, 1);
+    assert_eq!(o.rows[3].status, Status::Invalid);
+    let why = o.rows[3].reason.as_deref().unwrap_or("");
+    assert!(
+        why.contains("vehicle[1].start") && why.contains("a collision at t = 0"),
+        "{why}"
+    );
+    assert_eq!((o.summary.invalid, o.summary.refused), (1, 0));
 }
 
 #[test]

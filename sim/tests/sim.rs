@@ -359,6 +359,17 @@ fn starts_that_break_the_hypotheses_are_reported() {
 }
 
 #[test]
+fn generated_starts_far_out_are_refused() {
+    // Each number is finite and in range, but the circle puts the starts at 1e300 m.
+    let far = std::fs::read_to_string(shipped("antipodal-circle-2d.toml"))
+        .unwrap()
+        .replace("radius = ", "radius = 1e300 #");
+    let err = build_error(&far);
+    assert!(err.contains("invalid `generator`"), "{err}");
+    assert!(err.contains("beyond ±1e7"), "{err}");
+}
+
+#[test]
 fn starts_inside_the_safety_radii_name_what_placed_them() {
     let grid = std::fs::read_to_string(shipped("grid-swap-2d.toml"))
         .unwrap()
@@ -370,6 +381,9 @@ fn starts_inside_the_safety_radii_name_what_placed_them() {
     let err = build_error(&touching);
     assert!(err.contains("invalid `vehicle[1].start`"), "{err}");
     assert!(err.contains("a collision at t = 0"), "{err}");
+    // A little jitter does not take the blame for a placement that already collides.
+    let err = build_error(&format!("{touching}\n[perturb]\nstart_jitter = 0.001\n"));
+    assert!(err.contains("invalid `vehicle[1].start`"), "{err}");
     // 3 m apart, each moved by up to 1.5 m: some draws come within r_p ≈ 1.28 m.
     let jittered = SWAP
         .replace("start = [-3.0, 0.0]", "start = [-1.5, 0.0]")
@@ -422,6 +436,14 @@ fn bad_scenarios_are_errors_that_name_the_field() {
             // 1000.5 periods at the default 1 kHz.
             SWAP.replace("duration = 1.0", "duration = 1.0005"),
             "use 1 s or 1.001 s",
+        ),
+        (
+            SWAP.replace("duration = 1.0", "duration = 1000000.0005"),
+            "use 1000000 s or 1000000.001 s",
+        ),
+        (
+            SWAP.replace("duration = 1.0", "duration = 0.0006"),
+            "use 0.001 s,",
         ),
         (
             format!("{SWAP}\n[perturb]\nstart_jitter = -0.1\n"),

@@ -309,9 +309,14 @@ pub fn prepare(
 ) -> Result<Prepared, SimError> {
     let run = match spec.scenario.build_with(cache) {
         Ok(run) => run,
-        // The run's own draw put two vehicles where no run can start (the file
-        // itself was checked with the base seed when the campaign was loaded).
-        Err(SimError::Start { field, reason }) => {
+        // The run's own draw put two vehicles where no run can start: an outcome of
+        // the seed, not an error in the file (which was checked with the base seed's
+        // draw when the campaign was loaded).
+        Err(SimError::Start {
+            field,
+            reason,
+            random: true,
+        }) => {
             return Ok(Prepared::Refused(format!(
                 "cannot run even with `force`: `{field}`: {reason}"
             )));

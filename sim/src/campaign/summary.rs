@@ -60,7 +60,8 @@ pub struct Summary {
     pub passed: u64,
     /// Runs that ran and failed.
     pub failed: u64,
-    /// Runs refused on the guarantee's hypotheses.
+    /// Runs not run: refused on the guarantee's hypotheses, or drawn by their seed
+    /// where no run can start.
     pub refused: u64,
     /// Runs that ran outside Props. 3-4's guarantee (forced past its hypotheses,
     /// radii or gains not certified, IV.2 off, or the baseline): their outcome is
