@@ -187,10 +187,11 @@ fn oracle_optimum(mu: f64, delta: f64, omega: f64, margin: f64) -> f64 {
     polished.min(best.0)
 }
 
-/// How closely the optimiser and the oracle agree on ε*. On 3,000 random classes
-/// the largest gap seen was 5e-10 relative. Before α was polished, clarabel's
-/// tolerance left noise of a few 1e-8 in ε(λ), and one class ended 1.3e-5 above
-/// the optimum (see `optimiser_matches_global_search_where_the_solver_misled_it`).
+/// How closely the optimiser and the oracle agree on ε*. Over 1,500 random classes
+/// (and 1,500 across scales) the largest gap seen was 4e-12 (3e-13) relative.
+/// Before α was polished, clarabel's tolerance left noise of a few 1e-8 in ε(λ),
+/// and one class ended 1.3e-5 above the optimum (see
+/// `optimiser_matches_global_search_where_the_solver_misled_it`).
 const ORACLE_AGREEMENT: f64 = 1e-8;
 
 fn assert_matches_oracle(mu: f64, delta: f64, vd: f64, rho: f64) {
