@@ -428,10 +428,9 @@ pub fn read_results(campaign: &Campaign, dir: &Path) -> Result<(FileTag, Vec<Run
 pub struct DirContents {
     /// Its shard.
     pub shard: Shard,
-    /// Its rows, sorted by run.
+    /// Its rows, sorted by run (all of the shard's once every run is on disk, even
+    /// before `results.parquet` is consolidated from the parts).
     pub rows: Vec<RunRow>,
-    /// Whether every run of the shard is done.
-    pub complete: bool,
 }
 
 /// Reads a results directory of `campaign` (finished, or running, or interrupted),
@@ -440,11 +439,9 @@ pub fn read_dir(campaign: &Campaign, dir: &Path) -> Result<DirContents, StoreErr
     let results = dir.join(RESULTS);
     if results.exists() {
         let (tag, rows) = read_rows(&results, campaign, None, FileKind::Results)?;
-        let complete = rows.len() as u64 == tag.shard.len(campaign.runs());
         return Ok(DirContents {
             shard: tag.shard,
             rows,
-            complete,
         });
     }
     // The shard of the first part; every part must agree with it.
@@ -463,7 +460,6 @@ pub fn read_dir(campaign: &Campaign, dir: &Path) -> Result<DirContents, StoreErr
     Ok(DirContents {
         shard,
         rows: rows.into_values().collect(),
-        complete: false,
     })
 }
 
