@@ -174,8 +174,9 @@ pub fn value_text(v: &toml::Value) -> String {
 impl Campaign {
     /// Reads and validates a campaign file and its base scenario: every value of
     /// every axis must give a valid scenario on its own (built, with the base's
-    /// seed). Combinations are checked when they run: an invalid one is a row with
-    /// status `invalid`.
+    /// seed), and a campaign without axes must have a base that builds.
+    /// Combinations are checked when they run: an invalid one is a row with status
+    /// `invalid` (or `refused`, when only the run's own draw cannot start).
     pub fn load(path: &Path) -> Result<Self, SimError> {
         let text = std::fs::read_to_string(path).map_err(|error| SimError::Read {
             path: path.to_owned(),
