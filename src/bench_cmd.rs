@@ -136,8 +136,14 @@ pub fn thread_counts(given: Vec<usize>) -> Result<Vec<usize>> {
         given
     };
     threads.dedup();
-    if threads.contains(&0) {
-        bail!("invalid `--threads`: give counts of at least 1");
+    if threads
+        .iter()
+        .any(|t| !(1..=crate::MAX_THREADS).contains(t))
+    {
+        bail!(
+            "invalid `--threads`: give counts from 1 to {}",
+            crate::MAX_THREADS
+        );
     }
     Ok(threads)
 }

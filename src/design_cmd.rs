@@ -111,7 +111,7 @@ impl ClassArgs {
         let required = |value: Option<f64>, flag: &str, what: &str| match value {
             Some(v) => Ok(v),
             None if solved_for == Some(flag) => Ok(f64::NAN),
-            None => bail!("{flag} is required: {what} (or give a team file with --config)"),
+            None => bail!("{flag} is required: {what}"),
         };
         let mut params = ClassParams {
             accel_bound: required(
@@ -399,7 +399,10 @@ fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         let team = Team::load(path)?;
         return report_team("optimise", &team, &opts, a.common.json);
     }
-    let class = a.class.class(None)?;
+    let class = a
+        .class
+        .class(None)
+        .map_err(|e| anyhow::anyhow!("{e} (or give a team file with --config)"))?;
     if let Some(team) = team_from_flags(class, None, &a.team)? {
         return report_team("optimise", &team, &opts, a.common.json);
     }
@@ -688,13 +691,16 @@ fn run_inverse(a: InverseArgs) -> Result<Outcome> {
     Ok(outcome(certified))
 }
 
+/// The most points a sweep takes (each is an optimal design, a few ms).
+pub const MAX_POINTS: usize = 100_000;
+
 fn range(flag: &str, ends: &[f64], points: usize, log: bool) -> Result<Vec<f64>> {
     let (a, b) = (ends[0], ends[1]);
     if !(a.is_finite() && b.is_finite() && a > 0.0 && b > 0.0) {
         bail!("invalid `{flag}` = {a} {b}: both ends must be finite and positive");
     }
-    if points < 2 {
-        bail!("invalid `--points` = {points}: a range needs at least 2 points");
+    if !(2..=MAX_POINTS).contains(&points) {
+        bail!("invalid `--points` = {points}: a range needs 2 to {MAX_POINTS} points");
     }
     let step = |k: usize| k as f64 / (points - 1) as f64;
     Ok((0..points)

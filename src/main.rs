@@ -74,12 +74,22 @@ pub enum Outcome {
     Interrupted,
 }
 
+/// The most worker threads Tether starts: results do not depend on the count, and
+/// many more threads than cores only cost time.
+pub const MAX_THREADS: usize = 1024;
+
 /// Sizes the global thread pool from `--threads` (none: all cores).
 pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
     use anyhow::Context;
     if let Some(t) = threads {
         if t == 0 {
             anyhow::bail!("invalid `--threads` = 0: give at least 1");
+        }
+        if t > MAX_THREADS {
+            anyhow::bail!(
+                "invalid `--threads` = {t}: at most {MAX_THREADS} (this machine has {} cores)",
+                std::thread::available_parallelism().map_or(1, |n| n.get())
+            );
         }
         rayon::ThreadPoolBuilder::new()
             .num_threads(t)

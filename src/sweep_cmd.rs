@@ -9,6 +9,7 @@ use serde::Serialize;
 use tether_sim::{ControllerName, RminEpsilon, RminPoint, RminSettings, Scenario, rmin_sweep};
 
 use crate::Outcome;
+use crate::design_cmd::MAX_POINTS;
 use crate::table::{Table, num};
 
 /// Arguments of `tether sweep`.
@@ -95,9 +96,10 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
     if !(from.is_finite() && to.is_finite() && from > 0.0 && to > 0.0) {
         bail!("invalid `--mass-range` = {from} {to}: masses must be finite and positive (kg)");
     }
-    if a.points < 2 {
+    if !(2..=MAX_POINTS).contains(&a.points) {
         bail!(
-            "invalid `--points` = {}: a range needs at least 2 points",
+            "invalid `--points` = {}: a range needs 2 to {MAX_POINTS} points (each is a \
+             bisection of simulations)",
             a.points
         );
     }
@@ -109,6 +111,16 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
         if !(v.is_finite() && v > 0.0) {
             bail!("invalid `{flag}` = {v}: must be a finite positive number");
         }
+    }
+    // Bisection on R halves a bracket below --max-radius: past a few ulps of R it
+    // cannot shrink and would never stop.
+    if a.tolerance < 1e-9 * a.max_radius {
+        bail!(
+            "invalid `--tolerance` = {}: at least 1e-9 × --max-radius = {} m (a double \
+             resolves no finer)",
+            a.tolerance,
+            1e-9 * a.max_radius
+        );
     }
     let epsilon = match (a.epsilon_value, a.epsilon) {
         (Some(e), _) if e.is_finite() && e > 0.0 => RminEpsilon::Given(e),

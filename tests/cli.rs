@@ -1174,3 +1174,54 @@ fn the_readme_transcripts_are_what_tether_prints() {
         );
     }
 }
+
+#[test]
+fn sizes_beyond_what_a_run_can_do_are_refused_with_the_limit() {
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &[
+                "design",
+                "sweep",
+                "--planner-speed",
+                "1",
+                "--safety-radius",
+                "1",
+                "--accel-range",
+                "5",
+                "10",
+                "--points",
+                "18446744073709551615",
+            ],
+            "2 to 100000 points",
+        ),
+        (
+            &["sweep", "rmin", "--points", "100001"],
+            "2 to 100000 points",
+        ),
+        // Below what a double resolves, the bisection on R would never stop.
+        (
+            &["sweep", "rmin", "--tolerance", "1e-16"],
+            "at least 1e-9 × --max-radius",
+        ),
+        (
+            &[
+                "bench",
+                "sim",
+                "--agents",
+                "2",
+                "--steps",
+                "1",
+                "--threads",
+                "100000",
+            ],
+            "from 1 to 1024",
+        ),
+    ];
+    for (args, needle) in cases {
+        tether()
+            .args(args)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(needle));
+    }
+}

@@ -144,7 +144,17 @@ pub(crate) fn enclose(class: &VehicleClass, gains: &Gains) -> Enclosures {
 
 /// The sound verdict on (9) from enclosures.
 pub(crate) fn verdict_of(enc: &Enclosures) -> Verdict {
-    if enc.psi.sup() < enc.psi_limit.inf() {
+    if !enc.epsilon.sup().is_finite() {
+        // (9) may hold, but the bound (10) it buys overflows (a β of 1e-320, a λ
+        // of 1e308): no finite ε, so nothing to certify a radius with.
+        Verdict::Inconclusive {
+            reason: format!(
+                "ε of (10) overflows at these gains (ψ = {:.6} m/s², β or α/λ too small): \
+                 no finite tracking bound",
+                enc.psi.sup()
+            ),
+        }
+    } else if enc.psi.sup() < enc.psi_limit.inf() {
         Verdict::Certified
     } else if enc.psi.inf() >= enc.psi_limit.sup() {
         Verdict::Violated {

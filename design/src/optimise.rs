@@ -327,7 +327,10 @@ pub fn analyse_best_lambda(
         return analyse(class, gains(pick(&feasible_eps).exp()));
     }
     let mut analysis = analyse(class, gains(pick(&psi_of).exp()));
-    if !analysis.verdict.is_certified() {
+    // Where (9) holds but ε overflows, the analysis's own verdict says so; only a
+    // failure of (9) is looked at over every λ. (Floats choose the message; the
+    // verdict is not certified either way.)
+    if !analysis.verdict.is_certified() && analysis.psi >= analysis.psi_limit {
         analysis.verdict = if violated_for_every_lambda(class, alpha, beta) {
             Verdict::Violated {
                 reason: format!(

@@ -887,3 +887,27 @@ fn ill_conditioned_classes_still_design_or_say_why() {
         assert!(d.analysis.epsilon.is_finite() && d.analysis.epsilon > 0.0);
     }
 }
+
+#[test]
+fn gains_whose_epsilon_overflows_are_not_certified() {
+    // (9) holds with room to spare at β = 1e-320, but ε = ψ/β overflows: no bound.
+    let c = class(10.0, 0.0, 0.0, 1.0);
+    let a = analyse(
+        &c,
+        Gains {
+            alpha: 3.0,
+            beta: 1e-320,
+            lambda: 2.0,
+        },
+    );
+    assert!(a.psi < a.psi_limit);
+    assert!(!a.verdict.is_certified(), "{:?}", a.verdict);
+    assert!(a.verdict.reason().unwrap_or("").contains("overflows"));
+    let best = analyse_best_lambda(&c, 3.0, 1e-320, &DesignOptions::default());
+    assert!(!best.verdict.is_certified());
+    assert!(
+        best.verdict.reason().unwrap_or("").contains("overflows"),
+        "{:?}",
+        best.verdict
+    );
+}
