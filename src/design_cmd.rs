@@ -668,12 +668,21 @@ fn run_inverse(a: InverseArgs) -> Result<Outcome> {
                 Unknown::PlannerSpeed => ("largest planner speed ρ", "m/s"),
                 Unknown::AccelBound => ("least acceleration bound μ", "m/s²"),
             };
-            println!(
-                "{what}: {} {unit} (the exact limit lies in [{}, {}])",
-                num(res.value, 9),
-                num(res.limit_bracket.0, 9),
-                num(res.limit_bracket.1, 9)
-            );
+            let (lower, upper) = res.limit_bracket;
+            if upper.is_infinite() || lower == 0.0 {
+                println!(
+                    "{what}: {} {unit} certified, where the search stops: the limit lies \
+                     beyond it (every value searched fits)",
+                    num(res.value, 9)
+                );
+            } else {
+                println!(
+                    "{what}: {} {unit} (the exact limit lies in [{}, {}])",
+                    num(res.value, 9),
+                    num(lower, 9),
+                    num(upper, 9)
+                );
+            }
             println!(
                 "with r = {r} m, R = {big_r} m: R exceeds the least sensing radius by {} m\n",
                 num(res.sensing_margin, 4)

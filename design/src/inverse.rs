@@ -18,7 +18,10 @@ use crate::params::{Variant, VehicleClass};
 pub struct InverseResult {
     /// The certified value found (ρ in m/s, or μ in m/s²).
     pub value: Real,
-    /// The first uncertified value beyond it: the true limit lies in between.
+    /// The first uncertified value beyond it: the true limit lies in between. When
+    /// the search reached its cap still certified, the far end is the cap's side of
+    /// the range: `+∞` for ρ (every ρ up to 2^40 m/s fits), `0` for μ (every μ down
+    /// to 2^-40 m/s² fits), so the value is a bound on the limit, not its estimate.
     pub limit_bracket: (Real, Real),
     /// The optimal design at `value`.
     pub design: Design,
@@ -67,6 +70,18 @@ fn bisect(
     InverseResult {
         value: good,
         limit_bracket: (good.min(bad), good.max(bad)),
+        design,
+        sensing_margin,
+    }
+}
+
+/// The result of a search that reached its cap with `value` still certified: the
+/// limit lies beyond, towards `beyond`.
+fn capped(value: Real, fit: Option<(Design, Real)>, beyond: Real) -> InverseResult {
+    let (design, sensing_margin) = fit.expect("the capped end fits");
+    InverseResult {
+        value,
+        limit_bracket: (value.min(beyond), value.max(beyond)),
         design,
         sensing_margin,
     }
@@ -121,7 +136,7 @@ pub fn max_planner_speed(
         (lo, lo_fit) = (hi, Some(fit));
         hi *= 2.0;
         if hi > 1e12 {
-            break;
+            return Ok(capped(lo, lo_fit, Real::INFINITY));
         }
     }
     Ok(bisect(at, lo, lo_fit.expect("lo always fits"), hi))
@@ -163,7 +178,7 @@ pub fn min_accel_bound(
         (hi, hi_fit) = (lo, Some(fit));
         lo = floor + 0.5 * (lo - floor);
         if lo < 1e-12 {
-            break;
+            return Ok(capped(hi, hi_fit, 0.0));
         }
     }
     Ok(bisect(at, hi, hi_fit.expect("hi always fits"), lo))

@@ -911,3 +911,20 @@ fn gains_whose_epsilon_overflows_are_not_certified() {
         best.verdict
     );
 }
+
+#[test]
+fn an_inverse_search_that_reaches_its_cap_says_the_limit_lies_beyond() {
+    // R = 1e300 m: every ρ the search tries fits, and so does every μ.
+    let c = class(10.0, 0.0, 0.0, 1.0);
+    let opts = DesignOptions::default();
+    let rho = max_planner_speed(&c, 1.0, 1e300, Variant::Communicated, &opts).unwrap();
+    assert!(rho.design.analysis.verdict.is_certified());
+    assert_eq!(rho.limit_bracket, (rho.value, f64::INFINITY));
+    let mu = min_accel_bound(&c, 1.0, 1e300, Variant::Communicated, &opts).unwrap();
+    assert!(mu.design.analysis.verdict.is_certified());
+    assert_eq!(mu.limit_bracket, (0.0, mu.value));
+    // An ordinary radius still brackets the limit tightly.
+    let tight = max_planner_speed(&c, 1.0, 5.0, Variant::Communicated, &opts).unwrap();
+    let (lo, hi) = tight.limit_bracket;
+    assert!(lo == tight.value && hi > lo && (hi - lo) < 1e-8 * hi);
+}
