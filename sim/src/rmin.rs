@@ -79,6 +79,10 @@ fn collision_free(base: &Scenario, big_r: Real) -> Result<bool, SimError> {
         }))
 }
 
+/// The ε a baseline's runs are built with (unused by law (11)): small enough that
+/// every R > r is defined.
+const BASELINE_EPSILON: Real = 1e-12;
+
 fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSettings) -> RminPoint {
     let mu = st.thrust / mass;
     let mut s = base.clone();
@@ -86,10 +90,19 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
     for c in &mut s.file.classes {
         c.accel_bound = mu;
     }
-    s.file.radii.epsilon = match st.epsilon {
-        RminEpsilon::PaperRule => EpsilonChoice::Rule(EpsilonRule::PaperRule),
-        RminEpsilon::Certified => EpsilonChoice::Rule(EpsilonRule::Certified),
-        RminEpsilon::Given(e) => EpsilonChoice::Value(e),
+    s.file.radii.epsilon = match (controller, st.epsilon) {
+        (ControllerName::TwoLayer, RminEpsilon::PaperRule) => {
+            EpsilonChoice::Rule(EpsilonRule::PaperRule)
+        }
+        (ControllerName::TwoLayer, RminEpsilon::Certified) => {
+            EpsilonChoice::Rule(EpsilonRule::Certified)
+        }
+        (ControllerName::TwoLayer, RminEpsilon::Given(e)) => EpsilonChoice::Value(e),
+        // The baselines have no virtual agents and use no ε (law (11) acts on r and
+        // R alone), so their points must not depend on the ε option: under the
+        // paper's rule R ≤ r + 0.02 m would otherwise be undefined (ε ≤ 0) and count
+        // as a collision. Any positive ε leaves their runs unchanged.
+        _ => EpsilonChoice::Value(BASELINE_EPSILON),
     };
     let r = s.file.radii.safety;
     let prop3_line = s

@@ -548,6 +548,49 @@ fn rmin_brackets_the_least_collision_free_radius_and_grows_as_mu_shrinks() {
 }
 
 #[test]
+fn a_baselines_rmin_does_not_depend_on_the_epsilon_option() {
+    // Law (11) uses no ε. Under the paper's rule R ≤ r + 0.02 m has ε ≤ 0, which
+    // once made those radii undefined for the baselines too.
+    let mut base = load("paper-swap.toml");
+    base.file.duration = 15.0;
+    let at = |epsilon| {
+        let settings = tether_sim::RminSettings {
+            thrust: 25.0,
+            epsilon,
+            tolerance: 1e-3,
+            max_radius: 2.0,
+        };
+        tether_sim::rmin_sweep(
+            &base,
+            &[0.5],
+            &[tether_sim::ControllerName::BaselineMatched],
+            &settings,
+        )[0]
+        .clone()
+    };
+    let rule = at(tether_sim::RminEpsilon::PaperRule);
+    let given = at(tether_sim::RminEpsilon::Given(0.001));
+    assert_eq!(rule.r_min, given.r_min);
+    assert_eq!(rule.bracket, given.bracket);
+    // And the least radius is below r + 0.02 m, where the rule has no ε.
+    let (lo, hi) = rule.bracket.expect("an R_min exists");
+    assert!(hi < 0.32, "{rule:?}");
+    // Checked by hand with the baseline and a given ε: safe at the top of the
+    // bracket, not at its bottom.
+    let safe = |big_r: f64| {
+        let mut s = base.clone();
+        s.file.controller = tether_sim::ScenarioFile::baseline_matched();
+        for c in &mut s.file.classes {
+            c.accel_bound = 50.0;
+        }
+        s.file.radii.sensing = tether_sim::RadiusChoice::Value(big_r);
+        s.file.radii.epsilon = tether_sim::EpsilonChoice::Value(0.001);
+        s.build().map(|mut b| b.run()).is_ok_and(|r| r.safe)
+    };
+    assert!(safe(hi) && !safe(lo), "{rule:?}");
+}
+
+#[test]
 fn perturbations_are_seeded_and_stay_in_their_balls() {
     let starts = |seed: u64, jitter: f64| -> Vec<[f64; 2]> {
         let text = format!(
