@@ -292,15 +292,16 @@ struct SweepArgs {
     /// A range of acceleration bounds from FROM to TO m/s², with --points points.
     #[arg(long, value_names = ["FROM", "TO"], num_args = 2)]
     accel_range: Option<Vec<f64>>,
-    /// Points in a range (at least 2).
-    #[arg(long, default_value_t = 10)]
-    points: usize,
+    /// Points in a range (at least 2; default 10).
+    #[arg(long)]
+    points: Option<usize>,
     /// Space range points geometrically instead of evenly.
     #[arg(long)]
     log_spacing: bool,
-    /// The force bound c, N, in μ = c/m (the paper's Sec. VI uses 25).
-    #[arg(long, default_value_t = 25.0, value_name = "N")]
-    thrust: f64,
+    /// The force bound c, N, in μ = c/m, for masses (default 25, as in the paper's
+    /// Sec. VI).
+    #[arg(long, value_name = "N")]
+    thrust: Option<f64>,
     #[command(flatten)]
     class: ClassArgs,
     #[command(flatten)]
@@ -746,20 +747,40 @@ fn run_sweep(a: SweepArgs) -> Result<Outcome> {
     if sources != 1 {
         bail!("give exactly one of --accel-bounds, --accel-range, --masses, --mass-range");
     }
-    finite_positive("--thrust", a.thrust, "the force bound c (N)")?;
+    // Flags that only some sources use are refused elsewhere, never ignored.
+    let by_mass = !a.masses.is_empty() || a.mass_range.is_some();
+    let by_range = a.mass_range.is_some() || a.accel_range.is_some();
+    if a.thrust.is_some() && !by_mass {
+        bail!("--thrust sets μ = c/m for masses: drop it, or give --masses or --mass-range");
+    }
+    if (a.points.is_some() || a.log_spacing) && !by_range {
+        bail!(
+            "--points and --log-spacing shape a range: drop them, or give --mass-range or \
+             --accel-range"
+        );
+    }
+    if a.team.sensing_radius.is_some() {
+        bail!(
+            "--sensing-radius is not used by a sweep, which prints the least certified R \
+             of each point: drop it (give --safety-radius for that column)"
+        );
+    }
+    let thrust = a.thrust.unwrap_or(25.0);
+    let points = a.points.unwrap_or(10);
+    finite_positive("--thrust", thrust, "the force bound c (N)")?;
     let axis = if let Some(ends) = &a.mass_range {
         SweepAxis::Mass {
-            thrust: a.thrust,
-            masses: range("--mass-range", ends, a.points, a.log_spacing)?,
+            thrust,
+            masses: range("--mass-range", ends, points, a.log_spacing)?,
         }
     } else if let Some(ends) = &a.accel_range {
-        SweepAxis::AccelBound(range("--accel-range", ends, a.points, a.log_spacing)?)
+        SweepAxis::AccelBound(range("--accel-range", ends, points, a.log_spacing)?)
     } else if !a.masses.is_empty() {
         for &m in &a.masses {
             finite_positive("--masses", m, "every mass (kg)")?;
         }
         SweepAxis::Mass {
-            thrust: a.thrust,
+            thrust,
             masses: a.masses.clone(),
         }
     } else {

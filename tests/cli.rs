@@ -1225,3 +1225,37 @@ fn sizes_beyond_what_a_run_can_do_are_refused_with_the_limit() {
             .stderr(predicate::str::contains(needle));
     }
 }
+
+#[test]
+fn a_sweep_refuses_flags_it_would_ignore() {
+    let cases: [(&[&str], &str); 3] = [
+        (
+            &["--masses", "1,2", "--sensing-radius", "6"],
+            "--sensing-radius",
+        ),
+        (&["--accel-bounds", "5,10", "--thrust", "30"], "--thrust"),
+        (&["--accel-bounds", "5,10", "--points", "3"], "--points"),
+    ];
+    for (args, flag) in cases {
+        tether()
+            .args(["design", "sweep", "--planner-speed", "0.5"])
+            .args(args)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(format!("error: {flag}")));
+    }
+    // Where they apply, they are taken.
+    tether()
+        .args([
+            "design",
+            "sweep",
+            "--planner-speed",
+            "0.5",
+            "--mass-range",
+            "1",
+            "2",
+        ])
+        .args(["--points", "3", "--thrust", "30", "--json"])
+        .assert()
+        .code(0);
+}
