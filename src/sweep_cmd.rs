@@ -135,6 +135,14 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
         base.file.duration = d;
     }
     base.build()?; // validate once, with the scenario's own radii
+    let r = base.file.radii.safety;
+    if a.max_radius <= r {
+        bail!(
+            "invalid `--max-radius` = {} m: the search runs from r = {r} m (the scenario's \
+             safety radius) up to it, so it must exceed r",
+            a.max_radius
+        );
+    }
     let masses: Vec<f64> = (0..a.points)
         .map(|k| from + (to - from) * k as f64 / (a.points - 1) as f64)
         .collect();

@@ -1177,7 +1177,7 @@ fn the_readme_transcripts_are_what_tether_prints() {
 
 #[test]
 fn sizes_beyond_what_a_run_can_do_are_refused_with_the_limit() {
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 5] = [
         (
             &[
                 "design",
@@ -1215,6 +1215,10 @@ fn sizes_beyond_what_a_run_can_do_are_refused_with_the_limit() {
                 "100000",
             ],
             "from 1 to 1024",
+        ),
+        (
+            &["sweep", "rmin", "--max-radius", "0.1"],
+            "invalid `--max-radius` = 0.1 m",
         ),
     ];
     for (args, needle) in cases {
