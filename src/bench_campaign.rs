@@ -78,8 +78,9 @@ fn bench_one(c: &Campaign, threads: usize) -> Result<(f64, u64)> {
 
 /// Runs `tether bench campaign`.
 pub fn run(a: CampaignBenchArgs) -> Result<Outcome> {
-    if a.runs == 0 {
-        bail!("invalid `--runs` = 0: give at least 1");
+    let most = tether_sim::campaign::MAX_RUNS;
+    if a.runs == 0 || a.runs > most {
+        bail!("invalid `--runs` = {}: give 1 to {most}", a.runs);
     }
     let threads = crate::bench_cmd::thread_counts(a.threads)?;
     let c = campaign(a.runs)?;

@@ -160,8 +160,13 @@ pub fn run(a: BenchArgs) -> Result<Outcome> {
         b.agents
     };
     let threads = thread_counts(b.threads)?;
-    if agents.iter().any(|&n| n < 2) || b.steps == 0 {
-        bail!("--agents must be at least 2, --steps at least 1");
+    // The antipodal-circle generator makes at most this many.
+    const MOST_AGENTS: usize = 10_000_000;
+    if let Some(n) = agents.iter().find(|&&n| !(2..=MOST_AGENTS).contains(&n)) {
+        bail!("invalid `--agents` = {n}: give 2 to {MOST_AGENTS}");
+    }
+    if b.steps == 0 {
+        bail!("invalid `--steps` = 0: give at least 1");
     }
     let mut rows = Vec::new();
     for &n in &agents {

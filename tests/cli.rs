@@ -1177,7 +1177,7 @@ fn the_readme_transcripts_are_what_tether_prints() {
 
 #[test]
 fn sizes_beyond_what_a_run_can_do_are_refused_with_the_limit() {
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 7] = [
         (
             &[
                 "design",
@@ -1219,6 +1219,14 @@ fn sizes_beyond_what_a_run_can_do_are_refused_with_the_limit() {
         (
             &["sweep", "rmin", "--max-radius", "0.1"],
             "invalid `--max-radius` = 0.1 m",
+        ),
+        (
+            &["bench", "sim", "--agents", "100000000000", "--steps", "1"],
+            "invalid `--agents` = 100000000000: give 2 to 10000000",
+        ),
+        (
+            &["bench", "campaign", "--runs", "18446744073709551615"],
+            "invalid `--runs`",
         ),
     ];
     for (args, needle) in cases {

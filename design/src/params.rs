@@ -359,6 +359,20 @@ impl Team {
             ));
         }
         for (k, c) in classes.iter().enumerate() {
+            if c.name.trim().is_empty() {
+                return Err(ParamError::new(
+                    &format!("class[{k}].name"),
+                    format!("{:?}", c.name),
+                    format!("a class needs a name (leave `name` out for `class-{k}`)"),
+                ));
+            }
+            if classes[..k].iter().any(|o| o.name == c.name) {
+                return Err(ParamError::new(
+                    &format!("class[{k}].name"),
+                    &c.name,
+                    "is used by an earlier class: give each class its own name",
+                ));
+            }
             if c.count == 0 {
                 return Err(ParamError::new(
                     &format!("class[{k}].count"),

@@ -800,6 +800,20 @@ fn malformed_team_files_are_rejected_with_the_field_named() {
         "safety_radius = 0.1\ndimension = 4\n[[class]]\n{GOOD_CLASS}"
     ));
     assert!(e.contains("dimension"), "{e}");
+    let e = team_error(&format!(
+        "safety_radius = 0.1\n[[class]]\nname = \"a\"\n{GOOD_CLASS}[[class]]\nname = \"a\"\n{GOOD_CLASS}"
+    ));
+    assert!(
+        e.contains("class[1].name") && e.contains("earlier class"),
+        "{e}"
+    );
+    let e = team_error(&format!(
+        "safety_radius = 0.1\n[[class]]\nname = \" \"\n{GOOD_CLASS}"
+    ));
+    assert!(
+        e.contains("class[0].name") && e.contains("needs a name"),
+        "{e}"
+    );
     let e = team_error("safety_radius = 0.1\n");
     assert!(e.contains("class"), "{e}");
     let e = team_error(&format!(
