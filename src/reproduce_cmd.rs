@@ -594,10 +594,14 @@ pub fn run(a: ReproduceArgs) -> Result<Outcome> {
     fig5(&a.out, &mut rows)?;
     table1(&a.out, &mut rows)?;
     let json = serde_json::to_string_pretty(&rows)?;
-    std::fs::write(a.out.join("paper-vs-tether.json"), format!("{json}\n"))
-        .with_context(|| format!("writing into `{}`", a.out.display()))?;
-    std::fs::write(a.out.join("paper-vs-tether.md"), markdown(&rows))
-        .with_context(|| format!("writing into `{}`", a.out.display()))?;
+    for (name, text) in [
+        ("paper-vs-tether.json", format!("{json}\n")),
+        ("paper-vs-tether.md", markdown(&rows)),
+    ] {
+        let path = a.out.join(name);
+        std::fs::write(&path, text)
+            .with_context(|| format!("cannot write `{}`", path.display()))?;
+    }
     if a.json {
         println!("{json}");
     } else {
