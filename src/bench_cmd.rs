@@ -160,10 +160,10 @@ pub fn run(a: BenchArgs) -> Result<Outcome> {
         b.agents
     };
     let threads = thread_counts(b.threads)?;
-    // The antipodal-circle generator makes at most this many.
-    const MOST_AGENTS: usize = 10_000_000;
-    if let Some(n) = agents.iter().find(|&&n| !(2..=MOST_AGENTS).contains(&n)) {
-        bail!("invalid `--agents` = {n}: give 2 to {MOST_AGENTS}");
+    // The antipodal-circle generator makes at most MAX_GENERATED.
+    let most = tether_sim::MAX_GENERATED;
+    if let Some(n) = agents.iter().find(|&&n| !(2..=most).contains(&n)) {
+        bail!("invalid `--agents` = {n}: give 2 to {most}");
     }
     if b.steps == 0 {
         bail!("invalid `--steps` = 0: give at least 1");

@@ -616,6 +616,11 @@ fn sim_bad_input_exits_two() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("--threads"));
+    tether()
+        .args(["sim", "scenarios/paper-swap.toml", "--trace-every", "0"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--trace-every"));
 }
 
 #[test]
@@ -1099,15 +1104,6 @@ fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
         .stderr(predicate::str::contains("resuming:"));
     let (_, summary) = json(&["campaign", "show", arg(&campaign), "--out", arg(&out)]);
     assert_eq!(summary["runs"], 400);
-}
-
-#[test]
-fn a_trace_of_every_zeroth_period_is_refused() {
-    tether()
-        .args(["sim", "scenarios/paper-swap.toml", "--trace-every", "0"])
-        .assert()
-        .code(2)
-        .stderr(predicate::str::contains("--trace-every"));
 }
 
 #[test]

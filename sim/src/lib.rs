@@ -37,7 +37,7 @@ pub use metrics::{PairAt, RunReport, VehicleReport, Violation, WorstAt};
 pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_sweep};
 pub use scenario::{
     BuiltScenario, ControllerName, DesignCache, DisturbanceFile, EpsilonChoice, GeneratorFile,
-    Hypotheses, PerturbFile, RadiusChoice, Scenario, ScenarioFile, SimRun,
+    Hypotheses, MAX_GENERATED, PerturbFile, RadiusChoice, Scenario, ScenarioFile, SimRun,
 };
 pub use trace::CsvTrace;
 

@@ -548,17 +548,24 @@ fn vector<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D>, SimError
             format!("coordinates must be finite, got {x}"),
         ));
     }
-    if let Some(x) = v.iter().find(|x| x.abs() > MAX_COORDINATE) {
-        return Err(SimError::invalid(
+    within_range(field, "", v)?;
+    Ok(Vector::<D>::from_column_slice(v))
+}
+
+/// Refuses a coordinate beyond ±[`MAX_COORDINATE`] (or NaN) in `v`, naming `field`
+/// and, if not empty, `what` of it.
+fn within_range(field: &str, what: &str, v: &[Real]) -> Result<(), SimError> {
+    match v.iter().find(|c| c.is_nan() || c.abs() > MAX_COORDINATE) {
+        None => Ok(()),
+        Some(c) => Err(SimError::invalid(
             field,
             format!(
-                "{x:e} is beyond ±{MAX_COORDINATE:e}: a double resolves only 2e-9 there, and \
-                 farther out the planner's tolerance is lost and squares overflow; move the \
-                 origin into the scene"
+                "{what}{c:e} is beyond ±{MAX_COORDINATE:e}: a double resolves only 2e-9 \
+                 there, and farther out the planner's tolerance is lost and squares \
+                 overflow; move the origin into the scene"
             ),
-        ));
+        )),
     }
-    Ok(Vector::<D>::from_column_slice(v))
 }
 
 fn direction<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D>, SimError> {
@@ -862,7 +869,7 @@ fn trajectory<const D: usize>(field: &str, t: &TrajectoryFile) -> Result<Traject
 const MAX_PERIODS: u64 = (u32::MAX - 2) as u64;
 
 /// The most vehicles a generator makes.
-const MAX_GENERATED: usize = 10_000_000;
+pub const MAX_GENERATED: usize = 10_000_000;
 /// The most random pairs (rejection sampling against every earlier draw).
 const MAX_RANDOM_PAIRS: usize = 20_000;
 
@@ -1274,16 +1281,7 @@ fn build<const D: usize>(
             ("velocity", v.velocity),
             ("desired position at t = 0", v.trajectory.sample(0.0).0),
         ] {
-            if let Some(c) = x.iter().find(|c| c.is_nan() || c.abs() > MAX_COORDINATE) {
-                return Err(SimError::invalid(
-                    field,
-                    format!(
-                        "vehicle {k}'s {what} has a coordinate {c:e}, beyond ±{MAX_COORDINATE:e}: \
-                         a double resolves only 2e-9 there, and farther out the planner's \
-                         tolerance is lost and squares overflow; move the origin into the scene"
-                    ),
-                ));
-            }
+            within_range(&field, &format!("vehicle {k}'s {what}: "), x.as_slice())?;
         }
     }
 

@@ -358,23 +358,28 @@ fn starts_that_break_the_hypotheses_are_reported() {
     );
 }
 
+/// The text of a shipped scenario with the value of its line `key = ...` replaced
+/// (the old value is left as a comment).
+fn shipped_with(name: &str, key: &str, value: &str) -> String {
+    let text = std::fs::read_to_string(shipped(name)).expect("shipped");
+    assert!(
+        text.contains(&format!("\n{key} = ")),
+        "{name} has no `{key}`"
+    );
+    text.replace(&format!("\n{key} = "), &format!("\n{key} = {value} #"))
+}
+
 #[test]
 fn generated_starts_far_out_are_refused() {
     // Each number is finite and in range, but the circle puts the starts at 1e300 m.
-    let far = std::fs::read_to_string(shipped("antipodal-circle-2d.toml"))
-        .unwrap()
-        .replace("radius = ", "radius = 1e300 #");
-    let err = build_error(&far);
+    let err = build_error(&shipped_with("antipodal-circle-2d.toml", "radius", "1e300"));
     assert!(err.contains("invalid `generator`"), "{err}");
     assert!(err.contains("beyond ±1e7"), "{err}");
 }
 
 #[test]
 fn starts_inside_the_safety_radii_name_what_placed_them() {
-    let grid = std::fs::read_to_string(shipped("grid-swap-2d.toml"))
-        .unwrap()
-        .replace("spacing = ", "spacing = 0.3 #");
-    let err = build_error(&grid);
+    let err = build_error(&shipped_with("grid-swap-2d.toml", "spacing", "0.3"));
     assert!(err.contains("invalid `generator.spacing`"), "{err}");
     assert!(err.contains("start them more than"), "{err}");
     let touching = SWAP.replace("start = [3.0, 0.0]", "start = [-2.9, 0.0]");
