@@ -1274,7 +1274,7 @@ fn build<const D: usize>(
         let field = if k < f.vehicles.len() {
             format!("vehicle[{k}]")
         } else {
-            "generator".to_owned()
+            generator_field(f).0.to_owned()
         };
         for (what, x) in [
             ("start", v.start),
@@ -1342,6 +1342,17 @@ fn build<const D: usize>(
 /// The start checks: collisions at t = 0 are errors; the hypotheses of Props. 1 and
 /// 4 (spacing, initial speed, v^d) are reported; so is everything that voids the
 /// guarantee.
+/// The field that sets where the generator places its vehicles, and whether the
+/// placement depends on the seed.
+fn generator_field(f: &ScenarioFile) -> (&'static str, bool) {
+    match &f.generator {
+        Some(GeneratorFile::AntipodalCircle { .. }) => ("generator.radius", false),
+        Some(GeneratorFile::RandomPairs { .. }) => ("generator.min_spacing", true),
+        Some(GeneratorFile::GridSwap { .. }) => ("generator.spacing", false),
+        None => ("generator", false),
+    }
+}
+
 fn check_hypotheses<const D: usize>(
     f: &ScenarioFile,
     classes: &[ResolvedClass],
@@ -1375,12 +1386,7 @@ fn check_hypotheses<const D: usize>(
         } else if k < f.vehicles.len() {
             (format!("vehicle[{k}].start"), false, String::new())
         } else {
-            let (field, random) = match &f.generator {
-                Some(GeneratorFile::AntipodalCircle { .. }) => ("generator.radius", false),
-                Some(GeneratorFile::RandomPairs { .. }) => ("generator.min_spacing", true),
-                Some(GeneratorFile::GridSwap { .. }) => ("generator.spacing", false),
-                None => ("generator", false),
-            };
+            let (field, random) = generator_field(f);
             (field.to_owned(), random, String::new())
         };
         SimError::Start {

@@ -373,7 +373,7 @@ fn shipped_with(name: &str, key: &str, value: &str) -> String {
 fn generated_starts_far_out_are_refused() {
     // Each number is finite and in range, but the circle puts the starts at 1e300 m.
     let err = build_error(&shipped_with("antipodal-circle-2d.toml", "radius", "1e300"));
-    assert!(err.contains("invalid `generator`"), "{err}");
+    assert!(err.contains("invalid `generator.radius`"), "{err}");
     assert!(err.contains("beyond ±1e7"), "{err}");
 }
 
