@@ -7,9 +7,12 @@
 //! 2. **neighbours**: the pairs of virtual agents closer than `R_p + 2ω_max h` (the
 //!    only pairs that can interact during the period), grouped into islands;
 //! 3. **planner**: each island integrates (7) over the period with its own adaptive
-//!    substeps (explicit midpoint with an embedded Euler error estimate, and a
-//!    barrier check that no pair's straight-line motion comes within r_p); agents
-//!    in no island integrate alone;
+//!    substeps (Bogacki–Shampine 3(2), and a barrier check that no pair's
+//!    straight-line motion comes within r_p), holding a member spinning round a
+//!    point of g = 0 at that point and sliding a pair along R_p where the field
+//!    drives it onto the sphere from both sides (Filippov's solutions, see
+//!    `crate::capture`); agents in no island integrate alone (explicit midpoint
+//!    with an embedded Euler error estimate: their field is smooth);
 //! 4. **dynamics**: the exact solution of `q̈ = u + d` for constant `u + d`;
 //! 5. **metrics**: distances (vehicle pairs at their closest point within the period),
 //!    bounds, arrivals, stalls, violations.
@@ -47,6 +50,7 @@
 
 use rayon::prelude::*;
 
+use crate::capture::{Capture, Slide};
 use crate::controllers::{
     BaselineLaw, PlannerGains, TrackerGains, barrier_gradient, baseline_input, planner_velocity,
     tracker_input,
@@ -188,6 +192,11 @@ struct PlannerContext<'a, const D: usize> {
     pause: bool,
     control_step: Real,
     tolerance: Real,
+    /// See [`Capture::radius`].
+    capture_radius: Real,
+    /// Whether the capture rules of [`crate::capture`] apply (always, but in the
+    /// tests that compare them with the error floor alone).
+    filippov: bool,
 }
 
 /// The result of integrating one island over a period.
@@ -211,13 +220,24 @@ const BLOCK: usize = 8;
 /// Islands per parallel task (an island's work is larger than an agent's).
 const ISLANDS_PER_TASK: usize = 8;
 
+/// The capture radius of [`crate::capture`], as a fraction of ω_max h (the farthest a
+/// virtual agent moves in a period), or the planner tolerance if that is larger:
+/// 5e-6 m at 0.5 m/s and 1 kHz. A member may jump onto its point of g = 0 by at most
+/// this, and a pair slides along R_p only within this of it. A member spinning round
+/// that point at the error floor stays 1e-6 to 1e-5 m from it, and a pair chattering
+/// across R_p about 1e-6 m from the sphere (measured on the four-corner Monte Carlo),
+/// so the floor's error is of that size already; the exact solution converges to
+/// the point, and stays on the sphere.
+const CAPTURE_REACH: Real = 1e-2;
 /// The smallest substep a barrier rejection may reach, as a fraction of h.
 const BARRIER_FLOOR: Real = 1e-10;
 /// Below this fraction of h the error test is waived. The planner's field jumps where
-/// η switches on or off (at R_p) or turns over (at g = 0); a pair can slide along
-/// such a surface (a Filippov sliding mode), where no step size meets an error test.
-/// There the substep stays at this floor (1 µs at 1 kHz), so the chattering it
-/// leaves is below ω_max·1e-3·h per substep (5e-7 m at ω = 0.5 m/s and 1 kHz).
+/// η switches on or off (at R_p) or turns over (at g = 0). The sliding modes that
+/// the capture rules recognise are integrated as Filippov's solutions; anywhere else
+/// that no step size meets the error test (a slide with several pairs at once, a
+/// spin in 3-D, a crossing), the substep stays at this floor (1 µs at 1 kHz), so the
+/// chattering it leaves is below ω_max·1e-3·h per substep (5e-7 m at ω = 0.5 m/s
+/// and 1 kHz).
 const ERROR_FLOOR: Real = 1e-3;
 
 impl<'a, const D: usize> PlannerContext<'a, D> {
@@ -226,6 +246,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         trajectories: &'a [Trajectory<D>],
         class_of: &'a [u32],
         classes: &'a [ClassModel],
+        (omega_max, filippov): (Real, bool),
     ) -> Self {
         Self {
             trajectories,
@@ -236,6 +257,10 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             pause: s.pause_clocks,
             control_step: s.control_step,
             tolerance: s.planner_tolerance,
+            capture_radius: s
+                .planner_tolerance
+                .max(CAPTURE_REACH * omega_max * s.control_step),
+            filippov,
         }
     }
 
@@ -243,7 +268,29 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         &self.classes[self.class_of[i as usize] as usize].planner
     }
 
-    /// w for every member at positions `p` and clocks `clock`; fills `paused`.
+    /// Member k's (agent i's) w at `p` and clock `tau`, given its barrier sum and
+    /// whether η is on, with its clock's rate (0 while Assumption IV.2 pauses it).
+    #[inline]
+    fn field(
+        &self,
+        i: u32,
+        p: &Vector<D>,
+        tau: Real,
+        barrier: &Vector<D>,
+        in_range: bool,
+    ) -> (Vector<D>, Real) {
+        let (goal, mut goal_velocity) = self.trajectories[i as usize].sample(tau);
+        let paused = self.pause && in_range;
+        if paused {
+            goal_velocity = Vector::<D>::zeros(); // Assumption IV.2
+        }
+        let w = planner_velocity(p, &goal, &goal_velocity, barrier, in_range, self.gains(i));
+        (w.velocity, if paused { 0.0 } else { 1.0 })
+    }
+
+    /// w for every member at positions `p` and clocks `clock`, with each member's
+    /// barrier sum, whether a neighbour is within R_p and its clock's rate; pair
+    /// `slide` (an index into `pairs`) slides along R_p (see [`Slide`]).
     #[allow(clippy::too_many_arguments)]
     fn velocities(
         &self,
@@ -251,37 +298,84 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         pairs: &[(u32, u32)],
         p: &[Vector<D>],
         clock: &[Real],
-        grad: &mut [Vector<D>],
-        in_range: &mut [bool],
+        slide: Option<usize>,
+        (grad, in_range, rate): (&mut [Vector<D>], &mut [bool], &mut [Real]),
         w: &mut [Vector<D>],
     ) {
         grad.fill(Vector::<D>::zeros());
         in_range.fill(false);
-        for &(a, b) in pairs {
+        for (n, &(a, b)) in pairs.iter().enumerate() {
             let off = p[a as usize] - p[b as usize];
             if off.norm_squared() < self.outer2 {
                 let g = barrier_gradient(&off, self.inner2, self.outer2);
                 grad[a as usize] += g;
                 grad[b as usize] -= g; // (3): antisymmetric
-                in_range[a as usize] = true;
-                in_range[b as usize] = true;
+                if slide != Some(n) {
+                    in_range[a as usize] = true;
+                    in_range[b as usize] = true;
+                }
             }
         }
         for (k, &i) in members.iter().enumerate() {
-            let (goal, mut goal_velocity) = self.trajectories[i as usize].sample(clock[k]);
-            if self.pause && in_range[k] {
-                goal_velocity = Vector::<D>::zeros(); // Assumption IV.2
-            }
-            w[k] = planner_velocity(
-                &p[k],
-                &goal,
-                &goal_velocity,
-                &grad[k],
-                in_range[k],
-                self.gains(i),
-            )
-            .velocity;
+            (w[k], rate[k]) = self.field(i, &p[k], clock[k], &grad[k], in_range[k]);
         }
+        if let Some(n) = slide {
+            let (a, b) = (pairs[n].0 as usize, pairs[n].1 as usize);
+            let inside = [a, b].map(|k| self.field(members[k], &p[k], clock[k], &grad[k], true));
+            let off = p[a] - p[b];
+            let lambda = Slide::weight(
+                off.dot(&(w[a] - w[b])),
+                off.dot(&(inside[0].0 - inside[1].0)),
+                off.norm_squared() < self.outer2,
+            );
+            for (k, (w_in, rate_in)) in [a, b].into_iter().zip(inside) {
+                w[k] = w_in * lambda + w[k] * (1.0 - lambda);
+                rate[k] = rate_in * lambda + rate[k] * (1.0 - lambda);
+                in_range[k] |= lambda > 0.0;
+            }
+        }
+    }
+
+    /// The first pair of the island that slides along R_p at `p` (see [`Slide`]),
+    /// given the barrier sums `grad` there; never one with a captured member.
+    fn find_slide(
+        &self,
+        members: &[u32],
+        pairs: &[(u32, u32)],
+        p: &[Vector<D>],
+        clock: &[Real],
+        grad: &[Vector<D>],
+        captured: &[bool],
+    ) -> Option<usize> {
+        if !self.filippov {
+            return None;
+        }
+        let reach = self.capture_radius;
+        let sensing = self.outer2.sqrt();
+        // Whether member k has a neighbour within R_p other than by pair n.
+        let others_in = |k: usize, n: usize| {
+            pairs.iter().enumerate().any(|(o, &(a, b))| {
+                o != n
+                    && (a as usize == k || b as usize == k)
+                    && (p[a as usize] - p[b as usize]).norm_squared() < self.outer2
+            })
+        };
+        pairs.iter().enumerate().position(|(n, &(a, b))| {
+            let (a, b) = (a as usize, b as usize);
+            let off = p[a] - p[b];
+            if captured[a] || captured[b] || (off.norm() - sensing).abs() > reach {
+                return false;
+            }
+            let (held_a, held_b) = (others_in(a, n), others_in(b, n));
+            if held_a && held_b {
+                return false; // the pair switches nobody's η: no jump
+            }
+            let [out_a, out_b] = [(a, held_a), (b, held_b)]
+                .map(|(k, held)| self.field(members[k], &p[k], clock[k], &grad[k], held).0);
+            let [in_a, in_b] =
+                [a, b].map(|k| self.field(members[k], &p[k], clock[k], &grad[k], true).0);
+            Slide::slides(off.dot(&(out_a - out_b)), off.dot(&(in_a - in_b)))
+        })
     }
 
     /// Whether every pair stays farther than r_p along the straight motion `a → b`;
@@ -303,8 +397,10 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
     }
 
     /// Integrates one agent with no neighbour in reach over the period, in place:
-    /// the same scheme as [`Self::advance`] without pairs (so no barrier, no η and no
-    /// paused clock). Returns the substeps taken and the last ‖w‖.
+    /// no barrier, no η and no paused clock, so its field is smooth and mild, and the
+    /// explicit midpoint rule with the embedded Euler step as its error estimate
+    /// (two evaluations a substep, against the islands' three) meets the tolerance
+    /// in one substep a period. Returns the substeps taken and the last ‖w‖.
     fn advance_lone(&self, i: usize, a: &mut Agent<D>) -> (u32, Real) {
         let h_total = self.control_step;
         let trajectory = &self.trajectories[i];
@@ -405,7 +501,108 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         }
     }
 
-    /// Integrates the members over `[t0, t0 + h]`, into `s.out`.
+    /// The capture rule of [`crate::capture`] for the island's `pairs`.
+    fn capture<'p>(&self, pairs: &'p [(u32, u32)]) -> Capture<'p> {
+        Capture {
+            pairs,
+            inner2: self.inner2,
+            outer2: self.outer2,
+            tolerance: self.tolerance,
+            radius: self.capture_radius,
+        }
+    }
+
+    /// Marks in `captured` the members that the capture rule holds at `p` (with
+    /// `grad`, `range` and `w` the field there), skipping those `released`; returns
+    /// whether any is.
+    #[allow(clippy::too_many_arguments)]
+    fn find_captures(
+        &self,
+        members: &[u32],
+        pairs: &[(u32, u32)],
+        p: &[Vector<D>],
+        clock: &[Real],
+        (grad, range, w): (&[Vector<D>], &[bool], &[Vector<D>]),
+        released: &[bool],
+        captured: &mut [bool],
+    ) -> bool {
+        captured.fill(false);
+        if D != 2 || !self.filippov {
+            return false;
+        }
+        let capture = self.capture(pairs);
+        let mut any = false;
+        for (k, &i) in members.iter().enumerate() {
+            if released[k] || !range[k] {
+                continue;
+            }
+            let (goal, mut goal_velocity) = self.trajectories[i as usize].sample(clock[k]);
+            if self.pause {
+                goal_velocity = Vector::<D>::zeros(); // in range: Assumption IV.2
+            }
+            let gains = self.gains(i);
+            captured[k] =
+                capture.captures(k, p, &goal, &goal_velocity, &grad[k], w, gains, captured);
+            any |= captured[k];
+        }
+        any
+    }
+
+    /// Puts every captured member of `stage` at its point of g = 0 (its desired
+    /// point at `clock`), the free members where `stage` has them; returns the first
+    /// member for which that fails.
+    fn hold_captured(
+        &self,
+        members: &[u32],
+        pairs: &[(u32, u32)],
+        captured: &[bool],
+        stage: &mut [Vector<D>],
+        clock: impl Fn(usize) -> Real,
+    ) -> Result<(), usize> {
+        let capture = self.capture(pairs);
+        for (k, &i) in members.iter().enumerate() {
+            if captured[k] {
+                let (goal, _) = self.trajectories[i as usize].sample(clock(k));
+                stage[k] = capture.equilibrium(k, &stage[k], &goal, stage).ok_or(k)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// One stage of a substep at `stage` (clocks `clock`): puts the captured members
+    /// at their points of g = 0, checks every pair's straight motion from `p`
+    /// against r_p, and evaluates the field there (with pair `slide` sliding) into
+    /// `field` and `w`.
+    /// Fails with the first pair that comes within r_p, or the first captured
+    /// member that cannot be held.
+    #[allow(clippy::too_many_arguments)]
+    fn stage(
+        &self,
+        members: &[u32],
+        pairs: &[(u32, u32)],
+        p: &[Vector<D>],
+        (stage, clock): (&mut [Vector<D>], &[Real]),
+        (captured, slide): (Option<&[bool]>, Option<usize>),
+        field: (&mut [Vector<D>], &mut [bool], &mut [Real]),
+        w: &mut [Vector<D>],
+    ) -> Result<(), Result<(u32, u32), usize>> {
+        if let Some(captured) = captured {
+            self.hold_captured(members, pairs, captured, stage, |k| clock[k])
+                .map_err(Err)?;
+        }
+        self.barrier_holds(pairs, p, stage).map_err(Ok)?;
+        self.velocities(members, pairs, stage, clock, slide, field, w);
+        Ok(())
+    }
+
+    /// Integrates the members over `[t0, t0 + h]`, into `s.out`: Bogacki–Shampine
+    /// 3(2) on each member's state (p, τ), τ running at rate 1 unless Assumption
+    /// IV.2 pauses it, with the captured members held at their points of g = 0 at
+    /// every stage and a pair sliding along R_p moved by Filippov's field (see
+    /// [`Slide`]). The tableau: stages at 0, h/2 and 3h/4, the third-order point
+    /// `p + h(2k₁ + 3k₂ + 4k₃)/9`, and the field there, k₄, which is the next
+    /// substep's k₁ (first same as last); the local error estimate is the distance
+    /// to the embedded second-order point, `h‖−5k₁/72 + k₂/12 + k₃/9 − k₄/8‖`.
     fn advance(
         &self,
         members: &[u32],
@@ -419,13 +616,15 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         s.resize(m);
         let IslandScratch {
             grad,
-            w0,
-            w1,
-            half,
+            k: [k1, k2, k3, k4],
+            range: [r1, r2, r3, r4],
+            rate: [q1, q2, q3, q4],
+            stage,
+            stage_clock,
             next,
-            half_clock,
-            range0,
-            range1,
+            next_clock,
+            captured,
+            released,
             out,
         } = s;
         let (p, clock, paused) = (&mut out.positions, &mut out.clocks, &mut out.paused);
@@ -433,6 +632,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             let a = &agents[i as usize];
             (p[k], clock[k], paused[k]) = (a.virtual_position, a.clock, false);
         }
+        released.fill(false);
         let mut h = members
             .iter()
             .map(|&i| agents[i as usize].substep)
@@ -440,52 +640,118 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         let mut done = 0.0;
         let mut substeps = 0;
         let mut closest: Option<(Real, u32, u32, Real)> = None;
-        // Whether `w0` and `range0` hold the field at `p` (kept across a rejection,
-        // which leaves `p` unchanged).
-        let mut start_known = false;
+        // The field at the start of the substep: k1, r1, q1 and `grad`, with the
+        // pair `slide` sliding.
+        let mut slide = None;
+        self.velocities(members, pairs, p, clock, slide, (grad, r1, q1), k1);
+        let mut any_captured =
+            self.find_captures(members, pairs, p, clock, (grad, r1, k1), released, captured);
+        // Whether `grad` holds the barrier sums at p (not after a rejection).
+        let mut fresh = true;
         while done < h_total {
             let hs = h.min(h_total - done);
-            if !start_known {
-                self.velocities(members, pairs, p, clock, grad, range0, w0);
-                start_known = true;
+            // Slides start and end only between substeps.
+            if std::mem::take(&mut fresh) {
+                let sliding = self.find_slide(members, pairs, p, clock, grad, captured);
+                if sliding != slide {
+                    slide = sliding;
+                    self.velocities(members, pairs, p, clock, slide, (grad, r1, q1), k1);
+                }
             }
-            for k in 0..m {
-                half[k] = p[k] + w0[k] * (0.5 * hs);
-                let run = !(self.pause && range0[k]);
-                half_clock[k] = clock[k] + if run { 0.5 * hs } else { 0.0 };
-            }
-            let crossing = self.barrier_holds(pairs, p, half).err().or_else(|| {
-                self.velocities(members, pairs, half, half_clock, grad, range1, w1);
+            let held = (any_captured.then_some(&captured[..]), slide);
+            // A captured member starts each stage from where it is; `stage` moves it.
+            let attempt = 'attempt: {
                 for k in 0..m {
-                    next[k] = p[k] + w1[k] * hs; // explicit midpoint
+                    stage[k] = if captured[k] {
+                        p[k]
+                    } else {
+                        p[k] + k1[k] * (0.5 * hs)
+                    };
+                    stage_clock[k] = clock[k] + 0.5 * hs * q1[k];
                 }
-                self.barrier_holds(pairs, p, next).err()
-            });
-            if let Some((a, b)) = crossing {
-                if hs <= BARRIER_FLOOR * h_total {
-                    let (i, j) = (members[a as usize], members[b as usize]);
-                    return Err(Violation::BarrierCrossing {
-                        vehicles: (i.min(j) as usize, i.max(j) as usize),
-                        time: t0 + done,
-                    });
+                let at = (&mut stage[..], &stage_clock[..]);
+                if let Err(e) = self.stage(members, pairs, p, at, held, (grad, r2, q2), k2) {
+                    break 'attempt Err(e);
                 }
-                h = 0.25 * hs;
-                continue;
+                for k in 0..m {
+                    stage[k] = if captured[k] {
+                        p[k]
+                    } else {
+                        p[k] + k2[k] * (0.75 * hs)
+                    };
+                    stage_clock[k] = clock[k] + 0.75 * hs * q2[k];
+                }
+                let at = (&mut stage[..], &stage_clock[..]);
+                if let Err(e) = self.stage(members, pairs, p, at, held, (grad, r3, q3), k3) {
+                    break 'attempt Err(e);
+                }
+                for k in 0..m {
+                    next[k] = if captured[k] {
+                        p[k]
+                    } else {
+                        p[k] + (k1[k] * (2.0 / 9.0) + k2[k] * (1.0 / 3.0) + k3[k] * (4.0 / 9.0))
+                            * hs
+                    };
+                    let rate = 2.0 / 9.0 * q1[k] + 1.0 / 3.0 * q2[k] + 4.0 / 9.0 * q3[k];
+                    next_clock[k] = clock[k] + rate * hs;
+                }
+                let at = (&mut next[..], &next_clock[..]);
+                self.stage(members, pairs, p, at, held, (grad, r4, q4), k4)
+            };
+            match attempt {
+                Ok(()) => {}
+                // The capture rule failed for member k: redo the substep with it free.
+                Err(Err(k)) => {
+                    (released[k], captured[k]) = (true, false);
+                    any_captured = captured.iter().any(|&c| c);
+                    continue;
+                }
+                Err(Ok((a, b))) => {
+                    if hs <= BARRIER_FLOOR * h_total {
+                        let (i, j) = (members[a as usize], members[b as usize]);
+                        return Err(Violation::BarrierCrossing {
+                            vehicles: (i.min(j) as usize, i.max(j) as usize),
+                            time: t0 + done,
+                        });
+                    }
+                    h = 0.25 * hs;
+                    continue;
+                }
             }
-            // The embedded Euler step differs from the midpoint step by h‖w1 − w0‖, the local error estimate.
-            let err = (0..m).map(|k| (w1[k] - w0[k]).norm()).fold(0.0, Real::max) * hs;
+            // The local error of the free members (a captured one solves g = 0). √ is
+            // monotone and correctly rounded: the largest norm is √ of the largest square.
+            let err = (0..m)
+                .filter(|&k| !captured[k])
+                .map(|k| {
+                    (k1[k] * (-5.0 / 72.0) + k2[k] * (1.0 / 12.0) + k3[k] * (1.0 / 9.0)
+                        - k4[k] * 0.125)
+                        .norm_squared()
+                })
+                .fold(0.0, Real::max)
+                .sqrt()
+                * hs;
             let allowed = self.tolerance * hs / h_total;
+            // The error per unit step goes as hs², hence the square root.
+            let factor = if err > 0.0 {
+                0.9 * (allowed / err).sqrt()
+            } else {
+                Real::INFINITY
+            };
             if err > allowed && hs > ERROR_FLOOR * h_total {
-                h = hs * (0.9 * allowed / err).max(0.2);
+                h = hs * factor.max(0.2);
                 continue;
             }
             for k in 0..m {
+                if captured[k] {
+                    out.speeds[k] = (next[k] - p[k]).norm() / hs; // how it moved
+                }
+                paused[k] = q1[k] < 1.0 || q2[k] < 1.0 || q3[k] < 1.0;
                 p[k] = next[k];
-                let run = !(self.pause && range1[k]);
-                clock[k] = half_clock[k] + if run { 0.5 * hs } else { 0.0 };
-                paused[k] = !run || (self.pause && range0[k]);
+                clock[k] = next_clock[k];
             }
-            start_known = false;
+            std::mem::swap(k1, k4);
+            std::mem::swap(r1, r4);
+            std::mem::swap(q1, q4);
             done += hs;
             substeps += 1;
             for &(a, b) in pairs {
@@ -496,15 +762,20 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             }
             // Grow or shrink for the next substep, but not below the error floor: only a
             // barrier rejection may go lower.
-            h = if err > 0.0 {
-                hs * (0.9 * allowed / err).clamp(0.2, 2.0)
-            } else {
-                2.0 * hs
-            };
-            h = h.max(ERROR_FLOOR * h_total);
+            h = (hs * factor.clamp(0.2, 5.0)).max(ERROR_FLOOR * h_total);
+            fresh = true;
+            if done < h_total {
+                // `grad` holds the last stage's sums: the field at the new start.
+                let field = (&grad[..], &r1[..], &k1[..]);
+                any_captured =
+                    self.find_captures(members, pairs, p, clock, field, released, captured);
+            }
         }
-        for (speed, w) in out.speeds.iter_mut().zip(w1.iter()) {
-            *speed = w.norm();
+        // The last substep's captured members keep the speed they moved at.
+        for (k, speed) in out.speeds.iter_mut().enumerate() {
+            if !captured[k] {
+                *speed = k1[k].norm();
+            }
         }
         out.substep = h.min(h_total);
         out.substeps = substeps;
@@ -518,13 +789,20 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
 #[derive(Default)]
 struct IslandScratch<const D: usize> {
     grad: Vec<Vector<D>>,
-    w0: Vec<Vector<D>>,
-    w1: Vec<Vector<D>>,
-    half: Vec<Vector<D>>,
+    /// The field at the four stages of a substep.
+    k: [Vec<Vector<D>>; 4],
+    /// Whether each member has a neighbour within R_p, at each stage.
+    range: [Vec<bool>; 4],
+    /// How fast each member's clock runs, at each stage.
+    rate: [Vec<Real>; 4],
+    stage: Vec<Vector<D>>,
+    stage_clock: Vec<Real>,
     next: Vec<Vector<D>>,
-    half_clock: Vec<Real>,
-    range0: Vec<bool>,
-    range1: Vec<bool>,
+    next_clock: Vec<Real>,
+    /// Members held at their point of g = 0 in this substep (see `crate::capture`),
+    /// and those released from it for the rest of the period.
+    captured: Vec<bool>,
+    released: Vec<bool>,
     out: Advance<D>,
 }
 
@@ -532,24 +810,42 @@ impl<const D: usize> IslandScratch<D> {
     /// Room for an island of `m` members (contents unspecified).
     fn resize(&mut self, m: usize) {
         let zero = Vector::<D>::zeros();
+        let [k1, k2, k3, k4] = &mut self.k;
         for v in [
             &mut self.grad,
-            &mut self.w0,
-            &mut self.w1,
-            &mut self.half,
+            k1,
+            k2,
+            k3,
+            k4,
+            &mut self.stage,
             &mut self.next,
             &mut self.out.positions,
         ] {
             v.resize(m, zero);
         }
+        let [q1, q2, q3, q4] = &mut self.rate;
         for v in [
-            &mut self.half_clock,
+            q1,
+            q2,
+            q3,
+            q4,
+            &mut self.stage_clock,
+            &mut self.next_clock,
             &mut self.out.clocks,
             &mut self.out.speeds,
         ] {
             v.resize(m, 0.0);
         }
-        for v in [&mut self.range0, &mut self.range1, &mut self.out.paused] {
+        let [r1, r2, r3, r4] = &mut self.range;
+        for v in [
+            r1,
+            r2,
+            r3,
+            r4,
+            &mut self.captured,
+            &mut self.released,
+            &mut self.out.paused,
+        ] {
             v.resize(m, false);
         }
     }
@@ -685,6 +981,9 @@ pub struct Simulation<const D: usize> {
     /// islands on the calling thread, the fused pass): always, but in the tests that
     /// compare them with the general paths.
     shortcuts: bool,
+    /// Whether the planner integrates the sliding modes it recognises as Filippov's
+    /// solutions (always, but in the tests that compare them with the error floor).
+    filippov: bool,
     /// Whether the last period left every state finite and below 1e300 in size, so
     /// that every q − p is finite and so every saturated two-layer input: only then
     /// may inputs and moves share one pass (a non-finite input must stop the run
@@ -765,6 +1064,7 @@ impl<const D: usize> Simulation<D> {
             verlet: None,
             shared_search: true,
             shortcuts: true,
+            filippov: true,
             fusable: false,
             pairs: Vec::new(),
             islands: Islands::default(),
@@ -964,7 +1264,13 @@ impl<const D: usize> Simulation<D> {
         }
         let s = &self.settings;
         let agents = &self.agents;
-        let ctx = PlannerContext::new(s, &self.trajectories, &self.class_of, &self.classes);
+        let ctx = PlannerContext::new(
+            s,
+            &self.trajectories,
+            &self.class_of,
+            &self.classes,
+            (self.omega_max, self.filippov),
+        );
         let t = self.time;
         let fail = |metrics: &mut Metrics<D>, v: Violation| {
             let msg = v.describe();
@@ -1042,7 +1348,13 @@ impl<const D: usize> Simulation<D> {
         let two_layer = settings.controller == Controller::TwoLayer;
         let pending = pass.inputs && std::mem::take(&mut self.metrics.pending_after_step);
         let islands = &self.islands;
-        let ctx = PlannerContext::new(settings, trajectories, class_of, classes);
+        let ctx = PlannerContext::new(
+            settings,
+            trajectories,
+            class_of,
+            classes,
+            (self.omega_max, self.filippov),
+        );
         let refs = self.verlet.as_ref().map(|v| &v.refs[..]);
         let grad = &grad;
         let input = |i: usize, a: &Agent<D>, c: &ClassModel| -> (Vector<D>, Vector<D>) {
@@ -1598,6 +1910,53 @@ mod tests {
             crate::BuiltScenario::Three(s) => s.shortcuts = shortcuts,
         }
         format!("{:?}", built.run())
+    }
+
+    /// Run `index` of the four-corner Monte Carlo, with or without the capture rules.
+    fn four_corners_run(index: u64, filippov: bool) -> RunReport {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../campaigns/four-corners-monte-carlo.toml");
+        let campaign = crate::campaign::Campaign::load(&path).expect("shipped");
+        let spec = campaign.run(index).expect("a run");
+        let mut built = spec.scenario.build().expect("builds");
+        let crate::BuiltScenario::Two(sim) = &mut built.simulation else {
+            panic!("a 2-D campaign")
+        };
+        sim.filippov = filippov;
+        sim.run(&mut NoObserver)
+    }
+
+    #[test]
+    fn filippovs_solutions_agree_with_the_error_floor_at_a_fraction_of_the_cost() {
+        // Run 3 has a virtual agent spinning round a point of g = 0 for 0.3 s, run 4
+        // a pair chattering across R_p: the rules hold the one and slide the other.
+        for index in [3, 4] {
+            let (fast, floor) = (
+                four_corners_run(index, true),
+                four_corners_run(index, false),
+            );
+            assert!(
+                (fast.planner_substeps as Real) < 0.8 * floor.planner_substeps as Real,
+                "run {index}: {} substeps against {}",
+                fast.planner_substeps,
+                floor.planner_substeps
+            );
+            for (what, a, b) in [
+                (
+                    "vehicle",
+                    fast.min_vehicle_distance.map(|d| d.distance),
+                    floor.min_vehicle_distance.map(|d| d.distance),
+                ),
+                (
+                    "virtual",
+                    fast.min_virtual_distance.map(|d| d.distance),
+                    floor.min_virtual_distance.map(|d| d.distance),
+                ),
+            ] {
+                let (a, b) = (a.expect("a distance"), b.expect("a distance"));
+                assert!((a - b).abs() < 1e-4, "run {index}, {what}: {a} against {b}");
+            }
+        }
     }
 
     #[test]

@@ -16,6 +16,7 @@
 //! builds a [`Simulation`]; `trace` writes time series.
 
 pub mod campaign;
+mod capture;
 pub mod controllers;
 pub mod disturbance;
 mod engine;
@@ -46,3 +47,6 @@ pub type Real = f64;
 
 /// A point or vector in D dimensions.
 pub type Vector<const D: usize> = nalgebra::SVector<Real, D>;
+
+/// A D × D matrix (the barrier's Hessian).
+pub type Matrix<const D: usize> = nalgebra::SMatrix<Real, D, D>;

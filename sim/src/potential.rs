@@ -1,7 +1,7 @@
 //! The repulsive barrier `A` of (2) (Sec. II-D). The attractive `T(x, y) = ½‖x − y‖²`
 //! enters the planner only through its gradient `x − y`.
 
-use crate::{Real, Vector};
+use crate::{Matrix, Real, Vector};
 
 /// The barrier (2) as a function of `s = ‖x − y‖²`, with `a² = inner2 < outer2 = b²`:
 /// `A = (min{0, (s − b²)/(s − a²)})²`, dimensionless.
@@ -35,6 +35,33 @@ pub fn barrier_gradient_coefficient(s: Real, inner2: Real, outer2: Real) -> Real
         let x = s - inner2;
         4.0 * (outer2 - inner2) * (s - outer2) / (x * x * x)
     }
+}
+
+/// The derivative `c'(s) = 4(b² − a²)(x − 3(s − b²))/x⁴`, `x = s − a²`, of
+/// [`barrier_gradient_coefficient`] (1/m⁴), for `a² < s < b²`; 0 for `s ≥ b²` (the
+/// one-sided value outside: the Hessian of `A` jumps at `b`, where `A` is only C¹).
+#[inline]
+pub fn barrier_gradient_coefficient_slope(s: Real, inner2: Real, outer2: Real) -> Real {
+    if s >= outer2 {
+        0.0
+    } else {
+        let x = s - inner2;
+        4.0 * (outer2 - inner2) * (x - 3.0 * (s - outer2)) / (x * x * x * x)
+    }
+}
+
+/// The Hessian `∂²A/∂x² = c(s) I + 2 c'(s) (x − y)(x − y)ᵀ` of the barrier at offset
+/// `x − y` (1/m²), for `‖x − y‖² > a²`. Also `∂²A/∂x∂y = −∂²A/∂x²`, by (3).
+#[inline]
+pub fn barrier_hessian<const D: usize>(
+    offset: &Vector<D>,
+    inner2: Real,
+    outer2: Real,
+) -> Matrix<D> {
+    let s = offset.norm_squared();
+    let c = barrier_gradient_coefficient(s, inner2, outer2);
+    let slope = barrier_gradient_coefficient_slope(s, inner2, outer2);
+    Matrix::<D>::identity() * c + offset * offset.transpose() * (2.0 * slope)
 }
 
 /// The least value of `‖d₀ + θ(d₁ − d₀)‖²` over `θ ∈ [0, 1]`: the closest approach of
@@ -109,6 +136,42 @@ mod tests {
                 prop_assert!((dy + dx[k]).abs() <= 1e-4 * dx.norm().max(1e-6), "k={k}: ∂A/∂y {dy} vs −∂A/∂x {}", -dx[k]);
             }
         }
+    }
+
+    proptest! {
+        #[test]
+        fn the_hessian_matches_finite_differences_of_the_gradient(
+            a in 0.1f64..0.5, width in 0.01f64..0.5, frac in 0.02f64..0.98,
+            angle in 0.0f64..std::f64::consts::TAU,
+        ) {
+            let (b, d) = (a + width, a + frac * width);
+            let (a2, b2) = (a * a, b * b);
+            let off = v2(d * angle.cos(), d * angle.sin());
+            let hess = barrier_hessian(&off, a2, b2);
+            let h = 1e-6 * width * frac.min(1.0 - frac);
+            let grad = |o: Vector<2>| barrier_gradient_coefficient(o.norm_squared(), a2, b2) * o;
+            let scale = hess.norm().max(1e-8);
+            for k in 0..2 {
+                let mut e = Vector::<2>::zeros();
+                e[k] = h;
+                let column = (grad(off + e) - grad(off - e)) / (2.0 * h);
+                for l in 0..2 {
+                    prop_assert!((column[l] - hess[(l, k)]).abs() <= 1e-4 * scale,
+                        "({l}, {k}): finite differences {} vs {}", column[l], hess[(l, k)]);
+                }
+            }
+            prop_assert_eq!(hess[(0, 1)], hess[(1, 0)]);
+        }
+    }
+
+    #[test]
+    fn the_hessian_is_zero_outside_the_sensing_radius() {
+        let off = v2(0.6, 0.8); // ‖off‖ = 1 = b
+        assert_eq!(barrier_hessian(&off, 0.25, 1.0), Matrix::<2>::zeros());
+        assert_eq!(
+            barrier_hessian(&(off * 2.0), 0.25, 1.0),
+            Matrix::<2>::zeros()
+        );
     }
 
     #[test]

@@ -265,21 +265,24 @@ fn the_grid_swap_and_the_sphere_converge_in_step_and_tolerance() {
     assert_converged("antipodal-sphere-3d.toml");
 }
 
-// Three shipped scenarios do not converge in the control step, for reasons of their
+// Two shipped scenarios do not converge in the control step, for a reason of their
 // own (README, "Convergence"): in `antipodal-circle-2d` and `grid-swap-3d` many pairs
-// come almost equally close, and the held input decides which is closest; in
-// `concentric-circles-certified` (γ = 0) the team stops for good under Assumption IV.2
-// at 2 kHz and above but not at 1 kHz. This pins the last.
+// come almost equally close, and the held input decides which is closest. In
+// `concentric-circles-certified` (γ = 0) the team stops for good under Assumption
+// IV.2; the moment converges too (it did not before Tether slid pairs along R_p).
 #[test]
-fn the_certified_circles_deadlock_at_a_faster_control_rate_only() {
+fn the_certified_circles_deadlock_at_the_same_moment_at_every_control_rate() {
+    assert_converged("concentric-circles-certified.toml");
     let base = load("concentric-circles-certified.toml");
-    let slow = run(&base);
     let mut fast = base.clone();
     fast.file.control_rate *= 2.0;
-    let fast = run(&fast);
-    assert!(slow.clock_deadlock.is_none() && slow.stopped_early.is_none());
-    let since = fast.clock_deadlock.expect("a clock deadlock at 2 kHz");
-    assert!((87.0..88.0).contains(&since), "since {since} s");
+    let since = [run(&base), run(&fast)].map(|r| r.clock_deadlock.expect("a clock deadlock"));
+    assert!(
+        since.iter().all(|t| (87.0..88.0).contains(t)),
+        "since {since:?} s"
+    );
+    // Within two periods of the slower rate.
+    assert!((since[0] - since[1]).abs() <= 2e-3, "since {since:?} s");
 }
 
 // ---------------------------------------------------------------------------
