@@ -58,7 +58,7 @@ use crate::controllers::{
 use crate::disturbance::Disturbance;
 use crate::islands::Islands;
 use crate::metrics::{Metrics, RunReport, VehicleMetrics, Violation};
-use crate::neighbours::{Frame, NeighbourGrid, Pair, include};
+use crate::neighbours::{FEW, Frame, NeighbourGrid, Pair, include};
 use crate::potential::segment_min_distance2;
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
@@ -859,6 +859,10 @@ struct Moved<const D: usize> {
     max_error: Real,
     /// The largest distance of a vehicle from its Verlet reference (0 without one).
     max_shift: Real,
+    /// The largest distance a vehicle moved in the period.
+    max_step: Real,
+    /// The largest |coordinate| of the boxes (set once they are complete).
+    scale: Real,
 }
 
 impl<const D: usize> Moved<D> {
@@ -868,6 +872,8 @@ impl<const D: usize> Moved<D> {
             p: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
             max_error: 0.0,
             max_shift: 0.0,
+            max_step: 0.0,
+            scale: 0.0,
         }
     }
 
@@ -880,6 +886,7 @@ impl<const D: usize> Moved<D> {
         }
         self.max_error = self.max_error.max(o.max_error);
         self.max_shift = self.max_shift.max(o.max_shift);
+        self.max_step = self.max_step.max(o.max_step);
         self
     }
 }
@@ -984,6 +991,15 @@ pub struct Simulation<const D: usize> {
     /// Whether the planner integrates the sliding modes it recognises as Filippov's
     /// solutions (always, but in the tests that compare them with the error floor).
     filippov: bool,
+    /// How much farther than the planner's reach every pair of virtual agents was
+    /// at the last search that found none within it, less 2 ω_max h for each period
+    /// since (each moves at most ω_max h a period while none is in an island): while
+    /// positive, no pair is within reach and the search is skipped (teams of at most
+    /// [`FEW`] only, see [`clearance`]).
+    virtual_clear: Real,
+    /// The same for the vehicles and the cutoff of the distance metrics, less twice
+    /// the farthest any vehicle moved in each period since.
+    vehicle_clear: Real,
     /// Whether the last period left every state finite and below 1e300 in size, so
     /// that every q − p is finite and so every saturated two-layer input: only then
     /// may inputs and moves share one pass (a non-finite input must stop the run
@@ -1065,6 +1081,8 @@ impl<const D: usize> Simulation<D> {
             shared_search: true,
             shortcuts: true,
             filippov: true,
+            virtual_clear: 0.0,
+            vehicle_clear: 0.0,
             fusable: false,
             pairs: Vec::new(),
             islands: Islands::default(),
@@ -1169,11 +1187,14 @@ impl<const D: usize> Simulation<D> {
             .chain(&moved.q.1)
             .chain(&moved.p.0)
             .chain(&moved.p.1);
-        self.fusable =
-            moves.bad_state.is_none() && size.fold(0.0, |m: Real, x| m.max(x.abs())) < 1e300;
+        moved.scale = size.fold(0.0, |m: Real, x| m.max(x.abs()));
+        self.fusable = moves.bad_state.is_none() && moved.scale < 1e300;
         // The largest squares above; √ is monotone, so these are the largest norms.
         moved.max_error = moved.max_error.sqrt();
         moved.max_shift = moved.max_shift.sqrt();
+        moved.max_step = moved.max_step.sqrt();
+        // No virtual agent outside an island moved farther than ω_max h.
+        self.virtual_clear -= 2.0 * self.omega_max * self.settings.control_step;
         self.steps += 1;
         self.time = self.steps as Real * self.settings.control_step;
         if let Some(i) = moves.bad_state {
@@ -1245,13 +1266,16 @@ impl<const D: usize> Simulation<D> {
         let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
         let agents = &self.agents;
         if !std::mem::take(&mut self.next_pairs_ready) {
-            self.grid.pairs_within_by(
-                agents.len(),
-                |i| agents[i].virtual_position,
-                reach,
-                None,
-                &mut self.pairs,
-            );
+            if self.virtual_clear > 0.0 && self.shortcuts {
+                self.pairs.clear(); // see `virtual_clear`
+            } else {
+                let point = |i: usize| agents[i].virtual_position;
+                self.grid
+                    .pairs_within_by(agents.len(), point, reach, None, &mut self.pairs);
+                if self.pairs.is_empty() {
+                    self.virtual_clear = clearance(agents.len(), point, reach);
+                }
+            }
         }
         self.islands.build(self.agents.len(), &self.pairs);
     }
@@ -1391,13 +1415,15 @@ impl<const D: usize> Simulation<D> {
         };
         // Step 4 for vehicle i, noting the first non-finite state and the boxes.
         let move_one = |a: &mut Agent<D>, acc: Vector<D>, i: usize, out: &mut PassOutcome<D>| {
-            a.position += a.velocity * h + acc * (0.5 * h * h);
+            let step = a.velocity * h + acc * (0.5 * h * h);
+            a.position += step;
             a.velocity += acc * h;
             let state = [a.position, a.velocity, a.virtual_position];
             if out.bad_state.is_none() && !state.iter().all(|v| v.iter().all(|x| x.is_finite())) {
                 out.bad_state = Some(i);
             }
             let moved = &mut out.moved;
+            moved.max_step = moved.max_step.max(step.norm_squared());
             include(&mut moved.q, &a.position);
             include(&mut moved.p, &a.virtual_position);
             moved.max_error = moved
@@ -1519,20 +1545,26 @@ impl<const D: usize> Simulation<D> {
             .settings
             .sensing_radius
             .max(self.settings.safety_radius);
-        if let Some(moved) = moved
-            && self.record_vehicle_pairs_finding_virtual(moved, cutoff)
-        {
-            return;
+        if let Some(moved) = moved {
+            if self.record_vehicle_pairs_finding_virtual(moved, cutoff) {
+                return;
+            }
+            // No vehicle moved farther than `max_step`, so no pair has come within
+            // the cutoff since the last search found every pair clear of it.
+            self.vehicle_clear -= 2.0 * moved.max_step;
+            if self.vehicle_clear > 0.0 && self.shortcuts {
+                return;
+            }
         }
         let mut pairs = std::mem::take(&mut self.pairs);
         let agents = &self.agents;
-        self.grid.pairs_within_by(
-            agents.len(),
-            |i| agents[i].position,
-            cutoff,
-            Some(&mut self.vehicle_order),
-            &mut pairs,
-        );
+        let point = |i: usize| agents[i].position;
+        let order = Some(&mut self.vehicle_order);
+        self.grid
+            .pairs_within_by(agents.len(), point, cutoff, order, &mut pairs);
+        if pairs.is_empty() {
+            self.vehicle_clear = clearance(agents.len(), point, cutoff);
+        }
         let h = if self.steps == 0 {
             0.0
         } else {
@@ -1591,14 +1623,7 @@ impl<const D: usize> Simulation<D> {
         let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
         // The rounding of the norms, at these coordinates, is far below this margin
         // of the triangle inequalities used here and in the Verlet list.
-        let scale = moved
-            .q
-            .0
-            .iter()
-            .chain(&moved.q.1)
-            .chain(&moved.p.0)
-            .chain(&moved.p.1);
-        let slack = 64.0 * Real::EPSILON * scale.fold(0.0, |m: Real, x| m.max(x.abs()));
+        let slack = 64.0 * Real::EPSILON * moved.scale;
         if reach + 2.0 * moved.max_error + slack > 0.95 * cutoff {
             return false;
         }
@@ -1760,6 +1785,28 @@ impl<const D: usize> Simulation<D> {
         }
         Ok(())
     }
+}
+
+/// How much farther than `radius` apart the closest two of the `n` points are, less
+/// the rounding of the distances at their coordinates, for teams of at most [`FEW`]
+/// (all pairs, as the search itself tests them); 0 (nothing known) for larger teams
+/// or non-finite points.
+fn clearance<const D: usize>(n: usize, point: impl Fn(usize) -> Vector<D>, radius: Real) -> Real {
+    if n > FEW {
+        return 0.0;
+    }
+    let (mut least, mut scale): (Real, Real) = (Real::INFINITY, 0.0);
+    for i in 0..n {
+        let a = point(i);
+        if !a.iter().all(|x| x.is_finite()) {
+            return 0.0;
+        }
+        scale = a.iter().fold(scale, |m, x| m.max(x.abs()));
+        for j in i + 1..n {
+            least = least.min((a - point(j)).norm_squared());
+        }
+    }
+    least.sqrt() - radius - 64.0 * Real::EPSILON * scale.max(radius)
 }
 
 /// The acceleration `u + d` of vehicle `i`: stored in `accels`, unless there is no
@@ -1957,6 +2004,34 @@ mod tests {
                 assert!((a - b).abs() < 1e-4, "run {index}, {what}: {a} against {b}");
             }
         }
+    }
+
+    #[test]
+    fn the_clearance_is_the_gap_to_the_radius_of_the_closest_pair() {
+        let points = [
+            Vector::<2>::new(0.0, 0.0),
+            Vector::<2>::new(3.0, 0.0),
+            Vector::<2>::new(0.0, 2.0),
+        ];
+        let at = |i: usize| points[i];
+        // The closest pair is 2 m apart.
+        let gap = clearance(3, at, 1.5);
+        assert!(gap > 0.5 - 1e-12 && gap < 0.5, "{gap}");
+        assert!(
+            clearance(3, at, 2.0) <= 0.0,
+            "a pair at the radius is not clear"
+        );
+        let nan = |i: usize| {
+            if i == 1 {
+                Vector::<2>::new(Real::NAN, 0.0)
+            } else {
+                points[i]
+            }
+        };
+        assert_eq!(clearance(3, nan, 1.0), 0.0);
+        let many = |i: usize| Vector::<2>::new(10.0 * i as Real, 0.0);
+        assert_eq!(clearance(FEW + 1, many, 1.0), 0.0, "only small teams");
+        assert!(clearance(FEW, many, 1.0) > 8.9);
     }
 
     #[test]

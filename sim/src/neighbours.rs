@@ -247,7 +247,7 @@ impl NeighbourGrid {
 
 /// Up to this many points, every pair is tested and the pairs found are put in the
 /// grid search's order ([`Frame::pair_rank`]): cheaper than sorting them into cells.
-const FEW: usize = 16;
+pub(crate) const FEW: usize = 16;
 
 /// [`GridScratch::search`]'s result for `n ≤ FEW` points, from all pairs: the pairs
 /// `(i, j)`, `i < j`, for which `close(i, j)` holds, in the search's order on `frame`.
