@@ -1180,14 +1180,10 @@ impl<const D: usize> Simulation<D> {
         };
         self.metrics.planner_substeps += moves.substeps;
         let mut moved = moves.moved;
-        let size = moved
-            .q
-            .0
+        moved.scale = [moved.q.0, moved.q.1, moved.p.0, moved.p.1]
             .iter()
-            .chain(&moved.q.1)
-            .chain(&moved.p.0)
-            .chain(&moved.p.1);
-        moved.scale = size.fold(0.0, |m: Real, x| m.max(x.abs()));
+            .flatten()
+            .fold(0.0, |m: Real, x| m.max(x.abs()));
         self.fusable = moves.bad_state.is_none() && moved.scale < 1e300;
         // The largest squares above; √ is monotone, so these are the largest norms.
         moved.max_error = moved.max_error.sqrt();

@@ -22,6 +22,10 @@ pub struct Islands {
     parent: Vec<u32>,
     /// Each agent's island (`u32::MAX`: none); meaningful only while there are pairs.
     island_of: Vec<u32>,
+    /// Scratch, kept between builds: the islands' sizes, then their pair counts
+    /// and fill points.
+    sizes: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
@@ -72,7 +76,8 @@ impl Islands {
         }
         // Then, in ascending order (so each root comes before its island's other
         // members), their island (numbered by root) and their position in it.
-        let mut sizes: Vec<u32> = Vec::new();
+        let sizes = &mut self.sizes;
+        sizes.clear();
         for i in 0..n {
             let root = island_of[i];
             if root == u32::MAX {
@@ -89,7 +94,7 @@ impl Islands {
             sizes[k as usize] += 1;
         }
         let local = &self.parent;
-        for s in &sizes {
+        for s in sizes.iter() {
             let last = *self.starts.last().expect("non-empty");
             self.starts.push(last + s);
         }
@@ -100,16 +105,19 @@ impl Islands {
                 self.members[(self.starts[k as usize] + local[i]) as usize] = i as u32;
             }
         }
-        let mut pair_counts = vec![0u32; sizes.len()];
+        let fill = &mut self.fill;
+        fill.clear();
+        fill.resize(sizes.len(), 0); // the pair counts
         for &(i, _) in pairs {
-            pair_counts[island_of[i as usize] as usize] += 1;
+            fill[island_of[i as usize] as usize] += 1;
         }
-        for c in &pair_counts {
+        for c in fill.iter() {
             let last = *self.pair_starts.last().expect("non-empty");
             self.pair_starts.push(last + c);
         }
         self.pairs.resize(pairs.len(), (0, 0));
-        let mut fill = self.pair_starts.clone();
+        fill.clear();
+        fill.extend_from_slice(&self.pair_starts); // where each island's pairs go
         for &(i, j) in pairs {
             let k = island_of[i as usize] as usize;
             self.pairs[fill[k] as usize] = (local[i as usize], local[j as usize]);
