@@ -144,7 +144,6 @@ fn concentric_circles_as_published_stop_for_good_under_assumption_iv2() {
 fn every_certified_shipped_scenario_passes() {
     for name in [
         "four-corners-certified.toml",
-        "concentric-circles-certified.toml",
         "antipodal-circle-2d.toml",
         "antipodal-sphere-3d.toml",
         "random-pairs-2d.toml",
@@ -160,6 +159,7 @@ fn every_certified_shipped_scenario_passes() {
             "{name}: {:?}",
             r.violations
         );
+        assert_eq!(r.stopped_early, None, "{name}");
         assert_eq!(r.arrived, r.vehicles_count, "{name}");
         assert!(r.worst_tracking.unwrap().ratio < 1.0, "{name}");
     }
@@ -267,16 +267,24 @@ fn the_grid_swap_and_the_sphere_converge_in_step_and_tolerance() {
 
 // Two shipped scenarios do not converge in the control step, for a reason of their
 // own (README, "Convergence"): in `antipodal-circle-2d` and `grid-swap-3d` many pairs
-// come almost equally close, and the held input decides which is closest. In
-// `concentric-circles-certified` (γ = 0) the team stops for good under Assumption
-// IV.2; the moment converges too (it did not before Tether slid pairs along R_p).
+// come almost equally close, and the held input decides which is closest.
+//
+// `concentric-circles-certified` has γ = 0, so nothing breaks a symmetric stand-off:
+// Assumption IV.2 stops the team for good, safe and within ε, at the same moment at
+// every control rate. (Before Tether slid pairs along R_p, a pair chattering across
+// R_p at 1 kHz let the paused clocks creep on, and that run never quite stopped.)
 #[test]
-fn the_certified_circles_deadlock_at_the_same_moment_at_every_control_rate() {
+fn the_certified_circles_stop_for_good_at_the_same_moment_at_every_control_rate() {
     assert_converged("concentric-circles-certified.toml");
     let base = load("concentric-circles-certified.toml");
     let mut fast = base.clone();
     fast.file.control_rate *= 2.0;
-    let since = [run(&base), run(&fast)].map(|r| r.clock_deadlock.expect("a clock deadlock"));
+    let reports = [run(&base), run(&fast)];
+    for r in &reports {
+        assert!(r.safe && r.violation_count == 0, "{:?}", r.violations);
+        assert!(r.worst_tracking.unwrap().ratio < 1.0);
+    }
+    let since = reports.map(|r| r.clock_deadlock.expect("a clock deadlock"));
     assert!(
         since.iter().all(|t| (87.0..88.0).contains(t)),
         "since {since:?} s"
