@@ -19,9 +19,9 @@
 //! ```
 //!
 //! lies in that disk. That is the limit the exact spiral converges to: relative to
-//! `p*`, the motion of `p*` turns with the spin and averages out (for `‖ṗ*‖` below
-//! the disk's radius `ργ/(γ + σ)` the weighted mean of its radial part over a turn
-//! is zero), while the pull `−H(p − p*)` draws the agent in. Beyond the disk the
+//! `p*`, the motion of `p*` turns with the spin and averages out (for `‖ṗ* − q̇^d‖`
+//! below the disk's radius `ργ/(γ + σ)` the weighted mean of its radial part over a
+//! turn is zero), while the pull `−H(p − p*)` draws the agent in. Beyond the disk the
 //! agent lags `p*` at a fixed offset where `g ≠ 0` and the field is smooth, which
 //! the error control follows with ordinary substeps.
 //!
@@ -342,12 +342,15 @@ mod tests {
         off[0][1] += 1e-6;
         let barrier = barrier0(&capture, &off);
         assert!(!capture.captures(0, &off, &goal, &zero, &barrier, &still, &GAINS, &[false; 3]));
-        // Not in 3-D (see the module's notes).
+        // Not in 3-D, even at the same point (the rule's guard: see the module's notes).
         let p3: Vec<Vector<3>> = p
             .iter()
             .map(|v| Vector::<3>::new(v[0], v[1], 0.0))
             .collect();
-        let (goal3, z3) = (Vector::<3>::new(3.0, 0.0, 0.0), Vector::<3>::zeros());
+        let (goal3, z3) = (
+            Vector::<3>::new(goal[0], goal[1], 0.0),
+            Vector::<3>::zeros(),
+        );
         let b3 = Vector::<3>::new(barrier[0], barrier[1], 0.0);
         assert!(!capture.captures(0, &p3, &goal3, &z3, &b3, &[z3; 3], &GAINS, &[false; 3]));
     }

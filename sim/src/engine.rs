@@ -743,8 +743,16 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             }
             for k in 0..m {
                 if captured[k] {
-                    out.speeds[k] = (next[k] - p[k]).norm() / hs; // how it moved
+                    // How it moved along its point, from stage 3 (at 3h/4) on: the jump
+                    // onto the point, at stage 2 of its first substep, is not motion.
+                    out.speeds[k] = (next[k] - stage[k]).norm() / (0.25 * hs);
                 }
+                // Held back by Assumption IV.2 at some stage: stopped, or slowed to
+                // 1 − λ while its pair slides along R_p. The clock-deadlock check also
+                // asks that nobody move, and a virtual agent that follows a clock
+                // running at 1 − λ moves at about (1 − λ)‖q̇^d‖, so a team it stops
+                // has clocks creeping at 1 − λ below (stall speed)/‖q̇^d‖ (6e-6 at the
+                // defaults and 0.335 m/s): stopped in all but name.
                 paused[k] = q1[k] < 1.0 || q2[k] < 1.0 || q3[k] < 1.0;
                 p[k] = next[k];
                 clock[k] = next_clock[k];
@@ -1542,12 +1550,13 @@ impl<const D: usize> Simulation<D> {
             .sensing_radius
             .max(self.settings.safety_radius);
         if let Some(moved) = moved {
+            // No vehicle moved farther than `max_step`, so no pair has come within
+            // the cutoff since the last search found every pair clear of it (whichever
+            // search ran in the periods since).
+            self.vehicle_clear -= 2.0 * moved.max_step;
             if self.record_vehicle_pairs_finding_virtual(moved, cutoff) {
                 return;
             }
-            // No vehicle moved farther than `max_step`, so no pair has come within
-            // the cutoff since the last search found every pair clear of it.
-            self.vehicle_clear -= 2.0 * moved.max_step;
             if self.vehicle_clear > 0.0 && self.shortcuts {
                 return;
             }
@@ -2036,6 +2045,9 @@ mod tests {
         // paused clocks and planner speeds (moving goals), 3-D, and the baseline.
         for (name, duration) in [
             ("paper-swap.toml", 12.0),
+            // Clear of R at first, then the shared pair search, then the separate
+            // ones once the tracking errors grow (and the clearances throughout).
+            ("four-corners.toml", 12.0),
             ("antipodal-circle-2d.toml", 15.0),
             ("concentric-circles.toml", 6.0),
             ("antipodal-sphere-3d.toml", 6.0),
