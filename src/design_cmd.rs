@@ -727,7 +727,8 @@ fn range(flag: &str, ends: &[f64], points: usize, log: bool) -> Result<Vec<f64>>
 #[derive(Serialize)]
 struct SweepJson<'a> {
     command: &'a str,
-    class: &'a ClassParams,
+    /// The class's parameters, μ (which each row gives) as null.
+    class: serde_json::Value,
     safety_radius: Option<f64>,
     rows: &'a [SweepRow],
 }
@@ -796,9 +797,11 @@ fn run_sweep(a: SweepArgs) -> Result<Outcome> {
     let rows = sweep(&class, &axis, a.team.safety_radius, variant, &opts);
     let certified = rows.iter().all(|r| r.epsilon.is_some());
     if a.common.json {
+        let mut params = serde_json::to_value(class.params())?;
+        params["accel_bound"] = serde_json::Value::Null; // what the sweep varies
         print_json(&SweepJson {
             command: "sweep",
-            class: class.params(),
+            class: params,
             safety_radius: a.team.safety_radius,
             rows: &rows,
         })?;

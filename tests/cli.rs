@@ -474,6 +474,9 @@ fn sweep_reproduces_the_prop_3_line_and_is_thread_count_independent() {
     assert_eq!(one.status.code(), Some(0));
     assert_eq!(one.stdout, two.stdout, "output depends on the thread count");
     let v: Value = serde_json::from_slice(&one.stdout).unwrap();
+    // μ is what the sweep varies: null in the class, given in each row.
+    assert_eq!(v["class"]["accel_bound"], Value::Null);
+    assert_eq!(v["class"]["planner_speed"], 0.5);
     let rows = v["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 10);
     // With Δ = 0, ε* ∝ 1/μ ∝ m: the least R grows linearly in the mass.
