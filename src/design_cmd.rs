@@ -7,9 +7,9 @@ use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use tether_design::{
     Analysis, ClassParams, Design, DesignOptions, Dimension, GainSource, Gains, InverseResult,
-    KktBackend, NoDesign, ParamError, SweepAxis, SweepRow, Team, TeamClass, TeamReport, Variant,
-    VehicleClass, analyse, analyse_best_lambda, design_team, max_planner_speed, min_accel_bound,
-    optimise, sweep,
+    KktBackend, NoDesign, ParamError, Shown, SweepAxis, SweepRow, Team, TeamClass, TeamReport,
+    Variant, VehicleClass, analyse, analyse_best_lambda, design_team, max_planner_speed,
+    min_accel_bound, optimise, sweep,
 };
 
 use crate::Outcome;
@@ -498,11 +498,11 @@ fn print_class_header(title: &str, name: &str, class: &VehicleClass) {
     let p = class.params();
     println!(
         "{title}: class `{name}`\n  μ = {} m/s², Δ = {} m/s², v^d = {} m/s, ρ = {} m/s (ω = {} m/s)\n",
-        p.accel_bound,
-        p.disturbance_bound,
-        p.desired_speed_bound,
-        p.planner_speed,
-        class.virtual_speed_bound()
+        Shown(p.accel_bound),
+        Shown(p.disturbance_bound),
+        Shown(p.desired_speed_bound),
+        Shown(p.planner_speed),
+        Shown(class.virtual_speed_bound())
     );
 }
 
@@ -835,7 +835,7 @@ fn run_sweep(a: SweepArgs) -> Result<Outcome> {
     for row in rows.iter().filter(|r| r.reason.is_some()) {
         println!(
             "μ = {}: no design: {}",
-            row.accel_bound,
+            Shown(row.accel_bound),
             row.reason.as_deref().unwrap_or("")
         );
     }

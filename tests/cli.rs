@@ -1238,6 +1238,32 @@ fn sizes_beyond_what_a_run_can_do_are_refused_with_the_limit() {
 }
 
 #[test]
+fn extreme_numbers_are_shown_in_exponent_form() {
+    let out = tether()
+        .args(["design", "--accel-bound", "5", "--planner-speed", "-1e300"])
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("`--planner-speed` = -1e300"), "{err}");
+    let out = tether()
+        .args([
+            "design",
+            "sweep",
+            "--accel-bounds",
+            "1e300",
+            "--planner-speed",
+            "0.5",
+        ])
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(1), "no design is an answer");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("μ = 1e300: no design"), "{text}");
+    assert!(!text.contains("0000000000"), "{text}");
+}
+
+#[test]
 fn a_sweep_refuses_flags_it_would_ignore() {
     let cases: [(&[&str], &str); 3] = [
         (

@@ -31,7 +31,7 @@ impl Gains {
             if !(value.is_finite() && value > 0.0) {
                 return Err(ParamError::new(
                     field,
-                    value,
+                    crate::Shown(value),
                     format!("{what} must be a finite positive number"),
                 ));
             }

@@ -4,6 +4,23 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+/// A number as messages show it: Rust's shortest round-trip digits, in exponent form
+/// at 1e16 and beyond or below 1e-5 in magnitude, so that `1e300` reads `1e300`, not
+/// 301 digits (plain `{}` of an `f64` never uses an exponent).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shown(pub f64);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if x.is_finite() && x != 0.0 && !(1e-5..1e16).contains(&x.abs()) {
+            write!(f, "{x:e}")
+        } else {
+            write!(f, "{x}")
+        }
+    }
+}
+
 /// A parameter that fails validation, with the path of the field that holds it.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("invalid `{field}` = {value}: {reason}")]
@@ -23,6 +40,28 @@ impl ParamError {
             value: value.to_string(),
             reason: reason.into(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Shown;
+
+    #[test]
+    fn numbers_show_in_exponent_form_only_at_extreme_magnitudes() {
+        let shown = |x: f64| Shown(x).to_string();
+        assert_eq!(shown(5.0), "5");
+        assert_eq!(shown(0.1), "0.1");
+        assert_eq!(shown(-12.5), "-12.5");
+        assert_eq!(shown(123456789012345.0), "123456789012345");
+        assert_eq!(shown(1e16), "1e16");
+        assert_eq!(shown(1e300), "1e300");
+        assert_eq!(shown(-2.5e-300), "-2.5e-300");
+        assert_eq!(shown(0.00001), "0.00001");
+        assert_eq!(shown(1e-6), "1e-6");
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(f64::NAN), "NaN");
+        assert_eq!(shown(f64::NEG_INFINITY), "-inf");
     }
 }
 

@@ -79,7 +79,7 @@ mod sweep;
 mod team;
 
 pub use analysis::{Analysis, Gains, Verdict, analyse};
-pub use error::{DesignError, ParamError};
+pub use error::{DesignError, ParamError, Shown};
 pub use geometric_program::KktBackend;
 pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};

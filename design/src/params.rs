@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::analysis::Gains;
-use crate::error::{DesignError, ParamError};
+use crate::error::{DesignError, ParamError, Shown};
 
 /// The default smoothing constant σ of the planner (7), as in the paper.
 pub const DEFAULT_SIGMA: Real = 1.0;
@@ -56,10 +56,14 @@ pub struct VehicleClass {
 /// Checks that `value` is finite and satisfies `ok`, naming `field` otherwise.
 fn check(field: &str, value: Real, ok: bool, rule: &str) -> Result<(), ParamError> {
     if !value.is_finite() {
-        return Err(ParamError::new(field, value, "must be a finite number"));
+        return Err(ParamError::new(
+            field,
+            Shown(value),
+            "must be a finite number",
+        ));
     }
     if !ok {
-        return Err(ParamError::new(field, value, rule));
+        return Err(ParamError::new(field, Shown(value), rule));
     }
     Ok(())
 }
@@ -85,10 +89,10 @@ impl VehicleClass {
         if p.disturbance_bound >= p.accel_bound {
             return Err(ParamError::new(
                 &f("disturbance_bound"),
-                p.disturbance_bound,
+                Shown(p.disturbance_bound),
                 format!(
                     "the control must overcome the disturbance: need Δ < μ = {} (m/s²)",
-                    p.accel_bound
+                    Shown(p.accel_bound)
                 ),
             ));
         }

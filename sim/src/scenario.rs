@@ -9,7 +9,9 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use tether_design::{ClassParams, DesignOptions, VehicleClass, analyse_best_lambda, optimise};
+use tether_design::{
+    ClassParams, DesignOptions, Shown, VehicleClass, analyse_best_lambda, optimise,
+};
 
 use crate::controllers::{PlannerGains, TrackerGains};
 use crate::disturbance::Disturbance;
@@ -512,7 +514,7 @@ fn finite_positive(field: &str, v: Real, what: &str) -> Result<Real, SimError> {
     } else {
         Err(SimError::invalid(
             field,
-            format!("{what} must be a finite positive number, not {v}"),
+            format!("{what} must be a finite positive number, not {}", Shown(v)),
         ))
     }
 }
@@ -523,7 +525,10 @@ fn fraction(field: &str, f: Real) -> Result<Real, SimError> {
     } else {
         Err(SimError::invalid(
             field,
-            format!("must lie in [0, 1) so that ‖d‖ < Δ strictly, not {f}"),
+            format!(
+                "must lie in [0, 1) so that ‖d‖ < Δ strictly, not {}",
+                Shown(f)
+            ),
         ))
     }
 }
@@ -1050,7 +1055,7 @@ fn perturb<const D: usize>(
         if !(v.is_finite() && v >= 0.0) {
             return Err(SimError::invalid(
                 field,
-                format!("must be a finite radius ≥ 0, not {v}"),
+                format!("must be a finite radius ≥ 0, not {}", Shown(v)),
             ));
         }
     }
@@ -1187,7 +1192,7 @@ fn build<const D: usize>(
     if big_r <= r {
         return Err(SimError::invalid(
             "radii.sensing",
-            format!("R = {big_r} m must exceed r = {r} m"),
+            format!("R = {} m must exceed r = {} m", Shown(big_r), Shown(r)),
         ));
     }
     let epsilon = match f.radii.epsilon {
@@ -1203,7 +1208,11 @@ fn build<const D: usize>(
             if e.is_nan() || e <= 0.0 {
                 return Err(SimError::invalid(
                     "radii.epsilon",
-                    format!("the paper's rule R = r + 4ε + {margin} gives ε = {e} ≤ 0"),
+                    format!(
+                        "the paper's rule R = r + 4ε + {} gives ε = {} ≤ 0",
+                        Shown(margin),
+                        Shown(e)
+                    ),
                 ));
             }
             e
@@ -1213,7 +1222,11 @@ fn build<const D: usize>(
     if controller == Controller::TwoLayer && big_rp <= rp {
         return Err(SimError::invalid(
             "radii",
-            format!("R_p = R − 2ε = {big_rp} m must exceed r_p = r + 2ε = {rp} m (R > r + 4ε)"),
+            format!(
+                "R_p = R − 2ε = {} m must exceed r_p = r + 2ε = {} m (R > r + 4ε)",
+                Shown(big_rp),
+                Shown(rp)
+            ),
         ));
     }
     hyp.epsilon = epsilon;
