@@ -720,6 +720,11 @@ fn sweep_rmin_reports_json_and_rejects_bad_ranges() {
 // ---------------------------------------------------------------------------
 
 /// A campaign of `replicates` jittered Sec. VI swaps, in a temporary directory.
+/// The duration of the swap runs in the interruption tests: 400 of them take about
+/// 5 s on one thread here, so a campaign is still running when its first part (written
+/// within a second of a run's end) appears, even on a machine a few times faster.
+const INTERRUPTIBLE: f64 = 60.0;
+
 fn swap_campaign(dir: &std::path::Path, replicates: u32, duration: f64) -> std::path::PathBuf {
     let scenario = std::fs::canonicalize("scenarios/paper-swap.toml").expect("shipped");
     let path = dir.join("campaign.toml");
@@ -796,7 +801,7 @@ fn campaign_cmd(sub: &[&str], campaign: &std::path::Path, out: &std::path::Path)
 #[test]
 fn a_campaign_killed_with_sigkill_resumes_to_the_uninterrupted_results() {
     let dir = tempfile::tempdir().expect("tmp");
-    let campaign = swap_campaign(dir.path(), 400, 30.0);
+    let campaign = swap_campaign(dir.path(), 400, INTERRUPTIBLE);
     let whole = dir.path().join("whole");
     campaign_cmd(&[], &campaign, &whole)
         .assert()
@@ -1074,7 +1079,7 @@ fn reproduce_writes_the_comparison_and_the_plots() {
 #[test]
 fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
     let dir = tempfile::tempdir().expect("tmp");
-    let campaign = swap_campaign(dir.path(), 400, 30.0);
+    let campaign = swap_campaign(dir.path(), 400, INTERRUPTIBLE);
     let out = dir.path().join("out");
     let child = spawn_until_a_part(&campaign, &out, std::process::Stdio::piped());
     let pid = child.id().to_string();
