@@ -1978,6 +1978,77 @@ mod tests {
         sim.run(&mut NoObserver)
     }
 
+    /// Agent 1 flies from (−3, −0.6998) to (3, −0.6998), just grazing R_p = 0.7 round
+    /// agent 0, parked at its goal at the origin (r_p = 0.5), for 16 s, with or
+    /// without the capture rules.
+    fn passing_by(filippov: bool) -> RunReport {
+        let class = ClassModel {
+            name: "q".to_owned(),
+            accel_bound: 5.0,
+            disturbance_bound: 0.0,
+            tracker: TrackerGains::new(11.2, 13.9, 5.0, 0.0),
+            planner: PlannerGains {
+                planner_speed: 0.5,
+                sigma: 1.0,
+                gamma: 0.1,
+            },
+            epsilon: 0.2,
+        };
+        let settings = Settings {
+            duration: 16.0,
+            control_step: 1e-3,
+            planner_tolerance: 1e-7,
+            pause_clocks: true,
+            controller: Controller::TwoLayer,
+            safety_radius: 0.1,
+            sensing_radius: 1.1,
+            virtual_safety_radius: 0.5,
+            virtual_sensing_radius: 0.7,
+            arrival_tolerance: 0.05,
+            stall_window: 5.0,
+            stall_distance: 0.01,
+        };
+        let at = |x: Real, y: Real| Vector::<2>::new(x, y);
+        let vehicles = [
+            (at(0.0, 0.0), at(0.0, 0.0)),
+            (at(-3.0, -0.6998), at(3.0, -0.6998)),
+        ]
+        .map(|(start, goal)| VehicleInit {
+            class: 0,
+            start,
+            velocity: Vector::<2>::zeros(),
+            trajectory: Trajectory::Goal(goal),
+        })
+        .to_vec();
+        let mut sim = Simulation::new(settings, vec![class], vehicles, Disturbance::None);
+        sim.filippov = filippov;
+        sim.run(&mut NoObserver)
+    }
+
+    #[test]
+    fn a_pair_slides_along_the_virtual_sensing_radius() {
+        // Inside R_p, η turns agent 1 clockwise, away from agent 0, faster than its
+        // grazing course takes it in; outside, its course draws it back in: it slides
+        // round agent 0 along R_p, then flies on.
+        let (slid, floor) = (passing_by(true), passing_by(false));
+        for r in [&slid, &floor] {
+            assert!(r.safe, "{r:?}");
+        }
+        let least = |r: &RunReport| r.min_virtual_distance.expect("in range").distance;
+        // On the sphere, to within the capture radius (5e-6 m here).
+        assert!((least(&slid) - 0.7).abs() < 5e-6, "{}", least(&slid));
+        assert!((least(&slid) - least(&floor)).abs() < 1e-5);
+        // Sliding costs no more than flying alone, one substep a period each; the
+        // error floor pays half as much again.
+        let alone = 2 * slid.steps;
+        assert!(slid.planner_substeps <= alone, "{}", slid.planner_substeps);
+        assert!(
+            floor.planner_substeps > alone * 3 / 2,
+            "{}",
+            floor.planner_substeps
+        );
+    }
+
     #[test]
     fn filippovs_solutions_agree_with_the_error_floor_at_a_fraction_of_the_cost() {
         // Run 3 has a virtual agent spinning round a point of g = 0 for 0.3 s, run 4
