@@ -1903,6 +1903,24 @@ impl<const D: usize> Agent<D> {
 mod tests {
     use super::*;
 
+    /// 16 s of the two-layer controller at 1 kHz with radii (r, R, r_p, R_p), m.
+    fn settings_16s([r, big_r, rp, big_rp]: [Real; 4]) -> Settings {
+        Settings {
+            duration: 16.0,
+            control_step: 1e-3,
+            planner_tolerance: 1e-7,
+            pause_clocks: true,
+            controller: Controller::TwoLayer,
+            safety_radius: r,
+            sensing_radius: big_r,
+            virtual_safety_radius: rp,
+            virtual_sensing_radius: big_rp,
+            arrival_tolerance: 0.05,
+            stall_window: 5.0,
+            stall_distance: 0.01,
+        }
+    }
+
     /// Twelve vehicles on a circle swapping with their antipodes, with r_p far
     /// below r (settings no scenario would pass), so that they collide, in
     /// symmetric (tied) pairs, while their virtual agents interact.
@@ -1920,20 +1938,7 @@ mod tests {
             },
             epsilon: 0.1,
         };
-        let settings = Settings {
-            duration: 16.0,
-            control_step: 1e-3,
-            planner_tolerance: 1e-7,
-            pause_clocks: true,
-            controller: Controller::TwoLayer,
-            safety_radius: 1.0,
-            sensing_radius: 2.0,
-            virtual_safety_radius: 0.3,
-            virtual_sensing_radius: 0.9,
-            arrival_tolerance: 0.05,
-            stall_window: 5.0,
-            stall_distance: 0.01,
-        };
+        let settings = settings_16s([1.0, 2.0, 0.3, 0.9]);
         let vehicles = (0..12)
             .map(|k| {
                 let a = std::f64::consts::TAU * k as Real / 12.0;
@@ -1994,20 +1999,7 @@ mod tests {
             },
             epsilon: 0.2,
         };
-        let settings = Settings {
-            duration: 16.0,
-            control_step: 1e-3,
-            planner_tolerance: 1e-7,
-            pause_clocks: true,
-            controller: Controller::TwoLayer,
-            safety_radius: 0.1,
-            sensing_radius: 1.1,
-            virtual_safety_radius: 0.5,
-            virtual_sensing_radius: 0.7,
-            arrival_tolerance: 0.05,
-            stall_window: 5.0,
-            stall_distance: 0.01,
-        };
+        let settings = settings_16s([0.1, 1.1, 0.5, 0.7]);
         let at = |x: Real, y: Real| Vector::<2>::new(x, y);
         let vehicles = [
             (at(0.0, 0.0), at(0.0, 0.0)),
