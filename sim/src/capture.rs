@@ -56,7 +56,7 @@ use crate::potential::{barrier_gradient_coefficient, barrier_hessian};
 use crate::{Matrix, Real, Vector};
 
 /// A member may be captured only while `‖g‖ ≤ SPIN · γ`.
-pub(crate) const SPIN: Real = 1e-2;
+const SPIN: Real = 1e-2;
 /// A member may be captured only while `ṗ*` is within this fraction of Filippov's disk.
 const DISK_MARGIN: Real = 0.9;
 /// Newton's method stops once a step is below this fraction of the planner tolerance.

@@ -585,12 +585,13 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         (captured, slide): (Option<&[bool]>, Option<usize>),
         field: (&mut [Vector<D>], &mut [bool], &mut [Real]),
         w: &mut [Vector<D>],
-    ) -> Result<(), Result<(u32, u32), usize>> {
+    ) -> Result<(), StageFailure> {
         if let Some(captured) = captured {
             self.hold_captured(members, pairs, captured, stage, |k| clock[k])
-                .map_err(Err)?;
+                .map_err(StageFailure::Release)?;
         }
-        self.barrier_holds(pairs, p, stage).map_err(Ok)?;
+        self.barrier_holds(pairs, p, stage)
+            .map_err(|(a, b)| StageFailure::Crossing(a, b))?;
         self.velocities(members, pairs, stage, clock, slide, field, w);
         Ok(())
     }
@@ -701,12 +702,12 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             match attempt {
                 Ok(()) => {}
                 // The capture rule failed for member k: redo the substep with it free.
-                Err(Err(k)) => {
+                Err(StageFailure::Release(k)) => {
                     (released[k], captured[k]) = (true, false);
                     any_captured = captured.iter().any(|&c| c);
                     continue;
                 }
-                Err(Ok((a, b))) => {
+                Err(StageFailure::Crossing(a, b)) => {
                     if hs <= BARRIER_FLOOR * h_total {
                         let (i, j) = (members[a as usize], members[b as usize]);
                         return Err(Violation::BarrierCrossing {
@@ -790,6 +791,14 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         out.closest = closest;
         Ok(())
     }
+}
+
+/// Why a stage of a substep failed.
+enum StageFailure {
+    /// The straight motion of this pair (members) came within r_p.
+    Crossing(u32, u32),
+    /// This captured member could not be held at its point of g = 0.
+    Release(usize),
 }
 
 /// The buffers of one island's integration, reused island after island; `out`
