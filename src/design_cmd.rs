@@ -325,7 +325,10 @@ fn finite_positive(flag: &str, value: f64, what: &str) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        bail!("invalid `{flag}` = {value}: {what} must be a finite positive number")
+        bail!(
+            "invalid `{flag}` = {}: {what} must be a finite positive number",
+            Shown(value)
+        )
     }
 }
 
@@ -645,7 +648,11 @@ fn run_inverse(a: InverseArgs) -> Result<Outcome> {
         .context("--sensing-radius (R, m) is required for inverse design")?;
     finite_positive("--safety-radius", r, "the safety radius r (m)")?;
     if !(big_r.is_finite() && big_r > r) {
-        bail!("invalid `--sensing-radius` = {big_r}: R must be finite and exceed r = {r} m");
+        bail!(
+            "invalid `--sensing-radius` = {}: R must be finite and exceed r = {} m",
+            Shown(big_r),
+            Shown(r)
+        );
     }
     let variant: Variant = a.team.variant.into();
     let result = match a.solve_for {
@@ -707,7 +714,11 @@ pub const MAX_POINTS: usize = 100_000;
 fn range(flag: &str, ends: &[f64], points: usize, log: bool) -> Result<Vec<f64>> {
     let (a, b) = (ends[0], ends[1]);
     if !(a.is_finite() && b.is_finite() && a > 0.0 && b > 0.0) {
-        bail!("invalid `{flag}` = {a} {b}: both ends must be finite and positive");
+        bail!(
+            "invalid `{flag}` = {} {}: both ends must be finite and positive",
+            Shown(a),
+            Shown(b)
+        );
     }
     if !(2..=MAX_POINTS).contains(&points) {
         bail!("invalid `--points` = {points}: a range needs 2 to {MAX_POINTS} points");
@@ -724,11 +735,34 @@ fn range(flag: &str, ends: &[f64], points: usize, log: bool) -> Result<Vec<f64>>
         .collect())
 }
 
+/// A swept class's parameters: μ, which each row gives, is null.
+#[derive(Serialize)]
+struct SweptClass {
+    accel_bound: Option<f64>,
+    disturbance_bound: f64,
+    desired_speed_bound: f64,
+    planner_speed: f64,
+    sigma: f64,
+    gamma: f64,
+}
+
+impl From<&ClassParams> for SweptClass {
+    fn from(p: &ClassParams) -> Self {
+        Self {
+            accel_bound: None, // what the sweep varies
+            disturbance_bound: p.disturbance_bound,
+            desired_speed_bound: p.desired_speed_bound,
+            planner_speed: p.planner_speed,
+            sigma: p.sigma,
+            gamma: p.gamma,
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct SweepJson<'a> {
     command: &'a str,
-    /// The class's parameters, μ (which each row gives) as null.
-    class: serde_json::Value,
+    class: SweptClass,
     safety_radius: Option<f64>,
     rows: &'a [SweepRow],
 }
@@ -797,11 +831,9 @@ fn run_sweep(a: SweepArgs) -> Result<Outcome> {
     let rows = sweep(&class, &axis, a.team.safety_radius, variant, &opts);
     let certified = rows.iter().all(|r| r.epsilon.is_some());
     if a.common.json {
-        let mut params = serde_json::to_value(class.params())?;
-        params["accel_bound"] = serde_json::Value::Null; // what the sweep varies
         print_json(&SweepJson {
             command: "sweep",
-            class: params,
+            class: class.params().into(),
             safety_radius: a.team.safety_radius,
             rows: &rows,
         })?;

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
+use tether_design::Shown;
 use tether_sim::{ControllerName, RminEpsilon, RminPoint, RminSettings, Scenario, rmin_sweep};
 
 use crate::Outcome;
@@ -94,7 +95,11 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
     let SweepCommand::Rmin(a) = a.what;
     let (from, to) = (a.mass_range[0], a.mass_range[1]);
     if !(from.is_finite() && to.is_finite() && from > 0.0 && to > 0.0) {
-        bail!("invalid `--mass-range` = {from} {to}: masses must be finite and positive (kg)");
+        bail!(
+            "invalid `--mass-range` = {} {}: masses must be finite and positive (kg)",
+            Shown(from),
+            Shown(to)
+        );
     }
     if !(2..=MAX_POINTS).contains(&a.points) {
         bail!(
@@ -109,7 +114,10 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
         ("--max-radius", a.max_radius),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            bail!("invalid `{flag}` = {v}: must be a finite positive number");
+            bail!(
+                "invalid `{flag}` = {}: must be a finite positive number",
+                Shown(v)
+            );
         }
     }
     // Bisection on R halves a bracket below --max-radius: past a few ulps of R it
@@ -118,14 +126,17 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
         bail!(
             "invalid `--tolerance` = {}: at least 1e-9 × --max-radius = {} m (a double \
              resolves no finer)",
-            a.tolerance,
-            1e-9 * a.max_radius
+            Shown(a.tolerance),
+            Shown(1e-9 * a.max_radius)
         );
     }
     let epsilon = match (a.epsilon_value, a.epsilon) {
         (Some(e), _) if e.is_finite() && e > 0.0 => RminEpsilon::Given(e),
         (Some(e), _) => {
-            bail!("invalid `--epsilon-value` = {e}: ε must be a finite positive number (m)")
+            bail!(
+                "invalid `--epsilon-value` = {}: ε must be a finite positive number (m)",
+                Shown(e)
+            )
         }
         (None, EpsilonArg::PaperRule) => RminEpsilon::PaperRule,
         (None, EpsilonArg::Certified) => RminEpsilon::Certified,

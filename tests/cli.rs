@@ -475,7 +475,7 @@ fn sweep_reproduces_the_prop_3_line_and_is_thread_count_independent() {
     assert_eq!(one.stdout, two.stdout, "output depends on the thread count");
     let v: Value = serde_json::from_slice(&one.stdout).unwrap();
     // μ is what the sweep varies: null in the class, given in each row.
-    assert_eq!(v["class"]["accel_bound"], Value::Null);
+    assert_eq!(v["class"].get("accel_bound"), Some(&Value::Null));
     assert_eq!(v["class"]["planner_speed"], 0.5);
     let rows = v["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 10);
@@ -719,12 +719,12 @@ fn sweep_rmin_reports_json_and_rejects_bad_ranges() {
 // Campaigns.
 // ---------------------------------------------------------------------------
 
-/// A campaign of `replicates` jittered Sec. VI swaps, in a temporary directory.
 /// The duration of the swap runs in the interruption tests: 400 of them take about
 /// 5 s on one thread here, so a campaign is still running when its first part (written
 /// within a second of a run's end) appears, even on a machine a few times faster.
 const INTERRUPTIBLE: f64 = 60.0;
 
+/// A campaign of `replicates` jittered Sec. VI swaps, in a temporary directory.
 fn swap_campaign(dir: &std::path::Path, replicates: u32, duration: f64) -> std::path::PathBuf {
     let scenario = std::fs::canonicalize("scenarios/paper-swap.toml").expect("shipped");
     let path = dir.join("campaign.toml");

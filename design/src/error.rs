@@ -14,9 +14,9 @@ impl std::fmt::Display for Shown {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let x = self.0;
         if x.is_finite() && x != 0.0 && !(1e-5..1e16).contains(&x.abs()) {
-            write!(f, "{x:e}")
+            std::fmt::LowerExp::fmt(&x, f)
         } else {
-            write!(f, "{x}")
+            std::fmt::Display::fmt(&x, f)
         }
     }
 }
@@ -40,28 +40,6 @@ impl ParamError {
             value: value.to_string(),
             reason: reason.into(),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::Shown;
-
-    #[test]
-    fn numbers_show_in_exponent_form_only_at_extreme_magnitudes() {
-        let shown = |x: f64| Shown(x).to_string();
-        assert_eq!(shown(5.0), "5");
-        assert_eq!(shown(0.1), "0.1");
-        assert_eq!(shown(-12.5), "-12.5");
-        assert_eq!(shown(123456789012345.0), "123456789012345");
-        assert_eq!(shown(1e16), "1e16");
-        assert_eq!(shown(1e300), "1e300");
-        assert_eq!(shown(-2.5e-300), "-2.5e-300");
-        assert_eq!(shown(0.00001), "0.00001");
-        assert_eq!(shown(1e-6), "1e-6");
-        assert_eq!(shown(0.0), "0");
-        assert_eq!(shown(f64::NAN), "NaN");
-        assert_eq!(shown(f64::NEG_INFINITY), "-inf");
     }
 }
 
@@ -91,4 +69,29 @@ pub enum DesignError {
         /// The parser's message, with line and column.
         message: String,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Shown;
+
+    #[test]
+    fn numbers_show_in_exponent_form_only_at_extreme_magnitudes() {
+        let shown = |x: f64| Shown(x).to_string();
+        assert_eq!(shown(5.0), "5");
+        assert_eq!(shown(0.1), "0.1");
+        assert_eq!(shown(-12.5), "-12.5");
+        assert_eq!(shown(123456789012345.0), "123456789012345");
+        assert_eq!(shown(1e16), "1e16");
+        assert_eq!(shown(1e300), "1e300");
+        assert_eq!(shown(-2.5e-300), "-2.5e-300");
+        assert_eq!(shown(0.00001), "0.00001");
+        assert_eq!(shown(1e-6), "1e-6");
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(f64::NAN), "NaN");
+        assert_eq!(shown(f64::NEG_INFINITY), "-inf");
+        // Width and precision pass through.
+        assert_eq!(format!("{:>6}", Shown(2.5)), "   2.5");
+        assert_eq!(format!("{:.2}", Shown(1e300)), "1.00e300");
+    }
 }

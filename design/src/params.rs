@@ -350,8 +350,9 @@ impl Team {
                 big_r,
                 big_r > safety_radius,
                 &format!(
-                    "the sensing radius R must exceed the safety radius r = {safety_radius} m \
-                     (leave it out to get the least certified R)"
+                    "the sensing radius R must exceed the safety radius r = {} m \
+                     (leave it out to get the least certified R)",
+                    Shown(safety_radius)
                 ),
             )?;
         }

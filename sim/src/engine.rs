@@ -752,8 +752,8 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
                 // 1 − λ while its pair slides along R_p. The clock-deadlock check also
                 // asks that nobody move, and a virtual agent that follows a clock
                 // running at 1 − λ moves at about (1 − λ)‖q̇^d‖, so a team it stops
-                // has clocks creeping at 1 − λ below (stall speed)/‖q̇^d‖ (6e-6 at the
-                // defaults and 0.335 m/s): stopped in all but name.
+                // has clocks creeping at 1 − λ below (stall speed)/‖q̇^d‖ (1.5e-5 at
+                // the defaults, 5e-6 m/s, and 0.335 m/s): stopped in all but name.
                 paused[k] = q1[k] < 1.0 || q2[k] < 1.0 || q3[k] < 1.0;
                 p[k] = next[k];
                 clock[k] = next_clock[k];
@@ -1992,10 +1992,9 @@ mod tests {
         sim.run(&mut NoObserver)
     }
 
-    /// Agent 1 flies from (−3, −0.6998) to (3, −0.6998), just grazing R_p = 0.7 round
-    /// agent 0, parked at its goal at the origin (r_p = 0.5), for 16 s, with or
-    /// without the capture rules.
-    fn passing_by(filippov: bool) -> RunReport {
+    /// Agent 1 flies from (−3, y) to (3, y) past agent 0, at its goal at the origin
+    /// (r_p = 0.5, R_p = 0.7), for 16 s, with or without the capture rules.
+    fn passing_by(y: Real, filippov: bool) -> RunReport {
         let class = ClassModel {
             name: "q".to_owned(),
             accel_bound: 5.0,
@@ -2010,17 +2009,14 @@ mod tests {
         };
         let settings = settings_16s([0.1, 1.1, 0.5, 0.7]);
         let at = |x: Real, y: Real| Vector::<2>::new(x, y);
-        let vehicles = [
-            (at(0.0, 0.0), at(0.0, 0.0)),
-            (at(-3.0, -0.6998), at(3.0, -0.6998)),
-        ]
-        .map(|(start, goal)| VehicleInit {
-            class: 0,
-            start,
-            velocity: Vector::<2>::zeros(),
-            trajectory: Trajectory::Goal(goal),
-        })
-        .to_vec();
+        let vehicles = [(at(0.0, 0.0), at(0.0, 0.0)), (at(-3.0, y), at(3.0, y))]
+            .map(|(start, goal)| VehicleInit {
+                class: 0,
+                start,
+                velocity: Vector::<2>::zeros(),
+                trajectory: Trajectory::Goal(goal),
+            })
+            .to_vec();
         let mut sim = Simulation::new(settings, vec![class], vehicles, Disturbance::None);
         sim.filippov = filippov;
         sim.run(&mut NoObserver)
@@ -2028,10 +2024,11 @@ mod tests {
 
     #[test]
     fn a_pair_slides_along_the_virtual_sensing_radius() {
-        // Inside R_p, η turns agent 1 clockwise, away from agent 0, faster than its
-        // grazing course takes it in; outside, its course draws it back in: it slides
-        // round agent 0 along R_p, then flies on.
-        let (slid, floor) = (passing_by(true), passing_by(false));
+        // On a course grazing R_p (y = −0.6998): inside R_p, η turns agent 1
+        // clockwise, away from agent 0, faster than its course takes it in; outside,
+        // its course draws it back in. It slides a short arc (17 mm, from where the
+        // course meets R_p to where it would leave it) along R_p, then flies on.
+        let (slid, floor) = (passing_by(-0.6998, true), passing_by(-0.6998, false));
         for r in [&slid, &floor] {
             assert!(r.safe, "{r:?}");
         }
@@ -2039,12 +2036,19 @@ mod tests {
         // On the sphere, to within the capture radius (5e-6 m here).
         assert!((least(&slid) - 0.7).abs() < 5e-6, "{}", least(&slid));
         assert!((least(&slid) - least(&floor)).abs() < 1e-5);
-        // Sliding costs no more than flying alone, one substep a period each; the
-        // error floor pays half as much again.
-        let alone = 2 * slid.steps;
-        assert!(slid.planner_substeps <= alone, "{}", slid.planner_substeps);
+        // Sliding costs no more substeps than passing by out of range (y = −0.8: the
+        // two fly alone, one substep a period each); the error floor pays half as
+        // many again.
+        let alone = passing_by(-0.8, true);
+        assert!(alone.min_virtual_distance.is_none(), "out of range");
         assert!(
-            floor.planner_substeps > alone * 3 / 2,
+            slid.planner_substeps <= alone.planner_substeps,
+            "{} against {}",
+            slid.planner_substeps,
+            alone.planner_substeps
+        );
+        assert!(
+            floor.planner_substeps > alone.planner_substeps * 3 / 2,
             "{}",
             floor.planner_substeps
         );

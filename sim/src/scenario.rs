@@ -1394,7 +1394,7 @@ fn check_hypotheses<const D: usize>(
             (
                 "perturb.start_jitter".to_owned(),
                 true,
-                format!(" after jittering the starts by up to {jitter} m"),
+                format!(" after jittering the starts by up to {} m", Shown(jitter)),
             )
         } else if k < f.vehicles.len() {
             (format!("vehicle[{k}].start"), false, String::new())
@@ -1406,8 +1406,10 @@ fn check_hypotheses<const D: usize>(
             field,
             random,
             reason: format!(
-                "vehicles {i} and {j} start {d} m apart{how}, {what}: start them more than \
-                 {need} m apart (r_p + 2ε)"
+                "vehicles {i} and {j} start {} m apart{how}, {what}: start them more than \
+                 {} m apart (r_p + 2ε)",
+                Shown(d),
+                Shown(need)
             ),
         }
     };
@@ -1418,7 +1420,7 @@ fn check_hypotheses<const D: usize>(
                 i,
                 j,
                 r,
-                format!("a collision at t = 0 (r = {r} m)"),
+                format!("a collision at t = 0 (r = {} m)", Shown(r)),
             ));
         }
         if controller == Controller::TwoLayer && d <= rp {
@@ -1426,7 +1428,10 @@ fn check_hypotheses<const D: usize>(
                 i,
                 j,
                 rp,
-                format!("inside r_p = {rp} m where the barrier is undefined"),
+                format!(
+                    "inside r_p = {} m where the barrier is undefined",
+                    Shown(rp)
+                ),
             ));
         }
         if controller == Controller::TwoLayer && hyp.violations.len() < 20 {
