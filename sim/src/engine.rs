@@ -279,13 +279,21 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         barrier: &Vector<D>,
         in_range: bool,
     ) -> (Vector<D>, Real) {
-        let (goal, mut goal_velocity) = self.trajectories[i as usize].sample(tau);
-        let paused = self.pause && in_range;
-        if paused {
-            goal_velocity = Vector::<D>::zeros(); // Assumption IV.2
-        }
+        let (goal, goal_velocity, rate) = self.desired(i, tau, in_range);
         let w = planner_velocity(p, &goal, &goal_velocity, barrier, in_range, self.gains(i));
-        (w.velocity, if paused { 0.0 } else { 1.0 })
+        (w.velocity, rate)
+    }
+
+    /// Agent i's desired point and velocity at clock `tau`, and its clock's rate:
+    /// velocity and rate 0 while Assumption IV.2 pauses it (a neighbour in range).
+    #[inline]
+    fn desired(&self, i: u32, tau: Real, in_range: bool) -> (Vector<D>, Vector<D>, Real) {
+        let (goal, goal_velocity) = self.trajectories[i as usize].sample(tau);
+        if self.pause && in_range {
+            (goal, Vector::<D>::zeros(), 0.0)
+        } else {
+            (goal, goal_velocity, 1.0)
+        }
     }
 
     /// w for every member at positions `p` and clocks `clock`, with each member's
@@ -536,10 +544,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             if released[k] || !range[k] {
                 continue;
             }
-            let (goal, mut goal_velocity) = self.trajectories[i as usize].sample(clock[k]);
-            if self.pause {
-                goal_velocity = Vector::<D>::zeros(); // in range: Assumption IV.2
-            }
+            let (goal, goal_velocity, _) = self.desired(i, clock[k], true); // in range
             let gains = self.gains(i);
             captured[k] =
                 capture.captures(k, p, &goal, &goal_velocity, &grad[k], w, gains, captured);
@@ -662,26 +667,14 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             let held = (any_captured.then_some(&captured[..]), slide);
             // A captured member starts each stage from where it is; `stage` moves it.
             let attempt = 'attempt: {
-                for k in 0..m {
-                    stage[k] = if captured[k] {
-                        p[k]
-                    } else {
-                        p[k] + k1[k] * (0.5 * hs)
-                    };
-                    stage_clock[k] = clock[k] + 0.5 * hs * q1[k];
-                }
+                let at = (&mut stage[..], &mut stage_clock[..]);
+                stage_start((p, clock, captured), (k1, q1), 0.5 * hs, at);
                 let at = (&mut stage[..], &stage_clock[..]);
                 if let Err(e) = self.stage(members, pairs, p, at, held, (grad, r2, q2), k2) {
                     break 'attempt Err(e);
                 }
-                for k in 0..m {
-                    stage[k] = if captured[k] {
-                        p[k]
-                    } else {
-                        p[k] + k2[k] * (0.75 * hs)
-                    };
-                    stage_clock[k] = clock[k] + 0.75 * hs * q2[k];
-                }
+                let at = (&mut stage[..], &mut stage_clock[..]);
+                stage_start((p, clock, captured), (k2, q2), 0.75 * hs, at);
                 let at = (&mut stage[..], &stage_clock[..]);
                 if let Err(e) = self.stage(members, pairs, p, at, held, (grad, r3, q3), k3) {
                     break 'attempt Err(e);
@@ -790,6 +783,21 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         out.substeps = substeps;
         out.closest = closest;
         Ok(())
+    }
+}
+
+/// The start of an explicit stage at `a` (s) along `(w, rate)`: `p + a w` for the
+/// free members (a captured one starts where it is, for `hold_captured` to move),
+/// and clocks `clock + a · rate`.
+fn stage_start<const D: usize>(
+    (p, clock, captured): (&[Vector<D>], &[Real], &[bool]),
+    (w, rate): (&[Vector<D>], &[Real]),
+    a: Real,
+    (stage, stage_clock): (&mut [Vector<D>], &mut [Real]),
+) {
+    for k in 0..p.len() {
+        stage[k] = if captured[k] { p[k] } else { p[k] + w[k] * a };
+        stage_clock[k] = clock[k] + a * rate[k];
     }
 }
 
