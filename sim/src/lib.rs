@@ -39,6 +39,7 @@ pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_sweep};
 pub use scenario::{
     BuiltScenario, ControllerName, DesignCache, DisturbanceFile, EpsilonChoice, GeneratorFile,
     Hypotheses, MAX_GENERATED, PerturbFile, RadiusChoice, Scenario, ScenarioFile, SimRun,
+    VehicleFile,
 };
 pub use trace::CsvTrace;
 

@@ -48,6 +48,8 @@
 //!   tracking errors, huge coordinates, the baseline), the separate grid searches
 //!   run instead.
 
+mod pair_search;
+
 use rayon::prelude::*;
 
 use crate::capture::{Capture, Slide};
@@ -62,6 +64,7 @@ use crate::neighbours::{FEW, Frame, NeighbourGrid, Pair, include};
 use crate::potential::segment_min_distance2;
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
+use pair_search::closest_in_period;
 
 /// One vehicle class as the simulator sees it.
 #[derive(Debug, Clone, PartialEq)]
@@ -884,20 +887,27 @@ struct Moved<const D: usize> {
     max_error: Real,
     /// The largest distance of a vehicle from its Verlet reference (0 without one).
     max_shift: Real,
-    /// The largest distance a vehicle moved in the period.
-    max_step: Real,
+    /// The farthest any vehicle can have strayed during the period from where it
+    /// was at either end of it ([`pair_search::sweep`]).
+    max_sweep: Real,
     /// The largest |coordinate| of the boxes (set once they are complete).
     scale: Real,
 }
 
 impl<const D: usize> Moved<D> {
+    /// A bound on the rounding of distances at these coordinates: far below the
+    /// margins of the triangle inequalities that use it.
+    fn slack(&self) -> Real {
+        64.0 * Real::EPSILON * self.scale
+    }
+
     fn new() -> Self {
         Self {
             q: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
             p: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
             max_error: 0.0,
             max_shift: 0.0,
-            max_step: 0.0,
+            max_sweep: 0.0,
             scale: 0.0,
         }
     }
@@ -911,7 +921,7 @@ impl<const D: usize> Moved<D> {
         }
         self.max_error = self.max_error.max(o.max_error);
         self.max_shift = self.max_shift.max(o.max_shift);
-        self.max_step = self.max_step.max(o.max_step);
+        self.max_sweep = self.max_sweep.max(o.max_sweep);
         self
     }
 }
@@ -1213,7 +1223,6 @@ impl<const D: usize> Simulation<D> {
         // The largest squares above; √ is monotone, so these are the largest norms.
         moved.max_error = moved.max_error.sqrt();
         moved.max_shift = moved.max_shift.sqrt();
-        moved.max_step = moved.max_step.sqrt();
         // No virtual agent outside an island moved farther than ω_max h.
         self.virtual_clear -= 2.0 * self.omega_max * self.settings.control_step;
         self.steps += 1;
@@ -1437,6 +1446,7 @@ impl<const D: usize> Simulation<D> {
         // Step 4 for vehicle i, noting the first non-finite state and the boxes.
         let move_one = |a: &mut Agent<D>, acc: Vector<D>, i: usize, out: &mut PassOutcome<D>| {
             let step = a.velocity * h + acc * (0.5 * h * h);
+            let speed = a.velocity.norm();
             a.position += step;
             a.velocity += acc * h;
             let state = [a.position, a.velocity, a.virtual_position];
@@ -1444,7 +1454,8 @@ impl<const D: usize> Simulation<D> {
                 out.bad_state = Some(i);
             }
             let moved = &mut out.moved;
-            moved.max_step = moved.max_step.max(step.norm_squared());
+            let swept = pair_search::sweep(speed, a.velocity.norm(), acc.norm(), h);
+            moved.max_sweep = moved.max_sweep.max(swept);
             include(&mut moved.q, &a.position);
             include(&mut moved.p, &a.virtual_position);
             moved.max_error = moved
@@ -1561,29 +1572,38 @@ impl<const D: usize> Simulation<D> {
 
     /// Vehicle pairs within R: the least distance and collisions; and, at t = 0, the
     /// virtual pairs within R_p (later, the islands record them at every substep).
+    ///
+    /// A pair counts when it came within the cutoff at any instant of the period,
+    /// not only at its end: the search reaches out by the farthest two vehicles can
+    /// have strayed from their end positions ([`pair_search::sweep`], twice), and
+    /// each pair found is measured at its exact closest approach in the period.
     fn record_vehicle_pairs(&mut self, moved: Option<&Moved<D>>) {
         let cutoff = self
             .settings
             .sensing_radius
             .max(self.settings.safety_radius);
+        let mut reach = cutoff;
         if let Some(moved) = moved {
-            // No vehicle moved farther than `max_step`, so no pair has come within
-            // the cutoff since the last search found every pair clear of it (whichever
-            // search ran in the periods since).
-            self.vehicle_clear -= 2.0 * moved.max_step;
-            if self.record_vehicle_pairs_finding_virtual(moved, cutoff) {
+            // No vehicle strayed farther than `max_sweep` from where it was at the
+            // start of the period, so no pair has come within the cutoff since the
+            // last search found every pair clear of it (whichever search ran in the
+            // periods since).
+            let stray = 2.0 * moved.max_sweep * (1.0 + 1e-9) + moved.slack();
+            self.vehicle_clear -= stray;
+            if self.record_vehicle_pairs_finding_virtual(moved, (cutoff, stray)) {
                 return;
             }
             if self.vehicle_clear > 0.0 && self.shortcuts {
                 return;
             }
+            reach += stray;
         }
         let mut pairs = std::mem::take(&mut self.pairs);
         let agents = &self.agents;
         let point = |i: usize| agents[i].position;
         let order = Some(&mut self.vehicle_order);
         self.grid
-            .pairs_within_by(agents.len(), point, cutoff, order, &mut pairs);
+            .pairs_within_by(agents.len(), point, reach, order, &mut pairs);
         if pairs.is_empty() {
             self.vehicle_clear = clearance(agents.len(), point, cutoff);
         }
@@ -1592,16 +1612,17 @@ impl<const D: usize> Simulation<D> {
         } else {
             self.settings.control_step
         };
-        for &(i, j) in &pairs {
-            let (d, back) = self.closest_in_period(i as usize, j as usize, h);
-            self.metrics.record_vehicle_pair(
-                &self.settings,
-                d,
-                i as usize,
-                j as usize,
-                self.time - back,
-            );
-        }
+        let met = pairs
+            .iter()
+            .filter_map(|&(i, j)| {
+                let (d, back) = self.closest_in_period(i as usize, j as usize, h);
+                (d < cutoff).then_some((d, back, i, j))
+            })
+            .collect();
+        // The search reached beyond the cutoff: its order is not the cutoff's.
+        let frame = moved.and_then(|m| Frame::new(&m.q, cutoff));
+        self.record_met(met, frame.as_ref());
+        let agents = &self.agents;
         if self.settings.controller == Controller::TwoLayer && self.steps == 0 {
             self.grid.pairs_within_by(
                 agents.len(),
@@ -1637,7 +1658,11 @@ impl<const D: usize> Simulation<D> {
     /// pairs within the planner's reach are vehicle pairs within `reach + 2 e_max`,
     /// below `cutoff` while the tracking errors are small. Returns `false` (and does
     /// nothing) where that does not apply.
-    fn record_vehicle_pairs_finding_virtual(&mut self, moved: &Moved<D>, cutoff: Real) -> bool {
+    fn record_vehicle_pairs_finding_virtual(
+        &mut self,
+        moved: &Moved<D>,
+        (cutoff, stray): (Real, Real),
+    ) -> bool {
         let s = &self.settings;
         if s.controller != Controller::TwoLayer || !self.shared_search {
             return false;
@@ -1645,14 +1670,14 @@ impl<const D: usize> Simulation<D> {
         let reach = s.virtual_sensing_radius + 2.0 * self.omega_max * s.control_step;
         // The rounding of the norms, at these coordinates, is far below this margin
         // of the triangle inequalities used here and in the Verlet list.
-        let slack = 64.0 * Real::EPSILON * moved.scale;
+        let slack = moved.slack();
         if reach + 2.0 * moved.max_error + slack > 0.95 * cutoff {
             return false;
         }
         let Some(frame) = Frame::new(&moved.p, reach) else {
             return false;
         };
-        self.record_vehicle_pairs_from_verlet(moved, cutoff, reach, slack, &frame)
+        self.record_vehicle_pairs_from_verlet(moved, (cutoff, stray), reach, slack, &frame)
     }
 
     /// [`Self::record_vehicle_pairs_finding_virtual`] from the Verlet list (made
@@ -1665,7 +1690,7 @@ impl<const D: usize> Simulation<D> {
     fn record_vehicle_pairs_from_verlet(
         &mut self,
         moved: &Moved<D>,
-        cutoff: Real,
+        (cutoff, stray): (Real, Real),
         reach: Real,
         slack: Real,
         virtual_frame: &Frame<D>,
@@ -1683,7 +1708,7 @@ impl<const D: usize> Simulation<D> {
         let valid = self
             .verlet
             .as_ref()
-            .is_some_and(|v| 2.0 * moved.max_shift + slack <= v.skin);
+            .is_some_and(|v| 2.0 * moved.max_shift + stray + slack <= v.skin);
         if !valid {
             let mut v = self.verlet.take().unwrap_or(Verlet {
                 refs: Vec::new(),
@@ -1703,7 +1728,7 @@ impl<const D: usize> Simulation<D> {
                 .map(|(a, r)| (a.position - reference(r)).norm_squared())
                 .fold(0.0, Real::max)
                 .sqrt();
-            if 2.0 * shift + slack > v.skin {
+            if 2.0 * shift + stray + slack > v.skin {
                 return false;
             }
             let refs = &v.refs;
@@ -1718,7 +1743,7 @@ impl<const D: usize> Simulation<D> {
             self.verlet = Some(v);
         }
         let candidates = &self.verlet.as_ref().expect("made above").candidates;
-        let (cutoff2, reach2) = (cutoff * cutoff, reach * reach);
+        let reach2 = reach * reach;
         self.pairs.clear();
         self.pairs
             .extend(candidates.iter().copied().filter(|&(i, j)| {
@@ -1734,18 +1759,27 @@ impl<const D: usize> Simulation<D> {
         });
         self.next_pairs_ready = true;
         let h = self.settings.control_step;
-        let mut met: Vec<(Real, Real, u32, u32)> = candidates
+        let near2 = (cutoff + stray) * (cutoff + stray);
+        let met = candidates
             .iter()
             .filter(|&&(i, j)| {
-                (agents[i as usize].position - agents[j as usize].position).norm_squared() < cutoff2
+                (agents[i as usize].position - agents[j as usize].position).norm_squared() < near2
             })
-            .map(|&(i, j)| {
+            .filter_map(|&(i, j)| {
                 let (d, back) = self.closest_in_period(i as usize, j as usize, h);
-                (d, back, i, j)
+                (d < cutoff).then_some((d, back, i, j))
             })
             .collect();
-        // In the search's order, a pair changes the least distance only if it is the
-        // first at the least of this period (and that beats the least so far).
+        self.record_met(met, Some(&vehicle_frame));
+        true
+    }
+
+    /// Records the vehicle pairs met within the cutoff this period, as (least
+    /// distance, how long before the tick, i, j): in the vehicles' search order at
+    /// the cutoff (`frame`'s ranks, or the order given), only those that change the
+    /// metrics: the first at the least of this period where that beats the least
+    /// so far, and the collisions.
+    fn record_met(&mut self, mut met: Vec<(Real, Real, u32, u32)>, frame: Option<&Frame<D>>) {
         let least = met.iter().map(|m| m.0).fold(Real::INFINITY, Real::min);
         let record = self
             .metrics
@@ -1753,12 +1787,15 @@ impl<const D: usize> Simulation<D> {
             .is_none_or(|m| least < m);
         let r = self.settings.safety_radius;
         met.retain(|m| (record && m.0 == least) || m.0 <= r);
-        met.sort_by_cached_key(|m| {
-            vehicle_frame.pair_rank(
-                (m.2, &agents[m.2 as usize].position),
-                (m.3, &agents[m.3 as usize].position),
-            )
-        });
+        if let Some(frame) = frame {
+            let agents = &self.agents;
+            met.sort_by_cached_key(|m| {
+                frame.pair_rank(
+                    (m.2, &agents[m.2 as usize].position),
+                    (m.3, &agents[m.3 as usize].position),
+                )
+            });
+        }
         for (d, back, i, j) in met {
             self.metrics.record_vehicle_pair(
                 &self.settings,
@@ -1768,7 +1805,6 @@ impl<const D: usize> Simulation<D> {
                 self.time - back,
             );
         }
-        true
     }
 
     /// Assumption IV.2 can stop a team for good: every moving trajectory's clock
@@ -1877,35 +1913,6 @@ fn chunks_if_stored<T: Send>(v: &mut [T], n: usize) -> Vec<Option<&mut [T]>> {
         (0..n.div_ceil(PER_TASK)).map(|_| None).collect()
     } else {
         v.chunks_mut(PER_TASK).map(Some).collect()
-    }
-}
-
-/// The closest approach of a vehicle pair during the period that just ended, from
-/// the relative state at its end: relative position `d`, velocity `dv` and the held
-/// relative acceleration `da`. Over the period the relative position was
-/// `d − dv σ + ½ da σ²` for `σ ∈ [0, h]` back in time (exact for the held input). The
-/// quartic is minimised at the closest point of its linear part, where the quadratic
-/// term is at most ½‖da‖h²; returns (distance, σ). With `h = 0`, just ‖d‖.
-fn closest_in_period<const D: usize>(
-    d: &Vector<D>,
-    dv: &Vector<D>,
-    da: &Vector<D>,
-    h: Real,
-) -> (Real, Real) {
-    let end = d.norm();
-    let speed2 = dv.norm_squared();
-    if h == 0.0 || speed2 == 0.0 {
-        return (end, 0.0);
-    }
-    let sigma = (d.dot(dv) / speed2).clamp(0.0, h);
-    let inside = (d - dv * sigma + da * (0.5 * sigma * sigma)).norm();
-    let start = (d - dv * h + da * (0.5 * h * h)).norm();
-    if inside < end && inside <= start {
-        (inside, sigma)
-    } else if start < end {
-        (start, h)
-    } else {
-        (end, 0.0)
     }
 }
 
@@ -2160,29 +2167,6 @@ mod tests {
         assert_eq!(
             format!("{shared:?}"),
             format!("{:?}", colliding_swap(false))
-        );
-    }
-
-    #[test]
-    fn the_closest_approach_inside_a_period_is_found() {
-        // Passing each other at 0.1 m, the closest point half a period before the tick.
-        let v = |x, y| Vector::<2>::new(x, y);
-        let (d, back) = closest_in_period(&v(0.0005, 0.1), &v(1.0, 0.0), &v(0.0, 0.0), 1e-3);
-        assert!(
-            (d - 0.1).abs() < 1e-15 && (back - 5e-4).abs() < 1e-15,
-            "{d} {back}"
-        );
-        // Receding all period: the start was closest.
-        let (d, back) = closest_in_period(&v(0.3, 0.0), &v(1.0, 0.0), &v(0.0, 0.0), 1e-3);
-        assert!((d - 0.299).abs() < 1e-12 && back == 1e-3);
-        // Approaching all period: the end is closest; at t = 0 nothing is looked back at.
-        assert_eq!(
-            closest_in_period(&v(0.3, 0.0), &v(-1.0, 0.0), &v(0.0, 0.0), 1e-3),
-            (0.3, 0.0)
-        );
-        assert_eq!(
-            closest_in_period(&v(0.3, 0.0), &v(1.0, 0.0), &v(0.0, 0.0), 0.0),
-            (0.3, 0.0)
         );
     }
 }
