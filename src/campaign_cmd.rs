@@ -339,6 +339,11 @@ fn report(s: &Summary, json: bool, out: &std::path::Path, exit_zero: bool) -> Re
     })
 }
 
+/// What "ran outside the guarantee" is measured against.
+const GUARANTEE_ASSUMES: &str = "(the guarantee assumes cooperative vehicles, communicated virtual \
+positions, and continuous-time control or a zero-order hold covered as extra disturbance; a run \
+where any of its checks fails ran outside it)";
+
 fn print_summary(s: &Summary, out: &std::path::Path) {
     let mut t = Table::with_header(&["metric", "value", "run"]);
     let ext = |name: &str, e: &Option<Extreme>, unit: &str, t: &mut Table| match e {
@@ -415,6 +420,7 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
         None => t.row(&["last arrival", "no run had every vehicle arrive", ""]),
     }
     print!("{}", t.render());
+    println!("{GUARANTEE_ASSUMES}");
     for f in s.failures.iter().take(10) {
         println!("  - run {} {}: {}", f.run, f.status.name(), f.reason);
     }

@@ -262,6 +262,9 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
     }
     if h.guaranteed {
         println!("guarantee: Props. 3-4 apply: no two vehicles can come closer than r");
+        for a in &h.assumptions {
+            println!("  assuming {a}");
+        }
     } else {
         println!("guarantee: NOT certified:");
         for why in h.not_certified.iter().chain(&h.violations) {

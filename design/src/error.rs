@@ -95,3 +95,100 @@ mod tests {
         assert_eq!(format!("{:.2}", Shown(1e300)), "1.00e300");
     }
 }
+
+/// Which way a printed bound rounds: an upper bound prints at or above its value,
+/// a lower bound at or below, so that a certified claim survives its printing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rounding {
+    /// Toward +∞ (upper bounds: ε, the least sensing radius).
+    Up,
+    /// Toward −∞ (lower bounds: margins).
+    Down,
+}
+
+/// `x` with `digits` significant digits (at least 1), rounded in the direction
+/// `dir` from its exact binary value (never from a nearest-rounded string): fixed
+/// notation for magnitudes from 1e-4 to below 1e6, exponent form beyond, as the
+/// CLI's tables print numbers. Non-finite values and zero print as `{}` does.
+pub fn directed(x: f64, digits: usize, dir: Rounding) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = digits.max(1);
+    // Every f64 has a finite decimal expansion of at most 767 significant digits:
+    // this one is exact.
+    let exact = format!("{:.767e}", x.abs());
+    let (mantissa, exp) = exact.split_once('e').expect("exponent form");
+    let mut exp: i32 = exp.parse().expect("an integer exponent");
+    let all: Vec<u8> = mantissa.bytes().filter(u8::is_ascii_digit).collect();
+    let mut kept = all[..digits].to_vec();
+    let inexact = all[digits..].iter().any(|&d| d != b'0');
+    // Rounding the magnitude up is rounding x up for x > 0, down for x < 0.
+    if inexact && ((dir == Rounding::Up) == (x > 0.0)) {
+        let mut k = digits;
+        loop {
+            if k == 0 {
+                kept.insert(0, b'1');
+                kept.pop();
+                exp += 1;
+                break;
+            }
+            k -= 1;
+            if kept[k] == b'9' {
+                kept[k] = b'0';
+            } else {
+                kept[k] += 1;
+                break;
+            }
+        }
+    }
+    let sign = if x < 0.0 { "-" } else { "" };
+    let body = String::from_utf8(kept).expect("ASCII digits");
+    if (-4..6).contains(&exp) {
+        // Fixed: the digits placed around the decimal point.
+        let point = exp + 1; // digits before the point
+        let text = if point <= 0 {
+            format!("0.{}{body}", "0".repeat((-point) as usize))
+        } else if point as usize >= body.len() {
+            format!("{body}{}", "0".repeat(point as usize - body.len()))
+        } else {
+            format!("{}.{}", &body[..point as usize], &body[point as usize..])
+        };
+        format!("{sign}{text}")
+    } else {
+        let tail = if body.len() > 1 {
+            format!(".{}", &body[1..])
+        } else {
+            String::new()
+        };
+        format!("{sign}{}{tail}e{exp}", &body[..1])
+    }
+}
+
+#[cfg(test)]
+mod directed_tests {
+    use super::*;
+
+    #[test]
+    fn printed_bounds_round_the_way_they_claim() {
+        // 0.1 is 0.1000000000000000055…: up to 17 digits it is above its shortest form.
+        assert_eq!(directed(0.1, 3, Rounding::Up), "0.101");
+        assert_eq!(directed(0.1, 3, Rounding::Down), "0.100");
+        assert_eq!(directed(0.48799241, 7, Rounding::Up), "0.4879925");
+        assert_eq!(directed(-0.48799241, 7, Rounding::Up), "-0.4879924");
+        assert_eq!(directed(-0.48799241, 7, Rounding::Down), "-0.4879925");
+        assert_eq!(directed(9.9999999, 3, Rounding::Up), "10.0");
+        assert_eq!(directed(2.0, 4, Rounding::Up), "2.000");
+        assert_eq!(directed(123456.0, 3, Rounding::Down), "1.23e5");
+        assert_eq!(directed(1.5e-7, 3, Rounding::Up), "1.50e-7");
+        assert_eq!(directed(1e300, 2, Rounding::Up), "1.1e300");
+        // Against exact rational comparisons of the printed decimal with the value.
+        for &x in &[0.1, 0.2, 0.3, 2.251969421166, 1.0 / 3.0, 7e-5, 6.02e23, 0.5] {
+            for d in 1..17 {
+                let up: f64 = directed(x, d, Rounding::Up).parse().unwrap();
+                let down: f64 = directed(x, d, Rounding::Down).parse().unwrap();
+                assert!(up >= x && down <= x, "{x} at {d} digits");
+            }
+        }
+    }
+}

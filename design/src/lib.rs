@@ -75,11 +75,12 @@ mod inverse;
 mod line_search;
 mod optimise;
 mod params;
+mod sampling;
 mod sweep;
 mod team;
 
 pub use analysis::{Analysis, Gains, Verdict, analyse};
-pub use error::{DesignError, ParamError, Shown};
+pub use error::{DesignError, ParamError, Rounding, Shown, directed};
 pub use geometric_program::KktBackend;
 pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
@@ -87,6 +88,7 @@ pub use params::{
     ClassConfig, ClassParams, Dimension, GainsConfig, Team, TeamClass, TeamConfig, Variant,
     VehicleClass,
 };
+pub use sampling::{HoldCoverage, SampledDesign, covers_hold, hold_excess, optimise_sampled};
 pub use sweep::{SweepAxis, SweepRow, sweep};
 pub use team::{ClassReport, GainSource, TeamReport, design_team};
 

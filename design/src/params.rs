@@ -154,6 +154,18 @@ impl VehicleClass {
         )
     }
 
+    /// A copy with another disturbance bound Δ (validated): the class a sampled
+    /// loop is designed as (see `sampling`).
+    pub fn with_disturbance_bound(&self, disturbance_bound: Real) -> Result<Self, ParamError> {
+        Self::new(
+            ClassParams {
+                disturbance_bound,
+                ..self.params
+            },
+            "",
+        )
+    }
+
     /// A copy with another acceleration bound μ (validated).
     pub fn with_accel_bound(&self, accel_bound: Real) -> Result<Self, ParamError> {
         Self::new(

@@ -10,7 +10,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use tether_design::{
-    ClassParams, DesignOptions, Shown, VehicleClass, analyse_best_lambda, optimise,
+    ClassParams, DesignOptions, HoldCoverage, Rounding, Shown, VehicleClass, analyse_best_lambda,
+    directed, optimise, optimise_sampled,
 };
 
 use crate::controllers::{PlannerGains, TrackerGains};
@@ -112,6 +113,12 @@ pub struct ClassFile {
     pub alpha: Option<Real>,
     /// β, 1/s².
     pub beta: Option<Real>,
+    /// Δ_d, m/s²: the disturbance bound the gains and the tracker's saturation
+    /// levels are designed for, at least Δ. Default: for optimal gains, the least
+    /// that covers the zero-order hold at the control rate (Δ + δ_h, see
+    /// `tether_design::optimise_sampled`); for given gains, Δ.
+    #[serde(default)]
+    pub design_disturbance_bound: Option<Real>,
 }
 
 fn one() -> Real {
@@ -470,6 +477,11 @@ pub struct Hypotheses {
     pub radii: [Real; 4],
     /// Certified ε per class, when the class's gains are certified, m.
     pub certified_epsilon: Vec<(String, Option<Real>)>,
+    /// Per class, whether its gains and saturation levels cover the zero-order
+    /// hold of the control period (Δ + δ_h ≤ Δ_d, soundly).
+    pub hold: Vec<(String, HoldCoverage)>,
+    /// What the guarantee assumes rather than checks (two-layer).
+    pub assumptions: Vec<String>,
 }
 
 /// A scenario ready to run, in its dimension.
@@ -650,12 +662,13 @@ pub struct DesignCache {
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 struct ClassKey {
     name: String,
-    numbers: [u64; 6],
+    numbers: [u64; 7],
+    design_disturbance: Option<u64>,
     gains: Option<(u64, u64)>,
 }
 
 impl ClassKey {
-    fn of(c: &ClassFile) -> Option<Self> {
+    fn of(c: &ClassFile, h: Real) -> Option<Self> {
         let gains = match (c.alpha, c.beta) {
             (None, None) => None,
             (Some(a), Some(b)) => Some((a.to_bits(), b.to_bits())),
@@ -670,8 +683,10 @@ impl ClassKey {
                 c.planner_speed,
                 c.sigma,
                 c.gamma,
+                h,
             ]
             .map(Real::to_bits),
+            design_disturbance: c.design_disturbance_bound.map(Real::to_bits),
             gains,
         })
     }
@@ -683,9 +698,9 @@ impl DesignCache {
         Self::default()
     }
 
-    fn resolve(&self, k: usize, c: &ClassFile) -> Result<ResolvedClass, SimError> {
-        let Some(key) = ClassKey::of(c) else {
-            return resolve_class(k, c);
+    fn resolve(&self, k: usize, c: &ClassFile, h: Real) -> Result<ResolvedClass, SimError> {
+        let Some(key) = ClassKey::of(c, h) else {
+            return resolve_class(k, c, h);
         };
         let lock = || self.designs.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(found) = lock().get(&key) {
@@ -693,10 +708,15 @@ impl DesignCache {
         }
         // Designed outside the lock: two threads may both design a new class, and
         // get the same answer.
-        let resolved = resolve_class(k, c)?;
+        let resolved = resolve_class(k, c, h)?;
         lock().insert(key, resolved.clone());
         Ok(resolved)
     }
+}
+
+/// An upper bound as messages print it: six digits, rounded up.
+fn up(x: Real) -> String {
+    directed(x, 6, Rounding::Up)
 }
 
 /// A class resolved: its model plus its certified ε (if its gains are certified).
@@ -705,58 +725,98 @@ struct ResolvedClass {
     model: ClassModel,
     params: ClassParams,
     certified_epsilon: Option<Real>,
-    note: Option<String>,
+    /// Whether the gains and saturation levels cover the zero-order hold.
+    hold: HoldCoverage,
+    /// Why the guarantee does not cover this class (its gains, or its hold).
+    notes: Vec<String>,
 }
 
-fn resolve_class(k: usize, c: &ClassFile) -> Result<ResolvedClass, SimError> {
+/// Resolves class `k` for a loop with control period `h` (s): its gains (given,
+/// or optimal for the sampled loop), their Prop. 3 analysis at the disturbance
+/// bound Δ_d they are designed for, and whether that covers the hold.
+fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<ResolvedClass, SimError> {
     let prefix = format!("class[{k}].");
     let params = c.params();
     let vehicle = VehicleClass::new(params, &prefix)?;
+    let given_dd = match c.design_disturbance_bound {
+        None => None,
+        Some(dd) => {
+            let field = format!("{prefix}design_disturbance_bound");
+            if !(dd.is_finite() && dd >= c.disturbance_bound) {
+                return Err(SimError::invalid(
+                    field,
+                    format!(
+                        "Δ_d = {} must be finite and at least disturbance_bound = {} (m/s²)",
+                        Shown(dd),
+                        Shown(c.disturbance_bound)
+                    ),
+                ));
+            }
+            Some(dd)
+        }
+    };
+    let designed_as = |dd: Real| {
+        vehicle.with_disturbance_bound(dd).map_err(|e| {
+            SimError::invalid(format!("{prefix}design_disturbance_bound"), e.to_string())
+        })
+    };
     let opts = DesignOptions::default();
-    let (alpha, beta, certified_epsilon, note) = match (c.alpha, c.beta) {
-        (None, None) => match optimise(&vehicle, &opts) {
-            Ok(d) if d.analysis.verdict.is_certified() => (
-                d.analysis.gains.alpha,
-                d.analysis.gains.beta,
-                Some(d.analysis.epsilon),
-                None,
-            ),
-            Ok(d) => {
-                return Err(SimError::invalid(
-                    format!("class[{k}]"),
-                    format!(
-                        "no certified optimal gains: {}",
-                        d.analysis.verdict.reason().unwrap_or("")
-                    ),
-                ));
+    let mut notes = Vec::new();
+    let mut too_slow = false;
+    let no_design = |reason: &str| {
+        SimError::invalid(
+            format!("class[{k}]"),
+            format!("no optimal gains exist ({reason}); give alpha and beta to simulate anyway"),
+        )
+    };
+    let (alpha, beta, dd, certified_epsilon) = match (c.alpha, c.beta) {
+        (None, None) => {
+            let design = match given_dd {
+                Some(dd) => optimise(&designed_as(dd)?, &opts).map(|d| (d, dd)),
+                None => match optimise_sampled(&vehicle, &opts, h) {
+                    Ok(s) => Ok((s.design, s.design_disturbance)),
+                    // Too slow a loop for any covering design: the continuous
+                    // design runs, outside the guarantee (the note says why).
+                    Err(slow) => optimise(&vehicle, &opts).map(|d| {
+                        notes.push(format!("class `{}`: {}", c.name, slow.reason()));
+                        too_slow = true;
+                        (d, c.disturbance_bound)
+                    }),
+                },
+            };
+            match design {
+                Ok((d, dd)) if d.analysis.verdict.is_certified() => (
+                    d.analysis.gains.alpha,
+                    d.analysis.gains.beta,
+                    dd,
+                    Some(d.analysis.epsilon),
+                ),
+                Ok(d) => {
+                    return Err(SimError::invalid(
+                        format!("class[{k}]"),
+                        format!(
+                            "no certified optimal gains: {}",
+                            d.0.analysis.verdict.reason().unwrap_or("")
+                        ),
+                    ));
+                }
+                Err(no) => return Err(no_design(no.reason())),
             }
-            Err(no) => {
-                return Err(SimError::invalid(
-                    format!("class[{k}]"),
-                    format!(
-                        "no optimal gains exist ({}); give alpha and beta to simulate anyway",
-                        no.reason()
-                    ),
-                ));
-            }
-        },
+        }
         (Some(a), Some(b)) => {
             let a = finite_positive(&format!("{prefix}alpha"), a, "α (1/s)")?;
             let b = finite_positive(&format!("{prefix}beta"), b, "β (1/s²)")?;
-            let analysis = analyse_best_lambda(&vehicle, a, b, &opts);
+            let dd = given_dd.unwrap_or(c.disturbance_bound);
+            let analysis = analyse_best_lambda(&designed_as(dd)?, a, b, &opts);
             if analysis.verdict.is_certified() {
-                (a, b, Some(analysis.epsilon), None)
+                (a, b, dd, Some(analysis.epsilon))
             } else {
-                let why = analysis.verdict.reason().unwrap_or("").to_owned();
-                (
-                    a,
-                    b,
-                    None,
-                    Some(format!(
-                        "class `{}`: its gains are not certified by Prop. 3: {why}",
-                        c.name
-                    )),
-                )
+                let why = analysis.verdict.reason().unwrap_or("");
+                notes.push(format!(
+                    "class `{}`: its gains are not certified by Prop. 3: {why}",
+                    c.name
+                ));
+                (a, b, dd, None)
             }
         }
         _ => {
@@ -766,11 +826,26 @@ fn resolve_class(k: usize, c: &ClassFile) -> Result<ResolvedClass, SimError> {
             ));
         }
     };
+    let hold = HoldCoverage::of(&vehicle, dd, (alpha, beta), h);
+    if !hold.covered && !too_slow {
+        notes.push(format!(
+            "class `{}`: the zero-order hold is not covered: Props. 1 and 3 are proofs for \
+             continuous-time control, and holding (8) for h = {} s adds up to δ_h = {} m/s² \
+             to the disturbance, so the gains and saturation levels must be designed for \
+             Δ + δ_h = {} m/s², not Δ_d = {} m/s² (leave out alpha and beta for gains \
+             designed for the control rate, or raise design_disturbance_bound)",
+            c.name,
+            Shown(h),
+            up(hold.hold_excess),
+            up(c.disturbance_bound + hold.hold_excess),
+            Shown(dd)
+        ));
+    }
     let model = ClassModel {
         name: c.name.clone(),
         accel_bound: c.accel_bound,
         disturbance_bound: c.disturbance_bound,
-        tracker: TrackerGains::new(alpha, beta, c.accel_bound, c.disturbance_bound),
+        tracker: TrackerGains::new(alpha, beta, c.accel_bound, dd),
         planner: PlannerGains {
             planner_speed: c.planner_speed,
             sigma: c.sigma,
@@ -782,7 +857,8 @@ fn resolve_class(k: usize, c: &ClassFile) -> Result<ResolvedClass, SimError> {
         model,
         params,
         certified_epsilon,
-        note,
+        hold,
+        notes,
     })
 }
 
@@ -1143,7 +1219,7 @@ fn build<const D: usize>(
         .classes
         .iter()
         .enumerate()
-        .map(|(k, c)| cache.resolve(k, c))
+        .map(|(k, c)| cache.resolve(k, c, 1.0 / rate))
         .collect::<Result<Vec<_>, _>>()?;
     for (k, c) in classes.iter().enumerate() {
         if classes[..k].iter().any(|o| o.model.name == c.model.name) {
@@ -1463,10 +1539,31 @@ fn check_hypotheses<const D: usize>(
             }
         }
         for c in classes {
-            if let Some(note) = &c.note {
-                hyp.not_certified.push(note.clone());
-            }
+            hyp.not_certified.extend(c.notes.iter().cloned());
         }
+        hyp.hold = classes
+            .iter()
+            .map(|c| (c.model.name.clone(), c.hold))
+            .collect();
+        let worst = classes
+            .iter()
+            .map(|c| c.hold.hold_excess)
+            .fold(0.0, Real::max);
+        hyp.assumptions = vec![
+            "cooperative vehicles, all running these rules".to_owned(),
+            "communicated virtual positions".to_owned(),
+            format!(
+                "continuous-time control, or a zero-order hold covered as extra \
+                 disturbance (h = {} s: δ_h ≤ {} m/s², within each class's Δ_d − Δ {})",
+                Shown(1.0 / f.control_rate),
+                up(worst),
+                if classes.iter().all(|c| c.hold.covered) {
+                    "(checked)"
+                } else {
+                    "(NOT met)"
+                }
+            ),
+        ];
         if let Some(cert) = classes
             .iter()
             .map(|c| c.certified_epsilon)

@@ -81,6 +81,10 @@ fn check(name: &str, mut s: Scenario, rate: f64, periods: u32) {
     s.file.control_rate = rate;
     s.file.duration = f64::from(periods) / rate;
     s.file.disturbance = None;
+    // The same design at every rate (the continuous one): only the rate changes.
+    for c in &mut s.file.classes {
+        c.design_disturbance_bound = Some(c.disturbance_bound);
+    }
     let mut built = s.build().expect("builds");
     let start: Vec<([f64; 3], [f64; 3])> = match &built.simulation {
         tether_sim::BuiltScenario::Two(sim) => sim

@@ -219,10 +219,21 @@ fn a_large_interacting_team_is_identical_on_one_and_two_threads() {
     );
 }
 
+/// `s` with each class's gains designed for the hold of its own control rate, and
+/// kept at any other rate: the same controller, sampled faster (without this, a
+/// designed class is designed anew for each rate's hold).
+fn with_designs_pinned(mut s: Scenario) -> Scenario {
+    let hold = s.build().expect("builds").hypotheses.hold;
+    for (c, (_, h)) in s.file.classes.iter_mut().zip(&hold) {
+        c.design_disturbance_bound = Some(h.design_disturbance);
+    }
+    s
+}
+
 /// Halving the control step, or the planner tolerance, moves the minimum distances
 /// by less than 1e-4 m.
 fn assert_converged(name: &str) {
-    let base = load(name);
+    let base = with_designs_pinned(load(name));
     let r0 = run(&base);
     let mut fine_step = base.clone();
     fine_step.file.control_rate *= 2.0;
@@ -276,7 +287,7 @@ fn the_grid_swap_and_the_sphere_converge_in_step_and_tolerance() {
 #[test]
 fn the_certified_circles_stop_for_good_at_the_same_moment_at_every_control_rate() {
     assert_converged("concentric-circles-certified.toml");
-    let base = load("concentric-circles-certified.toml");
+    let base = with_designs_pinned(load("concentric-circles-certified.toml"));
     let mut fast = base.clone();
     fast.file.control_rate *= 2.0;
     let reports = [run(&base), run(&fast)];

@@ -1,0 +1,245 @@
+//! The sampled loop: the tracker (8) held for a control period `h`.
+//!
+//! Props. 1 and 3 are proofs about continuous-time control. A controller that
+//! computes (8) at the ticks `t_k = k h` and holds it in between applies
+//! `u(t_k) = u(t) + (u(t_k) − u(t))`, and the difference acts as extra disturbance.
+//! Both saturations of (8) are 1-Lipschitz, so with `‖q̈‖ ≤ μ + Δ` and
+//! `‖d/dt q̃‖ ≤ v̄ + ω` the held input is within
+//!
+//! `δ_h = h (α (μ + Δ) + β (v̄ + ω))`
+//!
+//! of the continuous one over the whole period. A loop whose gains and saturation
+//! levels were designed for a disturbance bound `Δ_d ≥ Δ + δ_h` (with `v̄` the speed
+//! bound of that design, `(μ + Δ_d)/(2α)`) is then covered by Props. 1 and 3: while
+//! `‖q̇‖ ≤ v̄` the total disturbance stays below `Δ_d`, and Prop. 1 for `Δ_d` keeps
+//! `‖q̇‖ ≤ v̄` (the first time it would fail, the bound held until then). [`covers_hold`]
+//! decides this with outward rounding; [`optimise_sampled`] designs for it, a fixed
+//! point in the gains.
+//!
+//! Where the planner holds a virtual agent at a point (the sim's Filippov
+//! solutions), p jumps by at most the capture radius: not covered by the Lipschitz
+//! argument, and negligible beside δ_h (see the sim crate).
+
+use inari::Interval;
+use serde::Serialize;
+
+use crate::Real;
+use crate::enclosure::point;
+use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
+use crate::params::VehicleClass;
+
+/// An outward-rounded enclosure of δ_h, m/s², for a loop whose gains and saturation
+/// levels were designed for the disturbance bound `design_disturbance`, run by a
+/// vehicle of `class` (its μ, its true Δ, its ω) with control period `h` (s).
+fn enclose_hold_excess(
+    class: &VehicleClass,
+    design_disturbance: Real,
+    (alpha, beta): (Real, Real),
+    h: Real,
+) -> Interval {
+    let p = class.params();
+    let (mu, delta) = (point(p.accel_bound), point(p.disturbance_bound));
+    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
+    let (alpha, beta) = (point(alpha), point(beta));
+    let v_bar = (mu + point(design_disturbance)) / (point(2.0) * alpha);
+    point(h) * (alpha * (mu + delta) + beta * (v_bar + omega))
+}
+
+/// δ_h rounded up, m/s² (see the module docs).
+pub fn hold_excess(
+    class: &VehicleClass,
+    design_disturbance: Real,
+    gains: (Real, Real),
+    h: Real,
+) -> Real {
+    enclose_hold_excess(class, design_disturbance, gains, h).sup()
+}
+
+/// Whether the hold of period `h` is covered, soundly: `Δ + δ_h ≤ Δ_d` with the
+/// left side rounded up. `h = 0` (continuous control) is covered when `Δ ≤ Δ_d`.
+pub fn covers_hold(
+    class: &VehicleClass,
+    design_disturbance: Real,
+    gains: (Real, Real),
+    h: Real,
+) -> bool {
+    let need = point(class.params().disturbance_bound)
+        + enclose_hold_excess(class, design_disturbance, gains, h);
+    need.sup() <= design_disturbance
+}
+
+/// An optimal design for the sampled loop.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SampledDesign {
+    /// The design for the disturbance bound `design_disturbance`: its gains, its
+    /// saturation levels and its ε are the ones to use.
+    pub design: Design,
+    /// Δ_d, the disturbance bound the gains were designed for, m/s²: the class's Δ
+    /// plus at least δ_h.
+    pub design_disturbance: Real,
+    /// δ_h at the design, rounded up, m/s².
+    pub hold_excess: Real,
+    /// How many designs the fixed point took.
+    pub iterations: u32,
+}
+
+/// How far above δ_h each iterate aims, relative: the fixed point of the inflated
+/// map lies strictly inside the covered set, so the iteration ends.
+const INFLATION: Real = 1e-3;
+
+/// The most designs the fixed point may take (it contracts by about `h β/(2α)`
+/// a step and takes 3 or 4 at 1 kHz).
+const MAX_ITERATIONS: u32 = 60;
+
+/// The gains minimising ε of (10) for the loop held over periods of `h` seconds:
+/// designed for `Δ_d = Δ + (1 + 10⁻³) δ_h(Δ_d)`, found by fixed-point iteration from
+/// Δ_d = Δ and accepted once [`covers_hold`] proves the hold covered. `h = 0` is
+/// the continuous design. Fails where some iterate has no design (δ_h grows past
+/// what (9) allows: the control rate is too slow for this class) or where the
+/// iteration does not settle.
+pub fn optimise_sampled(
+    class: &VehicleClass,
+    opts: &DesignOptions,
+    h: Real,
+) -> Result<SampledDesign, NoDesign> {
+    let base = class.params().disturbance_bound;
+    let mut design_disturbance = base;
+    for iterations in 1..=MAX_ITERATIONS {
+        let designed = class
+            .with_disturbance_bound(design_disturbance)
+            .map_err(|e| too_slow(class, h, design_disturbance, &e.to_string()))?;
+        let design = optimise(&designed, opts).map_err(|no| match no {
+            NoDesign::Infeasible { reason } if iterations > 1 => {
+                too_slow(class, h, design_disturbance, &reason)
+            }
+            other => other,
+        })?;
+        let gains = (design.analysis.gains.alpha, design.analysis.gains.beta);
+        let excess = hold_excess(class, design_disturbance, gains, h);
+        if covers_hold(class, design_disturbance, gains, h) {
+            return Ok(SampledDesign {
+                design,
+                design_disturbance,
+                hold_excess: excess,
+                iterations,
+            });
+        }
+        design_disturbance = base + (1.0 + INFLATION) * excess;
+    }
+    Err(NoDesign::Infeasible {
+        reason: format!(
+            "the design for the control period h = {h} s did not settle in {MAX_ITERATIONS} \
+             iterations (δ_h grows with the gains it buys): raise the control rate"
+        ),
+    })
+}
+
+/// The answer where the hold's excess leaves no design.
+fn too_slow(class: &VehicleClass, h: Real, design_disturbance: Real, why: &str) -> NoDesign {
+    NoDesign::Infeasible {
+        reason: format!(
+            "no gains cover the zero-order hold at h = {} s: holding (8) for a period adds \
+             up to δ_h = h(α(μ+Δ) + β(v̄+ω)) to the disturbance, and the design for \
+             Δ + δ_h = {} m/s² (μ = {} m/s²) fails: {why}. Raise the control rate",
+            crate::Shown(h),
+            crate::Shown(design_disturbance),
+            crate::Shown(class.params().accel_bound),
+        ),
+    }
+}
+
+/// Whether a loop with gains (α, β) and saturation levels designed for Δ_d covers
+/// the zero-order hold of its control period.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct HoldCoverage {
+    /// The control period, s.
+    pub control_step: Real,
+    /// Δ_d, the disturbance bound behind the gains and saturation levels, m/s².
+    pub design_disturbance: Real,
+    /// δ_h rounded up, m/s².
+    pub hold_excess: Real,
+    /// Whether `Δ + δ_h ≤ Δ_d` holds (soundly).
+    pub covered: bool,
+}
+
+impl HoldCoverage {
+    /// The coverage of a loop with gains `g` = (α, β) designed for
+    /// `design_disturbance`, for `class` run at control period `h`.
+    pub fn of(class: &VehicleClass, design_disturbance: Real, g: (Real, Real), h: Real) -> Self {
+        Self {
+            control_step: h,
+            design_disturbance,
+            hold_excess: hold_excess(class, design_disturbance, g, h),
+            covered: covers_hold(class, design_disturbance, g, h),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::ClassParams;
+
+    fn rotorcraft() -> VehicleClass {
+        VehicleClass::new(
+            ClassParams {
+                accel_bound: 12.5,
+                disturbance_bound: 0.0,
+                desired_speed_bound: 0.0,
+                planner_speed: 0.5,
+                sigma: 1.0,
+                gamma: 0.05,
+            },
+            "",
+        )
+        .expect("valid")
+    }
+
+    #[test]
+    fn the_hold_excess_is_the_lipschitz_bound() {
+        let c = rotorcraft();
+        // δ_h = h (α μ + β ((μ + Δ_d)/(2α) + ω)) by hand, Δ = 0.
+        let (a, b, h, dd) = (8.0, 12.0, 1e-3, 0.1);
+        let by_hand = h * (a * 12.5 + b * ((12.5 + dd) / (2.0 * a) + 0.5));
+        let got = hold_excess(&c, dd, (a, b), h);
+        assert!(
+            got >= by_hand && got <= by_hand * (1.0 + 1e-14),
+            "{got} {by_hand}"
+        );
+        assert!(covers_hold(&c, by_hand * 1.001, (a, b), h));
+        assert!(!covers_hold(&c, by_hand * 0.999, (a, b), h));
+        // Continuous control is covered by the design for Δ itself.
+        assert!(covers_hold(&c, 0.0, (a, b), 0.0));
+    }
+
+    #[test]
+    fn the_sampled_design_covers_its_hold_and_tends_to_the_continuous_one() {
+        let c = rotorcraft();
+        let opts = DesignOptions::default();
+        let continuous = optimise(&c, &opts).expect("a design");
+        let mut last = 0.0;
+        for rate in [1e5, 1e4, 1e3, 200.0] {
+            let h = 1.0 / rate;
+            let s = optimise_sampled(&c, &opts, h).expect("a design");
+            let g = (s.design.analysis.gains.alpha, s.design.analysis.gains.beta);
+            // Re-derived here: Δ + δ_h at the returned gains, against Δ_d.
+            let a = g.0;
+            let delta_h = h * (a * 12.5 + g.1 * ((12.5 + s.design_disturbance) / (2.0 * a) + 0.5));
+            assert!(delta_h <= s.design_disturbance, "{rate} Hz");
+            assert!(s.design.analysis.verdict.is_certified());
+            // A slower loop pays for its hold with a larger ε.
+            assert!(s.design.analysis.epsilon > continuous.analysis.epsilon);
+            assert!(s.design.analysis.epsilon > last, "{rate} Hz");
+            last = s.design.analysis.epsilon;
+        }
+        let fast = optimise_sampled(&c, &opts, 1e-7).expect("a design");
+        let rel = fast.design.analysis.epsilon / continuous.analysis.epsilon - 1.0;
+        assert!(rel > 0.0 && rel < 1e-4, "{rel}");
+    }
+
+    #[test]
+    fn too_slow_a_loop_has_no_design() {
+        let no = optimise_sampled(&rotorcraft(), &DesignOptions::default(), 0.5).unwrap_err();
+        assert!(no.reason().contains("zero-order hold"), "{}", no.reason());
+    }
+}
