@@ -90,6 +90,13 @@ struct RunArgs {
     /// invalid runs and unusable results still exit 2.
     #[arg(long)]
     exit_zero: bool,
+    /// Start at most K runs now, then stop as Ctrl-C would (exit 130); the same
+    /// command resumes. For time-boxed batches.
+    #[arg(long, value_name = "K")]
+    stop_after: Option<u64>,
+    /// A test hook: start at most K runs, then wait for a signal.
+    #[arg(long, value_name = "K", hide = true)]
+    hold_after: Option<u64>,
 }
 
 #[derive(Debug, Args)]
@@ -195,6 +202,37 @@ impl CampaignProgress for Bar {
     }
 }
 
+/// Refuses a results folder that would mix a campaign's files with others': the
+/// file system's root, or the folder that holds the campaign file itself.
+fn refuse_shared_out(out: &std::path::Path, campaign_file: &std::path::Path) -> Result<()> {
+    let canonical = |p: &std::path::Path| std::fs::canonicalize(p).ok();
+    let Some(dir) = canonical(out) else {
+        return Ok(()); // not there yet: a new folder
+    };
+    if dir.parent().is_none() {
+        bail!(
+            "invalid `--out` = `{}`: the file system's root; name a new folder for the results",
+            out.display()
+        );
+    }
+    let home = campaign_file.parent().and_then(|p| {
+        canonical(if p.as_os_str().is_empty() {
+            std::path::Path::new(".")
+        } else {
+            p
+        })
+    });
+    if home.as_deref() == Some(dir.as_path()) {
+        bail!(
+            "invalid `--out` = `{}`: the folder of the campaign file itself; the results \
+             (parts/, results.parquet, summary.json) need a folder of their own, such as `{}`",
+            out.display(),
+            out.join("results").display()
+        );
+    }
+    Ok(())
+}
+
 fn run_campaign(a: RunArgs) -> Result<Outcome> {
     let (Some(file), Some(out)) = (a.file, a.out) else {
         bail!("give the campaign file and --out DIR");
@@ -205,6 +243,7 @@ fn run_campaign(a: RunArgs) -> Result<Outcome> {
         None => Shard::WHOLE,
     };
     let campaign = Campaign::load(&file)?;
+    refuse_shared_out(&out, &file)?;
     if !a.json {
         println!(
             "Campaign `{}` ({}): {} runs{}, results in `{}`",
@@ -226,6 +265,8 @@ fn run_campaign(a: RunArgs) -> Result<Outcome> {
         &out,
         &RunOptions {
             shard,
+            stop_after: a.stop_after,
+            hold_after: a.hold_after,
             ..RunOptions::default()
         },
         &bar,
@@ -424,15 +465,28 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
     for f in s.failures.iter().take(10) {
         println!("  - run {} {}: {}", f.run, f.status.name(), f.reason);
     }
-    println!(
-        "results: {}, {}",
-        out.join(campaign::RESULTS).display(),
-        out.join(campaign::SUMMARY).display()
-    );
+    if s.complete() {
+        println!(
+            "results: {}, {}",
+            out.join(campaign::RESULTS).display(),
+            out.join(campaign::SUMMARY).display()
+        );
+    } else {
+        println!(
+            "results so far: the parts in {} (results.parquet and summary.json come when \
+             every run is done)",
+            out.join(campaign::PARTS).display()
+        );
+    }
     if !s.complete() {
         println!(
             "result: UNFINISHED: {} of {} runs done; the campaign's own command resumes it",
             s.runs, s.planned
+        );
+    } else if s.planned == 0 {
+        println!(
+            "result: EMPTY SHARD: this shard holds none of the campaign's runs (fewer runs \
+             than shards); nothing was checked here"
         );
     } else if s.all_passed() {
         println!("result: PASSED: every run passed");

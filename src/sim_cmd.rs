@@ -129,6 +129,10 @@ impl<O: Observer<2> + Observer<3>, const D: usize> Observer<D> for Progress<O>
 where
     O: Observer<D>,
 {
+    fn on_start(&mut self, t: f64, agents: &[Agent<D>]) {
+        self.inner.on_start(t, agents);
+    }
+
     fn on_tick(&mut self, t: f64, agents: &[Agent<D>], inputs: &[Vector<D>]) {
         self.ticks += 1;
         if self.ticks.is_multiple_of(100) {
@@ -140,6 +144,14 @@ where
 
 /// Runs `tether sim`.
 pub fn run(a: SimArgs) -> Result<Outcome> {
+    // clap's `requires` lets `--run` pass beside a scenario file: say it, never
+    // ignore it.
+    if a.run.is_some() && a.from_campaign.is_none() {
+        bail!(
+            "`--run K` picks a run of a campaign: give `--from-campaign CAMPAIGN.toml` \
+             instead of a scenario file"
+        );
+    }
     crate::set_threads(a.threads)?;
     let (mut scenario, force) = match (&a.file, &a.from_campaign, a.run) {
         (_, Some(c), Some(k)) => {

@@ -7,7 +7,9 @@ use anyhow::{Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use tether_design::Shown;
-use tether_sim::{ControllerName, RminEpsilon, RminPoint, RminSettings, Scenario, rmin_sweep};
+use tether_sim::{
+    ControllerName, RminEpsilon, RminPoint, RminSettings, Scenario, rmin_check, rmin_sweep,
+};
 
 use crate::Outcome;
 use crate::design_cmd::MAX_POINTS;
@@ -57,8 +59,13 @@ struct RminArgs {
     /// The force bound c in μ = c/m, N.
     #[arg(long, default_value_t = 25.0)]
     thrust: f64,
-    /// Controllers, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ControllerArg::TwoLayer, ControllerArg::Baseline])]
+    /// Controllers, comma-separated (each runs once, in the order first named).
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "two-layer,baseline"
+    )]
     controllers: Vec<ControllerArg>,
     /// The ε behind r_p and R_p of the two-layer controller.
     #[arg(long, value_enum, default_value_t = EpsilonArg::PaperRule, conflicts_with = "epsilon_value")]
@@ -157,21 +164,30 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
     let masses: Vec<f64> = (0..a.points)
         .map(|k| from + (to - from) * k as f64 / (a.points - 1) as f64)
         .collect();
-    let controllers: Vec<ControllerName> = a
-        .controllers
-        .iter()
-        .map(|c| match c {
+    let mut controllers: Vec<ControllerName> = Vec::new();
+    for c in &a.controllers {
+        let c = match c {
             ControllerArg::TwoLayer => ControllerName::TwoLayer,
             ControllerArg::Baseline => ControllerName::Baseline,
             ControllerArg::BaselineMatched => ControllerName::BaselineMatched,
-        })
-        .collect();
+        };
+        if !controllers.contains(&c) {
+            controllers.push(c);
+        }
+    }
     let settings = RminSettings {
         thrust: a.thrust,
         epsilon,
         tolerance: a.tolerance,
         max_radius: a.max_radius,
     };
+    if let Err((m, c, why)) = rmin_check(&base, &masses, &controllers, &settings) {
+        bail!(
+            "at m = {} kg with the {} controller: {why}",
+            Shown(m),
+            c.name()
+        );
+    }
     let points = rmin_sweep(&base, &masses, &controllers, &settings);
     if let Some(path) = &a.svg {
         crate::plot::write_svg(

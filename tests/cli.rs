@@ -575,8 +575,11 @@ fn sim_writes_a_trace() {
         lines.next(),
         Some("t,vehicle,qx,qy,vx,vy,px,py,ux,uy,clock")
     );
-    // 1000 periods, every 100th, 2 vehicles.
-    assert_eq!(lines.count(), 20);
+    // t = 0, then every 100th of 1000 periods, 2 vehicles; no input before t = 0.
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 22);
+    assert!(rows[0].starts_with("0,0,-3,0,0,0,-3,0,,,"), "{}", rows[0]);
+    assert!(rows[2].starts_with("0.1,0,"), "{}", rows[2]);
 }
 
 #[test]
@@ -719,10 +722,10 @@ fn sweep_rmin_reports_json_and_rejects_bad_ranges() {
 // Campaigns.
 // ---------------------------------------------------------------------------
 
-/// The duration of the swap runs in the interruption tests: 400 of them take about
-/// 5 s on one thread here, so a campaign is still running when its first part (written
-/// within a second of a run's end) appears, even on a machine a few times faster.
-const INTERRUPTIBLE: f64 = 60.0;
+/// The duration of the swap runs in the interruption tests. The campaigns they
+/// interrupt hold after a few runs (`--hold-after`) until the signal comes, so the
+/// signal lands while they run however fast the machine is.
+const INTERRUPTIBLE: f64 = 6.0;
 
 /// A campaign of `replicates` jittered Sec. VI swaps, in a temporary directory.
 fn swap_campaign(dir: &std::path::Path, replicates: u32, duration: f64) -> std::path::PathBuf {
@@ -768,6 +771,8 @@ fn spawn_until_a_part(
             arg(out),
             "--threads",
             "1",
+            "--hold-after",
+            "5",
         ])
         .stdout(std::process::Stdio::null())
         .stderr(stderr)
@@ -801,12 +806,12 @@ fn campaign_cmd(sub: &[&str], campaign: &std::path::Path, out: &std::path::Path)
 #[test]
 fn a_campaign_killed_with_sigkill_resumes_to_the_uninterrupted_results() {
     let dir = tempfile::tempdir().expect("tmp");
-    let campaign = swap_campaign(dir.path(), 400, INTERRUPTIBLE);
+    let campaign = swap_campaign(dir.path(), 40, INTERRUPTIBLE);
     let whole = dir.path().join("whole");
     campaign_cmd(&[], &campaign, &whole)
         .assert()
         .code(1) // the paper's ε is exceeded: runs report violations
-        .stdout(predicate::str::is_match(r"\nruns +400\n").unwrap());
+        .stdout(predicate::str::is_match(r"\nruns +40\n").unwrap());
 
     let out = dir.path().join("killed");
     let mut child = spawn_until_a_part(&campaign, &out, std::process::Stdio::null());
@@ -1079,7 +1084,7 @@ fn reproduce_writes_the_comparison_and_the_plots() {
 #[test]
 fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
     let dir = tempfile::tempdir().expect("tmp");
-    let campaign = swap_campaign(dir.path(), 400, INTERRUPTIBLE);
+    let campaign = swap_campaign(dir.path(), 40, INTERRUPTIBLE);
     let out = dir.path().join("out");
     let child = spawn_until_a_part(&campaign, &out, std::process::Stdio::piped());
     let pid = child.id().to_string();
@@ -1096,22 +1101,24 @@ fn a_campaign_interrupted_by_sigint_exits_130_and_resumes() {
     // What is done so far can be read, but it is no verdict.
     let (code, partial) = json(&["campaign", "show", arg(&campaign), "--out", arg(&out)]);
     assert_eq!(code, 1);
-    assert_eq!(partial["planned"], 400);
-    let done = partial["runs"].as_u64().unwrap();
-    assert!(0 < done && done < 400, "{done}");
+    assert_eq!(partial["planned"], 40);
+    // It held after 5 runs until the signal.
+    assert_eq!(partial["runs"], 5);
     campaign_cmd(&["show"], &campaign, &out)
         .assert()
         .code(1)
-        .stdout(predicate::str::contains(format!(
-            "result: UNFINISHED: {done} of 400 runs done"
-        )));
+        .stdout(predicate::str::contains(
+            "result: UNFINISHED: 5 of 40 runs done",
+        ))
+        // An unfinished folder has no results file to point at yet.
+        .stdout(predicate::str::contains("results so far: the parts in"));
     campaign_cmd(&[], &campaign, &out)
         .arg("--json")
         .assert()
         .code(1)
         .stderr(predicate::str::contains("resuming:"));
     let (_, summary) = json(&["campaign", "show", arg(&campaign), "--out", arg(&out)]);
-    assert_eq!(summary["runs"], 400);
+    assert_eq!(summary["runs"], 40);
 }
 
 #[test]

@@ -165,9 +165,70 @@ pub fn directed(x: f64, digits: usize, dir: Rounding) -> String {
     }
 }
 
+/// `x` to `digits` significant digits (at least 1), nearest-rounded, in the notation
+/// of [`directed`]: for observed values, not bounds.
+pub fn significant(x: f64, digits: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = digits.max(1);
+    // The exponent after rounding (9.9999995 at 7 digits is 10.00000).
+    let rounded: f64 = format!("{:.*e}", digits - 1, x).parse().unwrap_or(x);
+    let magnitude = rounded.abs().log10().floor() as i32;
+    if (-4..6).contains(&magnitude) {
+        let decimals = (digits as i32 - 1 - magnitude).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.prec$e}", prec = digits - 1)
+    }
+}
+
+/// `a` and `b` as a message that states `a ≥ b` (or `a > b`, `strict`) shows them:
+/// six significant digits, or as many more as it takes for the printed numbers to
+/// show the relation (`0.3000004 > 0.3`, not `0.300000 > 0.300000`).
+pub fn related(a: f64, b: f64, strict: bool) -> (String, String) {
+    for digits in 6..=17 {
+        let (sa, sb) = (significant(a, digits), significant(b, digits));
+        let (pa, pb) = (sa.parse::<f64>(), sb.parse::<f64>());
+        let shows = match (pa, pb) {
+            (Ok(pa), Ok(pb)) => {
+                if strict {
+                    pa > pb
+                } else {
+                    pa >= pb
+                }
+            }
+            _ => true,
+        };
+        if shows || digits == 17 {
+            return (sa, sb);
+        }
+    }
+    unreachable!("the loop returns at 17 digits")
+}
+
 #[cfg(test)]
 mod directed_tests {
     use super::*;
+
+    #[test]
+    fn related_numbers_show_their_relation() {
+        assert_eq!(
+            related(0.007684, 0.0075, false),
+            ("0.00768400".into(), "0.00750000".into())
+        );
+        let (a, b) = related(0.30000004, 0.3, true);
+        assert!(
+            a.parse::<f64>().unwrap() > b.parse::<f64>().unwrap(),
+            "{a} {b}"
+        );
+        assert_eq!(
+            related(4.29e-4, 1e-300, false),
+            ("0.000429000".into(), "1.00000e-300".into())
+        );
+        assert_eq!(significant(9.9999999, 3), "10.0");
+        assert_eq!(significant(1.398621e-17, 6), "1.39862e-17");
+    }
 
     #[test]
     fn printed_bounds_round_the_way_they_claim() {
@@ -179,7 +240,8 @@ mod directed_tests {
         assert_eq!(directed(-0.48799241, 7, Rounding::Down), "-0.4879925");
         assert_eq!(directed(9.9999999, 3, Rounding::Up), "10.0");
         assert_eq!(directed(2.0, 4, Rounding::Up), "2.000");
-        assert_eq!(directed(123456.0, 3, Rounding::Down), "1.23e5");
+        assert_eq!(directed(123456.0, 3, Rounding::Down), "123000");
+        assert_eq!(directed(1234567.0, 3, Rounding::Down), "1.23e6");
         assert_eq!(directed(1.5e-7, 3, Rounding::Up), "1.50e-7");
         assert_eq!(directed(1e300, 2, Rounding::Up), "1.1e300");
         // Against exact rational comparisons of the printed decimal with the value.

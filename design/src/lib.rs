@@ -71,6 +71,7 @@ mod analysis;
 mod enclosure;
 mod error;
 mod geometric_program;
+mod input;
 mod inverse;
 mod line_search;
 mod optimise;
@@ -80,13 +81,14 @@ mod sweep;
 mod team;
 
 pub use analysis::{Analysis, Gains, Verdict, analyse};
-pub use error::{DesignError, ParamError, Rounding, Shown, directed};
+pub use error::{DesignError, ParamError, Rounding, Shown, directed, related, significant};
 pub use geometric_program::KktBackend;
+pub use input::{MAX_INPUT_BYTES, read_input};
 pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
 pub use params::{
     ClassConfig, ClassParams, Dimension, GainsConfig, Team, TeamClass, TeamConfig, Variant,
-    VehicleClass,
+    VehicleClass, check_name,
 };
 pub use sampling::{HoldCoverage, SampledDesign, covers_hold, hold_excess, optimise_sampled};
 pub use sweep::{SweepAxis, SweepRow, sweep};

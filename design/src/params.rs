@@ -53,6 +53,20 @@ pub struct VehicleClass {
     params: ClassParams,
 }
 
+/// Checks that a name (of a class, a scenario, a campaign) holds no control
+/// characters: names are printed, and an escape sequence in one would reach the
+/// terminal. The message shows the name escaped.
+pub fn check_name(field: &str, name: &str) -> Result<(), ParamError> {
+    if name.chars().any(char::is_control) {
+        return Err(ParamError::new(
+            field,
+            format!("\"{}\"", name.escape_debug()),
+            "a name may not hold control characters (escape sequences, newlines, tabs)",
+        ));
+    }
+    Ok(())
+}
+
 /// Checks that `value` is finite and satisfies `ok`, naming `field` otherwise.
 fn check(field: &str, value: Real, ok: bool, rule: &str) -> Result<(), ParamError> {
     if !value.is_finite() {
@@ -376,6 +390,7 @@ impl Team {
             ));
         }
         for (k, c) in classes.iter().enumerate() {
+            check_name(&format!("class[{k}].name"), &c.name)?;
             if c.name.trim().is_empty() {
                 return Err(ParamError::new(
                     &format!("class[{k}].name"),
@@ -453,7 +468,7 @@ impl Team {
 
     /// Reads, parses and validates a team file.
     pub fn load(path: &Path) -> Result<Self, DesignError> {
-        let text = std::fs::read_to_string(path).map_err(|error| DesignError::Read {
+        let text = crate::input::read_input(path).map_err(|error| DesignError::Read {
             path: path.to_owned(),
             error,
         })?;

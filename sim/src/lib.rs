@@ -35,7 +35,7 @@ pub use engine::{
 };
 pub use error::SimError;
 pub use metrics::{PairAt, RunReport, VehicleReport, Violation, WorstAt};
-pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_sweep};
+pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_check, rmin_sweep};
 pub use scenario::{
     BuiltScenario, ControllerName, DesignCache, DisturbanceFile, EpsilonChoice, GeneratorFile,
     Hypotheses, MAX_GENERATED, PerturbFile, RadiusChoice, Scenario, ScenarioFile, SimRun,

@@ -3,6 +3,8 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
+use tether_design::{related, significant};
+
 use crate::engine::{Agent, ClassModel, Controller, PER_TASK, Settings};
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
@@ -105,7 +107,8 @@ impl Violation {
                 distance,
             } => {
                 format!(
-                    "collision: vehicles {i} and {j} at {distance:.6} m (≤ r) at t = {time:.4} s"
+                    "collision: vehicles {i} and {j} at {} m (≤ r) at t = {time:.4} s",
+                    significant(*distance, 6)
                 )
             }
             Self::BarrierCrossing {
@@ -120,25 +123,34 @@ impl Violation {
                 time,
                 error,
                 epsilon,
-            } => format!(
-                "tracking bound: vehicle {vehicle} at ‖q − p‖ = {error:.6} m ≥ ε = {epsilon:.6} m at t = {time:.4} s"
-            ),
+            } => {
+                let (e, bound) = related(*error, *epsilon, false);
+                format!(
+                    "tracking bound: vehicle {vehicle} at ‖q − p‖ = {e} m ≥ ε = {bound} m at t = {time:.4} s"
+                )
+            }
             Self::SpeedBound {
                 vehicle,
                 time,
                 speed,
                 bound,
-            } => format!(
-                "speed bound: vehicle {vehicle} at ‖q̇‖ = {speed:.6} m/s > v̄ = {bound:.6} m/s at t = {time:.4} s"
-            ),
+            } => {
+                let (v, bound) = related(*speed, *bound, true);
+                format!(
+                    "speed bound: vehicle {vehicle} at ‖q̇‖ = {v} m/s > v̄ = {bound} m/s at t = {time:.4} s"
+                )
+            }
             Self::InputBound {
                 vehicle,
                 time,
                 input,
                 bound,
-            } => format!(
-                "input bound: vehicle {vehicle} at ‖u‖ = {input:.6} m/s² > μ = {bound:.6} m/s² at t = {time:.4} s"
-            ),
+            } => {
+                let (u, bound) = related(*input, *bound, true);
+                format!(
+                    "input bound: vehicle {vehicle} at ‖u‖ = {u} m/s² > μ = {bound} m/s² at t = {time:.4} s"
+                )
+            }
             Self::NonFinite { vehicle, time } => {
                 format!("non-finite state or input of vehicle {vehicle} at t = {time:.6} s")
             }

@@ -245,6 +245,38 @@ impl NeighbourGrid {
     }
 }
 
+/// Two points within `radius` of each other, if two of `points` share a cube of
+/// side `radius/√D` (the lowest such pair in cell order, its distance checked);
+/// `None` says no cube holds two points, so that a search at a radius `c·radius`
+/// finds at most `(2c√D + 2)^D` neighbours a point: O(N) pairs however crowded
+/// the input (an overcrowded start of a million vehicles is refused in O(N log N)
+/// time and O(N) memory, not after listing its 10¹¹ close pairs). Also `None` where
+/// the cubes cannot be numbered (coordinates beyond 9e18 sides).
+pub(crate) fn crowded_pair<const D: usize>(points: &[Vector<D>], radius: Real) -> Option<Pair> {
+    let side = radius / (D as Real).sqrt();
+    if !(side > 0.0 && side.is_finite()) {
+        return None;
+    }
+    let mut keyed: Vec<([i64; D], u32)> = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        let mut cell = [0i64; D];
+        for (c, x) in cell.iter_mut().zip(p.iter()) {
+            let k = (x / side).floor();
+            if !(k.abs() < 9e18) {
+                return None;
+            }
+            *c = k as i64;
+        }
+        keyed.push((cell, i as u32));
+    }
+    keyed.sort_unstable();
+    keyed.windows(2).find_map(|w| {
+        let ((a, i), (b, j)) = (w[0], w[1]);
+        let close = (points[i as usize] - points[j as usize]).norm() <= radius;
+        (a == b && close).then_some((i.min(j), i.max(j)))
+    })
+}
+
 /// Up to this many points, every pair is tested and the pairs found are put in the
 /// grid search's order ([`Frame::pair_rank`]): cheaper than sorting them into cells.
 pub(crate) const FEW: usize = 16;

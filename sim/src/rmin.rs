@@ -83,7 +83,13 @@ fn collision_free(base: &Scenario, big_r: Real) -> Result<bool, SimError> {
 /// every R > r is defined.
 const BASELINE_EPSILON: Real = 1e-12;
 
-fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSettings) -> RminPoint {
+/// `base` at mass `mass` (μ = thrust/m) under `controller`, with the ε rule of `st`.
+fn scenario_at(
+    base: &Scenario,
+    mass: Real,
+    controller: ControllerName,
+    st: &RminSettings,
+) -> Scenario {
     let mu = st.thrust / mass;
     let mut s = base.clone();
     s.file.controller = controller;
@@ -104,6 +110,31 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
         // as a collision. Any positive ε leaves their runs unchanged.
         _ => EpsilonChoice::Value(BASELINE_EPSILON),
     };
+    s
+}
+
+/// Checks that every point of a sweep can be set up at its largest R before any
+/// runs (a sweep that could not is bad input, such as the certified ε with gains
+/// Prop. 3 does not certify): the first that cannot, as (mass, controller, why).
+pub fn rmin_check(
+    base: &Scenario,
+    masses: &[Real],
+    controllers: &[ControllerName],
+    st: &RminSettings,
+) -> Result<(), (Real, ControllerName, SimError)> {
+    for &m in masses {
+        for &c in controllers {
+            let mut widest = scenario_at(base, m, c, st);
+            widest.file.radii.sensing = RadiusChoice::Value(st.max_radius);
+            widest.build().map_err(|e| (m, c, e))?;
+        }
+    }
+    Ok(())
+}
+
+fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSettings) -> RminPoint {
+    let mu = st.thrust / mass;
+    let s = scenario_at(base, mass, controller, st);
     let r = s.file.radii.safety;
     let prop3_line = s
         .file
@@ -128,11 +159,7 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
         })
         .try_fold(0.0, |m: Real, e| e.map(|e| m.max(e)))
         .map(|e| r + 4.0 * e);
-    let name = match controller {
-        ControllerName::TwoLayer => "two-layer",
-        ControllerName::Baseline => "baseline",
-        ControllerName::BaselineMatched => "baseline-matched",
-    };
+    let name = controller.name();
     let mut runs = 0;
     // A scenario that cannot be built even at the largest R (e.g. "certified" ε with
     // uncertified gains) has no R_min: say why.

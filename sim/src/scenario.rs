@@ -11,7 +11,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use tether_design::{
     ClassParams, DesignOptions, HoldCoverage, Rounding, Shown, VehicleClass, analyse_best_lambda,
-    directed, optimise, optimise_sampled,
+    check_name, directed, optimise, optimise_sampled,
 };
 
 use crate::controllers::{PlannerGains, TrackerGains};
@@ -21,7 +21,7 @@ use crate::engine::{
 };
 use crate::error::SimError;
 use crate::metrics::RunReport;
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::{NeighbourGrid, crowded_pair};
 use crate::trajectory::{Trajectory, Turn};
 use crate::{Real, Vector};
 
@@ -338,6 +338,17 @@ pub enum ControllerName {
     BaselineMatched,
 }
 
+impl ControllerName {
+    /// The name as files and flags spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::TwoLayer => "two-layer",
+            Self::Baseline => "baseline",
+            Self::BaselineMatched => "baseline-matched",
+        }
+    }
+}
+
 /// A scenario file as written (not yet validated).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -608,7 +619,7 @@ impl Scenario {
 
     /// Reads and parses a scenario file.
     pub fn load(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|error| SimError::Read {
+        let text = tether_design::read_input(path).map_err(|error| SimError::Read {
             path: path.to_owned(),
             error,
         })?;
@@ -1016,6 +1027,15 @@ fn generate<const D: usize>(
         } => {
             let class = class_index(classes, class.as_deref(), "generator.class")?;
             let size = vector::<D>("generator.size", size)?;
+            if let Some(k) = size.iter().position(|&x| !(x > 0.0)) {
+                return Err(SimError::invalid(
+                    "generator.size",
+                    format!(
+                        "side {k} is {} m: every side of the box must be positive",
+                        Shown(size[k])
+                    ),
+                ));
+            }
             let spacing =
                 finite_positive("generator.min_spacing", *min_spacing, "the spacing (m)")?;
             let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed ^ 0x05ee_d0f1_a7e5);
@@ -1214,6 +1234,12 @@ fn build<const D: usize>(
             "class",
             "a scenario needs at least one [[class]]",
         ));
+    }
+    if let Some(name) = &f.name {
+        check_name("name", name)?;
+    }
+    for (k, c) in f.classes.iter().enumerate() {
+        check_name(&format!("class[{k}].name"), &c.name)?;
     }
     let mut classes = f
         .classes
@@ -1454,8 +1480,17 @@ fn check_hypotheses<const D: usize>(
     let eps = hyp.epsilon;
     let starts: Vec<Vector<D>> = vehicles.iter().map(|v| v.start).collect();
     let need = rp + 2.0 * eps;
+    let two_layer = controller == Controller::TwoLayer;
+    // The radius a start conflict lies within, and the search for the pairs the
+    // checks below look at: O(N) pairs once no two starts share a cube of the
+    // conflict radius (see `crowded_pair`), which is itself a conflict.
+    let (within, search) = if two_layer { (rp, need) } else { (r, r) };
+    let crowded = crowded_pair(&starts, within);
     let mut pairs = Vec::new();
-    NeighbourGrid::new().pairs_within(&starts, need.max(r), &mut pairs);
+    match crowded {
+        Some(pair) => pairs.push(pair),
+        None => NeighbourGrid::new().pairs_within(&starts, search, &mut pairs),
+    }
     pairs.sort_unstable();
     // What put a pair within `limit`, for the message: the jitter, if the pair was
     // farther apart before it; else the table or the generator that placed the later

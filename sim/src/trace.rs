@@ -5,7 +5,9 @@ use std::io::Write;
 use crate::engine::{Agent, Observer};
 use crate::{Real, Vector};
 
-/// Writes `t, vehicle, q, q̇, p, u, clock` every `every` ticks.
+/// Writes `t, vehicle, q, q̇, p, u, clock` at t = 0 and then at every `every`-th
+/// tick (t = 0, k h, 2k h, ...). `u` is the input held over the period that ended
+/// at t: empty at t = 0, where none has been held yet.
 pub struct CsvTrace<W: Write> {
     out: W,
     every: u64,
@@ -42,33 +44,52 @@ impl<W: Write> CsvTrace<W> {
         Ok(self.out)
     }
 
+    /// One row per vehicle at `t`; `inputs` empty where none was held yet.
     fn write_tick<const D: usize>(
         &mut self,
         t: Real,
         agents: &[Agent<D>],
         inputs: &[Vector<D>],
     ) -> std::io::Result<()> {
-        for (i, (a, u)) in agents.iter().zip(inputs).enumerate() {
+        for (i, a) in agents.iter().enumerate() {
             write!(self.out, "{t},{i}")?;
-            for v in [&a.position, &a.velocity, &a.virtual_position, u] {
+            for v in [&a.position, &a.velocity, &a.virtual_position] {
                 for x in v.iter() {
                     write!(self.out, ",{x}")?;
                 }
+            }
+            match inputs.get(i) {
+                Some(u) => u.iter().try_for_each(|x| write!(self.out, ",{x}"))?,
+                None => (0..D).try_for_each(|_| write!(self.out, ","))?,
             }
             writeln!(self.out, ",{}", a.clock)?;
         }
         Ok(())
     }
-}
 
-impl<W: Write, const D: usize> Observer<D> for CsvTrace<W> {
-    fn on_tick(&mut self, t: Real, agents: &[Agent<D>], inputs: &[Vector<D>]) {
+    fn write_unless_failed<const D: usize>(
+        &mut self,
+        t: Real,
+        agents: &[Agent<D>],
+        inputs: &[Vector<D>],
+    ) {
         if self.error.is_none()
-            && self.ticks.is_multiple_of(self.every)
             && let Err(e) = self.write_tick(t, agents, inputs)
         {
             self.error = Some(e);
         }
+    }
+}
+
+impl<W: Write, const D: usize> Observer<D> for CsvTrace<W> {
+    fn on_start(&mut self, t: Real, agents: &[Agent<D>]) {
+        self.write_unless_failed(t, agents, &[]);
+    }
+
+    fn on_tick(&mut self, t: Real, agents: &[Agent<D>], inputs: &[Vector<D>]) {
         self.ticks += 1;
+        if self.ticks.is_multiple_of(self.every) {
+            self.write_unless_failed(t, agents, inputs);
+        }
     }
 }

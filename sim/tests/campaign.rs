@@ -3,7 +3,7 @@
 //! and damaged or foreign results are refused.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use tether_sim::campaign::{
     self, Campaign, CampaignError, CampaignProgress, FileKind, Quiet, RunOptions, RunRow, Shard,
@@ -51,12 +51,16 @@ fn run_into(c: &Campaign, out: &Path, shard: Shard, threads: usize) -> campaign:
         .expect("the campaign runs")
 }
 
-fn one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+fn threads<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
+        .num_threads(n)
         .build()
         .expect("a pool")
         .install(f)
+}
+
+fn one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    threads(1, f)
 }
 
 fn bytes(p: PathBuf) -> Vec<u8> {
@@ -158,21 +162,6 @@ fn shards_merged_equal_one_whole_run_bit_for_bit_whatever_the_threads() {
     );
 }
 
-/// Stops the campaign after `after` runs, as Ctrl-C would.
-struct StopAfter<'a> {
-    after: u64,
-    seen: AtomicU64,
-    stop: &'a AtomicBool,
-}
-
-impl CampaignProgress for StopAfter<'_> {
-    fn finished(&self, _: &RunRow) {
-        if self.seen.fetch_add(1, Ordering::SeqCst) + 1 >= self.after {
-            self.stop.store(true, Ordering::SeqCst);
-        }
-    }
-}
-
 #[test]
 fn an_interrupted_campaign_resumes_to_the_same_results() {
     let (dir, c) = setup(CAMPAIGN);
@@ -180,18 +169,17 @@ fn an_interrupted_campaign_resumes_to_the_same_results() {
     run_into(&c, &whole, Shard::WHOLE, 2);
 
     let out = dir.path().join("interrupted");
-    let stop = AtomicBool::new(false);
-    let progress = StopAfter {
-        after: 5,
-        seen: AtomicU64::new(0),
-        stop: &stop,
+    // Stopped after exactly 5 runs, on two threads, however fast the machine.
+    let options = RunOptions {
+        stop_after: Some(5),
+        ..RunOptions::default()
     };
-    // One thread, so that the stop comes while runs remain, whatever the machine.
-    let first =
-        one_thread(|| campaign::run_campaign(&c, &out, &RunOptions::default(), &progress, &stop))
-            .expect("runs until stopped");
+    let first = threads(2, || {
+        campaign::run_campaign(&c, &out, &options, &Quiet, &AtomicBool::new(false))
+    })
+    .expect("runs until stopped");
     assert!(first.interrupted);
-    assert!(first.rows.len() >= 5 && first.rows.len() < 12);
+    assert_eq!(first.rows.len(), 5);
     assert!(!out.join(campaign::RESULTS).exists());
     // A part whose writing was cut short (as by kill -9) is discarded, not read.
     std::fs::write(
@@ -216,18 +204,13 @@ fn an_interrupted_campaign_resumes_to_the_same_results() {
 }
 
 fn interrupted_parts(c: &Campaign, out: &Path) -> Vec<PathBuf> {
-    let stop = AtomicBool::new(false);
-    let progress = StopAfter {
-        after: 4,
-        seen: AtomicU64::new(0),
-        stop: &stop,
-    };
     let options = RunOptions {
-        // Every run in its own part.
+        // Every run in its own part, and 4 runs of 12.
         flush_every: std::time::Duration::ZERO,
+        stop_after: Some(4),
         ..RunOptions::default()
     };
-    one_thread(|| campaign::run_campaign(c, out, &options, &progress, &stop))
+    one_thread(|| campaign::run_campaign(c, out, &options, &Quiet, &AtomicBool::new(false)))
         .expect("runs until stopped");
     let mut parts: Vec<PathBuf> = std::fs::read_dir(out.join(campaign::PARTS))
         .expect("parts")
@@ -462,4 +445,21 @@ fn shard_parsing_names_the_rule() {
     let s = Shard::parse("2/3").expect("K/N");
     assert_eq!(s.len(10), 3); // 1, 4, 7
     assert_eq!((0..10).filter(|&k| s.contains(k)).count(), 3);
+}
+
+#[test]
+fn a_copied_part_is_called_a_duplicate_not_corrupt() {
+    let (dir, c) = setup(CAMPAIGN);
+    let out = dir.path().join("copied");
+    let parts = interrupted_parts(&c, &out);
+    let copy = out.join(campaign::PARTS).join("part-000100.parquet");
+    std::fs::copy(&parts[0], &copy).expect("copy");
+    let err = resume_error(&c, &out);
+    assert!(
+        matches!(&err, CampaignError::Store(StoreError::Duplicate { path, earlier, .. })
+            if path == &copy && earlier == &parts[0]),
+        "{err}"
+    );
+    assert!(err.to_string().contains("duplicate"), "{err}");
+    assert!(!err.to_string().contains("corrupt"), "{err}");
 }

@@ -37,7 +37,7 @@ pub use store::{FileKind, FileTag, Shard, StoreError, encode, read_rows, rows_ha
 pub use summary::{ArrivalStats, Extreme, Failure, Summary};
 
 use crate::scenario::DesignCache;
-use store::io;
+use store::{io, make_out_dir};
 
 /// The final results file of a directory.
 pub const RESULTS: &str = "results.parquet";
@@ -84,6 +84,14 @@ pub struct RunOptions {
     pub shard: Shard,
     /// How often finished rows are written (at most).
     pub flush_every: Duration,
+    /// Start at most this many runs in this call, then end as an interruption
+    /// would (`None`: no limit): a batch of a campaign, and the deterministic
+    /// stand-in for Ctrl-C in tests.
+    pub stop_after: Option<u64>,
+    /// Start at most this many runs, then wait for the stop flag (`None`: never):
+    /// a test hook, so that a signal sent once the first results are on disk lands
+    /// while the campaign is still running, however fast the machine.
+    pub hold_after: Option<u64>,
 }
 
 impl Default for RunOptions {
@@ -91,6 +99,8 @@ impl Default for RunOptions {
         Self {
             shard: Shard::WHOLE,
             flush_every: Duration::from_secs(1),
+            stop_after: None,
+            hold_after: None,
         }
     }
 }
@@ -196,6 +206,8 @@ fn load_existing(
         .map(|e| e.map(|e| e.path()).map_err(io(&parts)))
         .collect::<Result<_, _>>()?;
     files.sort();
+    // Which part each run came from, to name both files of a duplicate.
+    let mut source: std::collections::HashMap<u64, PathBuf> = std::collections::HashMap::new();
     for path in files {
         let name = path
             .file_name()
@@ -226,11 +238,14 @@ fn load_existing(
         for r in found {
             let run = r.run;
             if rows.insert(run, r).is_some() {
-                return Err(StoreError::Corrupt {
+                let earlier = source.get(&run).cloned().unwrap_or_default();
+                return Err(StoreError::Duplicate {
                     path: path.clone(),
-                    why: format!("run {run} is also in an earlier part"),
+                    earlier,
+                    run,
                 });
             }
+            source.insert(run, path.clone());
         }
     }
     Ok((rows, next, false))
@@ -247,7 +262,7 @@ pub fn run_campaign(
     stop: &AtomicBool,
 ) -> Result<Outcome, CampaignError> {
     let shard = options.shard;
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    make_out_dir(out)?;
     let _lock = DirLock::take(out)?;
     let mut notes = Vec::new();
     let (mut done, mut next_part, complete) =
@@ -329,11 +344,22 @@ pub fn run_campaign(
             flush(&mut buffer, &mut all)?;
             Ok(all)
         });
+        let started = std::sync::atomic::AtomicU64::new(0);
         pending
             .par_iter()
             .with_max_len(1)
             .for_each_with(send, |send, &k| {
                 if stop.load(Ordering::Relaxed) || failed.load(Ordering::Relaxed) {
+                    return;
+                }
+                let nth = started.fetch_add(1, Ordering::SeqCst);
+                if options.stop_after.is_some_and(|most| nth >= most) {
+                    return;
+                }
+                if options.hold_after.is_some_and(|most| nth >= most) {
+                    while !stop.load(Ordering::Relaxed) {
+                        std::thread::sleep(Duration::from_millis(10));
+                    }
                     return;
                 }
                 if send.send(run_guarded(campaign, k, &cache)).is_err() {
@@ -529,7 +555,7 @@ pub fn merge(
             out.display()
         )));
     }
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    make_out_dir(out)?;
     let _lock = DirLock::take(out)?;
     // Only this campaign's own results may be replaced (with the same bytes).
     let existing = out.join(RESULTS);

@@ -178,7 +178,7 @@ impl Campaign {
     /// Combinations are checked when they run: an invalid one is a row with status
     /// `invalid` (or `refused`, when only the run's own draw cannot start).
     pub fn load(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|error| SimError::Read {
+        let text = tether_design::read_input(path).map_err(|error| SimError::Read {
             path: path.to_owned(),
             error,
         })?;
@@ -188,7 +188,7 @@ impl Campaign {
             message: e.to_string(),
         })?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
-        let base_text = std::fs::read_to_string(&base_path).map_err(|error| SimError::Read {
+        let base_text = tether_design::read_input(&base_path).map_err(|error| SimError::Read {
             path: base_path.clone(),
             error,
         })?;
@@ -222,6 +222,9 @@ impl Campaign {
                     ),
                 )
             })?;
+        }
+        if let Some(name) = &file.name {
+            tether_design::check_name("name", name)?;
         }
         if file.replicates == 0 {
             return Err(SimError::invalid(

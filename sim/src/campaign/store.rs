@@ -140,6 +140,27 @@ pub enum StoreError {
         /// What failed.
         why: String,
     },
+    /// A part repeats runs of another (a copied part, say).
+    #[error(
+        "`{path}` repeats run {run} of `{earlier}`, a duplicate (a copied part?); delete the \
+         copy to resume"
+    )]
+    Duplicate {
+        /// The later part.
+        path: PathBuf,
+        /// The part that holds the run first.
+        earlier: PathBuf,
+        /// The repeated run.
+        run: u64,
+    },
+    /// The results directory names something that is not a directory.
+    #[error("`{path}` is not a directory ({what}): name a folder for --out")]
+    NotADirectory {
+        /// The path given.
+        path: PathBuf,
+        /// What it is instead.
+        what: &'static str,
+    },
     /// Another process is writing into the directory.
     #[error(
         "`{path}` is in use by another tether campaign or merge (it holds the lock `.lock`); \
@@ -269,6 +290,26 @@ pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> StoreError + Copy + 
         path: path.to_owned(),
         error,
     }
+}
+
+/// Creates the results directory `out` (and its parents), refusing a path that
+/// names a file or a dangling link (which `create_dir_all` would report only as
+/// "File exists").
+pub(crate) fn make_out_dir(out: &Path) -> Result<(), StoreError> {
+    if let Ok(meta) = std::fs::symlink_metadata(out)
+        && !std::fs::metadata(out).is_ok_and(|m| m.is_dir())
+    {
+        let what = if meta.file_type().is_symlink() {
+            "a link to nothing, or to something other than a folder"
+        } else {
+            "a file"
+        };
+        return Err(StoreError::NotADirectory {
+            path: out.to_owned(),
+            what,
+        });
+    }
+    std::fs::create_dir_all(out).map_err(io(out))
 }
 
 /// Makes a directory's entries durable (best effort: not every platform allows it).

@@ -173,6 +173,10 @@ pub struct Agent<const D: usize> {
 
 /// What an observer sees at each tick.
 pub trait Observer<const D: usize> {
+    /// Called once before the first control period, with the states at `t` (0 for
+    /// a new simulation). No input has been held yet.
+    fn on_start(&mut self, _t: Real, _agents: &[Agent<D>]) {}
+
     /// Called after every control period, with `t` its end, the states at `t`, and
     /// the inputs that were held over the period just ended.
     fn on_tick(&mut self, t: Real, agents: &[Agent<D>], inputs: &[Vector<D>]);
@@ -1157,6 +1161,7 @@ impl<const D: usize> Simulation<D> {
     pub fn run(&mut self, observer: &mut impl Observer<D>) -> RunReport {
         let total = (self.settings.duration / self.settings.control_step).round() as u64;
         self.record_vehicle_pairs(None);
+        observer.on_start(self.time, &self.agents);
         let mut stopped = None;
         while self.steps < total {
             match self.step() {
