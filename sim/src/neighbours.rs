@@ -749,6 +749,74 @@ mod tests {
         assert_eq!(sorted(out), vec![(0, 2), (0, 3), (2, 3)]);
     }
 
+    /// `n` points uniform in a box of side `side`, from `seed`.
+    fn random_points<const D: usize>(n: usize, side: Real, seed: u64) -> Vec<Vector<D>> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+        (0..n)
+            .map(|_| Vector::<D>::from_fn(|_, _| (rng.r#gen::<Real>() - 0.5) * side))
+            .collect()
+    }
+
+    fn on_threads<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .expect("a pool")
+            .install(f)
+    }
+
+    /// Above the parallel thresholds (20,000 points: more than `POINTS_PER_TASK`
+    /// keyed per task, more than `RUNS_PER_TASK` occupied cells, so the keying, the
+    /// sort and the search all split into tasks), on 1 and 4 threads: exactly the
+    /// pairs of all pairs, in the search's order.
+    fn check_above_the_parallel_thresholds<const D: usize>(side: Real, radius: Real, seed: u64) {
+        let points = random_points::<D>(20_000, side, seed);
+        let frame = Frame::new(&bounds(points.len(), |i| points[i]), radius).expect("a grid");
+        let mut expected = pairs_within_brute_force(&points, radius);
+        assert!(
+            expected.len() > 10_000,
+            "a dense enough test: {}",
+            expected.len()
+        );
+        expected.sort_by_key(|&(i, j)| {
+            frame.pair_rank((i, &points[i as usize]), (j, &points[j as usize]))
+        });
+        for threads in [1, 4] {
+            let mut out = Vec::new();
+            on_threads(threads, || {
+                NeighbourGrid::new().pairs_within(&points, radius, &mut out)
+            });
+            assert_eq!(out, expected, "{D}-D on {threads} threads");
+        }
+    }
+
+    #[test]
+    fn the_grid_above_its_parallel_thresholds_finds_all_pairs_in_order() {
+        check_above_the_parallel_thresholds::<2>(200.0, 1.0, 1);
+        check_above_the_parallel_thresholds::<2>(60.0, 0.6, 2);
+        check_above_the_parallel_thresholds::<3>(40.0, 1.5, 3);
+    }
+
+    #[test]
+    fn a_crowded_cube_holds_a_close_pair_and_a_spaced_lattice_none() {
+        // A lattice of spacing 1: no two points share a cube of side 1/√2.
+        let lattice: Vec<Vector<2>> = (0..100)
+            .map(|k| Vector::<2>::new(Real::from(k % 10), Real::from(k / 10)))
+            .collect();
+        assert_eq!(crowded_pair(&lattice, 1.0), None);
+        // Two points 0.1 apart, in one cube of side 0.7.
+        let mut crowded = lattice.clone();
+        crowded.push(Vector::<2>::new(3.05, 4.05));
+        let (i, j) = crowded_pair(&crowded, 1.0).expect("a crowded cube");
+        assert!((crowded[i as usize] - crowded[j as usize]).norm() <= 1.0);
+        // A million points on a short segment: found without listing pairs.
+        let many: Vec<Vector<2>> = (0..1_000_000)
+            .map(|k| Vector::<2>::new(Real::from(k) * 1e-6, 0.0))
+            .collect();
+        assert!(crowded_pair(&many, 0.3).is_some());
+    }
+
     #[test]
     fn there_are_four_and_thirteen_half_offsets() {
         assert_eq!(half_offsets(2).len(), 4);
