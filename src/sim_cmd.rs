@@ -268,7 +268,11 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
     );
     for (class, e) in &h.certified_epsilon {
         match e {
-            Some(e) => println!("  class `{class}`: certified ε = {} m", num(*e, 6)),
+            // An upper bound: printed rounded up.
+            Some(e) => println!(
+                "  class `{class}`: certified ε = {} m",
+                tether_design::directed(*e, 6, tether_design::Rounding::Up)
+            ),
             None => println!("  class `{class}`: gains not certified by Prop. 3"),
         }
     }

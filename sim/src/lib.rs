@@ -34,7 +34,7 @@ pub use engine::{
     Agent, ClassModel, Controller, NoObserver, Observer, Settings, Simulation, VehicleInit,
 };
 pub use error::SimError;
-pub use metrics::{PairAt, RunReport, VehicleReport, Violation, WorstAt};
+pub use metrics::{PairAt, RunReport, Stop, VehicleReport, Violation, WorstAt};
 pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_check, rmin_sweep};
 pub use scenario::{
     BuiltScenario, ControllerName, DesignCache, DisturbanceFile, EpsilonChoice, GeneratorFile,

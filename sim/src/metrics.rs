@@ -97,6 +97,66 @@ pub enum Violation {
     },
 }
 
+/// Why a run ended before its duration: what [`crate::Simulation::step`] returns
+/// and [`RunReport::stopped_early`] keeps. Shown (and serialised) as its message.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stop {
+    /// A vehicle's input was not finite at the start of a period.
+    NonFiniteInput {
+        /// The vehicle.
+        vehicle: usize,
+        /// s.
+        time: Real,
+    },
+    /// A vehicle's state was not finite at the end of a period.
+    NonFiniteState {
+        /// The vehicle.
+        vehicle: usize,
+        /// s.
+        time: Real,
+    },
+    /// The planner could not keep a pair of virtual agents outside r_p.
+    BarrierCrossing {
+        /// The pair.
+        vehicles: (usize, usize),
+        /// s.
+        time: Real,
+    },
+    /// Assumption IV.2 stopped the team for good: every moving trajectory's clock
+    /// paused and nobody moving, for the stall window.
+    ClockDeadlock {
+        /// When it began, s.
+        since: Real,
+    },
+}
+
+impl std::fmt::Display for Stop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Self::NonFiniteInput { vehicle, time } => {
+                write!(f, "non-finite input for vehicle {vehicle} at t = {time} s")
+            }
+            Self::NonFiniteState { vehicle, time } => {
+                write!(f, "non-finite state of vehicle {vehicle} at t = {time} s")
+            }
+            Self::BarrierCrossing { vehicles, time } => f.write_str(
+                &Violation::BarrierCrossing { vehicles, time }.describe(),
+            ),
+            Self::ClockDeadlock { since } => write!(
+                f,
+                "every desired trajectory is paused by Assumption IV.2 and nobody moves \
+                 (since t = {since} s)"
+            ),
+        }
+    }
+}
+
+impl Serialize for Stop {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 impl Violation {
     /// A one-line description.
     pub fn describe(&self) -> String {
@@ -191,7 +251,7 @@ pub struct RunReport {
     /// Planner substeps taken, over all islands and lone agents.
     pub planner_substeps: u64,
     /// Why the run stopped early, if it did.
-    pub stopped_early: Option<String>,
+    pub stopped_early: Option<Stop>,
     /// The closest two vehicles came (among pairs within R), if any came within R.
     pub min_vehicle_distance: Option<PairAt>,
     /// The closest two virtual agents came (two-layer), if any came within R_p.
@@ -400,7 +460,7 @@ impl<const D: usize> Metrics<D> {
         trajectories: &[Trajectory<D>],
         time: Real,
         steps: u64,
-        stopped: Option<String>,
+        stopped: Option<Stop>,
     ) -> RunReport {
         debug_assert!(!self.pending_after_step, "flushed before the report");
         let two_layer = settings.controller == Controller::TwoLayer;

@@ -254,7 +254,7 @@ impl NeighbourGrid {
 /// the cubes cannot be numbered (coordinates beyond 9e18 sides).
 pub(crate) fn crowded_pair<const D: usize>(points: &[Vector<D>], radius: Real) -> Option<Pair> {
     let side = radius / (D as Real).sqrt();
-    if !(side > 0.0 && side.is_finite()) {
+    if !side.is_finite() || side <= 0.0 {
         return None;
     }
     let mut keyed: Vec<([i64; D], u32)> = Vec::with_capacity(points.len());
@@ -262,7 +262,7 @@ pub(crate) fn crowded_pair<const D: usize>(points: &[Vector<D>], radius: Real) -
         let mut cell = [0i64; D];
         for (c, x) in cell.iter_mut().zip(p.iter()) {
             let k = (x / side).floor();
-            if !(k.abs() < 9e18) {
+            if !k.is_finite() || k.abs() >= 9e18 {
                 return None;
             }
             *c = k as i64;

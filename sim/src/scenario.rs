@@ -1027,7 +1027,7 @@ fn generate<const D: usize>(
         } => {
             let class = class_index(classes, class.as_deref(), "generator.class")?;
             let size = vector::<D>("generator.size", size)?;
-            if let Some(k) = size.iter().position(|&x| !(x > 0.0)) {
+            if let Some(k) = size.iter().position(|&x| x <= 0.0) {
                 return Err(SimError::invalid(
                     "generator.size",
                     format!(

@@ -6,8 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use tether_sim::campaign::{
-    self, Campaign, CampaignError, CampaignProgress, FileKind, Quiet, RunOptions, RunRow, Shard,
-    Status, StoreError,
+    self, Campaign, CampaignError, FileKind, Quiet, RunOptions, RunRow, Shard, Status, StoreError,
 };
 
 mod common;

@@ -30,6 +30,84 @@ fn min_virtual(r: &RunReport) -> f64 {
     r.min_virtual_distance.expect("virtual agents met").distance
 }
 
+/// The first time two of the circles' desired positions `c + a (cos θ, sin θ)`,
+/// `θ = φ ± 2πt/T`, come within `reach` of each other, sampled every `h` (None
+/// before `t_end`). Computed from the circles as given, not by Tether.
+fn first_meeting(
+    circles: &[(f64, f64, f64)],
+    period: f64,
+    reach: f64,
+    h: f64,
+    t_end: f64,
+) -> Option<f64> {
+    let at = |&(radius, sense, phase): &(f64, f64, f64), t: f64| {
+        let theta = phase + sense * std::f64::consts::TAU * t / period;
+        (radius * theta.cos(), radius * theta.sin())
+    };
+    let mut k = 0u64;
+    while (k as f64) * h <= t_end {
+        let t = k as f64 * h;
+        for i in 0..circles.len() {
+            for j in i + 1..circles.len() {
+                let (a, b) = (at(&circles[i], t), at(&circles[j], t));
+                if (a.0 - b.0).hypot(a.1 - b.1) <= reach {
+                    return Some(t);
+                }
+            }
+        }
+        k += 1;
+    }
+    None
+}
+
+/// The circles of a shipped scenario, as (radius, sense, phase), and their one
+/// period: read from the file's text as plain TOML, not by Tether's parser.
+fn circles_in(name: &str) -> (Vec<(f64, f64, f64)>, f64) {
+    let text = std::fs::read_to_string(shipped(name)).expect("shipped");
+    let file: toml::Value = toml::from_str(&text).expect("TOML");
+    let num = |v: &toml::Value| v.as_float().expect("a number");
+    let mut period = None;
+    let circles = file["vehicle"]
+        .as_array()
+        .expect("vehicles")
+        .iter()
+        .map(|v| {
+            let t = &v["trajectory"];
+            assert_eq!(t["kind"].as_str(), Some("circle"));
+            let c: Vec<f64> = t["center"].as_array().unwrap().iter().map(num).collect();
+            assert_eq!(c, [0.0, 0.0]);
+            let p = num(&t["period"]);
+            assert!(period.is_none_or(|q| q == p), "one period");
+            period = Some(p);
+            let sense = match t["turn"].as_str() {
+                Some("ccw") => 1.0,
+                Some("cw") => -1.0,
+                other => panic!("turn {other:?}"),
+            };
+            (num(&t["radius"]), sense, num(&t["phase"]))
+        })
+        .collect();
+    (circles, period.expect("vehicles"))
+}
+
+/// What `s` says R_p is, and the most any virtual agent can move in a period.
+fn virtual_reach(s: &Scenario) -> (f64, f64) {
+    let built = s.build().expect("builds");
+    match &built.simulation {
+        tether_sim::BuiltScenario::Two(sim) => {
+            let st = sim.settings();
+            let omega = s
+                .file
+                .classes
+                .iter()
+                .map(|c| c.desired_speed_bound + c.planner_speed)
+                .fold(0.0, f64::max);
+            (st.virtual_sensing_radius, omega * st.control_step)
+        }
+        tether_sim::BuiltScenario::Three(_) => unreachable!("a 2-D scenario"),
+    }
+}
+
 // ---------------------------------------------------------------------------
 // The paper's Sec. VI, as published and as certified.
 // ---------------------------------------------------------------------------
@@ -80,17 +158,173 @@ fn paper_swap_with_the_printed_baseline_gains_collides_instead_of_deadlocking() 
     assert!(r.vehicles.iter().all(|v| v.max_speed > 6.0));
 }
 
+/// The speed-matched baseline on a symmetric swap, reduced to one coordinate:
+/// vehicle 0 at (x, 0) flies to (g, 0) and vehicle 1 mirrors it at (−x, 0), so the
+/// pair is `d = 2|x|` apart. Written out here from the law, not from Tether's code:
+/// `u = −sat_μ(k_v (v + ρ e/(|e| + σ)) + c(d²)·2x)`, `e = x − g`, with the barrier
+/// (2) between the vehicles (radii r < R), `c(s) = 4(R² − r²)(s − R²)/(s − r²)³` for
+/// `r² < s < R²` and 0 beyond R. As the engine does, the input is computed from the
+/// state at the start of each period h and held, and the motion over the period is
+/// exact: `x += v h + ½ u h²`, `v += u h`.
+struct ReducedSwap {
+    kv: f64,
+    rho: f64,
+    sigma: f64,
+    mu: f64,
+    r: f64,
+    big_r: f64,
+    goal: f64,
+}
+
+/// What the reduced model gives: the least distance over the whole motion (each
+/// period's parabola, its vertex included) and when, and the distance at the end.
+struct ReducedRun {
+    min_distance: f64,
+    min_time: f64,
+    final_distance: f64,
+    final_speed: f64,
+}
+
+impl ReducedSwap {
+    fn input(&self, x: f64, v: f64) -> f64 {
+        let e = x - self.goal;
+        let s = 4.0 * x * x;
+        let (a2, b2) = (self.r * self.r, self.big_r * self.big_r);
+        let barrier = if s < b2 && s > a2 {
+            4.0 * (b2 - a2) * (s - b2) / (s - a2).powi(3) * (2.0 * x)
+        } else {
+            0.0
+        };
+        let demand = self.kv * (v + self.rho * e / (e.abs() + self.sigma)) + barrier;
+        -demand.clamp(-self.mu, self.mu)
+    }
+
+    fn run(&self, start: f64, h: f64, periods: u64) -> ReducedRun {
+        let (mut x, mut v) = (start, 0.0);
+        let mut least = (f64::INFINITY, 0.0);
+        for k in 0..periods {
+            let u = self.input(x, v);
+            let t0 = k as f64 * h;
+            // The pair is closest where |x| is least: at the end of the period, or at
+            // the vertex of the parabola if it falls inside.
+            let mut candidates = vec![(h, x + v * h + 0.5 * u * h * h)];
+            if u != 0.0 {
+                let s = -v / u;
+                if s > 0.0 && s < h {
+                    candidates.push((s, x + v * s + 0.5 * u * s * s));
+                }
+            }
+            for (s, at) in candidates {
+                if 2.0 * at.abs() < least.0 {
+                    least = (2.0 * at.abs(), t0 + s);
+                }
+            }
+            x += v * h + 0.5 * u * h * h;
+            v += u * h;
+        }
+        ReducedRun {
+            min_distance: least.0,
+            min_time: least.1,
+            final_distance: 2.0 * x.abs(),
+            final_speed: v.abs(),
+        }
+    }
+
+    /// The distance at which the pair rests: the root in (r, R) of the force balance
+    /// at v = 0, `k_v ρ (g + d/2)/(g + d/2 + σ) = 4(R² − r²)(R² − d²) d/(d² − r²)³`
+    /// (attraction to the goal against the barrier's push), by bisection. The
+    /// barrier side falls from +∞ at r to 0 at R while the attraction stays positive,
+    /// so there is exactly one root.
+    fn rest_distance(&self) -> f64 {
+        let (a2, b2) = (self.r * self.r, self.big_r * self.big_r);
+        let excess = |d: f64| {
+            let e = self.goal + 0.5 * d;
+            self.kv * self.rho * e / (e + self.sigma)
+                - 4.0 * (b2 - a2) * (b2 - d * d) * d / (d * d - a2).powi(3)
+        };
+        let (mut lo, mut hi) = (self.r, self.big_r);
+        assert!(excess(hi) > 0.0 && excess(lo + 1e-9) < 0.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if excess(mid) > 0.0 {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
 #[test]
 fn paper_swap_with_the_speed_matched_baseline_deadlocks_near_the_published_distance() {
-    let r = run(&load("paper-swap-matched-baseline.toml"));
+    let s = load("paper-swap-matched-baseline.toml");
+    let f = &s.file;
+    let c = &f.classes[0];
+    let sensing = match f.radii.sensing {
+        tether_sim::RadiusChoice::Value(v) => v,
+        ref other => panic!("R is given in this file, not {other:?}"),
+    };
+    // The file's swap: ±(3, 0) m to ∓(3, 0) m, from rest, no disturbance.
+    assert_eq!(f.vehicles.len(), 2);
+    assert_eq!(f.vehicles[0].start.as_deref(), Some(&[-3.0, 0.0][..]));
+    assert_eq!(f.vehicles[0].goal.as_deref(), Some(&[3.0, 0.0][..]));
+    assert_eq!(f.vehicles[1].start.as_deref(), Some(&[3.0, 0.0][..]));
+    assert_eq!(f.vehicles[1].goal.as_deref(), Some(&[-3.0, 0.0][..]));
+    assert!(f.disturbance.is_none() && c.disturbance_bound == 0.0);
+    let model = ReducedSwap {
+        kv: f.baseline.matched_kv,
+        rho: c.planner_speed,
+        sigma: c.sigma,
+        mu: c.accel_bound,
+        r: f.radii.safety,
+        big_r: sensing,
+        goal: 3.0,
+    };
+    let h = 1.0 / f.control_rate;
+    let periods = (f.duration * f.control_rate).round() as u64;
+    let reduced = model.run(-3.0, h, periods);
+    let rest = model.rest_distance();
+
+    let mut built = s.build().expect("builds");
+    let r = built.run();
     assert_eq!(r.deadlocked, vec![0, 1]);
     assert_eq!(r.arrived, 0);
-    let d = min_vehicle(&r);
-    // The paper's steady distance is about 0.31 m; Tether's matched baseline settles at
-    // 0.333 m, inside R = 0.35 m where the barrier balances the attraction.
-    assert!(d > 0.3 && d < 0.35, "{d}");
-    assert!((d - 0.332_774_5).abs() < 1e-6, "{d}");
     assert!(r.safe);
+    // The least distance is the overshoot while the pair approaches (near t = 7 s),
+    // not where it settles: the reduced model gives both.
+    let closest = r.min_vehicle_distance.expect("vehicles met");
+    assert!(
+        (closest.distance - reduced.min_distance).abs() < 1e-9,
+        "engine {} vs reduced model {}",
+        closest.distance,
+        reduced.min_distance
+    );
+    assert!(
+        (closest.time - reduced.min_time).abs() <= h,
+        "engine at {} s vs reduced model at {} s",
+        closest.time,
+        reduced.min_time
+    );
+    // Then the pair backs off and rests where the force balance puts it, 0.3387 m
+    // apart (the paper reports a deadlock near 0.31 m), inside R = 0.35 m.
+    assert!(rest > closest.distance + 1e-3 && rest < sensing, "{rest}");
+    assert!(
+        (reduced.final_distance - rest).abs() < 1e-12 && reduced.final_speed < 1e-12,
+        "the reduced model settled at {} (speed {}), the balance at {rest}",
+        reduced.final_distance,
+        reduced.final_speed
+    );
+    let end = match &built.simulation {
+        tether_sim::BuiltScenario::Two(sim) => sim.agents().to_vec(),
+        tether_sim::BuiltScenario::Three(_) => unreachable!("a 2-D scenario"),
+    };
+    let settled = (end[0].position - end[1].position).norm();
+    assert!(
+        (settled - rest).abs() < 1e-9,
+        "the engine's pair rests {settled} m apart, the force balance says {rest}"
+    );
+    assert!(end.iter().all(|a| a.velocity.norm() < 1e-9));
 }
 
 #[test]
@@ -122,16 +356,59 @@ fn four_corners_as_published_avoids_collisions_but_not_the_measured_epsilon() {
     assert!(worst.value > 0.4, "{worst:?}");
 }
 
+/// The checks a clock deadlock of a shipped circles scenario must pass whatever
+/// its time: the run ends the first tick the stall has lasted the stall window, and
+/// no clock can pause before two virtual agents come within R_p. Until then each
+/// virtual agent rides its own q^d (no neighbour within R_p: g = p − q^d = 0, so
+/// w = q̇^d and its clock runs), so the first time two desired positions, taken from
+/// the file's circles, come within R_p (plus the ω h each moves in a period) is a
+/// lower bound on the deadlock's start. Returns that bound.
+fn check_clock_deadlock(name: &str, s: &Scenario, r: &RunReport) -> f64 {
+    let since = r.clock_deadlock.expect("a clock deadlock");
+    let h = 1.0 / s.file.control_rate;
+    assert!(
+        (r.time - (since + s.file.stall_window)).abs() <= 1e-9 * r.time,
+        "{name}: stopped at {} s, the stall began at {since} s",
+        r.time
+    );
+    assert!(r.time < s.file.duration, "{name}: stopped early");
+    let ticks = since / h;
+    assert!(
+        (ticks - ticks.round()).abs() < 1e-6,
+        "{name}: {since} s is a tick"
+    );
+    let (circles, period) = circles_in(name);
+    let (big_rp, step) = virtual_reach(s);
+    let first = first_meeting(&circles, period, big_rp + 2.0 * step, h, r.time)
+        .unwrap_or_else(|| panic!("{name}: the circles never come within R_p"));
+    assert!(
+        since >= first,
+        "{name}: stalled at {since} s, before any pair met ({first} s)"
+    );
+    first
+}
+
 #[test]
 fn concentric_circles_as_published_stop_for_good_under_assumption_iv2() {
-    let r = run(&load("concentric-circles.toml"));
-    let since = r.clock_deadlock.expect("a clock deadlock");
-    assert!(since > 1.0 && since < 20.0, "{since}");
+    let s = load("concentric-circles.toml");
+    let r = run(&s);
+    let first = check_clock_deadlock("concentric-circles.toml", &s, &r);
+    // Vehicles 1 and 2, on the inner circle a quarter turn apart and turning towards
+    // each other, come within R_p = 0.6 m first: chord 2·1.4 sin(Δθ/2) = 0.6 at
+    // Δθ = π/2 − 2·(2π/30) t, t = 2.72 s.
+    let closing = (std::f64::consts::FRAC_PI_2 - 2.0 * (0.6f64 / 2.8).asin())
+        / (2.0 * std::f64::consts::TAU / 30.0);
     assert!(
-        r.stopped_early
-            .as_deref()
-            .unwrap_or("")
-            .contains("Assumption IV.2")
+        (first - closing).abs() < 0.01,
+        "first meeting {first} s vs {closing} s"
+    );
+    // When the four then lock is pinned from Tether's own output (1 kHz; nothing
+    // here derives it): the checks above are the independent ones.
+    let since = r.clock_deadlock.unwrap();
+    assert!((since - 6.636).abs() < 1.5e-3, "{since}");
+    assert_eq!(
+        r.stopped_early,
+        Some(tether_sim::Stop::ClockDeadlock { since })
     );
     assert!(r.safe);
 }
@@ -295,13 +572,18 @@ fn the_certified_circles_stop_for_good_at_the_same_moment_at_every_control_rate(
         assert!(r.safe && r.violation_count == 0, "{:?}", r.violations);
         assert!(r.worst_tracking.unwrap().ratio < 1.0);
     }
+    let name = "concentric-circles-certified.toml";
+    check_clock_deadlock(name, &base, &reports[0]);
+    check_clock_deadlock(name, &fast, &reports[1]);
     let since = reports.map(|r| r.clock_deadlock.expect("a clock deadlock"));
+    // The independent check: the two rates agree, within two periods of the slower.
+    assert!((since[0] - since[1]).abs() <= 2e-3, "since {since:?} s");
+    // The moment itself is pinned from Tether's own output (87.155 s at 1 kHz;
+    // nothing here derives it), so that a change to it is seen.
     assert!(
-        since.iter().all(|t| (87.0..88.0).contains(t)),
+        since.iter().all(|t| (t - 87.155).abs() <= 2.5e-3),
         "since {since:?} s"
     );
-    // Within two periods of the slower rate.
-    assert!((since[0] - since[1]).abs() <= 2e-3, "since {since:?} s");
 }
 
 // ---------------------------------------------------------------------------

@@ -65,7 +65,10 @@ pub enum AxisValue {
 pub fn failures(report: &RunReport) -> Vec<String> {
     let mut out = Vec::new();
     if let Some(why) = &report.stopped_early {
-        out.push(format!("stopped at t = {} s: {why}", report.time));
+        out.push(format!(
+            "stopped at t = {} s: {why}",
+            tether_design::significant(report.time, 7)
+        ));
     }
     if report.violation_count > 0 {
         out.push(format!("{} violation(s)", report.violation_count));
@@ -246,7 +249,7 @@ impl RunRow {
         row.time = Some(report.time);
         row.steps = Some(report.steps);
         row.planner_substeps = Some(report.planner_substeps);
-        row.stopped_early.clone_from(&report.stopped_early);
+        row.stopped_early = report.stopped_early.map(|s| s.to_string());
         row.safe = Some(report.safe);
         // Every pair within r is within R, so the least distance says it all.
         row.collided = Some(report.min_vehicle_distance.is_some_and(|m| m.distance <= r));
