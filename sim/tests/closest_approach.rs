@@ -6,10 +6,14 @@ use std::path::Path;
 
 use tether_sim::{Agent, Observer, RunReport, Scenario, Vector, VehicleFile};
 
-/// Every tick's states and the inputs held over the period that ended there.
+/// Per vehicle, a vector padded to three coordinates.
+type Column = Vec<[f64; 3]>;
+
+/// Every tick's positions, velocities and the inputs held over the period that
+/// ended there.
 #[derive(Default)]
 struct Recorder {
-    ticks: Vec<(Vec<[f64; 3]>, Vec<[f64; 3]>, Vec<[f64; 3]>)>,
+    ticks: Vec<(Column, Column, Column)>,
 }
 
 fn padded<const D: usize>(v: &Vector<D>) -> [f64; 3] {
