@@ -37,8 +37,9 @@ pub use error::SimError;
 pub use metrics::{PairAt, RunReport, Stop, VehicleReport, Violation, WorstAt};
 pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_check, rmin_sweep};
 pub use scenario::{
-    BuiltScenario, ControllerName, DesignCache, DisturbanceFile, EpsilonChoice, GeneratorFile,
-    Hypotheses, MAX_GENERATED, PerturbFile, RadiusChoice, Scenario, ScenarioFile, SimRun,
+    BaselineFile, BuiltScenario, ClassFile, ControllerName, DesignCache, DisturbanceFile,
+    EpsilonChoice, EpsilonRule, GeneratorFile, Hypotheses, MAX_GENERATED, PerturbFile,
+    RadiiFile, RadiusChoice, RadiusRule, Scenario, ScenarioFile, SimRun, TrajectoryFile,
     VehicleFile,
 };
 pub use trace::CsvTrace;

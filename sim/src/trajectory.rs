@@ -219,23 +219,85 @@ mod tests {
         );
     }
 
+    /// The largest speed over one period `T` by central differences of the sampled
+    /// positions (not the sampled velocities), every T/20000, from τ = 0.
+    fn largest_speed_by_differences(traj: &Trajectory<2>, period: Real) -> Real {
+        let n = 20_000;
+        let h = 1e-6 * period;
+        (0..n)
+            .map(|k| {
+                let t = period * k as Real / n as Real;
+                ((traj.sample(t + h).0 - traj.sample(t - h).0) / (2.0 * h)).norm()
+            })
+            .fold(0.0, Real::max)
+    }
+
     #[test]
     fn the_bounds_are_reached() {
-        let c = Trajectory::Circle {
-            center: v2(0.0, 0.0),
-            radius: 1.6,
-            period: 30.0,
-            turn: Turn::Ccw,
-            phase: 0.0,
-        };
-        assert!((c.sample(3.0).1.norm() - c.speed_bound()).abs() < 1e-12);
+        use std::f64::consts::{SQRT_2, TAU};
+        // A circle of radius a and period T moves at 2πa/T, computed here: on the
+        // circle, at that speed by differences of the positions, back where it
+        // started after T and opposite after T/2 (so a wrong period or radius fails
+        // even where the sampled velocity agrees with `speed_bound`).
+        let (a, period) = (1.6, 30.0);
+        let expected = TAU * a / period;
+        for (turn, phase) in [(Turn::Ccw, 0.0), (Turn::Cw, 0.7)] {
+            let centre = v2(1.0, -2.0);
+            let c = Trajectory::Circle {
+                center: centre,
+                radius: a,
+                period,
+                turn,
+                phase,
+            };
+            for t in [0.0, 3.0, 11.3, 29.9] {
+                let (q, v) = c.sample(t);
+                assert!(((q - centre).norm() - a).abs() < 1e-12, "on the circle");
+                assert!(
+                    (v.norm() - expected).abs() < 1e-12,
+                    "{} vs {expected}",
+                    v.norm()
+                );
+                let (q1, _) = c.sample(t + period);
+                assert!((q1 - q).norm() < 1e-12, "periodic");
+                let (q2, _) = c.sample(t + 0.5 * period);
+                assert!(
+                    (q2 - centre + (q - centre)).norm() < 1e-12,
+                    "opposite at T/2"
+                );
+            }
+            let fd = largest_speed_by_differences(&c, period);
+            assert!(
+                (fd - expected).abs() < 1e-8 * expected,
+                "{fd} vs {expected}"
+            );
+            assert!(
+                (c.speed_bound() - expected).abs() < 1e-15,
+                "{}",
+                c.speed_bound()
+            );
+        }
+        // Gerono's lemniscate a (sin θ, sin θ cos θ): its velocity a θ' (cos θ, cos 2θ)
+        // has norm at most √2 a θ', reached at θ = 0, with θ' = 2π/T.
+        let (size, period) = (1.0, 20.0);
         let l = Trajectory::Lemniscate {
             center: v2(0.0, 0.0),
-            size: 1.0,
-            period: 20.0,
+            size,
+            period,
             phase: 0.0,
         };
-        assert!((l.sample(0.0).1.norm() - l.speed_bound()).abs() < 1e-12);
+        let expected = SQRT_2 * size * TAU / period;
+        assert!((l.sample(0.0).1.norm() - expected).abs() < 1e-12);
+        let fd = largest_speed_by_differences(&l, period);
+        assert!(
+            (fd - expected).abs() < 1e-8 * expected,
+            "{fd} vs {expected}"
+        );
+        assert!(
+            (l.speed_bound() - expected).abs() < 1e-15,
+            "{}",
+            l.speed_bound()
+        );
     }
 
     #[test]

@@ -226,6 +226,11 @@ impl<const D: usize> Simulation<D> {
         self.time
     }
 
+    /// The vehicles' desired trajectories.
+    pub fn trajectories(&self) -> &[Trajectory<D>] {
+        &self.trajectories
+    }
+
     /// The settings.
     pub fn settings(&self) -> &Settings {
         &self.settings

@@ -1,0 +1,329 @@
+//! Building a [`Simulation`] from a scenario file: time stepping, classes, radii,
+//! vehicles, disturbance, then the hypotheses check.
+
+use super::*;
+
+pub(super) fn build<const D: usize>(
+    f: &ScenarioFile,
+    cache: &DesignCache,
+) -> Result<(Simulation<D>, Hypotheses), SimError> {
+    let duration = finite_positive("duration", f.duration, "the duration (s)")?;
+    let rate = finite_positive("control_rate", f.control_rate, "the control rate (Hz)")?;
+    let tolerance = finite_positive(
+        "planner_tolerance",
+        f.planner_tolerance,
+        "the planner tolerance (m)",
+    )?;
+    let arrival = finite_positive(
+        "arrival_tolerance",
+        f.arrival_tolerance,
+        "the arrival tolerance (m)",
+    )?;
+    let stall = finite_positive("stall_window", f.stall_window, "the stall window (s)")?;
+    let b = &f.baseline;
+    finite_positive("baseline.kp", b.kp, "k_p")?;
+    finite_positive("baseline.kv", b.kv, "k_v")?;
+    finite_positive("baseline.matched_kv", b.matched_kv, "k_v")?;
+    // A run lasts whole control periods: a duration between two is refused rather
+    // than rounded. The product is allowed its own rounding (a few ulps: 0.1 s at
+    // 1 kHz is 100.000000000000006 periods before rounding).
+    let periods = duration * rate;
+    if periods < 0.5 {
+        return Err(SimError::invalid(
+            "duration",
+            format!(
+                "{duration} s is shorter than one control period ({} s at {rate} Hz)",
+                1.0 / rate
+            ),
+        ));
+    }
+    if (periods - periods.round()).abs() > 8.0 * Real::EPSILON * periods {
+        let above = periods.ceil() / rate;
+        let choices = if periods >= 1.0 {
+            format!("{} s or {above} s", periods.floor() / rate)
+        } else {
+            format!("{above} s")
+        };
+        return Err(SimError::invalid(
+            "duration",
+            format!(
+                "{duration} s is {periods} control periods at {rate} Hz; a run lasts whole \
+                 periods: use {choices}, or another control_rate"
+            ),
+        ));
+    }
+    // Metrics record times as 32-bit period counts (see `metrics::Tick`).
+    if duration * rate >= MAX_PERIODS as Real {
+        return Err(SimError::invalid(
+            "duration",
+            format!(
+                "{duration} s at {rate} Hz is {:.3e} control periods, more than the {MAX_PERIODS} a run can record: shorten it or lower control_rate",
+                duration * rate
+            ),
+        ));
+    }
+    if f.classes.is_empty() {
+        return Err(SimError::invalid(
+            "class",
+            "a scenario needs at least one [[class]]",
+        ));
+    }
+    if let Some(name) = &f.name {
+        check_name("name", name)?;
+    }
+    for (k, c) in f.classes.iter().enumerate() {
+        check_name(&format!("class[{k}].name"), &c.name)?;
+    }
+    let mut classes = f
+        .classes
+        .iter()
+        .enumerate()
+        .map(|(k, c)| cache.resolve(k, c, 1.0 / rate))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (k, c) in classes.iter().enumerate() {
+        if classes[..k].iter().any(|o| o.model.name == c.model.name) {
+            return Err(SimError::invalid(
+                format!("class[{k}].name"),
+                format!("`{}` is used twice", c.model.name),
+            ));
+        }
+    }
+    let controller = match f.controller {
+        ControllerName::TwoLayer => Controller::TwoLayer,
+        ControllerName::Baseline => Controller::Baseline { kp: b.kp, kv: b.kv },
+        ControllerName::BaselineMatched => Controller::BaselineMatched { kv: b.matched_kv },
+    };
+
+    // Radii.
+    let r = finite_positive("radii.safety", f.radii.safety, "the safety radius r (m)")?;
+    let margin = f.radii.sensing_margin;
+    if !(margin.is_finite() && margin >= 0.0) {
+        return Err(SimError::invalid(
+            "radii.sensing_margin",
+            "must be finite and non-negative (m)",
+        ));
+    }
+    let mut hyp = Hypotheses::default();
+    let certified_max = classes
+        .iter()
+        .map(|c| c.certified_epsilon)
+        .try_fold(0.0, |m: Real, e| e.map(|e| m.max(e)));
+    hyp.certified_epsilon = classes
+        .iter()
+        .map(|c| (c.model.name.clone(), c.certified_epsilon))
+        .collect();
+    let big_r = match f.radii.sensing {
+        RadiusChoice::Value(v) => finite_positive("radii.sensing", v, "the sensing radius R (m)")?,
+        RadiusChoice::Rule(RadiusRule::Certified) => {
+            let e = certified_max.ok_or_else(|| {
+                SimError::invalid(
+                    "radii.sensing",
+                    "\"certified\" needs every class's gains certified",
+                )
+            })?;
+            r + 4.0 * e + margin
+        }
+    };
+    if big_r <= r {
+        return Err(SimError::invalid(
+            "radii.sensing",
+            format!("R = {} m must exceed r = {} m", Shown(big_r), Shown(r)),
+        ));
+    }
+    let epsilon = match f.radii.epsilon {
+        EpsilonChoice::Value(e) => finite_positive("radii.epsilon", e, "ε (m)")?,
+        EpsilonChoice::Rule(EpsilonRule::Certified) => certified_max.ok_or_else(|| {
+            SimError::invalid(
+                "radii.epsilon",
+                "\"certified\" needs every class's gains certified: give ε, or \"paper-rule\"",
+            )
+        })?,
+        EpsilonChoice::Rule(EpsilonRule::PaperRule) => {
+            let e = (big_r - r - margin) / 4.0;
+            if e.is_nan() || e <= 0.0 {
+                return Err(SimError::invalid(
+                    "radii.epsilon",
+                    format!(
+                        "the paper's rule R = r + 4ε + {} gives ε = {} ≤ 0",
+                        Shown(margin),
+                        Shown(e)
+                    ),
+                ));
+            }
+            e
+        }
+    };
+    let (rp, big_rp) = (r + 2.0 * epsilon, big_r - 2.0 * epsilon);
+    if controller == Controller::TwoLayer && big_rp <= rp {
+        return Err(SimError::invalid(
+            "radii",
+            format!(
+                "R_p = R − 2ε = {} m must exceed r_p = r + 2ε = {} m (R > r + 4ε)",
+                Shown(big_rp),
+                Shown(rp)
+            ),
+        ));
+    }
+    hyp.epsilon = epsilon;
+    hyp.radii = [r, big_r, rp, big_rp];
+    for c in &mut classes {
+        c.model.epsilon = match f.radii.epsilon {
+            EpsilonChoice::Rule(EpsilonRule::Certified) => {
+                c.certified_epsilon.expect("checked above")
+            }
+            _ => epsilon,
+        };
+    }
+
+    // Vehicles.
+    let mut vehicles = Vec::new();
+    for (k, v) in f.vehicles.iter().enumerate() {
+        let field = format!("vehicle[{k}]");
+        let class = class_index(&classes, v.class.as_deref(), &format!("{field}.class"))?;
+        let traj = match (&v.goal, &v.trajectory) {
+            (Some(g), None) => Trajectory::Goal(vector::<D>(&format!("{field}.goal"), g)?),
+            (None, Some(t)) => trajectory::<D>(&format!("{field}.trajectory"), t)?,
+            _ => {
+                return Err(SimError::invalid(
+                    &field,
+                    "give exactly one of `goal` and `trajectory`",
+                ));
+            }
+        };
+        let start = match &v.start {
+            Some(s) => vector::<D>(&format!("{field}.start"), s)?,
+            None => traj.sample(0.0).0,
+        };
+        let velocity = match &v.velocity {
+            Some(s) => vector::<D>(&format!("{field}.velocity"), s)?,
+            None => Vector::<D>::zeros(),
+        };
+        vehicles.push(VehicleInit {
+            class,
+            start,
+            velocity,
+            trajectory: traj,
+        });
+    }
+    if let Some(g) = &f.generator {
+        vehicles.extend(generate::<D>(g, &classes, f.seed)?);
+    }
+    // The starts before the jitter, to tell whether the jitter caused a conflict.
+    let placed: Vec<Vector<D>> = vehicles.iter().map(|v| v.start).collect();
+    perturb(&f.perturb, f.seed, &mut vehicles)?;
+    if vehicles.is_empty() {
+        return Err(SimError::invalid(
+            "vehicle",
+            "a scenario needs vehicles: [[vehicle]] tables or a [generator]",
+        ));
+    }
+    // Generators and the jitter scale what the file gives: check what they built.
+    for (k, v) in vehicles.iter().enumerate() {
+        let field = if k < f.vehicles.len() {
+            format!("vehicle[{k}]")
+        } else {
+            generator_field(f).0.to_owned()
+        };
+        for (what, x) in [
+            ("start", v.start),
+            ("velocity", v.velocity),
+            ("desired position at t = 0", v.trajectory.sample(0.0).0),
+        ] {
+            within_range(&field, &format!("vehicle {k}'s {what}: "), x.as_slice())?;
+        }
+    }
+
+    // Disturbance.
+    let disturbance = match f.disturbance.as_ref().unwrap_or(&DisturbanceFile::None) {
+        DisturbanceFile::None => Disturbance::None,
+        DisturbanceFile::Wind {
+            fraction: fr,
+            direction: d,
+        } => Disturbance::Wind {
+            fraction: fraction("disturbance.fraction", *fr)?,
+            direction: direction::<D>("disturbance.direction", d)?,
+        },
+        DisturbanceFile::Random {
+            fraction: fr,
+            period,
+        } => Disturbance::Random {
+            fraction: fraction("disturbance.fraction", *fr)?,
+            period: finite_positive("disturbance.period", *period, "the hold time (s)")?,
+            seed: f.seed,
+        },
+        DisturbanceFile::Gusts {
+            fraction: fr,
+            direction: d,
+            period,
+        } => Disturbance::Gusts {
+            fraction: fraction("disturbance.fraction", *fr)?,
+            direction: direction::<D>("disturbance.direction", d)?,
+            period: finite_positive("disturbance.period", *period, "the period (s)")?,
+        },
+        DisturbanceFile::Adversarial { fraction: fr } => Disturbance::Adversarial {
+            fraction: fraction("disturbance.fraction", *fr)?,
+        },
+    };
+
+    check_hypotheses(f, &classes, &vehicles, &placed, controller, &mut hyp)?;
+    let settings = Settings {
+        duration,
+        control_step: 1.0 / rate,
+        planner_tolerance: tolerance,
+        pause_clocks: f.pause_clocks,
+        controller,
+        safety_radius: r,
+        sensing_radius: big_r,
+        virtual_safety_radius: rp,
+        virtual_sensing_radius: big_rp,
+        arrival_tolerance: arrival,
+        stall_window: stall,
+        stall_distance: 0.01,
+    };
+    let models = classes.into_iter().map(|c| c.model).collect();
+    Ok((
+        Simulation::new(settings, models, vehicles, disturbance),
+        hyp,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{built, field, swap};
+
+    fn one_vehicle(extra: &str) -> String {
+        format!(
+            "{extra}\n{}",
+            swap("[[vehicle]]\nstart = [0.0, 0.0]\ngoal = [1.0, 0.0]")
+                .replace("duration = 1.0\n", "")
+                .replace("control_rate = 100.0\n", "")
+        )
+    }
+
+    #[test]
+    fn a_run_lasts_whole_control_periods() {
+        let e = built(&one_vehicle("duration = 0.0105\ncontrol_rate = 100.0"))
+            .err()
+            .unwrap();
+        assert_eq!(field(&e), "duration");
+        assert!(e.to_string().contains("whole"), "{e}");
+        assert!(built(&one_vehicle("duration = 0.02\ncontrol_rate = 100.0")).is_ok());
+        let e = built(&one_vehicle("duration = 1e9\ncontrol_rate = 1e3"))
+            .err()
+            .unwrap();
+        assert!(e.to_string().contains("more than"), "{e}");
+    }
+
+    #[test]
+    fn radii_follow_the_certified_rule_and_r_must_be_below_r_big() {
+        let run = built(&one_vehicle("duration = 1.0\ncontrol_rate = 100.0")).unwrap();
+        let [r, big_r, rp, big_rp] = run.hypotheses.radii;
+        let e = run.hypotheses.epsilon;
+        assert!((big_r - (r + 4.0 * e + 0.02)).abs() < 1e-12);
+        assert!((rp - (r + 2.0 * e)).abs() < 1e-12 && (big_rp - (big_r - 2.0 * e)).abs() < 1e-12);
+        let text = one_vehicle("duration = 1.0\ncontrol_rate = 100.0")
+            .replace("sensing = \"certified\"", "sensing = 0.2");
+        let e = built(&text).err().unwrap();
+        assert_eq!(field(&e), "radii.sensing");
+    }
+}

@@ -1,0 +1,298 @@
+//! Class resolution: each class's gains (given, or designed for the control
+//! rate's hold), their Prop. 3 analysis and hold coverage, and the design cache
+//! that lets a campaign design each class once.
+
+use super::*;
+
+/// Class designs shared between builds: a class with the same parameters is
+/// designed (or analysed) once. Campaigns build thousands of scenarios from a few
+/// classes, and a design costs milliseconds.
+#[derive(Debug, Default)]
+pub struct DesignCache {
+    designs: std::sync::Mutex<std::collections::HashMap<ClassKey, ResolvedClass>>,
+}
+
+/// A class's parameters, bit for bit (so equal keys mean equal designs).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub(super) struct ClassKey {
+    pub(super) name: String,
+    pub(super) numbers: [u64; 7],
+    pub(super) design_disturbance: Option<u64>,
+    pub(super) gains: Option<(u64, u64)>,
+}
+
+impl ClassKey {
+    fn of(c: &ClassFile, h: Real) -> Option<Self> {
+        let gains = match (c.alpha, c.beta) {
+            (None, None) => None,
+            (Some(a), Some(b)) => Some((a.to_bits(), b.to_bits())),
+            _ => return None,
+        };
+        Some(Self {
+            name: c.name.clone(),
+            numbers: [
+                c.accel_bound,
+                c.disturbance_bound,
+                c.desired_speed_bound,
+                c.planner_speed,
+                c.sigma,
+                c.gamma,
+                h,
+            ]
+            .map(Real::to_bits),
+            design_disturbance: c.design_disturbance_bound.map(Real::to_bits),
+            gains,
+        })
+    }
+}
+
+impl DesignCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub(super) fn resolve(
+        &self,
+        k: usize,
+        c: &ClassFile,
+        h: Real,
+    ) -> Result<ResolvedClass, SimError> {
+        let Some(key) = ClassKey::of(c, h) else {
+            return resolve_class(k, c, h);
+        };
+        let lock = || self.designs.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(found) = lock().get(&key) {
+            return Ok(found.clone());
+        }
+        // Designed outside the lock: two threads may both design a new class, and
+        // get the same answer.
+        let resolved = resolve_class(k, c, h)?;
+        lock().insert(key, resolved.clone());
+        Ok(resolved)
+    }
+}
+
+/// An upper bound as messages print it: six digits, rounded up.
+pub(super) fn up(x: Real) -> String {
+    directed(x, 6, Rounding::Up)
+}
+
+/// A class resolved: its model plus its certified ε (if its gains are certified).
+#[derive(Debug, Clone)]
+pub(super) struct ResolvedClass {
+    pub(super) model: ClassModel,
+    pub(super) params: ClassParams,
+    pub(super) certified_epsilon: Option<Real>,
+    /// Whether the gains and saturation levels cover the zero-order hold.
+    pub(super) hold: HoldCoverage,
+    /// Why the guarantee does not cover this class (its gains, or its hold).
+    pub(super) notes: Vec<String>,
+}
+
+/// Resolves class `k` for a loop with control period `h` (s): its gains (given,
+/// or optimal for the sampled loop), their Prop. 3 analysis at the disturbance
+/// bound Δ_d they are designed for, and whether that covers the hold.
+pub(super) fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<ResolvedClass, SimError> {
+    let prefix = format!("class[{k}].");
+    let params = c.params();
+    let vehicle = VehicleClass::new(params, &prefix)?;
+    let given_dd = match c.design_disturbance_bound {
+        None => None,
+        Some(dd) => {
+            let field = format!("{prefix}design_disturbance_bound");
+            if !(dd.is_finite() && dd >= c.disturbance_bound) {
+                return Err(SimError::invalid(
+                    field,
+                    format!(
+                        "Δ_d = {} must be finite and at least disturbance_bound = {} (m/s²)",
+                        Shown(dd),
+                        Shown(c.disturbance_bound)
+                    ),
+                ));
+            }
+            Some(dd)
+        }
+    };
+    let designed_as = |dd: Real| {
+        vehicle.with_disturbance_bound(dd).map_err(|e| {
+            SimError::invalid(format!("{prefix}design_disturbance_bound"), e.to_string())
+        })
+    };
+    let opts = DesignOptions::default();
+    let mut notes = Vec::new();
+    let mut too_slow = false;
+    let no_design = |reason: &str| {
+        SimError::invalid(
+            format!("class[{k}]"),
+            format!("no optimal gains exist ({reason}); give alpha and beta to simulate anyway"),
+        )
+    };
+    let (alpha, beta, dd, certified_epsilon) = match (c.alpha, c.beta) {
+        (None, None) => {
+            let design = match given_dd {
+                Some(dd) => optimise(&designed_as(dd)?, &opts).map(|d| (d, dd)),
+                None => match optimise_sampled(&vehicle, &opts, h) {
+                    Ok(s) => Ok((s.design, s.design_disturbance)),
+                    // Too slow a loop for any covering design: the continuous
+                    // design runs, outside the guarantee (the note says why).
+                    Err(slow) => optimise(&vehicle, &opts).map(|d| {
+                        notes.push(format!("class `{}`: {}", c.name, slow.reason()));
+                        too_slow = true;
+                        (d, c.disturbance_bound)
+                    }),
+                },
+            };
+            match design {
+                Ok((d, dd)) if d.analysis.verdict.is_certified() => (
+                    d.analysis.gains.alpha,
+                    d.analysis.gains.beta,
+                    dd,
+                    Some(d.analysis.epsilon),
+                ),
+                Ok(d) => {
+                    return Err(SimError::invalid(
+                        format!("class[{k}]"),
+                        format!(
+                            "no certified optimal gains: {}",
+                            d.0.analysis.verdict.reason().unwrap_or("")
+                        ),
+                    ));
+                }
+                Err(no) => return Err(no_design(no.reason())),
+            }
+        }
+        (Some(a), Some(b)) => {
+            let a = finite_positive(&format!("{prefix}alpha"), a, "α (1/s)")?;
+            let b = finite_positive(&format!("{prefix}beta"), b, "β (1/s²)")?;
+            let dd = given_dd.unwrap_or(c.disturbance_bound);
+            let analysis = analyse_best_lambda(&designed_as(dd)?, a, b, &opts);
+            if analysis.verdict.is_certified() {
+                (a, b, dd, Some(analysis.epsilon))
+            } else {
+                let why = analysis.verdict.reason().unwrap_or("");
+                notes.push(format!(
+                    "class `{}`: its gains are not certified by Prop. 3: {why}",
+                    c.name
+                ));
+                (a, b, dd, None)
+            }
+        }
+        _ => {
+            return Err(SimError::invalid(
+                format!("{prefix}alpha"),
+                "give both alpha and beta, or neither (for the optimal gains)",
+            ));
+        }
+    };
+    let hold = HoldCoverage::of(&vehicle, dd, (alpha, beta), h);
+    if !hold.covered && !too_slow {
+        notes.push(format!(
+            "class `{}`: the zero-order hold is not covered: Props. 1 and 3 are proofs for \
+             continuous-time control, and holding (8) for h = {} s adds up to δ_h = {} m/s² \
+             to the disturbance, so the gains and saturation levels must be designed for \
+             Δ + δ_h = {} m/s², not Δ_d = {} m/s² (leave out alpha and beta for gains \
+             designed for the control rate, or raise design_disturbance_bound)",
+            c.name,
+            Shown(h),
+            up(hold.hold_excess),
+            up(c.disturbance_bound + hold.hold_excess),
+            Shown(dd)
+        ));
+    }
+    let model = ClassModel {
+        name: c.name.clone(),
+        accel_bound: c.accel_bound,
+        disturbance_bound: c.disturbance_bound,
+        tracker: TrackerGains::new(alpha, beta, c.accel_bound, dd),
+        planner: PlannerGains {
+            planner_speed: c.planner_speed,
+            sigma: c.sigma,
+            gamma: c.gamma,
+        },
+        epsilon: Real::NAN, // set once the ε rule is known
+    };
+    Ok(ResolvedClass {
+        model,
+        params,
+        certified_epsilon,
+        hold,
+        notes,
+    })
+}
+
+pub(super) fn class_index(
+    classes: &[ResolvedClass],
+    name: Option<&str>,
+    field: &str,
+) -> Result<usize, SimError> {
+    match name {
+        Some(n) => classes
+            .iter()
+            .position(|c| c.model.name == n)
+            .ok_or_else(|| {
+                let known: Vec<&str> = classes.iter().map(|c| c.model.name.as_str()).collect();
+                SimError::invalid(
+                    field,
+                    format!("no class named `{n}` (classes: {})", known.join(", ")),
+                )
+            }),
+        None if classes.len() == 1 => Ok(0),
+        None => Err(SimError::invalid(field, "several classes exist: name one")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn class(alpha: Option<Real>) -> ClassFile {
+        ClassFile {
+            name: "c".into(),
+            accel_bound: 12.5,
+            disturbance_bound: 0.0,
+            desired_speed_bound: 0.0,
+            planner_speed: 0.5,
+            sigma: 1.0,
+            gamma: 0.05,
+            alpha,
+            beta: alpha.map(|_| 80.0),
+            design_disturbance_bound: None,
+        }
+    }
+
+    #[test]
+    fn a_class_is_designed_for_its_control_rate_once() {
+        let cache = DesignCache::new();
+        let fast = cache.resolve(0, &class(None), 1e-3).unwrap();
+        let again = cache.resolve(0, &class(None), 1e-3).unwrap();
+        let slow = cache.resolve(0, &class(None), 5e-3).unwrap();
+        assert_eq!(fast.model.tracker, again.model.tracker);
+        assert!(fast.hold.covered && slow.hold.covered);
+        // A slower loop is designed for a larger Δ_d and pays with a larger ε.
+        assert!(slow.hold.design_disturbance > fast.hold.design_disturbance);
+        assert!(slow.certified_epsilon.unwrap() > fast.certified_epsilon.unwrap());
+        assert_ne!(
+            ClassKey::of(&class(None), 1e-3),
+            ClassKey::of(&class(None), 5e-3)
+        );
+    }
+
+    #[test]
+    fn given_gains_that_prop_3_does_not_certify_carry_a_note() {
+        // The paper's α = 8.9, β = 80: (9) fails for every λ.
+        let r = resolve_class(0, &class(Some(8.9)), 1e-3).unwrap();
+        assert_eq!(r.certified_epsilon, None);
+        assert!(!r.hold.covered);
+        assert!(
+            r.notes
+                .iter()
+                .any(|n| n.contains("not certified by Prop. 3"))
+        );
+        assert!(r.notes.iter().any(|n| n.contains("zero-order hold")));
+        // Half the gains: refused.
+        let mut half = class(Some(8.9));
+        half.beta = None;
+        assert!(resolve_class(0, &half, 1e-3).is_err());
+    }
+}

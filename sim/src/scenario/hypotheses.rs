@@ -1,0 +1,245 @@
+//! The check of the guarantee's hypotheses before a run: collisions and starts
+//! inside r_p (errors), the spacing, speed and v^d hypotheses of Props. 1, 3, 4,
+//! and everything that voids the guarantee.
+
+use super::*;
+
+/// What was found about the guarantee's hypotheses, before running.
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct Hypotheses {
+    /// Hypotheses of Props. 1, 3, 4 that the start violates (the run is refused
+    /// unless forced).
+    pub violations: Vec<String>,
+    /// Why the guarantee does not apply even if the run is safe (radii or gains not
+    /// certified, IV.2 off, baseline).
+    pub not_certified: Vec<String>,
+    /// Whether Props. 3-4 guarantee this run (no violations, nothing uncertified).
+    pub guaranteed: bool,
+    /// The ε behind r_p and R_p, m.
+    pub epsilon: Real,
+    /// r, R, r_p, R_p, m.
+    pub radii: [Real; 4],
+    /// Certified ε per class, when the class's gains are certified, m.
+    pub certified_epsilon: Vec<(String, Option<Real>)>,
+    /// Per class, whether its gains and saturation levels cover the zero-order
+    /// hold of the control period (Δ + δ_h ≤ Δ_d, soundly).
+    pub hold: Vec<(String, HoldCoverage)>,
+    /// What the guarantee assumes rather than checks (two-layer).
+    pub assumptions: Vec<String>,
+}
+
+/// The start checks: collisions at t = 0 are errors; the hypotheses of Props. 1 and
+/// 4 (spacing, initial speed, v^d) are reported; so is everything that voids the
+/// guarantee (recorded in `hyp`).
+pub(super) fn check_hypotheses<const D: usize>(
+    f: &ScenarioFile,
+    classes: &[ResolvedClass],
+    vehicles: &[VehicleInit<D>],
+    placed: &[Vector<D>],
+    controller: Controller,
+    hyp: &mut Hypotheses,
+) -> Result<(), SimError> {
+    let [r, big_r, rp, _] = hyp.radii;
+    let eps = hyp.epsilon;
+    let starts: Vec<Vector<D>> = vehicles.iter().map(|v| v.start).collect();
+    let need = rp + 2.0 * eps;
+    let two_layer = controller == Controller::TwoLayer;
+    // The radius a start conflict lies within, and the search for the pairs the
+    // checks below look at: O(N) pairs once no two starts share a cube of the
+    // conflict radius (see `crowded_pair`), which is itself a conflict.
+    let (within, search) = if two_layer { (rp, need) } else { (r, r) };
+    let crowded = crowded_pair(&starts, within);
+    let mut pairs = Vec::new();
+    match crowded {
+        Some(pair) => pairs.push(pair),
+        None => NeighbourGrid::new().pairs_within(&starts, search, &mut pairs),
+    }
+    pairs.sort_unstable();
+    // What put a pair within `limit`, for the message: the jitter, if the pair was
+    // farther apart before it; else the table or the generator that placed the later
+    // vehicle. Whether that depends on the seed (the jitter, or random pairs) decides
+    // whether a campaign's run is refused or invalid.
+    let jitter = f.perturb.start_jitter;
+    let conflict = |i: u32, j: u32, limit: Real, what: String| {
+        let (i, j) = (i as usize, j as usize);
+        let d = (starts[i] - starts[j]).norm();
+        let k = i.max(j);
+        let (field, random, how) = if jitter > 0.0 && (placed[i] - placed[j]).norm() > limit {
+            (
+                "perturb.start_jitter".to_owned(),
+                true,
+                format!(" after jittering the starts by up to {} m", Shown(jitter)),
+            )
+        } else if k < f.vehicles.len() {
+            (format!("vehicle[{k}].start"), false, String::new())
+        } else {
+            let (field, random) = generator_field(f);
+            (field.to_owned(), random, String::new())
+        };
+        SimError::Start {
+            field,
+            random,
+            reason: format!(
+                "vehicles {i} and {j} start {} m apart{how}, {what}: start them more than \
+                 {} m apart (r_p + 2ε)",
+                Shown(d),
+                Shown(need)
+            ),
+        }
+    };
+    for &(i, j) in &pairs {
+        let d = (starts[i as usize] - starts[j as usize]).norm();
+        if d <= r {
+            return Err(conflict(
+                i,
+                j,
+                r,
+                format!("a collision at t = 0 (r = {} m)", Shown(r)),
+            ));
+        }
+        if controller == Controller::TwoLayer && d <= rp {
+            return Err(conflict(
+                i,
+                j,
+                rp,
+                format!(
+                    "inside r_p = {} m where the barrier is undefined",
+                    Shown(rp)
+                ),
+            ));
+        }
+        if controller == Controller::TwoLayer && hyp.violations.len() < 20 {
+            hyp.violations.push(format!(
+                "Prop. 4: vehicles {i} and {j} start {d:.6} m apart, less than r_p + 2ε = {need:.6} m"
+            ));
+        }
+    }
+    if controller == Controller::TwoLayer {
+        for (i, v) in vehicles.iter().enumerate() {
+            let c = &classes[v.class];
+            let bound = c.model.tracker.speed_bound;
+            if v.velocity.norm() > bound {
+                hyp.violations.push(format!(
+                    "Prop. 1: vehicle {i} starts at {:.6} m/s, above v̄ = {bound:.6} m/s",
+                    v.velocity.norm()
+                ));
+            }
+            let vd = v.trajectory.speed_bound();
+            if vd > c.params.desired_speed_bound * (1.0 + 1e-12) {
+                hyp.violations.push(format!(
+                    "Assumption IV.1: vehicle {i}'s trajectory reaches {vd:.6} m/s, above its class's \
+                     desired_speed_bound = {} m/s (raise it in [[class]] `{}`: the design must know it)",
+                    c.params.desired_speed_bound, c.model.name
+                ));
+            }
+            if hyp.violations.len() > 40 {
+                break;
+            }
+        }
+        for c in classes {
+            hyp.not_certified.extend(c.notes.iter().cloned());
+        }
+        hyp.hold = classes
+            .iter()
+            .map(|c| (c.model.name.clone(), c.hold))
+            .collect();
+        let worst = classes
+            .iter()
+            .map(|c| c.hold.hold_excess)
+            .fold(0.0, Real::max);
+        hyp.assumptions = vec![
+            "cooperative vehicles, all running these rules".to_owned(),
+            "communicated virtual positions".to_owned(),
+            format!(
+                "continuous-time control, or a zero-order hold covered as extra \
+                 disturbance (h = {} s: δ_h ≤ {} m/s², within each class's Δ_d − Δ {})",
+                Shown(1.0 / f.control_rate),
+                up(worst),
+                if classes.iter().all(|c| c.hold.covered) {
+                    "(checked)"
+                } else {
+                    "(NOT met)"
+                }
+            ),
+        ];
+        if let Some(cert) = classes
+            .iter()
+            .map(|c| c.certified_epsilon)
+            .try_fold(0.0, |m: Real, e| e.map(|e| m.max(e)))
+        {
+            if eps < cert {
+                hyp.not_certified.push(format!(
+                    "the radii assume ε = {eps:.6} m, below the certified max ε = {cert:.6} m"
+                ));
+            }
+            // r + 4ε in floats is within 2 ulp of its exact value (every ε here is
+            // already an upper bound): the factor makes the comparison sound.
+            if big_r <= (r + 4.0 * cert) * (1.0 + 4.0 * Real::EPSILON) {
+                hyp.not_certified.push(format!(
+                    "R = {big_r} m does not exceed r + 4 max ε = {:.6} m (the least certified sensing radius)",
+                    r + 4.0 * cert
+                ));
+            }
+        }
+        if !f.pause_clocks {
+            hyp.not_certified.push(
+                "pause_clocks = false: Assumption IV.2 is off, so Prop. 4's proof no longer applies".to_owned(),
+            );
+        }
+    } else {
+        hyp.not_certified.push(format!(
+            "the {} controller carries no guarantee",
+            controller.name()
+        ));
+    }
+    hyp.guaranteed = hyp.violations.is_empty() && hyp.not_certified.is_empty();
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{built, field, swap};
+
+    fn pair(a: &str, b: &str) -> String {
+        swap(&format!(
+            "[[vehicle]]\nstart = {a}\ngoal = [9.0, 9.0]\n[[vehicle]]\nstart = {b}\n\
+             goal = [-9.0, -9.0]"
+        ))
+    }
+
+    #[test]
+    fn a_collision_at_t_0_and_a_start_inside_r_p_name_the_later_vehicle() {
+        let e = built(&pair("[0.0, 0.0]", "[0.2, 0.0]")).err().unwrap();
+        assert_eq!(field(&e), "vehicle[1].start");
+        assert!(e.to_string().contains("a collision at t = 0"), "{e}");
+        let e = built(&pair("[0.0, 0.0]", "[1.0, 0.0]")).err().unwrap();
+        assert!(e.to_string().contains("inside r_p"), "{e}");
+    }
+
+    #[test]
+    fn a_start_closer_than_r_p_plus_two_eps_is_reported_not_refused() {
+        // Designed for the hold at 100 Hz, ε ≈ 1.1 m: r_p ≈ 2.5 m, r_p + 2ε ≈ 4.7 m.
+        let run = built(&pair("[0.0, 0.0]", "[3.5, 0.0]")).expect("builds");
+        let h = &run.hypotheses;
+        assert!(!h.guaranteed);
+        assert!(
+            h.violations.iter().any(|v| v.starts_with("Prop. 4")),
+            "{h:?}"
+        );
+        let run = built(&pair("[0.0, 0.0]", "[6.0, 0.0]")).expect("builds");
+        assert!(run.hypotheses.guaranteed, "{:?}", run.hypotheses);
+    }
+
+    #[test]
+    fn a_fast_start_breaks_prop_1() {
+        let text =
+            swap("[[vehicle]]\nstart = [0.0, 0.0]\nvelocity = [5.0, 0.0]\ngoal = [1.0, 0.0]");
+        let run = built(&text).expect("builds");
+        assert!(
+            run.hypotheses
+                .violations
+                .iter()
+                .any(|v| v.starts_with("Prop. 1"))
+        );
+    }
+}

@@ -1,0 +1,341 @@
+//! Layouts: trajectories, the generators of standard layouts, and the seeded
+//! perturbations of starts, goals and initial velocities.
+
+use super::*;
+
+pub(super) fn trajectory<const D: usize>(
+    field: &str,
+    t: &TrajectoryFile,
+) -> Result<Trajectory<D>, SimError> {
+    Ok(match t {
+        TrajectoryFile::Goal { goal } => {
+            Trajectory::Goal(vector::<D>(&format!("{field}.goal"), goal)?)
+        }
+        TrajectoryFile::Circle {
+            center,
+            radius,
+            period,
+            turn,
+            phase,
+        } => Trajectory::Circle {
+            center: vector::<D>(&format!("{field}.center"), center)?,
+            radius: finite_positive(&format!("{field}.radius"), *radius, "the radius (m)")?,
+            period: finite_positive(&format!("{field}.period"), *period, "the period (s)")?,
+            turn: *turn,
+            phase: if phase.is_finite() {
+                *phase
+            } else {
+                return Err(SimError::invalid(
+                    format!("{field}.phase"),
+                    "must be finite",
+                ));
+            },
+        },
+        TrajectoryFile::Lemniscate {
+            center,
+            size,
+            period,
+            phase,
+        } => Trajectory::Lemniscate {
+            center: vector::<D>(&format!("{field}.center"), center)?,
+            size: finite_positive(&format!("{field}.size"), *size, "the size (m)")?,
+            period: finite_positive(&format!("{field}.period"), *period, "the period (s)")?,
+            phase: if phase.is_finite() {
+                *phase
+            } else {
+                return Err(SimError::invalid(
+                    format!("{field}.phase"),
+                    "must be finite",
+                ));
+            },
+        },
+        TrajectoryFile::Waypoints { points, speed } => {
+            if points.is_empty() {
+                return Err(SimError::invalid(
+                    format!("{field}.points"),
+                    "needs at least one point",
+                ));
+            }
+            let points = points
+                .iter()
+                .enumerate()
+                .map(|(k, p)| vector::<D>(&format!("{field}.points[{k}]"), p))
+                .collect::<Result<Vec<_>, _>>()?;
+            Trajectory::Waypoints {
+                points,
+                speed: finite_positive(&format!("{field}.speed"), *speed, "the speed (m/s)")?,
+            }
+        }
+    })
+}
+
+/// The most control periods a run may have.
+pub(super) const MAX_PERIODS: u64 = (u32::MAX - 2) as u64;
+
+/// The most vehicles a generator makes.
+pub const MAX_GENERATED: usize = 10_000_000;
+/// The most random pairs (rejection sampling against every earlier draw).
+pub(super) const MAX_RANDOM_PAIRS: usize = 20_000;
+
+/// The generated vehicles of a layout.
+pub(super) fn generate<const D: usize>(
+    g: &GeneratorFile,
+    classes: &[ResolvedClass],
+    seed: u64,
+) -> Result<Vec<VehicleInit<D>>, SimError> {
+    use rand::{Rng, SeedableRng};
+    let zero = Vector::<D>::zeros();
+    let goal_vehicle = |class, start: Vector<D>, goal: Vector<D>| VehicleInit {
+        class,
+        start,
+        velocity: zero,
+        trajectory: Trajectory::Goal(goal),
+    };
+    match g {
+        GeneratorFile::AntipodalCircle {
+            count,
+            radius,
+            class,
+        } => {
+            let class = class_index(classes, class.as_deref(), "generator.class")?;
+            let radius = finite_positive("generator.radius", *radius, "the radius (m)")?;
+            if *count > MAX_GENERATED {
+                return Err(SimError::invalid(
+                    "generator.count",
+                    format!("at most {MAX_GENERATED} vehicles"),
+                ));
+            }
+            if *count < 2 {
+                return Err(SimError::invalid(
+                    "generator.count",
+                    "needs at least 2 vehicles",
+                ));
+            }
+            Ok((0..*count)
+                .map(|k| {
+                    let mut p = zero;
+                    if D == 2 {
+                        let theta = std::f64::consts::TAU * k as Real / *count as Real;
+                        p[0] = radius * theta.cos();
+                        p[1] = radius * theta.sin();
+                    } else {
+                        // Fibonacci sphere.
+                        let z = 1.0 - 2.0 * (k as Real + 0.5) / *count as Real;
+                        let rho = (1.0 - z * z).sqrt();
+                        let theta = k as Real * 2.399_963_229_728_653;
+                        p[0] = radius * rho * theta.cos();
+                        p[1] = radius * rho * theta.sin();
+                        p[2] = radius * z;
+                    }
+                    goal_vehicle(class, p, -p)
+                })
+                .collect())
+        }
+        GeneratorFile::RandomPairs {
+            count,
+            size,
+            min_spacing,
+            class,
+        } => {
+            let class = class_index(classes, class.as_deref(), "generator.class")?;
+            let size = vector::<D>("generator.size", size)?;
+            if let Some(k) = size.iter().position(|&x| x <= 0.0) {
+                return Err(SimError::invalid(
+                    "generator.size",
+                    format!(
+                        "side {k} is {} m: every side of the box must be positive",
+                        Shown(size[k])
+                    ),
+                ));
+            }
+            let spacing =
+                finite_positive("generator.min_spacing", *min_spacing, "the spacing (m)")?;
+            let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed ^ 0x05ee_d0f1_a7e5);
+            if *count > MAX_RANDOM_PAIRS {
+                return Err(SimError::invalid(
+                    "generator.count",
+                    format!(
+                        "at most {MAX_RANDOM_PAIRS} random pairs (each draw checks every earlier one)"
+                    ),
+                ));
+            }
+            let mut draw = |taken: &[Vector<D>]| -> Option<Vector<D>> {
+                for _ in 0..10_000 {
+                    let p = Vector::<D>::from_fn(|k, _| (rng.r#gen::<Real>() - 0.5) * size[k]);
+                    if taken.iter().all(|q| (p - q).norm() >= spacing) {
+                        return Some(p);
+                    }
+                }
+                None
+            };
+            let (mut starts, mut goals) = (Vec::new(), Vec::new());
+            for _ in 0..*count {
+                let s = draw(&starts).ok_or_else(|| {
+                    SimError::invalid(
+                        "generator.count",
+                        "the box is too small for that many vehicles at that spacing",
+                    )
+                })?;
+                starts.push(s);
+                let g = draw(&goals).ok_or_else(|| {
+                    SimError::invalid(
+                        "generator.count",
+                        "the box is too small for that many vehicles at that spacing",
+                    )
+                })?;
+                goals.push(g);
+            }
+            Ok(starts
+                .into_iter()
+                .zip(goals)
+                .map(|(s, g)| goal_vehicle(class, s, g))
+                .collect())
+        }
+        GeneratorFile::GridSwap {
+            rows,
+            columns,
+            layers,
+            spacing,
+            class,
+        } => {
+            let class = class_index(classes, class.as_deref(), "generator.class")?;
+            let spacing = finite_positive("generator.spacing", *spacing, "the spacing (m)")?;
+            let layers = if D == 3 { *layers } else { 1 };
+            let total = rows
+                .checked_mul(*columns)
+                .and_then(|x| x.checked_mul(layers));
+            if total.is_none_or(|n| n > MAX_GENERATED) {
+                return Err(SimError::invalid(
+                    "generator.rows",
+                    format!("at most {MAX_GENERATED} vehicles"),
+                ));
+            }
+            if rows * columns * layers < 2 {
+                return Err(SimError::invalid(
+                    "generator.rows",
+                    "needs at least 2 vehicles",
+                ));
+            }
+            let mut out = Vec::new();
+            for l in 0..layers {
+                for r in 0..*rows {
+                    for c in 0..*columns {
+                        let mut p = zero;
+                        p[0] = (c as Real - (*columns as Real - 1.0) / 2.0) * spacing;
+                        p[1] = (r as Real - (*rows as Real - 1.0) / 2.0) * spacing;
+                        if D == 3 {
+                            p[2] = (l as Real - (layers as Real - 1.0) / 2.0) * spacing;
+                        }
+                        out.push(goal_vehicle(class, p, -p));
+                    }
+                }
+            }
+            Ok(out)
+        }
+    }
+}
+
+/// Draws uniformly from the ball of `radius` (rejection from its cube).
+pub(super) fn in_ball<const D: usize>(rng: &mut impl rand::Rng, radius: Real) -> Vector<D> {
+    if radius == 0.0 {
+        return Vector::<D>::zeros();
+    }
+    loop {
+        let v = Vector::<D>::from_fn(|_, _| 2.0 * rng.r#gen::<Real>() - 1.0);
+        if v.norm_squared() <= 1.0 {
+            return v * radius;
+        }
+    }
+}
+
+/// Applies the seeded perturbations, vehicle by vehicle in order.
+pub(super) fn perturb<const D: usize>(
+    p: &PerturbFile,
+    seed: u64,
+    vehicles: &mut [VehicleInit<D>],
+) -> Result<(), SimError> {
+    use rand::SeedableRng;
+    for (field, v) in [
+        ("perturb.start_jitter", p.start_jitter),
+        ("perturb.goal_jitter", p.goal_jitter),
+        ("perturb.initial_speed", p.initial_speed),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(SimError::invalid(
+                field,
+                format!("must be a finite radius ≥ 0, not {}", Shown(v)),
+            ));
+        }
+    }
+    if p.is_none() {
+        return Ok(());
+    }
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed ^ 0x9e27_b5a1_0c3d_4f68);
+    for v in vehicles {
+        v.start += in_ball::<D>(&mut rng, p.start_jitter);
+        let goal_offset = in_ball::<D>(&mut rng, p.goal_jitter);
+        if let Trajectory::Goal(g) = &mut v.trajectory {
+            *g += goal_offset;
+        }
+        v.velocity += in_ball::<D>(&mut rng, p.initial_speed);
+    }
+    Ok(())
+}
+
+/// The field that sets where the generator places its vehicles, and whether the
+/// placement depends on the seed.
+pub(super) fn generator_field(f: &ScenarioFile) -> (&'static str, bool) {
+    match &f.generator {
+        Some(GeneratorFile::AntipodalCircle { .. }) => ("generator.radius", false),
+        Some(GeneratorFile::RandomPairs { .. }) => ("generator.min_spacing", true),
+        Some(GeneratorFile::GridSwap { .. }) => ("generator.spacing", false),
+        None => ("generator", false),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{built, swap};
+    use super::*;
+
+    fn starts_and_goals(text: &str) -> Vec<(Vector<2>, Vector<2>)> {
+        let run = built(text).expect("builds");
+        let BuiltScenario::Two(sim) = &run.simulation else {
+            panic!("2-D")
+        };
+        sim.agents()
+            .iter()
+            .zip(sim.trajectories())
+            .map(|(a, t)| (a.position, t.sample(0.0).0))
+            .collect()
+    }
+
+    #[test]
+    fn the_antipodal_circle_sends_each_vehicle_across_the_centre() {
+        let text = swap("[generator]\nkind = \"antipodal-circle\"\ncount = 6\nradius = 5.0");
+        for (s, g) in starts_and_goals(&text) {
+            assert!((s.norm() - 5.0).abs() < 1e-12 && (s + g).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn random_pairs_keep_their_spacing_and_the_jitter_its_ball() {
+        let text = format!(
+            "seed = 3\n{}",
+            swap(
+                "[generator]\nkind = \"random-pairs\"\ncount = 8\nsize = [30.0, 30.0]\nmin_spacing = 3.5"
+            )
+        );
+        let pairs = starts_and_goals(&text);
+        for (k, (s, g)) in pairs.iter().enumerate() {
+            assert!(s.iter().chain(g.iter()).all(|x| x.abs() <= 15.0));
+            for (t, h) in &pairs[k + 1..] {
+                assert!((s - t).norm() >= 3.5 && (g - h).norm() >= 3.5);
+            }
+        }
+        let jittered = format!("{text}\n[perturb]\nstart_jitter = 0.1");
+        for ((s, _), (j, _)) in pairs.iter().zip(starts_and_goals(&jittered)) {
+            assert!((s - j).norm() <= 0.1);
+        }
+    }
+}
