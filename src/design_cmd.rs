@@ -6,14 +6,14 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use tether_design::{
-    Analysis, ClassParams, Design, DesignOptions, Dimension, GainSource, Gains, InverseResult,
-    KktBackend, NoDesign, ParamError, Shown, SweepAxis, SweepRow, Team, TeamClass, TeamReport,
-    Variant, VehicleClass, analyse, analyse_best_lambda, design_team, max_planner_speed,
-    min_accel_bound, optimise, sweep,
+    Analysis, ClassParams, Design, DesignOptions, Dimension, GainSource, Gains, HoldCoverage,
+    InverseResult, KktBackend, NoDesign, ParamError, SampledDesign, Shown, SweepAxis, SweepRow,
+    Team, TeamClass, TeamReport, Variant, VehicleClass, Verdict, analyse, analyse_best_lambda,
+    design_team, max_planner_speed, min_accel_bound, optimise, optimise_sampled, sweep,
 };
 
 use crate::Outcome;
-use crate::table::{Table, num};
+use crate::table::{Print, Table, in_order, num, num_down, num_up};
 
 const QUANTITIES: &str = "\
 Quantities (SI units throughout):
@@ -31,9 +31,14 @@ Quantities (SI units throughout):
   ε                         tracking bound (10): ‖q − p‖ < ε at all times, m
   r, R                      safety and sensing radii, m
   r_p, R_p                  the virtual agents' radii: r + 2ε (r + 3ε sensed), R − 2ε, m
+  f  --control-rate         the rate at which (8) is computed and held, Hz (h = 1/f)
+  δ_h = h(α(μ+Δ) + β(v̄+ω))  what holding (8) for h adds to the disturbance, m/s²
+  Δ_d                       the disturbance bound the gains are designed for (≥ Δ + δ_h)
 
-Verdicts are sound: (9) is checked with outward-rounded interval arithmetic and every
-ε printed is an upper bound. Exit codes: 0 certified, 1 not certified, 2 bad input.";
+Verdicts are sound: (9) is checked with outward-rounded interval arithmetic, and
+bounds print rounded outward (ε, ψ and radii up; margins down), for the inputs as
+parsed to binary64 (the values listed). Exit codes: 0 certified, 1 not certified,
+2 bad input (including values outside the supported numeric range).";
 
 /// Arguments of `tether design`.
 #[derive(Debug, Args)]
@@ -145,14 +150,39 @@ fn flag_error(e: ParamError) -> anyhow::Error {
     anyhow::Error::new(ParamError { field: flag, ..e })
 }
 
+/// A class outside the supported numeric range is bad input (exit 2): the error
+/// names its field, as a flag (`prefix` None) or in a team file (`class[k].`).
+fn out_of_range(no: &NoDesign, prefix: Option<&str>) -> Result<()> {
+    let NoDesign::OutOfRange {
+        field,
+        value,
+        reason,
+    } = no
+    else {
+        return Ok(());
+    };
+    let e = ParamError {
+        field: field.clone(),
+        value: value.clone(),
+        reason: reason.clone(),
+    };
+    Err(match prefix {
+        None => flag_error(e),
+        Some(prefix) => anyhow::Error::new(ParamError {
+            field: format!("{prefix}{field}"),
+            ..e
+        }),
+    })
+}
+
 /// Team-level flags.
 #[derive(Debug, Args, Default)]
 struct TeamArgs {
     /// r: the safety radius, m. Vehicles must stay farther apart than r.
     #[arg(long, value_name = "M")]
     safety_radius: Option<f64>,
-    /// R: the sensing (or communication) radius, m. Without it, the least certified R
-    /// is reported.
+    /// R: the sensing (or communication) radius, m. Required by `design inverse`;
+    /// elsewhere optional: without it, the least certified R is reported.
     #[arg(long, value_name = "M")]
     sensing_radius: Option<f64>,
     /// n: the dimension of the space, 2 or 3 (for the neighbour bound of Remark 3).
@@ -209,7 +239,7 @@ impl CommonArgs {
             bail!(
                 "invalid `--margin` = {}: the relative margin inside (9) must lie in (0, 0.5); \
                  the default 1e-6 suits almost every use",
-                self.margin
+                Shown(self.margin)
             );
         }
         Ok(DesignOptions {
@@ -223,6 +253,35 @@ impl CommonArgs {
     }
 }
 
+/// The control loop's rate.
+#[derive(Debug, Args)]
+struct ControlArgs {
+    /// f: the rate at which the tracker (8) is computed and held between updates
+    /// (a zero-order hold), Hz. The design then covers the hold: it is made for the
+    /// disturbance bound Δ_d ≥ Δ + δ_h, δ_h = h(α(μ+Δ) + β(v̄+ω)), h = 1/f. Without
+    /// it, the control is continuous-time.
+    #[arg(long, value_name = "HZ")]
+    control_rate: Option<f64>,
+}
+
+impl ControlArgs {
+    /// The validated rate and its period h = 1/f, s.
+    fn rate(&self) -> Result<Option<(f64, f64)>> {
+        let Some(f) = self.control_rate else {
+            return Ok(None);
+        };
+        let h = 1.0 / f;
+        if !(f.is_finite() && f > 0.0 && h.is_finite() && h > 0.0) {
+            bail!(
+                "invalid `--control-rate` = {}: the control rate f must be a positive number \
+                 of Hz whose period 1/f is a finite number of seconds",
+                Shown(f)
+            );
+        }
+        Ok(Some((f, h)))
+    }
+}
+
 #[derive(Debug, Args)]
 struct OptimiseArgs {
     /// A team file (TOML): classes, r, R, dimension, variant. Classes with a `gains`
@@ -233,6 +292,8 @@ struct OptimiseArgs {
     class: ClassArgs,
     #[command(flatten)]
     team: TeamArgs,
+    #[command(flatten)]
+    control: ControlArgs,
     #[command(flatten)]
     common: CommonArgs,
 }
@@ -249,10 +310,16 @@ struct AnalyseArgs {
     /// searched, and if (9) fails for every λ that is proven.
     #[arg(long)]
     lambda: Option<f64>,
+    /// Δ_d: the disturbance bound the gains and the saturation levels of (8) were
+    /// designed for, m/s², when they must cover a --control-rate [default: Δ].
+    #[arg(long, value_name = "M/S²", requires = "control_rate")]
+    design_disturbance_bound: Option<f64>,
     #[command(flatten)]
     class: ClassArgs,
     #[command(flatten)]
     team: TeamArgs,
+    #[command(flatten)]
+    control: ControlArgs,
     #[command(flatten)]
     common: CommonArgs,
 }
@@ -278,7 +345,14 @@ struct InverseArgs {
     common: CommonArgs,
 }
 
+/// The flags a sweep refuses (μ is what it varies, R what it prints, n unused) are
+/// kept, to be refused with a reason, but left out of its help.
 #[derive(Debug, Args)]
+#[command(
+    mut_arg("accel_bound", |a| a.hide(true)),
+    mut_arg("sensing_radius", |a| a.hide(true)),
+    mut_arg("dimension", |a| a.hide(true))
+)]
 struct SweepArgs {
     /// The acceleration bounds μ to design for, m/s², comma-separated.
     #[arg(long, value_delimiter = ',', value_name = "M/S²,...")]
@@ -363,11 +437,45 @@ fn team_from_flags(
     Ok(Some(team))
 }
 
+/// The hold a design covers, for JSON.
+#[derive(Serialize)]
+struct ControlJson {
+    /// f, Hz.
+    control_rate: f64,
+    /// h = 1/f, s.
+    control_step: f64,
+    /// Δ_d, m/s².
+    design_disturbance: f64,
+    /// δ_h, rounded up, m/s².
+    hold_excess: f64,
+    /// Whether Δ + δ_h ≤ Δ_d holds (soundly).
+    covered: bool,
+    /// How many designs the fixed point took (optimised designs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    iterations: Option<u32>,
+}
+
+impl ControlJson {
+    fn new(rate: f64, cover: &HoldCoverage, iterations: Option<u32>) -> Self {
+        Self {
+            control_rate: rate,
+            control_step: cover.control_step,
+            design_disturbance: cover.design_disturbance,
+            hold_excess: cover.hold_excess,
+            covered: cover.covered,
+            iterations,
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct ClassDesignJson<'a> {
     command: &'a str,
     class: &'a ClassParams,
     certified: bool,
+    /// Present for a control loop with a rate: the hold and its coverage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    control: Option<ControlJson>,
     design: Option<&'a Analysis>,
     no_design: Option<&'a NoDesign>,
 }
@@ -376,6 +484,9 @@ struct ClassDesignJson<'a> {
 struct TeamJson<'a> {
     command: &'a str,
     certified: bool,
+    /// f, Hz, when the team was designed for a control rate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    control_rate: Option<f64>,
     team: &'a TeamReport,
 }
 
@@ -392,8 +503,23 @@ fn outcome(certified: bool) -> Outcome {
     }
 }
 
+/// Said once, under a certified verdict: what the certificate is about.
+const BINARY64: &str = "certified for the binary64 values listed (the inputs as parsed, the \
+                        gains in full); bounds print rounded outward";
+
+/// How a team is to be designed: the hold, and Δ_d of given gains.
+struct TeamControl {
+    rate: Option<(f64, f64)>,
+    design_disturbance: Option<f64>,
+}
+
 fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
     let opts = a.common.options()?;
+    let rate = a.control.rate()?;
+    let control = TeamControl {
+        rate,
+        design_disturbance: None,
+    };
     if let Some(path) = &a.config {
         if a.class.any() || a.team.safety_radius.is_some() || a.team.sensing_radius.is_some() {
             bail!(
@@ -401,81 +527,159 @@ fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
             );
         }
         let team = Team::load(path)?;
-        return report_team("optimise", &team, &opts, a.common.json);
+        return report_team("optimise", &team, &opts, &control, true, a.common.json);
     }
     let class = a
         .class
         .class(None)
         .map_err(|e| anyhow::anyhow!("{e} (or give a team file with --config)"))?;
     if let Some(team) = team_from_flags(class, None, &a.team)? {
-        return report_team("optimise", &team, &opts, a.common.json);
+        return report_team("optimise", &team, &opts, &control, false, a.common.json);
     }
-    let result = optimise(&class, &opts);
+    // Continuous control is the sampled design at h = 0 in all but its iterations;
+    // it stays the plain optimiser, so that its output is unchanged.
+    let result: Result<(Design, Option<SampledDesign>), NoDesign> = match rate {
+        None => optimise(&class, &opts).map(|d| (d, None)),
+        Some((_, h)) => optimise_sampled(&class, &opts, h).map(|s| (s.design.clone(), Some(s))),
+    };
+    if let Err(no) = &result {
+        out_of_range(no, None)?;
+    }
     let (analysis, no_design) = match &result {
-        Ok(d) => (Some(&d.analysis), None),
+        Ok((d, _)) => (Some(&d.analysis), None),
         Err(no) => (None, Some(no)),
     };
-    let certified = analysis.is_some_and(|a| a.verdict.is_certified());
+    let cover = match (&result, rate) {
+        (Ok((d, Some(s))), Some((_, h))) => Some(HoldCoverage::of(
+            &class,
+            s.design_disturbance,
+            (d.analysis.gains.alpha, d.analysis.gains.beta),
+            h,
+        )),
+        _ => None,
+    };
+    let certified = analysis.is_some_and(|a| a.verdict.is_certified())
+        && cover.as_ref().is_none_or(|c| c.covered);
     if a.common.json {
+        let iterations = result
+            .as_ref()
+            .ok()
+            .and_then(|(_, s)| s.as_ref())
+            .map(|s| s.iterations);
         print_json(&ClassDesignJson {
             command: "optimise",
             class: class.params(),
             certified,
+            control: rate
+                .zip(cover.as_ref())
+                .map(|((f, _), c)| ControlJson::new(f, c, iterations)),
             design: analysis,
             no_design,
         })?;
-    } else {
-        print_class_header("Optimal design", "class-0", &class);
-        match &result {
-            Ok(d) => print_analysis(&d.analysis, Some(d)),
-            Err(no) => println!("not certified: {}", no.reason()),
-        }
-        println!("\nGive --safety-radius (and --sensing-radius) for r_p, R_p and the least R.");
+        return Ok(outcome(certified));
     }
+    print_class_header("Optimal design", "class-0", &class);
+    match &result {
+        Ok((d, _)) => {
+            let hold = rate.map(|(f, _)| f).zip(cover.as_ref());
+            print_analysis(&d.analysis, Some(d), hold);
+            if certified {
+                println!("{BINARY64}");
+            }
+        }
+        Err(no) => println!("not certified: {}", no.reason()),
+    }
+    println!("\nGive --safety-radius (and --sensing-radius) for r_p, R_p and the least R.");
     Ok(outcome(certified))
 }
 
 fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
     let opts = a.common.options()?;
     let class = a.class.class(None)?;
+    let rate = a.control.rate()?;
     finite_positive("--alpha", a.alpha, "the derivative gain α (1/s)")?;
     finite_positive("--beta", a.beta, "the proportional gain β (1/s²)")?;
     if let Some(l) = a.lambda {
         finite_positive("--lambda", l, "the window λ")?;
     }
+    // Δ_d: what the gains and the saturation levels of (8) were designed for.
+    let design_disturbance = a
+        .design_disturbance_bound
+        .unwrap_or(class.disturbance_bound());
+    let designed = class
+        .with_disturbance_bound(design_disturbance)
+        .map_err(|e| {
+            flag_error(ParamError {
+                field: "design_disturbance_bound".into(),
+                ..e
+            })
+        })?;
+    let control = TeamControl {
+        rate,
+        design_disturbance: a.design_disturbance_bound,
+    };
     if let Some(team) = team_from_flags(class, Some((a.alpha, a.beta, a.lambda)), &a.team)? {
-        return report_team("analyse", &team, &opts, a.common.json);
+        return report_team("analyse", &team, &opts, &control, false, a.common.json);
     }
     let analysis = match a.lambda {
         Some(lambda) => analyse(
-            &class,
+            &designed,
             Gains::new(a.alpha, a.beta, lambda).map_err(flag_error)?,
         ),
-        None => analyse_best_lambda(&class, a.alpha, a.beta, &opts),
+        None => analyse_best_lambda(&designed, a.alpha, a.beta, &opts),
     };
-    let certified = analysis.verdict.is_certified();
+    let cover =
+        rate.map(|(_, h)| HoldCoverage::of(&class, design_disturbance, (a.alpha, a.beta), h));
+    let certified = analysis.verdict.is_certified() && cover.as_ref().is_none_or(|c| c.covered);
     if a.common.json {
         print_json(&ClassDesignJson {
             command: "analyse",
             class: class.params(),
             certified,
+            control: rate
+                .zip(cover.as_ref())
+                .map(|((f, _), c)| ControlJson::new(f, c, None)),
             design: Some(&analysis),
             no_design: None,
         })?;
-    } else {
-        print_class_header("Analysis of given gains", "class-0", &class);
-        print_analysis(&analysis, None);
+        return Ok(outcome(certified));
+    }
+    print_class_header("Analysis of given gains", "class-0", &class);
+    print_analysis(&analysis, None, rate.map(|(f, _)| f).zip(cover.as_ref()));
+    if certified {
+        println!("{BINARY64}");
     }
     Ok(outcome(certified))
 }
 
-fn report_team(command: &str, team: &Team, opts: &DesignOptions, json: bool) -> Result<Outcome> {
-    let report = design_team(team, opts);
+fn report_team(
+    command: &str,
+    team: &Team,
+    opts: &DesignOptions,
+    control: &TeamControl,
+    from_file: bool,
+    json: bool,
+) -> Result<Outcome> {
+    let report = match control.rate {
+        None => design_team(team, opts),
+        Some((_, h)) => TeamReport::held(team, opts, h, &[control.design_disturbance]),
+    };
+    for (k, class) in report.classes.iter().enumerate() {
+        if let Some(no) = &class.no_design {
+            out_of_range(
+                no,
+                from_file
+                    .then_some(&format!("class[{k}]."))
+                    .map(String::as_str),
+            )?;
+        }
+    }
     let certified = report.verdict.is_certified();
     if json {
         print_json(&TeamJson {
             command,
             certified,
+            control_rate: control.rate.map(|(f, _)| f),
             team: &report,
         })?;
         return Ok(outcome(certified));
@@ -488,7 +692,17 @@ fn report_team(command: &str, team: &Team, opts: &DesignOptions, json: bool) -> 
         };
         print_class_header(title, &class.name, &entry.vehicle);
         match &class.analysis {
-            Some(a) => print_analysis(a, None),
+            Some(a) => {
+                let hold = control.rate.map(|(f, _)| f).zip(class.hold.as_ref());
+                print_analysis(a, None, hold);
+                // A class that fails only its hold says so under its verdict.
+                if a.verdict.is_certified() && !class.verdict.is_certified() {
+                    println!(
+                        "class verdict: NOT certified: {}",
+                        class.verdict.reason().unwrap_or("")
+                    );
+                }
+            }
             None => println!("not certified: {}", class.verdict.reason().unwrap_or("")),
         }
         println!();
@@ -509,43 +723,82 @@ fn print_class_header(title: &str, name: &str, class: &VehicleClass) {
     );
 }
 
-fn print_analysis(a: &Analysis, design: Option<&Design>) {
+/// Prop. 3's quantities at the gains of `a`; `hold`, for a control rate, is the
+/// rate f (Hz) and the coverage of its hold (then the quantities are those of the
+/// design for Δ_d).
+fn print_analysis(a: &Analysis, design: Option<&Design>, hold: Option<(f64, &HoldCoverage)>) {
+    let d = if hold.is_some() { "Δ_d" } else { "Δ" };
     let mut t = Table::with_header(&["quantity", "", "value", "unit"]);
     let g = &a.gains;
-    t.row(&["α", "derivative gain", &num(g.alpha, 7), "1/s"]);
-    t.row(&["β", "proportional gain", &num(g.beta, 7), "1/s²"]);
-    t.row(&["λ", "proof window, δ = λ/α", &num(g.lambda, 7), "-"]);
-    t.row(&["v̄", "speed bound (μ+Δ)/(2α)", &num(a.speed_bound, 7), "m/s"]);
+    // The gains are what the controller uses: in full, so that the certificate is
+    // about the numbers printed.
+    t.row(&["α", "derivative gain", &Shown(g.alpha).to_string(), "1/s"]);
+    t.row(&["β", "proportional gain", &Shown(g.beta).to_string(), "1/s²"]);
+    t.row(&[
+        "λ",
+        "proof window, δ = λ/α",
+        &Shown(g.lambda).to_string(),
+        "-",
+    ]);
+    if let Some((_, cover)) = hold {
+        t.row(&[
+            "Δ_d",
+            "disturbance bound designed for",
+            &Shown(cover.design_disturbance).to_string(),
+            "m/s²",
+        ]);
+        t.row(&[
+            "δ_h",
+            "hold excess h(α(μ+Δ) + β(v̄+ω))",
+            &num_up(cover.hold_excess, 7),
+            "m/s²",
+        ]);
+    }
+    t.row(&[
+        "v̄",
+        &format!("speed bound (μ+{d})/(2α)"),
+        &num_up(a.speed_bound, 7),
+        "m/s",
+    ]);
     t.row(&[
         "ε̄",
-        "error saturation (μ−Δ)/(2β)",
+        &format!("error saturation (μ−{d})/(2β)"),
         &num(a.error_saturation, 7),
         "m",
     ]);
-    t.row(&["ψ", "left side of (9)", &num(a.psi, 9), "m/s²"]);
-    t.row(&["(μ−Δ)/2", "right side of (9)", &num(a.psi_limit, 9), "m/s²"]);
+    // ψ up, (μ−Δ)/2 down, with the digits that show their order when (9) holds.
+    let (psi, limit) = if a.margin > 0.0 {
+        in_order((a.psi, Print::Up), (a.psi_limit, Print::Down), true, 9)
+    } else {
+        (num_up(a.psi, 9), num_down(a.psi_limit, 9))
+    };
+    t.row(&["ψ", "left side of (9)", &psi, "m/s²"]);
+    t.row(&[&format!("(μ−{d})/2"), "right side of (9)", &limit, "m/s²"]);
     t.row(&[
         "margin",
-        "(μ−Δ)/2 − ψ",
+        &format!("(μ−{d})/2 − ψ"),
         &format!(
             "{} ({} relative)",
-            num(a.margin, 4),
-            num(a.relative_margin, 3)
+            num_down(a.margin, 4),
+            num_down(a.relative_margin, 3)
         ),
         "m/s²",
     ]);
-    t.row(&["ψ/β", "ultimate bound", &num(a.ultimate_bound, 7), "m"]);
+    t.row(&["ψ/β", "ultimate bound", &num_up(a.ultimate_bound, 7), "m"]);
     t.row(&[
         "(v̄+ω)λ/α",
         "transient bound",
-        &num(a.transient_bound, 7),
+        &num_up(a.transient_bound, 7),
         "m",
     ]);
-    if a.verdict.is_certified() {
-        t.row(&["ε", "tracking bound (10)", &num(a.epsilon, 7), "m"]);
-    } else {
-        t.row(&["ε", "(10), NOT a bound: (9) fails", &num(a.epsilon, 7), "m"]);
-    }
+    let label = match &a.verdict {
+        Verdict::Certified => "tracking bound (10)",
+        // (9) is proven (its margin's lower end is positive): ε itself overflows.
+        _ if a.margin > 0.0 => "(10), NOT a bound: it overflows",
+        Verdict::Violated { .. } => "(10), NOT a bound: (9) fails",
+        Verdict::Inconclusive { .. } => "(10), NOT a bound: (9) not proven",
+    };
+    t.row(&["ε", label, &num_up(a.epsilon, 7), "m"]);
     print!("{}", t.render());
     if let Some(d) = design {
         println!(
@@ -560,10 +813,43 @@ fn print_analysis(a: &Analysis, design: Option<&Design>) {
         }
         Some(why) => println!("verdict: NOT certified: {why}"),
     }
+    if let Some((rate, cover)) = hold {
+        if cover.covered {
+            println!(
+                "hold: the gains cover the zero-order hold at {} Hz (h = {} s): Δ + δ_h ≤ Δ_d \
+                 (outward rounding), so the held input stays within the disturbance bound \
+                 the gains were designed for",
+                Shown(rate),
+                Shown(cover.control_step)
+            );
+        } else {
+            println!(
+                "hold: NOT covered at {} Hz (h = {} s): Δ + δ_h exceeds Δ_d = {} m/s² \
+                 (δ_h ≤ {} m/s²), so the held input may leave what the gains were designed \
+                 for: optimise for the rate (`tether design --control-rate {}`), or give the \
+                 --design-disturbance-bound they were designed for",
+                Shown(rate),
+                Shown(cover.control_step),
+                Shown(cover.design_disturbance),
+                num_up(cover.hold_excess, 7),
+                Shown(rate)
+            );
+        }
+    }
 }
 
-fn opt_num(x: Option<f64>, unit: &str) -> String {
-    x.map_or_else(|| "-".to_owned(), |v| format!("{} {unit}", num(v, 7)))
+fn opt_num(x: Option<f64>, unit: &str, how: Print) -> String {
+    x.map_or_else(
+        || "-".to_owned(),
+        |v| {
+            let text = match how {
+                Print::Up => num_up(v, 7),
+                Print::Down => num_down(v, 7),
+                Print::Exact => Shown(v).to_string(),
+            };
+            format!("{text} {unit}")
+        },
+    )
 }
 
 fn print_team(r: &TeamReport) {
@@ -571,36 +857,66 @@ fn print_team(r: &TeamReport) {
         Variant::Communicated => "communicated virtual positions",
         Variant::Sensed => "sensed vehicle positions",
     };
+    let control = r.control_step.map_or(String::new(), |h| {
+        format!(", control held for h = {} s", Shown(h))
+    });
     println!(
-        "Team: r = {} m, n = {}, {variant}\n",
-        r.safety_radius, r.dimension
+        "Team: r = {} m, n = {}, {variant}{control}\n",
+        Shown(r.safety_radius),
+        r.dimension
     );
+    // The least R against the given R, with the digits that show which is larger.
+    let (least, given) = match (r.min_sensing_radius, r.sensing_radius) {
+        (Some(least), Some(big_r)) => {
+            let (a, b) = if r.sensing_margin.is_some_and(|m| m > 0.0) {
+                in_order((least, Print::Up), (big_r, Print::Exact), true, 7)
+            } else {
+                let (b, a) = in_order((big_r, Print::Exact), (least, Print::Up), false, 7);
+                (a, b)
+            };
+            (format!("{a} m"), format!("{b} m"))
+        }
+        (least, big_r) => (
+            opt_num(least, "m", Print::Up),
+            opt_num(big_r, "m", Print::Exact),
+        ),
+    };
     let mut t = Table::with_header(&["quantity", "value"]);
-    t.row(&["max ε", &opt_num(r.max_epsilon, "m")]);
+    t.row(&["max ε", &opt_num(r.max_epsilon, "m", Print::Up)]);
     t.row(&[
         "r_p, virtual safety radius",
-        &opt_num(r.virtual_safety_radius, "m"),
+        &opt_num(r.virtual_safety_radius, "m", Print::Up),
     ]);
-    t.row(&[
-        "least sensing radius (R must exceed)",
-        &opt_num(r.min_sensing_radius, "m"),
-    ]);
-    t.row(&["R, sensing radius", &opt_num(r.sensing_radius, "m")]);
+    t.row(&["least sensing radius (R must exceed)", &least]);
+    t.row(&["R, sensing radius", &given]);
     t.row(&[
         "R_p, virtual sensing radius",
-        &opt_num(r.virtual_sensing_radius, "m"),
+        &opt_num(r.virtual_sensing_radius, "m", Print::Down),
     ]);
-    t.row(&["R margin", &opt_num(r.sensing_margin, "m")]);
+    t.row(&["R margin", &opt_num(r.sensing_margin, "m", Print::Down)]);
+    // Remark 3 bounds a count: at most its floor acts at once.
     t.row(&[
-        "neighbour bound (Remark 3)",
-        &r.neighbour_bound
-            .map_or("-".into(), |b| format!("{} (≤ {})", num(b, 4), b.floor())),
+        "neighbours acting on a virtual agent",
+        &r.neighbour_bound.map_or("-".into(), |b| {
+            if b.is_finite() {
+                format!(
+                    "at most {} (Remark 3's bound: {})",
+                    Shown(b.floor()),
+                    num_up(b, 4)
+                )
+            } else {
+                "no finite bound (Remark 3's bound overflows)".to_owned()
+            }
+        }),
     ]);
-    t.row(&["initial spacing at least", &opt_num(r.initial_spacing, "m")]);
+    t.row(&[
+        "initial spacing at least",
+        &opt_num(r.initial_spacing, "m", Print::Up),
+    ]);
     for (name, v) in &r.initial_speed_bounds {
         t.row(&[
             &format!("initial speed of `{name}` at most"),
-            &format!("{} m/s", num(*v, 7)),
+            &format!("{} m/s", num_down(*v, 7)),
         ]);
     }
     print!("{}", t.render());
@@ -612,6 +928,9 @@ fn print_team(r: &TeamReport) {
             "verdict: CERTIFIED for any R above the least sensing radius (give --sensing-radius to check one)"
         ),
         Some(why) => println!("verdict: NOT certified: {why}"),
+    }
+    if r.verdict.is_certified() {
+        println!("{BINARY64}");
     }
 }
 
@@ -626,9 +945,9 @@ struct InverseJson<'a> {
 
 fn run_inverse(a: InverseArgs) -> Result<Outcome> {
     let opts = a.common.options()?;
-    let (flag, name) = match a.solve_for {
-        Unknown::PlannerSpeed => ("--planner-speed", "planner-speed"),
-        Unknown::AccelBound => ("--accel-bound", "accel-bound"),
+    let (flag, name, field) = match a.solve_for {
+        Unknown::PlannerSpeed => ("--planner-speed", "planner-speed", "planner_speed"),
+        Unknown::AccelBound => ("--accel-bound", "accel-bound", "accel_bound"),
     };
     let given = match a.solve_for {
         Unknown::PlannerSpeed => a.class.planner_speed,
@@ -659,6 +978,14 @@ fn run_inverse(a: InverseArgs) -> Result<Outcome> {
         Unknown::PlannerSpeed => max_planner_speed(&class, r, big_r, variant, &opts),
         Unknown::AccelBound => min_accel_bound(&class, r, big_r, variant, &opts),
     };
+    match &result {
+        // The answer itself out of range: no flag to blame, the reason says why.
+        Err(NoDesign::OutOfRange {
+            field: f, reason, ..
+        }) if f == field => bail!("{reason}"),
+        Err(no) => out_of_range(no, None)?,
+        Ok(_) => {}
+    }
     let certified = result.is_ok();
     if a.common.json {
         print_json(&InverseJson {
@@ -676,24 +1003,26 @@ fn run_inverse(a: InverseArgs) -> Result<Outcome> {
                 Unknown::PlannerSpeed => ("largest planner speed ρ", "m/s"),
                 Unknown::AccelBound => ("least acceleration bound μ", "m/s²"),
             };
+            // The value is certified as it is: printed in full.
             let (lower, upper) = res.limit_bracket;
             if upper.is_infinite() || lower == 0.0 {
                 println!(
                     "{what}: {} {unit} certified, where the search stops: the limit lies \
                      beyond it (every value searched fits)",
-                    num(res.value, 9)
+                    Shown(res.value)
                 );
             } else {
+                let (lo, hi) = in_order((lower, Print::Down), (upper, Print::Up), true, 9);
                 println!(
-                    "{what}: {} {unit} (the exact limit lies in [{}, {}])",
-                    num(res.value, 9),
-                    num(lower, 9),
-                    num(upper, 9)
+                    "{what}: {} {unit} (the exact limit lies in [{lo}, {hi}])",
+                    Shown(res.value)
                 );
             }
             println!(
-                "with r = {r} m, R = {big_r} m: R exceeds the least sensing radius by {} m\n",
-                num(res.sensing_margin, 4)
+                "with r = {} m, R = {} m: R exceeds the least sensing radius by {} m\n",
+                Shown(r),
+                Shown(big_r),
+                num_down(res.sensing_margin, 4)
             );
             let c = match a.solve_for {
                 Unknown::PlannerSpeed => class.with_planner_speed(res.value),
@@ -701,7 +1030,8 @@ fn run_inverse(a: InverseArgs) -> Result<Outcome> {
             }
             .map_err(flag_error)?;
             print_class_header("Optimal design at that value", "class-0", &c);
-            print_analysis(&res.design.analysis, Some(&res.design));
+            print_analysis(&res.design.analysis, Some(&res.design), None);
+            println!("{BINARY64}");
         }
         Err(no) => println!("not certified: {}", no.reason()),
     }
@@ -800,6 +1130,9 @@ fn run_sweep(a: SweepArgs) -> Result<Outcome> {
              of each point: drop it (give --safety-radius for that column)"
         );
     }
+    if a.team.dimension != 2 {
+        bail!("--dimension is not used by a sweep (it sets Remark 3's neighbour bound): drop it");
+    }
     let thrust = a.thrust.unwrap_or(25.0);
     let points = a.points.unwrap_or(10);
     finite_positive("--thrust", thrust, "the force bound c (N)")?;
@@ -852,15 +1185,18 @@ fn run_sweep(a: SweepArgs) -> Result<Outcome> {
     for row in &rows {
         let g = row.gains;
         let cell = |x: Option<f64>| x.map_or("-".to_owned(), |v| num(v, 6));
+        // Bounds up: ε* and the least R are certified upper bounds.
+        let up = |x: Option<f64>| x.map_or("-".to_owned(), |v| num_up(v, 6));
         t.row(&[
             cell(row.mass),
             num(row.accel_bound, 6),
             cell(g.map(|g| g.alpha)),
             cell(g.map(|g| g.beta)),
             cell(g.map(|g| g.lambda)),
-            cell(row.speed_bound),
-            row.epsilon.map_or_else(|| "none".to_owned(), |v| num(v, 6)),
-            cell(row.min_sensing_radius),
+            up(row.speed_bound),
+            row.epsilon
+                .map_or_else(|| "none".to_owned(), |v| num_up(v, 6)),
+            up(row.min_sensing_radius),
         ]);
     }
     print!("{}", t.render());

@@ -2,6 +2,8 @@
 
 use std::fmt::Write as _;
 
+use tether_design::{Rounding, Shown, directed};
+
 /// The printed width of `s`: characters, less combining marks (the bar of v̄).
 fn width(s: &str) -> usize {
     s.chars()
@@ -76,6 +78,60 @@ pub fn num(x: f64, digits: usize) -> String {
     }
 }
 
+/// An upper bound with `digits` significant digits, rounded up from its exact
+/// binary value (so the printed number is a bound too).
+pub fn num_up(x: f64, digits: usize) -> String {
+    // + 0.0 makes a −0 (an interval's lower end at zero) print as 0.
+    directed(x + 0.0, digits, Rounding::Up)
+}
+
+/// A lower bound (a margin) with `digits` significant digits, rounded down.
+pub fn num_down(x: f64, digits: usize) -> String {
+    directed(x + 0.0, digits, Rounding::Down)
+}
+
+/// How one number of a printed relation rounds: up, down, or exactly (Rust's
+/// shortest round-trip digits, for inputs, which name their binary64 value).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Print {
+    Up,
+    Down,
+    Exact,
+}
+
+fn print(x: f64, how: Print, digits: usize) -> String {
+    match how {
+        Print::Up => num_up(x, digits),
+        Print::Down => num_down(x, digits),
+        Print::Exact => Shown(x).to_string(),
+    }
+}
+
+/// `lo` and `hi` printed so that the decimals read `lo < hi` (`strict`) or
+/// `lo ≤ hi`, from `digits` significant digits up: digits are added until the
+/// relation shows (by 20 digits for any two distinct binary64 values; equal values
+/// print alike, which reads right for `≤`). `parse(a) < parse(b)` implies that the
+/// decimals are ordered, since parsing rounds monotonically.
+pub fn in_order(
+    (lo, lo_how): (f64, Print),
+    (hi, hi_how): (f64, Print),
+    strict: bool,
+    digits: usize,
+) -> (String, String) {
+    if !strict && lo == hi {
+        return (Shown(lo).to_string(), Shown(hi).to_string());
+    }
+    let read = |t: &str| t.parse::<f64>().unwrap_or(f64::NAN);
+    let mut d = digits.max(1);
+    loop {
+        let (a, b) = (print(lo, lo_how, d), print(hi, hi_how, d));
+        if read(&a) < read(&b) || d >= 21 {
+            return (a, b);
+        }
+        d += 1;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,5 +159,34 @@ mod tests {
         assert_eq!(num(12.5, 4), "12.50");
         assert_eq!(num(1.5e-7, 3), "1.50e-7");
         assert_eq!(num(0.0, 3), "0");
+    }
+
+    #[test]
+    fn close_bounds_print_with_the_digits_that_show_their_order() {
+        // The audit's case: R = 2.25196942116671 m against a least R a few ulps
+        // above it read "2.25196942116671 does not exceed 2.251969".
+        let given: f64 = 2.25196942116671;
+        let least = f64::from_bits(given.to_bits() + 3);
+        let (a, b) = in_order((given, Print::Exact), (least, Print::Up), false, 7);
+        assert_eq!(a, "2.25196942116671");
+        assert!(b.parse::<f64>().unwrap() > given, "{b}");
+        // Certified ψ below (μ−Δ)/2 by a hair: both printed outward, still ordered.
+        let (psi, limit) = (6.25 * (1.0 - 1e-12), 6.25);
+        let (p, l) = in_order((psi, Print::Up), (limit, Print::Down), true, 7);
+        assert!(
+            p.parse::<f64>().unwrap() < l.parse::<f64>().unwrap(),
+            "{p} {l}"
+        );
+        assert!(p.parse::<f64>().unwrap() >= psi);
+        // Equal values print alike.
+        assert_eq!(
+            in_order((0.1, Print::Exact), (0.1, Print::Up), false, 7),
+            ("0.1".to_owned(), "0.1".to_owned())
+        );
+        // Far apart, the minimum digits suffice.
+        assert_eq!(
+            in_order((0.5, Print::Up), (2.0 / 3.0, Print::Down), true, 3),
+            ("0.500".to_owned(), "0.666".to_owned())
+        );
     }
 }

@@ -426,8 +426,43 @@ fn inverse_design_finds_a_certified_limit() {
     ]);
     assert_eq!(code, 0);
     let rho = v["result"]["value"].as_f64().unwrap();
-    // R = 2.26 m certifies ρ = 0.5 (the shipped example), and only a little more.
-    assert!(rho > 0.5 && rho < 0.51, "{rho}");
+    // The limit from one forward design and the scaling laws (Δ = 0, v^d = 0):
+    // ε* ∝ ω²/μ, and the limit puts r + 4ε* on R, i.e. ε* = (R − r)/4 = 0.49 m.
+    let (code, forward) = json(&[
+        "design",
+        "--accel-bound",
+        "12.5",
+        "--planner-speed",
+        "0.5",
+        "--safety-radius",
+        "0.3",
+    ]);
+    assert_eq!(code, 0);
+    let eps0 = forward["team"]["max_epsilon"].as_f64().unwrap();
+    let target = (2.26 - 0.3) / 4.0;
+    // R = 2.26 m certifies ρ = 0.5 (the shipped example), and only a little more:
+    // ρ* = 0.5 √(0.49/ε*(0.5)) = 0.50103 m/s. ε* is the optimiser's to 1e-8 and the
+    // search stops within 1e-9, so the two agree to far better than 1e-6.
+    let predicted = 0.5 * (target / eps0).sqrt();
+    assert!(
+        (rho / predicted - 1.0).abs() < 1e-6,
+        "ρ {rho} vs {predicted} by the ω² law"
+    );
+    let fits = |v: &Value| {
+        let eps = v["result"]["design"]["analysis"]["epsilon"]
+            .as_f64()
+            .unwrap();
+        let margin = v["result"]["sensing_margin"].as_f64().unwrap();
+        assert_eq!(
+            v["result"]["design"]["analysis"]["verdict"]["status"],
+            "certified"
+        );
+        assert!(
+            0.3 + 4.0 * eps <= 2.26 && margin >= 0.0,
+            "ε {eps}, margin {margin}"
+        );
+    };
+    fits(&v);
     let (code, v) = json(&[
         "design",
         "inverse",
@@ -442,7 +477,13 @@ fn inverse_design_finds_a_certified_limit() {
     ]);
     assert_eq!(code, 0);
     let mu = v["result"]["value"].as_f64().unwrap();
-    assert!(mu > 12.0 && mu < 12.5, "{mu}");
+    // μ* = 12.5 ε*(12.5)/0.49 = 12.4488 m/s², by ε* ∝ 1/μ.
+    let predicted = 12.5 * eps0 / target;
+    assert!(
+        (mu / predicted - 1.0).abs() < 1e-6,
+        "μ {mu} vs {predicted} by the 1/μ law"
+    );
+    fits(&v);
 }
 
 #[test]
@@ -636,9 +677,9 @@ fn bench_sim_reports_agent_steps_per_second() {
             "bench",
             "sim",
             "--agents",
-            "200",
+            "200,300",
             "--threads",
-            "1",
+            "1,2",
             "--steps",
             "5",
             "--json",
@@ -647,16 +688,45 @@ fn bench_sim_reports_agent_steps_per_second() {
         .unwrap();
     assert_eq!(out.status.code(), Some(0));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let row = &v[0];
-    assert_eq!(row["agents"], 200);
-    assert!(row["agent_steps_per_second"].as_f64().unwrap() > 0.0);
-    // The heap the simulation holds: at least each agent's state (8 f64), input (2)
-    // and running metrics (8 words), far from a whole page an agent.
-    let bytes = row["bytes_per_agent"].as_f64().unwrap();
-    assert!(
-        (8.0 * 18.0..4096.0).contains(&bytes),
-        "{bytes} bytes an agent"
-    );
+    let rows = v.as_array().expect("rows");
+    // One row for each agents × threads asked for.
+    let mut asked: Vec<(u64, u64)> = rows
+        .iter()
+        .map(|r| {
+            (
+                r["agents"].as_u64().unwrap(),
+                r["threads"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    asked.sort_unstable();
+    assert_eq!(asked, [(200, 1), (200, 2), (300, 1), (300, 2)]);
+    for row in rows {
+        let f = |k: &str| row[k].as_f64().unwrap_or_else(|| panic!("{k}: {row}"));
+        let (agents, threads) = (f("agents"), f("threads"));
+        assert_eq!(row["steps"], 5);
+        // The rate is the agent-steps timed over the seconds they took, and the
+        // per-thread rate that over the threads.
+        let seconds = f("seconds");
+        assert!(seconds > 0.0 && seconds.is_finite(), "{row}");
+        let rate = f("agent_steps_per_second");
+        assert!(
+            (rate * seconds / (agents * 5.0) - 1.0).abs() < 1e-12,
+            "{rate}/s over {seconds} s is not {agents} × 5 agent-steps"
+        );
+        let per_thread = f("agent_steps_per_second_per_thread");
+        assert!((per_thread * threads / rate - 1.0).abs() < 1e-12, "{row}");
+        // The heap the simulation holds: a whole number of bytes over the agents, at
+        // least each agent's state (8 f64), input (2) and running metrics (8 words),
+        // far from a whole page an agent.
+        let bytes = f("bytes_per_agent");
+        let total = bytes * agents;
+        assert!((total - total.round()).abs() < 1e-6, "{total} bytes in all");
+        assert!(
+            (8.0 * 18.0..4096.0).contains(&bytes),
+            "{bytes} bytes an agent"
+        );
+    }
 }
 
 #[test]
@@ -1044,16 +1114,102 @@ fn reproduce_writes_the_comparison_and_the_plots() {
     // The paper and Tether differ in places; the command says so with exit 1.
     assert_eq!(code, 1);
     let rows = rows.as_array().expect("rows");
-    for file in [
-        "paper-vs-tether.md",
-        "paper-vs-tether.json",
-        "fig4-distance.svg",
-        "fig5-rmin.svg",
-        "table1-1-distance.svg",
-        "table1-2-distance.svg",
+    let read = |file: &str| std::fs::read_to_string(out.join(file)).expect(file);
+    // The JSON file holds exactly the rows printed, and the Markdown table each of
+    // them, cell by cell.
+    let saved: Value = serde_json::from_str(&read("paper-vs-tether.json")).expect("JSON");
+    assert_eq!(saved.as_array(), Some(rows));
+    let md = read("paper-vs-tether.md");
+    for r in rows {
+        let cell = |k: &str| r[k].as_str().unwrap_or_else(|| panic!("{k}: {r}"));
+        let agrees = if r["agrees"].as_bool().expect("agrees") {
+            "yes"
+        } else {
+            "**no**"
+        };
+        let line = format!(
+            "| {} | {} | {} | {} | {agrees} | {} | {} |",
+            cell("figure"),
+            cell("quantity"),
+            cell("paper"),
+            cell("tether"),
+            cell("tolerance"),
+            cell("note")
+        );
+        assert!(md.lines().any(|l| l == line), "no table line {line}");
+    }
+    // Each plot is a whole SVG with its title, every curve on its canvas.
+    let mut longest = Vec::new();
+    for (file, title) in [
+        (
+            "fig4-distance.svg",
+            "Fig. 4(b): distance between the two vehicles",
+        ),
+        (
+            "fig5-rmin.svg",
+            "Fig. 5: minimum collision-free sensing radius",
+        ),
+        ("table1-1-distance.svg", "Table 1 #1 (four corners)"),
+        (
+            "table1-2-distance.svg",
+            "Table 1 #2 (concentric circles, IV.2 on)",
+        ),
     ] {
-        let text = std::fs::read_to_string(out.join(file)).expect(file);
-        assert!(text.len() > 200, "{file}");
+        let svg = read(file);
+        assert!(
+            svg.starts_with("<svg ") && svg.trim_end().ends_with("</svg>"),
+            "{file}"
+        );
+        assert!(svg.contains(title), "{file}: no title `{title}`");
+        let size = |key: &str| -> f64 {
+            let at = svg.find(&format!(" {key}=\"")).expect(key) + key.len() + 3;
+            svg[at..svg[at..].find('"').unwrap() + at].parse().unwrap()
+        };
+        let (width, height) = (size("width"), size("height"));
+        let curves: Vec<Vec<(f64, f64)>> = svg
+            .split("<polyline")
+            .skip(1)
+            .map(|p| {
+                let at = p.find("points=\"").expect("points") + 8;
+                p[at..p[at..].find('"').unwrap() + at]
+                    .split_whitespace()
+                    .map(|xy| {
+                        let (x, y) = xy.split_once(',').expect("x,y");
+                        (x.parse().unwrap(), y.parse().unwrap())
+                    })
+                    .collect()
+            })
+            .collect();
+        for &(x, y) in curves.iter().flatten() {
+            assert!(
+                (0.0..=width).contains(&x) && (0.0..=height).contains(&y),
+                "{file}: ({x}, {y}) off the {width}×{height} canvas"
+            );
+        }
+        longest.push(curves.iter().map(Vec::len).max().unwrap_or(0));
+    }
+    assert!(longest[1] >= 2, "Fig. 5 has a curve");
+    // The distance plots sample their runs alike: as many points a second of
+    // simulated time, to one point, so the circles' curve ends where Assumption IV.2
+    // stopped that run (8.6 s of 60 s).
+    let run_time = |scenario: &str| {
+        let (_, sim) = json(&["sim", scenario]);
+        sim["report"]["time"].as_f64().expect("time")
+    };
+    let times = [
+        run_time("scenarios/paper-swap.toml"),
+        run_time("scenarios/four-corners.toml"),
+        run_time("scenarios/concentric-circles.toml"),
+    ];
+    assert!(times[2] < 10.0, "the circles stop early: {times:?}");
+    let counts = [longest[0], longest[2], longest[3]];
+    let rate = counts[0] as f64 / times[0];
+    assert!(rate > 10.0, "{counts:?} points over {times:?} s");
+    for (n, t) in counts.iter().zip(times) {
+        assert!(
+            (*n as f64 - rate * t).abs() <= 1.0,
+            "{counts:?} points over {times:?} s"
+        );
     }
     let row = |q: &str| {
         rows.iter()
@@ -1074,7 +1230,6 @@ fn reproduce_writes_the_comparison_and_the_plots() {
     assert!(base["tether"].as_str().unwrap().starts_with("collision"));
     // Prop. 3 does not certify R = 0.35 m.
     assert_eq!(row("R = 0.35 m satisfies Prop. 3")["agrees"], false);
-    let md = std::fs::read_to_string(out.join("paper-vs-tether.md")).unwrap();
     assert_eq!(
         md.matches("\n| Sec. VI").count() + md.matches("\n| Table 1").count(),
         rows.len()

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::enclosure::{exp_neg, point};
-use crate::error::ParamError;
+use crate::error::{ParamError, Rounding, Shown, directed};
 use crate::params::VehicleClass;
 
 /// The tracker gains (8) and the proof's window parameter λ.
@@ -79,8 +79,11 @@ impl Verdict {
 
 /// Prop. 3 evaluated for one class and one set of gains.
 ///
-/// Floats are nearest-rounded evaluations, for reading; `epsilon` and the verdict
-/// come from interval enclosures and are sound.
+/// The gains and the controller's saturation levels (v̄, ε̄) are the floats the
+/// controller uses. Every other quantity is the end of its outward-rounded interval
+/// enclosure that makes a reading safe: upper bounds (ψ, ψ/β, the transient bound,
+/// ε) are upper ends, and what they are compared against ((μ−Δ)/2, the margin) lower
+/// ends. So `margin > 0` exactly when (9) is proven to hold.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Analysis {
     /// The gains analysed.
@@ -91,20 +94,20 @@ pub struct Analysis {
     pub error_saturation: Real,
     /// ω = v^d + ρ, the bound on ‖ṗ‖, m/s.
     pub virtual_speed_bound: Real,
-    /// ψ of (9), m/s².
+    /// ψ of (9), upper end, m/s².
     pub psi: Real,
-    /// (μ−Δ)/2, the right-hand side of (9), m/s².
+    /// (μ−Δ)/2, the right-hand side of (9), lower end, m/s².
     pub psi_limit: Real,
-    /// (μ−Δ)/2 − ψ: positive when (9) holds, m/s².
+    /// (μ−Δ)/2 − ψ, lower end: positive exactly when (9) is proven, m/s².
     pub margin: Real,
-    /// margin / ((μ−Δ)/2), dimensionless.
+    /// margin / ((μ−Δ)/2), lower end, dimensionless.
     pub relative_margin: Real,
-    /// ψ/β, the ultimate bound on ‖q − p‖, m.
+    /// ψ/β, the ultimate bound on ‖q − p‖, upper end, m.
     pub ultimate_bound: Real,
-    /// (v̄ + ω) λ/α, the bound on ‖q − p‖ before t = λ/α, m.
+    /// (v̄ + ω) λ/α, the bound on ‖q − p‖ before t = λ/α, upper end, m.
     pub transient_bound: Real,
     /// ε of (10), the upper end of its interval enclosure, m. Meaningful only when
-    /// the verdict is certified.
+    /// the verdict is certified (∞ where it overflows).
     pub epsilon: Real,
     /// Whether (9) holds, soundly.
     pub verdict: Verdict,
@@ -114,6 +117,8 @@ pub struct Analysis {
 pub(crate) struct Enclosures {
     pub psi: Interval,
     pub psi_limit: Interval,
+    pub ultimate: Interval,
+    pub transient: Interval,
     pub epsilon: Interval,
 }
 
@@ -134,44 +139,89 @@ pub(crate) fn enclose(class: &VehicleClass, gains: &Gains) -> Enclosures {
     // (9): ψ = Δ + αω/D + (β(v̄+ω)/α)(1 − λE/D) + α v̄ E/D
     let psi = delta + alpha * omega / d + beta * v_sum / alpha * k + c_v * e / d;
     // (10): ε = max{ψ/β, (v̄+ω)λ/α}
-    let epsilon = (psi / beta).max(v_sum * lambda / alpha);
+    let ultimate = psi / beta;
+    let transient = v_sum * lambda / alpha;
     Enclosures {
         psi,
         psi_limit,
-        epsilon,
+        ultimate,
+        transient,
+        epsilon: ultimate.max(transient),
+    }
+}
+
+/// Two numbers as text whose printed decimals read `lo < hi` (`strict`) or
+/// `lo ≤ hi`: each is printed with `dir` (`None`: Rust's shortest round-trip
+/// digits, for inputs, which name their binary64 value exactly), from `digits`
+/// significant digits up, adding digits until the relation shows. A relation that
+/// holds between the binary64 values shows by 20 digits (two equal values print
+/// alike, which reads right for `≤`).
+///
+/// The test is on the parsed strings: `parse(a) < parse(b)` implies that the
+/// decimals are ordered, since parsing rounds monotonically.
+pub(crate) fn in_order(
+    (lo, lo_dir): (Real, Option<Rounding>),
+    (hi, hi_dir): (Real, Option<Rounding>),
+    strict: bool,
+    digits: usize,
+) -> (String, String) {
+    let show = |x: Real, dir: Option<Rounding>, d: usize| match dir {
+        Some(dir) => directed(x, d, dir),
+        None => Shown(x).to_string(),
+    };
+    if !strict && lo == hi {
+        return (show(lo, None, 0), show(hi, None, 0));
+    }
+    let mut d = digits.max(1);
+    loop {
+        let (a, b) = (show(lo, lo_dir, d), show(hi, hi_dir, d));
+        let read = |t: &str| t.parse::<Real>().unwrap_or(Real::NAN);
+        if read(&a) < read(&b) || d >= 21 {
+            return (a, b);
+        }
+        d += 1;
     }
 }
 
 /// The sound verdict on (9) from enclosures.
 pub(crate) fn verdict_of(enc: &Enclosures) -> Verdict {
-    if !enc.epsilon.sup().is_finite() {
-        // (9) may hold, but the bound (10) it buys overflows (a β of 1e-320, a λ
+    let holds = enc.psi.sup() < enc.psi_limit.inf();
+    if holds && !enc.epsilon.sup().is_finite() {
+        // (9) holds, but the bound (10) it buys overflows (a β of 1e-320, a λ
         // of 1e308): no finite ε, so nothing to certify a radius with.
+        let (psi, limit) = in_order(
+            (enc.psi.sup(), Some(Rounding::Up)),
+            (enc.psi_limit.inf(), Some(Rounding::Down)),
+            true,
+            7,
+        );
         Verdict::Inconclusive {
             reason: format!(
-                "ε of (10) overflows at these gains (ψ = {:.6} m/s², β or α/λ too small): \
-                 no finite tracking bound",
-                enc.psi.sup()
+                "(9) holds (ψ ≤ {psi} < {limit} ≤ (μ−Δ)/2, m/s²), but ε of (10) overflows \
+                 binary64 at these gains (β or α/λ too small): no finite tracking bound"
             ),
         }
-    } else if enc.psi.sup() < enc.psi_limit.inf() {
+    } else if holds {
         Verdict::Certified
     } else if enc.psi.inf() >= enc.psi_limit.sup() {
+        let (limit, psi) = in_order(
+            (enc.psi_limit.sup(), Some(Rounding::Up)),
+            (enc.psi.inf(), Some(Rounding::Down)),
+            false,
+            7,
+        );
         Verdict::Violated {
-            reason: format!(
-                "(9) fails: ψ = {:.6} m/s² is not below (μ−Δ)/2 = {:.6} m/s²",
-                enc.psi.inf(),
-                enc.psi_limit.sup()
-            ),
+            reason: format!("(9) fails: ψ ≥ {psi} ≥ {limit} ≥ (μ−Δ)/2 (m/s²)"),
         }
     } else {
+        let end = |x: Real, dir| directed(x, 17, dir);
         Verdict::Inconclusive {
             reason: format!(
-                "(9) is undecided within rounding: ψ ∈ [{}, {}], (μ−Δ)/2 ∈ [{}, {}]",
-                enc.psi.inf(),
-                enc.psi.sup(),
-                enc.psi_limit.inf(),
-                enc.psi_limit.sup()
+                "(9) is undecided within rounding: ψ ∈ [{}, {}], (μ−Δ)/2 ∈ [{}, {}] m/s²",
+                end(enc.psi.inf(), Rounding::Down),
+                end(enc.psi.sup(), Rounding::Up),
+                end(enc.psi_limit.inf(), Rounding::Down),
+                end(enc.psi_limit.sup(), Rounding::Up)
             ),
         }
     }
@@ -213,26 +263,26 @@ pub(crate) fn epsilon_float(class: &VehicleClass, g: &Gains) -> Real {
 
 /// Evaluates Prop. 3 for `class` at `gains`.
 ///
-/// Every field is finite for a validated class and validated gains. When (9) does
-/// not hold the verdict says so and `epsilon` is not a bound on anything.
+/// Every field is finite for a validated class and validated gains of moderate
+/// size, but ε where it overflows (then the verdict says so). When (9) does not
+/// hold the verdict says so and `epsilon` is not a bound on anything.
 pub fn analyse(class: &VehicleClass, gains: Gains) -> Analysis {
     let p = class.params();
     let enc = enclose(class, &gains);
-    let psi = psi_float(class, &gains);
-    let psi_limit = 0.5 * (p.accel_bound - p.disturbance_bound);
-    let omega = class.virtual_speed_bound();
+    let margin = enc.psi_limit - enc.psi;
     let speed_bound = 0.5 * (p.accel_bound + p.disturbance_bound) / gains.alpha;
     Analysis {
         gains,
         speed_bound,
-        error_saturation: psi_limit / gains.beta,
-        virtual_speed_bound: omega,
-        psi,
-        psi_limit,
-        margin: psi_limit - psi,
-        relative_margin: (psi_limit - psi) / psi_limit,
-        ultimate_bound: psi / gains.beta,
-        transient_bound: (speed_bound + omega) * gains.lambda / gains.alpha,
+        error_saturation: 0.5 * (p.accel_bound - p.disturbance_bound) / gains.beta,
+        virtual_speed_bound: class.virtual_speed_bound(),
+        psi: enc.psi.sup(),
+        psi_limit: enc.psi_limit.inf(),
+        // (+ 0.0: a lower end at zero is −0.)
+        margin: margin.inf() + 0.0,
+        relative_margin: (margin / enc.psi_limit).inf() + 0.0,
+        ultimate_bound: enc.ultimate.sup(),
+        transient_bound: enc.transient.sup(),
         epsilon: enc.epsilon.sup(),
         verdict: verdict_of(&enc),
     }
@@ -386,5 +436,88 @@ mod tests {
         let g = Gains::new(3.0, 1.0, 3.0).unwrap();
         assert!(analyse(&c, g).verdict.is_certified());
         assert!(!violated_for_every_lambda(&c, 3.0, 1.0));
+    }
+
+    #[test]
+    fn an_overflowing_epsilon_is_not_a_failure_of_nine() {
+        // The audit: α = 8.087339, β = 1e-320 printed "(10), NOT a bound: (9) fails"
+        // beside a margin of +2.206. (9) holds; ε = ψ/β overflows.
+        let c = class(12.5, 0.0, 0.0, 0.5);
+        let a = analyse(&c, Gains::new(8.087339, 1e-320, 3.0).unwrap());
+        assert!(a.margin > 1.0, "{}", a.margin);
+        assert!(a.epsilon.is_infinite());
+        let why = a.verdict.reason().unwrap_or("");
+        assert!(matches!(a.verdict, Verdict::Inconclusive { .. }), "{why}");
+        assert!(
+            why.contains("(9) holds") && why.contains("overflows"),
+            "{why}"
+        );
+    }
+
+    #[test]
+    fn reported_quantities_are_the_safe_ends_of_their_enclosures() {
+        let c = class(12.5, 0.0, 0.0, 0.5);
+        let g = Gains::new(8.087339, 12.8, 3.1).unwrap();
+        let a = analyse(&c, g);
+        let enc = enclose(&c, &g);
+        let psi = psi_float(&c, &g);
+        let limit = 6.25;
+        assert!(a.psi >= psi && a.psi == enc.psi.sup());
+        assert!(a.psi_limit <= limit && a.psi_limit == enc.psi_limit.inf());
+        assert!(a.margin <= limit - psi && a.margin > 0.0);
+        assert!(a.ultimate_bound >= psi / g.beta);
+        assert!(a.epsilon >= a.ultimate_bound.max(a.transient_bound));
+        // margin > 0 is exactly "(9) proven".
+        assert!(a.verdict.is_certified());
+    }
+
+    #[test]
+    fn close_numbers_print_with_the_digits_that_show_their_order() {
+        // The audit: "R = 2.25196942116671 m does not exceed ... = 2.251969 m".
+        let given: Real = 2.25196942116671;
+        let least = f64::from_bits(given.to_bits() + 3);
+        let (a, b) = in_order((given, None), (least, Some(Rounding::Up)), false, 7);
+        assert_eq!(a, "2.25196942116671");
+        assert!(b.parse::<Real>().unwrap() > given, "{b}");
+        // ψ certified below (μ−Δ)/2 by a hair: both printed outward, still ordered.
+        let (psi, limit) = (6.25 * (1.0 - 1e-12), 6.25);
+        let (p, l) = in_order(
+            (psi, Some(Rounding::Up)),
+            (limit, Some(Rounding::Down)),
+            true,
+            7,
+        );
+        assert!(
+            p.parse::<Real>().unwrap() < l.parse::<Real>().unwrap(),
+            "{p} {l}"
+        );
+        assert!(p.parse::<Real>().unwrap() >= psi);
+        // Equal values print alike; distant ones with the digits asked for.
+        assert_eq!(
+            in_order((0.1, None), (0.1, Some(Rounding::Up)), false, 7),
+            ("0.1".to_owned(), "0.1".to_owned())
+        );
+        assert_eq!(
+            in_order(
+                (0.5, Some(Rounding::Up)),
+                (2.0 / 3.0, Some(Rounding::Down)),
+                true,
+                3
+            ),
+            ("0.500".to_owned(), "0.666".to_owned())
+        );
+        // Adjacent doubles still show their order.
+        let x: Real = 0.1;
+        let next = f64::from_bits(x.to_bits() + 1);
+        let (a, b) = in_order(
+            (x, Some(Rounding::Up)),
+            (next, Some(Rounding::Down)),
+            true,
+            7,
+        );
+        assert!(
+            a.parse::<Real>().unwrap() < b.parse::<Real>().unwrap(),
+            "{a} {b}"
+        );
     }
 }

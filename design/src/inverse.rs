@@ -5,12 +5,20 @@
 //! (indeed `ε* ∝ (v^d + ρ)²`) and shrinks as μ grows, so the set of certified
 //! values is an interval and bisection finds its end. The value returned is the
 //! certified end of the final bracket, so it always comes with a certified design.
+//!
+//! Each search starts from one design and the scaling laws: where the first value
+//! tried does not fit, `ε* ∝ ω²` (for ρ) and `ε*` falling at least as fast as `1/μ`
+//! (for μ) put the first certified value near the limit in one step. Only a proof
+//! ends a search with "no value fits" ((9) infeasible, or the ω² law at ρ → 0): a
+//! solver failure or a class outside the supported numeric range is passed on as
+//! such, never read as "does not fit".
 
 use serde::Serialize;
 
 use crate::Real;
 use crate::enclosure::point;
-use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
+use crate::error::{Rounding, Shown, directed};
+use crate::optimise::{Design, DesignOptions, NoDesign, VALUE_RANGE, optimise};
 use crate::params::{Variant, VehicleClass};
 
 /// The result of an inverse search.
@@ -19,66 +27,119 @@ pub struct InverseResult {
     /// The certified value found (ρ in m/s, or μ in m/s²).
     pub value: Real,
     /// The first uncertified value beyond it: the true limit lies in between. When
-    /// the search reached its cap still certified, the far end is the cap's side of
-    /// the range: `+∞` for ρ (every ρ up to 2^40 m/s fits), `0` for μ (every μ down
-    /// to 2^-40 m/s² fits), so the value is a bound on the limit, not its estimate.
+    /// the search reached its cap, or the edge of the supported numeric range, still
+    /// certified, the far end is the cap's side of the range: `+∞` for ρ (every ρ up
+    /// to 2^40 m/s fits), `0` for μ (every μ down to 2^-40 m/s² fits), so the value
+    /// is a bound on the limit, not its estimate.
     pub limit_bracket: (Real, Real),
     /// The optimal design at `value`.
     pub design: Design,
-    /// R − (r + k·ε*) at `value`, m (positive).
+    /// R − (r + k·ε*) at `value`, m (positive, rounded down).
     pub sensing_margin: Real,
 }
 
 /// Relative width at which the bisections stop.
 const RELATIVE_TOLERANCE: Real = 1e-9;
 
-/// Whether `class` has an optimal design with `r + k ε* < R` (soundly), and the design.
-fn fits(
-    class: &VehicleClass,
-    safety_radius: Real,
-    sensing_radius: Real,
-    variant: Variant,
-    opts: &DesignOptions,
-) -> Option<(Design, Real)> {
-    let design = optimise(class, opts).ok()?;
-    if !design.analysis.verdict.is_certified() {
-        return None;
+/// Where the growing searches stop: ρ above this, μ below its inverse.
+const CAP: Real = 1e12;
+
+/// A ratio μ/ω (1/s) inside the supported range (1e-100 to 1e100), for first values.
+const INSIDE_SCALE: Real = 1e99;
+
+/// Whether `x` lies in the range of μ and ω that the design supports.
+fn supported(x: Real) -> bool {
+    x >= VALUE_RANGE.0 && x <= VALUE_RANGE.1
+}
+
+/// How many steps a search may take from the scaling laws' estimate to a first
+/// certified value (each a factor of 2; one is usual).
+const ESTIMATE_STEPS: u32 = 60;
+
+/// A certified design and the margin `R − (r + k ε*)` it leaves, m.
+type Fit = (Design, Real);
+
+/// An optimal design whose interval check failed is a solver failure here.
+fn certified(design: Design) -> Result<Design, NoDesign> {
+    if design.analysis.verdict.is_certified() {
+        Ok(design)
+    } else {
+        Err(NoDesign::SolverFailure {
+            reason: format!(
+                "the optimal design is not certified: {}",
+                design.analysis.verdict.reason().unwrap_or("")
+            ),
+        })
     }
-    let need = (point(safety_radius)
-        + point(variant.sensing_inflation()) * point(design.analysis.epsilon))
-    .sup();
-    (need < sensing_radius).then_some((design, sensing_radius - need))
+}
+
+/// The certified optimal design of `class`, or `None` where (9) is infeasible (a
+/// proof). Solver failures, uncertified designs and classes out of range are errors.
+fn design_of(class: &VehicleClass, opts: &DesignOptions) -> Result<Option<Design>, NoDesign> {
+    match optimise(class, opts) {
+        Ok(d) => certified(d).map(Some),
+        Err(NoDesign::Infeasible { .. }) => Ok(None),
+        Err(other) => Err(other),
+    }
+}
+
+/// The radii of a search.
+#[derive(Clone, Copy)]
+struct Radii {
+    safety: Real,
+    sensing: Real,
+    variant: Variant,
+}
+
+impl Radii {
+    /// `R − (r + k ε*)` rounded down, when positive: then R is certified.
+    fn margin(&self, design: &Design) -> Option<Real> {
+        let need = point(self.safety)
+            + point(self.variant.sensing_inflation()) * point(design.analysis.epsilon);
+        let margin = (point(self.sensing) - point(need.sup())).inf();
+        (margin > 0.0).then_some(margin)
+    }
+
+    fn fit(&self, design: Option<Design>) -> Option<Fit> {
+        let design = design?;
+        let margin = self.margin(&design)?;
+        Some((design, margin))
+    }
+
+    /// The ε* a design must stay below: `(R − r)/k`, m.
+    fn budget(&self) -> Real {
+        (self.sensing - self.safety) / self.variant.sensing_inflation()
+    }
 }
 
 /// Bisects between a certified value `good` (with its fit) and an uncertified
 /// `bad` to relative width [`RELATIVE_TOLERANCE`], and returns the certified end with
 /// its design and the bracket `(lower, upper)`.
 fn bisect(
-    at: impl Fn(Real) -> Option<(Design, Real)>,
+    at: impl Fn(Real) -> Result<Option<Fit>, NoDesign>,
     mut good: Real,
-    mut good_fit: (Design, Real),
+    mut good_fit: Fit,
     mut bad: Real,
-) -> InverseResult {
+) -> Result<InverseResult, NoDesign> {
     while (bad - good).abs() > RELATIVE_TOLERANCE * bad.abs().max(good.abs()) {
         let mid = 0.5 * (good + bad);
-        match at(mid) {
+        match at(mid)? {
             Some(fit) => (good, good_fit) = (mid, fit),
             None => bad = mid,
         }
     }
     let (design, sensing_margin) = good_fit;
-    InverseResult {
+    Ok(InverseResult {
         value: good,
         limit_bracket: (good.min(bad), good.max(bad)),
         design,
         sensing_margin,
-    }
+    })
 }
 
 /// The result of a search that reached its cap with `value` still certified: the
 /// limit lies beyond, towards `beyond`.
-fn capped(value: Real, fit: Option<(Design, Real)>, beyond: Real) -> InverseResult {
-    let (design, sensing_margin) = fit.expect("the capped end fits");
+fn capped(value: Real, (design, sensing_margin): Fit, beyond: Real) -> InverseResult {
     InverseResult {
         value,
         limit_bracket: (value.min(beyond), value.max(beyond)),
@@ -93,10 +154,44 @@ fn check_radii(safety_radius: Real, sensing_radius: Real) -> Result<(), NoDesign
     } else {
         Err(NoDesign::Infeasible {
             reason: format!(
-                "need 0 < r < R, finite; got r = {safety_radius} m, R = {sensing_radius} m"
+                "need 0 < r < R, finite; got r = {} m, R = {} m",
+                Shown(safety_radius),
+                Shown(sensing_radius)
             ),
         })
     }
+}
+
+/// An out-of-range error at a value the search chose (not one the user gave).
+fn answer_out_of_range(what: &str, field: &str, value: Real, no: NoDesign) -> NoDesign {
+    match no {
+        NoDesign::OutOfRange { reason, .. } => NoDesign::OutOfRange {
+            field: field.to_owned(),
+            value: Shown(value).to_string(),
+            reason: format!("{what}, about {}, lies {reason}", Shown(value)),
+        },
+        other => other,
+    }
+}
+
+/// Steps from the scaling laws' `estimate` by factors of 2 (`grow` up or down)
+/// to the first value that fits.
+fn first_fit(
+    at: &impl Fn(Real) -> Result<Option<Fit>, NoDesign>,
+    estimate: Real,
+    grow: bool,
+    what: &str,
+    field: &str,
+) -> Result<Option<(Real, Fit)>, NoDesign> {
+    let mut x = estimate;
+    for _ in 0..ESTIMATE_STEPS {
+        match at(x) {
+            Ok(Some(fit)) => return Ok(Some((x, fit))),
+            Ok(None) => x = if grow { 2.0 * x } else { 0.5 * x },
+            Err(no) => return Err(answer_out_of_range(what, field, x, no)),
+        }
+    }
+    Ok(None)
 }
 
 /// The largest planner speed ρ for which the optimal design of `class` (its own ρ
@@ -110,36 +205,99 @@ pub fn max_planner_speed(
     opts: &DesignOptions,
 ) -> Result<InverseResult, NoDesign> {
     check_radii(safety_radius, sensing_radius)?;
-    let at = |rho: Real| {
-        let c = class.with_planner_speed(rho).ok()?;
-        fits(&c, safety_radius, sensing_radius, variant, opts)
+    let radii = Radii {
+        safety: safety_radius,
+        sensing: sensing_radius,
+        variant,
     };
-    // A certified lower end: halve ρ until it fits.
-    let mut lo = 1.0;
-    let mut lo_fit = at(lo);
-    while lo_fit.is_none() {
-        lo *= 0.5;
-        if lo < 1e-12 {
-            return Err(NoDesign::Infeasible {
-                reason: format!(
-                    "no planner speed ρ > 0 certifies R = {sensing_radius} m: even as ρ → 0 \
-                     the bound for v^d = {} m/s needs a larger R (or a larger μ)",
-                    class.params().desired_speed_bound
-                ),
-            });
+    let with_rho = |rho: Real| {
+        class
+            .with_planner_speed(rho)
+            .map_err(|e| NoDesign::SolverFailure {
+                reason: format!("the search left the valid planner speeds: {e}"),
+            })
+    };
+    let at = |rho: Real| Ok(radii.fit(design_of(&with_rho(rho)?, opts)?));
+    // The first value: ρ = 1, or nearer μ where μ/ω would leave the supported range
+    // at ρ = 1. Infeasibility of (9) there holds for every ρ.
+    let (mu, vd) = (class.accel_bound(), class.params().desired_speed_bound);
+    let start = match mu / (vd + 1.0) {
+        s if s > INSIDE_SCALE => mu / INSIDE_SCALE,
+        s if s < 1.0 / INSIDE_SCALE && mu * INSIDE_SCALE > vd => mu * INSIDE_SCALE - vd,
+        _ => 1.0,
+    };
+    // (Where that leaves the supported values, μ itself is out of range: say so.)
+    let start = if supported(start) { start } else { 1.0 };
+    let first = certified(optimise(&with_rho(start)?, opts)?)?;
+    let (mut lo, mut lo_fit) = match radii.margin(&first) {
+        Some(m) => (start, (first, m)),
+        None => {
+            // ε*(ω) = ε*(ω₁)(ω/ω₁)² with ω = v^d + ρ: the largest ω that fits.
+            let omega1 = vd + start;
+            let eps1 = first.analysis.epsilon;
+            let omega = omega1 * (radii.budget() / eps1).sqrt();
+            let eps_at_vd = eps1 * (vd / omega1) * (vd / omega1);
+            if vd > 0.0 && eps_at_vd >= radii.budget() {
+                let least =
+                    point(safety_radius) + point(variant.sensing_inflation()) * point(eps_at_vd);
+                return Err(NoDesign::Infeasible {
+                    reason: format!(
+                        "no planner speed ρ > 0 certifies R = {} m: ε* grows as ω² with \
+                         ω = v^d + ρ, and as ρ → 0 it tends to the ε* of ω = v^d = {} m/s, \
+                         about {} m, which needs R above about {} m: raise R or μ",
+                        Shown(sensing_radius),
+                        Shown(vd),
+                        directed(eps_at_vd, 4, Rounding::Up),
+                        directed(least.sup(), 4, Rounding::Up),
+                    ),
+                });
+            }
+            let what = "the largest planner speed that certifies R";
+            let estimate = (omega - vd) * (1.0 - 1e-6);
+            if estimate.is_nan() || estimate <= 0.0 {
+                return Err(NoDesign::OutOfRange {
+                    field: "planner_speed".to_owned(),
+                    value: Shown(estimate).to_string(),
+                    reason: format!(
+                        "{what} is too small for binary64 to resolve (beside v^d = {} m/s, \
+                         or at all): outside the supported numeric range",
+                        Shown(vd)
+                    ),
+                });
+            }
+            match first_fit(&at, estimate, false, what, "planner_speed")? {
+                Some(found) => found,
+                None => {
+                    return Err(NoDesign::SolverFailure {
+                        reason: format!(
+                            "no planner speed down to {} m/s fits, against the ω² law \
+                             (which puts the limit near {} m/s)",
+                            Shown(estimate * 0.5f64.powi(ESTIMATE_STEPS as i32)),
+                            Shown(estimate)
+                        ),
+                    });
+                }
+            }
         }
-        lo_fit = at(lo);
-    }
+    };
     // An uncertified upper end: double ρ until it no longer fits.
     let mut hi = lo * 2.0;
-    while let Some(fit) = at(hi) {
-        (lo, lo_fit) = (hi, Some(fit));
-        hi *= 2.0;
-        if hi > 1e12 {
-            return Ok(capped(lo, lo_fit, Real::INFINITY));
+    loop {
+        match at(hi) {
+            Ok(Some(fit)) => {
+                (lo, lo_fit) = (hi, fit);
+                hi *= 2.0;
+                if hi > CAP {
+                    return Ok(capped(lo, lo_fit, Real::INFINITY));
+                }
+            }
+            Ok(None) => break,
+            // The supported range ends before the limit: every value searched fits.
+            Err(NoDesign::OutOfRange { .. }) => return Ok(capped(lo, lo_fit, Real::INFINITY)),
+            Err(no) => return Err(no),
         }
     }
-    Ok(bisect(at, lo, lo_fit.expect("lo always fits"), hi))
+    bisect(at, lo, lo_fit, hi)
 }
 
 /// The smallest acceleration bound μ for which the optimal design of `class` (its
@@ -152,34 +310,148 @@ pub fn min_accel_bound(
     opts: &DesignOptions,
 ) -> Result<InverseResult, NoDesign> {
     check_radii(safety_radius, sensing_radius)?;
-    let delta = class.disturbance_bound();
-    let at = |mu: Real| {
-        let c = class.with_accel_bound(mu).ok()?;
-        fits(&c, safety_radius, sensing_radius, variant, opts)
+    let radii = Radii {
+        safety: safety_radius,
+        sensing: sensing_radius,
+        variant,
     };
-    // A certified upper end: double μ until it fits.
-    let mut hi = (4.0 * delta).max(1.0);
-    let mut hi_fit = at(hi);
-    while hi_fit.is_none() {
-        hi *= 2.0;
-        if hi > 1e12 {
-            return Err(NoDesign::Infeasible {
-                reason: format!(
-                    "no acceleration bound up to 1e12 m/s² certifies R = {sensing_radius} m"
-                ),
-            });
+    let delta = class.disturbance_bound();
+    // μ ≤ Δ is not a class at all, and has no design: "does not fit".
+    let at = |mu: Real| match class.with_accel_bound(mu) {
+        Ok(c) => Ok(radii.fit(design_of(&c, opts)?)),
+        Err(_) => Ok(None),
+    };
+    // The first value: μ = max(4Δ, 1), where (9) is feasible, or nearer ω where
+    // μ/ω would leave the supported range there.
+    let omega = class.virtual_speed_bound();
+    let usual = (4.0 * delta).max(1.0);
+    let start = match usual / omega {
+        s if s > INSIDE_SCALE => (4.0 * delta).max(omega * INSIDE_SCALE),
+        s if s < 1.0 / INSIDE_SCALE => omega / INSIDE_SCALE,
+        _ => usual,
+    };
+    // (Where that leaves the supported values, ω itself is out of range: say so.)
+    let start = if supported(start) { start } else { usual };
+    let start_class = class
+        .with_accel_bound(start)
+        .map_err(|e| NoDesign::Infeasible {
+            reason: e.to_string(),
+        })?;
+    let Some(first) = design_of(&start_class, opts)? else {
+        return Err(NoDesign::Infeasible {
+            reason: format!("no design at μ = {} m/s² = max(4Δ, 1)", Shown(start)),
+        });
+    };
+    let (mut hi, mut hi_fit) = match radii.margin(&first) {
+        Some(m) => (start, (first, m)),
+        None => {
+            // ε*(μ) = (ω²/μ) f(Δ/μ) with f increasing, so above `start` ε* falls at
+            // least as fast as 1/μ: μ = start·ε*(start)/budget fits, up to rounding.
+            let estimate = start * (first.analysis.epsilon / radii.budget()) * (1.0 + 1e-6);
+            let what = "the least acceleration bound that certifies R";
+            match first_fit(&at, estimate, true, what, "accel_bound")? {
+                Some(found) => found,
+                None => {
+                    return Err(NoDesign::Infeasible {
+                        reason: format!(
+                            "no acceleration bound up to {} m/s² certifies R = {} m",
+                            Shown(estimate * 2f64.powi(ESTIMATE_STEPS as i32)),
+                            Shown(sensing_radius)
+                        ),
+                    });
+                }
+            }
         }
-        hi_fit = at(hi);
-    }
+    };
     // An uncertified lower end: halve towards 3Δ (below which nothing is feasible).
     let floor = 3.0 * delta;
-    let mut lo = 0.5 * hi;
-    while let Some(fit) = at(lo) {
-        (hi, hi_fit) = (lo, Some(fit));
-        lo = floor + 0.5 * (lo - floor);
-        if lo < 1e-12 {
-            return Ok(capped(hi, hi_fit, 0.0));
+    let mut lo = floor + 0.5 * (hi - floor);
+    loop {
+        match at(lo) {
+            Ok(Some(fit)) => {
+                (hi, hi_fit) = (lo, fit);
+                lo = floor + 0.5 * (lo - floor);
+                if lo < 1.0 / CAP {
+                    return Ok(capped(hi, hi_fit, 0.0));
+                }
+            }
+            Ok(None) => break,
+            Err(NoDesign::OutOfRange { .. }) => return Ok(capped(hi, hi_fit, 0.0)),
+            Err(no) => return Err(no),
         }
     }
-    Ok(bisect(at, hi, hi_fit.expect("hi always fits"), lo))
+    bisect(at, hi, hi_fit, lo)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::ClassParams;
+
+    fn class(mu: Real, delta: Real, vd: Real, rho: Real) -> VehicleClass {
+        VehicleClass::new(
+            ClassParams {
+                accel_bound: mu,
+                disturbance_bound: delta,
+                desired_speed_bound: vd,
+                planner_speed: rho,
+                sigma: 1.0,
+                gamma: 0.05,
+            },
+            "",
+        )
+        .expect("valid")
+    }
+
+    #[test]
+    fn a_class_out_of_range_is_an_error_not_a_proof() {
+        // The audit: ρ = 1e-300 gave "no acceleration bound up to 1e12 certifies R",
+        // and μ = 1e300 "no planner speed ρ > 0 ... (or a larger μ)": each read
+        // solver failures as "does not fit".
+        let opts = DesignOptions::default();
+        let v = Variant::Communicated;
+        match min_accel_bound(&class(1.0, 0.0, 0.0, 1e-300), 0.3, 1.0, v, &opts) {
+            Err(NoDesign::OutOfRange { field, .. }) => assert_eq!(field, "planner_speed"),
+            other => panic!("{other:?}"),
+        }
+        match max_planner_speed(&class(1e300, 0.0, 0.0, 1.0), 0.3, 1.0, v, &opts) {
+            Err(NoDesign::OutOfRange { field, .. }) => assert_eq!(field, "accel_bound"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn limits_beyond_the_old_search_floors_are_found_by_the_scaling_laws() {
+        // ε* = ε*(1)·ω²: at μ = 1e-30 the largest ρ for R = 1 m is about 1e-16 m/s,
+        // below the 1e-12 m/s where the search used to stop and claim "no ρ > 0".
+        let opts = DesignOptions::default();
+        let (r, big_r, v) = (0.3, 1.0, Variant::Communicated);
+        let unit = optimise(&class(1e-30, 0.0, 0.0, 1.0), &opts).unwrap();
+        let law = ((big_r - r) / (4.0 * unit.analysis.epsilon)).sqrt();
+        let rho = max_planner_speed(&class(1e-30, 0.0, 0.0, 1.0), r, big_r, v, &opts).unwrap();
+        assert!(rho.design.analysis.verdict.is_certified());
+        assert!((rho.value / law - 1.0).abs() < 1e-6, "{} {law}", rho.value);
+        let (lo, hi) = rho.limit_bracket;
+        assert!(lo == rho.value && hi > lo && hi - lo < 1e-8 * hi);
+        // ρ = 1e5 m/s needs μ ≈ 1.4e12 m/s², above the old 1e12 cap.
+        let mu = min_accel_bound(&class(1.0, 0.0, 0.0, 1e5), r, big_r, v, &opts).unwrap();
+        let at_one = optimise(&class(1.0, 0.0, 0.0, 1e5), &opts).unwrap();
+        let law = at_one.analysis.epsilon * 4.0 / (big_r - r);
+        assert!(
+            mu.value > 1e12 && (mu.value / law - 1.0).abs() < 1e-6,
+            "{}",
+            mu.value
+        );
+        // μ = 1e-150 is supported, though μ/ω at ρ = 1 is not: the search starts
+        // where it is, and finds ρ ≈ 1e-76 m/s.
+        let tiny = class(1e-150, 0.0, 0.0, 1.0);
+        let unit = optimise(&class(1e-150, 0.0, 0.0, 1e-75), &opts).unwrap();
+        let law = 1e-75 * ((big_r - r) / (4.0 * unit.analysis.epsilon)).sqrt();
+        let rho = max_planner_speed(&tiny, r, big_r, v, &opts).unwrap();
+        assert!((rho.value / law - 1.0).abs() < 1e-6, "{} {law}", rho.value);
+        // A desired speed that alone needs more than R: no ρ, said with the law.
+        let no = max_planner_speed(&class(1.0, 0.0, 5.0, 1.0), r, 0.31, v, &opts).unwrap_err();
+        assert!(matches!(no, NoDesign::Infeasible { .. }));
+        assert!(no.reason().contains("ω = v^d"), "{}", no.reason());
+    }
 }

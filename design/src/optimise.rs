@@ -8,17 +8,27 @@
 //! (9), so β is snapped to that boundary in closed form (this removes the solver's
 //! residual slack without leaving the margin), and α is polished to rounding by a
 //! one-dimensional search (see [`polish_alpha`]).
+//!
+//! The search runs at unit scale and the scaling laws of the crate docs carry its
+//! gains back: the optimum for (μ, Δ, ω) is the optimum for (1, Δ/μ, 1) with
+//! `(α, β) → (s α, s² β)`, `s = μ/ω`, and `ε* → ε* ω²/μ`. So clarabel only ever sees
+//! one well-scaled family of programs, whatever the units, and the interval check is
+//! redone at the mapped gains, so the verdict is about the class as given. Inputs
+//! whose mapped gains or bounds would leave binary64's range are refused up front
+//! ([`NoDesign::OutOfRange`]): μ and ω from 1e-200 to 1e200 and `μ/ω` from 1e-100 to
+//! 1e100 keep every intermediate of (9) and (10) within 1e±300.
 
 use serde::Serialize;
 
 use crate::Real;
 use crate::analysis::{
-    Analysis, Gains, Verdict, analyse, epsilon_float, psi_beta_slope, psi_float,
+    Analysis, Gains, Verdict, analyse, enclose, epsilon_float, in_order, psi_beta_slope, psi_float,
     violated_for_every_lambda,
 };
+use crate::error::{Rounding, Shown, directed};
 use crate::geometric_program::{KktBackend, solve_fixed_lambda};
 use crate::line_search::brent;
-use crate::params::VehicleClass;
+use crate::params::{ClassParams, VehicleClass};
 
 /// Settings of the optimiser.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,15 +79,88 @@ pub enum NoDesign {
         /// The statuses seen.
         reason: String,
     },
+    /// The class lies outside the numeric range the design supports (see the module
+    /// docs): bad input, not an answer about the class.
+    OutOfRange {
+        /// The parameter to change, e.g. `accel_bound`.
+        field: String,
+        /// Its value, as messages show numbers.
+        value: String,
+        /// The supported range and the numbers that leave it.
+        reason: String,
+    },
 }
 
 impl NoDesign {
     /// The reason, for messages.
     pub fn reason(&self) -> &str {
         match self {
-            Self::Infeasible { reason } | Self::SolverFailure { reason } => reason,
+            Self::Infeasible { reason }
+            | Self::SolverFailure { reason }
+            | Self::OutOfRange { reason, .. } => reason,
         }
     }
+}
+
+/// The range of μ (m/s²) and of ω (m/s) that the design supports.
+pub(crate) const VALUE_RANGE: (Real, Real) = (1e-200, 1e200);
+/// The range of `μ/ω` (1/s), the scale of α (β scales as its square).
+const GAIN_SCALE_RANGE: (Real, Real) = (1e-100, 1e100);
+
+/// The parameter that sets ω in messages: ρ, or v^d where it is the larger part.
+fn omega_field(p: &ClassParams) -> (&'static str, Real) {
+    if p.planner_speed >= p.desired_speed_bound {
+        ("planner_speed", p.planner_speed)
+    } else {
+        ("desired_speed_bound", p.desired_speed_bound)
+    }
+}
+
+/// Of μ and ω, the parameter furthest from 1 in its unit: the one to blame for a
+/// scale out of range.
+fn furthest_out(class: &VehicleClass) -> (&'static str, Real) {
+    let p = class.params();
+    if p.accel_bound.log10().abs() >= class.virtual_speed_bound().log10().abs() {
+        ("accel_bound", p.accel_bound)
+    } else {
+        omega_field(p)
+    }
+}
+
+/// [`NoDesign::OutOfRange`] when `class` lies outside the supported numeric range
+/// (see the module docs), naming the parameter to change.
+pub(crate) fn range_error(class: &VehicleClass) -> Option<NoDesign> {
+    let p = class.params();
+    let (mu, omega) = (p.accel_bound, class.virtual_speed_bound());
+    let inside = |x: Real, (lo, hi): (Real, Real)| x >= lo && x <= hi;
+    let scale = mu / omega;
+    let (field, value) = if !inside(mu, VALUE_RANGE) {
+        ("accel_bound", mu)
+    } else if !inside(omega, VALUE_RANGE) {
+        omega_field(p)
+    } else if !inside(scale, GAIN_SCALE_RANGE) {
+        furthest_out(class)
+    } else {
+        return None;
+    };
+    // μ/ω may itself overflow: shown as a power of ten then.
+    let scale = if scale.is_finite() && scale > 0.0 {
+        directed(scale, 3, Rounding::Up)
+    } else {
+        format!("1e{:.0}", mu.log10() - omega.log10())
+    };
+    Some(NoDesign::OutOfRange {
+        field: field.to_owned(),
+        value: Shown(value).to_string(),
+        reason: format!(
+            "outside the supported numeric range: the design needs μ and ω = v^d + ρ each \
+             from 1e-200 to 1e200 (m/s², m/s) and μ/ω from 1e-100 to 1e100 1/s (the gains \
+             scale as α ∝ μ/ω, β ∝ (μ/ω)² and ε as ω²/μ); here μ = {} m/s², ω = {} m/s, \
+             μ/ω = {scale} 1/s",
+            Shown(mu),
+            Shown(omega)
+        ),
+    })
 }
 
 /// The least λ at which (9) can hold with relative margin `margin`, or `None` when
@@ -225,19 +308,85 @@ const SCAN: [Real; 13] = [
 /// The gains that minimise ε of (10) subject to (9) with the margin of `opts`.
 ///
 /// Returns [`NoDesign::Infeasible`] when (9) cannot hold (μ ≤ 3Δ, up to the
-/// margin) and [`NoDesign::SolverFailure`] when clarabel never reached `Solved`.
+/// margin), [`NoDesign::OutOfRange`] outside the supported numeric range (see the
+/// module docs) and [`NoDesign::SolverFailure`] when clarabel never reached `Solved`.
+/// The search runs at unit scale (μ = 1, ω = 1) and the gains are mapped back by the
+/// scaling laws; the analysis, and so the verdict, is of `class` at those gains.
 pub fn optimise(class: &VehicleClass, opts: &DesignOptions) -> Result<Design, NoDesign> {
     let p = class.params();
-    let Some(lambda_min) = lambda_min(class, opts.margin) else {
+    if lambda_min(class, opts.margin).is_none() {
         return Err(NoDesign::Infeasible {
             reason: format!(
                 "no gains satisfy (9): ψ > Δ for every choice, so (9) needs (μ−Δ)/2 > Δ, \
                  i.e. μ > 3Δ (with the relative margin {}); here μ = {} and Δ = {} m/s². \
                  Raise the acceleration bound above {} m/s² or reduce the disturbance bound",
-                opts.margin,
-                p.accel_bound,
-                p.disturbance_bound,
-                3.0 * p.disturbance_bound / (1.0 - 2.0 * opts.margin)
+                Shown(opts.margin),
+                Shown(p.accel_bound),
+                Shown(p.disturbance_bound),
+                directed(
+                    3.0 * p.disturbance_bound / (1.0 - 2.0 * opts.margin),
+                    7,
+                    Rounding::Up
+                )
+            ),
+        });
+    }
+    if let Some(out) = range_error(class) {
+        return Err(out);
+    }
+    // The unit-scale class: μ = 1, Δ/μ, ω = 1 (only ω enters Prop. 3, not v^d and ρ
+    // apart). Valid: Δ/μ < 1/3 here, since (9) is feasible.
+    let unit = VehicleClass::new(
+        ClassParams {
+            accel_bound: 1.0,
+            disturbance_bound: p.disturbance_bound / p.accel_bound,
+            desired_speed_bound: 0.0,
+            planner_speed: 1.0,
+            ..*p
+        },
+        "",
+    )
+    .map_err(|e| NoDesign::Infeasible {
+        reason: e.to_string(),
+    })?;
+    let at_unit = optimise_at_unit_scale(&unit, opts)?;
+    // (μ, Δ) → μ(1, Δ/μ) maps (α, β) → (μα, μ²β); ω: 1 → ω maps them → (α/ω, β/ω²).
+    let scale = p.accel_bound / class.virtual_speed_bound();
+    let g = at_unit.analysis.gains;
+    let gains = Gains {
+        alpha: g.alpha * scale,
+        beta: g.beta * scale * scale,
+        lambda: g.lambda,
+    };
+    let analysis = analyse(class, gains);
+    if at_unit.analysis.verdict.is_certified() && !analysis.verdict.is_certified() {
+        // Rounding in the mapping moves ψ by ulps, far inside the margin, and the
+        // supported range keeps every intermediate far from overflow: this is not
+        // expected, and is reported rather than hidden.
+        return Err(NoDesign::SolverFailure {
+            reason: format!(
+                "the optimal gains, α = {} 1/s and β = {} 1/s² (mapped from unit scale, \
+                 where they are certified), are not certified for this class: {}",
+                Shown(gains.alpha),
+                Shown(gains.beta),
+                analysis.verdict.reason().unwrap_or("")
+            ),
+        });
+    }
+    Ok(Design {
+        analysis,
+        lambda_min: at_unit.lambda_min,
+        solves: at_unit.solves,
+    })
+}
+
+/// [`optimise`] for a class at unit scale (μ = 1, ω = 1): the λ search itself.
+fn optimise_at_unit_scale(class: &VehicleClass, opts: &DesignOptions) -> Result<Design, NoDesign> {
+    let Some(lambda_min) = lambda_min(class, opts.margin) else {
+        return Err(NoDesign::Infeasible {
+            reason: format!(
+                "no gains satisfy (9) at Δ/μ = {}: (9) needs μ > 3Δ",
+                Shown(class.disturbance_bound())
             ),
         });
     };
@@ -259,10 +408,17 @@ pub fn optimise(class: &VehicleClass, opts: &DesignOptions) -> Result<Design, No
         .min_by(|a, b| a.1.total_cmp(b.1))
         .expect("the scan is not empty");
     if !values[best].is_finite() {
+        let n = search.failures.len();
+        let first = search.failures.first().map_or("", String::as_str);
         return Err(NoDesign::SolverFailure {
             reason: format!(
-                "no λ of the scan gave a solved program: {}",
-                search.failures.join("; ")
+                "no λ of the scan gave a solved program ({} values tried): {first}{}",
+                SCAN.len(),
+                if n > 1 {
+                    format!(" (and {} more failures)", n - 1)
+                } else {
+                    String::new()
+                }
             ),
         });
     }
@@ -328,26 +484,113 @@ pub fn analyse_best_lambda(
     }
     let mut analysis = analyse(class, gains(pick(&psi_of).exp()));
     // Where (9) holds but ε overflows, the analysis's own verdict says so; only a
-    // failure of (9) is looked at over every λ. (Floats choose the message; the
-    // verdict is not certified either way.)
-    if !analysis.verdict.is_certified() && analysis.psi >= analysis.psi_limit {
+    // failure to prove (9) is looked at over every λ.
+    if !analysis.verdict.is_certified() && analysis.margin <= 0.0 {
+        let enc = enclose(class, &analysis.gains);
+        let lambda = directed(analysis.gains.lambda, 5, Rounding::Down);
         analysis.verdict = if violated_for_every_lambda(class, alpha, beta) {
+            let (limit, psi) = in_order(
+                (enc.psi_limit.sup(), Some(Rounding::Up)),
+                (enc.psi.inf(), Some(Rounding::Down)),
+                false,
+                7,
+            );
             Verdict::Violated {
                 reason: format!(
-                    "(9) fails for every λ > 0 (proven on a cover of (0, ∞)): the least ψ, \
-                     {:.6} m/s² at λ = {:.4}, exceeds (μ−Δ)/2 = {:.6} m/s²",
-                    analysis.psi, analysis.gains.lambda, analysis.psi_limit
+                    "(9) fails for every λ > 0 (proven on a cover of (0, ∞)); where ψ is \
+                     least, at λ ≈ {lambda}, ψ ≥ {psi} ≥ {limit} ≥ (μ−Δ)/2 (m/s²)",
                 ),
             }
         } else {
             Verdict::Inconclusive {
                 reason: format!(
-                    "(9) fails at the best λ found ({:.4}, ψ = {:.6} ≥ {:.6} m/s²) but was \
-                     not proven to fail for every λ",
-                    analysis.gains.lambda, analysis.psi, analysis.psi_limit
+                    "(9) is not proven at the best λ found (λ ≈ {lambda}: ψ ≤ {} and \
+                     (μ−Δ)/2 ≥ {} m/s²) and not proven to fail for every λ",
+                    directed(enc.psi.sup(), 7, Rounding::Up),
+                    directed(enc.psi_limit.inf(), 7, Rounding::Down)
                 ),
             }
         };
     }
     analysis
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn class(mu: Real, delta: Real, vd: Real, rho: Real) -> VehicleClass {
+        VehicleClass::new(
+            ClassParams {
+                accel_bound: mu,
+                disturbance_bound: delta,
+                desired_speed_bound: vd,
+                planner_speed: rho,
+                sigma: 1.0,
+                gamma: 0.05,
+            },
+            "",
+        )
+        .expect("valid")
+    }
+
+    #[test]
+    fn designs_far_from_unit_scale_follow_the_scaling_laws_and_are_certified() {
+        // The audit: μ = 1e200 made clarabel fail at all 13 λ of the scan and the
+        // design said "not certified". Scaled classes are now solved at unit scale;
+        // checked here against the ordinary-scale design (which the integration
+        // tests check against an independent grid search) through the law
+        // ε*(μ, Δ, ω) = (ω²/μ) f(Δ/μ), and by the interval check at the mapped gains.
+        let opts = DesignOptions::default();
+        for (mu, ratio, omega) in [
+            (1e-20, 0.0, 0.5),
+            (1e80, 0.1, 1e-10),
+            (3e-150, 0.2, 7e-120),
+            (2.5e199, 0.05, 3e110),
+        ] {
+            let ordinary = optimise(&class(12.5, 12.5 * ratio, 0.0, 0.5), &opts).unwrap();
+            let scaled = optimise(&class(mu, mu * ratio, 0.0, omega), &opts)
+                .unwrap_or_else(|no| panic!("μ = {mu}: {no:?}"));
+            let a = &scaled.analysis;
+            assert!(a.verdict.is_certified(), "μ = {mu}: {:?}", a.verdict);
+            let law = ordinary.analysis.epsilon * (omega * omega / mu) / (0.25 / 12.5);
+            let rel = (a.epsilon / law - 1.0).abs();
+            assert!(
+                rel < 1e-9,
+                "μ = {mu}: ε = {} against {law} ({rel})",
+                a.epsilon
+            );
+            // Still on the boundary of (9) with the margin, as at unit scale.
+            assert!(a.relative_margin >= opts.margin * (1.0 - 1e-6));
+            assert!(a.relative_margin <= opts.margin * 1.01);
+            // The gains scale as (μ/ω, (μ/ω)²) times the ordinary design's.
+            let s = (mu / omega) / (12.5 / 0.5);
+            let g = &ordinary.analysis.gains;
+            assert!((a.gains.alpha / (g.alpha * s) - 1.0).abs() < 1e-6);
+            assert!((a.gains.beta / (g.beta * s * s) - 1.0).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn classes_outside_the_supported_range_are_refused_naming_the_field() {
+        let opts = DesignOptions::default();
+        let field_of = |c: VehicleClass| match optimise(&c, &opts) {
+            Err(NoDesign::OutOfRange { field, reason, .. }) => {
+                assert!(reason.contains("supported numeric range"), "{reason}");
+                assert!(reason.contains("1e-100 to 1e100"), "{reason}");
+                field
+            }
+            other => panic!("expected out of range, got {other:?}"),
+        };
+        assert_eq!(field_of(class(1e200, 0.0, 0.0, 0.5)), "accel_bound");
+        assert_eq!(field_of(class(1e300, 0.0, 0.0, 1.0)), "accel_bound");
+        assert_eq!(field_of(class(1.0, 0.0, 0.0, 1e-300)), "planner_speed");
+        assert_eq!(field_of(class(1.0, 0.0, 1e250, 1.0)), "desired_speed_bound");
+        assert_eq!(field_of(class(1e60, 0.0, 0.0, 1e-70)), "planner_speed");
+        // Infeasibility is scale-free, and still an answer.
+        assert!(matches!(
+            optimise(&class(1e250, 5e249, 0.0, 1.0), &opts),
+            Err(NoDesign::Infeasible { .. })
+        ));
+    }
 }

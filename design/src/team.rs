@@ -1,17 +1,24 @@
 //! Team quantities: one design per class, then the radii, margins and initial
 //! conditions the guarantee of Props. 3-4 needs.
 //!
-//! Radii are rounded in the safe direction: `r_p`, the least sensing radius and
-//! the initial spacing upward, `R_p` downward, so that a certified verdict holds
-//! for the exact values.
+//! Radii are rounded in the safe direction: `r_p`, the least sensing radius, the
+//! neighbour bound and the initial spacing upward, `R_p` and the margin of R
+//! downward, so that a certified verdict holds for the exact values.
+//!
+//! A team whose vehicles hold the tracker (8) over a control period h
+//! ([`TeamReport::held`]) is designed class by class with
+//! [`optimise_sampled`](crate::optimise_sampled), and given gains are checked
+//! for the hold with [`HoldCoverage`].
 
 use serde::Serialize;
 
 use crate::Real;
-use crate::analysis::{Analysis, Gains, Verdict, analyse};
+use crate::analysis::{Analysis, Gains, Verdict, analyse, in_order};
 use crate::enclosure::point;
+use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{DesignOptions, NoDesign, analyse_best_lambda, optimise};
-use crate::params::{Team, Variant};
+use crate::params::{Team, TeamClass, Variant};
+use crate::sampling::{HoldCoverage, optimise_sampled};
 
 /// How a class's gains were obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -34,8 +41,15 @@ pub struct ClassReport {
     pub count: u64,
     /// Where the gains come from.
     pub source: GainSource,
-    /// Prop. 3 at the gains, when there are any.
+    /// Prop. 3 at the gains, when there are any (for a held loop, of the class
+    /// designed for Δ_d).
     pub analysis: Option<Analysis>,
+    /// For a held loop: whether the gains cover the hold.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hold: Option<HoldCoverage>,
+    /// Why the optimiser returned no gains, when it did not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub no_design: Option<NoDesign>,
     /// Certified, or why not.
     pub verdict: Verdict,
 }
@@ -51,6 +65,10 @@ pub struct TeamReport {
     pub variant: Variant,
     /// n.
     pub dimension: u32,
+    /// h, the control period the classes were designed for, s (absent: continuous
+    /// control).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub control_step: Option<Real>,
     /// max ε over the classes, m (upper bound). `None` if a class has no design.
     pub max_epsilon: Option<Real>,
     /// r_p = r + 2 max ε (communicated) or r + 3 max ε (sensed), m, rounded up.
@@ -65,7 +83,8 @@ pub struct TeamReport {
     /// R minus the least sensing radius, m (positive when R suffices).
     pub sensing_margin: Option<Real>,
     /// Remark 3: at most `(n+2)/2 · (R_p/(r_p √2))^n` neighbours act on a virtual
-    /// agent (present when R is given and `R_p > r_p`).
+    /// agent at once (their avoidance terms are the ones summed in (7)), rounded up
+    /// (present when R is given and certified; ∞ where it overflows).
     pub neighbour_bound: Option<Real>,
     /// Prop. 4's start hypothesis: vehicles at least this far apart, m, rounded up.
     pub initial_spacing: Option<Real>,
@@ -75,52 +94,161 @@ pub struct TeamReport {
     pub verdict: Verdict,
 }
 
-fn class_report(class: &crate::params::TeamClass, opts: &DesignOptions) -> ClassReport {
-    let (source, analysis) = match class.gains {
-        None => match optimise(&class.vehicle, opts) {
-            Ok(design) => (GainSource::Optimal, Ok(design.analysis)),
-            Err(no) => (GainSource::Optimal, Err(no)),
-        },
-        Some((alpha, beta, Some(lambda))) => (
+/// Where a class's gains come from, and how they are held.
+struct Control {
+    /// h, s, for a held loop.
+    control_step: Option<Real>,
+    /// Δ_d of given gains (None: the class's Δ).
+    design_disturbance: Option<Real>,
+}
+
+fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> ClassReport {
+    let report = |source, analysis: Result<Analysis, NoDesign>, hold: Option<HoldCoverage>| {
+        let (analysis, no_design, verdict) = match analysis {
+            Ok(a) => {
+                let verdict = match hold {
+                    Some(cover) if a.verdict.is_certified() && !cover.covered => {
+                        Verdict::Violated {
+                            reason: not_covered(class, &cover),
+                        }
+                    }
+                    _ => a.verdict.clone(),
+                };
+                (Some(a), None, verdict)
+            }
+            Err(no) => {
+                let verdict = match &no {
+                    NoDesign::Infeasible { reason } => Verdict::Violated {
+                        reason: reason.clone(),
+                    },
+                    NoDesign::SolverFailure { reason } | NoDesign::OutOfRange { reason, .. } => {
+                        Verdict::Inconclusive {
+                            reason: reason.clone(),
+                        }
+                    }
+                };
+                (None, Some(no), verdict)
+            }
+        };
+        ClassReport {
+            name: class.name.clone(),
+            count: class.count,
+            source,
+            analysis,
+            hold,
+            no_design,
+            verdict,
+        }
+    };
+    let vehicle = &class.vehicle;
+    let Some((alpha, beta, lambda)) = class.gains else {
+        return match control.control_step {
+            None => report(
+                GainSource::Optimal,
+                optimise(vehicle, opts).map(|d| d.analysis),
+                None,
+            ),
+            Some(h) => match optimise_sampled(vehicle, opts, h) {
+                Ok(s) => {
+                    let g = &s.design.analysis.gains;
+                    let cover =
+                        HoldCoverage::of(vehicle, s.design_disturbance, (g.alpha, g.beta), h);
+                    report(GainSource::Optimal, Ok(s.design.analysis), Some(cover))
+                }
+                Err(no) => report(GainSource::Optimal, Err(no), None),
+            },
+        };
+    };
+    // Given gains: analysed as designed for Δ_d (the saturation levels of (8) use it).
+    let design_disturbance = control
+        .design_disturbance
+        .unwrap_or(vehicle.disturbance_bound());
+    let designed = match vehicle.with_disturbance_bound(design_disturbance) {
+        Ok(c) => c,
+        Err(e) => {
+            let no = NoDesign::Infeasible {
+                reason: format!("the design disturbance bound Δ_d: {e}"),
+            };
+            return report(GainSource::Given, Err(no), None);
+        }
+    };
+    let (source, analysis) = match lambda {
+        Some(lambda) => (
             GainSource::Given,
-            Ok(analyse(
-                &class.vehicle,
+            analyse(
+                &designed,
                 Gains {
                     alpha,
                     beta,
                     lambda,
                 },
-            )),
+            ),
         ),
-        Some((alpha, beta, None)) => (
+        None => (
             GainSource::GivenBestLambda,
-            Ok(analyse_best_lambda(&class.vehicle, alpha, beta, opts)),
+            analyse_best_lambda(&designed, alpha, beta, opts),
         ),
     };
-    match analysis {
-        Ok(a) => ClassReport {
-            name: class.name.clone(),
-            count: class.count,
-            source,
-            verdict: a.verdict.clone(),
-            analysis: Some(a),
-        },
-        Err(no) => ClassReport {
-            name: class.name.clone(),
-            count: class.count,
-            source,
-            analysis: None,
-            verdict: match no {
-                NoDesign::Infeasible { reason } => Verdict::Violated { reason },
-                NoDesign::SolverFailure { reason } => Verdict::Inconclusive { reason },
-            },
-        },
+    let hold = control
+        .control_step
+        .map(|h| HoldCoverage::of(vehicle, design_disturbance, (alpha, beta), h));
+    report(source, Ok(analysis), hold)
+}
+
+/// Why gains that satisfy (9) for Δ_d do not cover their hold.
+fn not_covered(class: &TeamClass, cover: &HoldCoverage) -> String {
+    format!(
+        "the gains do not cover the zero-order hold at h = {} s: holding (8) adds up to \
+         δ_h ≤ {} m/s² to the disturbance, and Δ + δ_h (Δ = {} m/s²) exceeds Δ_d = {} \
+         m/s², the disturbance bound the gains and saturation levels were designed for: \
+         optimise them for the hold, or check them for a larger Δ_d",
+        Shown(cover.control_step),
+        directed(cover.hold_excess, 7, Rounding::Up),
+        Shown(class.vehicle.disturbance_bound()),
+        Shown(cover.design_disturbance),
+    )
+}
+
+/// Designs (or analyses) every class of `team` for continuous-time control and
+/// derives the team quantities.
+pub fn design_team(team: &Team, opts: &DesignOptions) -> TeamReport {
+    build(team, opts, None, &[])
+}
+
+impl TeamReport {
+    /// [`design_team`] for vehicles that hold (8) over a control period of
+    /// `control_step` seconds: classes without gains are optimised for the hold
+    /// ([`optimise_sampled`](crate::optimise_sampled)); given gains are analysed as
+    /// designed for `design_disturbance[k]` (missing or `None`: the class's Δ) and
+    /// must cover the hold ([`HoldCoverage`]).
+    pub fn held(
+        team: &Team,
+        opts: &DesignOptions,
+        control_step: Real,
+        design_disturbance: &[Option<Real>],
+    ) -> Self {
+        build(team, opts, Some(control_step), design_disturbance)
     }
 }
 
-/// Designs (or analyses) every class of `team` and derives the team quantities.
-pub fn design_team(team: &Team, opts: &DesignOptions) -> TeamReport {
-    let classes: Vec<ClassReport> = team.classes.iter().map(|c| class_report(c, opts)).collect();
+fn build(
+    team: &Team,
+    opts: &DesignOptions,
+    control_step: Option<Real>,
+    design_disturbance: &[Option<Real>],
+) -> TeamReport {
+    let classes: Vec<ClassReport> = team
+        .classes
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let control = Control {
+                control_step,
+                design_disturbance: design_disturbance.get(k).copied().flatten(),
+            };
+            class_report(c, opts, &control)
+        })
+        .collect();
     let r = team.safety_radius;
     let n = team.dimension.n();
     let initial_speed_bounds = classes
@@ -139,6 +267,7 @@ pub fn design_team(team: &Team, opts: &DesignOptions) -> TeamReport {
         safety_radius: r,
         variant: team.variant,
         dimension: n,
+        control_step,
         max_epsilon: None,
         virtual_safety_radius: None,
         min_sensing_radius: None,
@@ -173,21 +302,132 @@ pub fn design_team(team: &Team, opts: &DesignOptions) -> TeamReport {
     if let Some(big_r) = team.sensing_radius {
         let big_r_p = point(big_r) - point(2.0) * eps_i;
         report.virtual_sensing_radius = Some(big_r_p.inf());
-        report.sensing_margin = Some(big_r - min_big_r.sup());
-        if big_r_p.inf() > r_p.sup() {
-            let ratio = big_r_p.inf() / (r_p.sup() * std::f64::consts::SQRT_2);
-            report.neighbour_bound = Some(0.5 * Real::from(n + 2) * ratio.powi(n as i32));
+        // (+ 0.0: an interval's lower end at zero is −0.)
+        report.sensing_margin = Some((point(big_r) - point(min_big_r.sup())).inf() + 0.0);
+        // R > r + k·max ε (its upper end) gives R_p = R − 2 max ε > r_p exactly.
+        if big_r > min_big_r.sup() {
+            // Remark 3, from the upper end of R_p and the lower end of r_p.
+            let ratio = big_r_p / (r_p * point(2.0).sqrt());
+            let power = (1..n).fold(ratio, |acc, _| acc * ratio); // ratio^n, n = 2 or 3
+            let bound = point(0.5 * Real::from(n + 2)) * power;
+            report.neighbour_bound = Some(bound.sup());
         } else {
+            let (given, least) = in_order(
+                (big_r, None),
+                (min_big_r.sup(), Some(Rounding::Up)),
+                false,
+                7,
+            );
             report.verdict = Verdict::Violated {
                 reason: format!(
-                    "the sensing radius R = {big_r} m does not exceed r + {}·max ε = {:.6} m \
-                     (max ε = {:.6} m), so R_p ≤ r_p and the barrier has no room",
+                    "the sensing radius R = {given} m does not exceed r + {}·max ε = {least} m \
+                     (max ε ≤ {} m), so R_p ≤ r_p and the barrier has no room",
                     team.variant.sensing_inflation(),
-                    min_big_r.sup(),
-                    eps
+                    directed(eps, 7, Rounding::Up)
                 ),
             };
         }
     }
     report
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{ClassParams, Dimension, VehicleClass};
+
+    fn team(
+        big_r: Option<Real>,
+        dimension: Dimension,
+        gains: Option<(Real, Real, Option<Real>)>,
+    ) -> Team {
+        let vehicle = VehicleClass::new(
+            ClassParams {
+                accel_bound: 12.5,
+                disturbance_bound: 0.0,
+                desired_speed_bound: 0.0,
+                planner_speed: 0.5,
+                sigma: 1.0,
+                gamma: 0.05,
+            },
+            "",
+        )
+        .unwrap();
+        let class = TeamClass {
+            name: "rotorcraft".into(),
+            count: 2,
+            vehicle,
+            gains,
+        };
+        Team::new(0.3, big_r, dimension, Variant::Communicated, vec![class]).unwrap()
+    }
+
+    #[test]
+    fn the_neighbour_bound_is_rounded_up_and_infinite_where_it_overflows() {
+        // The audit: "neighbour bound inf (≤ inf)" beside CERTIFIED at R = 1e300 in
+        // 3-D, and "1.013 (≤ 1)" in the shipped example. The bound is a count's upper
+        // bound: from R_p's upper end and r_p's lower end.
+        let opts = DesignOptions::default();
+        let shipped = design_team(&team(Some(2.26), Dimension::Two, None), &opts);
+        assert!(shipped.verdict.is_certified());
+        let eps = shipped.max_epsilon.unwrap();
+        let (r_p, big_r_p) = (0.3 + 2.0 * eps, 2.26 - 2.0 * eps);
+        let by_hand = 2.0 * (big_r_p / (r_p * std::f64::consts::SQRT_2)).powi(2);
+        let bound = shipped.neighbour_bound.unwrap();
+        assert!(
+            bound >= by_hand && bound < by_hand * (1.0 + 1e-12),
+            "{bound} {by_hand}"
+        );
+        let huge = design_team(&team(Some(1e300), Dimension::Three, None), &opts);
+        assert!(huge.verdict.is_certified());
+        assert_eq!(huge.neighbour_bound, Some(Real::INFINITY));
+    }
+
+    #[test]
+    fn a_sensing_radius_just_short_of_the_least_prints_digits_that_show_it() {
+        let opts = DesignOptions::default();
+        let least = design_team(&team(None, Dimension::Two, None), &opts)
+            .min_sensing_radius
+            .unwrap();
+        let short = f64::from_bits(least.to_bits() - 2);
+        let report = design_team(&team(Some(short), Dimension::Two, None), &opts);
+        let why = report.verdict.reason().expect("not certified").to_owned();
+        // "R = a m does not exceed r + 4·max ε = b m": b must read above a.
+        let number = |after: &str| -> Real {
+            let rest = &why[why.find(after).unwrap() + after.len()..];
+            rest.split(' ').next().unwrap().parse().unwrap()
+        };
+        let (a, b) = (number("R = "), number("max ε = "));
+        assert_eq!(a, short);
+        assert!(b > a && b >= least, "{why}");
+        assert_eq!(
+            report.sensing_margin.map(Real::is_sign_negative),
+            Some(true)
+        );
+    }
+
+    #[test]
+    fn a_held_team_covers_its_hold_and_given_gains_must_too() {
+        let opts = DesignOptions::default();
+        let h = 1e-2;
+        let held = TeamReport::held(&team(Some(6.0), Dimension::Two, None), &opts, h, &[]);
+        assert!(held.verdict.is_certified(), "{:?}", held.verdict);
+        assert_eq!(held.control_step, Some(h));
+        let class = &held.classes[0];
+        let cover = class.hold.expect("a held class reports its hold");
+        assert!(cover.covered && cover.design_disturbance >= cover.hold_excess);
+        // A slower loop pays with a larger ε than continuous control.
+        let continuous = design_team(&team(Some(6.0), Dimension::Two, None), &opts);
+        assert!(held.max_epsilon > continuous.max_epsilon);
+        // Given gains designed for Δ = 0 cannot cover any hold: δ_h > 0.
+        let g = class.analysis.as_ref().unwrap().gains;
+        let given = Some((g.alpha, g.beta, Some(g.lambda)));
+        let plain = TeamReport::held(&team(Some(6.0), Dimension::Two, given), &opts, h, &[]);
+        let why = plain.verdict.reason().unwrap_or("");
+        assert!(why.contains("do not cover the zero-order hold"), "{why}");
+        // The same gains, checked as designed for the Δ_d they were designed for.
+        let dd = [Some(cover.design_disturbance)];
+        let covered = TeamReport::held(&team(Some(6.0), Dimension::Two, given), &opts, h, &dd);
+        assert!(covered.verdict.is_certified(), "{:?}", covered.verdict);
+    }
 }

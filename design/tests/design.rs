@@ -200,9 +200,21 @@ fn assert_matches_oracle(mu: f64, delta: f64, vd: f64, rho: f64) {
     let design = optimise(&c, &opts).expect("a design exists");
     let a = &design.analysis;
     assert!(a.verdict.is_certified(), "{:?}", a.verdict);
+    // The promise of `DesignOptions::margin`: ψ ≤ (1 − margin)(μ−Δ)/2. β is put on
+    // that boundary in floating point and `a.psi` is the upper end of an interval
+    // enclosure, so ψ may exceed it by rounding (a few ulps, 1e-15 relative): 1e-12
+    // relative allows that and nothing more (the margin itself is 1e-6).
+    let promised = (1.0 - opts.margin) * 0.5 * (mu - delta);
     assert!(
-        a.psi <= (1.0 - 0.5 * opts.margin) * a.psi_limit,
-        "(9) with margin"
+        a.psi <= promised * (1.0 + 1e-12),
+        "(9) with margin: ψ = {} > (1 − margin)(μ−Δ)/2 = {promised}",
+        a.psi
+    );
+    // The same with ψ from the proof's integrals (the oracle's own formula).
+    let psi = psi_proof(mu, delta, vd + rho, a.gains);
+    assert!(
+        psi <= promised * (1.0 + 1e-12),
+        "(9) with margin, oracle's ψ = {psi} > {promised}"
     );
     let oracle = oracle_optimum(mu, delta, vd + rho, opts.margin);
     let rel = (a.epsilon - oracle) / oracle;
@@ -349,6 +361,13 @@ fn both_kkt_backends_reach_the_same_optimum() {
     }
 }
 
+// 24 cases a property, for CI time: an oracle case is a 288,000-point grid and its
+// polish, about 36 ms in release, so each oracle property takes about 0.9 s and the
+// block about 2 s on two cores. Coverage comes from wider runs when the optimiser
+// changes: 1,500 cases of each oracle property (see ORACLE_AGREEMENT) and 3,000 of
+// the scaling property (see its tolerances), with `cases` raised here (this explicit
+// count overrides PROPTEST_CASES). `..ProptestConfig::default()` keeps proptest's
+// default failure persistence, so a failing case is saved and re-run first.
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
@@ -387,11 +406,43 @@ proptest! {
         let opts = DesignOptions::default();
         let base = optimise(&class(mu, delta_frac * mu, 0.0, rho), &opts).unwrap();
         let scaled = optimise(&class(k * mu, k * delta_frac * mu, 0.0, rho), &opts).unwrap();
+        // ε* → ε*/k: each design is within ORACLE_AGREEMENT of the optimum.
+        let (g0, g1) = (base.analysis.gains, scaled.analysis.gains);
         let rel = (scaled.analysis.epsilon * k - base.analysis.epsilon) / base.analysis.epsilon;
-        prop_assert!(rel.abs() < 1e-6, "rel {rel:e}");
-        // and the gains map as (α, β) → (kα, k²β)
-        let ga = scaled.analysis.gains.alpha / (k * base.analysis.gains.alpha);
-        prop_assert!((ga - 1.0).abs() < 1e-3, "α ratio {ga}");
+        prop_assert!(rel.abs() < 2.0 * ORACLE_AGREEMENT, "ε* ratio: rel {rel:e}");
+        // The optimal gains map as (α, β, λ) → (kα, k²β, λ). β to 1e-6 (seen: 1e-10
+        // over 3,000 random classes). α and λ are less well determined: ε is flat in
+        // λ at its optimum, so the λ where the search ends (and the α that goes with
+        // it) moves with ulps of Δ/μ, by up to 1.1e-5 relative over those 3,000
+        // classes (at Δ/μ = 0.287, λ = 15; all others within 1e-6) while ε moved by
+        // 9e-11. Hence 1e-4 for them, and the exact check with k a power of two below.
+        let gb = g1.beta / (k * k * g0.beta) - 1.0;
+        prop_assert!(gb.abs() < 1e-6, "β ratio − 1 = {gb:e}");
+        let ga = g1.alpha / (k * g0.alpha) - 1.0;
+        prop_assert!(ga.abs() < 1e-4, "α ratio − 1 = {ga:e}");
+        let gl = g1.lambda / g0.lambda - 1.0;
+        prop_assert!(gl.abs() < 1e-4, "λ ratio − 1 = {gl:e}");
+        // Checked against the proof's formulas: ε of (10) at the mapped gains, for the
+        // scaled class, is ε*/k (the law on the formulas, to their rounding).
+        let delta = delta_frac * mu;
+        let mapped = Gains { alpha: k * g0.alpha, beta: k * k * g0.beta, lambda: g0.lambda };
+        let oracle = eps_proof(k * mu, k * delta, rho, opts.margin * (1.0 - 1e-6), mapped);
+        let rel = (oracle * k - base.analysis.epsilon) / base.analysis.epsilon;
+        prop_assert!(rel.abs() < 1e-9, "oracle's ε at (kα, k²β): rel {rel:e}");
+        // With k a power of two, k(μ, Δ) has exactly the same Δ/μ, so the search at
+        // unit scale is the same and the gains must map exactly (to the rounding of
+        // the mapping): α, β and λ to 1e-14, ε to the enclosure's rounding.
+        let two_k = k.log2().round().exp2();
+        let exact = optimise(&class(two_k * mu, two_k * delta, 0.0, rho), &opts).unwrap();
+        let g2 = exact.analysis.gains;
+        for (what, got, want) in [
+            ("α", g2.alpha, two_k * g0.alpha),
+            ("β", g2.beta, two_k * two_k * g0.beta),
+            ("λ", g2.lambda, g0.lambda),
+            ("ε", exact.analysis.epsilon * two_k, base.analysis.epsilon),
+        ] {
+            prop_assert!((got / want - 1.0).abs() < 1e-14, "k = {two_k}: {what} {got} vs {want}");
+        }
     }
 
     #[test]

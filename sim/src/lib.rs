@@ -38,9 +38,8 @@ pub use metrics::{PairAt, RunReport, Stop, VehicleReport, Violation, WorstAt};
 pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_check, rmin_sweep};
 pub use scenario::{
     BaselineFile, BuiltScenario, ClassFile, ControllerName, DesignCache, DisturbanceFile,
-    EpsilonChoice, EpsilonRule, GeneratorFile, Hypotheses, MAX_GENERATED, PerturbFile,
-    RadiiFile, RadiusChoice, RadiusRule, Scenario, ScenarioFile, SimRun, TrajectoryFile,
-    VehicleFile,
+    EpsilonChoice, EpsilonRule, GeneratorFile, Hypotheses, MAX_GENERATED, PerturbFile, RadiiFile,
+    RadiusChoice, RadiusRule, Scenario, ScenarioFile, SimRun, TrajectoryFile, VehicleFile,
 };
 pub use trace::CsvTrace;
 

@@ -31,8 +31,8 @@ fn min_virtual(r: &RunReport) -> f64 {
 }
 
 /// The first time two of the circles' desired positions `c + a (cos θ, sin θ)`,
-/// `θ = φ ± 2πt/T`, come within `reach` of each other, sampled every `h` (None
-/// before `t_end`). Computed from the circles as given, not by Tether.
+/// `θ = φ ± 2πt/T`, come within `reach` of each other, sampled every `h` up to
+/// `t_end` (None if they do not). Computed from the circles as given, not by Tether.
 fn first_meeting(
     circles: &[(f64, f64, f64)],
     period: f64,
@@ -47,12 +47,13 @@ fn first_meeting(
     let mut k = 0u64;
     while (k as f64) * h <= t_end {
         let t = k as f64 * h;
-        for i in 0..circles.len() {
-            for j in i + 1..circles.len() {
-                let (a, b) = (at(&circles[i], t), at(&circles[j], t));
-                if (a.0 - b.0).hypot(a.1 - b.1) <= reach {
-                    return Some(t);
-                }
+        let points: Vec<(f64, f64)> = circles.iter().map(|c| at(c, t)).collect();
+        for (i, a) in points.iter().enumerate() {
+            if points[i + 1..]
+                .iter()
+                .any(|b| (a.0 - b.0).hypot(a.1 - b.1) <= reach)
+            {
+                return Some(t);
             }
         }
         k += 1;
