@@ -295,9 +295,16 @@ fn a_controller_named_twice_runs_once() {
 #[test]
 fn violations_print_enough_digits_to_show_their_relation() {
     // "collision: vehicles 0 and 1 at 0.000000 m (≤ r)" for a distance of 1e-17 m.
-    let args = ["sim", "scenarios/paper-swap-certified.toml", "--control-rate", "1"];
+    let args = [
+        "sim",
+        "scenarios/paper-swap-certified.toml",
+        "--control-rate",
+        "1",
+    ];
     let (_, v) = stdout_json(&args);
-    let least = v["report"]["min_vehicle_distance"]["distance"].as_f64().unwrap();
+    let least = v["report"]["min_vehicle_distance"]["distance"]
+        .as_f64()
+        .unwrap();
     assert!(least > 0.0 && least < 1e-6, "{least}");
     let out = tether().args(args).output().unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
@@ -308,8 +315,14 @@ fn violations_print_enough_digits_to_show_their_relation() {
     let shown: f64 = line
         .split(" at ")
         .nth(1)
-        .and_then(|s| s.strip_suffix(" m (≤ r)").or_else(|| s.split(" m (≤ r)").next()))
+        .and_then(|s| {
+            s.strip_suffix(" m (≤ r)")
+                .or_else(|| s.split(" m (≤ r)").next())
+        })
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("no distance in {line}"));
-    assert!((shown - least).abs() <= 1e-5 * least, "{line} against {least}");
+    assert!(
+        (shown - least).abs() <= 1e-5 * least,
+        "{line} against {least}"
+    );
 }
