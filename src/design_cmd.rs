@@ -846,6 +846,7 @@ fn opt_num(x: Option<f64>, unit: &str, how: Print) -> String {
                 Print::Up => num_up(v, 7),
                 Print::Down => num_down(v, 7),
                 Print::Exact => Shown(v).to_string(),
+                Print::Nearest => num(v, 7),
             };
             format!("{text} {unit}")
         },

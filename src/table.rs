@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use tether_design::{Rounding, Shown, directed};
+use tether_design::{Rounding, directed};
 
 /// The printed width of `s`: characters, less combining marks (the bar of v̄).
 fn width(s: &str) -> usize {
@@ -66,16 +66,7 @@ impl Table {
 /// A number with `digits` significant digits, in plain or scientific notation as
 /// suits its size.
 pub fn num(x: f64, digits: usize) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let magnitude = x.abs().log10().floor() as i32;
-    if (-4..6).contains(&magnitude) {
-        let decimals = (digits as i32 - 1 - magnitude).max(0) as usize;
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.prec$e}", prec = digits.saturating_sub(1))
-    }
+    tether_design::significant(x, digits)
 }
 
 /// An upper bound with `digits` significant digits, rounded up from its exact
@@ -90,47 +81,7 @@ pub fn num_down(x: f64, digits: usize) -> String {
     directed(x + 0.0, digits, Rounding::Down)
 }
 
-/// How one number of a printed relation rounds: up, down, or exactly (Rust's
-/// shortest round-trip digits, for inputs, which name their binary64 value).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Print {
-    Up,
-    Down,
-    Exact,
-}
-
-fn print(x: f64, how: Print, digits: usize) -> String {
-    match how {
-        Print::Up => num_up(x, digits),
-        Print::Down => num_down(x, digits),
-        Print::Exact => Shown(x).to_string(),
-    }
-}
-
-/// `lo` and `hi` printed so that the decimals read `lo < hi` (`strict`) or
-/// `lo ≤ hi`, from `digits` significant digits up: digits are added until the
-/// relation shows (by 20 digits for any two distinct binary64 values; equal values
-/// print alike, which reads right for `≤`). `parse(a) < parse(b)` implies that the
-/// decimals are ordered, since parsing rounds monotonically.
-pub fn in_order(
-    (lo, lo_how): (f64, Print),
-    (hi, hi_how): (f64, Print),
-    strict: bool,
-    digits: usize,
-) -> (String, String) {
-    if !strict && lo == hi {
-        return (Shown(lo).to_string(), Shown(hi).to_string());
-    }
-    let read = |t: &str| t.parse::<f64>().unwrap_or(f64::NAN);
-    let mut d = digits.max(1);
-    loop {
-        let (a, b) = (print(lo, lo_how, d), print(hi, hi_how, d));
-        if read(&a) < read(&b) || d >= 21 {
-            return (a, b);
-        }
-        d += 1;
-    }
-}
+pub use tether_design::{Print, in_order};
 
 #[cfg(test)]
 mod tests {

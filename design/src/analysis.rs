@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::enclosure::{exp_neg, point};
-use crate::error::{ParamError, Rounding, Shown, directed};
+use crate::error::{ParamError, Print, Rounding, directed, in_order};
 use crate::params::VehicleClass;
 
 /// The tracker gains (8) and the proof's window parameter λ.
@@ -150,39 +150,6 @@ pub(crate) fn enclose(class: &VehicleClass, gains: &Gains) -> Enclosures {
     }
 }
 
-/// Two numbers as text whose printed decimals read `lo < hi` (`strict`) or
-/// `lo ≤ hi`: each is printed with `dir` (`None`: Rust's shortest round-trip
-/// digits, for inputs, which name their binary64 value exactly), from `digits`
-/// significant digits up, adding digits until the relation shows. A relation that
-/// holds between the binary64 values shows by 20 digits (two equal values print
-/// alike, which reads right for `≤`).
-///
-/// The test is on the parsed strings: `parse(a) < parse(b)` implies that the
-/// decimals are ordered, since parsing rounds monotonically.
-pub(crate) fn in_order(
-    (lo, lo_dir): (Real, Option<Rounding>),
-    (hi, hi_dir): (Real, Option<Rounding>),
-    strict: bool,
-    digits: usize,
-) -> (String, String) {
-    let show = |x: Real, dir: Option<Rounding>, d: usize| match dir {
-        Some(dir) => directed(x, d, dir),
-        None => Shown(x).to_string(),
-    };
-    if !strict && lo == hi {
-        return (show(lo, None, 0), show(hi, None, 0));
-    }
-    let mut d = digits.max(1);
-    loop {
-        let (a, b) = (show(lo, lo_dir, d), show(hi, hi_dir, d));
-        let read = |t: &str| t.parse::<Real>().unwrap_or(Real::NAN);
-        if read(&a) < read(&b) || d >= 21 {
-            return (a, b);
-        }
-        d += 1;
-    }
-}
-
 /// The sound verdict on (9) from enclosures.
 pub(crate) fn verdict_of(enc: &Enclosures) -> Verdict {
     let holds = enc.psi.sup() < enc.psi_limit.inf();
@@ -190,8 +157,8 @@ pub(crate) fn verdict_of(enc: &Enclosures) -> Verdict {
         // (9) holds, but the bound (10) it buys overflows (a β of 1e-320, a λ
         // of 1e308): no finite ε, so nothing to certify a radius with.
         let (psi, limit) = in_order(
-            (enc.psi.sup(), Some(Rounding::Up)),
-            (enc.psi_limit.inf(), Some(Rounding::Down)),
+            (enc.psi.sup(), Print::Up),
+            (enc.psi_limit.inf(), Print::Down),
             true,
             7,
         );
@@ -205,8 +172,8 @@ pub(crate) fn verdict_of(enc: &Enclosures) -> Verdict {
         Verdict::Certified
     } else if enc.psi.inf() >= enc.psi_limit.sup() {
         let (limit, psi) = in_order(
-            (enc.psi_limit.sup(), Some(Rounding::Up)),
-            (enc.psi.inf(), Some(Rounding::Down)),
+            (enc.psi_limit.sup(), Print::Up),
+            (enc.psi.inf(), Print::Down),
             false,
             7,
         );
@@ -476,17 +443,12 @@ mod tests {
         // The audit: "R = 2.25196942116671 m does not exceed ... = 2.251969 m".
         let given: Real = 2.25196942116671;
         let least = f64::from_bits(given.to_bits() + 3);
-        let (a, b) = in_order((given, None), (least, Some(Rounding::Up)), false, 7);
+        let (a, b) = in_order((given, Print::Exact), (least, Print::Up), false, 7);
         assert_eq!(a, "2.25196942116671");
         assert!(b.parse::<Real>().unwrap() > given, "{b}");
         // ψ certified below (μ−Δ)/2 by a hair: both printed outward, still ordered.
         let (psi, limit) = (6.25 * (1.0 - 1e-12), 6.25);
-        let (p, l) = in_order(
-            (psi, Some(Rounding::Up)),
-            (limit, Some(Rounding::Down)),
-            true,
-            7,
-        );
+        let (p, l) = in_order((psi, Print::Up), (limit, Print::Down), true, 7);
         assert!(
             p.parse::<Real>().unwrap() < l.parse::<Real>().unwrap(),
             "{p} {l}"
@@ -494,27 +456,17 @@ mod tests {
         assert!(p.parse::<Real>().unwrap() >= psi);
         // Equal values print alike; distant ones with the digits asked for.
         assert_eq!(
-            in_order((0.1, None), (0.1, Some(Rounding::Up)), false, 7),
+            in_order((0.1, Print::Exact), (0.1, Print::Up), false, 7),
             ("0.1".to_owned(), "0.1".to_owned())
         );
         assert_eq!(
-            in_order(
-                (0.5, Some(Rounding::Up)),
-                (2.0 / 3.0, Some(Rounding::Down)),
-                true,
-                3
-            ),
+            in_order((0.5, Print::Up), (2.0 / 3.0, Print::Down), true, 3),
             ("0.500".to_owned(), "0.666".to_owned())
         );
         // Adjacent doubles still show their order.
         let x: Real = 0.1;
         let next = f64::from_bits(x.to_bits() + 1);
-        let (a, b) = in_order(
-            (x, Some(Rounding::Up)),
-            (next, Some(Rounding::Down)),
-            true,
-            7,
-        );
+        let (a, b) = in_order((x, Print::Up), (next, Print::Down), true, 7);
         assert!(
             a.parse::<Real>().unwrap() < b.parse::<Real>().unwrap(),
             "{a} {b}"

@@ -183,28 +183,62 @@ pub fn significant(x: f64, digits: usize) -> String {
     }
 }
 
-/// `a` and `b` as a message that states `a ≥ b` (or `a > b`, `strict`) shows them:
-/// six significant digits, or as many more as it takes for the printed numbers to
-/// show the relation (`0.3000004 > 0.3`, not `0.300000 > 0.300000`).
-pub fn related(a: f64, b: f64, strict: bool) -> (String, String) {
-    for digits in 6..=17 {
-        let (sa, sb) = (significant(a, digits), significant(b, digits));
-        let (pa, pb) = (sa.parse::<f64>(), sb.parse::<f64>());
-        let shows = match (pa, pb) {
-            (Ok(pa), Ok(pb)) => {
-                if strict {
-                    pa > pb
-                } else {
-                    pa >= pb
-                }
-            }
-            _ => true,
-        };
-        if shows || digits == 17 {
-            return (sa, sb);
-        }
+/// How one number of a printed relation rounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Print {
+    /// Up from its exact binary value (an upper bound).
+    Up,
+    /// Down (a lower bound, a margin).
+    Down,
+    /// Rust's shortest round-trip digits (an input, which names its binary64 value).
+    Exact,
+    /// Nearest, at the digits asked (an observed value).
+    Nearest,
+}
+
+fn print(x: f64, how: Print, digits: usize) -> String {
+    match how {
+        // + 0.0 makes a −0 (an interval's lower end at zero) print as 0.
+        Print::Up => directed(x + 0.0, digits, Rounding::Up),
+        Print::Down => directed(x + 0.0, digits, Rounding::Down),
+        Print::Exact => Shown(x).to_string(),
+        Print::Nearest => significant(x, digits),
     }
-    unreachable!("the loop returns at 17 digits")
+}
+
+/// `lo` and `hi` printed so that the decimals read `lo < hi` (`strict`) or
+/// `lo ≤ hi`, from `digits` significant digits up: digits are added until the
+/// relation shows (by 20 digits for any two distinct binary64 values; equal values
+/// print alike, which reads right for `≤`). `parse(a) < parse(b)` implies that the
+/// decimals are ordered, since parsing rounds monotonically. For two values in
+/// the wrong order it gives up at 21 digits, and the printing tells the truth.
+pub fn in_order(
+    (lo, lo_how): (f64, Print),
+    (hi, hi_how): (f64, Print),
+    strict: bool,
+    digits: usize,
+) -> (String, String) {
+    if !strict && lo == hi {
+        return (Shown(lo).to_string(), Shown(hi).to_string());
+    }
+    let read = |t: &str| t.parse::<f64>().unwrap_or(f64::NAN);
+    let mut d = digits.max(1);
+    loop {
+        let (a, b) = (print(lo, lo_how, d), print(hi, hi_how, d));
+        if read(&a) < read(&b) || d >= 21 {
+            return (a, b);
+        }
+        d += 1;
+    }
+}
+
+/// Two observed values `a` and `b` as a message that states `a ≥ b` (or `a > b`,
+/// `strict`) shows them: six significant digits, or as many more as it takes for
+/// the printed numbers to show the relation (`0.3000004 > 0.3`, not
+/// `0.300000 > 0.300000`); see [`in_order`].
+pub fn related(a: f64, b: f64, strict: bool) -> (String, String) {
+    let (b, a) = in_order((b, Print::Nearest), (a, Print::Nearest), strict, 6);
+    (a, b)
 }
 
 #[cfg(test)]

@@ -81,7 +81,9 @@ mod sweep;
 mod team;
 
 pub use analysis::{Analysis, Gains, Verdict, analyse};
-pub use error::{DesignError, ParamError, Rounding, Shown, directed, related, significant};
+pub use error::{
+    DesignError, ParamError, Print, Rounding, Shown, directed, in_order, related, significant,
+};
 pub use geometric_program::KktBackend;
 pub use input::{MAX_INPUT_BYTES, read_input};
 pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};

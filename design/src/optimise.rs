@@ -22,10 +22,10 @@ use serde::Serialize;
 
 use crate::Real;
 use crate::analysis::{
-    Analysis, Gains, Verdict, analyse, enclose, epsilon_float, in_order, psi_beta_slope, psi_float,
+    Analysis, Gains, Verdict, analyse, enclose, epsilon_float, psi_beta_slope, psi_float,
     violated_for_every_lambda,
 };
-use crate::error::{Rounding, Shown, directed};
+use crate::error::{Print, Rounding, Shown, directed, in_order};
 use crate::geometric_program::{KktBackend, solve_fixed_lambda};
 use crate::line_search::brent;
 use crate::params::{ClassParams, VehicleClass};
@@ -490,8 +490,8 @@ pub fn analyse_best_lambda(
         let lambda = directed(analysis.gains.lambda, 5, Rounding::Down);
         analysis.verdict = if violated_for_every_lambda(class, alpha, beta) {
             let (limit, psi) = in_order(
-                (enc.psi_limit.sup(), Some(Rounding::Up)),
-                (enc.psi.inf(), Some(Rounding::Down)),
+                (enc.psi_limit.sup(), Print::Up),
+                (enc.psi.inf(), Print::Down),
                 false,
                 7,
             );

@@ -13,8 +13,9 @@
 use serde::Serialize;
 
 use crate::Real;
-use crate::analysis::{Analysis, Gains, Verdict, analyse, in_order};
+use crate::analysis::{Analysis, Gains, Verdict, analyse};
 use crate::enclosure::point;
+use crate::error::{Print, in_order};
 use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{DesignOptions, NoDesign, analyse_best_lambda, optimise};
 use crate::params::{Team, TeamClass, Variant};
@@ -313,8 +314,8 @@ fn build(
             report.neighbour_bound = Some(bound.sup());
         } else {
             let (given, least) = in_order(
-                (big_r, None),
-                (min_big_r.sup(), Some(Rounding::Up)),
+                (big_r, Print::Exact),
+                (min_big_r.sup(), Print::Up),
                 false,
                 7,
             );
