@@ -99,7 +99,28 @@ pub fn set_threads(threads: Option<usize>) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A reader that closed its end of stdout (`tether ... | head`) is not an error
+/// in Tether: `println!` panics on the broken pipe, and this hook turns that panic
+/// into a quiet exit with the shell's code for SIGPIPE (141), as `cat` would die.
+/// Every other panic reports as before.
+fn exit_quietly_on_a_closed_stdout() {
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.contains("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        report(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    exit_quietly_on_a_closed_stdout();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Design(args) => design_cmd::run(*args),

@@ -364,10 +364,13 @@ fn both_kkt_backends_reach_the_same_optimum() {
 // 24 cases a property, for CI time: an oracle case is a 288,000-point grid and its
 // polish, about 36 ms in release, so each oracle property takes about 0.9 s and the
 // block about 2 s on two cores. Coverage comes from wider runs when the optimiser
-// changes: 1,500 cases of each oracle property (see ORACLE_AGREEMENT) and 3,000 of
-// the scaling property (see its tolerances), with `cases` raised here (this explicit
-// count overrides PROPTEST_CASES). `..ProptestConfig::default()` keeps proptest's
-// default failure persistence, so a failing case is saved and re-run first.
+// changes: 1,500 cases of each oracle property (see ORACLE_AGREEMENT) and of the
+// scaling property (its tolerances come from 3,000 random classes), with `cases`
+// raised here (this explicit count overrides PROPTEST_CASES).
+// `..ProptestConfig::default()` keeps proptest's default failure persistence: a
+// failing case is saved, and re-run first from then on, in
+// `design/tests/design.proptest-regressions` (SourceParallel finds no lib.rs above
+// tests/, and falls back to a file beside this one). Commit that file if it appears.
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 

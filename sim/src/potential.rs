@@ -92,25 +92,73 @@ mod tests {
         Vector::<2>::new(x, y)
     }
 
+    /// The spec's barrier (2) of the two points, written out here independently of
+    /// [`barrier`]: `A(x, y, a, b) = (min{0, (s − b²)/(s − a²)})²`, `s = ‖x − y‖²`,
+    /// for `s > a²`.
+    fn spec_barrier(x: [Real; 2], y: [Real; 2], a: Real, b: Real) -> Real {
+        let s = (x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2);
+        let f = ((s - b * b) / (s - a * a)).min(0.0);
+        f * f
+    }
+
+    /// The spec's gradient of (2) in x, `4(b² − a²)(s − b²)/(s − a²)³ (x − y)` inside
+    /// b and 0 outside, written out here.
+    fn spec_gradient(x: [Real; 2], y: [Real; 2], a: Real, b: Real) -> [Real; 2] {
+        let d = [x[0] - y[0], x[1] - y[1]];
+        let s = d[0] * d[0] + d[1] * d[1];
+        if s >= b * b {
+            return [0.0, 0.0];
+        }
+        let c = 4.0 * (b * b - a * a) * (s - b * b) / (s - a * a).powi(3);
+        [c * d[0], c * d[1]]
+    }
+
+    /// Central differences of the spec's barrier in the coordinate `k` of x (`in_y`
+    /// false) or of y (true), with step h.
+    fn spec_difference(
+        x: [Real; 2],
+        y: [Real; 2],
+        a: Real,
+        b: Real,
+        k: usize,
+        in_y: bool,
+        h: Real,
+    ) -> Real {
+        let moved = |p: [Real; 2], by: Real| {
+            let mut p = p;
+            p[k] += by;
+            p
+        };
+        if in_y {
+            (spec_barrier(x, moved(y, h), a, b) - spec_barrier(x, moved(y, -h), a, b)) / (2.0 * h)
+        } else {
+            (spec_barrier(moved(x, h), y, a, b) - spec_barrier(moved(x, -h), y, a, b)) / (2.0 * h)
+        }
+    }
+
+    // 256 cases (proptest's default) a property: each case is a few evaluations of
+    // closed forms, so the whole module runs in milliseconds; more cases would add
+    // coverage of nothing but the random points.
     proptest! {
         #[test]
         fn the_gradient_matches_finite_differences(
             x in -1.0f64..1.0, y in -1.0f64..1.0, a in 0.1f64..0.5, width in 0.01f64..0.5,
             frac in 0.02f64..0.98, angle in 0.0f64..std::f64::consts::TAU,
         ) {
+            // Tether's A and ∂A/∂x against the spec's A, by finite differences in x.
             let b = a + width;
             let d = a + frac * width;
             let p = v2(x, y);
             let q = p - v2(d * angle.cos(), d * angle.sin());
-            let c = barrier_gradient_coefficient((p - q).norm_squared(), a * a, b * b);
-            let grad = (p - q) * c;
+            let (pa, qa) = ([p[0], p[1]], [q[0], q[1]]);
+            let s = (p - q).norm_squared();
+            let spec = spec_barrier(pa, qa, a, b);
+            prop_assert!((barrier(s, a * a, b * b) - spec).abs() <= 1e-12 * spec.max(1.0));
+            let grad = (p - q) * barrier_gradient_coefficient(s, a * a, b * b);
             let h = 1e-7 * width * frac.min(1.0 - frac);
+            let scale = grad.norm().max(1e-8);
             for k in 0..2 {
-                let mut e = Vector::<2>::zeros();
-                e[k] = h;
-                let fd = (barrier((p + e - q).norm_squared(), a * a, b * b)
-                    - barrier((p - e - q).norm_squared(), a * a, b * b)) / (2.0 * h);
-                let scale = grad.norm().max(1e-8);
+                let fd = spec_difference(pa, qa, a, b, k, false, h);
                 prop_assert!((fd - grad[k]).abs() <= 1e-4 * scale, "k={k} fd={fd} grad={}", grad[k]);
             }
         }
@@ -120,47 +168,59 @@ mod tests {
             u in -2.0f64..2.0, w in -2.0f64..2.0, frac in 0.0f64..1.0,
             angle in 0.0f64..std::f64::consts::TAU,
         ) {
-            // (3): ∂A/∂y = −∂A/∂x, with ∂A/∂y taken by finite differences in y, for
+            // (3): ∂A/∂y = −∂A/∂x, with ∂A/∂y by finite differences in y of the spec's
+            // A (its own function of the two points, not of s), against Tether's
+            // ∂A/∂x, which the engine applies as +g to one vehicle and −g to the
+            // other; and Tether's ∂A/∂x against the spec's closed form. For
             // ‖x − y‖² in (1.5 a², 0.9 b²).
-            let (a2, b2): (Real, Real) = (0.04, 9.0);
+            let (a, b): (Real, Real) = (0.2, 3.0);
+            let (a2, b2) = (a * a, b * b);
             let d = (1.5 * a2 + frac * (0.9 * b2 - 1.5 * a2)).sqrt();
             let q = v2(u, w);
             let p = q + v2(d * angle.cos(), d * angle.sin());
-            let s = (p - q).norm_squared();
-            let dx = (p - q) * barrier_gradient_coefficient(s, a2, b2);
+            let (pa, qa) = ([p[0], p[1]], [q[0], q[1]]);
+            let dx = crate::controllers::barrier_gradient(&(p - q), a2, b2);
+            let closed = spec_gradient(pa, qa, a, b);
             let h = 1e-6;
+            let scale = dx.norm().max(1e-6);
             for k in 0..2 {
-                let mut e = Vector::<2>::zeros();
-                e[k] = h;
-                let dy = (barrier((p - q - e).norm_squared(), a2, b2) - barrier((p - q + e).norm_squared(), a2, b2)) / (2.0 * h);
-                prop_assert!((dy + dx[k]).abs() <= 1e-4 * dx.norm().max(1e-6), "k={k}: ∂A/∂y {dy} vs −∂A/∂x {}", -dx[k]);
+                prop_assert!((dx[k] - closed[k]).abs() <= 1e-12 * scale,
+                    "k={k}: {} vs the spec's {}", dx[k], closed[k]);
+                let dy = spec_difference(pa, qa, a, b, k, true, h);
+                prop_assert!((dy + dx[k]).abs() <= 1e-4 * scale,
+                    "k={k}: ∂A/∂y {dy} vs −∂A/∂x {}", -dx[k]);
             }
         }
     }
 
+    // 256 cases (the default), as above.
     proptest! {
         #[test]
         fn the_hessian_matches_finite_differences_of_the_gradient(
             a in 0.1f64..0.5, width in 0.01f64..0.5, frac in 0.02f64..0.98,
             angle in 0.0f64..std::f64::consts::TAU,
         ) {
+            // Each entry of Tether's Hessian, the off-diagonal ones separately (so
+            // that its symmetry is checked, not assumed), against central differences
+            // of the spec's closed-form gradient.
             let (b, d) = (a + width, a + frac * width);
             let (a2, b2) = (a * a, b * b);
             let off = v2(d * angle.cos(), d * angle.sin());
             let hess = barrier_hessian(&off, a2, b2);
             let h = 1e-6 * width * frac.min(1.0 - frac);
-            let grad = |o: Vector<2>| barrier_gradient_coefficient(o.norm_squared(), a2, b2) * o;
             let scale = hess.norm().max(1e-8);
             for k in 0..2 {
-                let mut e = Vector::<2>::zeros();
-                e[k] = h;
-                let column = (grad(off + e) - grad(off - e)) / (2.0 * h);
+                let (mut plus, mut minus) = ([off[0], off[1]], [off[0], off[1]]);
+                plus[k] += h;
+                minus[k] -= h;
+                let gp = spec_gradient(plus, [0.0, 0.0], a, b);
+                let gm = spec_gradient(minus, [0.0, 0.0], a, b);
                 for l in 0..2 {
-                    prop_assert!((column[l] - hess[(l, k)]).abs() <= 1e-4 * scale,
-                        "({l}, {k}): finite differences {} vs {}", column[l], hess[(l, k)]);
+                    let column = (gp[l] - gm[l]) / (2.0 * h);
+                    prop_assert!((column - hess[(l, k)]).abs() <= 1e-4 * scale,
+                        "({l}, {k}): finite differences {} vs {}", column, hess[(l, k)]);
                 }
             }
-            prop_assert_eq!(hess[(0, 1)], hess[(1, 0)]);
         }
     }
 

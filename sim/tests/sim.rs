@@ -292,8 +292,10 @@ fn paper_swap_with_the_speed_matched_baseline_deadlocks_near_the_published_dista
     assert_eq!(r.deadlocked, vec![0, 1]);
     assert_eq!(r.arrived, 0);
     assert!(r.safe);
-    // The least distance is the overshoot while the pair approaches (near t = 7 s),
-    // not where it settles: the reduced model gives both.
+    // The least distance, 0.33277 m at t ≈ 6.98 s, is the overshoot while the pair
+    // approaches, not where it settles (0.3387 m, below). The reduced model gives
+    // both; it does the engine's arithmetic in one coordinate, so the two agree to
+    // rounding, far inside 1e-9 m.
     let closest = r.min_vehicle_distance.expect("vehicles met");
     assert!(
         (closest.distance - reduced.min_distance).abs() < 1e-9,
@@ -307,8 +309,9 @@ fn paper_swap_with_the_speed_matched_baseline_deadlocks_near_the_published_dista
         closest.time,
         reduced.min_time
     );
-    // Then the pair backs off and rests where the force balance puts it, 0.3387 m
-    // apart (the paper reports a deadlock near 0.31 m), inside R = 0.35 m.
+    // Then the pair backs off and rests where the force balance puts it: 0.3387 m
+    // apart, inside R = 0.35 m (the paper reports a deadlock near 0.31 m). The run
+    // (30 s) is long enough for both the model and the engine to settle to rounding.
     assert!(rest > closest.distance + 1e-3 && rest < sensing, "{rest}");
     assert!(
         (reduced.final_distance - rest).abs() < 1e-12 && reduced.final_speed < 1e-12,
