@@ -326,3 +326,32 @@ fn violations_print_enough_digits_to_show_their_relation() {
         "{line} against {least}"
     );
 }
+
+#[test]
+fn a_reader_that_closes_stdout_early_ends_tether_quietly() {
+    use std::io::Read;
+    // 340 kB of JSON: far more than a pipe holds, so the writes after the reader
+    // leaves fail with a broken pipe (it panicked in `println!`).
+    let bin = assert_cmd::cargo::cargo_bin("tether");
+    let mut child = std::process::Command::new(bin)
+        .args([
+            "design",
+            "sweep",
+            "--accel-range",
+            "1",
+            "100",
+            "--points",
+            "1000",
+        ])
+        .args(["--planner-speed", "0.5", "--json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    let out = child.wait_with_output().expect("exits");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.is_empty(), "{err}");
+    assert_eq!(out.status.code(), Some(141));
+}

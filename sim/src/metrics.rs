@@ -139,9 +139,9 @@ impl std::fmt::Display for Stop {
             Self::NonFiniteState { vehicle, time } => {
                 write!(f, "non-finite state of vehicle {vehicle} at t = {time} s")
             }
-            Self::BarrierCrossing { vehicles, time } => f.write_str(
-                &Violation::BarrierCrossing { vehicles, time }.describe(),
-            ),
+            Self::BarrierCrossing { vehicles, time } => {
+                f.write_str(&Violation::BarrierCrossing { vehicles, time }.describe())
+            }
             Self::ClockDeadlock { since } => write!(
                 f,
                 "every desired trajectory is paused by Assumption IV.2 and nobody moves \
