@@ -107,7 +107,7 @@ pub fn optimise_sampled(
     for iterations in 1..=MAX_ITERATIONS {
         let designed = class
             .with_disturbance_bound(design_disturbance)
-            .map_err(|e| too_slow(class, h, design_disturbance, &e.to_string()))?;
+            .map_err(|_| too_slow(class, h, design_disturbance, "it is not below μ"))?;
         let design = optimise(&designed, opts).map_err(|no| match no {
             NoDesign::Infeasible { reason } if iterations > 1 => {
                 too_slow(class, h, design_disturbance, &reason)
@@ -142,7 +142,7 @@ fn too_slow(class: &VehicleClass, h: Real, design_disturbance: Real, why: &str) 
              up to δ_h = h(α(μ+Δ) + β(v̄+ω)) to the disturbance, and the design for \
              Δ + δ_h = {} m/s² (μ = {} m/s²) fails: {why}. Raise the control rate",
             crate::Shown(h),
-            crate::Shown(design_disturbance),
+            crate::directed(design_disturbance, 6, crate::Rounding::Up),
             crate::Shown(class.params().accel_bound),
         ),
     }
