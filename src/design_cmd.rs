@@ -131,8 +131,8 @@ impl ClassArgs {
                 "--planner-speed",
                 "the planner speed ρ, m/s",
             )?,
-            sigma: self.sigma.unwrap_or(1.0),
-            gamma: self.gamma.unwrap_or(0.05),
+            sigma: self.sigma.unwrap_or(tether_design::DEFAULT_SIGMA),
+            gamma: self.gamma.unwrap_or(tether_design::DEFAULT_GAMMA),
         };
         // The unknown of an inverse search gets a valid placeholder.
         match solved_for {

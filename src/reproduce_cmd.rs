@@ -284,7 +284,15 @@ fn sec_vi(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
     let least_r = optimal
         .as_ref()
         .filter(|d| d.analysis.verdict.is_certified())
-        .map(|d| r + 4.0 * d.analysis.epsilon);
+        .map(|d| {
+            tether_design::GuaranteeRadii::new(
+                r,
+                None,
+                tether_design::Variant::Communicated,
+                d.analysis.epsilon,
+            )
+            .least_sensing
+        });
     rows.push(Row {
         figure: fig,
         quantity: "R = 0.35 m satisfies Prop. 3 (m = 2 kg)".into(),

@@ -89,12 +89,12 @@ pub use input::{MAX_INPUT_BYTES, read_input};
 pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
 pub use params::{
-    ClassConfig, ClassParams, Dimension, GainsConfig, Team, TeamClass, TeamConfig, Variant,
-    VehicleClass, check_name,
+    ClassConfig, ClassParams, DEFAULT_GAMMA, DEFAULT_SIGMA, Dimension, GainsConfig, Team,
+    TeamClass, TeamConfig, Variant, VehicleClass, check_name,
 };
 pub use sampling::{HoldCoverage, SampledDesign, covers_hold, hold_excess, optimise_sampled};
 pub use sweep::{SweepAxis, SweepRow, sweep};
-pub use team::{ClassReport, GainSource, TeamReport, design_team};
+pub use team::{ClassReport, GainSource, GuaranteeRadii, TeamReport, design_team};
 
 /// The one scalar type of Tether.
 pub type Real = f64;

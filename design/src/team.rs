@@ -95,6 +95,50 @@ pub struct TeamReport {
     pub verdict: Verdict,
 }
 
+/// The radii the guarantee of Props. 3-4 needs from the safety radius r, the
+/// variant and a certified bound ε on every ‖q − p‖: the one home of the rule, for
+/// teams, scenarios, sweeps and reports. Every value is rounded in the safe
+/// direction (outward rounding), so that a claim made from them holds for the
+/// exact values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GuaranteeRadii {
+    /// r_p = r + 2ε (communicated) or r + 3ε (sensed), m, rounded up.
+    pub virtual_safety: Real,
+    /// The least sensing radius: R must exceed r_p + 2ε, m, rounded up.
+    pub least_sensing: Real,
+    /// Prop. 4's start hypothesis, r_p + 2ε, m, rounded up.
+    pub initial_spacing: Real,
+    /// R_p = R − 2ε for the R given, m, rounded down.
+    pub virtual_sensing: Option<Real>,
+    /// Whether the R given exceeds the least sensing radius (so R_p > r_p): decided
+    /// on the rounded-up least radius, so `true` is sound.
+    pub sensing_suffices: Option<bool>,
+}
+
+impl GuaranteeRadii {
+    /// The radii for safety radius `r`, the sensing radius `sensing` if given, the
+    /// `variant` and ε (m), the bound on ‖q − p‖ of every class.
+    pub fn new(r: Real, sensing: Option<Real>, variant: Variant, epsilon: Real) -> Self {
+        let (r_i, eps_i) = (point(r), point(epsilon));
+        let r_p = r_i + point(variant.avoidance_inflation()) * eps_i;
+        let least = r_i + point(variant.sensing_inflation()) * eps_i;
+        let least_sensing = least.sup();
+        Self {
+            virtual_safety: r_p.sup(),
+            least_sensing,
+            initial_spacing: (r_p + point(2.0) * eps_i).sup(),
+            virtual_sensing: sensing.map(|big_r| (point(big_r) - point(2.0) * eps_i).inf()),
+            sensing_suffices: sensing.map(|big_r| big_r > least_sensing),
+        }
+    }
+
+    /// The least sensing radius plus `margin` (m), rounded up: the R of the paper's
+    /// rule `R = r + 4ε + margin` with a certified ε.
+    pub fn least_sensing_plus(&self, margin: Real) -> Real {
+        (point(self.least_sensing) + point(margin)).sup()
+    }
+}
+
 /// Where a class's gains come from, and how they are held.
 struct Control {
     /// h, s, for a held loop.
@@ -292,22 +336,21 @@ fn build(
         .iter()
         .filter_map(|c| c.analysis.as_ref().map(|a| a.epsilon))
         .fold(0.0, Real::max);
-    let eps_i = point(eps);
-    let r_i = point(r);
-    let r_p = r_i + point(team.variant.avoidance_inflation()) * eps_i;
-    let min_big_r = r_i + point(team.variant.sensing_inflation()) * eps_i;
+    let radii = GuaranteeRadii::new(r, team.sensing_radius, team.variant, eps);
     report.max_epsilon = Some(eps);
-    report.virtual_safety_radius = Some(r_p.sup());
-    report.min_sensing_radius = Some(min_big_r.sup());
-    report.initial_spacing = Some((r_p + point(2.0) * eps_i).sup());
+    report.virtual_safety_radius = Some(radii.virtual_safety);
+    report.min_sensing_radius = Some(radii.least_sensing);
+    report.initial_spacing = Some(radii.initial_spacing);
     if let Some(big_r) = team.sensing_radius {
-        let big_r_p = point(big_r) - point(2.0) * eps_i;
-        report.virtual_sensing_radius = Some(big_r_p.inf());
+        report.virtual_sensing_radius = radii.virtual_sensing;
         // (+ 0.0: an interval's lower end at zero is −0.)
-        report.sensing_margin = Some((point(big_r) - point(min_big_r.sup())).inf() + 0.0);
+        report.sensing_margin = Some((point(big_r) - point(radii.least_sensing)).inf() + 0.0);
         // R > r + k·max ε (its upper end) gives R_p = R − 2 max ε > r_p exactly.
-        if big_r > min_big_r.sup() {
+        if radii.sensing_suffices == Some(true) {
             // Remark 3, from the upper end of R_p and the lower end of r_p.
+            let eps_i = point(eps);
+            let big_r_p = point(big_r) - point(2.0) * eps_i;
+            let r_p = point(r) + point(team.variant.avoidance_inflation()) * eps_i;
             let ratio = big_r_p / (r_p * point(2.0).sqrt());
             let power = (1..n).fold(ratio, |acc, _| acc * ratio); // ratio^n, n = 2 or 3
             let bound = point(0.5 * Real::from(n + 2)) * power;
@@ -315,7 +358,7 @@ fn build(
         } else {
             let (given, least) = in_order(
                 (big_r, Print::Exact),
-                (min_big_r.sup(), Print::Up),
+                (radii.least_sensing, Print::Up),
                 false,
                 7,
             );

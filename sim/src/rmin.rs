@@ -8,7 +8,7 @@
 
 use rayon::prelude::*;
 use serde::Serialize;
-use tether_design::{ClassParams, DesignOptions, VehicleClass, optimise};
+use tether_design::{ClassParams, DesignOptions, GuaranteeRadii, Variant, VehicleClass, optimise};
 
 use crate::Real;
 use crate::error::SimError;
@@ -144,11 +144,7 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
             let class = VehicleClass::new(
                 ClassParams {
                     accel_bound: mu,
-                    disturbance_bound: c.disturbance_bound,
-                    desired_speed_bound: c.desired_speed_bound,
-                    planner_speed: c.planner_speed,
-                    sigma: c.sigma,
-                    gamma: c.gamma,
+                    ..c.params()
                 },
                 "",
             )
@@ -158,7 +154,7 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
                 .map(|d| d.analysis.epsilon)
         })
         .try_fold(0.0, |m: Real, e| e.map(|e| m.max(e)))
-        .map(|e| r + 4.0 * e);
+        .map(|e| GuaranteeRadii::new(r, None, Variant::Communicated, e).least_sensing);
     let name = controller.name();
     let mut runs = 0;
     // A scenario that cannot be built even at the largest R (e.g. "certified" ε with
@@ -185,7 +181,9 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
     // under the paper's rule (ε > 0); the baselines only need R > r.
     let floor = match (controller, st.epsilon) {
         (ControllerName::TwoLayer, RminEpsilon::PaperRule) => r + s.file.radii.sensing_margin,
-        (ControllerName::TwoLayer, _) => r + 4.0 * eps,
+        (ControllerName::TwoLayer, _) => {
+            GuaranteeRadii::new(r, None, Variant::Communicated, eps).least_sensing
+        }
         _ => r,
     } * (1.0 + 1e-9);
     let mut test = |big_r: Real| {

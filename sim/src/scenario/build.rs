@@ -121,7 +121,7 @@ pub(super) fn build<const D: usize>(
                     "\"certified\" needs every class's gains certified",
                 )
             })?;
-            r + 4.0 * e + margin
+            GuaranteeRadii::new(r, None, Variant::Communicated, e).least_sensing_plus(margin)
         }
     };
     if big_r <= r {
@@ -153,7 +153,10 @@ pub(super) fn build<const D: usize>(
             e
         }
     };
-    let (rp, big_rp) = (r + 2.0 * epsilon, big_r - 2.0 * epsilon);
+    // The one radii rule (communicated virtual positions): r_p rounded up, R_p down.
+    let radii = GuaranteeRadii::new(r, Some(big_r), Variant::Communicated, epsilon);
+    let rp = radii.virtual_safety;
+    let big_rp = radii.virtual_sensing.expect("R is given");
     if controller == Controller::TwoLayer && big_rp <= rp {
         return Err(SimError::invalid(
             "radii",

@@ -82,7 +82,7 @@ pub struct ClassFile {
     /// ρ, m/s.
     pub planner_speed: Real,
     /// σ, m.
-    #[serde(default = "one")]
+    #[serde(default = "default_sigma")]
     pub sigma: Real,
     /// γ, m.
     #[serde(default = "default_gamma")]
@@ -99,8 +99,8 @@ pub struct ClassFile {
     pub design_disturbance_bound: Option<Real>,
 }
 
-fn one() -> Real {
-    1.0
+fn default_sigma() -> Real {
+    tether_design::DEFAULT_SIGMA
 }
 
 impl ClassFile {
@@ -118,7 +118,7 @@ impl ClassFile {
 }
 
 fn default_gamma() -> Real {
-    0.05
+    tether_design::DEFAULT_GAMMA
 }
 
 /// A desired trajectory in a file.
@@ -461,6 +461,22 @@ mod tests {
         assert_eq!((f.baseline.kp, f.baseline.kv), (100.0, 60.0));
         assert!(f.perturb.is_none());
         assert_eq!(ControllerName::BaselineMatched.name(), "baseline-matched");
+    }
+
+    #[test]
+    fn a_class_file_carries_exactly_the_design_crates_class_fields() {
+        // The serde copy of `ClassParams` (`ClassFile` adds the name, gains and Δ_d):
+        // its other fields, read back as `ClassParams` (which refuses unknown and
+        // needs every required field), are `params()`.
+        let s = parse(&swap("sigma = 0.7\ngamma = 0.2\ndisturbance_bound = 1.5")).unwrap();
+        let c = &s.file.classes[0];
+        let mut table = toml::Value::try_from(c).unwrap();
+        let t = table.as_table_mut().unwrap();
+        for own in ["name", "alpha", "beta", "design_disturbance_bound"] {
+            t.remove(own);
+        }
+        let back: ClassParams = table.try_into().expect("the same fields");
+        assert_eq!(back, c.params());
     }
 
     #[test]

@@ -172,12 +172,19 @@ pub(super) fn check_hypotheses<const D: usize>(
                     "the radii assume ε = {eps:.6} m, below the certified max ε = {cert:.6} m"
                 ));
             }
-            // r + 4ε in floats is within 2 ulp of its exact value (every ε here is
-            // already an upper bound): the factor makes the comparison sound.
-            if big_r <= (r + 4.0 * cert) * (1.0 + 4.0 * Real::EPSILON) {
+            // The one radii rule, with outward rounding: R must exceed r + 4 max ε
+            // rounded up.
+            let radii = GuaranteeRadii::new(r, Some(big_r), Variant::Communicated, cert);
+            if radii.sensing_suffices != Some(true) {
+                let (given, least) = in_order(
+                    (big_r, Print::Exact),
+                    (radii.least_sensing, Print::Up),
+                    false,
+                    7,
+                );
                 hyp.not_certified.push(format!(
-                    "R = {big_r} m does not exceed r + 4 max ε = {:.6} m (the least certified sensing radius)",
-                    r + 4.0 * cert
+                    "R = {given} m does not exceed r + 4 max ε = {least} m (the least certified \
+                     sensing radius)"
                 ));
             }
         }

@@ -22,8 +22,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use tether_design::{
-    ClassParams, DesignOptions, HoldCoverage, Rounding, Shown, VehicleClass, analyse_best_lambda,
-    check_name, directed, optimise, optimise_sampled,
+    ClassParams, DesignOptions, GuaranteeRadii, HoldCoverage, Print, Rounding, Shown, Variant,
+    VehicleClass, analyse_best_lambda, check_name, directed, in_order, optimise, optimise_sampled,
 };
 
 use crate::controllers::{PlannerGains, TrackerGains};
