@@ -1299,44 +1299,68 @@ fn a_file_that_cannot_be_read_is_named_with_its_reason_once() {
     }
 }
 
-/// The README's transcripts (```console blocks starting `$ tether`), but for the
-/// benchmarks, whose numbers are timings.
-fn readme_transcripts() -> Vec<(String, String)> {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
-        .expect("README.md");
-    readme
-        .split("```console\n")
-        .skip(1)
-        .filter_map(|block| {
+/// The transcripts (```console blocks starting `$ tether`) of the README and of
+/// every chapter of the book, but for the benchmarks, whose numbers are timings:
+/// (where, command, output).
+fn readme_transcripts() -> Vec<(String, String, String)> {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let mut files = vec![std::path::PathBuf::from(root).join("README.md")];
+    let mut chapters: Vec<_> = std::fs::read_dir(std::path::Path::new(root).join("docs/src"))
+        .expect("the book's sources")
+        .map(|e| e.expect("an entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "md"))
+        .collect();
+    chapters.sort();
+    files.extend(chapters);
+    let mut out = Vec::new();
+    for file in files {
+        let text = std::fs::read_to_string(&file).expect("readable");
+        let name = file
+            .strip_prefix(root)
+            .unwrap_or(&file)
+            .display()
+            .to_string();
+        out.extend(text.split("```console\n").skip(1).filter_map(|block| {
             let block = block.split("```").next()?;
             let (command, output) = block.split_once('\n')?;
             let command = command.strip_prefix("$ tether ")?;
-            (!command.starts_with("bench ")).then(|| (command.to_owned(), output.to_owned()))
-        })
-        .collect()
+            (!command.starts_with("bench "))
+                .then(|| (name.clone(), command.to_owned(), output.to_owned()))
+        }));
+    }
+    out
 }
 
 #[test]
 fn the_readme_transcripts_are_what_tether_prints() {
     let transcripts = readme_transcripts();
-    assert!(transcripts.len() >= 6, "found {}", transcripts.len());
-    for (command, expected) in transcripts {
+    assert!(transcripts.len() >= 8, "found {}", transcripts.len());
+    for file in ["README.md", "docs/src/design.md", "docs/src/simulation.md"] {
+        assert!(
+            transcripts.iter().any(|(f, _, _)| f == file),
+            "no transcript in {file}"
+        );
+    }
+    for (file, command, expected) in transcripts {
         let out = tether()
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .args(command.split_whitespace())
             .output()
             .expect("runs");
-        assert!(out.stderr.is_empty(), "`{command}` wrote to stderr");
+        assert!(
+            out.stderr.is_empty(),
+            "`{command}` ({file}) wrote to stderr"
+        );
         // An answer (0 certified or passed, 1 not), never an error.
         assert!(
             matches!(out.status.code(), Some(0 | 1)),
-            "`{command}`: {:?}",
+            "`{command}` ({file}): {:?}",
             out.status
         );
         assert_eq!(
             String::from_utf8_lossy(&out.stdout),
             expected,
-            "the README's transcript of `tether {command}` is stale: paste the new output"
+            "{file}'s transcript of `tether {command}` is stale: paste the new output"
         );
     }
 }
