@@ -1,19 +1,35 @@
 //! Simulation of the two-layer controller of Tether's reference paper and of its
 //! baseline: double-integrator vehicles with bounded inputs and disturbances.
 //!
-//! # The pipeline of one control period (see `engine`)
+//! # The pipeline of one control period (`engine`)
 //!
-//! 1. [`controllers`]: the tracker (8) (or the baseline (11)), held over the period;
-//!    [`disturbance`]: d sampled and held.
-//! 2. [`neighbours`]: the pairs of virtual agents that can interact this period,
-//!    grouped into [`islands`].
-//! 3. The planner (7) ([`controllers`], [`potential`]): each island integrates with
-//!    its own adaptive substeps, never letting a pair's motion cross r_p.
-//! 4. The dynamics (1): the exact solution for the held input.
-//! 5. `metrics`: distances, bounds, arrivals, deadlocks, violations.
+//! 1. `engine::vehicle_pass`: the tracker (8) (or the baseline (11),
+//!    [`controllers`]) held over the period, and the disturbance
+//!    ([`disturbance`]) sampled and held.
+//! 2. `engine::planner_step`: the pairs of virtual agents that can interact this
+//!    period ([`neighbours`]), grouped into [`islands`]; the planner (7)
+//!    ([`controllers`], [`potential`]) integrates each island on its own adaptive
+//!    substeps, never letting a pair's motion cross r_p, with Filippov's solutions
+//!    for the sliding modes it recognises (`capture`).
+//! 3. `engine::vehicle_pass` again: the dynamics (1), exact for the held input.
+//! 4. `engine::pair_search`: the vehicle pairs met in the period, each at its exact
+//!    closest approach within it.
+//! 5. `metrics`: distances, bounds, arrivals, deadlocks, clock deadlocks,
+//!    violations, and the [`Stop`] that ends a run early.
 //!
-//! `scenario` reads scenario files (and generates the standard layouts) and
-//! builds a [`Simulation`]; `trace` writes time series.
+//! # Around it
+//!
+//! - `scenario`: scenario files (format, validation, classes and their designs,
+//!   layouts, building a [`Simulation`], the check of the guarantee's hypotheses).
+//! - `trace`: time series as CSV ([`CsvTrace`], an [`Observer`]).
+//! - `rmin`: R_min sweeps, the paper's Fig. 5 ([`rmin_sweep`]).
+//! - [`campaign`]: Monte Carlo campaigns: files, runs, Parquet results, shards,
+//!   resumption.
+//!
+//! Modules named in plain text are private; what they offer is re-exported below.
+//! The public modules ([`controllers`], [`disturbance`], [`islands`],
+//! [`neighbours`], [`potential`], [`trajectory`]) are the building blocks a bench
+//! or another engine reaches into.
 
 pub mod campaign;
 mod capture;

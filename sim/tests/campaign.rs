@@ -149,14 +149,14 @@ fn shards_merged_equal_one_whole_run_bit_for_bit_whatever_the_threads() {
     // Missing and duplicated shards are caught.
     let err = campaign::merge(&c, &shards[..4], &dir.path().join("m2")).expect_err("missing");
     assert!(
-        matches!(&err, CampaignError::Incomplete(m) if m.contains("missing")),
+        matches!(&err, CampaignError::MissingRuns { missing, planned: 12, .. } if *missing > 0),
         "{err}"
     );
     let mut twice = shards.clone();
     twice.push(shards[0].clone());
     let err = campaign::merge(&c, &twice, &dir.path().join("m3")).expect_err("duplicated");
     assert!(
-        matches!(&err, CampaignError::Incomplete(m) if m.contains("more than one shard")),
+        matches!(&err, CampaignError::DuplicateRuns { count, .. } if *count > 0),
         "{err}"
     );
 }

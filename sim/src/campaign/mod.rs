@@ -31,9 +31,9 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 
 pub use columns::{Cell, Column, Kind, columns};
-pub use row::{AxisValue, Prepared, RunRow, Status, failures, prepare, run_one};
-pub use spec::{AxisFile, Campaign, CampaignFile, MAX_RUNS, RunSpec, splitmix64, value_text};
-pub use store::{FileKind, FileTag, Shard, StoreError, encode, read_rows, rows_hash, write_rows};
+pub use row::{AxisValue, RunRow, Status, failures, run_one};
+pub use spec::{AxisFile, Campaign, CampaignFile, MAX_RUNS, RunSpec};
+pub use store::{FileKind, FileTag, Shard, StoreError, read_rows, write_rows};
 pub use summary::{ArrivalStats, Extreme, Failure, Summary};
 
 use crate::scenario::DesignCache;
@@ -54,9 +54,56 @@ pub enum CampaignError {
     /// A results file cannot be used.
     #[error(transparent)]
     Store(#[from] StoreError),
-    /// Merged shards do not make the campaign exactly once.
-    #[error("the shards do not make the whole campaign: {0}")]
-    Incomplete(String),
+    /// A shard's directory has no results file.
+    #[error(
+        "the shards do not make the whole campaign: `{}` has no {RESULTS}{}",
+        dir.display(),
+        if *has_parts {
+            ": that shard is unfinished (run its command again to complete it)"
+        } else {
+            ""
+        }
+    )]
+    ShardUnfinished {
+        /// The shard's directory.
+        dir: PathBuf,
+        /// Whether it holds parts (a shard started but not finished).
+        has_parts: bool,
+    },
+    /// Runs appear in more than one shard.
+    #[error(
+        "the shards do not make the whole campaign: {count} run(s) appear in more than one \
+         shard, first {first:?}"
+    )]
+    DuplicateRuns {
+        /// How many.
+        count: usize,
+        /// The first ten, in order.
+        first: Vec<u64>,
+    },
+    /// Runs are in no shard.
+    #[error(
+        "the shards do not make the whole campaign: {missing} of {planned} runs are \
+         missing, first {first:?}"
+    )]
+    MissingRuns {
+        /// How many.
+        missing: u64,
+        /// The campaign's runs.
+        planned: u64,
+        /// The first ten, in order.
+        first: Vec<u64>,
+    },
+    /// The merge would write into one of its shards.
+    #[error(
+        "the shards do not make the whole campaign: --out `{}` is one of the shards: merge \
+         into another directory",
+        out.display()
+    )]
+    OutIsAShard {
+        /// The output directory.
+        out: PathBuf,
+    },
 }
 
 /// Receives progress (from any thread).
@@ -508,16 +555,10 @@ pub fn merge(
     for dir in shards {
         let path = dir.join(RESULTS);
         if !path.exists() {
-            let parts = dir.join(PARTS).exists();
-            return Err(CampaignError::Incomplete(format!(
-                "`{}` has no {RESULTS}{}",
-                dir.display(),
-                if parts {
-                    ": that shard is unfinished (run its command again to complete it)"
-                } else {
-                    ""
-                }
-            )));
+            return Err(CampaignError::ShardUnfinished {
+                dir: dir.clone(),
+                has_parts: dir.join(PARTS).exists(),
+            });
         }
         let (_, found) = read_rows(&path, campaign, None, FileKind::Results)?;
         for r in found {
@@ -529,11 +570,10 @@ pub fn merge(
     }
     if !duplicates.is_empty() {
         duplicates.sort_unstable();
-        return Err(CampaignError::Incomplete(format!(
-            "{} run(s) appear in more than one shard, first {:?}",
-            duplicates.len(),
-            &duplicates[..duplicates.len().min(10)]
-        )));
+        return Err(CampaignError::DuplicateRuns {
+            count: duplicates.len(),
+            first: duplicates.iter().take(10).copied().collect(),
+        });
     }
     let mut missing = 0u64;
     let mut first_missing = Vec::new();
@@ -544,16 +584,16 @@ pub fn merge(
         }
     }
     if missing > 0 {
-        return Err(CampaignError::Incomplete(format!(
-            "{missing} of {} runs are missing, first {first_missing:?}",
-            campaign.runs()
-        )));
+        return Err(CampaignError::MissingRuns {
+            missing,
+            planned: campaign.runs(),
+            first: first_missing,
+        });
     }
     if shards.iter().any(|d| same_dir(d, out)) {
-        return Err(CampaignError::Incomplete(format!(
-            "--out `{}` is one of the shards: merge into another directory",
-            out.display()
-        )));
+        return Err(CampaignError::OutIsAShard {
+            out: out.to_owned(),
+        });
     }
     make_out_dir(out)?;
     let _lock = DirLock::take(out)?;
