@@ -19,6 +19,7 @@ mod bench_campaign;
 mod bench_cmd;
 mod campaign_cmd;
 mod design_cmd;
+mod flags;
 mod plot;
 mod reproduce_cmd;
 mod sim_cmd;

@@ -3,12 +3,13 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde::Serialize;
 use tether_sim::campaign::{Campaign, failures};
 use tether_sim::{Agent, CsvTrace, Hypotheses, Observer, RunReport, Scenario, Vector};
 
 use crate::Outcome;
+use crate::flags::ControllerArg;
 use crate::table::{Table, num};
 
 /// Arguments of `tether sim`.
@@ -76,16 +77,6 @@ pub struct SimArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum ControllerArg {
-    /// Planner (7) + tracker (8).
-    TwoLayer,
-    /// The paper's baseline (11).
-    Baseline,
-    /// The baseline with its attractive term matched to the planner's speed.
-    BaselineMatched,
 }
 
 #[derive(Serialize)]
@@ -164,11 +155,7 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
     };
     let f = &mut scenario.file;
     if let Some(c) = a.controller {
-        f.controller = match c {
-            ControllerArg::TwoLayer => tether_sim::ScenarioFile::two_layer(),
-            ControllerArg::Baseline => tether_sim::ScenarioFile::baseline(),
-            ControllerArg::BaselineMatched => tether_sim::ScenarioFile::baseline_matched(),
-        };
+        f.controller = c.into();
     }
     if let Some(d) = a.duration {
         f.duration = d;

@@ -13,6 +13,7 @@ use tether_sim::{
 
 use crate::Outcome;
 use crate::design_cmd::MAX_POINTS;
+use crate::flags::ControllerArg;
 use crate::table::{Table, num};
 
 /// Arguments of `tether sweep`.
@@ -28,13 +29,6 @@ enum SweepCommand {
     /// collision-free, by bisection, for each controller, beside r + 4ε*(μ).
     #[command(allow_negative_numbers = true)]
     Rmin(RminArgs),
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum ControllerArg {
-    TwoLayer,
-    Baseline,
-    BaselineMatched,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -166,11 +160,7 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
         .collect();
     let mut controllers: Vec<ControllerName> = Vec::new();
     for c in &a.controllers {
-        let c = match c {
-            ControllerArg::TwoLayer => ControllerName::TwoLayer,
-            ControllerArg::Baseline => ControllerName::Baseline,
-            ControllerArg::BaselineMatched => ControllerName::BaselineMatched,
-        };
+        let c = ControllerName::from(*c);
         if !controllers.contains(&c) {
             controllers.push(c);
         }

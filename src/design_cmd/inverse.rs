@@ -1,0 +1,108 @@
+//! `tether design inverse`: the fastest planner or the least acceleration that a
+//! sensing radius certifies.
+
+use super::*;
+
+#[derive(Serialize)]
+pub(super) struct InverseJson<'a> {
+    command: &'a str,
+    solve_for: &'a str,
+    certified: bool,
+    result: Option<&'a InverseResult>,
+    no_design: Option<&'a NoDesign>,
+}
+
+pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
+    let opts = a.common.options()?;
+    let (flag, name, field) = match a.solve_for {
+        Unknown::PlannerSpeed => ("--planner-speed", "planner-speed", "planner_speed"),
+        Unknown::AccelBound => ("--accel-bound", "accel-bound", "accel_bound"),
+    };
+    let given = match a.solve_for {
+        Unknown::PlannerSpeed => a.class.planner_speed,
+        Unknown::AccelBound => a.class.accel_bound,
+    };
+    if given.is_some() {
+        bail!("{flag} is the unknown of `--solve-for {name}`: leave it out");
+    }
+    let class = a.class.class(Some(flag))?;
+    let r = a
+        .team
+        .safety_radius
+        .context("--safety-radius (r, m) is required for inverse design")?;
+    let big_r = a
+        .team
+        .sensing_radius
+        .context("--sensing-radius (R, m) is required for inverse design")?;
+    finite_positive("--safety-radius", r, "the safety radius r (m)")?;
+    if !(big_r.is_finite() && big_r > r) {
+        bail!(
+            "invalid `--sensing-radius` = {}: R must be finite and exceed r = {} m",
+            Shown(big_r),
+            Shown(r)
+        );
+    }
+    let variant: Variant = a.team.variant.into();
+    let result = match a.solve_for {
+        Unknown::PlannerSpeed => max_planner_speed(&class, r, big_r, variant, &opts),
+        Unknown::AccelBound => min_accel_bound(&class, r, big_r, variant, &opts),
+    };
+    match &result {
+        // The answer itself out of range: no flag to blame, the reason says why.
+        Err(NoDesign::OutOfRange {
+            field: f, reason, ..
+        }) if f == field => bail!("{reason}"),
+        Err(no) => out_of_range(no, None)?,
+        Ok(_) => {}
+    }
+    let certified = result.is_ok();
+    if a.common.json {
+        print_json(&InverseJson {
+            command: "inverse",
+            solve_for: name,
+            certified,
+            result: result.as_ref().ok(),
+            no_design: result.as_ref().err(),
+        })?;
+        return Ok(outcome(certified));
+    }
+    match &result {
+        Ok(res) => {
+            let (what, unit) = match a.solve_for {
+                Unknown::PlannerSpeed => ("largest planner speed ρ", "m/s"),
+                Unknown::AccelBound => ("least acceleration bound μ", "m/s²"),
+            };
+            // The value is certified as it is: printed in full.
+            let (lower, upper) = res.limit_bracket;
+            if upper.is_infinite() || lower == 0.0 {
+                println!(
+                    "{what}: {} {unit} certified, where the search stops: the limit lies \
+                     beyond it (every value searched fits)",
+                    Shown(res.value)
+                );
+            } else {
+                let (lo, hi) = in_order((lower, Print::Down), (upper, Print::Up), true, 9);
+                println!(
+                    "{what}: {} {unit} (the exact limit lies in [{lo}, {hi}])",
+                    Shown(res.value)
+                );
+            }
+            println!(
+                "with r = {} m, R = {} m: R exceeds the least sensing radius by {} m\n",
+                Shown(r),
+                Shown(big_r),
+                num_down(res.sensing_margin, 4)
+            );
+            let c = match a.solve_for {
+                Unknown::PlannerSpeed => class.with_planner_speed(res.value),
+                Unknown::AccelBound => class.with_accel_bound(res.value),
+            }
+            .map_err(flag_error)?;
+            print_class_header("Optimal design at that value", "class-0", &c);
+            print_analysis(&res.design.analysis, Some(&res.design), None);
+            println!("{BINARY64}");
+        }
+        Err(no) => println!("not certified: {}", no.reason()),
+    }
+    Ok(outcome(certified))
+}

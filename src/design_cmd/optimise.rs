@@ -1,0 +1,430 @@
+//! `tether design` (optimise) and `design analyse`: the optimal or given gains of a
+//! class or a team, printed as tables or JSON.
+
+use super::*;
+
+pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
+    let opts = a.common.options()?;
+    let rate = a.control.rate()?;
+    let control = TeamControl {
+        rate,
+        design_disturbance: None,
+    };
+    if let Some(path) = &a.config {
+        if a.class.any() || a.team.safety_radius.is_some() || a.team.sensing_radius.is_some() {
+            bail!(
+                "--config gives the whole team: drop the class and radius flags, or drop --config"
+            );
+        }
+        let team = Team::load(path)?;
+        return report_team("optimise", &team, &opts, &control, true, a.common.json);
+    }
+    let class = a
+        .class
+        .class(None)
+        .map_err(|e| anyhow::anyhow!("{e} (or give a team file with --config)"))?;
+    if let Some(team) = team_from_flags(class, None, &a.team)? {
+        return report_team("optimise", &team, &opts, &control, false, a.common.json);
+    }
+    // Continuous control is the sampled design at h = 0 in all but its iterations;
+    // it stays the plain optimiser, so that its output is unchanged.
+    let result: Result<(Design, Option<SampledDesign>), NoDesign> = match rate {
+        None => optimise(&class, &opts).map(|d| (d, None)),
+        Some((_, h)) => optimise_sampled(&class, &opts, h).map(|s| (s.design.clone(), Some(s))),
+    };
+    if let Err(no) = &result {
+        out_of_range(no, None)?;
+    }
+    let (analysis, no_design) = match &result {
+        Ok((d, _)) => (Some(&d.analysis), None),
+        Err(no) => (None, Some(no)),
+    };
+    let cover = match (&result, rate) {
+        (Ok((d, Some(s))), Some((_, h))) => Some(HoldCoverage::of(
+            &class,
+            s.design_disturbance,
+            (d.analysis.gains.alpha, d.analysis.gains.beta),
+            h,
+        )),
+        _ => None,
+    };
+    let certified = analysis.is_some_and(|a| a.verdict.is_certified())
+        && cover.as_ref().is_none_or(|c| c.covered);
+    if a.common.json {
+        let iterations = result
+            .as_ref()
+            .ok()
+            .and_then(|(_, s)| s.as_ref())
+            .map(|s| s.iterations);
+        print_json(&ClassDesignJson {
+            command: "optimise",
+            class: class.params(),
+            certified,
+            control: rate
+                .zip(cover.as_ref())
+                .map(|((f, _), c)| ControlJson::new(f, c, iterations)),
+            design: analysis,
+            no_design,
+        })?;
+        return Ok(outcome(certified));
+    }
+    print_class_header("Optimal design", "class-0", &class);
+    match &result {
+        Ok((d, _)) => {
+            let hold = rate.map(|(f, _)| f).zip(cover.as_ref());
+            print_analysis(&d.analysis, Some(d), hold);
+            if certified {
+                println!("{BINARY64}");
+            }
+        }
+        Err(no) => println!("not certified: {}", no.reason()),
+    }
+    println!("\nGive --safety-radius (and --sensing-radius) for r_p, R_p and the least R.");
+    Ok(outcome(certified))
+}
+
+pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
+    let opts = a.common.options()?;
+    let class = a.class.class(None)?;
+    let rate = a.control.rate()?;
+    finite_positive("--alpha", a.alpha, "the derivative gain α (1/s)")?;
+    finite_positive("--beta", a.beta, "the proportional gain β (1/s²)")?;
+    if let Some(l) = a.lambda {
+        finite_positive("--lambda", l, "the window λ")?;
+    }
+    // Δ_d: what the gains and the saturation levels of (8) were designed for.
+    let design_disturbance = a
+        .design_disturbance_bound
+        .unwrap_or(class.disturbance_bound());
+    let designed = class
+        .with_disturbance_bound(design_disturbance)
+        .map_err(|e| {
+            flag_error(ParamError {
+                field: "design_disturbance_bound".into(),
+                ..e
+            })
+        })?;
+    let control = TeamControl {
+        rate,
+        design_disturbance: a.design_disturbance_bound,
+    };
+    if let Some(team) = team_from_flags(class, Some((a.alpha, a.beta, a.lambda)), &a.team)? {
+        return report_team("analyse", &team, &opts, &control, false, a.common.json);
+    }
+    let analysis = match a.lambda {
+        Some(lambda) => analyse(
+            &designed,
+            Gains::new(a.alpha, a.beta, lambda).map_err(flag_error)?,
+        ),
+        None => analyse_best_lambda(&designed, a.alpha, a.beta, &opts),
+    };
+    let cover =
+        rate.map(|(_, h)| HoldCoverage::of(&class, design_disturbance, (a.alpha, a.beta), h));
+    let certified = analysis.verdict.is_certified() && cover.as_ref().is_none_or(|c| c.covered);
+    if a.common.json {
+        print_json(&ClassDesignJson {
+            command: "analyse",
+            class: class.params(),
+            certified,
+            control: rate
+                .zip(cover.as_ref())
+                .map(|((f, _), c)| ControlJson::new(f, c, None)),
+            design: Some(&analysis),
+            no_design: None,
+        })?;
+        return Ok(outcome(certified));
+    }
+    print_class_header("Analysis of given gains", "class-0", &class);
+    print_analysis(&analysis, None, rate.map(|(f, _)| f).zip(cover.as_ref()));
+    if certified {
+        println!("{BINARY64}");
+    }
+    Ok(outcome(certified))
+}
+
+pub(super) fn report_team(
+    command: &str,
+    team: &Team,
+    opts: &DesignOptions,
+    control: &TeamControl,
+    from_file: bool,
+    json: bool,
+) -> Result<Outcome> {
+    let report = match control.rate {
+        None => design_team(team, opts),
+        Some((_, h)) => TeamReport::held(team, opts, h, &[control.design_disturbance]),
+    };
+    for (k, class) in report.classes.iter().enumerate() {
+        if let Some(no) = &class.no_design {
+            out_of_range(
+                no,
+                from_file
+                    .then_some(&format!("class[{k}]."))
+                    .map(String::as_str),
+            )?;
+        }
+    }
+    let certified = report.verdict.is_certified();
+    if json {
+        print_json(&TeamJson {
+            command,
+            certified,
+            control_rate: control.rate.map(|(f, _)| f),
+            team: &report,
+        })?;
+        return Ok(outcome(certified));
+    }
+    for (class, entry) in report.classes.iter().zip(&team.classes) {
+        let title = match class.source {
+            GainSource::Optimal => "Optimal design",
+            GainSource::Given => "Analysis of given gains",
+            GainSource::GivenBestLambda => "Analysis of given gains (best λ)",
+        };
+        print_class_header(title, &class.name, &entry.vehicle);
+        match &class.analysis {
+            Some(a) => {
+                let hold = control.rate.map(|(f, _)| f).zip(class.hold.as_ref());
+                print_analysis(a, None, hold);
+                // A class that fails only its hold says so under its verdict.
+                if a.verdict.is_certified() && !class.verdict.is_certified() {
+                    println!(
+                        "class verdict: NOT certified: {}",
+                        class.verdict.reason().unwrap_or("")
+                    );
+                }
+            }
+            None => println!("not certified: {}", class.verdict.reason().unwrap_or("")),
+        }
+        println!();
+    }
+    print_team(&report);
+    Ok(outcome(certified))
+}
+
+pub(super) fn print_class_header(title: &str, name: &str, class: &VehicleClass) {
+    let p = class.params();
+    println!(
+        "{title}: class `{name}`\n  μ = {} m/s², Δ = {} m/s², v^d = {} m/s, ρ = {} m/s (ω = {} m/s)\n",
+        Shown(p.accel_bound),
+        Shown(p.disturbance_bound),
+        Shown(p.desired_speed_bound),
+        Shown(p.planner_speed),
+        Shown(class.virtual_speed_bound())
+    );
+}
+
+/// Prop. 3's quantities at the gains of `a`; `hold`, for a control rate, is the
+/// rate f (Hz) and the coverage of its hold (then the quantities are those of the
+/// design for Δ_d).
+pub(super) fn print_analysis(
+    a: &Analysis,
+    design: Option<&Design>,
+    hold: Option<(f64, &HoldCoverage)>,
+) {
+    let d = if hold.is_some() { "Δ_d" } else { "Δ" };
+    let mut t = Table::with_header(&["quantity", "", "value", "unit"]);
+    let g = &a.gains;
+    // The gains are what the controller uses: in full, so that the certificate is
+    // about the numbers printed.
+    t.row(&["α", "derivative gain", &Shown(g.alpha).to_string(), "1/s"]);
+    t.row(&["β", "proportional gain", &Shown(g.beta).to_string(), "1/s²"]);
+    t.row(&[
+        "λ",
+        "proof window, δ = λ/α",
+        &Shown(g.lambda).to_string(),
+        "-",
+    ]);
+    if let Some((_, cover)) = hold {
+        t.row(&[
+            "Δ_d",
+            "disturbance bound designed for",
+            &Shown(cover.design_disturbance).to_string(),
+            "m/s²",
+        ]);
+        t.row(&[
+            "δ_h",
+            "hold excess h(α(μ+Δ) + β(v̄+ω))",
+            &num_up(cover.hold_excess, 7),
+            "m/s²",
+        ]);
+    }
+    t.row(&[
+        "v̄",
+        &format!("speed bound (μ+{d})/(2α)"),
+        &num_up(a.speed_bound, 7),
+        "m/s",
+    ]);
+    t.row(&[
+        "ε̄",
+        &format!("error saturation (μ−{d})/(2β)"),
+        &num(a.error_saturation, 7),
+        "m",
+    ]);
+    // ψ up, (μ−Δ)/2 down, with the digits that show their order when (9) holds.
+    let (psi, limit) = if a.margin > 0.0 {
+        in_order((a.psi, Print::Up), (a.psi_limit, Print::Down), true, 9)
+    } else {
+        (num_up(a.psi, 9), num_down(a.psi_limit, 9))
+    };
+    t.row(&["ψ", "left side of (9)", &psi, "m/s²"]);
+    t.row(&[&format!("(μ−{d})/2"), "right side of (9)", &limit, "m/s²"]);
+    t.row(&[
+        "margin",
+        &format!("(μ−{d})/2 − ψ"),
+        &format!(
+            "{} ({} relative)",
+            num_down(a.margin, 4),
+            num_down(a.relative_margin, 3)
+        ),
+        "m/s²",
+    ]);
+    t.row(&["ψ/β", "ultimate bound", &num_up(a.ultimate_bound, 7), "m"]);
+    t.row(&[
+        "(v̄+ω)λ/α",
+        "transient bound",
+        &num_up(a.transient_bound, 7),
+        "m",
+    ]);
+    let label = match &a.verdict {
+        Verdict::Certified => "tracking bound (10)",
+        // (9) is proven (its margin's lower end is positive): ε itself overflows.
+        _ if a.margin > 0.0 => "(10), NOT a bound: it overflows",
+        Verdict::Violated { .. } => "(10), NOT a bound: (9) fails",
+        Verdict::Inconclusive { .. } => "(10), NOT a bound: (9) not proven",
+    };
+    t.row(&["ε", label, &num_up(a.epsilon, 7), "m"]);
+    print!("{}", t.render());
+    if let Some(d) = design {
+        println!(
+            "(λ searched above λ_min = {}, {} values of λ tried)",
+            num(d.lambda_min, 6),
+            d.solves
+        );
+    }
+    match a.verdict.reason() {
+        None => {
+            println!("verdict: certified, (9) holds (interval check), ‖q − p‖ < ε at all times")
+        }
+        Some(why) => println!("verdict: NOT certified: {why}"),
+    }
+    if let Some((rate, cover)) = hold {
+        if cover.covered {
+            println!(
+                "hold: the gains cover the zero-order hold at {} Hz (h = {} s): Δ + δ_h ≤ Δ_d \
+                 (outward rounding), so the held input stays within the disturbance bound \
+                 the gains were designed for",
+                Shown(rate),
+                Shown(cover.control_step)
+            );
+        } else {
+            println!(
+                "hold: NOT covered at {} Hz (h = {} s): Δ + δ_h exceeds Δ_d = {} m/s² \
+                 (δ_h ≤ {} m/s²), so the held input may leave what the gains were designed \
+                 for: optimise for the rate (`tether design --control-rate {}`), or give the \
+                 --design-disturbance-bound they were designed for",
+                Shown(rate),
+                Shown(cover.control_step),
+                Shown(cover.design_disturbance),
+                num_up(cover.hold_excess, 7),
+                Shown(rate)
+            );
+        }
+    }
+}
+
+pub(super) fn opt_num(x: Option<f64>, unit: &str, how: Print) -> String {
+    x.map_or_else(
+        || "-".to_owned(),
+        |v| {
+            let text = match how {
+                Print::Up => num_up(v, 7),
+                Print::Down => num_down(v, 7),
+                Print::Exact => Shown(v).to_string(),
+                Print::Nearest => num(v, 7),
+            };
+            format!("{text} {unit}")
+        },
+    )
+}
+
+pub(super) fn print_team(r: &TeamReport) {
+    let variant = match r.variant {
+        Variant::Communicated => "communicated virtual positions",
+        Variant::Sensed => "sensed vehicle positions",
+    };
+    let control = r.control_step.map_or(String::new(), |h| {
+        format!(", control held for h = {} s", Shown(h))
+    });
+    println!(
+        "Team: r = {} m, n = {}, {variant}{control}\n",
+        Shown(r.safety_radius),
+        r.dimension
+    );
+    // The least R against the given R, with the digits that show which is larger.
+    let (least, given) = match (r.min_sensing_radius, r.sensing_radius) {
+        (Some(least), Some(big_r)) => {
+            let (a, b) = if r.sensing_margin.is_some_and(|m| m > 0.0) {
+                in_order((least, Print::Up), (big_r, Print::Exact), true, 7)
+            } else {
+                let (b, a) = in_order((big_r, Print::Exact), (least, Print::Up), false, 7);
+                (a, b)
+            };
+            (format!("{a} m"), format!("{b} m"))
+        }
+        (least, big_r) => (
+            opt_num(least, "m", Print::Up),
+            opt_num(big_r, "m", Print::Exact),
+        ),
+    };
+    let mut t = Table::with_header(&["quantity", "value"]);
+    t.row(&["max ε", &opt_num(r.max_epsilon, "m", Print::Up)]);
+    t.row(&[
+        "r_p, virtual safety radius",
+        &opt_num(r.virtual_safety_radius, "m", Print::Up),
+    ]);
+    t.row(&["least sensing radius (R must exceed)", &least]);
+    t.row(&["R, sensing radius", &given]);
+    t.row(&[
+        "R_p, virtual sensing radius",
+        &opt_num(r.virtual_sensing_radius, "m", Print::Down),
+    ]);
+    t.row(&["R margin", &opt_num(r.sensing_margin, "m", Print::Down)]);
+    // Remark 3 bounds a count: at most its floor acts at once.
+    t.row(&[
+        "neighbours acting on a virtual agent",
+        &r.neighbour_bound.map_or("-".into(), |b| {
+            if b.is_finite() {
+                format!(
+                    "at most {} (Remark 3's bound: {})",
+                    Shown(b.floor()),
+                    num_up(b, 4)
+                )
+            } else {
+                "no finite bound (Remark 3's bound overflows)".to_owned()
+            }
+        }),
+    ]);
+    t.row(&[
+        "initial spacing at least",
+        &opt_num(r.initial_spacing, "m", Print::Up),
+    ]);
+    for (name, v) in &r.initial_speed_bounds {
+        t.row(&[
+            &format!("initial speed of `{name}` at most"),
+            &format!("{} m/s", num_down(*v, 7)),
+        ]);
+    }
+    print!("{}", t.render());
+    match r.verdict.reason() {
+        None if r.sensing_radius.is_some() => {
+            println!("verdict: CERTIFIED, no two vehicles closer than r")
+        }
+        None => println!(
+            "verdict: CERTIFIED for any R above the least sensing radius (give --sensing-radius to check one)"
+        ),
+        Some(why) => println!("verdict: NOT certified: {why}"),
+    }
+    if r.verdict.is_certified() {
+        println!("{BINARY64}");
+    }
+}
