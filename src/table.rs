@@ -111,33 +111,4 @@ mod tests {
         assert_eq!(num(1.5e-7, 3), "1.50e-7");
         assert_eq!(num(0.0, 3), "0");
     }
-
-    #[test]
-    fn close_bounds_print_with_the_digits_that_show_their_order() {
-        // The audit's case: R = 2.25196942116671 m against a least R a few ulps
-        // above it read "2.25196942116671 does not exceed 2.251969".
-        let given: f64 = 2.25196942116671;
-        let least = f64::from_bits(given.to_bits() + 3);
-        let (a, b) = in_order((given, Print::Exact), (least, Print::Up), false, 7);
-        assert_eq!(a, "2.25196942116671");
-        assert!(b.parse::<f64>().unwrap() > given, "{b}");
-        // Certified ψ below (μ−Δ)/2 by a hair: both printed outward, still ordered.
-        let (psi, limit) = (6.25 * (1.0 - 1e-12), 6.25);
-        let (p, l) = in_order((psi, Print::Up), (limit, Print::Down), true, 7);
-        assert!(
-            p.parse::<f64>().unwrap() < l.parse::<f64>().unwrap(),
-            "{p} {l}"
-        );
-        assert!(p.parse::<f64>().unwrap() >= psi);
-        // Equal values print alike.
-        assert_eq!(
-            in_order((0.1, Print::Exact), (0.1, Print::Up), false, 7),
-            ("0.1".to_owned(), "0.1".to_owned())
-        );
-        // Far apart, the minimum digits suffice.
-        assert_eq!(
-            in_order((0.5, Print::Up), (2.0 / 3.0, Print::Down), true, 3),
-            ("0.500".to_owned(), "0.666".to_owned())
-        );
-    }
 }

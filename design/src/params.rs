@@ -303,6 +303,22 @@ fn default_count() -> u64 {
     1
 }
 
+impl ClassConfig {
+    /// The class's design parameters (not yet validated): the fields this serde
+    /// copy of [`ClassParams`] shares with it (a test checks that they are all).
+    pub fn params(&self) -> ClassParams {
+        ClassParams {
+            accel_bound: self.accel_bound,
+            disturbance_bound: self.disturbance_bound,
+            desired_speed_bound: self.desired_speed_bound,
+            planner_speed: self.planner_speed,
+            sigma: self.sigma,
+            gamma: self.gamma,
+        }
+    }
+}
+
+
 /// A team file as written by the user (not yet validated).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -432,15 +448,7 @@ impl Team {
     pub fn from_config(config: TeamConfig) -> Result<Self, ParamError> {
         let mut classes = Vec::with_capacity(config.classes.len());
         for (k, c) in config.classes.into_iter().enumerate() {
-            let params = ClassParams {
-                accel_bound: c.accel_bound,
-                disturbance_bound: c.disturbance_bound,
-                desired_speed_bound: c.desired_speed_bound,
-                planner_speed: c.planner_speed,
-                sigma: c.sigma,
-                gamma: c.gamma,
-            };
-            let vehicle = VehicleClass::new(params, &format!("class[{k}]."))?;
+            let vehicle = VehicleClass::new(c.params(), &format!("class[{k}]."))?;
             classes.push(TeamClass {
                 name: c.name.unwrap_or_else(|| format!("class-{k}")),
                 count: c.count,
@@ -478,5 +486,29 @@ impl Team {
     /// The total number of vehicles.
     pub fn vehicle_count(&self) -> u64 {
         self.classes.iter().map(|c| c.count).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_team_class_carries_exactly_the_class_fields() {
+        // `ClassConfig` adds a name, a count and gains to `ClassParams` (flatten
+        // cannot refuse unknown keys): its other fields, read back as `ClassParams`
+        // (which refuses unknown and needs every required field), are `params()`.
+        let c: ClassConfig = toml::from_str(
+            "accel_bound = 9.0\ndisturbance_bound = 1.0\ndesired_speed_bound = 0.2\n\
+             planner_speed = 0.4\nsigma = 0.8\ngamma = 0.1\ncount = 3\nname = \"x\"",
+        )
+        .unwrap();
+        let mut table = toml::Value::try_from(&c).unwrap();
+        let t = table.as_table_mut().unwrap();
+        for own in ["name", "count", "gains"] {
+            t.remove(own);
+        }
+        let back: ClassParams = table.try_into().expect("the same fields");
+        assert_eq!(back, c.params());
     }
 }
