@@ -318,7 +318,6 @@ impl ClassConfig {
     }
 }
 
-
 /// A team file as written by the user (not yet validated).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
