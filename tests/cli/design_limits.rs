@@ -1,14 +1,10 @@
-//! End-to-end tests of `tether design`: control rates, the supported numeric range,
+//! `tether design`: control rates, the supported numeric range,
 //! how numbers print, and the wording of verdicts. Each test is named after what
 //! broke (most come from a hostile-user audit).
 
-use assert_cmd::Command;
 use predicates::prelude::*;
-use serde_json::Value;
 
-fn tether() -> Command {
-    Command::cargo_bin("tether").expect("the binary is built")
-}
+use crate::common::*;
 
 /// Exit code and stdout of `tether <args>`.
 fn run(args: &[&str]) -> (i32, String) {
@@ -17,14 +13,6 @@ fn run(args: &[&str]) -> (i32, String) {
         out.status.code().expect("an exit code"),
         String::from_utf8_lossy(&out.stdout).into_owned(),
     )
-}
-
-fn json(args: &[&str]) -> (i32, Value) {
-    let out = tether().args(args).arg("--json").output().unwrap();
-    let code = out.status.code().unwrap();
-    let value = serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(&out.stdout)));
-    (code, value)
 }
 
 const ROTORCRAFT: [&str; 5] = ["design", "--accel-bound", "12.5", "--planner-speed", "0.5"];

@@ -1,17 +1,10 @@
 //! Regression tests of the hostile-user audit (issue 10): each is named after what
 //! broke, and runs the `tether` binary as a user would.
 
-use assert_cmd::Command;
 use predicates::prelude::*;
 use serde_json::Value;
 
-fn tether() -> Command {
-    Command::cargo_bin("tether").expect("the binary is built")
-}
-
-fn arg(p: &std::path::Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
+use crate::common::*;
 
 fn stdout_json(args: &[&str]) -> (i32, Value) {
     let out = tether().args(args).arg("--json").output().unwrap();

@@ -1,0 +1,596 @@
+//! `tether design` and its subcommands: certified designs, analyses, inverse
+//! designs, sweeps, team files, and their bad input.
+
+use predicates::prelude::*;
+use serde_json::Value;
+
+use crate::common::*;
+
+#[test]
+fn the_shipped_example_is_certified() {
+    tether()
+        .args(["design", "--config", "examples/two-rotorcraft.toml"])
+        .assert()
+        .code(0)
+        .stdout(predicate::str::contains("verdict: CERTIFIED"));
+}
+
+#[test]
+fn every_shipped_example_runs_and_says_what_it_claims() {
+    tether()
+        .args(["design", "--config", "examples/mixed-fleet.toml"])
+        .assert()
+        .code(0);
+    tether()
+        .args(["design", "--config", "examples/paper-sec-vi-published.toml"])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("fails for every λ"));
+}
+
+#[test]
+fn team_json_is_consistent() {
+    let (code, v) = json(&["design", "--config", "examples/two-rotorcraft.toml"]);
+    assert_eq!(code, 0);
+    assert_eq!(v["certified"], true);
+    let team = &v["team"];
+    let eps = team["max_epsilon"].as_f64().unwrap();
+    let least = team["min_sensing_radius"].as_f64().unwrap();
+    assert!((least - (0.3 + 4.0 * eps)).abs() < 1e-12);
+    let class = &team["classes"][0];
+    assert_eq!(class["source"], "optimal");
+    assert_eq!(class["verdict"]["status"], "certified");
+    let gains = &class["analysis"]["gains"];
+    assert!(gains["alpha"].as_f64().unwrap() > 0.0 && gains["lambda"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn design_from_flags_without_radii_reports_the_class() {
+    let (code, v) = json(&["design", "--accel-bound", "5", "--planner-speed", "0.5"]);
+    assert_eq!(code, 0);
+    assert_eq!(v["command"], "optimise");
+    let e = v["design"]["epsilon"].as_f64().unwrap();
+    // The same class designed twice as hard (μ ×2) halves ε*.
+    let (_, w) = json(&[
+        "design",
+        "optimise",
+        "--accel-bound",
+        "10",
+        "--planner-speed",
+        "0.5",
+    ]);
+    let e2 = w["design"]["epsilon"].as_f64().unwrap();
+    assert!((e / e2 - 2.0).abs() < 1e-5, "{e} {e2}");
+}
+
+#[test]
+fn backends_agree() {
+    let args = [
+        "design",
+        "--accel-bound",
+        "7",
+        "--disturbance-bound",
+        "1",
+        "--planner-speed",
+        "0.4",
+    ];
+    let (_, a) = json(&[&args[..], &["--backend", "faer"]].concat());
+    let (_, b) = json(&[&args[..], &["--backend", "qdldl"]].concat());
+    let (ea, eb) = (
+        a["design"]["epsilon"].as_f64().unwrap(),
+        b["design"]["epsilon"].as_f64().unwrap(),
+    );
+    assert!(((ea - eb) / ea).abs() < 1e-7);
+}
+
+#[test]
+fn the_papers_gains_are_not_certified() {
+    tether()
+        .args([
+            "design",
+            "analyse",
+            "--alpha",
+            "8.9",
+            "--beta",
+            "80",
+            "--accel-bound",
+            "12.5",
+            "--planner-speed",
+            "0.5",
+        ])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("NOT certified").and(predicate::str::contains("every λ")));
+    let (code, v) = json(&[
+        "design",
+        "analyse",
+        "--alpha",
+        "11.2",
+        "--beta",
+        "13.9",
+        "--lambda",
+        "2",
+        "--accel-bound",
+        "5",
+        "--planner-speed",
+        "0.5",
+    ]);
+    assert_eq!(code, 1);
+    assert_eq!(v["design"]["verdict"]["status"], "violated");
+}
+
+#[test]
+fn analysing_optimal_gains_certifies_them() {
+    let (_, d) = json(&[
+        "design",
+        "--accel-bound",
+        "5",
+        "--disturbance-bound",
+        "0.5",
+        "--planner-speed",
+        "0.5",
+    ]);
+    let g = &d["design"]["gains"];
+    let (alpha, beta, lambda) = (
+        g["alpha"].to_string(),
+        g["beta"].to_string(),
+        g["lambda"].to_string(),
+    );
+    let (code, a) = json(&[
+        "design",
+        "analyse",
+        "--alpha",
+        &alpha,
+        "--beta",
+        &beta,
+        "--lambda",
+        &lambda,
+        "--accel-bound",
+        "5",
+        "--disturbance-bound",
+        "0.5",
+        "--planner-speed",
+        "0.5",
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(a["design"]["epsilon"], d["design"]["epsilon"]);
+}
+
+#[test]
+fn infeasible_designs_exit_one_with_the_reason() {
+    tether()
+        .args([
+            "design",
+            "--accel-bound",
+            "3",
+            "--disturbance-bound",
+            "1.5",
+            "--planner-speed",
+            "0.5",
+        ])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("μ > 3Δ"));
+}
+
+#[test]
+fn bad_input_exits_two_and_names_the_field() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["design", "--planner-speed", "0.5"],
+            "--accel-bound is required",
+        ),
+        (
+            &["design", "--accel-bound", "-1", "--planner-speed", "0.5"],
+            "--accel-bound",
+        ),
+        (
+            &["design", "--accel-bound", "NaN", "--planner-speed", "0.5"],
+            "finite",
+        ),
+        (
+            &[
+                "design",
+                "--accel-bound",
+                "2",
+                "--disturbance-bound",
+                "2",
+                "--planner-speed",
+                "0.5",
+            ],
+            "--disturbance-bound",
+        ),
+        (
+            &[
+                "design",
+                "--accel-bound",
+                "5",
+                "--planner-speed",
+                "0.5",
+                "--safety-radius",
+                "-0.3",
+            ],
+            "--safety-radius",
+        ),
+        (
+            &[
+                "design",
+                "--accel-bound",
+                "5",
+                "--planner-speed",
+                "0.5",
+                "--safety-radius",
+                "0.3",
+                "--sensing-radius",
+                "0.2",
+            ],
+            "--sensing-radius",
+        ),
+        (
+            &[
+                "design",
+                "--accel-bound",
+                "5",
+                "--planner-speed",
+                "0.5",
+                "--sensing-radius",
+                "2",
+            ],
+            "--safety-radius",
+        ),
+        (
+            &[
+                "design",
+                "--accel-bound",
+                "5",
+                "--planner-speed",
+                "0.5",
+                "--safety-radius",
+                "0.3",
+                "--dimension",
+                "4",
+            ],
+            "--dimension",
+        ),
+        (
+            &[
+                "design",
+                "--accel-bound",
+                "5",
+                "--planner-speed",
+                "0.5",
+                "--margin",
+                "0",
+            ],
+            "--margin",
+        ),
+        (
+            &["design", "--config", "does-not-exist.toml"],
+            "does-not-exist.toml",
+        ),
+        (
+            &[
+                "design",
+                "--config",
+                "examples/two-rotorcraft.toml",
+                "--accel-bound",
+                "3",
+            ],
+            "--config",
+        ),
+        (
+            &[
+                "design",
+                "analyse",
+                "--alpha",
+                "0",
+                "--beta",
+                "1",
+                "--accel-bound",
+                "5",
+                "--planner-speed",
+                "0.5",
+            ],
+            "--alpha",
+        ),
+        (
+            &[
+                "design",
+                "inverse",
+                "--solve-for",
+                "planner-speed",
+                "--accel-bound",
+                "5",
+                "--safety-radius",
+                "0.3",
+            ],
+            "--sensing-radius",
+        ),
+        (
+            &[
+                "design",
+                "inverse",
+                "--solve-for",
+                "planner-speed",
+                "--accel-bound",
+                "5",
+                "--planner-speed",
+                "1",
+                "--safety-radius",
+                "0.3",
+                "--sensing-radius",
+                "1",
+            ],
+            "unknown",
+        ),
+        (
+            &["design", "sweep", "--planner-speed", "0.5"],
+            "exactly one",
+        ),
+        (
+            &[
+                "design",
+                "sweep",
+                "--planner-speed",
+                "0.5",
+                "--mass-range",
+                "0.5",
+                "5",
+                "--points",
+                "1",
+            ],
+            "--points",
+        ),
+        (
+            &[
+                "design",
+                "sweep",
+                "--planner-speed",
+                "0.5",
+                "--masses",
+                "1,-2",
+            ],
+            "--masses",
+        ),
+    ];
+    for (args, needle) in cases {
+        tether()
+            .args(*args)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(*needle));
+    }
+}
+
+#[test]
+fn malformed_team_files_exit_two() {
+    let dir = std::env::temp_dir().join(format!("tether-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = [
+        (
+            "unknown.toml",
+            "safety_radius = 0.3\ncolour = 2\n[[class]]\n",
+            "colour",
+        ),
+        (
+            "nan.toml",
+            "safety_radius = nan\n[[class]]\naccel_bound = 5.0\ndisturbance_bound = 0.0\ndesired_speed_bound = 0.0\nplanner_speed = 0.5\n",
+            "safety_radius",
+        ),
+        (
+            "missing.toml",
+            "safety_radius = 0.3\n[[class]]\naccel_bound = 5.0\n",
+            "missing field",
+        ),
+        (
+            "truncated.toml",
+            "safety_radius = 0.3\n[[class]\n",
+            "not a valid team file",
+        ),
+    ];
+    for (name, text, needle) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        tether()
+            .args(["design", "--config"])
+            .arg(&path)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(needle));
+    }
+}
+
+#[test]
+fn inverse_design_finds_a_certified_limit() {
+    let (code, v) = json(&[
+        "design",
+        "inverse",
+        "--solve-for",
+        "planner-speed",
+        "--accel-bound",
+        "12.5",
+        "--safety-radius",
+        "0.3",
+        "--sensing-radius",
+        "2.26",
+    ]);
+    assert_eq!(code, 0);
+    let rho = v["result"]["value"].as_f64().unwrap();
+    // The limit from one forward design and the scaling laws (Δ = 0, v^d = 0):
+    // ε* ∝ ω²/μ, and the limit puts r + 4ε* on R, i.e. ε* = (R − r)/4 = 0.49 m.
+    let (code, forward) = json(&[
+        "design",
+        "--accel-bound",
+        "12.5",
+        "--planner-speed",
+        "0.5",
+        "--safety-radius",
+        "0.3",
+    ]);
+    assert_eq!(code, 0);
+    let eps0 = forward["team"]["max_epsilon"].as_f64().unwrap();
+    let target = (2.26 - 0.3) / 4.0;
+    // R = 2.26 m certifies ρ = 0.5 (the shipped example), and only a little more:
+    // ρ* = 0.5 √(0.49/ε*(0.5)) = 0.50103 m/s. ε* is the optimiser's to 1e-8 and the
+    // search stops within 1e-9, so the two agree to far better than 1e-6.
+    let predicted = 0.5 * (target / eps0).sqrt();
+    assert!(
+        (rho / predicted - 1.0).abs() < 1e-6,
+        "ρ {rho} vs {predicted} by the ω² law"
+    );
+    let fits = |v: &Value| {
+        let eps = v["result"]["design"]["analysis"]["epsilon"]
+            .as_f64()
+            .unwrap();
+        let margin = v["result"]["sensing_margin"].as_f64().unwrap();
+        assert_eq!(
+            v["result"]["design"]["analysis"]["verdict"]["status"],
+            "certified"
+        );
+        assert!(
+            0.3 + 4.0 * eps <= 2.26 && margin >= 0.0,
+            "ε {eps}, margin {margin}"
+        );
+    };
+    fits(&v);
+    let (code, v) = json(&[
+        "design",
+        "inverse",
+        "--solve-for",
+        "accel-bound",
+        "--planner-speed",
+        "0.5",
+        "--safety-radius",
+        "0.3",
+        "--sensing-radius",
+        "2.26",
+    ]);
+    assert_eq!(code, 0);
+    let mu = v["result"]["value"].as_f64().unwrap();
+    // μ* = 12.5 ε*(12.5)/0.49 = 12.4488 m/s², by ε* ∝ 1/μ.
+    let predicted = 12.5 * eps0 / target;
+    assert!(
+        (mu / predicted - 1.0).abs() < 1e-6,
+        "μ {mu} vs {predicted} by the 1/μ law"
+    );
+    fits(&v);
+}
+
+#[test]
+fn sweep_reproduces_the_prop_3_line_and_is_thread_count_independent() {
+    let args = [
+        "design",
+        "sweep",
+        "--mass-range",
+        "0.5",
+        "5",
+        "--points",
+        "10",
+        "--planner-speed",
+        "0.5",
+        "--safety-radius",
+        "0.3",
+        "--json",
+    ];
+    let one = tether()
+        .args(args)
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    let two = tether()
+        .args(args)
+        .env("RAYON_NUM_THREADS", "2")
+        .output()
+        .unwrap();
+    assert_eq!(one.status.code(), Some(0));
+    assert_eq!(one.stdout, two.stdout, "output depends on the thread count");
+    let v: Value = serde_json::from_slice(&one.stdout).unwrap();
+    // μ is what the sweep varies: null in the class, given in each row.
+    assert_eq!(v["class"].get("accel_bound"), Some(&Value::Null));
+    assert_eq!(v["class"]["planner_speed"], 0.5);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 10);
+    // With Δ = 0, ε* ∝ 1/μ ∝ m: the least R grows linearly in the mass.
+    let first = &rows[0];
+    for row in rows {
+        let m = row["mass"].as_f64().unwrap();
+        let ratio = row["epsilon"].as_f64().unwrap() / first["epsilon"].as_f64().unwrap();
+        assert!((ratio / (m / 0.5) - 1.0).abs() < 1e-6);
+        let least = row["min_sensing_radius"].as_f64().unwrap();
+        assert!((least - 0.3 - 4.0 * row["epsilon"].as_f64().unwrap()).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn help_teaches_the_quantities() {
+    tether()
+        .args(["design", "--help"])
+        .assert()
+        .code(0)
+        .stdout(predicate::str::contains("m/s²").and(predicate::str::contains("Exit codes")));
+    tether()
+        .args(["design", "sweep", "--help"])
+        .assert()
+        .code(0)
+        .stdout(predicate::str::contains("--mass-range"));
+}
+
+#[test]
+fn extreme_numbers_are_shown_in_exponent_form() {
+    let out = tether()
+        .args(["design", "--accel-bound", "5", "--planner-speed", "-1e300"])
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("`--planner-speed` = -1e300"), "{err}");
+    let out = tether()
+        .args([
+            "design",
+            "sweep",
+            "--accel-bounds",
+            "1e300",
+            "--planner-speed",
+            "0.5",
+        ])
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(1), "no design is an answer");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("μ = 1e300: no design"), "{text}");
+    assert!(!text.contains("0000000000"), "{text}");
+}
+
+#[test]
+fn a_sweep_refuses_flags_it_would_ignore() {
+    let cases: [(&[&str], &str); 3] = [
+        (
+            &["--masses", "1,2", "--sensing-radius", "6"],
+            "--sensing-radius",
+        ),
+        (&["--accel-bounds", "5,10", "--thrust", "30"], "--thrust"),
+        (&["--accel-bounds", "5,10", "--points", "3"], "--points"),
+    ];
+    for (args, flag) in cases {
+        tether()
+            .args(["design", "sweep", "--planner-speed", "0.5"])
+            .args(args)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(format!("error: {flag}")));
+    }
+    // Where they apply, they are taken.
+    tether()
+        .args([
+            "design",
+            "sweep",
+            "--planner-speed",
+            "0.5",
+            "--mass-range",
+            "1",
+            "2",
+        ])
+        .args(["--points", "3", "--thrust", "30", "--json"])
+        .assert()
+        .code(0);
+}

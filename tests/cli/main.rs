@@ -1,0 +1,13 @@
+//! End-to-end tests of the `tether` binary, one module per command: exit codes,
+//! messages, JSON, and the transcripts of the README and the book.
+
+mod bench;
+mod campaign;
+mod common;
+mod design;
+mod design_limits;
+mod hardening;
+mod reproduce;
+mod sim;
+mod sweep;
+mod transcripts;
