@@ -249,9 +249,10 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
     println!(
         "Scenario `{name}`: r = {r} m, R = {} m, ε = {} m, r_p = {} m, R_p = {} m",
         num(big_r, 6),
-        num(h.epsilon, 6),
-        num(rp, 6),
-        num(big_rp, 6)
+        // ε bounds ‖q − p‖ (when certified): rounded up, as r_p is; R_p down.
+        tether_design::directed(h.epsilon, 6, tether_design::Rounding::Up),
+        tether_design::directed(rp, 6, tether_design::Rounding::Up),
+        tether_design::directed(big_rp, 6, tether_design::Rounding::Down)
     );
     for (class, e) in &h.certified_epsilon {
         match e {

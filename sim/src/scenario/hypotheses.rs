@@ -150,6 +150,9 @@ pub(super) fn check_hypotheses<const D: usize>(
         hyp.assumptions = vec![
             "cooperative vehicles, all running these rules".to_owned(),
             "communicated virtual positions".to_owned(),
+            "the inputs as parsed to binary64 (the guarantee covers those values, not the \
+             decimals typed)"
+                .to_owned(),
             format!(
                 "continuous-time control, or a zero-order hold covered as extra \
                  disturbance (h = {} s: δ_h ≤ {} m/s², within each class's Δ_d − Δ {})",
