@@ -17,6 +17,13 @@
 //! 5. **metrics**: distances (vehicle pairs at their closest point within the period),
 //!    bounds, arrivals, stalls, violations.
 //!
+//! The files follow the period: `model` (classes, agents, settings, the observer
+//! interface), `vehicle_pass` (steps 1 and 4), `planner_step` (step 3: islands,
+//! with `sliding` for Filippov's solutions and `lone_step` for agents in no
+//! island), `pair_search` (step 5's vehicle pairs, at their exact closest approach
+//! within the period); this file holds [`Simulation`] (build, `run`, `step`). The
+//! run-level judgements (violations, the clock deadlock) are `crate::metrics`'s.
+//!
 //! Everything that runs in parallel (tracker, islands, lone agents, pair search)
 //! writes only its own outputs and sums in a fixed order, so results are the same
 //! bit for bit whatever the thread count.
@@ -48,9 +55,11 @@
 //!   tracking errors, huge coordinates, the baseline), the separate grid searches
 //!   run instead.
 
+mod lone_step;
 mod model;
 mod pair_search;
 mod planner_step;
+mod sliding;
 mod vehicle_pass;
 
 use rayon::prelude::*;
@@ -62,7 +71,9 @@ use crate::controllers::{
 };
 use crate::disturbance::Disturbance;
 use crate::islands::Islands;
-use crate::metrics::{Metrics, RunReport, Stop, VehicleMetrics, Violation};
+use crate::metrics::{
+    ClockWatch, Metrics, RunReport, Stop, VehicleMetrics, Violation, WatchedTeam,
+};
 use crate::neighbours::{FEW, Frame, NeighbourGrid, Pair, include};
 use crate::potential::segment_min_distance2;
 use crate::trajectory::Trajectory;
@@ -126,7 +137,7 @@ pub struct Simulation<const D: usize> {
     /// planner speed ‖w‖: kept only where the clock-deadlock check needs them.
     paused: Vec<bool>,
     planner_speed: Vec<Real>,
-    stall_since: Option<Real>,
+    clock_watch: ClockWatch,
     /// max over vehicles of v^d + ρ: how fast any virtual agent can move, m/s.
     omega_max: Real,
     /// Whether any desired trajectory moves (has a clock that matters).
@@ -210,7 +221,7 @@ impl<const D: usize> Simulation<D> {
             } else {
                 Vec::new()
             },
-            stall_since: None,
+            clock_watch: ClockWatch::default(),
             omega_max,
             any_moving,
         }
@@ -329,8 +340,9 @@ impl<const D: usize> Simulation<D> {
         self.check_clock_deadlock()
     }
 
-    /// Assumption IV.2 can stop a team for good: every moving trajectory's clock
-    /// paused and nobody moving. Ends the run once that lasted `stall_window`.
+    /// Assumption IV.2 can stop a team for good: ends the run once every moving
+    /// trajectory's clock has been paused, with nobody moving, for the stall window
+    /// (the judgement is `metrics::ClockWatch`'s).
     fn check_clock_deadlock(&mut self) -> Result<(), Stop> {
         // Only moving trajectories have clocks that matter (known from the start).
         if self.settings.controller != Controller::TwoLayer
@@ -339,29 +351,20 @@ impl<const D: usize> Simulation<D> {
         {
             return Ok(());
         }
-        let mut any_moving_trajectory = false;
-        let all_paused = (0..self.agents.len()).all(|i| {
-            if self.trajectories[i].is_moving() {
-                any_moving_trajectory = true;
-                self.paused[i]
-            } else {
-                true
-            }
-        });
-        let still = self.agents.iter().zip(&self.planner_speed).all(|(a, &w)| {
-            w < 1e-3 * self.settings.stall_distance / self.settings.stall_window
-                && a.velocity.norm() < self.settings.stall_distance / self.settings.stall_window
-        });
-        if any_moving_trajectory && all_paused && still {
-            let since = *self.stall_since.get_or_insert(self.time);
-            if self.time - since >= self.settings.stall_window {
+        let watched = WatchedTeam {
+            settings: &self.settings,
+            agents: &self.agents,
+            trajectories: &self.trajectories,
+            paused: &self.paused,
+            planner_speed: &self.planner_speed,
+        };
+        match self.clock_watch.check(&watched, self.time) {
+            Some(since) => {
                 self.metrics.clock_deadlock = Some(since);
-                return Err(Stop::ClockDeadlock { since });
+                Err(Stop::ClockDeadlock { since })
             }
-        } else {
-            self.stall_since = None;
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
