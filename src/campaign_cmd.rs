@@ -382,8 +382,8 @@ fn report(s: &Summary, json: bool, out: &std::path::Path, exit_zero: bool) -> Re
 
 /// What "ran outside the guarantee" is measured against.
 const GUARANTEE_ASSUMES: &str = "(the guarantee assumes cooperative vehicles, communicated virtual \
-positions, and continuous-time control or a zero-order hold covered as extra disturbance; a run \
-where any of its checks fails ran outside it)";
+positions, the inputs as parsed to binary64, and continuous-time control or a zero-order hold \
+covered as extra disturbance; a run where any of its checks fails ran outside it)";
 
 fn print_summary(s: &Summary, out: &std::path::Path) {
     let mut t = Table::with_header(&["metric", "value", "run"]);

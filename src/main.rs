@@ -120,6 +120,21 @@ fn exit_quietly_on_a_closed_stdout() {
     }));
 }
 
+/// `text` with its control characters escaped (`\u{1b}`), but for line breaks
+/// and tabs: an error quotes what the user gave (a path, a value), and an escape
+/// sequence in it must not reach the terminal.
+fn printable(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() && c != '\n' && c != '\t' {
+                c.escape_unicode().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 fn main() -> ExitCode {
     exit_quietly_on_a_closed_stdout();
     let cli = Cli::parse();
@@ -136,7 +151,7 @@ fn main() -> ExitCode {
         Ok(Outcome::NotCertified) => ExitCode::from(1),
         Ok(Outcome::Interrupted) => ExitCode::from(130),
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", printable(&format!("{err:#}")));
             ExitCode::from(2)
         }
     }

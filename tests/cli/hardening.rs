@@ -348,3 +348,35 @@ fn a_reader_that_closes_stdout_early_ends_tether_quietly() {
     assert!(err.is_empty(), "{err}");
     assert_eq!(out.status.code(), Some(141));
 }
+
+#[test]
+fn extreme_control_rates_print_in_exponent_form() {
+    for rate in ["1e-300", "1e300"] {
+        let out = tether()
+            .args([
+                "sim",
+                "scenarios/paper-swap-certified.toml",
+                "--control-rate",
+                rate,
+            ])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("0000000000"), "{rate}: {err}");
+    }
+}
+
+#[test]
+fn a_path_with_a_terminal_escape_is_shown_escaped() {
+    let out = tether()
+        .args(["sim", "a\u{1b}[31mRED.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !err.contains('\u{1b}') && err.contains("\\u{1b}"),
+        "{err:?}"
+    );
+}

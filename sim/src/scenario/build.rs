@@ -28,27 +28,29 @@ pub(super) fn build<const D: usize>(
     // than rounded. The product is allowed its own rounding (a few ulps: 0.1 s at
     // 1 kHz is 100.000000000000006 periods before rounding).
     let periods = duration * rate;
+    let (d, hz) = (Shown(duration), Shown(rate));
     if periods < 0.5 {
         return Err(SimError::invalid(
             "duration",
             format!(
-                "{duration} s is shorter than one control period ({} s at {rate} Hz)",
-                1.0 / rate
+                "{d} s is shorter than one control period ({} s at {hz} Hz)",
+                Shown(1.0 / rate)
             ),
         ));
     }
     if (periods - periods.round()).abs() > 8.0 * Real::EPSILON * periods {
-        let above = periods.ceil() / rate;
+        let above = Shown(periods.ceil() / rate);
         let choices = if periods >= 1.0 {
-            format!("{} s or {above} s", periods.floor() / rate)
+            format!("{} s or {above} s", Shown(periods.floor() / rate))
         } else {
             format!("{above} s")
         };
         return Err(SimError::invalid(
             "duration",
             format!(
-                "{duration} s is {periods} control periods at {rate} Hz; a run lasts whole \
-                 periods: use {choices}, or another control_rate"
+                "{d} s is {} control periods at {hz} Hz; a run lasts whole periods: use \
+                 {choices}, or another control_rate",
+                Shown(periods)
             ),
         ));
     }
@@ -57,7 +59,8 @@ pub(super) fn build<const D: usize>(
         return Err(SimError::invalid(
             "duration",
             format!(
-                "{duration} s at {rate} Hz is {:.3e} control periods, more than the {MAX_PERIODS} a run can record: shorten it or lower control_rate",
+                "{d} s at {hz} Hz is {:.3e} control periods, more than the {MAX_PERIODS} a run \
+                 can record: shorten it or lower control_rate",
                 duration * rate
             ),
         ));
