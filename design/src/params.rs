@@ -266,6 +266,11 @@ pub struct GainsConfig {
     pub beta: Real,
     /// λ, dimensionless. When absent, the best λ for (α, β) is searched.
     pub lambda: Option<Real>,
+    /// Δ_d, m/s²: the disturbance bound the gains and the tracker's saturation
+    /// levels are designed for (at least Δ; default Δ). With `--control-rate`, the
+    /// hold is covered only if Δ_d ≥ Δ + δ_h.
+    #[serde(default)]
+    pub design_disturbance_bound: Option<Real>,
 }
 
 /// A class entry of a team file.
@@ -352,6 +357,8 @@ pub struct TeamClass {
     pub vehicle: VehicleClass,
     /// Given gains (α, β) and optionally λ, validated positive.
     pub gains: Option<(Real, Real, Option<Real>)>,
+    /// Δ_d of the given gains, m/s² (`None`: the class's Δ).
+    pub design_disturbance: Option<Real>,
 }
 
 /// A validated team.
@@ -448,11 +455,25 @@ impl Team {
         let mut classes = Vec::with_capacity(config.classes.len());
         for (k, c) in config.classes.into_iter().enumerate() {
             let vehicle = VehicleClass::new(c.params(), &format!("class[{k}]."))?;
+            let design_disturbance = c.gains.and_then(|g| g.design_disturbance_bound);
+            if let Some(dd) = design_disturbance {
+                let delta = vehicle.disturbance_bound();
+                check(
+                    &format!("class[{k}].gains.design_disturbance_bound"),
+                    dd,
+                    dd >= delta,
+                    &format!(
+                        "Δ_d must be at least the class's disturbance bound Δ = {} (m/s²)",
+                        Shown(delta)
+                    ),
+                )?;
+            }
             classes.push(TeamClass {
                 name: c.name.unwrap_or_else(|| format!("class-{k}")),
                 count: c.count,
                 vehicle,
                 gains: c.gains.map(|g| (g.alpha, g.beta, g.lambda)),
+                design_disturbance,
             });
         }
         Self::new(

@@ -402,6 +402,7 @@ mod tests {
             count: 2,
             vehicle,
             gains,
+            design_disturbance: None,
         };
         Team::new(0.3, big_r, dimension, Variant::Communicated, vec![class]).unwrap()
     }

@@ -659,6 +659,7 @@ fn the_papers_published_radius_is_not_certified_but_the_designed_one_is() {
                 count: 2,
                 vehicle: c,
                 gains: None,
+                design_disturbance: None,
             }],
         )
         .unwrap()

@@ -433,6 +433,7 @@ fn team_from_flags(
         count: 1,
         vehicle: class,
         gains,
+        design_disturbance: None,
     };
     let team = Team::new(
         r,

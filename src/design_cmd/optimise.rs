@@ -152,7 +152,15 @@ pub(super) fn report_team(
 ) -> Result<Outcome> {
     let report = match control.rate {
         None => design_team(team, opts),
-        Some((_, h)) => TeamReport::held(team, opts, h, &[control.design_disturbance]),
+        Some((_, h)) => {
+            // Per class: the team file's Δ_d, else the flag's (a class from flags).
+            let dd: Vec<Option<f64>> = team
+                .classes
+                .iter()
+                .map(|c| c.design_disturbance.or(control.design_disturbance))
+                .collect();
+            TeamReport::held(team, opts, h, &dd)
+        }
     };
     for (k, class) in report.classes.iter().enumerate() {
         if let Some(no) = &class.no_design {

@@ -508,3 +508,58 @@ fn help_says_what_each_command_takes() {
     let optimise = help("optimise");
     assert!(optimise.contains("--control-rate <HZ>"), "{optimise}");
 }
+
+#[test]
+fn a_team_files_given_gains_cover_the_hold_with_their_design_disturbance_bound() {
+    // Without a Δ_d key, given gains of a team file could never cover the hold.
+    let (_, designed) = json(&[
+        "design",
+        "--accel-bound",
+        "12.5",
+        "--planner-speed",
+        "0.5",
+        "--control-rate",
+        "1000",
+    ]);
+    let gains = &designed["design"]["gains"];
+    let dd = designed["control"]["design_disturbance"].as_f64().unwrap();
+    let dir = tempfile::tempdir().expect("tmp");
+    let team = |dd: Option<f64>| {
+        let path = dir.path().join("team.toml");
+        let key = dd.map_or(String::new(), |d| {
+            format!(", design_disturbance_bound = {d:?}")
+        });
+        std::fs::write(
+            &path,
+            format!(
+                "safety_radius = 0.3\n[[class]]\naccel_bound = 12.5\ndisturbance_bound = 0.0\n\
+                 desired_speed_bound = 0.0\nplanner_speed = 0.5\n\
+                 gains = {{ alpha = {:?}, beta = {:?}{key} }}\n",
+                gains["alpha"].as_f64().unwrap(),
+                gains["beta"].as_f64().unwrap()
+            ),
+        )
+        .unwrap();
+        path
+    };
+    let covered = team(Some(dd));
+    let (code, v) = json(&[
+        "design",
+        "--config",
+        arg(&covered),
+        "--control-rate",
+        "1000",
+    ]);
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(v["certified"], true);
+    let bare = team(None);
+    let (code, _) = json(&["design", "--config", arg(&bare), "--control-rate", "1000"]);
+    assert_eq!(code, 1, "given gains for Δ alone do not cover the hold");
+    let below = team(Some(-0.5));
+    let out = tether()
+        .args(["design", "--config", arg(&below)])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("gains.design_disturbance_bound"));
+}
