@@ -298,7 +298,7 @@ fn sec_vi(out: &Path, rows: &mut Vec<Row>) -> Result<()> {
         quantity: "R = 0.35 m satisfies Prop. 3 (m = 2 kg)".into(),
         paper: "yes".into(),
         tether: format!(
-            "{}; least certified R (optimal gains) {}",
+            "{}; least certified R (optimal gains, continuous-time control) {}",
             if at_paper.verdict.is_certified() {
                 "(9) holds at α = 8.9, β = 80"
             } else {

@@ -92,7 +92,9 @@ pub use params::{
     ClassConfig, ClassParams, DEFAULT_GAMMA, DEFAULT_SIGMA, Dimension, GainsConfig, Team,
     TeamClass, TeamConfig, Variant, VehicleClass, check_name,
 };
-pub use sampling::{HoldCoverage, SampledDesign, covers_hold, hold_excess, optimise_sampled};
+pub use sampling::{
+    HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_sampled,
+};
 pub use sweep::{SweepAxis, SweepRow, sweep};
 pub use team::{ClassReport, GainSource, GuaranteeRadii, TeamReport, design_team};
 

@@ -28,6 +28,13 @@ use crate::enclosure::point;
 use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
 use crate::params::VehicleClass;
 
+/// The control period of a loop run at `rate` Hz, rounded up (s): `1/rate` is
+/// rarely a binary64, and δ_h grows with h, so a hold check at this h covers the
+/// loop at the exact rate.
+pub fn control_period(rate: Real) -> Real {
+    (point(1.0) / point(rate)).sup()
+}
+
 /// An outward-rounded enclosure of δ_h, m/s², for a loop whose gains and saturation
 /// levels were designed for the disturbance bound `design_disturbance`, run by a
 /// vehicle of `class` (its μ, its true Δ, its ω) with control period `h` (s).

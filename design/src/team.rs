@@ -134,8 +134,14 @@ impl GuaranteeRadii {
 
     /// The least sensing radius plus `margin` (m), rounded up: the R of the paper's
     /// rule `R = r + 4ε + margin` with a certified ε.
+    /// With no margin, the next binary64 above the least radius: R must exceed it.
     pub fn least_sensing_plus(&self, margin: Real) -> Real {
-        (point(self.least_sensing) + point(margin)).sup()
+        let r = (point(self.least_sensing) + point(margin)).sup();
+        if r > self.least_sensing {
+            r
+        } else {
+            self.least_sensing.next_up()
+        }
     }
 }
 

@@ -41,7 +41,8 @@ pub struct RminPoint {
     /// The final bracket, m: the run collides at the lower end (or cannot be set up
     /// there) and is collision-free at the upper end; both ends were simulated.
     pub bracket: Option<(Real, Real)>,
-    /// r + 4ε*(μ) for the optimal design (the Prop. 3 line), m.
+    /// r + 4ε*(μ) for the optimal design of continuous-time control (the Prop. 3
+    /// line, as in the paper; the runs use the design for their control rate), m.
     pub prop3_line: Option<Real>,
     /// Simulations run.
     pub runs: u32,

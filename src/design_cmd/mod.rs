@@ -278,7 +278,7 @@ impl ControlArgs {
         let Some(f) = self.control_rate else {
             return Ok(None);
         };
-        let h = 1.0 / f;
+        let h = tether_design::control_period(f);
         if !(f.is_finite() && f > 0.0 && h.is_finite() && h > 0.0) {
             bail!(
                 "invalid `--control-rate` = {}: the control rate f must be a positive number \

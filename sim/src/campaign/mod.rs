@@ -404,7 +404,7 @@ pub fn run_campaign(
                     return;
                 }
                 if options.hold_after.is_some_and(|most| nth >= most) {
-                    while !stop.load(Ordering::Relaxed) {
+                    while !stop.load(Ordering::Relaxed) && !failed.load(Ordering::Relaxed) {
                         std::thread::sleep(Duration::from_millis(10));
                     }
                     return;

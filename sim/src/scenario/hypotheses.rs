@@ -42,12 +42,23 @@ pub(super) fn check_hypotheses<const D: usize>(
     let [r, big_r, rp, _] = hyp.radii;
     let eps = hyp.epsilon;
     let starts: Vec<Vector<D>> = vehicles.iter().map(|v| v.start).collect();
-    let need = rp + 2.0 * eps;
+    // Prop. 4's spacing r_p + 2ε, rounded up (the one radii rule); a computed
+    // distance is within a few ulps of the true one, so pairs are searched a little
+    // farther out and one that comes out within `flag` is reported: the start is
+    // called guaranteed only where every pair is provably at least `need` apart.
+    let need = GuaranteeRadii::new(r, None, Variant::Communicated, eps).initial_spacing;
+    let flag = need * (1.0 + 8.0 * Real::EPSILON);
     let two_layer = controller == Controller::TwoLayer;
     // The radius a start conflict lies within, and the search for the pairs the
     // checks below look at: O(N) pairs once no two starts share a cube of the
     // conflict radius (see `crowded_pair`), which is itself a conflict.
-    let (within, search) = if two_layer { (rp, need) } else { (r, r) };
+    // The search is strict (`‹`) and a collision is `≤ r`: the baselines search
+    // just beyond r.
+    let (within, search) = if two_layer {
+        (rp, flag * (1.0 + 8.0 * Real::EPSILON))
+    } else {
+        (r, r.next_up())
+    };
     let crowded = crowded_pair(&starts, within);
     let mut pairs = Vec::new();
     match crowded {
@@ -108,9 +119,16 @@ pub(super) fn check_hypotheses<const D: usize>(
                 ),
             ));
         }
-        if controller == Controller::TwoLayer && hyp.violations.len() < 20 {
+        if controller == Controller::TwoLayer && d < flag && hyp.violations.len() < 20 {
+            let (apart, least) = in_order((d, Print::Nearest), (need, Print::Up), true, 7);
+            let relation = if d < need {
+                "less than"
+            } else {
+                "within rounding of"
+            };
             hyp.violations.push(format!(
-                "Prop. 4: vehicles {i} and {j} start {d:.6} m apart, less than r_p + 2ε = {need:.6} m"
+                "Prop. 4: vehicles {i} and {j} start {apart} m apart, {relation} r_p + 2ε = \
+                 {least} m"
             ));
         }
     }
@@ -152,6 +170,10 @@ pub(super) fn check_hypotheses<const D: usize>(
             "communicated virtual positions".to_owned(),
             "the inputs as parsed to binary64 (the guarantee covers those values, not the \
              decimals typed)"
+                .to_owned(),
+            "the planner's Filippov solutions: a virtual agent held at a point of g = 0 jumps \
+             by at most the capture radius (5e-6 m at 1 kHz and 0.5 m/s), which the hold's \
+             Lipschitz bound does not cover"
                 .to_owned(),
             format!(
                 "continuous-time control, or a zero-order hold covered as extra \
