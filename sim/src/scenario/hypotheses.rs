@@ -136,10 +136,15 @@ pub(super) fn check_hypotheses<const D: usize>(
         for (i, v) in vehicles.iter().enumerate() {
             let c = &classes[v.class];
             let bound = c.model.tracker.speed_bound;
-            if v.velocity.norm() > bound {
+            // v̄ and the norm are each within a few ulps of their exact values: a
+            // start is accepted only where it is provably at most v̄.
+            let speed = v.velocity.norm();
+            if speed > bound * (1.0 - 8.0 * Real::EPSILON) {
+                let (start, most) =
+                    in_order((bound, Print::Down), (speed, Print::Nearest), false, 7);
                 hyp.violations.push(format!(
-                    "Prop. 1: vehicle {i} starts at {:.6} m/s, above v̄ = {bound:.6} m/s",
-                    v.velocity.norm()
+                    "Prop. 1: vehicle {i} starts at {most} m/s, not provably at most \
+                     v̄ = {start} m/s"
                 ));
             }
             let vd = v.trajectory.speed_bound();
