@@ -251,17 +251,21 @@ impl NeighbourGrid {
 /// finds at most `(2c√D + 2)^D` neighbours a point: O(N) pairs however crowded
 /// the input (an overcrowded start of a million vehicles is refused in O(N log N)
 /// time and O(N) memory, not after listing its 10¹¹ close pairs). Also `None` where
-/// the cubes cannot be numbered (coordinates beyond 9e18 sides).
+/// the cubes cannot be numbered (a box wider than 9e18 sides).
 pub(crate) fn crowded_pair<const D: usize>(points: &[Vector<D>], radius: Real) -> Option<Pair> {
     let side = radius / (D as Real).sqrt();
     if !side.is_finite() || side <= 0.0 {
         return None;
     }
+    // Cubes counted from the box's corner, so that only the box's extent, not where
+    // it sits, must be numbered (the keys' rounding moves points between cubes,
+    // which costs nothing: a pair is checked before it is reported).
+    let (lo, _) = bounds(points.len(), |i| points[i]);
     let mut keyed: Vec<([i64; D], u32)> = Vec::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
         let mut cell = [0i64; D];
-        for (c, x) in cell.iter_mut().zip(p.iter()) {
-            let k = (x / side).floor();
+        for ((c, x), lo) in cell.iter_mut().zip(p.iter()).zip(lo) {
+            let k = ((x - lo) / side).floor();
             if !k.is_finite() || k.abs() >= 9e18 {
                 return None;
             }
