@@ -310,21 +310,9 @@ pub(crate) fn violated_for_every_lambda(class: &VehicleClass, alpha: Real, beta:
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::ClassParams;
 
     fn class(mu: Real, delta: Real, vd: Real, rho: Real) -> VehicleClass {
-        VehicleClass::new(
-            ClassParams {
-                accel_bound: mu,
-                disturbance_bound: delta,
-                desired_speed_bound: vd,
-                planner_speed: rho,
-                sigma: 1.0,
-                gamma: 0.05,
-            },
-            "",
-        )
-        .unwrap()
+        VehicleClass::for_test(mu, delta, vd, rho)
     }
 
     #[test]

@@ -386,21 +386,9 @@ pub fn min_accel_bound(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::ClassParams;
 
     fn class(mu: Real, delta: Real, vd: Real, rho: Real) -> VehicleClass {
-        VehicleClass::new(
-            ClassParams {
-                accel_bound: mu,
-                disturbance_bound: delta,
-                desired_speed_bound: vd,
-                planner_speed: rho,
-                sigma: 1.0,
-                gamma: 0.05,
-            },
-            "",
-        )
-        .expect("valid")
+        VehicleClass::for_test(mu, delta, vd, rho)
     }
 
     #[test]

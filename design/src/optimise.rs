@@ -520,18 +520,7 @@ mod tests {
     use super::*;
 
     fn class(mu: Real, delta: Real, vd: Real, rho: Real) -> VehicleClass {
-        VehicleClass::new(
-            ClassParams {
-                accel_bound: mu,
-                disturbance_bound: delta,
-                desired_speed_bound: vd,
-                planner_speed: rho,
-                sigma: 1.0,
-                gamma: 0.05,
-            },
-            "",
-        )
-        .expect("valid")
+        VehicleClass::for_test(mu, delta, vd, rho)
     }
 
     #[test]

@@ -157,6 +157,23 @@ impl VehicleClass {
         self.params.desired_speed_bound + self.params.planner_speed
     }
 
+    /// A class with σ and γ at their defaults, for tests: panics on an invalid one.
+    #[cfg(test)]
+    pub(crate) fn for_test(mu: Real, delta: Real, vd: Real, rho: Real) -> Self {
+        Self::new(
+            ClassParams {
+                accel_bound: mu,
+                disturbance_bound: delta,
+                desired_speed_bound: vd,
+                planner_speed: rho,
+                sigma: DEFAULT_SIGMA,
+                gamma: DEFAULT_GAMMA,
+            },
+            "",
+        )
+        .expect("a valid test class")
+    }
+
     /// A copy with another planner speed ρ (validated).
     pub fn with_planner_speed(&self, planner_speed: Real) -> Result<Self, ParamError> {
         Self::new(

@@ -185,21 +185,9 @@ impl HoldCoverage {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::ClassParams;
 
     fn rotorcraft() -> VehicleClass {
-        VehicleClass::new(
-            ClassParams {
-                accel_bound: 12.5,
-                disturbance_bound: 0.0,
-                desired_speed_bound: 0.0,
-                planner_speed: 0.5,
-                sigma: 1.0,
-                gamma: 0.05,
-            },
-            "",
-        )
-        .expect("valid")
+        VehicleClass::for_test(12.5, 0.0, 0.0, 0.5)
     }
 
     #[test]
