@@ -150,6 +150,19 @@ impl<const D: usize> Trajectory<D> {
         }
     }
 
+    /// [`Self::speed_bound`] rounded up, m/s: at least the exact bound. The float
+    /// expressions take at most four roundings of half an ulp each (and `TAU` and
+    /// `SQRT_2` one each), so a relative 8ε above them is safely above the exact
+    /// value; a waypoint speed is exact as given.
+    pub fn speed_bound_up(&self) -> Real {
+        match self {
+            Self::Goal(_) | Self::Waypoints { .. } => self.speed_bound(),
+            Self::Circle { .. } | Self::Lemniscate { .. } => {
+                self.speed_bound() * (1.0 + 8.0 * Real::EPSILON)
+            }
+        }
+    }
+
     /// Whether τ matters (everything but a fixed goal).
     pub fn is_moving(&self) -> bool {
         self.speed_bound() > 0.0

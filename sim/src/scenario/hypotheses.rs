@@ -147,12 +147,17 @@ pub(super) fn check_hypotheses<const D: usize>(
                      v̄ = {start} m/s"
                 ));
             }
-            let vd = v.trajectory.speed_bound();
-            if vd > c.params.desired_speed_bound * (1.0 + 1e-12) {
+            // The trajectory's speed bound rounded up: accepted only where it is
+            // provably within the class's v^d.
+            let vd = v.trajectory.speed_bound_up();
+            let bound = c.params.desired_speed_bound;
+            if vd > bound {
+                let (most, reaches) = in_order((bound, Print::Exact), (vd, Print::Up), true, 7);
                 hyp.violations.push(format!(
-                    "Assumption IV.1: vehicle {i}'s trajectory reaches {vd:.6} m/s, above its class's \
-                     desired_speed_bound = {} m/s (raise it in [[class]] `{}`: the design must know it)",
-                    c.params.desired_speed_bound, c.model.name
+                    "Assumption IV.1: vehicle {i}'s trajectory reaches up to {reaches} m/s, above \
+                     its class's desired_speed_bound = {most} m/s (raise it in [[class]] `{}`: \
+                     the design must know it)",
+                    c.model.name
                 ));
             }
             if hyp.violations.len() > 40 {
@@ -265,6 +270,35 @@ mod tests {
         );
         let run = built(&pair("[0.0, 0.0]", "[6.0, 0.0]")).expect("builds");
         assert!(run.hypotheses.guaranteed, "{:?}", run.hypotheses);
+    }
+
+    #[test]
+    fn a_trajectory_at_its_speed_bound_to_rounding_is_not_called_within_it() {
+        // v^d equal to the float 2πr/T: the exact speed may lie above it, and the
+        // old tolerance (1 + 1e-12) let it pass.
+        let (r, t) = (1.6, 30.0);
+        let vd = std::f64::consts::TAU * r / t;
+        let text = |bound: f64| {
+            swap(&format!(
+                "desired_speed_bound = {bound:?}\n[[vehicle]]\ntrajectory = {{ kind = \"circle\", \
+                 center = [0.0, 0.0], radius = {r:?}, period = {t:?}, turn = \"ccw\", phase = 0.0 }}"
+            ))
+        };
+        let at = built(&text(vd)).expect("builds");
+        assert!(
+            at.hypotheses
+                .violations
+                .iter()
+                .any(|v| v.starts_with("Assumption IV.1"))
+        );
+        let above = built(&text(vd * (1.0 + 1e-9))).expect("builds");
+        assert!(
+            !above
+                .hypotheses
+                .violations
+                .iter()
+                .any(|v| v.starts_with("Assumption IV.1"))
+        );
     }
 
     #[test]
