@@ -121,7 +121,8 @@ pub(super) fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<Resolved
     };
     let opts = DesignOptions::default();
     let mut notes = Vec::new();
-    let mut too_slow = false;
+    // Whether a note already says why the class's design does not cover the hold.
+    let mut hold_noted = false;
     let no_design = |reason: &str| {
         SimError::invalid(
             format!("class[{k}]"),
@@ -134,11 +135,12 @@ pub(super) fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<Resolved
                 Some(dd) => optimise(&designed_as(dd)?, &opts).map(|d| (d, dd)),
                 None => match optimise_sampled(&vehicle, &opts, h) {
                     Ok(s) => Ok((s.design, s.design_disturbance)),
-                    // Too slow a loop for any covering design: the continuous
-                    // design runs, outside the guarantee (the note says why).
-                    Err(slow) => optimise(&vehicle, &opts).map(|d| {
-                        notes.push(format!("class `{}`: {}", c.name, slow.reason()));
-                        too_slow = true;
+                    // No covering design (too slow a loop, or the solver failed
+                    // on the way): the continuous design runs, outside the
+                    // guarantee, and the note says why.
+                    Err(why) => optimise(&vehicle, &opts).map(|d| {
+                        notes.push(format!("class `{}`: {}", c.name, why.reason()));
+                        hold_noted = true;
                         (d, c.disturbance_bound)
                     }),
                 },
@@ -186,7 +188,7 @@ pub(super) fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<Resolved
         }
     };
     let hold = HoldCoverage::of(&vehicle, dd, (alpha, beta), h);
-    if !hold.covered && !too_slow {
+    if !hold.covered && !hold_noted {
         notes.push(format!(
             "class `{}`: the zero-order hold is not covered: Props. 1 and 3 are proofs for \
              continuous-time control, and holding (8) for h = {} s adds up to δ_h = {} m/s² \
