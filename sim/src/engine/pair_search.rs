@@ -133,7 +133,7 @@ fn monotone_root(
 /// position at either end of it: with speeds `v_start` and `v_end` at the ends and
 /// the held acceleration `accel`, `max(v_start, v_end) h + ½ accel h²` (the motion is
 /// `v σ + ½ a σ²` from either end, with `v` that end's velocity).
-pub(crate) fn sweep(v_start: Real, v_end: Real, accel: Real, h: Real) -> Real {
+pub(crate) fn stray(v_start: Real, v_end: Real, accel: Real, h: Real) -> Real {
     v_start.max(v_end) * h + 0.5 * accel * h * h
 }
 
@@ -161,7 +161,7 @@ impl<const D: usize> Simulation<D> {
     ///
     /// A pair counts when it came within the cutoff at any instant of the period,
     /// not only at its end: the search reaches out by the farthest two vehicles can
-    /// have strayed from their end positions ([`pair_search::sweep`], twice), and
+    /// have strayed from their end positions ([`pair_search::stray`], twice), and
     /// each pair found is measured at its exact closest approach in the period.
     pub(super) fn record_vehicle_pairs(&mut self, moved: Option<&Moved<D>>) {
         let cutoff = self
@@ -170,11 +170,11 @@ impl<const D: usize> Simulation<D> {
             .max(self.settings.safety_radius);
         let mut reach = cutoff;
         if let Some(moved) = moved {
-            // No vehicle strayed farther than `max_sweep` from where it was at the
+            // No vehicle strayed farther than `max_stray` from where it was at the
             // start of the period, so no pair has come within the cutoff since the
             // last search found every pair clear of it (whichever search ran in the
             // periods since).
-            let stray = 2.0 * moved.max_sweep * (1.0 + 1e-9) + moved.slack();
+            let stray = 2.0 * moved.max_stray * (1.0 + 1e-9) + moved.slack();
             self.vehicle_clear -= stray;
             if self.record_vehicle_pairs_finding_virtual(moved, (cutoff, stray)) {
                 return;
@@ -488,7 +488,7 @@ mod tests {
         // for a reversal, and the bound covers both ends.
         let (v0, a, h) = (Vector::<2>::new(2.0, 0.0), Vector::<2>::new(-4.0, 0.0), 1.0);
         let v1 = v0 + a * h;
-        let s = sweep(v0.norm(), v1.norm(), a.norm(), h);
+        let s = stray(v0.norm(), v1.norm(), a.norm(), h);
         for i in 0..=1000 {
             let t = h * i as Real / 1000.0;
             let from_start = (v0 * t + a * (0.5 * t * t)).norm();

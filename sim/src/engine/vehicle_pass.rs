@@ -13,8 +13,8 @@ pub(super) struct Moved<const D: usize> {
     /// The largest distance of a vehicle from its Verlet reference (0 without one).
     pub(super) max_shift: Real,
     /// The farthest any vehicle can have strayed during the period from where it
-    /// was at either end of it ([`pair_search::sweep`]).
-    pub(super) max_sweep: Real,
+    /// was at either end of it ([`pair_search::stray`]).
+    pub(super) max_stray: Real,
     /// The largest |coordinate| of the boxes (set once they are complete).
     pub(super) scale: Real,
 }
@@ -32,7 +32,7 @@ impl<const D: usize> Moved<D> {
             p: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
             max_error: 0.0,
             max_shift: 0.0,
-            max_sweep: 0.0,
+            max_stray: 0.0,
             scale: 0.0,
         }
     }
@@ -46,7 +46,7 @@ impl<const D: usize> Moved<D> {
         }
         self.max_error = self.max_error.max(o.max_error);
         self.max_shift = self.max_shift.max(o.max_shift);
-        self.max_sweep = self.max_sweep.max(o.max_sweep);
+        self.max_stray = self.max_stray.max(o.max_stray);
         self
     }
 }
@@ -232,8 +232,8 @@ impl<const D: usize> Simulation<D> {
                 out.bad_state = Some(i);
             }
             let moved = &mut out.moved;
-            let swept = pair_search::sweep(speed, a.velocity.norm(), acc.norm(), h);
-            moved.max_sweep = moved.max_sweep.max(swept);
+            let strayed = pair_search::stray(speed, a.velocity.norm(), acc.norm(), h);
+            moved.max_stray = moved.max_stray.max(strayed);
             include(&mut moved.q, &a.position);
             include(&mut moved.p, &a.virtual_position);
             moved.max_error = moved
