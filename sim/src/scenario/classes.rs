@@ -52,6 +52,16 @@ impl DesignCache {
         Self::default()
     }
 
+    /// How many class designs it holds.
+    pub fn len(&self) -> usize {
+        self.designs.lock().unwrap_or_else(|e| e.into_inner()).len()
+    }
+
+    /// Whether it holds none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
     pub(super) fn resolve(
         &self,
         k: usize,
@@ -266,9 +276,12 @@ mod tests {
     #[test]
     fn a_class_is_designed_for_its_control_rate_once() {
         let cache = DesignCache::new();
+        assert!(cache.is_empty());
         let fast = cache.resolve(0, &class(None), 1e-3).unwrap();
         let again = cache.resolve(0, &class(None), 1e-3).unwrap();
+        assert_eq!(cache.len(), 1, "designed once");
         let slow = cache.resolve(0, &class(None), 5e-3).unwrap();
+        assert_eq!(cache.len(), 2, "another rate, another design");
         assert_eq!(fast.model.tracker, again.model.tracker);
         assert!(fast.hold.covered && slow.hold.covered);
         // A slower loop is designed for a larger Δ_d and pays with a larger ε.
