@@ -158,8 +158,10 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
         let (analysis, no_design, verdict) = match analysis {
             Ok(a) => {
                 let verdict = match hold {
+                    // The hold's rule is sufficient, not necessary: failing it leaves
+                    // the sampled loop undecided, not proven unsafe.
                     Some(cover) if a.verdict.is_certified() && !cover.covered => {
-                        Verdict::Violated {
+                        Verdict::Inconclusive {
                             reason: not_covered(class, &cover),
                         }
                     }
@@ -249,10 +251,11 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
 /// Why gains that satisfy (9) for Δ_d do not cover their hold.
 fn not_covered(class: &TeamClass, cover: &HoldCoverage) -> String {
     format!(
-        "the gains do not cover the zero-order hold at h = {} s: holding (8) adds up to \
-         δ_h ≤ {} m/s² to the disturbance, and Δ + δ_h (Δ = {} m/s²) exceeds Δ_d = {} \
-         m/s², the disturbance bound the gains and saturation levels were designed for: \
-         optimise them for the hold, or check them for a larger Δ_d",
+        "the gains are not proven to cover the zero-order hold at h = {} s: holding (8) \
+         adds up to δ_h ≤ {} m/s² to the disturbance, and Δ + δ_h (Δ = {} m/s²) is not \
+         proven within Δ_d = {} m/s², the disturbance bound the gains and saturation \
+         levels were designed for: optimise them for the hold, or check them for a larger \
+         Δ_d",
         Shown(cover.control_step),
         directed(cover.hold_excess, 7, Rounding::Up),
         Shown(class.vehicle.disturbance_bound()),
@@ -475,7 +478,10 @@ mod tests {
         let given = Some((g.alpha, g.beta, Some(g.lambda)));
         let plain = TeamReport::held(&team(Some(6.0), Dimension::Two, given), &opts, h, &[]);
         let why = plain.verdict.reason().unwrap_or("");
-        assert!(why.contains("do not cover the zero-order hold"), "{why}");
+        assert!(
+            why.contains("not proven to cover the zero-order hold"),
+            "{why}"
+        );
         // The same gains, checked as designed for the Δ_d they were designed for.
         let dd = [Some(cover.design_disturbance)];
         let covered = TeamReport::held(&team(Some(6.0), Dimension::Two, given), &opts, h, &dd);
