@@ -130,11 +130,12 @@ fn monotone_root(
 }
 
 /// A bound on how far a vehicle strays, during a period of length `h`, from its
-/// position at either end of it: with speeds `v_start` and `v_end` at the ends and
-/// the held acceleration `accel`, `max(v_start, v_end) h + ½ accel h²` (the motion is
-/// `v σ + ½ a σ²` from either end, with `v` that end's velocity).
-pub(crate) fn stray(v_start: Real, v_end: Real, accel: Real, h: Real) -> Real {
-    v_start.max(v_end) * h + 0.5 * accel * h * h
+/// position at either end of it: with `speed` at least its speed at both ends and
+/// `accel` at least the norm of the held acceleration, `speed h + ½ accel h²` (the
+/// motion is `v σ + ½ a σ²` from either end, with `v` that end's velocity). Applied
+/// to the team's largest speed and acceleration, it bounds every vehicle's stray.
+pub(crate) fn stray(speed: Real, accel: Real, h: Real) -> Real {
+    speed * h + 0.5 * accel * h * h
 }
 
 // The vehicles' pair search over a period: the Verlet list shared with the
@@ -170,11 +171,16 @@ impl<const D: usize> Simulation<D> {
             .max(self.settings.safety_radius);
         let mut reach = cutoff;
         if let Some(moved) = moved {
+            let max_stray = stray(
+                moved.max_speed2.sqrt(),
+                moved.max_accel2.sqrt(),
+                self.settings.control_step,
+            );
             // No vehicle strayed farther than `max_stray` from where it was at the
             // start of the period, so no pair has come within the cutoff since the
             // last search found every pair clear of it (whichever search ran in the
             // periods since).
-            let stray = 2.0 * moved.max_stray * (1.0 + 1e-9) + moved.slack();
+            let stray = 2.0 * max_stray * (1.0 + 1e-9) + moved.slack();
             self.vehicle_clear -= stray;
             if self.record_vehicle_pairs_finding_virtual(moved, (cutoff, stray)) {
                 return;
@@ -484,11 +490,11 @@ mod tests {
 
     #[test]
     fn the_stray_bound_covers_the_motion() {
-        // A vehicle at rest at the start, pushed back and forth: strays most mid-way
-        // for a reversal, and the bound covers both ends.
+        // A vehicle braked to a reversal: it strays farthest from its start
+        // mid-period, and the bound covers the motion from both ends.
         let (v0, a, h) = (Vector::<2>::new(2.0, 0.0), Vector::<2>::new(-4.0, 0.0), 1.0);
         let v1 = v0 + a * h;
-        let s = stray(v0.norm(), v1.norm(), a.norm(), h);
+        let s = stray(v0.norm().max(v1.norm()), a.norm(), h);
         for i in 0..=1000 {
             let t = h * i as Real / 1000.0;
             let from_start = (v0 * t + a * (0.5 * t * t)).norm();

@@ -12,9 +12,11 @@ pub(super) struct Moved<const D: usize> {
     pub(super) max_error: Real,
     /// The largest distance of a vehicle from its Verlet reference (0 without one).
     pub(super) max_shift: Real,
-    /// The farthest any vehicle can have strayed during the period from where it
-    /// was at either end of it ([`pair_search::stray`]).
-    pub(super) max_stray: Real,
+    /// The largest ‖q̇‖² of any vehicle at either end of the period, and the largest
+    /// ‖u + d‖² it held: squares while summing up, and from them the farthest any
+    /// vehicle can have strayed ([`pair_search::stray`], computed once a period).
+    pub(super) max_speed2: Real,
+    pub(super) max_accel2: Real,
     /// The largest |coordinate| of the boxes (set once they are complete).
     pub(super) scale: Real,
 }
@@ -32,7 +34,8 @@ impl<const D: usize> Moved<D> {
             p: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
             max_error: 0.0,
             max_shift: 0.0,
-            max_stray: 0.0,
+            max_speed2: 0.0,
+            max_accel2: 0.0,
             scale: 0.0,
         }
     }
@@ -46,7 +49,8 @@ impl<const D: usize> Moved<D> {
         }
         self.max_error = self.max_error.max(o.max_error);
         self.max_shift = self.max_shift.max(o.max_shift);
-        self.max_stray = self.max_stray.max(o.max_stray);
+        self.max_speed2 = self.max_speed2.max(o.max_speed2);
+        self.max_accel2 = self.max_accel2.max(o.max_accel2);
         self
     }
 }
@@ -224,7 +228,7 @@ impl<const D: usize> Simulation<D> {
         // Step 4 for vehicle i, noting the first non-finite state and the boxes.
         let move_one = |a: &mut Agent<D>, acc: Vector<D>, i: usize, out: &mut PassOutcome<D>| {
             let step = a.velocity * h + acc * (0.5 * h * h);
-            let speed = a.velocity.norm();
+            let speed2 = a.velocity.norm_squared();
             a.position += step;
             a.velocity += acc * h;
             let state = [a.position, a.velocity, a.virtual_position];
@@ -232,8 +236,8 @@ impl<const D: usize> Simulation<D> {
                 out.bad_state = Some(i);
             }
             let moved = &mut out.moved;
-            let strayed = pair_search::stray(speed, a.velocity.norm(), acc.norm(), h);
-            moved.max_stray = moved.max_stray.max(strayed);
+            moved.max_speed2 = moved.max_speed2.max(speed2.max(a.velocity.norm_squared()));
+            moved.max_accel2 = moved.max_accel2.max(acc.norm_squared());
             include(&mut moved.q, &a.position);
             include(&mut moved.p, &a.virtual_position);
             moved.max_error = moved
