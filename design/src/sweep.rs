@@ -104,22 +104,10 @@ pub fn sweep(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::ClassParams;
 
     #[test]
     fn a_point_out_of_range_says_so_and_the_others_are_designed() {
-        let class = VehicleClass::new(
-            ClassParams {
-                accel_bound: 1.0,
-                disturbance_bound: 0.0,
-                desired_speed_bound: 0.0,
-                planner_speed: 0.5,
-                sigma: 1.0,
-                gamma: 0.05,
-            },
-            "",
-        )
-        .unwrap();
+        let class = VehicleClass::for_test(1.0, 0.0, 0.0, 0.5);
         let axis = SweepAxis::AccelBound(vec![12.5, 1e300]);
         let rows = sweep(
             &class,

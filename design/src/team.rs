@@ -387,25 +387,14 @@ fn build(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::{ClassParams, Dimension, VehicleClass};
+    use crate::params::{Dimension, VehicleClass};
 
     fn team(
         big_r: Option<Real>,
         dimension: Dimension,
         gains: Option<(Real, Real, Option<Real>)>,
     ) -> Team {
-        let vehicle = VehicleClass::new(
-            ClassParams {
-                accel_bound: 12.5,
-                disturbance_bound: 0.0,
-                desired_speed_bound: 0.0,
-                planner_speed: 0.5,
-                sigma: 1.0,
-                gamma: 0.05,
-            },
-            "",
-        )
-        .unwrap();
+        let vehicle = VehicleClass::for_test(12.5, 0.0, 0.0, 0.5);
         let class = TeamClass {
             name: "rotorcraft".into(),
             count: 2,
