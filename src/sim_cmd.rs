@@ -10,7 +10,7 @@ use tether_sim::{Agent, CsvTrace, Hypotheses, Observer, RunReport, Scenario, Vec
 
 use crate::Outcome;
 use crate::flags::ControllerArg;
-use crate::table::{Table, num};
+use crate::table::{Table, num, num_down, num_up};
 
 /// Arguments of `tether sim`.
 #[derive(Debug, Args)]
@@ -250,16 +250,16 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
         "Scenario `{name}`: r = {r} m, R = {} m, ε = {} m, r_p = {} m, R_p = {} m",
         num(big_r, 6),
         // ε bounds ‖q − p‖ (when certified): rounded up, as r_p is; R_p down.
-        tether_design::directed(h.epsilon, 6, tether_design::Rounding::Up),
-        tether_design::directed(rp, 6, tether_design::Rounding::Up),
-        tether_design::directed(big_rp, 6, tether_design::Rounding::Down)
+        num_up(h.epsilon, 6),
+        num_up(rp, 6),
+        num_down(big_rp, 6)
     );
     for (class, e) in &h.certified_epsilon {
         match e {
             // An upper bound: printed rounded up.
             Some(e) => println!(
                 "  class `{class}`: certified ε = {} m",
-                tether_design::directed(*e, 6, tether_design::Rounding::Up)
+                num_up(*e, 6)
             ),
             None => println!("  class `{class}`: gains not certified by Prop. 3"),
         }
