@@ -257,10 +257,7 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
     for (class, e) in &h.certified_epsilon {
         match e {
             // An upper bound: printed rounded up.
-            Some(e) => println!(
-                "  class `{class}`: certified ε = {} m",
-                num_up(*e, 6)
-            ),
+            Some(e) => println!("  class `{class}`: certified ε = {} m", num_up(*e, 6)),
             None => println!("  class `{class}`: gains not certified by Prop. 3"),
         }
     }
