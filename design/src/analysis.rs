@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::Real;
 use crate::enclosure::{exp_neg, point};
 use crate::error::{ParamError, Print, Rounding, directed, in_order};
+use crate::levels::saturation_levels;
 use crate::params::VehicleClass;
 
 /// The tracker gains (8) and the proof's window parameter λ.
@@ -90,7 +91,9 @@ pub struct Analysis {
     pub gains: Gains,
     /// v̄ = (μ+Δ)/(2α), the velocity saturation of (8) and the speed bound of Prop. 1, m/s.
     pub speed_bound: Real,
-    /// ε̄ = (μ−Δ)/(2β), the position-error saturation of (8), m.
+    /// ε̄ ≈ (μ−Δ)/(2β), the position-error saturation of (8), m, rounded down a
+    /// few ulps so that the floats keep ‖u‖ ≤ μ and Prop. 1 (see
+    /// [`saturation_levels`](crate::saturation_levels)).
     pub error_saturation: Real,
     /// ω = v^d + ρ, the bound on ‖ṗ‖, m/s.
     pub virtual_speed_bound: Real,
@@ -113,17 +116,26 @@ pub struct Analysis {
     pub verdict: Verdict,
 }
 
-/// Interval enclosures of the quantities of Prop. 3 at given gains.
-pub(crate) struct Enclosures {
+/// Interval enclosures of the quantities of Prop. 3 at given gains, from the
+/// closed form of ψ (the verify crate checks them against the proof's chain).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prop3Enclosures {
+    /// ψ of (9), m/s².
     pub psi: Interval,
+    /// (μ−Δ)/2, the right-hand side of (9), m/s².
     pub psi_limit: Interval,
+    /// ψ/β, the ultimate bound, m.
     pub ultimate: Interval,
+    /// (v̄+ω)λ/α, the transient bound, m.
     pub transient: Interval,
+    /// ε of (10), m.
     pub epsilon: Interval,
 }
 
-/// Encloses ψ of (9), (μ−Δ)/2 and ε of (10) with outward rounding.
-pub(crate) fn enclose(class: &VehicleClass, gains: &Gains) -> Enclosures {
+/// Encloses ψ of (9), (μ−Δ)/2 and ε of (10) with outward rounding, from the closed
+/// form `ψ = Δ + αω/D + (β(v̄+ω)/α)(1 − λE/D) + α v̄ E/D` with the exact
+/// `v̄ = (μ+Δ)/(2α)`.
+pub fn prop3_enclosures(class: &VehicleClass, gains: &Gains) -> Prop3Enclosures {
     let p = class.params();
     let two = point(2.0);
     let (mu, delta) = (point(p.accel_bound), point(p.disturbance_bound));
@@ -141,7 +153,7 @@ pub(crate) fn enclose(class: &VehicleClass, gains: &Gains) -> Enclosures {
     // (10): ε = max{ψ/β, (v̄+ω)λ/α}
     let ultimate = psi / beta;
     let transient = v_sum * lambda / alpha;
-    Enclosures {
+    Prop3Enclosures {
         psi,
         psi_limit,
         ultimate,
@@ -151,7 +163,7 @@ pub(crate) fn enclose(class: &VehicleClass, gains: &Gains) -> Enclosures {
 }
 
 /// The sound verdict on (9) from enclosures.
-pub(crate) fn verdict_of(enc: &Enclosures) -> Verdict {
+pub(crate) fn verdict_of(enc: &Prop3Enclosures) -> Verdict {
     let holds = enc.psi.sup() < enc.psi_limit.inf();
     if holds && !enc.epsilon.sup().is_finite() {
         // (9) holds, but the bound (10) it buys overflows (a β of 1e-320, a λ
@@ -235,13 +247,13 @@ pub(crate) fn epsilon_float(class: &VehicleClass, g: &Gains) -> Real {
 /// hold the verdict says so and `epsilon` is not a bound on anything.
 pub fn analyse(class: &VehicleClass, gains: Gains) -> Analysis {
     let p = class.params();
-    let enc = enclose(class, &gains);
+    let enc = prop3_enclosures(class, &gains);
     let margin = enc.psi_limit - enc.psi;
-    let speed_bound = 0.5 * (p.accel_bound + p.disturbance_bound) / gains.alpha;
+    let levels = saturation_levels(p.accel_bound, p.disturbance_bound, gains.alpha, gains.beta);
     Analysis {
         gains,
-        speed_bound,
-        error_saturation: 0.5 * (p.accel_bound - p.disturbance_bound) / gains.beta,
+        speed_bound: levels.speed_bound,
+        error_saturation: levels.error_saturation,
         virtual_speed_bound: class.virtual_speed_bound(),
         psi: enc.psi.sup(),
         psi_limit: enc.psi_limit.inf(),
@@ -329,7 +341,7 @@ mod tests {
         let c = class(12.5, 0.3, 0.1, 0.5);
         for (alpha, beta, lambda) in [(8.9, 80.0, 1.0), (3.0, 2.0, 3.5), (0.5, 0.1, 20.0)] {
             let g = Gains::new(alpha, beta, lambda).unwrap();
-            let enc = enclose(&c, &g);
+            let enc = prop3_enclosures(&c, &g);
             let psi = psi_float(&c, &g);
             assert!(enc.psi.inf() <= psi && psi <= enc.psi.sup());
             assert!(enc.psi.wid() < 1e-12 * psi);
@@ -414,7 +426,7 @@ mod tests {
         let c = class(12.5, 0.0, 0.0, 0.5);
         let g = Gains::new(8.087339, 12.8, 3.1).unwrap();
         let a = analyse(&c, g);
-        let enc = enclose(&c, &g);
+        let enc = prop3_enclosures(&c, &g);
         let psi = psi_float(&c, &g);
         let limit = 6.25;
         assert!(a.psi >= psi && a.psi == enc.psi.sup());

@@ -21,7 +21,7 @@ const TAYLOR_DEGREE: u32 = 18;
 ///
 /// Domain: finite `x`; a non-finite `x` gives the entire line (a sound, useless
 /// enclosure) rather than a panic.
-pub(crate) fn point(x: Real) -> Interval {
+pub fn point(x: Real) -> Interval {
     Interval::try_from((x, x)).unwrap_or(Interval::ENTIRE)
 }
 
@@ -30,7 +30,7 @@ pub(crate) fn point(x: Real) -> Interval {
 /// Edges: `x = 0` gives `[1, 1]`; `x > 745.2` (where `e^{−x}` is below the least
 /// subnormal) gives `[0, f64::MIN_POSITIVE]`; a negative or non-finite `x` gives
 /// `[0, +∞)`, a sound enclosure of nothing useful.
-pub(crate) fn exp_neg(x: Real) -> Interval {
+pub fn exp_neg(x: Real) -> Interval {
     if !(x >= 0.0 && x.is_finite()) {
         return Interval::try_from((0.0, Real::INFINITY)).expect("valid bounds");
     }

@@ -68,11 +68,12 @@
 //! never used as a result.
 
 mod analysis;
-mod enclosure;
+pub mod enclosure;
 mod error;
 mod geometric_program;
 mod input;
 mod inverse;
+mod levels;
 mod line_search;
 mod optimise;
 mod params;
@@ -80,13 +81,14 @@ mod sampling;
 mod sweep;
 mod team;
 
-pub use analysis::{Analysis, Gains, Verdict, analyse};
+pub use analysis::{Analysis, Gains, Prop3Enclosures, Verdict, analyse, prop3_enclosures};
 pub use error::{
     DesignError, ParamError, Print, Rounding, Shown, directed, in_order, related, significant,
 };
 pub use geometric_program::KktBackend;
 pub use input::{MAX_INPUT_BYTES, read_input};
 pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};
+pub use levels::{SaturationLevels, saturation_levels};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
 pub use params::{
     ClassConfig, ClassParams, DEFAULT_GAMMA, DEFAULT_SIGMA, Dimension, GainsConfig, Team,

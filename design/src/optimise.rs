@@ -22,7 +22,7 @@ use serde::Serialize;
 
 use crate::Real;
 use crate::analysis::{
-    Analysis, Gains, Verdict, analyse, enclose, epsilon_float, psi_beta_slope, psi_float,
+    Analysis, Gains, Verdict, analyse, epsilon_float, prop3_enclosures, psi_beta_slope, psi_float,
     violated_for_every_lambda,
 };
 use crate::error::{Print, Rounding, Shown, directed, in_order};
@@ -486,7 +486,7 @@ pub fn analyse_best_lambda(
     // Where (9) holds but ε overflows, the analysis's own verdict says so; only a
     // failure to prove (9) is looked at over every λ.
     if !analysis.verdict.is_certified() && analysis.margin <= 0.0 {
-        let enc = enclose(class, &analysis.gains);
+        let enc = prop3_enclosures(class, &analysis.gains);
         let lambda = directed(analysis.gains.lambda, 5, Rounding::Down);
         analysis.verdict = if violated_for_every_lambda(class, alpha, beta) {
             let (limit, psi) = in_order(

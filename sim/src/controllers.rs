@@ -105,18 +105,20 @@ pub struct TrackerGains {
     pub beta: Real,
     /// v̄ = (μ+Δ)/(2α), m/s.
     pub speed_bound: Real,
-    /// ε̄ = (μ−Δ)/(2β), m.
+    /// ε̄ ≈ (μ−Δ)/(2β), rounded down by [`tether_design::saturation_levels`] so that
+    /// the floats keep ‖u‖ ≤ μ and Prop. 1, m.
     pub error_saturation: Real,
 }
 
 impl TrackerGains {
     /// The gains of (8) for acceleration bound μ and disturbance bound Δ.
     pub fn new(alpha: Real, beta: Real, accel_bound: Real, disturbance_bound: Real) -> Self {
+        let levels = tether_design::saturation_levels(accel_bound, disturbance_bound, alpha, beta);
         Self {
             alpha,
             beta,
-            speed_bound: (accel_bound + disturbance_bound) / (2.0 * alpha),
-            error_saturation: (accel_bound - disturbance_bound) / (2.0 * beta),
+            speed_bound: levels.speed_bound,
+            error_saturation: levels.error_saturation,
         }
     }
 }
