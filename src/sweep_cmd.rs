@@ -8,7 +8,8 @@ use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use tether_design::Shown;
 use tether_sim::{
-    ControllerName, RminEpsilon, RminPoint, RminSettings, Scenario, rmin_check, rmin_sweep,
+    ControllerName, RminEpsilon, RminPoint, RminSettings, Scenario, rmin_check, rmin_masses,
+    rmin_sweep,
 };
 
 use crate::Outcome;
@@ -155,9 +156,7 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
             a.max_radius
         );
     }
-    let masses: Vec<f64> = (0..a.points)
-        .map(|k| from + (to - from) * k as f64 / (a.points - 1) as f64)
-        .collect();
+    let masses = rmin_masses(from, to, a.points);
     let mut controllers: Vec<ControllerName> = Vec::new();
     for c in &a.controllers {
         let c = ControllerName::from(*c);

@@ -97,7 +97,7 @@ pub use params::{
 pub use sampling::{
     HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_sampled,
 };
-pub use sweep::{SweepAxis, SweepRow, sweep};
+pub use sweep::{Spacing, SweepAxis, SweepRow, spaced, sweep};
 pub use team::{ClassReport, GainSource, GuaranteeRadii, TeamReport, design_team};
 
 /// The one scalar type of Tether.

@@ -36,6 +36,33 @@ impl SweepAxis {
     }
 }
 
+/// How the points of a range are spaced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Spacing {
+    /// Evenly: `from + (to − from) · k/(n − 1)`.
+    Even,
+    /// Geometrically: `exp(ln from + (ln to − ln from) · k/(n − 1))`; both ends
+    /// must be positive.
+    Geometric,
+}
+
+/// `points` values from `from` to `to` (both included, in that order), spaced by
+/// `spacing`: the values of a swept μ (m/s²) or mass (kg) in their unit. Meant for
+/// `points ≥ 2` and finite ends (positive ends for [`Spacing::Geometric`]), which
+/// the caller checks; one point is `[from]`, none an empty list.
+pub fn spaced(from: Real, to: Real, points: usize, spacing: Spacing) -> Vec<Real> {
+    if points < 2 {
+        return vec![from; points];
+    }
+    let step = |k: usize| k as Real / (points - 1) as Real;
+    (0..points)
+        .map(|k| match spacing {
+            Spacing::Geometric => (from.ln() + (to.ln() - from.ln()) * step(k)).exp(),
+            Spacing::Even => from + (to - from) * step(k),
+        })
+        .collect()
+}
+
 /// One point of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepRow {
@@ -104,6 +131,22 @@ pub fn sweep(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ranges_hold_both_ends_and_space_as_asked() {
+        let even = spaced(1.0, 4.0, 4, Spacing::Even);
+        assert_eq!(even, [1.0, 2.0, 3.0, 4.0]);
+        let geometric = spaced(1.0, 8.0, 4, Spacing::Geometric);
+        assert_eq!(geometric.len(), 4);
+        assert_eq!(geometric[0], 1.0);
+        for (g, want) in geometric.iter().zip([1.0, 2.0, 4.0, 8.0]) {
+            assert!((g - want).abs() <= 1e-12 * want, "{geometric:?}");
+        }
+        // A descending range runs from its first end.
+        assert_eq!(spaced(3.0, 1.0, 3, Spacing::Even), [3.0, 2.0, 1.0]);
+        assert_eq!(spaced(2.0, 5.0, 1, Spacing::Even), [2.0]);
+        assert!(spaced(2.0, 5.0, 0, Spacing::Geometric).is_empty());
+    }
 
     #[test]
     fn a_point_out_of_range_says_so_and_the_others_are_designed() {

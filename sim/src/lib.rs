@@ -51,7 +51,7 @@ pub use engine::{
 };
 pub use error::SimError;
 pub use metrics::{PairAt, RunReport, Stop, VehicleReport, Violation, WorstAt};
-pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_check, rmin_sweep};
+pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_check, rmin_masses, rmin_sweep};
 pub use scenario::{
     BaselineFile, BuiltScenario, ClassFile, ControllerName, DesignCache, DisturbanceFile,
     EpsilonChoice, EpsilonRule, GeneratorFile, Hypotheses, MAX_GENERATED, PerturbFile, RadiiFile,

@@ -240,6 +240,20 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
     }
 }
 
+/// `points` masses, kg, evenly spaced from `from` to `to` (both included):
+/// `from + (to − from)·k/(points − 1)`, multiplied before dividing (the order the
+/// committed sweeps were computed in, so their masses keep their bits). Meant for
+/// `points ≥ 2` and finite ends, which the caller checks; one point is `[from]`,
+/// none an empty list.
+pub fn rmin_masses(from: Real, to: Real, points: usize) -> Vec<Real> {
+    if points < 2 {
+        return vec![from; points];
+    }
+    (0..points)
+        .map(|k| from + (to - from) * k as Real / (points - 1) as Real)
+        .collect()
+}
+
 /// The R_min of `base` for each mass and controller, in parallel; the points come
 /// back mass by mass, controllers in the order given, whatever the thread count.
 pub fn rmin_sweep(
@@ -255,4 +269,19 @@ pub fn rmin_sweep(
     jobs.into_par_iter()
         .map(|(m, c)| point(base, m, c, settings))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn masses_hold_both_ends_evenly_spaced() {
+        assert_eq!(rmin_masses(0.5, 2.0, 4), [0.5, 1.0, 1.5, 2.0]);
+        let m = rmin_masses(0.5, 5.0, 10);
+        assert_eq!((m.len(), m[0], m[9]), (10, 0.5, 5.0));
+        assert_eq!(rmin_masses(2.0, 1.0, 3), [2.0, 1.5, 1.0]);
+        assert_eq!(rmin_masses(2.0, 5.0, 1), [2.0]);
+        assert!(rmin_masses(2.0, 5.0, 0).is_empty());
+    }
 }

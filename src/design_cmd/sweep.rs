@@ -2,6 +2,7 @@
 //! bounds.
 
 use super::*;
+use tether_design::{Spacing, spaced};
 
 /// The most points a sweep takes (each is an optimal design, a few ms).
 pub const MAX_POINTS: usize = 100_000;
@@ -18,16 +19,12 @@ pub(super) fn range(flag: &str, ends: &[f64], points: usize, log: bool) -> Resul
     if !(2..=MAX_POINTS).contains(&points) {
         bail!("invalid `--points` = {points}: a range needs 2 to {MAX_POINTS} points");
     }
-    let step = |k: usize| k as f64 / (points - 1) as f64;
-    Ok((0..points)
-        .map(|k| {
-            if log {
-                (a.ln() + (b.ln() - a.ln()) * step(k)).exp()
-            } else {
-                a + (b - a) * step(k)
-            }
-        })
-        .collect())
+    let spacing = if log {
+        Spacing::Geometric
+    } else {
+        Spacing::Even
+    };
+    Ok(spaced(a, b, points, spacing))
 }
 
 /// A swept class's parameters: μ, which each row gives, is null.

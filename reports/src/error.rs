@@ -1,0 +1,22 @@
+//! The reports crate's error type: a case that cannot be run.
+
+use thiserror::Error;
+
+/// A report that cannot be made (exit code 2 in the CLI): a shipped scenario that
+/// does not load or build. The crate's tests build every shipped scenario, so this
+/// is an internal error.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// A shipped scenario does not load or build.
+    #[error(transparent)]
+    Scenario(#[from] tether_sim::SimError),
+    /// A shipped scenario's class is not a valid design class.
+    #[error(transparent)]
+    Class(#[from] tether_design::ParamError),
+    /// A shipped scenario lacks the gains a comparison checks.
+    #[error("`{scenario}` gives no gains α and β: the comparison checks the paper's")]
+    NoGains {
+        /// The scenario's file name.
+        scenario: &'static str,
+    },
+}

@@ -1,0 +1,40 @@
+//! Reports on Tether's results: each claim beside the value that Tether finds for
+//! it, with a verdict, as data that the CLI prints (a table, Markdown, JSON, plots).
+//!
+//! # What it holds
+//!
+//! 1. `paper`: what the reference paper reports, as numbers: the radii of its cases
+//!    ([`SEC_VI`], [`FIG_5`], [`TABLE_1`]), the values it states and the tolerance
+//!    each is granted ([`Around`]), and the shipped scenarios that run its cases as
+//!    published ([`Shipped`]).
+//! 2. `distances`: the least vehicle and virtual-agent distances over a run
+//!    ([`Distances`], an observer of the simulation), the series behind the paper's
+//!    distance plots.
+//! 3. `reproduce`: the paper reproduced ([`reproduce`]): Sec. VI (Fig. 4), Fig. 5
+//!    and Table 1 #1 and #2 run as published, each reported figure a
+//!    [`Comparison`] whose `agrees` is its verdict, with the series of every plot
+//!    ([`Reproduction`]). One file per part of the paper: `sec_vi`, `fig5`,
+//!    `table1`.
+//!
+//! Certification reports will join them here.
+//!
+//! Data flows one way: this crate reads `tether-design` and `tether-sim`, and
+//! neither knows of it. Text a comparison states (the paper's wording, Tether's
+//! value with its unit) is made here, since it is what the report says; tables,
+//! Markdown and plots are made by the CLI.
+
+mod distances;
+mod error;
+mod paper;
+mod reproduce;
+
+pub use distances::Distances;
+pub use error::ReportError;
+pub use paper::{
+    Around, CONCENTRIC, FIG_5, FOUR_CORNERS, Fig5, PAPER_SWAP, PAPER_SWAP_BASELINE,
+    PAPER_SWAP_MATCHED, SEC_VI, SecVi, Shipped, TABLE_1, Table1,
+};
+pub use reproduce::{Comparison, Fig4Series, Reproduction, Table1Series, reproduce};
+
+/// The one scalar type of Tether.
+pub use tether_sim::Real;
