@@ -1,0 +1,351 @@
+//! A certificate: every obligation of a team, with the inputs it was computed
+//! from.
+
+use serde::Serialize;
+use tether_design::{
+    ClassParams, DesignOptions, Gains, SaturationLevels, Team, Variant, VehicleClass,
+    analyse_best_lambda, optimise,
+};
+
+use crate::class::{ClassBox, Controller, Settings, certified_epsilon, class_obligations};
+use crate::obligation::{Obligation, Status};
+use crate::optimality::{Optimality, optimality};
+use crate::planner::{PlannerBox, planner_obligations};
+use crate::team::{TeamBox, team_obligations, virtual_radii};
+
+/// One parameter's range, as certified.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Range {
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+impl Range {
+    fn of(x: inari::Interval) -> Self {
+        Self {
+            lo: x.inf(),
+            hi: x.sup(),
+        }
+    }
+}
+
+/// A class's parameters as certified.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ClassRanges {
+    /// μ, m/s².
+    pub accel_bound: Range,
+    /// Δ, m/s².
+    pub disturbance_bound: Range,
+    /// v^d, m/s.
+    pub desired_speed_bound: Range,
+    /// ρ, m/s.
+    pub planner_speed: Range,
+    /// σ, m.
+    pub sigma: f64,
+    /// γ, m.
+    pub gamma: f64,
+}
+
+/// Where a class's gains came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GainSource {
+    /// The optimiser, for the class's worst case (least μ, largest Δ, v^d, ρ).
+    Optimal,
+    /// Given α, β, λ.
+    Given,
+    /// Given α, β; λ chosen for them.
+    GivenBestLambda,
+}
+
+/// One class's part of a certificate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClassCertificate {
+    /// The class name.
+    pub name: String,
+    /// Its parameters (ranges where given so).
+    pub params: ClassRanges,
+    /// The gains, when there are any.
+    pub gains: Option<Gains>,
+    /// Where they came from.
+    pub source: GainSource,
+    /// The controller's saturation levels, built for the least μ and the largest Δ.
+    pub levels: Option<SaturationLevels>,
+    /// The obligations.
+    pub obligations: Vec<Obligation>,
+    /// How close ε is to the least Prop. 3 allows (point classes with optimal or
+    /// given gains).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimality: Option<Optimality>,
+}
+
+/// The inputs a certificate was computed from, besides the classes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TeamInputs {
+    /// r, m.
+    pub safety_radius: f64,
+    /// R as given, m (absent: the least R the certificate proves is used).
+    pub sensing_radius: Option<f64>,
+    /// The R the team obligations were decided for, m.
+    pub sensing_radius_used: Option<f64>,
+    /// Communicated or sensed.
+    pub variant: Variant,
+    /// n.
+    pub dimension: u32,
+    /// The branch-and-bound budget, cells per obligation.
+    pub budget: u64,
+}
+
+/// A certificate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Certificate {
+    /// Whether every obligation is certified.
+    pub certified: bool,
+    /// The team's inputs.
+    pub team: TeamInputs,
+    /// The largest ε of the classes' chains, m (when every class has one).
+    pub epsilon: Option<f64>,
+    /// Per class.
+    pub classes: Vec<ClassCertificate>,
+    /// The team obligations (absent when a class has no certified ε).
+    pub team_obligations: Vec<Obligation>,
+}
+
+impl Certificate {
+    /// Every obligation, with the class it belongs to (`None`: the team's).
+    pub fn obligations(&self) -> impl Iterator<Item = (Option<&str>, &Obligation)> {
+        self.classes
+            .iter()
+            .flat_map(|c| {
+                c.obligations
+                    .iter()
+                    .map(move |o| (Some(c.name.as_str()), o))
+            })
+            .chain(self.team_obligations.iter().map(|o| (None, o)))
+    }
+}
+
+/// What to certify beyond the team: ranges for the classes, the budget and the
+/// model.
+#[derive(Debug, Clone)]
+pub struct Request {
+    /// Per class of the team, in order, its parameter box (a point box of the
+    /// team's parameters when `None`).
+    pub boxes: Vec<Option<ClassBox>>,
+    /// Budget and model.
+    pub settings: Settings,
+    /// The half-width of the goal-offset box of Prop. 4's obligation, m (default
+    /// R_p).
+    pub goal_offset: Option<f64>,
+    /// Whether to bound the optimality gap.
+    pub optimality: bool,
+}
+
+fn no_gains(reason: String, violated: bool) -> Obligation {
+    Obligation {
+        name: "design",
+        reference: "(9)",
+        statement: "gains exist that satisfy (9)".into(),
+        domain: Vec::new(),
+        value: None,
+        status: if violated {
+            Status::Violated {
+                witness: Vec::new(),
+                reason,
+            }
+        } else {
+            Status::Inconclusive {
+                undecided: 1,
+                fraction: 1.0,
+                reason,
+            }
+        },
+    }
+}
+
+/// The worst case of a box as a class: least μ, largest Δ, v^d and ρ.
+fn worst_class(b: &ClassBox) -> Option<VehicleClass> {
+    VehicleClass::new(
+        ClassParams {
+            accel_bound: b.accel_bound.inf(),
+            disturbance_bound: b.disturbance_bound.sup(),
+            desired_speed_bound: b.desired_speed_bound.sup(),
+            planner_speed: b.planner_speed.sup(),
+            sigma: b.sigma,
+            gamma: b.gamma,
+        },
+        "",
+    )
+    .ok()
+}
+
+/// Certifies `team` (its classes possibly widened to ranges by `request`).
+pub fn certify(team: &Team, request: &Request) -> Certificate {
+    let settings = &request.settings;
+    let opts = DesignOptions::default();
+    let mut classes = Vec::new();
+    let mut design_eps = Vec::new();
+    for (k, tc) in team.classes.iter().enumerate() {
+        let b = request
+            .boxes
+            .get(k)
+            .copied()
+            .flatten()
+            .unwrap_or_else(|| ClassBox::at(tc.vehicle.params()));
+        let params = ClassRanges {
+            accel_bound: Range::of(b.accel_bound),
+            disturbance_bound: Range::of(b.disturbance_bound),
+            desired_speed_bound: Range::of(b.desired_speed_bound),
+            planner_speed: Range::of(b.planner_speed),
+            sigma: b.sigma,
+            gamma: b.gamma,
+        };
+        let mut cert = ClassCertificate {
+            name: tc.name.clone(),
+            params,
+            gains: None,
+            source: GainSource::Optimal,
+            levels: None,
+            obligations: Vec::new(),
+            optimality: None,
+        };
+        let Some(worst) = worst_class(&b) else {
+            cert.obligations.push(no_gains(
+                "the box's worst case (least μ, largest Δ) is not a valid class: Δ must stay \
+                 below μ"
+                    .into(),
+                true,
+            ));
+            classes.push(cert);
+            design_eps.push(None);
+            continue;
+        };
+        // The controller is designed for Δ_d when given gains name one.
+        let design_delta = tc
+            .design_disturbance
+            .unwrap_or(0.0)
+            .max(b.disturbance_bound.sup());
+        let designed = worst.with_disturbance_bound(design_delta).unwrap_or(worst);
+        let analysis = match tc.gains {
+            Some((alpha, beta, Some(lambda))) => {
+                cert.source = GainSource::Given;
+                Gains::new(alpha, beta, lambda)
+                    .ok()
+                    .map(|g| tether_design::analyse(&designed, g))
+            }
+            Some((alpha, beta, None)) => {
+                cert.source = GainSource::GivenBestLambda;
+                Some(analyse_best_lambda(&designed, alpha, beta, &opts))
+            }
+            None => match optimise(&designed, &opts) {
+                Ok(d) => Some(d.analysis),
+                Err(no) => {
+                    cert.obligations.push(no_gains(
+                        no.reason().to_owned(),
+                        matches!(no, tether_design::NoDesign::Infeasible { .. }),
+                    ));
+                    None
+                }
+            },
+        };
+        let Some(analysis) = analysis else {
+            if cert.obligations.is_empty() {
+                cert.obligations
+                    .push(no_gains("the given gains are not valid".into(), true));
+            }
+            classes.push(cert);
+            design_eps.push(None);
+            continue;
+        };
+        let mut controller = Controller::for_class(&b, analysis.gains, &settings.model);
+        let (mu, _) = b.worst_case();
+        controller.levels =
+            (settings.model.levels)(mu, design_delta, analysis.gains.alpha, analysis.gains.beta);
+        cert.gains = Some(analysis.gains);
+        cert.levels = Some(controller.levels);
+        cert.obligations = class_obligations(&b, &controller, settings);
+        if request.optimality && !b.is_range() {
+            cert.optimality = optimality(&designed, &analysis.gains, settings.budget);
+        }
+        design_eps.push(analysis.verdict.is_certified().then_some(analysis.epsilon));
+        classes.push(cert);
+    }
+
+    let chain_eps: Option<Vec<f64>> = classes
+        .iter()
+        .map(|c| certified_epsilon(&c.obligations))
+        .collect();
+    let epsilon = chain_eps.map(|e| e.into_iter().fold(0.0, f64::max));
+    let design_epsilon: Option<f64> = design_eps
+        .into_iter()
+        .collect::<Option<Vec<_>>>()
+        .map(|e| e.into_iter().fold(0.0, f64::max));
+    let mut inputs = TeamInputs {
+        safety_radius: team.safety_radius,
+        sensing_radius: team.sensing_radius,
+        sensing_radius_used: None,
+        variant: team.variant,
+        dimension: team.dimension.n(),
+        budget: settings.budget,
+    };
+    let mut team_obls = Vec::new();
+    if let (Some(eps), Some(d_eps)) = (epsilon, design_epsilon) {
+        // Without R, the least R the chain's ε allows, just above it.
+        let big_r = team.sensing_radius.unwrap_or_else(|| {
+            let k = team.variant.sensing_inflation();
+            (tether_design::enclosure::point(team.safety_radius)
+                + tether_design::enclosure::point(k) * tether_design::enclosure::point(eps))
+            .sup()
+            .next_up()
+        });
+        inputs.sensing_radius_used = Some(big_r);
+        let tb = TeamBox {
+            safety_radius: team.safety_radius,
+            sensing_radius: big_r,
+            variant: team.variant,
+            epsilon: eps,
+            design_epsilon: d_eps,
+        };
+        team_obls = team_obligations(&tb, &settings.model);
+        let (r_p, big_rp) = virtual_radii(&tb, eps);
+        if big_rp.inf() > r_p.sup() {
+            for (k, c) in classes.iter_mut().enumerate() {
+                let b = request
+                    .boxes
+                    .get(k)
+                    .copied()
+                    .flatten()
+                    .unwrap_or_else(|| ClassBox::at(team.classes[k].vehicle.params()));
+                let planner = PlannerBox {
+                    virtual_safety: r_p.sup(),
+                    virtual_sensing: big_rp.inf(),
+                    planner_speed: b.planner_speed,
+                    sigma: b.sigma,
+                    gamma: b.gamma,
+                    dimension: team.dimension.n() as usize,
+                    goal_offset: request.goal_offset.unwrap_or(big_rp.inf()),
+                };
+                c.obligations.extend(planner_obligations(
+                    &planner,
+                    &settings.model,
+                    settings.budget,
+                ));
+            }
+        }
+    }
+    let certified = !classes.is_empty()
+        && !team_obls.is_empty()
+        && classes
+            .iter()
+            .all(|c| c.obligations.iter().all(|o| o.status.is_certified()))
+        && team_obls.iter().all(|o| o.status.is_certified());
+    Certificate {
+        certified,
+        team: inputs,
+        epsilon,
+        classes,
+        team_obligations: team_obls,
+    }
+}

@@ -1,0 +1,141 @@
+//! Proof obligations and their verdicts.
+
+use inari::Interval;
+use serde::Serialize;
+
+use crate::bnb::Outcome;
+
+/// One coordinate of an obligation's domain.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Coordinate {
+    /// Its name, as the docs write it (`‖d‖`, `cos∠(q̇, q̃)`).
+    pub name: &'static str,
+    /// Its unit (`m/s`, `1` for dimensionless).
+    pub unit: &'static str,
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end (may be +∞).
+    pub hi: f64,
+}
+
+impl Coordinate {
+    /// A coordinate ranging over `x`.
+    pub fn new(name: &'static str, unit: &'static str, x: Interval) -> Self {
+        Self {
+            name,
+            unit,
+            lo: x.inf(),
+            hi: x.sup(),
+        }
+    }
+
+    /// The coordinate as an interval.
+    pub fn interval(&self) -> Interval {
+        Interval::try_from((self.lo, self.hi)).unwrap_or(Interval::ENTIRE)
+    }
+}
+
+/// The verdict on one obligation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "kebab-case")]
+pub enum Status {
+    /// Proven with outward rounding over the whole domain.
+    Certified {
+        /// The least margin proven (how far the bounded quantity stays inside its
+        /// limit, in the obligation's unit; 0 for a bound that is attained).
+        margin: f64,
+        /// Where the least margin was found: the centre of its cell.
+        at: Vec<f64>,
+        /// Cells of the partition examined.
+        cells: u64,
+    },
+    /// Proven false at a witness point.
+    Violated {
+        /// The point (one value per coordinate).
+        witness: Vec<f64>,
+        /// What fails there, with the numbers.
+        reason: String,
+    },
+    /// Undecided when the budget ran out.
+    Inconclusive {
+        /// How many cells were left undecided.
+        undecided: u64,
+        /// The fraction of the domain they cover.
+        fraction: f64,
+        /// Why, with the numbers.
+        reason: String,
+    },
+}
+
+impl Status {
+    /// Whether this is [`Status::Certified`].
+    pub fn is_certified(&self) -> bool {
+        matches!(self, Self::Certified { .. })
+    }
+
+    /// `certified`, `violated` or `inconclusive`.
+    pub fn word(&self) -> &'static str {
+        match self {
+            Self::Certified { .. } => "certified",
+            Self::Violated { .. } => "violated",
+            Self::Inconclusive { .. } => "inconclusive",
+        }
+    }
+
+    /// A certified status for a scalar obligation (a one-cell domain).
+    pub fn scalar_certified(margin: f64, at: Vec<f64>) -> Self {
+        Self::Certified {
+            margin: margin + 0.0,
+            at,
+            cells: 1,
+        }
+    }
+
+    /// The status of a branch-and-bound outcome, with `what` naming the bounded
+    /// quantity for the reasons.
+    pub fn from_outcome(outcome: Outcome, what: &str) -> Self {
+        match outcome {
+            Outcome::Certified { worst, at, cells } => Self::Certified {
+                margin: (-worst).max(0.0) + 0.0,
+                at: at.iter().map(|x| crate::bnb::centre_of(*x)).collect(),
+                cells,
+            },
+            Outcome::Violated { witness, value, .. } => Self::Violated {
+                witness,
+                reason: format!("{what} ≥ {:e} > 0 at the witness", value.inf()),
+            },
+            Outcome::Inconclusive {
+                undecided,
+                fraction,
+                worst,
+                cells,
+            } => Self::Inconclusive {
+                undecided: undecided.len() as u64,
+                fraction,
+                reason: format!(
+                    "{} of {cells} cells undecided (a fraction {fraction:.3e} of the domain); \
+                     {what} ≤ {worst:e} there: raise --budget",
+                    undecided.len()
+                ),
+            },
+        }
+    }
+}
+
+/// A named proof obligation with its verdict.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Obligation {
+    /// A stable identifier (`input-bound`, `prop1-speed-invariance`, ...).
+    pub name: &'static str,
+    /// The paper's reference (`(8)`, `Prop. 1`, `(9)`, ...).
+    pub reference: &'static str,
+    /// What is proven, in words and symbols.
+    pub statement: String,
+    /// The domain: the box over which it is decided (empty for a scalar fact).
+    pub domain: Vec<Coordinate>,
+    /// The bound the obligation produces, for steps that produce one (the upper
+    /// end of its enclosure over the domain, in the unit its statement names).
+    pub value: Option<f64>,
+    /// The verdict.
+    pub status: Status,
+}
