@@ -9,7 +9,7 @@ use thiserror::Error;
 pub enum ReportError {
     /// A shipped scenario does not load or build.
     #[error(transparent)]
-    Scenario(#[from] tether_sim::SimError),
+    Scenario(#[from] tether_sim::ScenarioError),
     /// A shipped scenario's class is not a valid design class.
     #[error(transparent)]
     Class(#[from] tether_design::ParamError),

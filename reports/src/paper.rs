@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use tether_sim::{RminEpsilon, RminSettings, Scenario, SimError};
+use tether_sim::{RminEpsilon, RminSettings, Scenario, ScenarioError};
 
 use crate::Real;
 
@@ -148,7 +148,7 @@ pub struct Shipped {
 
 impl Shipped {
     /// The scenario, parsed (not yet validated).
-    pub fn scenario(self) -> Result<Scenario, SimError> {
+    pub fn scenario(self) -> Result<Scenario, ScenarioError> {
         Scenario::from_toml_str(self.text, Path::new(self.name))
     }
 }

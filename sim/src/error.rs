@@ -1,12 +1,15 @@
-//! The sim crate's error type: bad scenarios, named by field.
+//! The error of the scenario boundary: a scenario (or a campaign's file, which
+//! varies one) that cannot be read, parsed, validated or started, named by field.
+//! Results files have their own ([`crate::campaign::StoreError`]).
 
 use std::path::PathBuf;
 
 use thiserror::Error;
 
-/// A scenario that cannot be run as written (exit code 2 in the CLI).
+/// A scenario, or a campaign's file, that cannot be run as written (exit code 2 in
+/// the CLI).
 #[derive(Debug, Error)]
-pub enum SimError {
+pub enum ScenarioError {
     /// A field has a bad value.
     #[error("invalid `{field}`: {reason}")]
     Invalid {
@@ -55,7 +58,7 @@ pub enum SimError {
     Design(#[from] tether_design::ParamError),
 }
 
-impl SimError {
+impl ScenarioError {
     pub(crate) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
         Self::Invalid {
             field: field.into(),

@@ -49,7 +49,7 @@ pub mod trajectory;
 pub use engine::{
     Agent, ClassModel, Controller, NoObserver, Observer, Settings, Simulation, VehicleInit,
 };
-pub use error::SimError;
+pub use error::ScenarioError;
 pub use metrics::{PairAt, RunReport, Stop, VehicleReport, Violation, WorstAt};
 pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_check, rmin_masses, rmin_sweep};
 pub use scenario::{

@@ -11,7 +11,7 @@ use serde::Serialize;
 use tether_design::{ClassParams, DesignOptions, GuaranteeRadii, Variant, VehicleClass, optimise};
 
 use crate::Real;
-use crate::error::SimError;
+use crate::error::ScenarioError;
 use crate::metrics::Violation;
 use crate::scenario::{ControllerName, EpsilonChoice, EpsilonRule, RadiusChoice, Scenario};
 
@@ -66,7 +66,7 @@ pub struct RminSettings {
 /// Whether the scenario runs collision-free (no collision, no barrier crossing, no
 /// non-finite state) at sensing radius `big_r`. `Err` for a scenario that cannot be
 /// built there (e.g. R_p ≤ r_p): that R counts as not collision-free.
-fn collision_free(base: &Scenario, big_r: Real) -> Result<bool, SimError> {
+fn collision_free(base: &Scenario, big_r: Real) -> Result<bool, ScenarioError> {
     let mut s = base.clone();
     s.file.radii.sensing = RadiusChoice::Value(big_r);
     let mut run = s.build()?;
@@ -122,7 +122,7 @@ pub fn rmin_check(
     masses: &[Real],
     controllers: &[ControllerName],
     st: &RminSettings,
-) -> Result<(), (Real, ControllerName, SimError)> {
+) -> Result<(), (Real, ControllerName, ScenarioError)> {
     for &m in masses {
         for &c in controllers {
             let mut widest = scenario_at(base, m, c, st);

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use tether_sim::{RunReport, Scenario, SimError, Violation};
+use tether_sim::{RunReport, Scenario, ScenarioError, Violation};
 
 fn shipped(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -611,7 +611,7 @@ start = [3.0, 0.0]
 goal = [-3.0, 0.0]
 "#;
 
-fn scenario(text: &str) -> Result<Scenario, SimError> {
+fn scenario(text: &str) -> Result<Scenario, ScenarioError> {
     Scenario::from_toml_str(text, Path::new("test.toml"))
 }
 

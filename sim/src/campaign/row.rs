@@ -5,7 +5,7 @@ use serde::Serialize;
 use super::spec::{Campaign, RunSpec, value_text};
 use crate::metrics::RunReport;
 use crate::scenario::{DesignCache, Hypotheses};
-use crate::{Real, SimError};
+use crate::{Real, ScenarioError};
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -309,13 +309,13 @@ pub fn prepare(
     campaign: &Campaign,
     spec: &RunSpec,
     cache: &DesignCache,
-) -> Result<Prepared, SimError> {
+) -> Result<Prepared, ScenarioError> {
     let run = match spec.scenario.build_with(cache) {
         Ok(run) => run,
         // The run's own draw put two vehicles where no run can start: an outcome of
         // the seed, not an error in the file (which was checked with the base seed's
         // draw when the campaign was loaded).
-        Err(SimError::Start {
+        Err(ScenarioError::Start {
             field,
             reason,
             random: true,

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::SimError;
+use crate::error::ScenarioError;
 use crate::scenario::{DesignCache, Scenario, ScenarioFile};
 
 /// The most runs a campaign may have (every row is held in memory at the end;
@@ -177,21 +177,22 @@ impl Campaign {
     /// seed), and a campaign without axes must have a base that builds.
     /// Combinations are checked when they run: an invalid one is a row with status
     /// `invalid` (or `refused`, when only the run's own draw cannot start).
-    pub fn load(path: &Path) -> Result<Self, SimError> {
-        let text = tether_design::read_input(path).map_err(|error| SimError::Read {
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let text = tether_design::read_input(path).map_err(|error| ScenarioError::Read {
             path: path.to_owned(),
             error,
         })?;
-        let file: CampaignFile = toml::from_str(&text).map_err(|e| SimError::Parse {
+        let file: CampaignFile = toml::from_str(&text).map_err(|e| ScenarioError::Parse {
             path: path.to_owned(),
             what: "campaign",
             message: e.to_string(),
         })?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
-        let base_text = tether_design::read_input(&base_path).map_err(|error| SimError::Read {
-            path: base_path.clone(),
-            error,
-        })?;
+        let base_text =
+            tether_design::read_input(&base_path).map_err(|error| ScenarioError::Read {
+                path: base_path.clone(),
+                error,
+            })?;
         Self::new(file, path, &base_text, &base_path)
     }
 
@@ -201,8 +202,8 @@ impl Campaign {
         path: &Path,
         base_text: &str,
         base_path: &Path,
-    ) -> Result<Self, SimError> {
-        let base: toml::Value = toml::from_str(base_text).map_err(|e| SimError::Parse {
+    ) -> Result<Self, ScenarioError> {
+        let base: toml::Value = toml::from_str(base_text).map_err(|e| ScenarioError::Parse {
             path: base_path.to_owned(),
             what: "scenario",
             message: e.to_string(),
@@ -214,7 +215,7 @@ impl Campaign {
         let cache = DesignCache::new();
         if file.axes.is_empty() {
             scenario.build_with(&cache).map_err(|e| {
-                SimError::invalid(
+                ScenarioError::invalid(
                     "scenario",
                     format!(
                         "the base scenario `{}` cannot run: {e}",
@@ -227,13 +228,13 @@ impl Campaign {
             tether_design::check_name("name", name)?;
         }
         if file.replicates == 0 {
-            return Err(SimError::invalid(
+            return Err(ScenarioError::invalid(
                 "replicates",
                 "must be at least 1 (runs per grid point)",
             ));
         }
         if file.replicates > MAX_RUNS {
-            return Err(SimError::invalid(
+            return Err(ScenarioError::invalid(
                 "replicates",
                 format!("at most {MAX_RUNS} runs in one campaign: split it into several"),
             ));
@@ -241,19 +242,19 @@ impl Campaign {
         let mut runs = file.replicates;
         for (a, axis) in file.axes.iter().enumerate() {
             if axis.values.is_empty() {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     format!("vary[{a}].values"),
                     "needs at least one value",
                 ));
             }
             if axis.field == "seed" {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     format!("vary[{a}].field"),
                     "the seed is set per run from the campaign seed; use `replicates`",
                 ));
             }
             if axis.field == "name" {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     format!("vary[{a}].field"),
                     "each run is named after the campaign and its index",
                 ));
@@ -263,7 +264,7 @@ impl Campaign {
                 let there = segments(&o.field);
                 here.starts_with(&there) || there.starts_with(&here)
             }) {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     format!("vary[{a}].field"),
                     format!(
                         "`{}` overlaps `{}`, which an earlier axis varies: one would override \
@@ -283,7 +284,7 @@ impl Campaign {
                             .map_err(|e| e.to_string())
                     })
                     .map_err(|e| {
-                        SimError::invalid(
+                        ScenarioError::invalid(
                             format!("vary[{a}].values[{v}]"),
                             format!("setting `{}` = {}: {e}", axis.field, value_text(value)),
                         )
@@ -292,13 +293,15 @@ impl Campaign {
             runs = runs
                 .checked_mul(axis.values.len() as u64)
                 .filter(|&n| n <= MAX_RUNS)
-                .ok_or_else(|| SimError::invalid("vary", format!("more than {MAX_RUNS} runs")))?;
+                .ok_or_else(|| {
+                    ScenarioError::invalid("vary", format!("more than {MAX_RUNS} runs"))
+                })?;
         }
         // The fingerprint covers what determines the results: Tether's version and
         // layout, the campaign as parsed (not its comments or description) and the
         // base scenario as parsed.
         let canonical = |what: &str, v: Result<String, toml::ser::Error>| {
-            v.map_err(|e| SimError::invalid(what, format!("cannot be fingerprinted: {e}")))
+            v.map_err(|e| ScenarioError::invalid(what, format!("cannot be fingerprinted: {e}")))
         };
         let mut described = file.clone();
         described.description = None;
@@ -405,9 +408,9 @@ impl Campaign {
     }
 
     /// Run `index`: its grid point, seed and scenario.
-    pub fn run(&self, index: u64) -> Result<RunSpec, SimError> {
+    pub fn run(&self, index: u64) -> Result<RunSpec, ScenarioError> {
         if index >= self.runs {
-            return Err(SimError::invalid(
+            return Err(ScenarioError::invalid(
                 "--run",
                 format!(
                     "the campaign has {} runs, numbered 0 to {}",
@@ -420,12 +423,12 @@ impl Campaign {
         let mut doc = self.base.clone();
         for (axis, &v) in self.file.axes.iter().zip(&picks) {
             set_path(&mut doc, &axis.field, axis.values[v].clone())
-                .map_err(|e| SimError::invalid(&axis.field, e))?;
+                .map_err(|e| ScenarioError::invalid(&axis.field, e))?;
         }
         let seed = self.seed(index);
         // No path in the message: rows must not depend on how the file was named.
         let mut file = ScenarioFile::deserialize(doc)
-            .map_err(|e| SimError::invalid(format!("run {index}"), e.to_string()))?;
+            .map_err(|e| ScenarioError::invalid(format!("run {index}"), e.to_string()))?;
         file.seed = seed;
         file.name = Some(format!("{} run {index}", self.name()));
         Ok(RunSpec {
@@ -459,7 +462,7 @@ start = [0.0, 0.0]
 goal = [1.0, 0.0]
 "#;
 
-    fn campaign(extra: &str) -> Result<Campaign, SimError> {
+    fn campaign(extra: &str) -> Result<Campaign, ScenarioError> {
         let text = format!("scenario = \"base.toml\"\n{extra}");
         let file: CampaignFile = toml::from_str(&text).expect("campaign parses");
         Campaign::new(file, Path::new("c.toml"), BASE, Path::new("base.toml"))

@@ -6,7 +6,7 @@ use super::*;
 pub(super) fn build<const D: usize>(
     f: &ScenarioFile,
     cache: &DesignCache,
-) -> Result<(Simulation<D>, Hypotheses), SimError> {
+) -> Result<(Simulation<D>, Hypotheses), ScenarioError> {
     let duration = finite_positive("duration", f.duration, "the duration (s)")?;
     let rate = finite_positive("control_rate", f.control_rate, "the control rate (Hz)")?;
     let tolerance = finite_positive(
@@ -30,7 +30,7 @@ pub(super) fn build<const D: usize>(
     let periods = duration * rate;
     let (d, hz) = (Shown(duration), Shown(rate));
     if periods < 0.5 {
-        return Err(SimError::invalid(
+        return Err(ScenarioError::invalid(
             "duration",
             format!(
                 "{d} s is shorter than one control period ({} s at {hz} Hz)",
@@ -45,7 +45,7 @@ pub(super) fn build<const D: usize>(
         } else {
             format!("{above} s")
         };
-        return Err(SimError::invalid(
+        return Err(ScenarioError::invalid(
             "duration",
             format!(
                 "{d} s is {} control periods at {hz} Hz; a run lasts whole periods: use \
@@ -56,7 +56,7 @@ pub(super) fn build<const D: usize>(
     }
     // Metrics record times as 32-bit period counts (see `metrics::Tick`).
     if duration * rate >= MAX_PERIODS as Real {
-        return Err(SimError::invalid(
+        return Err(ScenarioError::invalid(
             "duration",
             format!(
                 "{d} s at {hz} Hz is {:.3e} control periods, more than the {MAX_PERIODS} a run \
@@ -66,7 +66,7 @@ pub(super) fn build<const D: usize>(
         ));
     }
     if f.classes.is_empty() {
-        return Err(SimError::invalid(
+        return Err(ScenarioError::invalid(
             "class",
             "a scenario needs at least one [[class]]",
         ));
@@ -85,7 +85,7 @@ pub(super) fn build<const D: usize>(
         .collect::<Result<Vec<_>, _>>()?;
     for (k, c) in classes.iter().enumerate() {
         if classes[..k].iter().any(|o| o.model.name == c.model.name) {
-            return Err(SimError::invalid(
+            return Err(ScenarioError::invalid(
                 format!("class[{k}].name"),
                 format!("`{}` is used twice", c.model.name),
             ));
@@ -101,7 +101,7 @@ pub(super) fn build<const D: usize>(
     let r = finite_positive("radii.safety", f.radii.safety, "the safety radius r (m)")?;
     let margin = f.radii.sensing_margin;
     if !(margin.is_finite() && margin >= 0.0) {
-        return Err(SimError::invalid(
+        return Err(ScenarioError::invalid(
             "radii.sensing_margin",
             "must be finite and non-negative (m)",
         ));
@@ -119,7 +119,7 @@ pub(super) fn build<const D: usize>(
         RadiusChoice::Value(v) => finite_positive("radii.sensing", v, "the sensing radius R (m)")?,
         RadiusChoice::Rule(RadiusRule::Certified) => {
             let e = certified_max.ok_or_else(|| {
-                SimError::invalid(
+                ScenarioError::invalid(
                     "radii.sensing",
                     "\"certified\" needs every class's gains certified",
                 )
@@ -128,7 +128,7 @@ pub(super) fn build<const D: usize>(
         }
     };
     if big_r <= r {
-        return Err(SimError::invalid(
+        return Err(ScenarioError::invalid(
             "radii.sensing",
             format!("R = {} m must exceed r = {} m", Shown(big_r), Shown(r)),
         ));
@@ -136,7 +136,7 @@ pub(super) fn build<const D: usize>(
     let epsilon = match f.radii.epsilon {
         EpsilonChoice::Value(e) => finite_positive("radii.epsilon", e, "ε (m)")?,
         EpsilonChoice::Rule(EpsilonRule::Certified) => certified_max.ok_or_else(|| {
-            SimError::invalid(
+            ScenarioError::invalid(
                 "radii.epsilon",
                 "\"certified\" needs every class's gains certified: give ε, or \"paper-rule\"",
             )
@@ -144,7 +144,7 @@ pub(super) fn build<const D: usize>(
         EpsilonChoice::Rule(EpsilonRule::PaperRule) => {
             let e = (big_r - r - margin) / 4.0;
             if e.is_nan() || e <= 0.0 {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     "radii.epsilon",
                     format!(
                         "the paper's rule R = r + 4ε + {} gives ε = {} ≤ 0",
@@ -161,7 +161,7 @@ pub(super) fn build<const D: usize>(
     let rp = radii.virtual_safety;
     let big_rp = radii.virtual_sensing.expect("R is given");
     if controller == Controller::TwoLayer && big_rp <= rp {
-        return Err(SimError::invalid(
+        return Err(ScenarioError::invalid(
             "radii",
             format!(
                 "R_p = R − 2ε = {} m must exceed r_p = r + 2ε = {} m (R > r + 4ε)",
@@ -190,7 +190,7 @@ pub(super) fn build<const D: usize>(
             (Some(g), None) => Trajectory::Goal(vector::<D>(&format!("{field}.goal"), g)?),
             (None, Some(t)) => trajectory::<D>(&format!("{field}.trajectory"), t)?,
             _ => {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     &field,
                     "give exactly one of `goal` and `trajectory`",
                 ));
@@ -218,7 +218,7 @@ pub(super) fn build<const D: usize>(
     let placed: Vec<Vector<D>> = vehicles.iter().map(|v| v.start).collect();
     perturb(&f.perturb, f.seed, &mut vehicles)?;
     if vehicles.is_empty() {
-        return Err(SimError::invalid(
+        return Err(ScenarioError::invalid(
             "vehicle",
             "a scenario needs vehicles: [[vehicle]] tables or a [generator]",
         ));

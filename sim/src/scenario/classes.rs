@@ -67,7 +67,7 @@ impl DesignCache {
         k: usize,
         c: &ClassFile,
         h: Real,
-    ) -> Result<ResolvedClass, SimError> {
+    ) -> Result<ResolvedClass, ScenarioError> {
         let Some(key) = ClassKey::of(c, h) else {
             return resolve_class(k, c, h);
         };
@@ -103,7 +103,11 @@ pub(super) struct ResolvedClass {
 /// Resolves class `k` for a loop with control period `h` (s): its gains (given,
 /// or optimal for the sampled loop), their Prop. 3 analysis at the disturbance
 /// bound Δ_d they are designed for, and whether that covers the hold.
-pub(super) fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<ResolvedClass, SimError> {
+pub(super) fn resolve_class(
+    k: usize,
+    c: &ClassFile,
+    h: Real,
+) -> Result<ResolvedClass, ScenarioError> {
     let prefix = format!("class[{k}].");
     let params = c.params();
     let vehicle = VehicleClass::new(params, &prefix)?;
@@ -112,7 +116,7 @@ pub(super) fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<Resolved
         Some(dd) => {
             let field = format!("{prefix}design_disturbance_bound");
             if !(dd.is_finite() && dd >= c.disturbance_bound) {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     field,
                     format!(
                         "Δ_d = {} must be finite and at least disturbance_bound = {} (m/s²)",
@@ -126,7 +130,7 @@ pub(super) fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<Resolved
     };
     let designed_as = |dd: Real| {
         vehicle.with_disturbance_bound(dd).map_err(|e| {
-            SimError::invalid(format!("{prefix}design_disturbance_bound"), e.to_string())
+            ScenarioError::invalid(format!("{prefix}design_disturbance_bound"), e.to_string())
         })
     };
     let opts = DesignOptions::default();
@@ -134,7 +138,7 @@ pub(super) fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<Resolved
     // Whether a note already says why the class's design does not cover the hold.
     let mut hold_noted = false;
     let no_design = |reason: &str| {
-        SimError::invalid(
+        ScenarioError::invalid(
             format!("class[{k}]"),
             format!("no optimal gains exist ({reason}); give alpha and beta to simulate anyway"),
         )
@@ -163,7 +167,7 @@ pub(super) fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<Resolved
                     Some(d.analysis.epsilon),
                 ),
                 Ok(d) => {
-                    return Err(SimError::invalid(
+                    return Err(ScenarioError::invalid(
                         format!("class[{k}]"),
                         format!(
                             "no certified optimal gains: {}",
@@ -191,7 +195,7 @@ pub(super) fn resolve_class(k: usize, c: &ClassFile, h: Real) -> Result<Resolved
             }
         }
         _ => {
-            return Err(SimError::invalid(
+            return Err(ScenarioError::invalid(
                 format!("{prefix}alpha"),
                 "give both alpha and beta, or neither (for the optimal gains)",
             ));
@@ -237,20 +241,23 @@ pub(super) fn class_index(
     classes: &[ResolvedClass],
     name: Option<&str>,
     field: &str,
-) -> Result<usize, SimError> {
+) -> Result<usize, ScenarioError> {
     match name {
         Some(n) => classes
             .iter()
             .position(|c| c.model.name == n)
             .ok_or_else(|| {
                 let known: Vec<&str> = classes.iter().map(|c| c.model.name.as_str()).collect();
-                SimError::invalid(
+                ScenarioError::invalid(
                     field,
                     format!("no class named `{n}` (classes: {})", known.join(", ")),
                 )
             }),
         None if classes.len() == 1 => Ok(0),
-        None => Err(SimError::invalid(field, "several classes exist: name one")),
+        None => Err(ScenarioError::invalid(
+            field,
+            "several classes exist: name one",
+        )),
     }
 }
 

@@ -38,7 +38,7 @@ pub(super) fn check_hypotheses<const D: usize>(
     placed: &[Vector<D>],
     controller: Controller,
     hyp: &mut Hypotheses,
-) -> Result<(), SimError> {
+) -> Result<(), ScenarioError> {
     let [r, big_r, rp, _] = hyp.radii;
     let eps = hyp.epsilon;
     let starts: Vec<Vector<D>> = vehicles.iter().map(|v| v.start).collect();
@@ -87,7 +87,7 @@ pub(super) fn check_hypotheses<const D: usize>(
             let (field, random) = generator_field(f);
             (field.to_owned(), random, String::new())
         };
-        SimError::Start {
+        ScenarioError::Start {
             field,
             random,
             reason: format!(

@@ -6,7 +6,7 @@ use super::*;
 pub(super) fn trajectory<const D: usize>(
     field: &str,
     t: &TrajectoryFile,
-) -> Result<Trajectory<D>, SimError> {
+) -> Result<Trajectory<D>, ScenarioError> {
     Ok(match t {
         TrajectoryFile::Goal { goal } => {
             Trajectory::Goal(vector::<D>(&format!("{field}.goal"), goal)?)
@@ -25,7 +25,7 @@ pub(super) fn trajectory<const D: usize>(
             phase: if phase.is_finite() {
                 *phase
             } else {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     format!("{field}.phase"),
                     "must be finite",
                 ));
@@ -43,7 +43,7 @@ pub(super) fn trajectory<const D: usize>(
             phase: if phase.is_finite() {
                 *phase
             } else {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     format!("{field}.phase"),
                     "must be finite",
                 ));
@@ -51,7 +51,7 @@ pub(super) fn trajectory<const D: usize>(
         },
         TrajectoryFile::Waypoints { points, speed } => {
             if points.is_empty() {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     format!("{field}.points"),
                     "needs at least one point",
                 ));
@@ -82,7 +82,7 @@ pub(super) fn generate<const D: usize>(
     g: &GeneratorFile,
     classes: &[ResolvedClass],
     seed: u64,
-) -> Result<Vec<VehicleInit<D>>, SimError> {
+) -> Result<Vec<VehicleInit<D>>, ScenarioError> {
     use rand::{Rng, SeedableRng};
     let zero = Vector::<D>::zeros();
     let goal_vehicle = |class, start: Vector<D>, goal: Vector<D>| VehicleInit {
@@ -100,13 +100,13 @@ pub(super) fn generate<const D: usize>(
             let class = class_index(classes, class.as_deref(), "generator.class")?;
             let radius = finite_positive("generator.radius", *radius, "the radius (m)")?;
             if *count > MAX_GENERATED {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     "generator.count",
                     format!("at most {MAX_GENERATED} vehicles"),
                 ));
             }
             if *count < 2 {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     "generator.count",
                     "needs at least 2 vehicles",
                 ));
@@ -140,7 +140,7 @@ pub(super) fn generate<const D: usize>(
             let class = class_index(classes, class.as_deref(), "generator.class")?;
             let size = vector::<D>("generator.size", size)?;
             if let Some(k) = size.iter().position(|&x| x <= 0.0) {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     "generator.size",
                     format!(
                         "side {k} is {} m: every side of the box must be positive",
@@ -152,7 +152,7 @@ pub(super) fn generate<const D: usize>(
                 finite_positive("generator.min_spacing", *min_spacing, "the spacing (m)")?;
             let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed ^ 0x05ee_d0f1_a7e5);
             if *count > MAX_RANDOM_PAIRS {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     "generator.count",
                     format!(
                         "at most {MAX_RANDOM_PAIRS} random pairs (each draw checks every earlier one)"
@@ -171,14 +171,14 @@ pub(super) fn generate<const D: usize>(
             let (mut starts, mut goals) = (Vec::new(), Vec::new());
             for _ in 0..*count {
                 let s = draw(&starts).ok_or_else(|| {
-                    SimError::invalid(
+                    ScenarioError::invalid(
                         "generator.count",
                         "the box is too small for that many vehicles at that spacing",
                     )
                 })?;
                 starts.push(s);
                 let g = draw(&goals).ok_or_else(|| {
-                    SimError::invalid(
+                    ScenarioError::invalid(
                         "generator.count",
                         "the box is too small for that many vehicles at that spacing",
                     )
@@ -205,13 +205,13 @@ pub(super) fn generate<const D: usize>(
                 .checked_mul(*columns)
                 .and_then(|x| x.checked_mul(layers));
             if total.is_none_or(|n| n > MAX_GENERATED) {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     "generator.rows",
                     format!("at most {MAX_GENERATED} vehicles"),
                 ));
             }
             if rows * columns * layers < 2 {
-                return Err(SimError::invalid(
+                return Err(ScenarioError::invalid(
                     "generator.rows",
                     "needs at least 2 vehicles",
                 ));
@@ -253,7 +253,7 @@ pub(super) fn perturb<const D: usize>(
     p: &PerturbFile,
     seed: u64,
     vehicles: &mut [VehicleInit<D>],
-) -> Result<(), SimError> {
+) -> Result<(), ScenarioError> {
     use rand::SeedableRng;
     for (field, v) in [
         ("perturb.start_jitter", p.start_jitter),
@@ -261,7 +261,7 @@ pub(super) fn perturb<const D: usize>(
         ("perturb.initial_speed", p.initial_speed),
     ] {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(SimError::invalid(
+            return Err(ScenarioError::invalid(
                 field,
                 format!("must be a finite radius ≥ 0, not {}", Shown(v)),
             ));

@@ -31,7 +31,7 @@ use crate::disturbance::Disturbance;
 use crate::engine::{
     ClassModel, Controller, NoObserver, Observer, Settings, Simulation, VehicleInit,
 };
-use crate::error::SimError;
+use crate::error::ScenarioError;
 use crate::metrics::RunReport;
 use crate::neighbours::{NeighbourGrid, crowded_pair};
 use crate::trajectory::{Trajectory, Turn};
@@ -95,8 +95,8 @@ impl SimRun {
 
 impl Scenario {
     /// Parses scenario TOML; `path` names it in errors.
-    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, SimError> {
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| SimError::Parse {
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             path: path.to_owned(),
             what: "scenario",
             message: e.to_string(),
@@ -105,8 +105,8 @@ impl Scenario {
     }
 
     /// Reads and parses a scenario file.
-    pub fn load(path: &Path) -> Result<Self, SimError> {
-        let text = tether_design::read_input(path).map_err(|error| SimError::Read {
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let text = tether_design::read_input(path).map_err(|error| ScenarioError::Read {
             path: path.to_owned(),
             error,
         })?;
@@ -115,12 +115,12 @@ impl Scenario {
 
     /// Validates, designs the gains, generates the layout, checks the hypotheses and
     /// builds the simulation.
-    pub fn build(&self) -> Result<SimRun, SimError> {
+    pub fn build(&self) -> Result<SimRun, ScenarioError> {
         self.build_with(&DesignCache::new())
     }
 
     /// [`Scenario::build`], taking class designs from (and adding them to) `cache`.
-    pub fn build_with(&self, cache: &DesignCache) -> Result<SimRun, SimError> {
+    pub fn build_with(&self, cache: &DesignCache) -> Result<SimRun, ScenarioError> {
         match self.file.dimension {
             2 => build::<2>(&self.file, cache).map(|(s, h)| SimRun {
                 simulation: BuiltScenario::Two(s),
@@ -132,7 +132,7 @@ impl Scenario {
                 hypotheses: h,
                 name: self.name(),
             }),
-            n => Err(SimError::invalid(
+            n => Err(ScenarioError::invalid(
                 "dimension",
                 format!("must be 2 or 3, not {n}"),
             )),
@@ -173,19 +173,21 @@ planner_speed = 0.5
         )
     }
 
-    pub(crate) fn parse(text: &str) -> Result<Scenario, SimError> {
+    pub(crate) fn parse(text: &str) -> Result<Scenario, ScenarioError> {
         Scenario::from_toml_str(text, Path::new("test.toml"))
     }
 
-    pub(crate) fn built(text: &str) -> Result<SimRun, SimError> {
+    pub(crate) fn built(text: &str) -> Result<SimRun, ScenarioError> {
         parse(text)?.build()
     }
 
     /// The field an error names.
-    pub(crate) fn field(e: &SimError) -> String {
+    pub(crate) fn field(e: &ScenarioError) -> String {
         match e {
-            SimError::Invalid { field, .. } | SimError::Start { field, .. } => field.clone(),
-            SimError::Design(p) => p.field.clone(),
+            ScenarioError::Invalid { field, .. } | ScenarioError::Start { field, .. } => {
+                field.clone()
+            }
+            ScenarioError::Design(p) => p.field.clone(),
             other => panic!("not a field error: {other}"),
         }
     }

@@ -3,22 +3,22 @@
 
 use super::*;
 
-pub(super) fn finite_positive(field: &str, v: Real, what: &str) -> Result<Real, SimError> {
+pub(super) fn finite_positive(field: &str, v: Real, what: &str) -> Result<Real, ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(SimError::invalid(
+        Err(ScenarioError::invalid(
             field,
             format!("{what} must be a finite positive number, not {}", Shown(v)),
         ))
     }
 }
 
-pub(super) fn fraction(field: &str, f: Real) -> Result<Real, SimError> {
+pub(super) fn fraction(field: &str, f: Real) -> Result<Real, ScenarioError> {
     if f.is_finite() && (0.0..1.0).contains(&f) {
         Ok(f)
     } else {
-        Err(SimError::invalid(
+        Err(ScenarioError::invalid(
             field,
             format!(
                 "must lie in [0, 1) so that ‖d‖ < Δ strictly, not {}",
@@ -32,9 +32,9 @@ pub(super) fn fraction(field: &str, f: Real) -> Result<Real, SimError> {
 /// km, beyond Earth-centred coordinates, where a double still resolves 2e-9 m.
 pub(super) const MAX_COORDINATE: Real = 1e7;
 
-pub(super) fn vector<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D>, SimError> {
+pub(super) fn vector<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D>, ScenarioError> {
     if v.len() != D {
-        return Err(SimError::invalid(
+        return Err(ScenarioError::invalid(
             field,
             format!(
                 "needs {D} coordinates (the scenario is {D}-D), got {}",
@@ -43,7 +43,7 @@ pub(super) fn vector<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D
         ));
     }
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-        return Err(SimError::invalid(
+        return Err(ScenarioError::invalid(
             field,
             format!("coordinates must be finite, got {x}"),
         ));
@@ -54,10 +54,10 @@ pub(super) fn vector<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D
 
 /// Refuses a coordinate beyond ±[`MAX_COORDINATE`] (or NaN) in `v`, naming `field`
 /// and, if not empty, `what` of it.
-pub(super) fn within_range(field: &str, what: &str, v: &[Real]) -> Result<(), SimError> {
+pub(super) fn within_range(field: &str, what: &str, v: &[Real]) -> Result<(), ScenarioError> {
     match v.iter().find(|c| c.is_nan() || c.abs() > MAX_COORDINATE) {
         None => Ok(()),
-        Some(c) => Err(SimError::invalid(
+        Some(c) => Err(ScenarioError::invalid(
             field,
             format!(
                 "{what}{c:e} is beyond ±{MAX_COORDINATE:e}: a double resolves only 2e-9 \
@@ -68,13 +68,19 @@ pub(super) fn within_range(field: &str, what: &str, v: &[Real]) -> Result<(), Si
     }
 }
 
-pub(super) fn direction<const D: usize>(field: &str, v: &[Real]) -> Result<Vector<D>, SimError> {
+pub(super) fn direction<const D: usize>(
+    field: &str,
+    v: &[Real],
+) -> Result<Vector<D>, ScenarioError> {
     let d = vector::<D>(field, v)?;
     let n = d.norm();
     if n > 0.0 {
         Ok(d / n)
     } else {
-        Err(SimError::invalid(field, "a direction must be non-zero"))
+        Err(ScenarioError::invalid(
+            field,
+            "a direction must be non-zero",
+        ))
     }
 }
 
