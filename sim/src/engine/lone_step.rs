@@ -1,7 +1,10 @@
 //! The planner for agents in no island: the explicit midpoint rule with an embedded
 //! Euler error estimate, one block of agents at a time.
 
-use super::*;
+use super::model::Agent;
+use super::planner_step::{BLOCK, ERROR_FLOOR, PlannerContext};
+use crate::controllers::planner_velocity;
+use crate::{Real, Vector};
 
 impl<const D: usize> PlannerContext<'_, D> {
     /// Integrates one agent with no neighbour in reach over the period, in place:

@@ -41,10 +41,11 @@
 //!   first, from positions that step 1 does not change) both passes are one, once a
 //!   period has shown every state finite (see `Simulation::fusable`);
 //! - teams of at most [`PER_TASK`] vehicles run these passes, and islands run when
-//!   there are at most [`ISLANDS_PER_TASK`] of them, on the calling thread, with no
-//!   job for the pool and no per-period allocations; up to 16 points are paired
-//!   without a grid, in the grid search's order (a test checks that these shortcuts
-//!   give the general paths' reports);
+//!   there are at most [`ISLANDS_PER_TASK`](planner_step::ISLANDS_PER_TASK) of
+//!   them, on the calling thread, with no job for the pool and no per-period
+//!   allocations; up to 16 points are paired without a grid, in the grid
+//!   search's order (a test checks that these shortcuts give the general paths'
+//!   reports);
 //! - the pair searches of both layers share one candidate list (two-layer): a
 //!   Verlet list of vehicle pairs, kept while no vehicle has moved far from where
 //!   it was made. Virtual pairs are vehicle pairs within `reach + 2 e_max`, so they
@@ -62,27 +63,17 @@ mod planner_step;
 mod sliding;
 mod vehicle_pass;
 
-use rayon::prelude::*;
-
-use crate::capture::{Capture, Slide};
-use crate::controllers::{
-    BaselineLaw, PlannerGains, TrackerGains, barrier_gradient, baseline_input, planner_velocity,
-    tracker_input,
-};
 use crate::disturbance::Disturbance;
 use crate::islands::Islands;
-use crate::metrics::{
-    ClockWatch, Metrics, RunReport, Stop, VehicleMetrics, Violation, WatchedTeam,
-};
-use crate::neighbours::{FEW, Frame, NeighbourGrid, Pair, include};
-use crate::potential::segment_min_distance2;
+use crate::metrics::{ClockWatch, Metrics, RunReport, Stop, Violation, WatchedTeam};
+use crate::neighbours::{NeighbourGrid, Pair};
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
 pub use model::{Agent, ClassModel, Controller, NoObserver, Observer, Settings, VehicleInit};
-use pair_search::*;
+use pair_search::Verlet;
+use planner_step::IslandScratch;
 pub(crate) use planner_step::PER_TASK;
-use planner_step::*;
-use vehicle_pass::*;
+use vehicle_pass::Pass;
 
 /// A simulation of one scenario in D dimensions.
 pub struct Simulation<const D: usize> {
@@ -119,7 +110,7 @@ pub struct Simulation<const D: usize> {
     /// at the last search that found none within it, less 2 ω_max h for each period
     /// since (each moves at most ω_max h a period while none is in an island): while
     /// positive, no pair is within reach and the search is skipped (teams of at most
-    /// [`FEW`] only, see [`clearance`]).
+    /// [`FEW`](crate::neighbours::FEW) only, see [`clearance`](pair_search::clearance)).
     virtual_clear: Real,
     /// The same for the vehicles and the cutoff of the distance metrics, less twice
     /// the farthest any vehicle moved in each period since.
@@ -370,7 +361,10 @@ impl<const D: usize> Simulation<D> {
 
 #[cfg(test)]
 mod tests {
+    use super::pair_search::clearance;
     use super::*;
+    use crate::controllers::{PlannerGains, TrackerGains};
+    use crate::neighbours::FEW;
 
     /// 16 s of the two-layer controller at 1 kHz with radii (r, R, r_p, R_p), m.
     fn settings_16s([r, big_r, rp, big_rp]: [Real; 4]) -> Settings {

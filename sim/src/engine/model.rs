@@ -1,7 +1,9 @@
 //! What the engine simulates: vehicle classes, agents, settings, and the observer
 //! interface through which traces watch a run.
 
-use super::*;
+use crate::controllers::{PlannerGains, TrackerGains};
+use crate::trajectory::Trajectory;
+use crate::{Real, Vector};
 
 /// One vehicle class as the simulator sees it.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +34,7 @@ pub enum Controller {
         /// k_v, 1/s.
         kv: Real,
     },
-    /// The speed-matched baseline (see [`BaselineLaw::SpeedMatched`]).
+    /// The speed-matched baseline (see [`BaselineLaw::SpeedMatched`](crate::controllers::BaselineLaw::SpeedMatched)).
     BaselineMatched {
         /// k_v, 1/s.
         kv: Real,

@@ -8,7 +8,11 @@
 //! own derivative and then found by safeguarded Newton iteration. Nothing is
 //! sampled, so a pass that lasts a whole period of a slow loop is never missed.
 
-use super::*;
+use super::Simulation;
+use super::model::Controller;
+use super::vehicle_pass::Moved;
+use crate::neighbours::{FEW, Frame, Pair};
+use crate::{Real, Vector};
 
 /// The closest approach of a vehicle pair during the period that just ended, from
 /// the relative state at its end: relative position `d`, velocity `dv` and the held
@@ -162,7 +166,7 @@ impl<const D: usize> Simulation<D> {
     ///
     /// A pair counts when it came within the cutoff at any instant of the period,
     /// not only at its end: the search reaches out by the farthest two vehicles can
-    /// have strayed from their end positions ([`pair_search::stray`], twice), and
+    /// have strayed from their end positions ([`stray`], twice), and
     /// each pair found is measured at its exact closest approach in the period.
     pub(super) fn record_vehicle_pairs(&mut self, moved: Option<&Moved<D>>) {
         let cutoff = self

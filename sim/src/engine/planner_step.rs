@@ -2,7 +2,17 @@
 //! substeps (Bogacki–Shampine 3(2) with the barrier check and Filippov's sliding
 //! modes), lone agents by the explicit midpoint rule, and their scratch buffers.
 
-use super::*;
+use rayon::prelude::*;
+
+use super::Simulation;
+use super::model::{Agent, ClassModel, Settings};
+use super::pair_search::clearance;
+use crate::capture::Slide;
+use crate::controllers::{PlannerGains, barrier_gradient, planner_velocity};
+use crate::metrics::{Metrics, Stop, Violation};
+use crate::potential::segment_min_distance2;
+use crate::trajectory::Trajectory;
+use crate::{Real, Vector};
 
 /// The read-only context the planner needs.
 pub(super) struct PlannerContext<'a, const D: usize> {
@@ -14,7 +24,7 @@ pub(super) struct PlannerContext<'a, const D: usize> {
     pub(super) pause: bool,
     pub(super) control_step: Real,
     pub(super) tolerance: Real,
-    /// See [`Capture::radius`].
+    /// See [`Capture::radius`](crate::capture::Capture::radius).
     pub(super) capture_radius: Real,
     /// Whether the capture rules of [`crate::capture`] apply (always, but in the
     /// tests that compare them with the error floor alone).

@@ -2,7 +2,9 @@
 //! member held at a point of g = 0 (2-D) and a pair sliding along R_p (see
 //! `crate::capture` for the rules).
 
-use super::*;
+use super::planner_step::PlannerContext;
+use crate::capture::{Capture, Slide};
+use crate::{Real, Vector};
 
 impl<const D: usize> PlannerContext<'_, D> {
     /// The first pair of the island that slides along R_p at `p` (see [`Slide`]),

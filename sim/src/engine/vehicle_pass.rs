@@ -2,7 +2,16 @@
 //! disturbance, held over the period, and the exact motion under the held input,
 //! in one pass over the vehicles (chunked for the pool).
 
-use super::*;
+use rayon::prelude::*;
+
+use super::Simulation;
+use super::model::{Agent, ClassModel, Controller};
+use super::pair_search::reference;
+use super::planner_step::{BLOCK, PER_TASK, PlannerContext};
+use crate::controllers::{BaselineLaw, barrier_gradient, baseline_input, tracker_input};
+use crate::metrics::{VehicleMetrics, Violation};
+use crate::neighbours::include;
+use crate::{Real, Vector};
 
 /// What the dynamics pass saw of the new states: the bounding boxes of the vehicles
 /// and of the virtual agents, and the largest ‖q − p‖ (its square while summing up).
@@ -14,7 +23,7 @@ pub(super) struct Moved<const D: usize> {
     pub(super) max_shift: Real,
     /// The largest ‖q̇‖² of any vehicle at either end of the period, and the largest
     /// ‖u + d‖² it held: squares while summing up, and from them the farthest any
-    /// vehicle can have strayed ([`pair_search::stray`], computed once a period).
+    /// vehicle can have strayed ([`stray`](super::pair_search::stray), computed once a period).
     pub(super) max_speed2: Real,
     pub(super) max_accel2: Real,
     /// The largest |coordinate| of the boxes (set once they are complete).

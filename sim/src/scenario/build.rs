@@ -1,7 +1,21 @@
 //! Building a [`Simulation`] from a scenario file: time stepping, classes, radii,
 //! vehicles, disturbance, then the hypotheses check.
 
-use super::*;
+use tether_design::{GuaranteeRadii, Shown, Variant, check_name};
+
+use super::classes::{DesignCache, class_index};
+use super::file::{
+    ControllerName, DisturbanceFile, EpsilonChoice, EpsilonRule, RadiusChoice, RadiusRule,
+    ScenarioFile,
+};
+use super::hypotheses::{Hypotheses, check_hypotheses};
+use super::layouts::{MAX_PERIODS, generate, generator_field, perturb, trajectory};
+use super::validate::{direction, finite_positive, fraction, vector, within_range};
+use crate::disturbance::Disturbance;
+use crate::engine::{Controller, Settings, Simulation, VehicleInit};
+use crate::error::ScenarioError;
+use crate::trajectory::Trajectory;
+use crate::{Real, Vector};
 
 pub(super) fn build<const D: usize>(
     f: &ScenarioFile,

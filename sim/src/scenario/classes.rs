@@ -2,7 +2,17 @@
 //! rate's hold), their Prop. 3 analysis and hold coverage, and the design cache
 //! that lets a campaign design each class once.
 
-use super::*;
+use tether_design::{
+    ClassParams, DesignOptions, HoldCoverage, Rounding, Shown, VehicleClass, analyse_best_lambda,
+    directed, optimise, optimise_sampled,
+};
+
+use super::file::ClassFile;
+use super::validate::finite_positive;
+use crate::Real;
+use crate::controllers::{PlannerGains, TrackerGains};
+use crate::engine::ClassModel;
+use crate::error::ScenarioError;
 
 /// Class designs shared between builds: a class with the same parameters is
 /// designed (or analysed) once. Campaigns build thousands of scenarios from a few

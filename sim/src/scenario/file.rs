@@ -1,7 +1,11 @@
 //! The scenario file format: the serde types of a scenario as written, with
 //! their defaults (validated later, when the scenario is built).
 
-use super::*;
+use serde::{Deserialize, Serialize};
+use tether_design::ClassParams;
+
+use crate::Real;
+use crate::trajectory::Turn;
 
 /// A number, or a rule that computes it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

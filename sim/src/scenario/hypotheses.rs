@@ -2,7 +2,16 @@
 //! inside r_p (errors), the spacing, speed and v^d hypotheses of Props. 1, 3, 4,
 //! and everything that voids the guarantee.
 
-use super::*;
+use serde::Serialize;
+use tether_design::{GuaranteeRadii, HoldCoverage, Print, Shown, Variant, in_order};
+
+use super::classes::{ResolvedClass, up};
+use super::file::ScenarioFile;
+use super::layouts::generator_field;
+use crate::engine::{Controller, VehicleInit};
+use crate::error::ScenarioError;
+use crate::neighbours::{NeighbourGrid, crowded_pair};
+use crate::{Real, Vector};
 
 /// What was found about the guarantee's hypotheses, before running.
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]

@@ -1,7 +1,15 @@
 //! Layouts: trajectories, the generators of standard layouts, and the seeded
 //! perturbations of starts, goals and initial velocities.
 
-use super::*;
+use tether_design::Shown;
+
+use super::classes::{ResolvedClass, class_index};
+use super::file::{GeneratorFile, PerturbFile, ScenarioFile, TrajectoryFile};
+use super::validate::{finite_positive, vector};
+use crate::engine::VehicleInit;
+use crate::error::ScenarioError;
+use crate::trajectory::Trajectory;
+use crate::{Real, Vector};
 
 pub(super) fn trajectory<const D: usize>(
     field: &str,
@@ -295,6 +303,7 @@ pub(super) fn generator_field(f: &ScenarioFile) -> (&'static str, bool) {
 
 #[cfg(test)]
 mod tests {
+    use super::super::BuiltScenario;
     use super::super::testing::{built, swap};
     use super::*;
 

@@ -20,35 +20,18 @@ mod validate;
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-use tether_design::{
-    ClassParams, DesignOptions, GuaranteeRadii, HoldCoverage, Print, Rounding, Shown, Variant,
-    VehicleClass, analyse_best_lambda, check_name, directed, in_order, optimise, optimise_sampled,
-};
-
-use crate::controllers::{PlannerGains, TrackerGains};
-use crate::disturbance::Disturbance;
-use crate::engine::{
-    ClassModel, Controller, NoObserver, Observer, Settings, Simulation, VehicleInit,
-};
+use crate::engine::{NoObserver, Observer, Simulation};
 use crate::error::ScenarioError;
 use crate::metrics::RunReport;
-use crate::neighbours::{NeighbourGrid, crowded_pair};
-use crate::trajectory::{Trajectory, Turn};
-use crate::{Real, Vector};
 use build::build;
 pub use classes::DesignCache;
-use classes::*;
 pub use file::{
     BaselineFile, ClassFile, ControllerName, DisturbanceFile, EpsilonChoice, EpsilonRule,
     GeneratorFile, PerturbFile, RadiiFile, RadiusChoice, RadiusRule, ScenarioFile, TrajectoryFile,
     VehicleFile,
 };
 pub use hypotheses::Hypotheses;
-use hypotheses::*;
 pub use layouts::MAX_GENERATED;
-use layouts::*;
-use validate::*;
 
 /// A parsed scenario file.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,7 +1,10 @@
 //! Field checks shared by the builders: finite and positive numbers, fractions,
 //! coordinates within range, directions.
 
-use super::*;
+use tether_design::Shown;
+
+use crate::error::ScenarioError;
+use crate::{Real, Vector};
 
 pub(super) fn finite_positive(field: &str, v: Real, what: &str) -> Result<Real, ScenarioError> {
     if v.is_finite() && v > 0.0 {
