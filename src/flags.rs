@@ -1,6 +1,7 @@
 //! Flag types shared by several commands.
 
 use clap::ValueEnum;
+use tether_design::Variant;
 use tether_sim::ControllerName;
 
 /// `--controller` / `--controllers`.
@@ -20,6 +21,115 @@ impl From<ControllerArg> for ControllerName {
             ControllerArg::TwoLayer => Self::TwoLayer,
             ControllerArg::Baseline => Self::Baseline,
             ControllerArg::BaselineMatched => Self::BaselineMatched,
+        }
+    }
+}
+
+/// `--variant`: how vehicles learn their neighbours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum VariantArg {
+    /// Communicated virtual positions: r_p = r + 2ε, R > r + 4ε.
+    #[default]
+    Communicated,
+    /// Sensed vehicle positions: r_p = r + 3ε, R > r + 5ε.
+    Sensed,
+}
+
+impl From<VariantArg> for Variant {
+    fn from(v: VariantArg) -> Self {
+        match v {
+            VariantArg::Communicated => Variant::Communicated,
+            VariantArg::Sensed => Variant::Sensed,
+        }
+    }
+}
+
+/// A value or a range of values, the one syntax for ranges across the CLI:
+/// `5` (a point), `4.75..5.25` (both ends included), `5±5%` or `5+-5%` (a
+/// relative half-width), `5±0.25` or `5+-0.25` (an absolute one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RangeArg {
+    /// The least value.
+    pub lo: f64,
+    /// The greatest value.
+    pub hi: f64,
+}
+
+impl RangeArg {
+    /// The centre, the value a point formula is evaluated at.
+    pub fn centre(&self) -> f64 {
+        0.5 * self.lo + 0.5 * self.hi
+    }
+
+    /// As an interval.
+    pub fn interval(&self) -> inari::Interval {
+        inari::Interval::try_from((self.lo, self.hi)).unwrap_or(inari::Interval::ENTIRE)
+    }
+}
+
+impl std::str::FromStr for RangeArg {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let number = |t: &str| -> Result<f64, String> {
+            let t = t.trim();
+            let x: f64 = t
+                .parse()
+                .map_err(|_| format!("`{t}` is not a number (ranges: 5, 4.75..5.25, 5±5%)"))?;
+            if x.is_finite() {
+                Ok(x)
+            } else {
+                Err(format!("`{t}` is not finite"))
+            }
+        };
+        let (lo, hi) = if let Some((a, b)) = s.split_once("..") {
+            (number(a)?, number(b)?)
+        } else if let Some((c, w)) = s.split_once('±').or_else(|| s.split_once("+-")) {
+            let c = number(c)?;
+            let half = match w.trim().strip_suffix('%') {
+                Some(p) => {
+                    let p = number(p)?;
+                    if !(0.0..100.0).contains(&p) {
+                        return Err(format!("the half-width {p}% must lie in [0, 100)"));
+                    }
+                    c.abs() * p / 100.0
+                }
+                None => number(w)?,
+            };
+            if half < 0.0 {
+                return Err(format!("the half-width {half} must not be negative"));
+            }
+            // Rounded outward, so the range holds every value the user meant.
+            ((c - half).next_down(), (c + half).next_up())
+        } else {
+            let x = number(s)?;
+            (x, x)
+        };
+        if lo > hi {
+            return Err(format!(
+                "the range {lo}..{hi} is empty: its lower end exceeds its upper"
+            ));
+        }
+        Ok(Self { lo, hi })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_parse_in_every_form() {
+        let r: RangeArg = "4.75..5.25".parse().unwrap();
+        assert_eq!((r.lo, r.hi), (4.75, 5.25));
+        let p: RangeArg = "5".parse().unwrap();
+        assert_eq!((p.lo, p.hi), (5.0, 5.0));
+        let pct: RangeArg = "5±5%".parse().unwrap();
+        assert!(pct.lo <= 4.75 && pct.hi >= 5.25 && pct.hi - pct.lo < 0.5 + 1e-12);
+        let ascii: RangeArg = "5+-0.25".parse().unwrap();
+        assert!(ascii.lo <= 4.75 && ascii.hi >= 5.25);
+        for bad in ["5..4", "x", "5±-1", "5±120%", "nan", "1..inf"] {
+            assert!(bad.parse::<RangeArg>().is_err(), "{bad}");
         }
     }
 }

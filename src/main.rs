@@ -25,6 +25,7 @@ mod reproduce_cmd;
 mod sim_cmd;
 mod sweep_cmd;
 mod table;
+mod verify_cmd;
 
 /// Verified design and analysis of two-layer decentralized collision avoidance.
 ///
@@ -60,6 +61,9 @@ enum Command {
     /// Reproduce the paper: Sec. VI (Fig. 4), Fig. 5 and Table 1 #1 and #2, each
     /// reported figure beside Tether's, with SVG plots.
     Reproduce(reproduce_cmd::ReproduceArgs),
+    /// Interval certificates of every proof obligation behind the guarantee:
+    /// `tether verify certificate` (Props. 1, 3, 4, the barrier, the radii).
+    Verify(verify_cmd::VerifyArgs),
     /// Measure performance: `tether bench sim` reports agent-steps per second.
     Bench(bench_cmd::BenchArgs),
 }
@@ -144,6 +148,7 @@ fn main() -> ExitCode {
         Command::Campaign(args) => campaign_cmd::run(*args),
         Command::Sweep(args) => sweep_cmd::run(args),
         Command::Reproduce(args) => reproduce_cmd::run(args),
+        Command::Verify(args) => verify_cmd::run(args),
         Command::Bench(args) => bench_cmd::run(args),
     };
     match result {

@@ -17,6 +17,7 @@ use tether_design::{
 };
 
 use crate::Outcome;
+use crate::flags::VariantArg;
 use crate::table::{Print, Table, in_order, num, num_down, num_up};
 use inverse::*;
 use optimise::*;
@@ -200,22 +201,6 @@ struct TeamArgs {
     /// (r_p = r + 2ε) or sensed vehicle positions (r_p = r + 3ε).
     #[arg(long, value_enum, default_value_t = VariantArg::Communicated)]
     variant: VariantArg,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
-enum VariantArg {
-    #[default]
-    Communicated,
-    Sensed,
-}
-
-impl From<VariantArg> for Variant {
-    fn from(v: VariantArg) -> Self {
-        match v {
-            VariantArg::Communicated => Variant::Communicated,
-            VariantArg::Sensed => Variant::Sensed,
-        }
-    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]

@@ -297,7 +297,7 @@ mod tests {
         let f = Fn1(|x: &[Interval]| x[0].sqr() - x[0] - point(1.0));
         match decide(&f, &[iv(0.0, 1.5)], Goal::Negative, 10_000) {
             Outcome::Certified { worst, cells, .. } => {
-                assert!(worst < 0.0 && worst >= -0.25 - 1e-12, "{worst}");
+                assert!((-0.25 - 1e-12..0.0).contains(&worst), "{worst}");
                 assert!(cells > 1);
             }
             other => panic!("{other:?}"),
@@ -337,7 +337,7 @@ mod tests {
         // f(x, y) = x·y − x − 1 on x ∈ [0, 1], y ∈ [0, 1]: natural sup 0 − 1 + 1 = 0,
         // but f is increasing in y (∂f/∂y = x ≥ 0) and f(x, 1) = −1.
         fn enclose(&self, x: &[Interval]) -> Interval {
-            x[0] * x[1] - x[0] - point(1.0) + point(1.0) * (x[1] - x[1])
+            x[0] * x[1] - x[0] - point(1.0)
         }
         fn gradient(&self, x: &[Interval]) -> Option<Vec<Interval>> {
             Some(vec![x[1] - point(1.0), x[0]])

@@ -25,8 +25,8 @@ pub struct Range {
 impl Range {
     fn of(x: inari::Interval) -> Self {
         Self {
-            lo: x.inf(),
-            hi: x.sup(),
+            lo: x.inf() + 0.0,
+            hi: x.sup() + 0.0,
         }
     }
 }

@@ -57,8 +57,8 @@ impl Model {
             levels: tether_design::saturation_levels,
             closed_form: tether_design::prop3_enclosures,
             radii: GuaranteeRadii::new,
-            barrier: barrier,
-            pair_gradient: pair_gradient,
+            barrier,
+            pair_gradient,
             perturbation: perturbation_matrix,
         }
     }

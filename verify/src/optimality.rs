@@ -108,7 +108,7 @@ impl Problem {
         let ed = iv(ed_at(l2).inf(), ed_at(l1).sup());
         let psi0 = self.delta + alpha * self.omega / d + self.c_v * ed;
         let room = self.limit.sup() - psi0.inf();
-        if !(room > 0.0) {
+        if room.is_nan() || room <= 0.0 {
             return f64::INFINITY;
         }
         let k = iv(Self::k_at(l1).inf().max(0.0), Self::k_at(l2).sup().max(0.0));

@@ -33,14 +33,28 @@ fn iv(lo: f64, hi: f64) -> Interval {
     Interval::try_from((lo, hi)).unwrap_or(Interval::ENTIRE)
 }
 
-/// The first status that is not certified, else the first.
+/// A violated status if any, else an inconclusive one, else certified (margin 0:
+/// the parts bound different quantities, so their margins do not compare).
 fn worst(statuses: Vec<Status>) -> Status {
-    statuses
+    if let Some(s) = statuses
         .iter()
         .find(|s| matches!(s, Status::Violated { .. }))
         .or_else(|| statuses.iter().find(|s| !s.is_certified()))
-        .unwrap_or(&statuses[0])
-        .clone()
+    {
+        return s.clone();
+    }
+    let cells = statuses
+        .iter()
+        .map(|s| match s {
+            Status::Certified { cells, .. } => *cells,
+            _ => 0,
+        })
+        .sum();
+    Status::Certified {
+        margin: 0.0,
+        at: Vec::new(),
+        cells,
+    }
 }
 
 struct Scalar<F: Fn(&[Interval]) -> Interval>(F);
@@ -124,14 +138,23 @@ pub fn planner_obligations(planner: &PlannerBox, model: &Model, budget: u64) -> 
     out
 }
 
+/// The band next to r_p that the antisymmetry obligation leaves out, relative to
+/// r_p, in 2-D and 3-D: at ‖x − y‖ = r_p the barrier has a pole and no enclosure
+/// is bounded, and the cells that cover a sphere grow like 1/band^(n−1).
+pub const POLE_BAND: [f64; 2] = [1e-2, 1e-1];
+
 /// (3): `∂A/∂x (x, y) = −∂A/∂x (y, x)`, the pair's terms cancel in V̇_C.
 ///
-/// Decided cell by cell: a cell passes when the enclosure of the gradient with
-/// the pair swapped is exactly the negation of the enclosure unswapped (interval
-/// negation is exact). A gradient computed from the offset `x − y` alone passes on
-/// the whole box at once, for the offset of the swapped pair is the exact negation
-/// of the offset and every later step is odd; this is also why the float planner's
-/// terms cancel bit for bit. A cell that fails is split, and its centre checked:
+/// Decided over pairs `(x, 0)` with `r_p(1 + κ) ≤ ‖x‖`, `x ∈ [−R_p, R_p]^n` (κ
+/// from [`POLE_BAND`]; the barrier and its gradient depend on the pair only through
+/// the offset in every formula the paper gives, and the sim's too), cell by cell:
+/// a cell passes when the enclosure of the gradient with the pair swapped is
+/// exactly the negation of the enclosure unswapped (interval negation is exact).
+/// A gradient computed from the offset alone passes wherever its enclosure is
+/// bounded, for the swapped pair's offset is the exact negation of the offset and
+/// every later step is odd; this is also why the float planner's terms cancel bit
+/// for bit. Cells that touch the pole (‖x‖ ≤ r_p) are split until they leave
+/// it or fall inside the band; a cell that fails is split and its centre checked:
 /// if there the sum's enclosure excludes zero, that is a witness.
 fn antisymmetry(
     planner: &PlannerBox,
@@ -142,23 +165,16 @@ fn antisymmetry(
 ) -> Obligation {
     let n = planner.dimension;
     let big = planner.virtual_sensing;
-    let mut domain = Vec::new();
-    for k in 0..n {
-        domain.push(Coordinate::new(["x₁", "x₂", "x₃"][k], "m", iv(-big, big)));
-    }
-    for k in 0..n {
-        domain.push(Coordinate::new(["y₁", "y₂", "y₃"][k], "m", iv(-big, big)));
-    }
+    let band = POLE_BAND[usize::from(n == 3)];
+    let band2 = (point(planner.virtual_safety) * point(1.0 + band))
+        .sqr()
+        .inf();
+    let domain: Vec<Coordinate> = (0..n)
+        .map(|k| Coordinate::new(["x₁ − y₁", "x₂ − y₂", "x₃ − y₃"][k], "m", iv(-big, big)))
+        .collect();
     let g = model.pair_gradient;
-    let odd = |x: &[Interval]| -> bool {
-        let (p, q) = x.split_at(n);
-        let forward = g(p, q, a2, b2);
-        let back = g(q, p, a2, b2);
-        forward
-            .iter()
-            .zip(&back)
-            .all(|(f, b)| f.inf() == -b.sup() && f.sup() == -b.inf())
-    };
+    let origin = vec![point(0.0); n];
+    let bounded = |v: &[Interval]| v.iter().all(|c| c.inf().is_finite() && c.sup().is_finite());
     let root: Vec<Interval> = domain.iter().map(Coordinate::interval).collect();
     let mut stack = vec![root];
     let mut cells = 0u64;
@@ -171,26 +187,40 @@ fn antisymmetry(
             };
         };
         cells += 1;
-        if odd(&cell) {
+        let s = cell.iter().fold(point(0.0), |acc, c| acc + c.sqr());
+        if s.sup() < band2 {
+            continue; // inside the band: outside the statement
+        }
+        let forward = g(&cell, &origin, a2, b2);
+        let back = g(&origin, &cell, a2, b2);
+        let odd = bounded(&forward)
+            && forward
+                .iter()
+                .zip(&back)
+                .all(|(f, b)| f.inf() == -b.sup() && f.sup() == -b.inf());
+        if odd {
             continue;
         }
         let mid: Vec<f64> = cell.iter().map(|c| c.mid()).collect();
         let at: Vec<Interval> = mid.iter().map(|&m| point(m)).collect();
-        let (p, q) = at.split_at(n);
-        let sum: Vec<Interval> = g(p, q, a2, b2)
-            .iter()
-            .zip(g(q, p, a2, b2))
-            .map(|(f, b)| *f + b)
-            .collect();
-        if let Some(k) = sum.iter().position(|s| !s.contains(0.0)) {
-            break Status::Violated {
-                witness: mid,
-                reason: format!(
-                    "∂A/∂x(x, y) + ∂A/∂x(y, x) has component {k} in [{:e}, {:e}], not 0",
-                    sum[k].inf(),
-                    sum[k].sup()
-                ),
-            };
+        let s_mid = at.iter().fold(point(0.0), |acc, c| acc + c.sqr());
+        if s_mid.inf() >= band2 {
+            let sum: Vec<Interval> = g(&at, &origin, a2, b2)
+                .iter()
+                .zip(g(&origin, &at, a2, b2))
+                .map(|(f, b)| *f + b)
+                .collect();
+            if let Some(k) = sum.iter().position(|x| !x.contains(0.0)) {
+                break Status::Violated {
+                    witness: mid,
+                    reason: format!(
+                        "∂A/∂x(x, y) + ∂A/∂x(y, x) has component {k} in [{:e}, {:e}], not 0 \
+                         (y = 0, x − y at the witness)",
+                        sum[k].inf(),
+                        sum[k].sup()
+                    ),
+                };
+            }
         }
         if cells >= budget {
             break Status::Inconclusive {
@@ -212,10 +242,11 @@ fn antisymmetry(
     Obligation {
         name: "gradient-antisymmetric",
         reference: "(3)",
-        statement: "∂A(x, y)/∂x = −∂A(y, x)/∂y for every pair in the box: the planner's \
-                    pair terms cancel (decided as exact oddness of the interval gradient \
-                    under swapping the pair, cell by cell)"
-            .into(),
+        statement: format!(
+            "∂A(x, y)/∂x = −∂A(y, x)/∂y for every offset r_p(1 + {band}) ≤ ‖x − y‖: \
+             the planner's pair terms cancel (decided as exact oddness of the interval \
+             gradient under swapping the pair, cell by cell)"
+        ),
         domain,
         value: None,
         status,
@@ -360,9 +391,9 @@ impl Objective for Lyapunov<'_> {
                 // g · J g through the symmetric part (exactly zero for a skew J).
                 let mut gjg = zero;
                 for r in 0..n {
-                    gjg = gjg + point(j[r * n + r]) * grad[r].sqr();
+                    gjg += point(j[r * n + r]) * grad[r].sqr();
                     for c in r + 1..n {
-                        gjg = gjg + point(j[r * n + c] + j[c * n + r]) * grad[r] * grad[c];
+                        gjg += point(j[r * n + c] + j[c * n + r]) * grad[r] * grad[c];
                     }
                 }
                 let v: Vec<Interval> = (0..n)
@@ -379,7 +410,7 @@ impl Objective for Lyapunov<'_> {
                         + sigma,
                 );
             }
-            total = total - rho * numer / denom;
+            total -= rho * numer / denom;
         }
         total
     }

@@ -23,7 +23,7 @@ fn j_k(k: u32, w: f64) -> Interval {
     let w_i = point(w);
     let mut power = w_i; // w^{j+k+1} / j!, built term by term
     for _ in 0..k {
-        power = power * w_i;
+        power *= w_i;
     }
     let mut sum = point(0.0);
     for j in 0..TERMS {
@@ -53,13 +53,13 @@ pub fn window_integral(a: Interval, b: Interval, lambda: f64) -> Interval {
         let w = (end - x0).min(0.5); // exact (Sterbenz, or x0 = 0)
         let lin = a * point(x0) + b;
         let piece = exp_neg(x0) * (lin * j_k(0, w) + a * j_k(1, w));
-        total = total + piece;
+        total += piece;
         k += 1;
     }
     if lambda > TAIL_START {
         let x = point(TAIL_START);
         let tail = exp_neg(TAIL_START) * (a * (x + point(1.0)) + b);
-        total = total + Interval::try_from((0.0, tail.sup())).unwrap_or(Interval::ENTIRE);
+        total += Interval::try_from((0.0, tail.sup())).unwrap_or(Interval::ENTIRE);
     }
     total
 }

@@ -156,10 +156,11 @@ pub fn team_obligations(team: &TeamBox, model: &Model) -> Vec<Obligation> {
         name: "virtual-radii",
         reference: "Sec. IV",
         statement: format!(
-            "R_p = R − 2ε exceeds r_p = r + {k_p}ε, so the barrier has room (value: R_p − r_p, m)"
+            "R_p = R − 2ε exceeds r_p = r + {k_p}ε, so the barrier has room (margin: \
+             R_p − r_p, m)"
         ),
         domain: Vec::new(),
-        value: Some(gap),
+        value: None,
         status: if gap > 0.0 {
             Status::scalar_certified(gap, Vec::new())
         } else {

@@ -1,0 +1,415 @@
+//! `tether verify certificate`: every proof obligation behind the guarantee, as
+//! interval certificates, with their verdicts.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+use clap::{Args, Subcommand};
+use tether_design::{ClassParams, Dimension, Shown, Team, TeamClass, VehicleClass};
+use tether_verify::certificate::{Certificate, Request, certify};
+use tether_verify::class::{ClassBox, Settings};
+use tether_verify::obligation::Status;
+
+use crate::Outcome;
+use crate::flags::{RangeArg, VariantArg};
+use crate::table::{Table, num_down, num_up};
+
+const OBLIGATIONS: &str = "\
+Obligations, per class: input-bound (8), prop1-speed-invariance (Prop. 1), \
+prop3-window-integral, prop3-psi, condition-9, prop3-ultimate-bound, \
+prop3-transient-bound, prop3-epsilon (Prop. 3, (9), (10)); the planner's \
+barrier-vanishes, barrier-grows (2), gradient-antisymmetric (3), planner-speed, \
+perturbation-perpendicular (7), lyapunov-decrease (Prop. 4); for the team: \
+sensing-radius, radii-rule, virtual-radii. Each is decided by interval \
+branch-and-bound over its domain: certified (with its least margin), violated (with \
+a witness point) or inconclusive (the budget ran out). The book's chapter \
+`verify.md` states each one.
+
+Ranges: any class flag takes a value (5), a range (4.75..5.25) or a centre and a \
+half-width (5±5%, 5+-5%, 5±0.25). The controller is built for the worst case (least \
+μ, largest Δ) and every obligation is decided for every value in the box.
+
+Exit: 0 every obligation certified; 1 any violated or inconclusive (which, and why); \
+2 bad input.";
+
+/// Arguments of `tether verify`.
+#[derive(Debug, Args)]
+pub struct VerifyArgs {
+    #[command(subcommand)]
+    command: VerifyCommand,
+}
+
+#[derive(Debug, Subcommand)]
+enum VerifyCommand {
+    /// Every proof obligation of a class or team (Props. 1, 3, 4, (8)-(10), the
+    /// barrier and the radii) as an interval certificate, with its verdict.
+    #[command(allow_negative_numbers = true, after_long_help = OBLIGATIONS)]
+    Certificate(CertificateArgs),
+}
+
+/// Arguments of `tether verify certificate`.
+#[derive(Debug, Args)]
+struct CertificateArgs {
+    /// A team file (as for `tether design --config`); its classes' gains are used
+    /// where given, else the optimal design.
+    #[arg(long, value_name = "TEAM.toml", conflicts_with_all = [
+        "accel_bound", "disturbance_bound", "desired_speed_bound", "planner_speed",
+        "sigma", "gamma", "alpha", "beta", "lambda", "safety_radius"
+    ])]
+    config: Option<PathBuf>,
+    /// μ: the bound on ‖u‖, m/s² (a value or a range).
+    #[arg(long, value_name = "M/S²")]
+    accel_bound: Option<RangeArg>,
+    /// Δ: the bound on ‖d‖, m/s² [default: 0].
+    #[arg(long, value_name = "M/S²")]
+    disturbance_bound: Option<RangeArg>,
+    /// v^d: the bound on ‖q̇^d‖, m/s [default: 0].
+    #[arg(long, value_name = "M/S")]
+    desired_speed_bound: Option<RangeArg>,
+    /// ρ: the planner speed, m/s.
+    #[arg(long, value_name = "M/S")]
+    planner_speed: Option<RangeArg>,
+    /// σ: the planner's smoothing constant, m [default: 1].
+    #[arg(long, value_name = "M")]
+    sigma: Option<f64>,
+    /// γ: the deadlock perturbation's size, m [default: 0.05].
+    #[arg(long, value_name = "M")]
+    gamma: Option<f64>,
+    /// r: the safety radius, m (required without --config).
+    #[arg(long, value_name = "M")]
+    safety_radius: Option<f64>,
+    /// R: the sensing radius, m [default: the least the certificate proves].
+    #[arg(long, value_name = "M")]
+    sensing_radius: Option<f64>,
+    /// n: the dimension, 2 or 3.
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    dimension: u8,
+    /// How vehicles learn their neighbours.
+    #[arg(long, value_enum, default_value_t = VariantArg::Communicated)]
+    variant: VariantArg,
+    /// Given α, 1/s (with --beta; else the optimal design).
+    #[arg(long, value_name = "1/S", requires = "beta")]
+    alpha: Option<f64>,
+    /// Given β, 1/s².
+    #[arg(long, value_name = "1/S²", requires = "alpha")]
+    beta: Option<f64>,
+    /// Given λ [default: the best for α, β].
+    #[arg(long, requires = "alpha")]
+    lambda: Option<f64>,
+    /// The most cells each branch-and-bound may examine.
+    #[arg(long, value_name = "CELLS", default_value_t = 100_000)]
+    budget: u64,
+    /// The half-width of the box of goal offsets p_i − q_i^d in Prop. 4's
+    /// obligation, m [default: R_p].
+    #[arg(long, value_name = "M")]
+    goal_offset: Option<f64>,
+    /// Skip the optimality bound (a proven lower bound on the least ε).
+    #[arg(long)]
+    no_optimality: bool,
+    /// Print one JSON document on stdout instead of tables.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `tether verify`.
+pub fn run(args: VerifyArgs) -> Result<Outcome> {
+    match args.command {
+        VerifyCommand::Certificate(a) => run_certificate(a),
+    }
+}
+
+fn positive(flag: &str, value: f64, what: &str) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        bail!("invalid `{flag}` = {value}: {what} must be a finite positive number")
+    }
+}
+
+/// A class box from flags, validated at both of its corners.
+fn class_from_flags(a: &CertificateArgs) -> Result<(ClassBox, ClassParams)> {
+    let zero = RangeArg { lo: 0.0, hi: 0.0 };
+    let Some(mu) = a.accel_bound else {
+        bail!("--accel-bound is required (without --config): the acceleration bound μ, m/s²")
+    };
+    let Some(rho) = a.planner_speed else {
+        bail!("--planner-speed is required (without --config): the planner speed ρ, m/s")
+    };
+    let delta = a.disturbance_bound.unwrap_or(zero);
+    let vd = a.desired_speed_bound.unwrap_or(zero);
+    let sigma = a.sigma.unwrap_or(tether_design::DEFAULT_SIGMA);
+    let gamma = a.gamma.unwrap_or(tether_design::DEFAULT_GAMMA);
+    let at = |pick: fn(&RangeArg) -> f64| ClassParams {
+        accel_bound: pick(&mu),
+        disturbance_bound: pick(&delta),
+        desired_speed_bound: pick(&vd),
+        planner_speed: pick(&rho),
+        sigma,
+        gamma,
+    };
+    // Both corners must be valid classes (so is every point between).
+    for (corner, params) in [("lower", at(|r| r.lo)), ("upper", at(|r| r.hi))] {
+        VehicleClass::new(params, "").map_err(|e| {
+            anyhow::anyhow!(
+                "invalid `--{}` at the {corner} end of its range: {}",
+                e.field.replace('_', "-"),
+                e.reason
+            )
+        })?;
+    }
+    if delta.hi >= mu.lo {
+        bail!(
+            "invalid ranges: the largest Δ ({}) must stay below the least μ ({}), m/s²",
+            delta.hi,
+            mu.lo
+        );
+    }
+    let b = ClassBox {
+        accel_bound: mu.interval(),
+        disturbance_bound: delta.interval(),
+        desired_speed_bound: vd.interval(),
+        planner_speed: rho.interval(),
+        sigma,
+        gamma,
+    };
+    Ok((b, at(RangeArg::centre)))
+}
+
+fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
+    let (team, boxes, source) = match &a.config {
+        Some(path) => {
+            let team = Team::load(path)?;
+            let n = team.classes.len();
+            (team, vec![None; n], path.display().to_string())
+        }
+        None => {
+            let (b, centre) = class_from_flags(&a)?;
+            let Some(r) = a.safety_radius else {
+                bail!("--safety-radius is required (without --config): r, m")
+            };
+            positive("--safety-radius", r, "the safety radius r (m)")?;
+            if let Some(big_r) = a.sensing_radius {
+                positive("--sensing-radius", big_r, "the sensing radius R (m)")?;
+            }
+            let gains = match (a.alpha, a.beta) {
+                (Some(alpha), Some(beta)) => {
+                    positive("--alpha", alpha, "α (1/s)")?;
+                    positive("--beta", beta, "β (1/s²)")?;
+                    if let Some(l) = a.lambda {
+                        positive("--lambda", l, "λ")?;
+                    }
+                    Some((alpha, beta, a.lambda))
+                }
+                _ => None,
+            };
+            let dimension = Dimension::try_from(a.dimension)
+                .map_err(|e| anyhow::anyhow!("invalid `--dimension` = {}: {e}", a.dimension))?;
+            let class = TeamClass {
+                name: "class-0".into(),
+                count: 1,
+                vehicle: VehicleClass::new(centre, "")?,
+                gains,
+                design_disturbance: None,
+            };
+            let team = Team::new(
+                r,
+                a.sensing_radius,
+                dimension,
+                a.variant.into(),
+                vec![class],
+            )?;
+            (team, vec![Some(b)], "flags".to_owned())
+        }
+    };
+    if a.budget == 0 {
+        bail!("invalid `--budget` = 0: at least one cell is needed");
+    }
+    if let Some(l) = a.goal_offset {
+        positive("--goal-offset", l, "the goal-offset half-width (m)")?;
+    }
+    let request = Request {
+        boxes,
+        settings: Settings {
+            budget: a.budget,
+            ..Settings::default()
+        },
+        goal_offset: a.goal_offset,
+        optimality: !a.no_optimality,
+    };
+    let cert = certify(&team, &request);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&cert)?);
+    } else {
+        print!("{}", render(&cert, &source));
+    }
+    Ok(if cert.certified {
+        Outcome::Certified
+    } else {
+        Outcome::NotCertified
+    })
+}
+
+fn range(lo: f64, hi: f64) -> String {
+    if lo == hi {
+        Shown(lo).to_string()
+    } else {
+        format!("[{}, {}]", Shown(lo), Shown(hi))
+    }
+}
+
+fn result_cell(status: &Status, value: Option<f64>) -> String {
+    match status {
+        Status::Certified { margin, .. } => match value {
+            Some(v) if *margin > 0.0 => {
+                format!("≤ {}, margin {}", num_up(v, 6), num_down(*margin, 3))
+            }
+            Some(v) => format!("≤ {}", num_up(v, 6)),
+            None if *margin > 0.0 => format!("margin {}", num_down(*margin, 3)),
+            None => "holds".into(),
+        },
+        Status::Violated { .. } => "FAILS".into(),
+        Status::Inconclusive { .. } => "undecided".into(),
+    }
+}
+
+/// The certificate as tables.
+fn render(cert: &Certificate, source: &str) -> String {
+    let mut out = String::new();
+    let t = &cert.team;
+    let _ = writeln!(
+        out,
+        "certificate ({source}): r = {} m, R = {}, {}, n = {}, budget {} cells per obligation",
+        Shown(t.safety_radius),
+        match (t.sensing_radius, t.sensing_radius_used) {
+            (Some(r), _) => format!("{} m", Shown(r)),
+            (None, Some(r)) => format!("{} m (the least proven, none given)", num_up(r, 6)),
+            (None, None) => "not given".into(),
+        },
+        match t.variant {
+            tether_design::Variant::Communicated => "communicated",
+            tether_design::Variant::Sensed => "sensed",
+        },
+        t.dimension,
+        t.budget
+    );
+    let mut failures = Vec::new();
+    for c in &cert.classes {
+        let p = &c.params;
+        let _ = writeln!(
+            out,
+            "\nclass {}: μ = {}, Δ = {} m/s², v^d = {}, ρ = {} m/s, σ = {}, γ = {} m",
+            c.name,
+            range(p.accel_bound.lo, p.accel_bound.hi),
+            range(p.disturbance_bound.lo, p.disturbance_bound.hi),
+            range(p.desired_speed_bound.lo, p.desired_speed_bound.hi),
+            range(p.planner_speed.lo, p.planner_speed.hi),
+            Shown(p.sigma),
+            Shown(p.gamma),
+        );
+        if let (Some(g), Some(l)) = (c.gains, c.levels) {
+            let source = match c.source {
+                tether_verify::certificate::GainSource::Optimal => "optimal",
+                tether_verify::certificate::GainSource::Given => "given",
+                tether_verify::certificate::GainSource::GivenBestLambda => "given, best λ",
+            };
+            let _ = writeln!(
+                out,
+                "gains ({source}): α = {} 1/s, β = {} 1/s², λ = {}; levels v̄ = {} m/s, ε̄ = {} m",
+                Shown(g.alpha),
+                Shown(g.beta),
+                Shown(g.lambda),
+                Shown(l.speed_bound),
+                Shown(l.error_saturation)
+            );
+        }
+        out.push_str(&table(&c.obligations, &mut failures, Some(&c.name)));
+        if let Some(o) = &c.optimality {
+            let _ = writeln!(
+                out,
+                "optimality: ε = {} m is within {} % of the least Prop. 3 allows for this \
+                 class (≥ {} m, {} cells)",
+                num_up(o.epsilon, 6),
+                num_up(100.0 * o.gap, 2),
+                num_down(o.lower_bound, 6),
+                o.cells
+            );
+        }
+    }
+    if !cert.team_obligations.is_empty() {
+        out.push_str("\nteam\n");
+        out.push_str(&table(&cert.team_obligations, &mut failures, None));
+    }
+    let total = cert.obligations().count();
+    out.push('\n');
+    if cert.certified {
+        let _ = writeln!(
+            out,
+            "certified: all {total} obligations hold, ε ≤ {} m",
+            cert.epsilon.map_or("?".into(), |e| num_up(e, 6))
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "not certified: {} of {total} obligations do not hold",
+            failures.len()
+        );
+        if cert.team_obligations.is_empty() {
+            let _ = writeln!(
+                out,
+                "  the team obligations and the planner's need a certified ε for every class"
+            );
+        }
+        for f in failures {
+            let _ = writeln!(out, "  {f}");
+        }
+    }
+    out
+}
+
+fn table(
+    obligations: &[tether_verify::obligation::Obligation],
+    failures: &mut Vec<String>,
+    class: Option<&str>,
+) -> String {
+    let mut t = Table::with_header(&["obligation", "ref", "verdict", "result", "cells"]);
+    for o in obligations {
+        let cells = match &o.status {
+            Status::Certified { cells, .. } => cells.to_string(),
+            Status::Violated { .. } | Status::Inconclusive { .. } => String::new(),
+        };
+        t.row(&[
+            o.name.to_string(),
+            o.reference.to_string(),
+            o.status.word().to_string(),
+            result_cell(&o.status, o.value),
+            cells,
+        ]);
+        let who = class.map_or("team".to_owned(), |c| format!("class {c}"));
+        match &o.status {
+            Status::Violated { witness, reason } => failures.push(format!(
+                "{who}, {} {}: violated: {reason}{}",
+                o.name,
+                o.reference,
+                if witness.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " (witness: {})",
+                        witness
+                            .iter()
+                            .map(|w| Shown(*w).to_string())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                }
+            )),
+            Status::Inconclusive { reason, .. } => failures.push(format!(
+                "{who}, {} {}: inconclusive: {reason}",
+                o.name, o.reference
+            )),
+            Status::Certified { .. } => {}
+        }
+    }
+    t.render()
+}
