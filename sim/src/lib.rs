@@ -6,16 +6,18 @@
 //! 1. `engine::vehicle_pass`: the tracker (8) (or the baseline (11),
 //!    [`controllers`]) held over the period, and the disturbance
 //!    ([`disturbance`]) sampled and held.
-//! 2. `engine::planner_step`: the pairs of virtual agents that can interact this
-//!    period ([`neighbours`]), grouped into [`islands`]; the planner (7)
-//!    ([`controllers`], [`potential`]) integrates each island on its own adaptive
-//!    substeps, never letting a pair's motion cross r_p, with Filippov's solutions
-//!    for the sliding modes it recognises (`capture`).
+//! 2. `engine::island_pass` and `engine::planner_step`: the pairs of virtual
+//!    agents that can interact this period ([`neighbours`]), grouped into
+//!    [`islands`]; the planner (7) ([`controllers`], [`potential`]) integrates each
+//!    island on its own adaptive substeps, never letting a pair's motion cross
+//!    r_p, with Filippov's solutions for the sliding modes it recognises
+//!    (`capture`).
 //! 3. `engine::vehicle_pass` again: the dynamics (1), exact for the held input.
 //! 4. `engine::pair_search`: the vehicle pairs met in the period, each at its exact
 //!    closest approach within it.
 //! 5. `metrics`: distances, bounds, arrivals, deadlocks, clock deadlocks,
-//!    violations, and the [`Stop`] that ends a run early.
+//!    violations, and the [`Stop`] that ends a run early, recorded period by
+//!    period into the [`RunReport`].
 //!
 //! # Around it
 //!

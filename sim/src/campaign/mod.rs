@@ -17,6 +17,7 @@
 //! `DIR/.lock` is held exclusively while a campaign or a merge writes into `DIR`.
 
 mod columns;
+mod parquet_codec;
 mod row;
 mod spec;
 mod store;

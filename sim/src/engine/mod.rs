@@ -18,11 +18,13 @@
 //!    bounds, arrivals, stalls, violations.
 //!
 //! The files follow the period: `model` (classes, agents, settings, the observer
-//! interface), `vehicle_pass` (steps 1 and 4), `planner_step` (step 3: islands,
-//! with `sliding` for Filippov's solutions and `lone_step` for agents in no
-//! island), `pair_search` (step 5's vehicle pairs, at their exact closest approach
-//! within the period); this file holds [`Simulation`] (build, `run`, `step`). The
-//! run-level judgements (violations, the clock deadlock) are `crate::metrics`'s.
+//! interface), `vehicle_pass` (steps 1 and 4), `island_pass` (steps 2 and 3 for
+//! the islands: found, run here or in parallel, written back), `planner_step`
+//! (step 3 in one island, with `sliding` for Filippov's solutions, and
+//! `lone_step` for agents in no island), `pair_search` (step 5's vehicle pairs,
+//! at their exact closest approach within the period); this file holds
+//! [`Simulation`] (build, `run`, `step`). The run-level judgements (violations,
+//! the clock deadlock) are `crate::metrics`'s.
 //!
 //! Everything that runs in parallel (tracker, islands, lone agents, pair search)
 //! writes only its own outputs and sums in a fixed order, so results are the same
@@ -41,7 +43,7 @@
 //!   first, from positions that step 1 does not change) both passes are one, once a
 //!   period has shown every state finite (see `Simulation::fusable`);
 //! - teams of at most [`PER_TASK`] vehicles run these passes, and islands run when
-//!   there are at most [`ISLANDS_PER_TASK`](planner_step::ISLANDS_PER_TASK) of
+//!   there are at most [`ISLANDS_PER_TASK`](island_pass::ISLANDS_PER_TASK) of
 //!   them, on the calling thread, with no job for the pool and no per-period
 //!   allocations; up to 16 points are paired without a grid, in the grid
 //!   search's order (a test checks that these shortcuts give the general paths'
@@ -56,6 +58,7 @@
 //!   tracking errors, huge coordinates, the baseline), the separate grid searches
 //!   run instead.
 
+mod island_pass;
 mod lone_step;
 mod model;
 mod pair_search;
