@@ -60,8 +60,9 @@ fn unit_ball<const D: usize>(rng: &mut Pcg64Mcg) -> Vector<D> {
 }
 
 impl<const D: usize> Disturbance<D> {
-    /// d for vehicle `index` with bound `delta` at time `t`; `away` is the vector the
-    /// adversary pushes along (q − p for the two-layer controller).
+    /// d, m/s², for vehicle `index` with bound `delta` (Δ, m/s²) at time `t`, s;
+    /// `away` is the vector the adversary pushes along (q − p for the two-layer
+    /// controller, m). Zero for no disturbance.
     #[inline]
     pub fn sample(&self, index: usize, delta: Real, t: Real, away: &Vector<D>) -> Vector<D> {
         // None, the common case, inline at every call; the rest out of line.

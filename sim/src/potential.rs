@@ -64,8 +64,9 @@ pub fn barrier_hessian<const D: usize>(
     Matrix::<D>::identity() * c + offset * offset.transpose() * (2.0 * slope)
 }
 
-/// The least value of `‖d₀ + θ(d₁ − d₀)‖²` over `θ ∈ [0, 1]`: the closest approach of
-/// a pair whose relative position moves linearly from `d₀` to `d₁` within a step.
+/// The least value of `‖d₀ + θ(d₁ − d₀)‖²` over `θ ∈ [0, 1]`, m²: the closest
+/// approach (squared) of a pair whose relative position, m, moves linearly from
+/// `d₀` to `d₁` within a step; `‖d₀‖²` when the two are equal.
 #[inline]
 pub fn segment_min_distance2<const D: usize>(d0: &Vector<D>, d1: &Vector<D>) -> Real {
     let delta = d1 - d0;

@@ -68,7 +68,8 @@ fn planar_velocity<const D: usize>(x: Real, y: Real) -> Vector<D> {
 }
 
 impl<const D: usize> Trajectory<D> {
-    /// `(q^d(τ), q̇^d(τ))`.
+    /// `(q^d(τ), q̇^d(τ))`, m and m/s, at the trajectory's own time `tau` = τ, s
+    /// (its clock, which Assumption IV.2 may pause).
     #[inline]
     pub fn sample(&self, tau: Real) -> (Vector<D>, Vector<D>) {
         // A fixed goal, the common case, inline at every call; the rest out of line.

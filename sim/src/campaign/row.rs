@@ -146,13 +146,13 @@ pub struct RunRow {
     pub min_virtual_distance: Option<Real>,
     /// When, s.
     pub min_virtual_time: Option<Real>,
-    /// The worst ‖q − p‖/ε.
+    /// The worst ‖q − p‖/ε, dimensionless.
     pub worst_tracking_ratio: Option<Real>,
     /// Its vehicle.
     pub worst_tracking_vehicle: Option<u64>,
-    /// The worst ‖q̇‖/v̄.
+    /// The worst ‖q̇‖/v̄, dimensionless.
     pub worst_speed_ratio: Option<Real>,
-    /// The worst ‖u‖/μ.
+    /// The worst ‖u‖/μ, dimensionless.
     pub worst_input_ratio: Option<Real>,
     /// Vehicles within the arrival tolerance at the end.
     pub arrived: Option<u64>,

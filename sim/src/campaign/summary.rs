@@ -8,9 +8,9 @@ use crate::Real;
 /// An extreme value and the first run (lowest index) that reached it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Extreme {
-    /// The value.
+    /// The value, in the unit of the quantity summarised.
     pub value: Real,
-    /// The run.
+    /// The run's index in the campaign.
     pub run: u64,
 }
 

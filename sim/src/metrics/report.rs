@@ -18,16 +18,17 @@ pub struct PairAt {
     pub time: Real,
 }
 
-/// The worst value of a per-vehicle quantity against its bound.
+/// The worst value of a per-vehicle quantity against its bound: ‖q − p‖ against ε
+/// (m), ‖q̇‖ against v̄ (m/s) or ‖u‖ against μ (m/s²).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct WorstAt {
-    /// Which vehicle.
+    /// Which vehicle (its index in the scenario).
     pub vehicle: usize,
-    /// The value.
+    /// The value, in the quantity's unit.
     pub value: Real,
-    /// Its bound.
+    /// Its bound, same unit.
     pub bound: Real,
-    /// value / bound.
+    /// value / bound, dimensionless (below 1 within the bound).
     pub ratio: Real,
     /// When, s.
     pub time: Real,
@@ -206,7 +207,8 @@ pub struct RunReport {
     pub last_arrival: Option<Real>,
     /// Vehicles stalled away from q^d at the end.
     pub deadlocked: Vec<usize>,
-    /// Assumption IV.2 stopped the team (every clock paused, nobody moving) since t.
+    /// Assumption IV.2 stopped the team (every clock paused, nobody moving) since
+    /// this time, s.
     pub clock_deadlock: Option<Real>,
     /// No collision, no barrier crossing, no non-finite state.
     pub safe: bool,

@@ -41,7 +41,9 @@ impl NeighbourGrid {
         Self::default()
     }
 
-    /// Fills `out` with every pair `(i, j)`, `i < j`, with `‖x_i − x_j‖ < radius`.
+    /// Fills `out` with every pair `(i, j)`, `i < j`, with `‖x_i − x_j‖ < radius`
+    /// (`radius` in the points' unit, m in the engine; none for a radius that is
+    /// not positive).
     ///
     /// The occupied cells are found by sorting the points' cell keys. The key of a
     /// neighbouring cell is the key plus a constant per offset, and the offsets form
@@ -129,7 +131,8 @@ fn few_pairs_within<const D: usize>(
     out.sort_unstable_by_key(rank);
 }
 
-/// The reference: every pair within `radius` by brute force, in (i, j) order.
+/// The reference: every pair closer than `radius` (in the points' unit, m in the
+/// engine) by brute force, in (i, j) order; O(N²), for tests and benches.
 pub fn pairs_within_brute_force<const D: usize>(points: &[Vector<D>], radius: Real) -> Vec<Pair> {
     let mut out = Vec::new();
     for i in 0..points.len() {

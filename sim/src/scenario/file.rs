@@ -180,7 +180,7 @@ pub struct VehicleFile {
     pub start: Option<Vec<Real>>,
     /// q̇(0), m/s (default 0).
     pub velocity: Option<Vec<Real>>,
-    /// Shorthand for a fixed-goal trajectory.
+    /// Shorthand for a fixed-goal trajectory: the goal q^d, m.
     pub goal: Option<Vec<Real>>,
     /// The desired trajectory.
     pub trajectory: Option<TrajectoryFile>,
