@@ -15,6 +15,14 @@
 //! hashes of its bytes and rows: a file of another campaign, or a damaged one, stops
 //! the campaign with an error naming it; nothing is silently reused or overwritten.
 //! `DIR/.lock` is held exclusively while a campaign or a merge writes into `DIR`.
+//!
+//! # The files
+//!
+//! `spec` (the campaign file, its grid and each run's seed), `row` (one run and its
+//! row), `columns` (the rows' columns), `parquet_codec` (rows as Parquet bytes and
+//! back, with every check), `store` (results files on disk: tags, shards, atomic
+//! writes, reads), `summary` (the [`Summary`] of a shard); this file runs a
+//! campaign, resumes it and merges shards.
 
 mod columns;
 mod parquet_codec;
