@@ -67,6 +67,10 @@ impl RangeArg {
     }
 }
 
+fn point(x: f64) -> inari::Interval {
+    inari::Interval::try_from((x, x)).unwrap_or(inari::Interval::ENTIRE)
+}
+
 impl std::str::FromStr for RangeArg {
     type Err = String;
 
@@ -92,15 +96,18 @@ impl std::str::FromStr for RangeArg {
                     if !(0.0..100.0).contains(&p) {
                         return Err(format!("the half-width {p}% must lie in [0, 100)"));
                     }
-                    c.abs() * p / 100.0
+                    point(c.abs()) * point(p) / point(100.0)
                 }
-                None => number(w)?,
+                None => point(number(w)?),
             };
-            if half < 0.0 {
-                return Err(format!("the half-width {half} must not be negative"));
+            if half.inf() < 0.0 {
+                return Err(format!(
+                    "the half-width {} must not be negative",
+                    half.inf()
+                ));
             }
             // Rounded outward, so the range holds every value the user meant.
-            ((c - half).next_down(), (c + half).next_up())
+            ((point(c) - half).inf(), (point(c) + half).sup())
         } else {
             let x = number(s)?;
             (x, x)
@@ -125,7 +132,9 @@ mod tests {
         let p: RangeArg = "5".parse().unwrap();
         assert_eq!((p.lo, p.hi), (5.0, 5.0));
         let pct: RangeArg = "5±5%".parse().unwrap();
-        assert!(pct.lo <= 4.75 && pct.hi >= 5.25 && pct.hi - pct.lo < 0.5 + 1e-12);
+        assert_eq!((pct.lo, pct.hi), (4.75, 5.25));
+        let third: RangeArg = "1±10%".parse().unwrap();
+        assert!(third.lo <= 0.9 && third.hi >= 1.1 && third.hi - third.lo < 0.2 + 1e-15);
         let ascii: RangeArg = "5+-0.25".parse().unwrap();
         assert!(ascii.lo <= 4.75 && ascii.hi >= 5.25);
         for bad in ["5..4", "x", "5±-1", "5±120%", "nan", "1..inf"] {

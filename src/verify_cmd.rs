@@ -79,7 +79,8 @@ struct CertificateArgs {
     /// r: the safety radius, m (required without --config).
     #[arg(long, value_name = "M")]
     safety_radius: Option<f64>,
-    /// R: the sensing radius, m [default: the least the certificate proves].
+    /// R: the sensing radius, m [default: the least the certificate proves, plus
+    /// 0.1 %].
     #[arg(long, value_name = "M")]
     sensing_radius: Option<f64>,
     /// n: the dimension, 2 or 3.
@@ -283,7 +284,11 @@ fn render(cert: &Certificate, source: &str) -> String {
         Shown(t.safety_radius),
         match (t.sensing_radius, t.sensing_radius_used) {
             (Some(r), _) => format!("{} m", Shown(r)),
-            (None, Some(r)) => format!("{} m (the least proven, none given)", num_up(r, 6)),
+            (None, Some(r)) => format!(
+                "{} m (none given: the least proven plus {} %)",
+                num_up(r, 6),
+                100.0 * tether_verify::certificate::DEFAULT_ROOM
+            ),
             (None, None) => "not given".into(),
         },
         match t.variant {

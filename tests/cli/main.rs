@@ -11,3 +11,4 @@ mod reproduce;
 mod sim;
 mod sweep;
 mod transcripts;
+mod verify;

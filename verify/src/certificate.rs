@@ -7,11 +7,17 @@ use tether_design::{
     analyse_best_lambda, optimise,
 };
 
+use tether_design::enclosure::point;
+
 use crate::class::{ClassBox, Controller, Settings, certified_epsilon, class_obligations};
 use crate::obligation::{Obligation, Status};
 use crate::optimality::{Optimality, optimality};
 use crate::planner::{PlannerBox, planner_obligations};
 use crate::team::{TeamBox, team_obligations, virtual_radii};
+
+/// Without a given R, the certificate uses the least R the chain's ε allows,
+/// times `1 + DEFAULT_ROOM`.
+pub const DEFAULT_ROOM: f64 = 1e-3;
 
 /// One parameter's range, as certified.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -292,13 +298,12 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
     };
     let mut team_obls = Vec::new();
     if let (Some(eps), Some(d_eps)) = (epsilon, design_epsilon) {
-        // Without R, the least R the chain's ε allows, just above it.
+        // Without R, the least R the chain's ε allows plus DEFAULT_ROOM of it, so
+        // that the barrier has room between r_p and R_p.
         let big_r = team.sensing_radius.unwrap_or_else(|| {
-            let k = team.variant.sensing_inflation();
-            (tether_design::enclosure::point(team.safety_radius)
-                + tether_design::enclosure::point(k) * tether_design::enclosure::point(eps))
-            .sup()
-            .next_up()
+            let k = point(team.variant.sensing_inflation());
+            let least = point(team.safety_radius) + k * point(eps);
+            (least * point(1.0 + DEFAULT_ROOM)).sup()
         });
         inputs.sensing_radius_used = Some(big_r);
         let tb = TeamBox {

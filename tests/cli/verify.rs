@@ -1,0 +1,231 @@
+//! `tether verify certificate`: verdicts, exit codes, JSON, ranges and bad input.
+
+use predicates::prelude::*;
+use serde_json::Value;
+
+use crate::common::*;
+
+fn statuses(v: &Value) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for c in v["classes"].as_array().unwrap() {
+        for o in c["obligations"].as_array().unwrap() {
+            out.push((
+                o["name"].as_str().unwrap().into(),
+                o["status"]["status"].as_str().unwrap().into(),
+            ));
+        }
+    }
+    for o in v["team_obligations"].as_array().unwrap() {
+        out.push((
+            o["name"].as_str().unwrap().into(),
+            o["status"]["status"].as_str().unwrap().into(),
+        ));
+    }
+    out
+}
+
+#[test]
+fn the_shipped_examples_are_certified_obligation_by_obligation() {
+    for example in ["examples/two-rotorcraft.toml", "examples/mixed-fleet.toml"] {
+        let (code, v) = json(&["verify", "certificate", "--config", example]);
+        assert_eq!(code, 0, "{example}");
+        assert_eq!(v["certified"], true);
+        let s = statuses(&v);
+        // 14 per class and 3 for the team.
+        let classes = v["classes"].as_array().unwrap().len();
+        assert_eq!(s.len(), 14 * classes + 3, "{s:?}");
+        assert!(s.iter().all(|(_, st)| st == "certified"), "{s:?}");
+        // The optimality gap meets the target on the shipped examples.
+        for c in v["classes"].as_array().unwrap() {
+            let gap = c["optimality"]["gap"].as_f64().unwrap();
+            assert!((0.0..=1e-4).contains(&gap), "{example}: gap {gap}");
+        }
+    }
+}
+
+#[test]
+fn the_papers_published_gains_are_not_certified_and_it_says_which() {
+    tether()
+        .args([
+            "verify",
+            "certificate",
+            "--config",
+            "examples/paper-sec-vi-published.toml",
+        ])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("condition-9 (9): violated"))
+        .stdout(predicate::str::contains("not certified"));
+}
+
+#[test]
+fn the_certificates_epsilon_matches_the_design() {
+    let (_, cert) = json(&[
+        "verify",
+        "certificate",
+        "--config",
+        "examples/two-rotorcraft.toml",
+    ]);
+    let (_, design) = json(&["design", "--config", "examples/two-rotorcraft.toml"]);
+    let ours = cert["epsilon"].as_f64().unwrap();
+    let theirs = design["team"]["max_epsilon"].as_f64().unwrap();
+    // The chain's enclosure is independent of the closed form's: the two upper
+    // ends agree to rounding (the chain's quadrature is a few ulps wider).
+    assert!(
+        (ours - theirs).abs() <= 1e-12 * theirs,
+        "{ours} vs {theirs}"
+    );
+}
+
+#[test]
+fn a_five_percent_box_in_four_parameters_is_certified_for_every_value() {
+    let (code, v) = json(&[
+        "verify",
+        "certificate",
+        "--accel-bound",
+        "12.5±5%",
+        "--disturbance-bound",
+        "1±5%",
+        "--desired-speed-bound",
+        "0.2±5%",
+        "--planner-speed",
+        "0.5+-5%",
+        "--safety-radius",
+        "0.3",
+    ]);
+    assert_eq!(code, 0, "{v}");
+    let p = &v["classes"][0]["params"];
+    assert_eq!(p["accel_bound"]["lo"], 11.875);
+    assert_eq!(p["accel_bound"]["hi"], 13.125);
+}
+
+#[test]
+fn a_box_too_wide_for_the_given_gains_is_violated_with_a_witness() {
+    // Gains designed for Δ = 1 cannot cover Δ up to 3.
+    let out = tether()
+        .args([
+            "verify",
+            "certificate",
+            "--accel-bound",
+            "12.5",
+            "--disturbance-bound",
+            "0..3",
+            "--planner-speed",
+            "0.5",
+            "--safety-radius",
+            "0.3",
+            "--alpha",
+            "4",
+            "--beta",
+            "2.5",
+            "--lambda",
+            "4",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("violated") && text.contains("witness"),
+        "{text}"
+    );
+}
+
+#[test]
+fn bad_input_exits_two_naming_the_flag() {
+    for (args, what) in [
+        (
+            vec!["--planner-speed", "0.5", "--safety-radius", "0.3"],
+            "--accel-bound is required",
+        ),
+        (
+            vec![
+                "--accel-bound",
+                "5..4",
+                "--planner-speed",
+                "0.5",
+                "--safety-radius",
+                "0.3",
+            ],
+            "empty",
+        ),
+        (
+            vec!["--accel-bound", "5", "--planner-speed", "0.5"],
+            "--safety-radius is required",
+        ),
+        (
+            vec![
+                "--accel-bound",
+                "5",
+                "--disturbance-bound",
+                "1..6",
+                "--planner-speed",
+                "0.5",
+                "--safety-radius",
+                "0.3",
+            ],
+            "disturbance-bound",
+        ),
+        (
+            vec![
+                "--accel-bound",
+                "5",
+                "--planner-speed",
+                "-1",
+                "--safety-radius",
+                "0.3",
+            ],
+            "planner-speed",
+        ),
+        (
+            vec![
+                "--accel-bound",
+                "nan",
+                "--planner-speed",
+                "1",
+                "--safety-radius",
+                "0.3",
+            ],
+            "not finite",
+        ),
+        (
+            vec![
+                "--accel-bound",
+                "5",
+                "--planner-speed",
+                "1",
+                "--safety-radius",
+                "0.3",
+                "--budget",
+                "0",
+            ],
+            "--budget",
+        ),
+        (vec!["--config", "no/such/team.toml"], "no/such/team.toml"),
+    ] {
+        tether()
+            .args(["verify", "certificate"])
+            .args(&args)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(what));
+    }
+}
+
+#[test]
+fn a_tiny_budget_is_inconclusive_not_certified() {
+    // The antisymmetry obligation needs thousands of cells in 2-D.
+    let out = tether()
+        .args([
+            "verify",
+            "certificate",
+            "--config",
+            "examples/two-rotorcraft.toml",
+            "--budget",
+            "10",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("inconclusive"));
+}
