@@ -290,11 +290,54 @@ fn psi_lower_on(class: &VehicleClass, alpha: Real, beta: Real, lo: Real, hi: Rea
     (delta + first + second).inf()
 }
 
+/// A lower bound of ψ over `[lo, hi]` by the mean-value form around the midpoint:
+/// `ψ([lo, hi]) ⊆ ψ(m) + ψ'([lo, hi]) ([lo, hi] − m)` with
+/// `ψ'(λ) = E (b(λ − 1 + E) − (c_v + αω))/D²`, `b = β(v̄+ω)/α`, `c_v = α v̄`. Tight
+/// near the minimum of ψ over λ, where the monotone parts of
+/// [`psi_lower_on`] cancel.
+fn psi_mean_value_lower(class: &VehicleClass, alpha: Real, beta: Real, lo: Real, hi: Real) -> Real {
+    let p = class.params();
+    let (mu, delta) = (point(p.accel_bound), point(p.disturbance_bound));
+    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
+    let (a, b_gain) = (point(alpha), point(beta));
+    let c_v = (mu + delta) / point(2.0);
+    let b = b_gain * (c_v / a + omega) / a;
+    let m = 0.5 * lo + 0.5 * hi;
+    let (Ok(cell), Ok(offset_lo), Ok(offset_hi)) = (
+        Interval::try_from((lo, hi)),
+        Interval::try_from((lo, lo)),
+        Interval::try_from((hi, hi)),
+    ) else {
+        return Real::NEG_INFINITY;
+    };
+    let at_m = prop3_enclosures(
+        class,
+        &Gains {
+            alpha,
+            beta,
+            lambda: m,
+        },
+    )
+    .psi
+    .inf();
+    let e = Interval::try_from((exp_neg(hi).inf(), exp_neg(lo).sup())).unwrap_or(Interval::ENTIRE);
+    let d = point(1.0) - e;
+    let slope = e * (b * (cell - point(1.0) + e) - (c_v + a * omega)) / d.sqr();
+    let spread = slope * ((offset_lo - point(m)).convex_hull(offset_hi - point(m)));
+    (point(at_m) + spread).inf()
+}
+
+/// The most cells [`violated_for_every_lambda`] examines.
+const LAMBDA_CELLS: usize = 200_000;
+
 /// Tries to prove that (9) fails for every λ > 0 at fixed (α, β), by covering
 /// (0, ∞) with cells on each of which a sound lower bound of ψ reaches (μ−Δ)/2.
 ///
 /// Returns true only when proven. Cells: (0, 1e-6], then geometric cells of ratio
-/// 1.01 up to 1e4, then [1e4, ∞) (bounded below with `K(1e4)` and `E = 0`).
+/// 1.01 up to 1e4, then [1e4, ∞) (bounded below with `K(1e4)` and `E = 0`). A cell
+/// whose bounds (monotone parts, then the mean-value form) fall short is bisected
+/// (up to [`LAMBDA_CELLS`] cells, and down to a relative width of 1e-15), so that
+/// a failure of (9) by a relative gap of 1e-12 is proven.
 pub(crate) fn violated_for_every_lambda(class: &VehicleClass, alpha: Real, beta: Real) -> bool {
     let p = class.params();
     let limit = ((point(p.accel_bound) - point(p.disturbance_bound)) / point(2.0)).sup();
@@ -306,13 +349,40 @@ pub(crate) fn violated_for_every_lambda(class: &VehicleClass, alpha: Real, beta:
     if head < limit {
         return false;
     }
+    let mut cells = Vec::new();
     let mut lo = first;
     while lo < last {
         let hi = (lo * ratio).min(last);
-        if psi_lower_on(class, alpha, beta, lo, hi) < limit {
+        cells.push((lo, hi));
+        lo = hi;
+    }
+    cells.reverse(); // examined from small λ up
+    let mut examined = 0;
+    while let Some((lo, hi)) = cells.pop() {
+        examined += 1;
+        if psi_lower_on(class, alpha, beta, lo, hi) >= limit
+            || psi_mean_value_lower(class, alpha, beta, lo, hi) >= limit
+        {
+            continue;
+        }
+        let m = 0.5 * lo + 0.5 * hi;
+        // (9) holds at m: not violated.
+        let at_m = prop3_enclosures(
+            class,
+            &Gains {
+                alpha,
+                beta,
+                lambda: m,
+            },
+        );
+        if at_m.psi.sup() < at_m.psi_limit.inf() {
             return false;
         }
-        lo = hi;
+        if examined >= LAMBDA_CELLS || hi - lo <= 1e-15 * hi || !(lo < m && m < hi) {
+            return false; // undecided
+        }
+        cells.push((m, hi));
+        cells.push((lo, m));
     }
     // [last, ∞): the decreasing part is above αω (its limit), K above K(last).
     let tail = psi_lower_on(class, alpha, beta, last, 1e300);
@@ -471,5 +541,70 @@ mod tests {
             a.parse::<Real>().unwrap() < b.parse::<Real>().unwrap(),
             "{a} {b}"
         );
+    }
+
+    /// min over λ of the float ψ at (α, β), by a golden-section search on ln λ
+    /// (ψ is unimodal in λ), and the λ where it sits.
+    fn psi_min(c: &VehicleClass, alpha: Real, beta: Real) -> (Real, Real) {
+        let f = |l: Real| {
+            psi_float(
+                c,
+                &Gains {
+                    alpha,
+                    beta,
+                    lambda: l.exp(),
+                },
+            )
+        };
+        let (mut a, mut b) = ((1e-3f64).ln(), (1e3f64).ln());
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..200 {
+            let (x1, x2) = (b - g * (b - a), a + g * (b - a));
+            if f(x1) < f(x2) { b = x2 } else { a = x1 }
+        }
+        let l = 0.5 * (a + b);
+        (f(l), l.exp())
+    }
+
+    /// Cases that fail (9) for every λ by a relative gap from 1e-3 down to 1e-11
+    /// (and 2e-12) are all proven violated; cases that hold by a gap of 1e-9 are not.
+    #[test]
+    fn failures_of_9_near_the_boundary_are_proven() {
+        for &(mu, dfrac, vd, rho, alpha) in &[
+            (12.5, 0.0, 0.0, 0.5, 8.0),
+            (5.0, 0.1, 0.3, 0.5, 1.5),
+            (30.0, 0.25, 0.5, 0.5, 3.0),
+            (1.0, 0.3, 0.05, 0.02, 0.4),
+        ] {
+            let c = class(mu, dfrac * mu, vd, rho);
+            let limit = 0.5 * (mu - dfrac * mu);
+            // β* with min_λ ψ = (μ−Δ)/2, by bisection (min_λ ψ increases in β).
+            let (mut lo, mut hi) = (0.0, 1.0);
+            while psi_min(&c, alpha, hi).0 < limit {
+                hi *= 2.0;
+            }
+            for _ in 0..200 {
+                let m = 0.5 * (lo + hi);
+                if psi_min(&c, alpha, m).0 < limit {
+                    lo = m
+                } else {
+                    hi = m
+                }
+            }
+            let (_, l_star) = psi_min(&c, alpha, hi);
+            let slope = psi_beta_slope(&c, alpha, l_star);
+            for gap in [1e-3, 1e-6, 1e-9, 1e-11, 2e-12] {
+                let beta = hi + gap * limit / slope;
+                assert!(
+                    violated_for_every_lambda(&c, alpha, beta),
+                    "μ {mu} Δ/μ {dfrac} α {alpha}: gap {gap} not proven"
+                );
+            }
+            let feasible = lo - 1e-9 * limit / slope;
+            assert!(
+                !violated_for_every_lambda(&c, alpha, feasible),
+                "μ {mu}: feasible called violated"
+            );
+        }
     }
 }
