@@ -263,9 +263,9 @@ fn result_cell(status: &Status, value: Option<f64>) -> String {
     match status {
         Status::Certified { margin, .. } => match value {
             Some(v) if *margin > 0.0 => {
-                format!("≤ {}, margin {}", num_up(v, 6), num_down(*margin, 3))
+                format!("≤ {}, margin {}", num_up(v, 7), num_down(*margin, 3))
             }
-            Some(v) => format!("≤ {}", num_up(v, 6)),
+            Some(v) => format!("≤ {}", num_up(v, 7)),
             None if *margin > 0.0 => format!("margin {}", num_down(*margin, 3)),
             None => "holds".into(),
         },
@@ -399,14 +399,16 @@ fn table(
                 if witness.is_empty() {
                     String::new()
                 } else {
-                    format!(
-                        " (witness: {})",
-                        witness
+                    let named: Vec<String> = if witness.len() == o.domain.len() {
+                        o.domain
                             .iter()
-                            .map(|w| Shown(*w).to_string())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )
+                            .zip(witness)
+                            .map(|(c, w)| format!("{} = {}", c.name, Shown(*w)))
+                            .collect()
+                    } else {
+                        witness.iter().map(|w| Shown(*w).to_string()).collect()
+                    };
+                    format!(" (witness: {})", named.join(", "))
                 }
             )),
             Status::Inconclusive { reason, .. } => failures.push(format!(

@@ -272,6 +272,22 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
         cert.gains = Some(analysis.gains);
         cert.levels = Some(controller.levels);
         cert.obligations = class_obligations(&b, &controller, settings);
+        // For given (α, β), the design crate decides (9) over every λ: say so.
+        if cert.source == GainSource::GivenBestLambda {
+            if let (Some(reason), Some(nine)) = (
+                analysis.verdict.reason(),
+                cert.obligations
+                    .iter_mut()
+                    .find(|o| o.name == "condition-9"),
+            ) {
+                if let Status::Violated { reason: r, .. } = &mut nine.status {
+                    r.push_str(&format!(
+                        " (λ = {}; the design crate: {reason})",
+                        analysis.gains.lambda
+                    ));
+                }
+            }
+        }
         if request.optimality && !b.is_range() {
             cert.optimality = optimality(&designed, &analysis.gains, settings.budget);
         }

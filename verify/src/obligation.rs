@@ -102,7 +102,10 @@ impl Status {
             },
             Outcome::Violated { witness, value, .. } => Self::Violated {
                 witness,
-                reason: format!("{what} ≥ {:e} > 0 at the witness", value.inf()),
+                reason: format!(
+                    "{what} ≥ {} > 0 at the witness",
+                    tether_design::Shown(value.inf())
+                ),
             },
             Outcome::Inconclusive {
                 undecided,
@@ -114,8 +117,9 @@ impl Status {
                 fraction,
                 reason: format!(
                     "{} of {cells} cells undecided (a fraction {fraction:.3e} of the domain); \
-                     {what} ≤ {worst:e} there: raise --budget",
-                    undecided.len()
+                     {what} ≤ {} there: raise --budget",
+                    undecided.len(),
+                    tether_design::Shown(worst)
                 ),
             },
         }
