@@ -58,6 +58,14 @@ struct CertificateArgs {
         "sigma", "gamma", "alpha", "beta", "lambda", "safety_radius"
     ])]
     config: Option<PathBuf>,
+    /// A scenario file (as for `tether sim`): its classes with the gains it runs
+    /// (given, or optimal for its control rate), its radii, and its start checked
+    /// against the hypotheses of Props. 1 and 4.
+    #[arg(long, value_name = "SCENARIO.toml", conflicts_with_all = [
+        "config", "accel_bound", "disturbance_bound", "desired_speed_bound", "planner_speed",
+        "sigma", "gamma", "alpha", "beta", "lambda", "safety_radius", "sensing_radius"
+    ])]
+    scenario: Option<PathBuf>,
     /// μ: the bound on ‖u‖, m/s² (a value or a range).
     #[arg(long, value_name = "M/S²")]
     accel_bound: Option<RangeArg>,
@@ -178,13 +186,20 @@ fn class_from_flags(a: &CertificateArgs) -> Result<(ClassBox, ClassParams)> {
 }
 
 fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
-    let (team, boxes, source) = match &a.config {
-        Some(path) => {
+    let mut start = Vec::new();
+    let (team, boxes, source) = match (&a.config, &a.scenario) {
+        (Some(path), _) => {
             let team = Team::load(path)?;
             let n = team.classes.len();
             (team, vec![None; n], path.display().to_string())
         }
-        None => {
+        (None, Some(path)) => {
+            let st = tether_verify::scenario::scenario_team(&tether_sim::Scenario::load(path)?)?;
+            start = st.obligations;
+            let n = st.team.classes.len();
+            (st.team, vec![None; n], path.display().to_string())
+        }
+        (None, None) => {
             let (b, centre) = class_from_flags(&a)?;
             let Some(r) = a.safety_radius else {
                 bail!("--safety-radius is required (without --config): r, m")
@@ -237,6 +252,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
         },
         goal_offset: a.goal_offset,
         optimality: !a.no_optimality,
+        start,
     };
     let cert = certify(&team, &request);
     if a.json {

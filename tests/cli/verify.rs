@@ -229,3 +229,44 @@ fn a_tiny_budget_is_inconclusive_not_certified() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stdout).contains("inconclusive"));
 }
+
+#[test]
+fn scenario_files_are_certified_with_their_start() {
+    let (code, v) = json(&[
+        "verify",
+        "certificate",
+        "--scenario",
+        "scenarios/four-corners-certified.toml",
+        "--no-optimality",
+    ]);
+    assert_eq!(code, 0, "{v}");
+    let s = statuses(&v);
+    for name in ["start-hypotheses", "scenario-conditions", "sensing-radius"] {
+        assert!(
+            s.iter().any(|(n, st)| n == name && st == "certified"),
+            "{name}: {s:?}"
+        );
+    }
+    // The paper's own swap runs the published gains: not certified, and why.
+    tether()
+        .args([
+            "verify",
+            "certificate",
+            "--scenario",
+            "scenarios/paper-swap.toml",
+            "--no-optimality",
+        ])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("scenario-conditions"))
+        .stdout(predicate::str::contains("violated"));
+    // A scenario that does not build is bad input.
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "duration = -1\n").unwrap();
+    tether()
+        .args(["verify", "certificate", "--scenario"])
+        .arg(&bad)
+        .assert()
+        .code(2);
+}

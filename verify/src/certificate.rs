@@ -147,6 +147,9 @@ pub struct Request {
     pub goal_offset: Option<f64>,
     /// Whether to bound the optimality gap.
     pub optimality: bool,
+    /// Obligations decided elsewhere that the certificate carries with the team's
+    /// (a scenario's start checks, see [`crate::scenario`]).
+    pub start: Vec<Obligation>,
 }
 
 fn no_gains(reason: String, violated: bool) -> Obligation {
@@ -356,8 +359,9 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             }
         }
     }
+    team_obls.extend(request.start.iter().cloned());
     let certified = !classes.is_empty()
-        && !team_obls.is_empty()
+        && team_obls.len() > request.start.len()
         && classes
             .iter()
             .all(|c| c.obligations.iter().all(|o| o.status.is_certified()))

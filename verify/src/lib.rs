@@ -24,6 +24,7 @@
 //! 6. [`team`]: the sensing radius, the radii rule and R_p > r_p.
 //! 7. [`optimality`]: a proven lower bound on the least ε Prop. 3 allows.
 //! 8. [`certificate`]: everything for a team, with the inputs.
+//! 9. [`scenario`]: a scenario file as a team, with its start checks.
 //!
 //! Data flows one way: this crate reads `tether-design` (gains, levels, the closed
 //! form, the radii rule) and `tether-sim` (its float control laws, checked against
@@ -47,4 +48,5 @@ pub mod obligation;
 pub mod optimality;
 pub mod planner;
 pub mod quadrature;
+pub mod scenario;
 pub mod team;

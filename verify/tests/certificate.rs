@@ -12,6 +12,7 @@ fn request() -> Request {
         settings: Settings::default(),
         goal_offset: None,
         optimality: true,
+        start: Vec::new(),
     }
 }
 

@@ -141,6 +141,7 @@ fn certificate_with(model: Model) -> tether_verify::certificate::Certificate {
             },
             goal_offset: None,
             optimality: false,
+            start: Vec::new(),
         },
     )
 }

@@ -1,0 +1,115 @@
+//! Certificates of scenario files: the classes and radii a scenario runs, and its
+//! start against the hypotheses of Props. 1 and 4.
+//!
+//! The start checks (initial spacing ≥ r_p + 2ε, initial speeds ≤ v̄, trajectory
+//! speeds ≤ v^d, the clocks of Assumption IV.2, the hold of the control period)
+//! are the sim crate's, which decides them with directed rounding when it builds
+//! the scenario; the certificate reports them as two obligations beside the
+//! class and team obligations.
+
+use tether_design::{
+    DesignOptions, Dimension, Team, TeamClass, Variant, VehicleClass, control_period,
+    optimise_sampled,
+};
+use tether_sim::{Scenario, ScenarioError};
+
+use crate::obligation::{Obligation, Status};
+
+/// A scenario as a team to certify, and its start obligations.
+#[derive(Debug, Clone)]
+pub struct ScenarioTeam {
+    /// The classes (with the gains the scenario runs) and the radii.
+    pub team: Team,
+    /// `start-hypotheses` and `scenario-conditions`.
+    pub obligations: Vec<Obligation>,
+}
+
+fn listed(
+    name: &'static str,
+    reference: &'static str,
+    statement: &str,
+    reasons: &[String],
+) -> Obligation {
+    Obligation {
+        name,
+        reference,
+        statement: statement.into(),
+        domain: Vec::new(),
+        value: None,
+        status: if reasons.is_empty() {
+            Status::scalar_certified(0.0, Vec::new())
+        } else {
+            Status::Violated {
+                witness: Vec::new(),
+                reason: reasons.join("; "),
+            }
+        },
+    }
+}
+
+/// Builds the scenario (bad input is an error) and turns it into a team: each
+/// class with its given gains, or the optimal design for the scenario's control
+/// rate (designed for Δ_d, which covers the hold).
+pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError> {
+    let run = scenario.build()?;
+    let f = &scenario.file;
+    let hyp = &run.hypotheses;
+    let [r, big_r, _, _] = hyp.radii;
+    let h = control_period(f.control_rate);
+    let mut classes = Vec::new();
+    for c in &f.classes {
+        // The build above validated every class.
+        let Ok(vehicle) = VehicleClass::new(c.params(), "") else {
+            continue;
+        };
+        let (gains, design_disturbance) = match (c.alpha, c.beta) {
+            (Some(a), Some(b)) => ((Some((a, b, None))), c.design_disturbance_bound),
+            _ => match optimise_sampled(&vehicle, &DesignOptions::default(), h) {
+                Ok(s) => {
+                    let g = s.design.analysis.gains;
+                    (
+                        Some((g.alpha, g.beta, Some(g.lambda))),
+                        Some(s.design_disturbance),
+                    )
+                }
+                Err(_) => (None, None),
+            },
+        };
+        classes.push(TeamClass {
+            name: c.name.clone(),
+            count: 1,
+            vehicle,
+            gains,
+            design_disturbance,
+        });
+    }
+    let dimension = if f.dimension == 3 {
+        Dimension::Three
+    } else {
+        Dimension::Two
+    };
+    let team =
+        Team::new(r, Some(big_r), dimension, Variant::Communicated, classes).map_err(|e| {
+            ScenarioError::Invalid {
+                field: e.field.clone(),
+                reason: e.reason.clone(),
+            }
+        })?;
+    let obligations = vec![
+        listed(
+            "start-hypotheses",
+            "Props. 1, 4, Assumption IV.1",
+            "the start meets the hypotheses: every pair at least r_p + 2ε apart, every \
+             initial speed at most its class's v̄, every desired trajectory at most v^d",
+            &hyp.violations,
+        ),
+        listed(
+            "scenario-conditions",
+            "Props. 3-4, Assumption IV.2",
+            "the scenario runs under the guarantee: the two-layer controller, certified \
+             gains and radii, paused clocks, a covered hold",
+            &hyp.not_certified,
+        ),
+    ];
+    Ok(ScenarioTeam { team, obligations })
+}
