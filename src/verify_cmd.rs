@@ -330,9 +330,9 @@ fn render(cert: &Certificate, source: &str) -> String {
         );
         if let (Some(g), Some(l)) = (c.gains, c.levels) {
             let source = match c.source {
-                tether_verify::certificate::GainSource::Optimal => "optimal",
-                tether_verify::certificate::GainSource::Given => "given",
-                tether_verify::certificate::GainSource::GivenBestLambda => "given, best λ",
+                tether_design::GainSource::Optimal => "optimal",
+                tether_design::GainSource::Given => "given",
+                tether_design::GainSource::GivenBestLambda => "given, best λ",
             };
             let _ = writeln!(
                 out,

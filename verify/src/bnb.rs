@@ -91,25 +91,29 @@ pub enum Outcome {
     },
 }
 
-struct Cell {
-    upper: f64,
-    x: Vec<Interval>,
+/// A cell keyed by the bound that orders the search: a max-heap on `key`
+/// (`std::cmp::Reverse` makes it a min-heap).
+pub(crate) struct Keyed<T> {
+    /// The bound the search orders by.
+    pub key: f64,
+    /// The cell.
+    pub item: T,
 }
 
-impl PartialEq for Cell {
+impl<T> PartialEq for Keyed<T> {
     fn eq(&self, other: &Self) -> bool {
-        self.upper.total_cmp(&other.upper) == Ordering::Equal
+        self.key.total_cmp(&other.key) == Ordering::Equal
     }
 }
-impl Eq for Cell {}
-impl PartialOrd for Cell {
+impl<T> Eq for Keyed<T> {}
+impl<T> PartialOrd for Keyed<T> {
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
 }
-impl Ord for Cell {
+impl<T> Ord for Keyed<T> {
     fn cmp(&self, other: &Self) -> Ordering {
-        self.upper.total_cmp(&other.upper)
+        self.key.total_cmp(&other.key)
     }
 }
 
@@ -210,24 +214,24 @@ fn measure(x: &[Interval], scale: &[f64]) -> f64 {
 pub fn decide(f: &dyn Objective, domain: &[Interval], goal: Goal, budget: u64) -> Outcome {
     let scale: Vec<f64> = domain.iter().map(|d| d.wid()).collect();
     let mut heap = BinaryHeap::new();
-    heap.push(Cell {
-        upper: bound(f, domain).sup(),
-        x: domain.to_vec(),
+    heap.push(Keyed {
+        key: bound(f, domain).sup(),
+        item: domain.to_vec(),
     });
     let mut cells = 0u64;
     let mut worst = f64::NEG_INFINITY;
     let mut worst_at = domain.to_vec();
     while let Some(cell) = heap.pop() {
         cells += 1;
-        if goal.met_by(cell.upper) {
+        if goal.met_by(cell.key) {
             // Every cell left has a smaller upper end: all are certified.
-            if cell.upper > worst {
-                worst = cell.upper;
-                worst_at = cell.x.clone();
+            if cell.key > worst {
+                worst = cell.key;
+                worst_at = cell.item.clone();
             }
             continue;
         }
-        let mid: Vec<f64> = cell.x.iter().map(|&xi| centre(xi)).collect();
+        let mid: Vec<f64> = cell.item.iter().map(|&xi| centre(xi)).collect();
         let at_mid: Vec<Interval> = mid.iter().map(|&m| point(m)).collect();
         let value = f.enclose(&at_mid);
         if goal.broken_by(value.inf()) {
@@ -238,29 +242,32 @@ pub fn decide(f: &dyn Objective, domain: &[Interval], goal: Goal, budget: u64) -
             };
         }
         let split = if cells < budget {
-            bisect(&cell.x, &scale)
+            bisect(&cell.item, &scale)
         } else {
             None
         };
         match split {
             Some((a, b)) => {
                 for x in [a, b] {
-                    heap.push(Cell {
-                        upper: bound(f, &x).sup(),
-                        x,
+                    heap.push(Keyed {
+                        key: bound(f, &x).sup(),
+                        item: x,
                     });
                 }
             }
             None => {
                 let mut undecided = vec![cell];
-                undecided.extend(heap.into_iter().filter(|c| !goal.met_by(c.upper)));
-                let fraction = undecided.iter().map(|c| measure(&c.x, &scale)).sum::<f64>();
+                undecided.extend(heap.into_iter().filter(|c| !goal.met_by(c.key)));
+                let fraction = undecided
+                    .iter()
+                    .map(|c| measure(&c.item, &scale))
+                    .sum::<f64>();
                 let worst = undecided
                     .iter()
-                    .map(|c| c.upper)
+                    .map(|c| c.key)
                     .fold(f64::NEG_INFINITY, f64::max);
                 return Outcome::Inconclusive {
-                    undecided: undecided.into_iter().map(|c| c.x).collect(),
+                    undecided: undecided.into_iter().map(|c| c.item).collect(),
                     fraction: fraction.min(1.0),
                     worst,
                     cells,

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 use tether_design::{
-    ClassParams, DesignOptions, Gains, SaturationLevels, Team, Variant, VehicleClass,
+    ClassParams, DesignOptions, GainSource, Gains, SaturationLevels, Team, Variant, VehicleClass,
     analyse_best_lambda, optimise,
 };
 
@@ -52,18 +52,6 @@ pub struct ClassRanges {
     pub sigma: f64,
     /// γ, m.
     pub gamma: f64,
-}
-
-/// Where a class's gains came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum GainSource {
-    /// The optimiser, for the class's worst case (least μ, largest Δ, v^d, ρ).
-    Optimal,
-    /// Given α, β, λ.
-    Given,
-    /// Given α, β; λ chosen for them.
-    GivenBestLambda,
 }
 
 /// One class's part of a certificate.
@@ -276,20 +264,19 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
         cert.levels = Some(controller.levels);
         cert.obligations = class_obligations(&b, &controller, settings);
         // For given (α, β), the design crate decides (9) over every λ: say so.
-        if cert.source == GainSource::GivenBestLambda {
-            if let (Some(reason), Some(nine)) = (
+        if cert.source == GainSource::GivenBestLambda
+            && let (Some(reason), Some(nine)) = (
                 analysis.verdict.reason(),
                 cert.obligations
                     .iter_mut()
                     .find(|o| o.name == "condition-9"),
-            ) {
-                if let Status::Violated { reason: r, .. } = &mut nine.status {
-                    r.push_str(&format!(
-                        " (λ = {}; the design crate: {reason})",
-                        analysis.gains.lambda
-                    ));
-                }
-            }
+            )
+            && let Status::Violated { reason: r, .. } = &mut nine.status
+        {
+            r.push_str(&format!(
+                " (λ = {}; the design crate: {reason})",
+                analysis.gains.lambda
+            ));
         }
         if request.optimality && !b.is_range() {
             cert.optimality = optimality(&designed, &analysis.gains, settings.budget);

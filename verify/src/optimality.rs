@@ -21,13 +21,15 @@
 //! Every enclosure uses monotone pieces: `E` and `E/D = 1/(e^λ − 1)` decrease in
 //! λ, `K = 1 − λE/D` increases.
 
-use std::cmp::Ordering;
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use inari::Interval;
 use serde::Serialize;
 use tether_design::enclosure::{exp_neg, point};
 use tether_design::{Gains, VehicleClass, analyse};
+
+use crate::bnb::Keyed;
 
 /// How close a design's ε is to the least Prop. 3 allows.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -47,30 +49,6 @@ pub const TARGET_GAP: f64 = 1e-5;
 
 fn iv(lo: f64, hi: f64) -> Interval {
     Interval::try_from((lo, hi)).unwrap_or(Interval::ENTIRE)
-}
-
-struct Cell {
-    lower: f64,
-    alpha: Interval,
-    lambda: Interval,
-}
-
-impl PartialEq for Cell {
-    fn eq(&self, other: &Self) -> bool {
-        self.lower.total_cmp(&other.lower) == Ordering::Equal
-    }
-}
-impl Eq for Cell {}
-impl PartialOrd for Cell {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Cell {
-    // A min-heap on the lower bound.
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.lower.total_cmp(&self.lower)
-    }
 }
 
 struct Problem {
@@ -148,44 +126,46 @@ pub fn optimality(class: &VehicleClass, gains: &Gains, budget: u64) -> Option<Op
     let lambda_hi = (point(upper) * point(alpha_hi) / problem.omega).sup();
     let mut heap = BinaryHeap::new();
     let root = (iv(0.0, alpha_hi), iv(0.0, lambda_hi));
-    heap.push(Cell {
-        lower: problem.lower(root.0, root.1),
-        alpha: root.0,
-        lambda: root.1,
-    });
+    heap.push(Reverse(Keyed {
+        key: problem.lower(root.0, root.1),
+        item: root,
+    }));
     let mut cells = 0u64;
     let lower_bound = loop {
-        let Some(cell) = heap.pop() else {
+        let Some(Reverse(Keyed {
+            key: lower,
+            item: (cell_alpha, cell_lambda),
+        })) = heap.pop()
+        else {
             // Every cell pruned: nothing beats the upper bound.
             break upper;
         };
         cells += 1;
-        if cell.lower >= upper || cell.lower * (1.0 + TARGET_GAP) >= upper || cells >= budget {
-            break cell.lower.min(upper);
+        if lower >= upper || lower * (1.0 + TARGET_GAP) >= upper || cells >= budget {
+            break lower.min(upper);
         }
         // Split the wider side, relative to the domain.
-        let split_alpha = cell.alpha.wid() / alpha_hi >= cell.lambda.wid() / lambda_hi;
+        let split_alpha = cell_alpha.wid() / alpha_hi >= cell_lambda.wid() / lambda_hi;
         let halves = if split_alpha {
-            let m = cell.alpha.mid();
+            let m = cell_alpha.mid();
             [
-                (iv(cell.alpha.inf(), m), cell.lambda),
-                (iv(m, cell.alpha.sup()), cell.lambda),
+                (iv(cell_alpha.inf(), m), cell_lambda),
+                (iv(m, cell_alpha.sup()), cell_lambda),
             ]
         } else {
-            let m = cell.lambda.mid();
+            let m = cell_lambda.mid();
             [
-                (cell.alpha, iv(cell.lambda.inf(), m)),
-                (cell.alpha, iv(m, cell.lambda.sup())),
+                (cell_alpha, iv(cell_lambda.inf(), m)),
+                (cell_alpha, iv(m, cell_lambda.sup())),
             ]
         };
         for (alpha, lambda) in halves {
             let lower = problem.lower(alpha, lambda);
             if lower < upper {
-                heap.push(Cell {
-                    lower,
-                    alpha,
-                    lambda,
-                });
+                heap.push(Reverse(Keyed {
+                    key: lower,
+                    item: (alpha, lambda),
+                }));
             }
         }
     };

@@ -280,3 +280,72 @@ fn every_mutant_breaks_some_obligation() {
         );
     }
 }
+
+/// A violated verdict's witness, re-evaluated here from the obligation's
+/// statement (not through the obligation's own objective), is violated.
+#[test]
+fn witnesses_re_evaluate_as_violated() {
+    use tether_verify::obligation::Status;
+    // Prop. 1 under the μ − Δ controller: at the witness (m, c, ‖d‖/Δ, c_d, Δ) the
+    // derivative plus v̄(Δ − ‖d‖) is positive.
+    let model = Model {
+        levels: speed_bound_with_mu_minus_delta,
+        ..Model::tether()
+    };
+    let cert = certificate_with(model);
+    let class = &cert.classes[0];
+    let (g, l) = (class.gains.unwrap(), class.levels.unwrap());
+    let o = class
+        .obligations
+        .iter()
+        .find(|o| o.name == "prop1-speed-invariance")
+        .unwrap();
+    let Status::Violated { witness, .. } = &o.status else {
+        panic!("{:?}", o.status)
+    };
+    let (m, c, theta, cd, delta) = (witness[0], witness[1], witness[2], witness[3], witness[4]);
+    let v = point(l.speed_bound);
+    let n = point(theta) * point(delta);
+    let f = -point(g.alpha) * v.sqr()
+        + point(g.beta) * v * point(m) * point(c)
+        + v * n * point(cd)
+        + v * (point(delta) - n);
+    assert!(f.inf() > 0.0, "{f:?} at {witness:?}");
+
+    // (9) for the paper's published gains: ψ of the proof's chain, recomputed from
+    // the closed form's terms at the witness, exceeds β ε̄.
+    let team = Team::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/paper-sec-vi-published.toml"),
+    )
+    .unwrap();
+    let cert = certify(
+        &team,
+        &Request {
+            boxes: Vec::new(),
+            settings: Settings::default(),
+            goal_offset: None,
+            optimality: false,
+            start: Vec::new(),
+        },
+    );
+    let class = &cert.classes[0];
+    let (g, l) = (class.gains.unwrap(), class.levels.unwrap());
+    let o = class
+        .obligations
+        .iter()
+        .find(|o| o.name == "condition-9")
+        .unwrap();
+    let Status::Violated { witness, .. } = &o.status else {
+        panic!("{:?}", o.status)
+    };
+    let (delta, omega) = (point(witness[0]), point(witness[1]) + point(witness[2]));
+    let (alpha, beta, lambda) = (point(g.alpha), point(g.beta), point(g.lambda));
+    let v = point(l.speed_bound);
+    let e = exp_neg(g.lambda);
+    let d = point(1.0) - e;
+    let psi = delta
+        + alpha * omega / d
+        + beta * (v + omega) / alpha * (point(1.0) - lambda * e / d)
+        + alpha * v * e / d;
+    assert!((psi - beta * point(l.error_saturation)).inf() > 0.0);
+}

@@ -170,6 +170,56 @@ fn a_million_pair_configurations_keep_the_lyapunov_function_non_increasing() {
     }
 }
 
+#[test]
+fn a_million_planner_pushes_stay_within_rho() {
+    let mut rng = Rng(0x2468_ace0_1357_9bdf);
+    for i in 0..POINTS {
+        let n = 2 + i % 2;
+        let size = 10f64.powf(-6.0 + 18.0 * rng.next());
+        let dir = rng.vector(n, 1.0);
+        let push = pts(&dir.iter().map(|x| x * size).collect::<Vec<_>>());
+        let (rho, sigma) = (
+            point(0.05 + 2.0 * rng.next()),
+            point(0.1 + 2.0 * rng.next()),
+        );
+        let norm = dot(&push, &push).sqrt();
+        // ‖w − q̇^d‖² = ρ²‖g − η‖²/(‖g − η‖ + σ)² ≤ ρ².
+        let w: Vec<Interval> = push.iter().map(|c| rho * *c / (norm + sigma)).collect();
+        assert!((dot(&w, &w) - rho.sqr()).inf() <= 0.0, "{push:?}");
+    }
+}
+
+#[test]
+fn a_million_pairs_see_the_barrier_the_obligations_certify() {
+    use tether_verify::model::{barrier, pair_gradient};
+    let (rp, big_rp) = (0.5, 1.3);
+    let (a2, b2) = (point(rp).sqr(), point(big_rp).sqr());
+    let mut rng = Rng(0x1111_2222_3333_4444);
+    for i in 0..POINTS {
+        let n = 2 + i % 2;
+        let x = pts(&rng.vector(n, 2.0 * big_rp));
+        let y = pts(&rng.vector(n, 2.0 * big_rp));
+        let offset: Vec<Interval> = x.iter().zip(&y).map(|(a, b)| *a - *b).collect();
+        let s = dot(&offset, &offset);
+        if s.inf() <= a2.sup() {
+            continue;
+        }
+        let a = barrier(s, a2, b2);
+        if s.inf() >= b2.sup() {
+            assert!(a.inf() <= 0.0 && a.sup() >= 0.0, "A ≠ 0 outside R_p: {a:?}");
+        } else if s.sup() < b2.inf() {
+            assert!(a.sup() > 0.0, "A not positive inside R_p: {a:?}");
+            // The gradient points towards the neighbour, and swaps sign with the pair.
+            let g = pair_gradient(&x, &y, a2, b2);
+            assert!(dot(&g, &offset).inf() <= 0.0, "{g:?}");
+            let back = pair_gradient(&y, &x, a2, b2);
+            for (f, b) in g.iter().zip(&back) {
+                assert!((*f + *b).contains(0.0), "{f:?} {b:?}");
+            }
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
