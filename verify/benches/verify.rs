@@ -37,7 +37,7 @@ fn bench(c: &mut Criterion) {
         .gains;
     let settings = Settings::default();
     let b = ClassBox::at(&p);
-    let controller = Controller::for_class(&b, gains, &settings.model);
+    let controller = Controller::for_class(&b, gains, None, &settings.model);
     let team = TeamBox {
         safety_radius: 0.3,
         sensing_radius: 8.5,
@@ -88,7 +88,7 @@ fn bench(c: &mut Criterion) {
         .unwrap()
         .analysis
         .gains;
-    let robust_controller = Controller::for_class(&robust, worst_gains, &settings.model);
+    let robust_controller = Controller::for_class(&robust, worst_gains, None, &settings.model);
     c.bench_function("robust class obligations over a ±5 % box", |bench| {
         bench.iter(|| class_obligations(&robust, &robust_controller, &settings))
     });

@@ -256,10 +256,8 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             design_eps.push(None);
             continue;
         };
-        let mut controller = Controller::for_class(&b, analysis.gains, &settings.model);
-        let (mu, _) = b.worst_case();
-        controller.levels =
-            (settings.model.levels)(mu, design_delta, analysis.gains.alpha, analysis.gains.beta);
+        let controller =
+            Controller::for_class(&b, analysis.gains, Some(design_delta), &settings.model);
         cert.gains = Some(analysis.gains);
         cert.levels = Some(controller.levels);
         cert.obligations = class_obligations(&b, &controller, settings);

@@ -107,9 +107,17 @@ pub struct Controller {
 }
 
 impl Controller {
-    /// The controller for `class`'s worst case under `model`.
-    pub fn for_class(class: &ClassBox, gains: Gains, model: &Model) -> Self {
+    /// The controller for `class`'s worst case under `model`: levels for the
+    /// least μ and the larger of the largest Δ and `design_disturbance` (Δ_d, the
+    /// bound given gains were designed for).
+    pub fn for_class(
+        class: &ClassBox,
+        gains: Gains,
+        design_disturbance: Option<f64>,
+        model: &Model,
+    ) -> Self {
         let (mu, delta) = class.worst_case();
+        let delta = design_disturbance.map_or(delta, |d| d.max(delta));
         Self {
             gains,
             levels: (model.levels)(mu, delta, gains.alpha, gains.beta),

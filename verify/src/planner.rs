@@ -430,11 +430,7 @@ fn lyapunov(
         "m",
         iv(planner.virtual_safety.next_up(), planner.virtual_sensing),
     )];
-    for (i, names) in [["e₁₁", "e₁₂", "e₁₃"], ["e₂₁", "e₂₂", "e₂₃"]]
-        .iter()
-        .enumerate()
-    {
-        let _ = i;
+    for names in [["e₁₁", "e₁₂", "e₁₃"], ["e₂₁", "e₂₂", "e₂₃"]] {
         for name in names.iter().take(n) {
             domain.push(Coordinate::new(name, "m", iv(-big_l, big_l)));
         }

@@ -240,7 +240,7 @@ proptest! {
         let a = tether_design::analyse(&class, gains);
         let settings = Settings::default();
         let b = ClassBox::at(&params);
-        let obligations = class_obligations(&b, &Controller::for_class(&b, gains, &settings.model), &settings);
+        let obligations = class_obligations(&b, &Controller::for_class(&b, gains, None, &settings.model), &settings);
         let nine = obligations.iter().find(|o| o.name == "condition-9").unwrap();
         if a.relative_margin > 1e-9 {
             prop_assert!(nine.status.is_certified(), "{:?}", nine.status);
