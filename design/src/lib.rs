@@ -14,6 +14,10 @@
 //! 4. `team`: per-class designs and the team's radii, margins and hypotheses.
 //! 5. `inverse` and `sweep`: monotone searches and tables around the optimiser.
 //!
+//! Beside the pipeline, `peak` evaluates a second certificate for the same tracker
+//! ([`analyse_peak`], below), on the enclosures of `elementary` (exp, sin, cos,
+//! atan under outward rounding).
+//!
 //! # Proposition 3, step by step
 //!
 //! Vehicle `i` obeys `q̈ = u + d` with `‖d‖ < Δ` and the tracker (8),
@@ -66,8 +70,46 @@
 //! relative margin ([`DesignOptions::margin`]) inside (9), so a design that it
 //! returns is certified with room to spare; a clarabel status short of `Solved` is
 //! never used as a result.
+//!
+//! # The peak certificate (`paper/PEAK.md`)
+//!
+//! In `Ω = {‖q̇‖ < v̄, ‖q̃‖ < ε̄}` both saturations of (8) are the identity, and the
+//! error `e = p − q`, speed `v = q̇` obey the linear `ė = w − v`,
+//! `v̇ = −αv + βe + d` with `‖w‖ ≤ ω`, `‖d‖ < Δ`, `e(0) = 0`, `‖v(0)‖ ≤ v₀`. With
+//! `den(s) = s² + αs + β` its impulse responses are `h_ew = L⁻¹[(s+α)/den]`,
+//! `h_ed = L⁻¹[−1/den]`, `h_vw = L⁻¹[β/den]`, `h_vd = L⁻¹[s/den] = −ḣ_ed`, and
+//! `‖e(t)‖ ≤ E(t) = v₀|h_ed(t)| + ω∫₀ᵗ|h_ew| + Δ∫₀ᵗ|h_ed|` (likewise W for v),
+//! approached by aligned inputs. If `sup W < v̄` and `sup E < ε̄`, the saturated
+//! loop, equal to the linear one until its first exit from Ω, never exits (at the
+//! exit time the linear trajectory would be on ∂Ω, yet it stays strictly inside):
+//! `‖q − p‖ ≤ ε_pp = sup E` for all t, and ε_pp is the worst case itself.
+//!
+//! The L1 norms in closed form ([`impulse_norms`]), with `σ = α/2`, `w = 4β/α²`:
+//! - Real roots `−σ(1 ± u)`, `u = √(1 − w)`: `h_ew`, `h_ed`, `h_vw` keep one sign, so
+//!   their norms are the DC gains `α/β`, `1/β`, `1`; `h_vd` changes sign once, at the
+//!   peak of `|h_ed|`, so `∫|h_vd| = 2 sup|h_ed| = 2e^{−T}/(σ(1+u))` with
+//!   `T = (1 − u) atanh(u)/u` (for roots `−a, −b`: `(2/b)(a/b)^{a/(b−a)}`).
+//! - Complex roots `−σ ± iν`, `x = ν/σ = √(w − 1)`, `φ = atan x`: each response is
+//!   `C e^{−σt} sin(νt + φ₀)`, its lobes between zeros shrink by `q = e^{−π/x}`, and
+//!   summing the geometric series, `∫|h_ew| = (α/β)(1 + √w e^{−(π−φ)/x}/(1−q))`,
+//!   `∫|h_ed| = (1/β)(1+q)/(1−q)`, `∫|h_vw| = (1+q)/(1−q)`,
+//!   `∫|h_vd| = 2 sup|h_ed|/(1−q)` with `sup|h_ed| = e^{−φ/x}/(σ√w)`.
+//! - Both meet at the repeated root (`w = 1`): `atanh(u)/u` and `atan(x)/x` are one
+//!   analytic series `Σ z^k/(2k+1)` in `z = 1 − w`, used on both sides of `z = 0`;
+//!   where rounding cannot tell the sign of `z` the result is the hull of both forms.
+//!
+//! With `v₀ = 0`, E and W increase to their limits `ω∫|h_ew| + Δ∫|h_ed|` and
+//! `ω∫|h_vw| + Δ∫|h_vd|`, which are exact. With `v₀ > 0` Tether adds
+//! `v₀ sup|h_ed|` to the first and `v₀ sup|h_vd| = v₀` to the second (energy
+//! `½v² + ½βe²` does not increase): sound, and loose, since the initial transient
+//! and the input's worst case need not peak together. Both laws of Prop. 3's
+//! optimum hold here too, exactly: `(μ, Δ) → k(μ, Δ)`, `(α, β) → (kα, k²β)` maps
+//! ε_pp → ε_pp/k, and `ω → cω`, `(α, β) → (α/c, β/c²)` maps ε_pp → c² ε_pp, with the
+//! verdict unchanged. Every ε is reported beside the reversal limit `ω²/(μ − Δ)`,
+//! below which no causal tracker with `‖u‖ ≤ μ` can go.
 
 mod analysis;
+pub mod elementary;
 pub mod enclosure;
 mod error;
 mod geometric_program;
@@ -77,6 +119,7 @@ mod levels;
 mod line_search;
 mod optimise;
 mod params;
+mod peak;
 mod sampling;
 mod sweep;
 mod team;
@@ -93,6 +136,9 @@ pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_
 pub use params::{
     ClassConfig, ClassParams, DEFAULT_GAMMA, DEFAULT_SIGMA, Dimension, GainsConfig, Team,
     TeamClass, TeamConfig, Variant, VehicleClass, check_name,
+};
+pub use peak::{
+    ImpulseNorms, PeakAnalysis, PeakEnclosures, Roots, analyse_peak, impulse_norms, peak_enclosures,
 };
 pub use sampling::{
     HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_sampled,

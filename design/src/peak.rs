@@ -1,0 +1,411 @@
+//! The peak certificate for the tracker (8) (`paper/PEAK.md`): the exact worst case of
+//! ‖q − p‖ in the tracker's linear regime, as a peak-to-peak (L1) gain in closed
+//! form, enclosed with outward rounding, and a sound verdict on whether the regime
+//! holds.
+//!
+//! The closed forms, with `den(s) = s² + αs + β`, `σ = α/2`, `w = 4β/α²` and
+//! `z = 1 − w` (the sign of `z` is the sign of the discriminant), are derived in the
+//! crate docs ("The peak certificate").
+
+use inari::{Interval, const_interval};
+use serde::Serialize;
+
+use crate::Real;
+use crate::analysis::Verdict;
+use crate::elementary::{atan, atan_ratio_series, atanh_ratio, exp, one_minus_exp_neg};
+use crate::enclosure::point;
+use crate::error::{ParamError, Print, Rounding, Shown, directed, in_order};
+use crate::levels::saturation_levels;
+use crate::params::VehicleClass;
+
+/// Which closed form an enclosure comes from: the roots of `s² + αs + β`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Roots {
+    /// Real and distinct (`α² > 4β`, proven): overdamped.
+    Real,
+    /// Repeated (`α² = 4β`, proven): critically damped.
+    Repeated,
+    /// Complex (`α² < 4β`, proven): underdamped.
+    Complex,
+    /// Within rounding of a repeated root, sign of `α² − 4β` unknown: the enclosures
+    /// are hulls of the real and the complex closed forms (both continuous there).
+    NearRepeated,
+}
+
+/// Enclosures of the L1 norms `∫₀^∞ |h|` of the linear error system's four impulse
+/// responses (PEAK.md), and of `sup_t |h_ed(t)|`, at gains (α, β).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImpulseNorms {
+    /// `∫|h_ew|`, `h_ew = L⁻¹[(s+α)/den]` (virtual-agent speed → error), s.
+    pub error_per_speed: Interval,
+    /// `∫|h_ed|`, `h_ed = L⁻¹[−1/den]` (disturbance → error), s².
+    pub error_per_disturbance: Interval,
+    /// `∫|h_vw|`, `h_vw = L⁻¹[β/den]` (virtual-agent speed → speed), dimensionless.
+    pub speed_per_speed: Interval,
+    /// `∫|h_vd|`, `h_vd = L⁻¹[s/den]` (disturbance → speed), s.
+    pub speed_per_disturbance: Interval,
+    /// `sup_t |h_ed(t)|` (initial speed → error), s. (`sup_t |h_vd(t)| = h_vd(0) = 1`.)
+    pub error_per_initial_speed: Interval,
+    /// Which closed form produced the enclosures.
+    pub roots: Roots,
+}
+
+/// The enclosures behind a [`PeakAnalysis`]: `ε_pp`, `sup W` and the reversal limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeakEnclosures {
+    /// The impulse-response norms at the gains.
+    pub norms: ImpulseNorms,
+    /// `ε_pp = sup_t E(t)` with `v₀ = 0`: `ω∫|h_ew| + Δ∫|h_ed|`, m. Exact worst case.
+    pub epsilon_at_rest: Interval,
+    /// `sup_t W(t)` with `v₀ = 0`: `ω∫|h_vw| + Δ∫|h_vd|`, m/s. Exact worst case.
+    pub speed_at_rest: Interval,
+    /// An upper bound of `sup_t E(t)` for `‖v(0)‖ ≤ v₀`:
+    /// `epsilon_at_rest + v₀ sup|h_ed|`, m (equal to it for `v₀ = 0`).
+    pub epsilon_pp: Interval,
+    /// An upper bound of `sup_t W(t)` for `‖v(0)‖ ≤ v₀`: `speed_at_rest + v₀`, m/s.
+    pub speed_peak: Interval,
+    /// `ω²/(μ − Δ)`, the least worst-case error of any causal tracker, m.
+    pub reversal_limit: Interval,
+}
+
+/// The peak certificate evaluated for one class, gains and initial-speed bound.
+///
+/// Upper bounds (`epsilon_pp`, `speed_peak`) are upper ends of their enclosures, the
+/// reversal limit a lower end, and the levels the floats the controller uses.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeakAnalysis {
+    /// α, 1/s.
+    pub alpha: Real,
+    /// β, 1/s².
+    pub beta: Real,
+    /// v₀, the bound on the initial speed ‖q̇(0)‖, m/s.
+    pub initial_speed: Real,
+    /// ε_pp: an upper bound of `sup_t ‖q − p‖` in the linear regime, m. With `v₀ = 0`
+    /// it is the exact worst case (rounded up); with `v₀ > 0` it adds
+    /// `v₀ sup|h_ed|` to it, which may be loose. A bound on `‖q − p‖` only when the
+    /// verdict is certified.
+    pub epsilon_pp: Real,
+    /// An upper bound of `sup_t ‖q̇‖` in the linear regime, m/s (same reading).
+    pub speed_peak: Real,
+    /// ε̄ of (8), the controller's float level, m.
+    pub error_saturation: Real,
+    /// v̄ of (8), the controller's float level, m/s.
+    pub speed_bound: Real,
+    /// ω = v^d + ρ, m/s.
+    pub virtual_speed_bound: Real,
+    /// `ω²/(μ − Δ)`, lower end: no causal tracker with `‖u‖ ≤ μ` does better, m.
+    pub reversal_limit: Real,
+    /// Which closed form the norms come from.
+    pub roots: Roots,
+    /// Whether `sup W < v̄` and `ε_pp < ε̄` are proven (then the tracker never leaves
+    /// its linear region and `‖q − p‖ ≤ ε_pp` for all t).
+    pub verdict: Verdict,
+}
+
+/// `[0, +∞]`: a sound enclosure of a norm where nothing better is known.
+const UNKNOWN: Interval = const_interval!(0.0, Real::INFINITY);
+
+/// Encloses the L1 norms of the four impulse responses of the linear error system
+/// (PEAK.md) and `sup|h_ed|`, at gains α (1/s) and β (1/s²).
+///
+/// Domain: finite positive α and β; elsewhere every norm is `[0, +∞]`. Real,
+/// repeated and complex roots alike; within rounding of a repeated root the result
+/// is the hull of both closed forms ([`Roots::NearRepeated`]).
+pub fn impulse_norms(alpha: Real, beta: Real) -> ImpulseNorms {
+    let unknown = ImpulseNorms {
+        error_per_speed: UNKNOWN,
+        error_per_disturbance: UNKNOWN,
+        speed_per_speed: UNKNOWN,
+        speed_per_disturbance: UNKNOWN,
+        error_per_initial_speed: UNKNOWN,
+        roots: Roots::NearRepeated,
+    };
+    let positive = |x: Real| x.is_finite() && x > 0.0;
+    if !(positive(alpha) && positive(beta)) {
+        return unknown;
+    }
+    let (a, b) = (point(alpha), point(beta));
+    // w = 4β/α² (as (4β/α)/α: no overflow of α²), z = 1 − w.
+    let w = point(4.0) * b / a / a;
+    let z = point(1.0) - w;
+    let real = (z.sup() >= 0.0).then(|| {
+        real_roots(
+            a,
+            b,
+            z.intersection(const_interval!(0.0, 1.0)),
+            w.intersection(const_interval!(0.0, 1.0)),
+        )
+    });
+    let complex = (z.inf() < 0.0).then(|| {
+        complex_roots(
+            a,
+            b,
+            z.intersection(const_interval!(Real::NEG_INFINITY, 0.0)),
+            w.intersection(const_interval!(1.0, Real::INFINITY)),
+        )
+    });
+    let roots = if z.inf() > 0.0 {
+        Roots::Real
+    } else if z.sup() < 0.0 {
+        Roots::Complex
+    } else if z.inf() == 0.0 && z.sup() == 0.0 {
+        Roots::Repeated
+    } else {
+        Roots::NearRepeated
+    };
+    let hull = |f: fn(&[Interval; 5]) -> Interval| match (&real, &complex) {
+        (Some(r), Some(c)) => f(r).convex_hull(f(c)),
+        (Some(r), None) => f(r),
+        (None, Some(c)) => f(c),
+        (None, None) => UNKNOWN,
+    };
+    let norms = ImpulseNorms {
+        error_per_speed: hull(|n| n[0]),
+        error_per_disturbance: hull(|n| n[1]),
+        speed_per_speed: hull(|n| n[2]),
+        speed_per_disturbance: hull(|n| n[3]),
+        error_per_initial_speed: hull(|n| n[4]),
+        roots,
+    };
+    // The norms are non-negative; an empty or NaN piece means nothing is known.
+    let clean = |x: Interval| {
+        let x = x.intersection(UNKNOWN);
+        if x.is_empty() { UNKNOWN } else { x }
+    };
+    ImpulseNorms {
+        error_per_speed: clean(norms.error_per_speed),
+        error_per_disturbance: clean(norms.error_per_disturbance),
+        speed_per_speed: clean(norms.speed_per_speed),
+        speed_per_disturbance: clean(norms.speed_per_disturbance),
+        error_per_initial_speed: clean(norms.error_per_initial_speed),
+        roots,
+    }
+}
+
+/// Real roots `−σ(1 ± u)`, `u = √z`, for every `z` in `z ⊆ [0, 1]` (`w = 1 − z`):
+/// `[∫|h_ew|, ∫|h_ed|, ∫|h_vw|, ∫|h_vd|, sup|h_ed|]`.
+fn real_roots(a: Interval, b: Interval, z: Interval, w: Interval) -> [Interval; 5] {
+    let one = point(1.0);
+    let sigma = a / point(2.0);
+    let u = z.sqrt();
+    // h_ew, h_ed, h_vw keep one sign: their norms are the DC gains α/β, 1/β, 1.
+    // h_vd = −ḣ_ed changes sign once, at the peak of |h_ed|, so ∫|h_vd| = 2 sup|h_ed|
+    // = (2/b_)(a_/b_)^{a_/(b_−a_)} with roots −a_, −b_; in u this is
+    // 2 e^{−T}/(σ(1+u)), T = (1 − u) atanh(u)/u, 1 − u = w/(1 + u).
+    let ratio = atanh_ratio(z, w);
+    let t = w / (one + u) * ratio;
+    let peak = exp(-t) / (sigma * (one + u));
+    [a / b, one / b, one, point(2.0) * peak, peak]
+}
+
+/// Complex roots `−σ ± iν`, `x = ν/σ = √(−z)`, for every `z` in `z ⊆ (−∞, 0]`
+/// (`w = 1 − z ⊆ [1, ∞)`): `[∫|h_ew|, ∫|h_ed|, ∫|h_vw|, ∫|h_vd|, sup|h_ed|]`.
+fn complex_roots(a: Interval, b: Interval, z: Interval, w: Interval) -> [Interval; 5] {
+    let (one, two) = (point(1.0), point(2.0));
+    let sigma = a / two;
+    // x² from either enclosure; both hold it.
+    let x2 = (-z).intersection(w - one);
+    let x = x2.sqrt();
+    // A = atan(x)/x = σφ/ν with φ = atan2(ν, σ), the series near x = 0.
+    let ratio = if x2.sup() <= 0.25 {
+        atan_ratio_series(z)
+    } else {
+        atan(x) / x
+    };
+    // Half-period decay q = e^{−σπ/ν} = e^{−π/x}; x ∋ 0 gives π/x = [., +∞], q ∋ 0.
+    let pi_over_x = Interval::PI / x;
+    let q = exp(-pi_over_x);
+    let one_minus_q = one_minus_exp_neg(pi_over_x);
+    let root_w = w.sqrt(); // √β/σ
+    // h_ew = (√β/ν) e^{−σt} sin(νt + φ): first zero at (π − φ)/ν, then a geometric
+    // series over half-periods: ∫|h_ew| = (α/β)(1 + √w e^{−(π − φ)σ/ν}/(1 − q)).
+    let first = exp(-(pi_over_x - ratio));
+    let ew = a / b * (one + root_w * first / one_minus_q);
+    // h_ed = −e^{−σt} sin(νt)/ν, h_vw = −β h_ed: zeros at kπ/ν, ∫ = (1+q)/(1−q) × DC gain.
+    let swing = one + two * q / one_minus_q;
+    // h_vd = −ḣ_ed = (√β/ν) e^{−σt} sin(νt + π − φ): first zero at φ/ν, where |h_ed| peaks
+    // at e^{−σφ/ν}/√β; ∫|h_vd| is twice the sum of the peaks of |h_ed|, decaying by q.
+    let peak = exp(-ratio) / (sigma * root_w);
+    [ew, swing / b, swing, two * peak / one_minus_q, peak]
+}
+
+/// Encloses ε_pp, `sup W` and the reversal limit for `class` at gains (α, β) and
+/// initial-speed bound v₀ (m/s), with outward rounding.
+///
+/// Domain: finite positive α, β and `v₀ ≥ 0`; elsewhere the enclosures are
+/// `[0, +∞]`-wide. The `v₀` terms use `v₀ sup_t|h_ed|` and `v₀ sup_t|h_vd| = v₀`:
+/// sound, and loose when the initial transient and the input's worst case peak at
+/// different times.
+pub fn peak_enclosures(
+    class: &VehicleClass,
+    alpha: Real,
+    beta: Real,
+    initial_speed: Real,
+) -> PeakEnclosures {
+    let p = class.params();
+    let norms = impulse_norms(alpha, beta);
+    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
+    let (mu, delta) = (point(p.accel_bound), point(p.disturbance_bound));
+    let v0 = if initial_speed.is_finite() && initial_speed >= 0.0 {
+        point(initial_speed)
+    } else {
+        UNKNOWN
+    };
+    // PEAK.md: E(t) ≤ v₀|h_ed(t)| + ω∫₀ᵗ|h_ew| + Δ∫₀ᵗ|h_ed|, increasing to its limit for v₀ = 0.
+    let epsilon_at_rest = omega * norms.error_per_speed + delta * norms.error_per_disturbance;
+    let speed_at_rest = omega * norms.speed_per_speed + delta * norms.speed_per_disturbance;
+    PeakEnclosures {
+        norms,
+        epsilon_at_rest,
+        speed_at_rest,
+        epsilon_pp: epsilon_at_rest + v0 * norms.error_per_initial_speed,
+        speed_peak: speed_at_rest + v0,
+        reversal_limit: omega.sqr() / (mu - delta),
+    }
+}
+
+/// Evaluates the peak certificate for `class` at gains α (1/s), β (1/s²) and
+/// initial-speed bound v₀ (m/s, 0 for a team at rest).
+///
+/// Certified iff `sup W < v̄` and `ε_pp < ε̄` are proven against the controller's
+/// float levels ([`saturation_levels`](crate::saturation_levels)) and `v₀ < v̄`.
+/// Violated when `v₀ ≥ v̄`, or when the worst case from rest already leaves the
+/// linear region (`sup W ≥ v̄` or `ε_pp ≥ ε̄` proven at `v₀ = 0`, which every
+/// `v₀ ≥ 0` admits): the certificate then says nothing. Inconclusive otherwise
+/// (within rounding, or only the loose `v₀` term crosses a level).
+///
+/// Errors: α or β not finite and positive, v₀ not finite and non-negative.
+pub fn analyse_peak(
+    class: &VehicleClass,
+    alpha: Real,
+    beta: Real,
+    initial_speed: Real,
+) -> Result<PeakAnalysis, ParamError> {
+    for (field, value, what) in [
+        ("alpha", alpha, "the derivative gain α (1/s)"),
+        ("beta", beta, "the proportional gain β (1/s²)"),
+    ] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(ParamError::new(
+                field,
+                Shown(value),
+                format!("{what} must be a finite positive number"),
+            ));
+        }
+    }
+    if !(initial_speed.is_finite() && initial_speed >= 0.0) {
+        return Err(ParamError::new(
+            "initial_speed",
+            Shown(initial_speed),
+            "the initial-speed bound v₀ (m/s) must be a finite number, zero or positive",
+        ));
+    }
+    let p = class.params();
+    let levels = saturation_levels(p.accel_bound, p.disturbance_bound, alpha, beta);
+    let enc = peak_enclosures(class, alpha, beta, initial_speed);
+    let verdict = peak_verdict(
+        &enc,
+        initial_speed,
+        levels.speed_bound,
+        levels.error_saturation,
+    );
+    Ok(PeakAnalysis {
+        alpha,
+        beta,
+        initial_speed,
+        epsilon_pp: enc.epsilon_pp.sup(),
+        speed_peak: enc.speed_peak.sup(),
+        error_saturation: levels.error_saturation,
+        speed_bound: levels.speed_bound,
+        virtual_speed_bound: class.virtual_speed_bound(),
+        reversal_limit: enc.reversal_limit.inf(),
+        roots: enc.norms.roots,
+        verdict,
+    })
+}
+
+/// The sound verdict of the peak certificate against the float levels v̄ and ε̄.
+fn peak_verdict(
+    enc: &PeakEnclosures,
+    initial_speed: Real,
+    speed_bound: Real,
+    error_saturation: Real,
+) -> Verdict {
+    let up = |x: Real| directed(x, 7, Rounding::Up);
+    let down = |x: Real| directed(x, 7, Rounding::Down);
+    if initial_speed >= speed_bound {
+        return Verdict::Violated {
+            reason: format!(
+                "the initial speed bound v₀ = {} m/s is not below v̄ = {} m/s: the start \
+                 may lie outside the linear region",
+                Shown(initial_speed),
+                Shown(speed_bound)
+            ),
+        };
+    }
+    if enc.speed_peak.sup() < speed_bound && enc.epsilon_pp.sup() < error_saturation {
+        return Verdict::Certified;
+    }
+    // A proven excess, with its relative size (lower end).
+    let excess = |value: Interval, level: Real, what: &str, unit: &str| -> Option<String> {
+        (value.inf() >= level).then(|| {
+            let (lvl, val) = in_order((level, Print::Exact), (value.inf(), Print::Down), false, 7);
+            let by = ((value - point(level)) / point(level)).inf().max(0.0) * 100.0;
+            format!("{what} ≥ {val} ≥ {lvl} {unit} (by {}%)", down(by))
+        })
+    };
+    let speed = excess(
+        enc.speed_at_rest,
+        speed_bound,
+        "sup ‖q̇‖ (from rest)",
+        "m/s = v̄",
+    );
+    let error = excess(
+        enc.epsilon_at_rest,
+        error_saturation,
+        "ε_pp (from rest)",
+        "m = ε̄",
+    );
+    if speed.is_some() || error.is_some() {
+        let parts: Vec<String> = [speed, error].into_iter().flatten().collect();
+        return Verdict::Violated {
+            reason: format!(
+                "outside the linear regime: {}; the loop saturates for some admissible \
+                 input and the peak certificate says nothing",
+                parts.join(", ")
+            ),
+        };
+    }
+    let loose = initial_speed > 0.0
+        && enc.speed_at_rest.sup() < speed_bound
+        && enc.epsilon_at_rest.sup() < error_saturation;
+    Verdict::Inconclusive {
+        reason: if loose {
+            format!(
+                "from rest the certificate holds, but the bound for ‖q̇(0)‖ ≤ v₀ = {} m/s \
+                 (ε_pp ≤ {} m vs ε̄ = {} m, sup ‖q̇‖ ≤ {} m/s vs v̄ = {} m/s) adds the \
+                 initial transient's peak to the input's and crosses a level",
+                Shown(initial_speed),
+                up(enc.epsilon_pp.sup()),
+                Shown(error_saturation),
+                up(enc.speed_peak.sup()),
+                Shown(speed_bound)
+            )
+        } else {
+            format!(
+                "undecided within rounding: ε_pp ∈ [{}, {}] m vs ε̄ = {} m, sup ‖q̇‖ ∈ [{}, {}] \
+                 m/s vs v̄ = {} m/s",
+                down(enc.epsilon_pp.inf()),
+                up(enc.epsilon_pp.sup()),
+                Shown(error_saturation),
+                down(enc.speed_peak.inf()),
+                up(enc.speed_peak.sup()),
+                Shown(speed_bound)
+            )
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests;
