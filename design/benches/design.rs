@@ -1,5 +1,5 @@
-//! Benchmarks of the design kernels: one Prop. 3 analysis, one optimal design
-//! (about 30 geometric programs), and a 100-point sweep.
+//! Benchmarks of the design kernels: one Prop. 3 analysis, one peak-certificate
+//! analysis, one optimal design (about 30 geometric programs), and a 100-point sweep.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -9,7 +9,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use tether_design::{
     ClassParams, DesignOptions, Gains, KktBackend, SweepAxis, Variant, VehicleClass, analyse,
-    optimise, sweep,
+    analyse_peak, optimise, sweep,
 };
 
 fn class() -> VehicleClass {
@@ -31,6 +31,10 @@ fn benches(c: &mut Criterion) {
     let class = class();
     let gains = Gains::new(8.0, 12.0, 3.1).expect("valid gains");
     c.bench_function("analyse", |b| b.iter(|| analyse(black_box(&class), gains)));
+    // Complex roots (the costlier closed form: atan and three exponentials).
+    c.bench_function("analyse_peak", |b| {
+        b.iter(|| analyse_peak(black_box(&class), black_box(8.0), black_box(40.0), 0.0))
+    });
     for (name, backend) in [
         ("optimise/faer", KktBackend::Faer),
         ("optimise/qdldl", KktBackend::Qdldl),
