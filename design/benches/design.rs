@@ -1,5 +1,6 @@
 //! Benchmarks of the design kernels: one Prop. 3 analysis, one peak-certificate
-//! analysis, one optimal design (about 30 geometric programs), and a 100-point sweep.
+//! analysis, one optimal design (about 30 geometric programs), one peak-optimal
+//! design (about 110 closed-form evaluations), and a 100-point sweep.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -9,7 +10,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use tether_design::{
     ClassParams, DesignOptions, Gains, KktBackend, SweepAxis, Variant, VehicleClass, analyse,
-    analyse_peak, optimise, sweep,
+    analyse_peak, optimise, optimise_peak, sweep,
 };
 
 fn class() -> VehicleClass {
@@ -45,8 +46,11 @@ fn benches(c: &mut Criterion) {
         };
         c.bench_function(name, |b| b.iter(|| optimise(black_box(&class), &opts)));
     }
-    let axis = SweepAxis::AccelBound((1..=100).map(|k| 2.0 + k as f64).collect());
     let opts = DesignOptions::default();
+    c.bench_function("optimise_peak", |b| {
+        b.iter(|| optimise_peak(black_box(&class), &opts))
+    });
+    let axis = SweepAxis::AccelBound((1..=100).map(|k| 2.0 + k as f64).collect());
     let mut group = c.benchmark_group("sweep");
     group.sample_size(10);
     group.bench_function("100 designs", |b| {

@@ -16,7 +16,9 @@
 //!
 //! Beside the pipeline, `peak` evaluates a second certificate for the same tracker
 //! ([`analyse_peak`], below), on the enclosures of `elementary` (exp, sin, cos,
-//! atan under outward rounding).
+//! atan under outward rounding), and `optimise_peak` designs the gains that minimise
+//! it ([`optimise_peak`]: scaling laws, a closed-form α per damping, a scan and
+//! golden section over the damping, then the interval check).
 //!
 //! # Proposition 3, step by step
 //!
@@ -118,6 +120,7 @@ mod inverse;
 mod levels;
 mod line_search;
 mod optimise;
+mod optimise_peak;
 mod params;
 mod peak;
 mod sampling;
@@ -133,6 +136,8 @@ pub use input::{MAX_INPUT_BYTES, read_input};
 pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};
 pub use levels::{SaturationLevels, saturation_levels};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
+pub use optimise_peak::PeakDesign;
+pub use optimise_peak::optimise_peak;
 pub use params::{
     ClassConfig, ClassParams, DEFAULT_GAMMA, DEFAULT_SIGMA, Dimension, GainsConfig, Team,
     TeamClass, TeamConfig, Variant, VehicleClass, check_name,

@@ -1,0 +1,230 @@
+//! The peak-optimal design: minimise ε_pp of the peak certificate (`paper/PEAK.md`)
+//! over (α, β) subject to its two conditions, `sup W < v̄` and `ε_pp < ε̄`, for a
+//! vehicle starting at rest (v₀ = 0).
+//!
+//! # How the search is made global
+//!
+//! The problem is not convex, but two exact reductions leave a one-dimensional
+//! search on a bounded interval:
+//!
+//! 1. **Scale.** The scaling laws of the crate docs (`(μ, Δ) → k(μ, Δ)` with
+//!    `(α, β) → (kα, k²β)` maps ε_pp → ε_pp/k; `ω → cω` with `(α, β) → (α/c, β/c²)`
+//!    maps ε_pp → c²ε_pp, verdicts unchanged) reduce every class to unit scale
+//!    `(μ, Δ, ω) = (1, Δ/μ, 1)`; the gains map back as `(sα, s²β)`, `s = μ/ω`.
+//! 2. **Damping.** Write `β = wα²/4` (`w = 4β/α²`, so `w < 1` is overdamped). At
+//!    fixed w the four L1 norms scale exactly in α: with `N_·` their values at
+//!    `α = 1`, `∫|h_ew| = N_ew/α`, `∫|h_ed| = N_ed/α²`, `∫|h_vw| = N_vw`,
+//!    `∫|h_vd| = N_vd/α`. Then `ε_pp = ωN_ew/α + ΔN_ed/α²` falls as α grows, while
+//!    both conditions, multiplied out,
+//!    `ωN_ew α + ΔN_ed < 2(μ−Δ)/w` (ε_pp < ε̄ = 2(μ−Δ)/(wα²)) and
+//!    `ωN_vw α + ΔN_vd < (μ+Δ)/2` (sup W < v̄ = (μ+Δ)/(2α)),
+//!    rise with α. So at each w the best α is the largest feasible one, in closed
+//!    form, and ε_pp*(w) is a function of w alone.
+//!
+//! The remaining search over `ln w` is a coarse scan (w from 1e-2 to
+//! 1e4, in steps of a tenth of a decade), then golden-section refinement in the
+//! bracket of the best scan point. Outside the scan ε_pp*(w) only grows: as
+//! `w → 0` the roots are real and ε_pp* ≥ 8ω²/(μ w)·(1 − O(Δ/μ)), and as `w → ∞`
+//! the response rings (`q → 1`) and both conditions force α → 0 (the tests check
+//! the scan against a much finer and wider grid, and random feasible gains).
+//!
+//! # The interval check
+//!
+//! α is taken a relative [`DesignOptions::margin`] below the largest feasible
+//! value, and [`analyse_peak`] checks the mapped gains with outward rounding. If
+//! rounding leaves the verdict short of certified, α steps back inside the
+//! feasible region by a growing margin (10×, 100×, … the first); a design that is
+//! never certified is not returned.
+
+use serde::Serialize;
+
+use crate::Real;
+use crate::error::{Rounding, Shown, directed};
+use crate::optimise::{DesignOptions, NoDesign, range_error};
+use crate::params::VehicleClass;
+use crate::peak::{PeakAnalysis, analyse_peak};
+
+/// A peak-optimal design of one class.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeakDesign {
+    /// The peak certificate at the optimal gains (its verdict is the interval check,
+    /// always certified), with v₀ = 0.
+    pub analysis: PeakAnalysis,
+    /// w = 4β/α² at the optimum (below 1: overdamped; above: underdamped).
+    pub damping_ratio: Real,
+    /// How many closed-form evaluations of the norms the search made.
+    pub evaluations: u32,
+}
+
+/// The scan of `ln w`: w from 1e-2 to 1e4 in tenths of a decade.
+const SCAN_FROM: Real = -2.0;
+const SCAN_TO: Real = 4.0;
+const SCAN_STEPS: u32 = 60;
+
+/// Golden-section iterations: the bracket of two scan steps (0.2 decade) shrinks by
+/// 0.618 per step, to about 1e-11 decade after 50.
+const GOLDEN_STEPS: u32 = 50;
+
+/// A unit-scale class: μ = 1, ω = 1, Δ = `delta` (= Δ/μ of the class).
+struct UnitProblem {
+    delta: Real,
+    margin: Real,
+    evaluations: u32,
+}
+
+impl UnitProblem {
+    /// The largest feasible α at `w`, times `(1 − margin)`, and ε_pp there (floats),
+    /// or `None` where no α > 0 is feasible.
+    fn at(&mut self, log10_w: Real, margin: Real) -> Option<(Real, Real, Real)> {
+        self.evaluations += 1;
+        let w = 10.0_f64.powf(log10_w);
+        let beta = w / 4.0;
+        let [ew, ed, vw, vd] = unit_norms(w);
+        let d = self.delta;
+        // ε_pp < ε̄:   ω N_ew α + Δ N_ed < 2(μ−Δ)/w;  sup W < v̄:  ω N_vw α + Δ N_vd < (μ+Δ)/2.
+        let by_error = (2.0 * (1.0 - d) / w - d * ed) / ew;
+        let by_speed = (0.5 * (1.0 + d) - d * vd) / vw;
+        let alpha = by_error.min(by_speed) * (1.0 - margin);
+        if !(alpha.is_finite() && alpha > 0.0) {
+            return None;
+        }
+        let eps = ew / alpha + d * ed / (alpha * alpha);
+        eps.is_finite()
+            .then_some((alpha, alpha * alpha * beta, eps))
+    }
+
+    fn objective(&mut self, log10_w: Real) -> Real {
+        let margin = self.margin;
+        self.at(log10_w, margin)
+            .map_or(Real::INFINITY, |(_, _, e)| e)
+    }
+}
+
+/// The four L1 norms `[∫|h_ew|, ∫|h_ed|, ∫|h_vw|, ∫|h_vd|]` at α = 1, β = w/4, in
+/// floats: the closed forms of [`impulse_norms`](crate::impulse_norms) (crate docs), for the search only
+/// (the result is checked with the enclosures). Domain: finite `w > 0`.
+fn unit_norms(w: Real) -> [Real; 4] {
+    let sigma = 0.5;
+    let dc = 4.0 / w; // α/β = 1/β at α = 1
+    if w <= 1.0 {
+        // Real roots −σ(1 ± u): T = (1 − u) atanh(u)/u, sup|h_ed| = e^{−T}/(σ(1+u)).
+        let u = (1.0 - w).sqrt();
+        let ratio = if u < 1e-4 {
+            1.0 + u * u / 3.0
+        } else {
+            u.atanh() / u
+        };
+        let peak = (-(1.0 - u) * ratio).exp() / (sigma * (1.0 + u));
+        [dc, dc, 1.0, 2.0 * peak]
+    } else {
+        // Complex roots −σ ± iν, x = ν/σ: lobes decay by q = e^{−π/x}.
+        let x = (w - 1.0).sqrt();
+        let ratio = if x < 1e-4 {
+            1.0 - x * x / 3.0
+        } else {
+            x.atan() / x
+        };
+        let pi_over_x = std::f64::consts::PI / x;
+        let q = (-pi_over_x).exp();
+        let one_minus_q = -(-pi_over_x).exp_m1();
+        let root_w = w.sqrt();
+        let ew = dc * (1.0 + root_w * (ratio - pi_over_x).exp() / one_minus_q);
+        let swing = (1.0 + q) / one_minus_q;
+        let peak = (-ratio).exp() / (sigma * root_w);
+        [ew, swing * dc, swing, 2.0 * peak / one_minus_q]
+    }
+}
+
+/// The gains (α, β) minimising ε_pp of the peak certificate subject to
+/// `sup W < v̄` and `ε_pp < ε̄`, for a vehicle starting at rest (see the module
+/// docs for the search and why it is global).
+///
+/// Returns [`NoDesign::Infeasible`] when no gains satisfy both conditions (roughly
+/// μ ≤ 3Δ, as for Prop. 3), [`NoDesign::OutOfRange`] outside the numeric range the
+/// Prop. 3 optimiser supports, and [`NoDesign::SolverFailure`] if the interval check
+/// cannot certify the optimum even well inside the feasible region (not seen).
+/// The returned analysis is of `class` itself at the mapped gains; its ε_pp is in m.
+pub fn optimise_peak(class: &VehicleClass, opts: &DesignOptions) -> Result<PeakDesign, NoDesign> {
+    if let Some(no) = range_error(class) {
+        return Err(no);
+    }
+    let p = class.params();
+    let (mu, omega) = (p.accel_bound, class.virtual_speed_bound());
+    let mut unit = UnitProblem {
+        delta: p.disturbance_bound / mu,
+        margin: opts.margin,
+        evaluations: 0,
+    };
+    let step = (SCAN_TO - SCAN_FROM) / Real::from(SCAN_STEPS);
+    let (mut best_x, mut best_f) = (SCAN_FROM, Real::INFINITY);
+    for k in 0..=SCAN_STEPS {
+        let x = SCAN_FROM + step * Real::from(k);
+        let f = unit.objective(x);
+        if f < best_f {
+            (best_x, best_f) = (x, f);
+        }
+    }
+    if !best_f.is_finite() {
+        return Err(NoDesign::Infeasible {
+            reason: format!(
+                "no gains satisfy the peak certificate's conditions sup ‖q̇‖ < v̄ and \
+                 ε_pp < ε̄ (they need μ > 3Δ, roughly); here μ = {} and Δ = {} m/s²",
+                Shown(mu),
+                Shown(p.disturbance_bound)
+            ),
+        });
+    }
+    // Golden section on [best − step, best + step].
+    let ratio = 0.5 * (5.0_f64.sqrt() - 1.0);
+    let (mut a, mut b) = (best_x - step, best_x + step);
+    let mut c = b - ratio * (b - a);
+    let mut d = a + ratio * (b - a);
+    let (mut fc, mut fd) = (unit.objective(c), unit.objective(d));
+    for _ in 0..GOLDEN_STEPS {
+        if fc < fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - ratio * (b - a);
+            fc = unit.objective(c);
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + ratio * (b - a);
+            fd = unit.objective(d);
+        }
+    }
+    for (x, f) in [(c, fc), (d, fd)] {
+        if f < best_f {
+            (best_x, best_f) = (x, f);
+        }
+    }
+    // Map back and check with intervals, stepping inside by a growing margin.
+    let s = mu / omega;
+    let mut margin = opts.margin;
+    let mut last = String::new();
+    for _ in 0..8 {
+        if let Some((alpha_u, beta_u, _)) = unit.at(best_x, margin) {
+            let (alpha, beta) = (s * alpha_u, s * s * beta_u);
+            match analyse_peak(class, alpha, beta, 0.0) {
+                Ok(analysis) if analysis.verdict.is_certified() => {
+                    return Ok(PeakDesign {
+                        analysis,
+                        damping_ratio: 10.0_f64.powf(best_x),
+                        evaluations: unit.evaluations,
+                    });
+                }
+                Ok(analysis) => last = analysis.verdict.reason().unwrap_or("").to_owned(),
+                Err(e) => last = e.to_string(),
+            }
+        }
+        margin = (margin * 10.0).min(0.5);
+    }
+    Err(NoDesign::SolverFailure {
+        reason: format!(
+            "the peak-optimal gains were not certified by the interval check even {} \
+             (relative) inside the feasible region: {last}",
+            directed(margin, 3, Rounding::Up)
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests;
