@@ -345,10 +345,22 @@ fn render(cert: &Certificate, source: &str) -> String {
             );
         }
         out.push_str(&table(&c.obligations, &mut failures, Some(&c.name)));
+        if let (Some(e), Some(from)) = (c.epsilon, c.epsilon_from) {
+            let _ = writeln!(
+                out,
+                "certified ε = {} m, from the {} certificate (the least of those that hold)",
+                num_up(e, 7),
+                if from == "peak" {
+                    "peak (PEAK.md)"
+                } else {
+                    "Prop. 3"
+                }
+            );
+        }
         if let Some(o) = &c.optimality {
             let _ = writeln!(
                 out,
-                "optimality: ε = {} m is within {} % of the least Prop. 3 allows for this \
+                "optimality: Prop. 3's ε = {} m is within {} % of the least Prop. 3 allows for this \
                  class (≥ {} m, {} cells)",
                 num_up(o.epsilon, 6),
                 num_up(100.0 * o.gap, 2),
@@ -362,11 +374,13 @@ fn render(cert: &Certificate, source: &str) -> String {
         out.push_str(&table(&cert.team_obligations, &mut failures, None));
     }
     let total = cert.obligations().count();
+    let (notes, failures): (Vec<String>, Vec<String>) =
+        failures.into_iter().partition(|f| f.starts_with("note: "));
     out.push('\n');
     if cert.certified {
         let _ = writeln!(
             out,
-            "certified: all {total} obligations hold, ε ≤ {} m",
+            "certified: every obligation the guarantee needs holds ({total} decided), ε ≤ {} m",
             cert.epsilon.map_or("?".into(), |e| num_up(e, 6))
         );
     } else {
@@ -384,6 +398,9 @@ fn render(cert: &Certificate, source: &str) -> String {
         for f in failures {
             let _ = writeln!(out, "  {f}");
         }
+    }
+    for n in notes {
+        let _ = writeln!(out, "  {n}");
     }
     out
 }
@@ -407,6 +424,13 @@ fn table(
             cells,
         ]);
         let who = class.map_or("team".to_owned(), |c| format!("class {c}"));
+        // An alternative certificate's failure is a note: the guarantee rests on
+        // the others.
+        let who = if o.is_alternative() {
+            format!("note: {who} (an alternative certificate, not needed)")
+        } else {
+            who
+        };
         match &o.status {
             Status::Violated { witness, reason } => failures.push(format!(
                 "{who}, {} {}: violated: {reason}{}",

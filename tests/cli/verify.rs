@@ -31,9 +31,9 @@ fn the_shipped_examples_are_certified_obligation_by_obligation() {
         assert_eq!(code, 0, "{example}");
         assert_eq!(v["certified"], true);
         let s = statuses(&v);
-        // 14 per class and 3 for the team.
+        // 15 per class (the peak certificate included) and 3 for the team.
         let classes = v["classes"].as_array().unwrap().len();
-        assert_eq!(s.len(), 14 * classes + 3, "{s:?}");
+        assert_eq!(s.len(), 15 * classes + 3, "{s:?}");
         assert!(s.iter().all(|(_, st)| st == "certified"), "{s:?}");
         // The optimality gap meets the target on the shipped examples.
         for c in v["classes"].as_array().unwrap() {
@@ -67,7 +67,14 @@ fn the_certificates_epsilon_matches_the_design() {
         "examples/two-rotorcraft.toml",
     ]);
     let (_, design) = json(&["design", "--config", "examples/two-rotorcraft.toml"]);
-    let ours = cert["epsilon"].as_f64().unwrap();
+    let ours = cert["classes"][0]["obligations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["name"] == "prop3-epsilon")
+        .unwrap()["value"]
+        .as_f64()
+        .unwrap();
     let theirs = design["team"]["max_epsilon"].as_f64().unwrap();
     // The chain's enclosure is independent of the closed form's: the two upper
     // ends agree to rounding (the chain's quadrature is a few ulps wider).

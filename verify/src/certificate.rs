@@ -12,6 +12,7 @@ use tether_design::enclosure::point;
 use crate::class::{ClassBox, Controller, Settings, certified_epsilon, class_obligations};
 use crate::obligation::{Obligation, Status};
 use crate::optimality::{Optimality, optimality};
+use crate::peak::peak_obligation;
 use crate::planner::{PlannerBox, planner_obligations};
 use crate::team::{TeamBox, team_obligations, virtual_radii};
 
@@ -69,6 +70,11 @@ pub struct ClassCertificate {
     pub levels: Option<SaturationLevels>,
     /// The obligations.
     pub obligations: Vec<Obligation>,
+    /// The class's certified ε, m: the least of Prop. 3's and the peak
+    /// certificate's, where certified.
+    pub epsilon: Option<f64>,
+    /// Which certificate gave it (`Prop. 3` or `peak`).
+    pub epsilon_from: Option<&'static str>,
     /// How close ε is to the least Prop. 3 allows (point classes with optimal or
     /// given gains).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -206,6 +212,8 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             source: GainSource::Optimal,
             levels: None,
             obligations: Vec::new(),
+            epsilon: None,
+            epsilon_from: None,
             optimality: None,
         };
         let Some(worst) = worst_class(&b) else {
@@ -276,6 +284,19 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
                 analysis.gains.lambda
             ));
         }
+        // The peak certificate at the worst case (ε_pp and sup W increase in Δ and
+        // ω; `designed` has the largest v^d and ρ), for the levels the controller
+        // holds (built for Δ_d).
+        cert.obligations.push(peak_obligation(
+            &designed,
+            analysis.gains.alpha,
+            analysis.gains.beta,
+            0.0,
+        ));
+        if let Some((e, from)) = certified_epsilon(&cert.obligations) {
+            cert.epsilon = Some(e);
+            cert.epsilon_from = Some(from);
+        }
         if request.optimality && !b.is_range() {
             cert.optimality = optimality(&designed, &analysis.gains, settings.budget);
         }
@@ -283,10 +304,7 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
         classes.push(cert);
     }
 
-    let chain_eps: Option<Vec<f64>> = classes
-        .iter()
-        .map(|c| certified_epsilon(&c.obligations))
-        .collect();
+    let chain_eps: Option<Vec<f64>> = classes.iter().map(|c| c.epsilon).collect();
     let epsilon = chain_eps.map(|e| e.into_iter().fold(0.0, f64::max));
     let design_epsilon: Option<f64> = design_eps
         .into_iter()
@@ -347,9 +365,11 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
     team_obls.extend(request.start.iter().cloned());
     let certified = !classes.is_empty()
         && team_obls.len() > request.start.len()
-        && classes
-            .iter()
-            .all(|c| c.obligations.iter().all(|o| o.status.is_certified()))
+        && classes.iter().all(|c| {
+            c.obligations
+                .iter()
+                .all(|o| o.is_alternative() || o.status.is_certified())
+        })
         && team_obls.iter().all(|o| o.status.is_certified());
     Certificate {
         certified,

@@ -505,10 +505,28 @@ fn prop3_obligations(
     out
 }
 
-/// The certified ε of a class: the chain's upper end over the box, when (9) and
-/// every step are certified.
-pub fn certified_epsilon(obligations: &[Obligation]) -> Option<f64> {
-    let all = obligations.iter().all(|o| o.status.is_certified());
-    let eps = obligations.iter().find(|o| o.name == "prop3-epsilon")?;
-    if all { eps.value } else { None }
+/// The certified ε of a class and the certificate that proved it: the least of
+/// Prop. 3's (the chain's upper end over the box) and the peak certificate's, among
+/// those certified, when every required obligation is certified (alternatives,
+/// [`Obligation::is_alternative`], need not be).
+pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static str)> {
+    if !obligations
+        .iter()
+        .filter(|o| !o.is_alternative())
+        .all(|o| o.status.is_certified())
+    {
+        return None;
+    }
+    let of = |name: &str| {
+        obligations
+            .iter()
+            .find(|o| o.name == name && o.status.is_certified())
+            .and_then(|o| o.value)
+    };
+    let prop3 = of("prop3-epsilon").map(|e| (e, "Prop. 3"));
+    let peak = of("peak-linear-regime").map(|e| (e, "peak"));
+    match (prop3, peak) {
+        (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+        (a, b) => a.or(b),
+    }
 }

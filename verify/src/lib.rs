@@ -46,6 +46,7 @@ pub mod class;
 pub mod model;
 pub mod obligation;
 pub mod optimality;
+pub mod peak;
 pub mod planner;
 pub mod quadrature;
 pub mod scenario;

@@ -126,6 +126,10 @@ impl Status {
     }
 }
 
+/// The obligations that are alternatives: a second certificate of a bound another
+/// obligation also proves. Their failure leaves the guarantee to the others.
+pub const ALTERNATIVES: [&str; 1] = ["peak-linear-regime"];
+
 /// A named proof obligation with its verdict.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Obligation {
@@ -142,4 +146,12 @@ pub struct Obligation {
     pub value: Option<f64>,
     /// The verdict.
     pub status: Status,
+}
+
+impl Obligation {
+    /// Whether this obligation is an alternative certificate ([`ALTERNATIVES`]):
+    /// the guarantee does not need it to hold.
+    pub fn is_alternative(&self) -> bool {
+        ALTERNATIVES.contains(&self.name)
+    }
 }

@@ -1,0 +1,227 @@
+//! The peak certificate's ε_pp is the worst case, shown not claimed: the aligned
+//! worst-case input, run through the sim crate's saturated tracker (8), comes
+//! within 1e-3 of ε_pp from below, and ten thousand random admissible inputs never
+//! exceed it.
+//!
+//! The loop is integrated with classical RK4 at a step that resolves the inputs'
+//! switches; the continuous-time loop is the one the certificate is for (the
+//! engine's 1 kHz hold is measured in the design crate's sampled-loop checks).
+
+use tether_design::{ClassParams, DesignOptions, VehicleClass, analyse_peak, optimise};
+use tether_sim::Vector;
+use tether_sim::controllers::{TrackerGains, tracker_input};
+
+type V = Vector<2>;
+
+/// The impulse responses h_ew = L⁻¹[(s+α)/den] and h_ed = L⁻¹[−1/den], in floats.
+fn responses(alpha: f64, beta: f64, t: f64) -> (f64, f64) {
+    let disc = alpha * alpha - 4.0 * beta;
+    if disc > 0.0 {
+        let root = disc.sqrt();
+        let (r1, r2) = (0.5 * (-alpha + root), 0.5 * (-alpha - root));
+        let (e1, e2) = ((r1 * t).exp(), (r2 * t).exp());
+        (
+            ((r1 + alpha) * e1 - (r2 + alpha) * e2) / (r1 - r2),
+            -(e1 - e2) / (r1 - r2),
+        )
+    } else {
+        let (sigma, nu) = (0.5 * alpha, (0.5 * (-disc).sqrt()).max(1e-300));
+        let decay = (-sigma * t).exp();
+        let (s, c) = (nu * t).sin_cos();
+        (decay * (c + sigma / nu * s), -decay * s / nu)
+    }
+}
+
+/// Integrates the saturated loop `ṗ = w(t)`, `q̈ = u + d(t)` from rest with
+/// p(0) = q(0) = 0 and returns the largest ‖q − p‖ seen and the final one.
+fn run(
+    gains: &TrackerGains,
+    end: f64,
+    dt: f64,
+    input: &mut dyn FnMut(f64, V, V) -> (V, V),
+) -> (f64, f64) {
+    let (mut p, mut q, mut v) = (V::zeros(), V::zeros(), V::zeros());
+    let mut worst = 0.0f64;
+    let steps = (end / dt).ceil() as usize;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        // Inputs held over the step (sampled at its middle): piecewise constant.
+        let (w, d) = input(t + 0.5 * dt, p - q, v);
+        let f = |p: V, q: V, v: V| (w, v, tracker_input(&q, &v, &p, gains) + d);
+        let (a1, b1, c1) = f(p, q, v);
+        let (a2, b2, c2) = f(
+            p + a1 * (0.5 * dt),
+            q + b1 * (0.5 * dt),
+            v + c1 * (0.5 * dt),
+        );
+        let (a3, b3, c3) = f(
+            p + a2 * (0.5 * dt),
+            q + b2 * (0.5 * dt),
+            v + c2 * (0.5 * dt),
+        );
+        let (a4, b4, c4) = f(p + a3 * dt, q + b3 * dt, v + c3 * dt);
+        p += (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (dt / 6.0);
+        q += (b1 + b2 * 2.0 + b3 * 2.0 + b4) * (dt / 6.0);
+        v += (c1 + c2 * 2.0 + c3 * 2.0 + c4) * (dt / 6.0);
+        worst = worst.max((p - q).norm());
+    }
+    (worst, (p - q).norm())
+}
+
+/// Classes and gains: Prop. 3's optimal design (complex roots for these) and two
+/// hand-picked pairs, one with real roots.
+fn cases() -> Vec<(ClassParams, f64, f64)> {
+    let class = |mu, delta, vd, rho| ClassParams {
+        accel_bound: mu,
+        disturbance_bound: delta,
+        desired_speed_bound: vd,
+        planner_speed: rho,
+        sigma: 1.0,
+        gamma: 0.05,
+    };
+    let mut out = Vec::new();
+    for p in [class(12.5, 0.0, 0.0, 0.5), class(12.5, 1.0, 0.2, 0.5)] {
+        let vc = VehicleClass::new(p, "").unwrap();
+        let g = optimise(&vc, &DesignOptions::default())
+            .unwrap()
+            .analysis
+            .gains;
+        out.push((p, g.alpha, g.beta));
+    }
+    out.push((class(12.5, 1.0, 0.2, 0.5), 6.0, 8.0)); // real roots: α² = 36 > 4β = 32
+    out
+}
+
+#[test]
+fn the_aligned_worst_case_reaches_epsilon_pp_from_below() {
+    for (p, alpha, beta) in cases() {
+        let vc = VehicleClass::new(p, "").unwrap();
+        let peak = analyse_peak(&vc, alpha, beta, 0.0).unwrap();
+        assert!(
+            peak.verdict.is_certified(),
+            "{p:?} {alpha} {beta}: {:?}",
+            peak.verdict
+        );
+        let gains = TrackerGains::new(alpha, beta, p.accel_bound, p.disturbance_bound);
+        let omega = p.desired_speed_bound + p.planner_speed;
+        let delta = p.disturbance_bound * (1.0 - 1e-12); // ‖d‖ < Δ
+        let end = 40.0 / (0.5 * alpha).min(beta / alpha);
+        let ux = V::new(1.0, 0.0);
+        let mut aligned = |t: f64, _e: V, _v: V| {
+            let (hw, hd) = responses(alpha, beta, end - t);
+            (ux * (omega * hw.signum()), ux * (delta * hd.signum()))
+        };
+        let (worst, last) = run(&gains, end, 2e-5 * end, &mut aligned);
+        let eps = peak.epsilon_pp;
+        assert!(worst <= eps * (1.0 + 1e-9), "{worst} > {eps}");
+        assert!(
+            last >= eps * (1.0 - 1e-3),
+            "{p:?} α {alpha} β {beta}: {last} < {eps}(1 − 1e-3)"
+        );
+    }
+}
+
+/// A small deterministic generator.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn unit(&mut self) -> V {
+        let a = std::f64::consts::TAU * self.next();
+        V::new(a.cos(), a.sin())
+    }
+}
+
+#[test]
+fn ten_thousand_random_inputs_never_exceed_epsilon_pp() {
+    let cases = cases();
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    for run_index in 0..10_000 {
+        let (p, alpha, beta) = cases[run_index % cases.len()];
+        let vc = VehicleClass::new(p, "").unwrap();
+        let eps = analyse_peak(&vc, alpha, beta, 0.0).unwrap().epsilon_pp;
+        let gains = TrackerGains::new(alpha, beta, p.accel_bound, p.disturbance_bound);
+        let omega = p.desired_speed_bound + p.planner_speed;
+        let delta = p.disturbance_bound * (1.0 - 1e-12);
+        let end = 6.0;
+        let kind = run_index % 4;
+        let (freq, phase, dir, turn) = (
+            0.1 + 5.0 * rng.next(),
+            std::f64::consts::TAU * rng.next(),
+            rng.unit(),
+            4.0 * (rng.next() - 0.5),
+        );
+        let switches: Vec<(f64, V)> = (0..12).map(|_| (end * rng.next(), rng.unit())).collect();
+        let mut input = |t: f64, e: V, _v: V| {
+            let w = match kind {
+                // Bang-bang: full speed, direction switching at random times.
+                0 => {
+                    let mut d = dir;
+                    for &(at, u) in &switches {
+                        if t >= at {
+                            d = u;
+                        }
+                    }
+                    d * omega
+                }
+                // A sinusoid along a random axis.
+                1 => dir * (omega * (freq * t + phase).sin()),
+                // Random turns at full speed.
+                2 => {
+                    let a = phase + turn * t + (freq * t).sin();
+                    V::new(a.cos(), a.sin()) * omega
+                }
+                // Reversals at a random period.
+                _ => dir * (omega * (freq * t + phase).sin().signum()),
+            };
+            // An adversarial disturbance: push the error outward.
+            let n = e.norm();
+            let d = if n > 0.0 {
+                e * (-delta / n)
+            } else {
+                dir * delta
+            };
+            (w, d)
+        };
+        let (worst, _) = run(&gains, end, 2e-3, &mut input);
+        assert!(
+            worst <= eps * (1.0 + 1e-6),
+            "run {run_index} (kind {kind}): {worst} > {eps}"
+        );
+    }
+}
+
+#[test]
+fn outside_the_linear_regime_the_certificate_says_so_and_it_is_right_to() {
+    // α = 9, β = 12 for this class: the worst case from rest leaves Ω.
+    let p = ClassParams {
+        accel_bound: 12.5,
+        disturbance_bound: 1.0,
+        desired_speed_bound: 0.2,
+        planner_speed: 0.5,
+        sigma: 1.0,
+        gamma: 0.05,
+    };
+    let vc = VehicleClass::new(p, "").unwrap();
+    let peak = analyse_peak(&vc, 9.0, 12.0, 0.0).unwrap();
+    let reason = peak.verdict.reason().unwrap_or_default().to_owned();
+    assert!(reason.contains("outside the linear regime"), "{reason}");
+    // And the saturated loop does exceed the linear worst case for some input.
+    let gains = TrackerGains::new(9.0, 12.0, p.accel_bound, p.disturbance_bound);
+    let ux = V::new(1.0, 0.0);
+    let mut reversals = |t: f64, e: V, _v: V| {
+        let n = e.norm();
+        let d = if n > 0.0 {
+            e * (-0.999 / n)
+        } else {
+            ux * 0.999
+        };
+        (ux * (0.7 * (1.3 * t).sin().signum()), d)
+    };
+    let (worst, _) = run(&gains, 8.0, 1e-3, &mut reversals);
+    assert!(worst > peak.epsilon_pp, "{worst} ≤ {}", peak.epsilon_pp);
+}
