@@ -111,6 +111,7 @@
 //! below which no causal tracker with `‖u‖ ≤ μ` can go.
 
 mod analysis;
+mod bound;
 pub mod elementary;
 pub mod enclosure;
 mod error;
@@ -128,6 +129,7 @@ mod sweep;
 mod team;
 
 pub use analysis::{Analysis, Gains, Prop3Enclosures, Verdict, analyse, prop3_enclosures};
+pub use bound::{Bound, Certificate, TrackingBound};
 pub use error::{
     DesignError, ParamError, Print, Rounding, Shown, directed, in_order, related, significant,
 };

@@ -25,6 +25,7 @@ use crate::analysis::{
     Analysis, Gains, Verdict, analyse, epsilon_float, prop3_enclosures, psi_beta_slope, psi_float,
     violated_for_every_lambda,
 };
+use crate::bound::Bound;
 use crate::error::{Print, Rounding, Shown, directed, in_order};
 use crate::geometric_program::{KktBackend, solve_fixed_lambda};
 use crate::line_search::brent;
@@ -42,6 +43,9 @@ pub struct DesignOptions {
     pub lambda_tolerance: Real,
     /// clarabel's linear-system backend.
     pub backend: KktBackend,
+    /// Which certificates bound ‖q − p‖ in team designs ([`design_team`](crate::design_team)),
+    /// and which one optimal gains minimise there. Default [`Bound::Prop3`]: the paper's rule.
+    pub bound: Bound,
 }
 
 impl Default for DesignOptions {
@@ -50,6 +54,7 @@ impl Default for DesignOptions {
             margin: 1e-6,
             lambda_tolerance: 1e-6,
             backend: KktBackend::default(),
+            bound: Bound::Prop3,
         }
     }
 }

@@ -14,11 +14,14 @@ use serde::Serialize;
 
 use crate::Real;
 use crate::analysis::{Analysis, Gains, Verdict, analyse};
+use crate::bound::{Bound, Certificate, TrackingBound};
 use crate::enclosure::point;
 use crate::error::{Print, in_order};
 use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{DesignOptions, NoDesign, analyse_best_lambda, optimise};
+use crate::optimise_peak::{PeakDesign, optimise_peak};
 use crate::params::{Team, TeamClass, Variant};
+use crate::peak::{PeakAnalysis, analyse_peak, peak_enclosures};
 use crate::sampling::{HoldCoverage, optimise_sampled};
 
 /// How a class's gains were obtained.
@@ -51,6 +54,18 @@ pub struct ClassReport {
     /// Why the optimiser returned no gains, when it did not.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub no_design: Option<NoDesign>,
+    /// The peak certificate at the gains, from rest (continuous control only).
+    pub peak: Option<PeakAnalysis>,
+    /// With [`Bound::Best`] and optimal gains: the peak-optimal design, beside the
+    /// Prop. 3 one the class uses.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_design: Option<PeakDesign>,
+    /// `ω²/(μ − Δ)`, lower end: no causal tracker with ‖u‖ ≤ μ keeps ‖q − p‖ below
+    /// it, m.
+    pub reversal_limit: Real,
+    /// The smallest certified bound on ‖q − p‖ the team's bound admits, and which
+    /// certificate proved it (absent when none is certified).
+    pub tracking_bound: Option<TrackingBound>,
     /// Certified, or why not.
     pub verdict: Verdict,
 }
@@ -70,8 +85,13 @@ pub struct TeamReport {
     /// control).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub control_step: Option<Real>,
-    /// max ε over the classes, m (upper bound). `None` if a class has no design.
+    /// Which certificates may bound ‖q − p‖.
+    pub bound: Bound,
+    /// max ε over the classes, m (upper bound): each class's smallest certified
+    /// bound. `None` if a class has none.
     pub max_epsilon: Option<Real>,
+    /// The certificate that proved max ε, and so set the radii.
+    pub radii_certificate: Option<Certificate>,
     /// r_p = r + 2 max ε (communicated) or r + 3 max ε (sensed), m, rounded up.
     pub virtual_safety_radius: Option<Real>,
     /// The least sensing radius: R must exceed r + 4 max ε (communicated) or
@@ -190,23 +210,56 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
             analysis,
             hold,
             no_design,
+            peak: None,
+            peak_design: None,
+            // (The limit does not depend on the gains.)
+            reversal_limit: peak_enclosures(&class.vehicle, 1.0, 1.0, 0.0)
+                .reversal_limit
+                .inf(),
+            tracking_bound: None,
             verdict,
         }
     };
     let vehicle = &class.vehicle;
     let Some((alpha, beta, lambda)) = class.gains else {
         return match control.control_step {
-            None => report(
-                GainSource::Optimal,
-                optimise(vehicle, opts).map(|d| d.analysis),
-                None,
-            ),
+            None if opts.bound == Bound::Peak => match optimise_peak(vehicle, opts) {
+                Ok(d) => {
+                    let (a, b) = (d.analysis.alpha, d.analysis.beta);
+                    let mut r = report(
+                        GainSource::Optimal,
+                        Ok(analyse_best_lambda(vehicle, a, b, opts)),
+                        None,
+                    );
+                    r.peak = Some(d.analysis);
+                    with_bound(r, opts.bound)
+                }
+                Err(no) => report(GainSource::Optimal, Err(no), None),
+            },
+            None => {
+                let mut r = with_peak(
+                    report(
+                        GainSource::Optimal,
+                        optimise(vehicle, opts).map(|d| d.analysis),
+                        None,
+                    ),
+                    vehicle,
+                    opts.bound,
+                );
+                if opts.bound == Bound::Best {
+                    r.peak_design = optimise_peak(vehicle, opts).ok();
+                }
+                r
+            }
             Some(h) => match optimise_sampled(vehicle, opts, h) {
                 Ok(s) => {
                     let g = &s.design.analysis.gains;
                     let cover =
                         HoldCoverage::of(vehicle, s.design_disturbance, (g.alpha, g.beta), h);
-                    report(GainSource::Optimal, Ok(s.design.analysis), Some(cover))
+                    with_bound(
+                        report(GainSource::Optimal, Ok(s.design.analysis), Some(cover)),
+                        Bound::Prop3,
+                    )
                 }
                 Err(no) => report(GainSource::Optimal, Err(no), None),
             },
@@ -245,7 +298,56 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
     let hold = control
         .control_step
         .map(|h| HoldCoverage::of(vehicle, design_disturbance, (alpha, beta), h));
-    report(source, Ok(analysis), hold)
+    let r = report(source, Ok(analysis), hold);
+    if control.control_step.is_some() {
+        return with_bound(r, Bound::Prop3);
+    }
+    with_peak(r, vehicle, opts.bound)
+}
+
+/// Adds the peak certificate at the report's gains (continuous control), then
+/// [`with_bound`].
+fn with_peak(
+    mut r: ClassReport,
+    vehicle: &crate::params::VehicleClass,
+    bound: Bound,
+) -> ClassReport {
+    r.peak = r
+        .analysis
+        .as_ref()
+        .and_then(|a| analyse_peak(vehicle, a.gains.alpha, a.gains.beta, 0.0).ok());
+    with_bound(r, bound)
+}
+
+/// The class's smallest certified bound under `bound`, and its verdict: certified
+/// when some certificate `bound` admits is (a held loop also needs its hold
+/// covered, which only Prop. 3 handles).
+fn with_bound(mut r: ClassReport, bound: Bound) -> ClassReport {
+    let held = r.hold.is_some();
+    let bound = if held { Bound::Prop3 } else { bound };
+    r.tracking_bound = if r.verdict.is_certified() || !held {
+        bound.smallest(r.analysis.as_ref(), r.peak.as_ref())
+    } else {
+        None
+    };
+    r.verdict = match (bound, &r.tracking_bound) {
+        (Bound::Prop3, _) => r.verdict,
+        (_, Some(_)) => Verdict::Certified,
+        (Bound::Peak, None) => match &r.peak {
+            Some(p) => p.verdict.clone(),
+            None => r.verdict,
+        },
+        (Bound::Best, None) => match (&r.peak, r.verdict.reason()) {
+            (Some(p), Some(why)) => Verdict::Violated {
+                reason: format!(
+                    "neither certificate holds: Prop. 3: {why}; the peak certificate: {}",
+                    p.verdict.reason().unwrap_or("")
+                ),
+            },
+            _ => r.verdict,
+        },
+    };
+    r
 }
 
 /// Why gains that satisfy (9) for Δ_d do not cover their hold.
@@ -305,9 +407,17 @@ fn build(
         .collect();
     let r = team.safety_radius;
     let n = team.dimension.n();
+    // A class bounded by the peak certificate must start at rest (v₀ = 0).
     let initial_speed_bounds = classes
         .iter()
-        .filter_map(|c| c.analysis.as_ref().map(|a| (c.name.clone(), a.speed_bound)))
+        .filter_map(|c| {
+            let at_rest = c
+                .tracking_bound
+                .is_some_and(|b| b.certificate == Certificate::Peak);
+            c.analysis
+                .as_ref()
+                .map(|a| (c.name.clone(), if at_rest { 0.0 } else { a.speed_bound }))
+        })
         .collect();
     let failed: Vec<String> = classes
         .iter()
@@ -322,7 +432,9 @@ fn build(
         variant: team.variant,
         dimension: n,
         control_step,
+        bound: opts.bound,
         max_epsilon: None,
+        radii_certificate: None,
         virtual_safety_radius: None,
         min_sensing_radius: None,
         sensing_radius: team.sensing_radius,
@@ -340,13 +452,19 @@ fn build(
         };
         return report;
     }
-    let eps = report
-        .classes
-        .iter()
-        .filter_map(|c| c.analysis.as_ref().map(|a| a.epsilon))
-        .fold(0.0, Real::max);
+    // Every class is certified here, so each has a tracking bound; the largest sets
+    // the radii (first class on ties).
+    let largest = report.classes.iter().filter_map(|c| c.tracking_bound).fold(
+        None,
+        |acc: Option<TrackingBound>, b| match acc {
+            Some(a) if a.epsilon >= b.epsilon => Some(a),
+            _ => Some(b),
+        },
+    );
+    let eps = largest.map_or(0.0, |b| b.epsilon);
     let radii = GuaranteeRadii::new(r, team.sensing_radius, team.variant, eps);
     report.max_epsilon = Some(eps);
+    report.radii_certificate = largest.map(|b| b.certificate);
     report.virtual_safety_radius = Some(radii.virtual_safety);
     report.min_sensing_radius = Some(radii.least_sensing);
     report.initial_spacing = Some(radii.initial_spacing);
@@ -475,5 +593,54 @@ mod tests {
         let dd = [Some(cover.design_disturbance)];
         let covered = TeamReport::held(&team(Some(6.0), Dimension::Two, given), &opts, h, &dd);
         assert!(covered.verdict.is_certified(), "{:?}", covered.verdict);
+    }
+
+    #[test]
+    fn radii_use_the_smallest_certified_bound_of_the_bound_chosen() {
+        let with = |bound| {
+            let opts = DesignOptions {
+                bound,
+                ..DesignOptions::default()
+            };
+            design_team(&team(None, Dimension::Two, None), &opts)
+        };
+        let (prop3, peak, best) = (with(Bound::Prop3), with(Bound::Peak), with(Bound::Best));
+        for r in [&prop3, &peak, &best] {
+            assert!(r.verdict.is_certified(), "{:?}", r.verdict);
+        }
+        // Prop. 3 alone: today's numbers, set by Prop. 3.
+        let a = prop3.classes[0].analysis.as_ref().unwrap();
+        assert_eq!(prop3.max_epsilon, Some(a.epsilon));
+        assert_eq!(prop3.radii_certificate, Some(Certificate::Prop3));
+        assert_eq!(
+            prop3.min_sensing_radius,
+            Some(GuaranteeRadii::new(0.3, None, Variant::Communicated, a.epsilon).least_sensing)
+        );
+        // Best: the same gains, bounded by ε_pp there (smaller), which must start at rest.
+        let b = &best.classes[0];
+        assert_eq!(b.analysis.as_ref().unwrap().gains, a.gains);
+        let at_gains = b.peak.as_ref().unwrap().epsilon_pp;
+        assert!(at_gains < a.epsilon);
+        assert_eq!(best.max_epsilon, Some(at_gains));
+        assert_eq!(best.radii_certificate, Some(Certificate::Peak));
+        assert_eq!(best.initial_speed_bounds[0].1, 0.0);
+        assert!(b.peak_design.is_some());
+        // Peak: the peak-optimal gains, smaller still.
+        let optimum = peak.max_epsilon.unwrap();
+        assert!(optimum < at_gains);
+        assert_eq!(peak.radii_certificate, Some(Certificate::Peak));
+        assert!(optimum >= peak.classes[0].reversal_limit);
+    }
+
+    #[test]
+    fn a_held_loop_keeps_prop3_whatever_the_bound() {
+        let opts = DesignOptions {
+            bound: Bound::Best,
+            ..DesignOptions::default()
+        };
+        let held = TeamReport::held(&team(None, Dimension::Two, None), &opts, 1e-3, &[]);
+        assert!(held.verdict.is_certified());
+        assert_eq!(held.radii_certificate, Some(Certificate::Prop3));
+        assert!(held.classes[0].peak.is_none());
     }
 }
