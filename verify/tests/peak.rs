@@ -225,3 +225,54 @@ fn outside_the_linear_regime_the_certificate_says_so_and_it_is_right_to() {
     let (worst, _) = run(&gains, 8.0, 1e-3, &mut reversals);
     assert!(worst > peak.epsilon_pp, "{worst} ≤ {}", peak.epsilon_pp);
 }
+
+/// The engine holds u for a control period h (1 kHz shipped). The certificate is
+/// for continuous time; here the hold's effect is measured on the continuous
+/// worst-case input: through the held loop it moves the final error by about 1e-4
+/// relative at 1 kHz and 1e-2 at 20 Hz (α = 4, β = 6: ε_pp 0.65354, held 0.65346
+/// and 0.64818 m when this test was written). That input is not the held loop's
+/// own worst case, which a sampled certificate (the lifted system's L1 norm) must
+/// bound; until then the held loop's guarantee is the design crate's δ_h rule.
+#[test]
+fn the_one_kilohertz_hold_moves_the_worst_case_by_under_one_percent() {
+    // Complex roots (α² = 16 < 4β = 24), so the aligned input reverses.
+    let (p, alpha, beta) = (cases()[1].0, 4.0, 6.0);
+    let vc = VehicleClass::new(p, "").unwrap();
+    let peak = analyse_peak(&vc, alpha, beta, 0.0).unwrap();
+    assert!(peak.verdict.is_certified(), "{:?}", peak.verdict);
+    let eps = peak.epsilon_pp;
+    let gains = TrackerGains::new(alpha, beta, p.accel_bound, p.disturbance_bound);
+    let omega = p.desired_speed_bound + p.planner_speed;
+    let end = 40.0 / (0.5 * alpha).min(beta / alpha);
+    let held = |h: f64| {
+        let steps = (end / h).ceil() as usize;
+        let (mut pp, mut q, mut v) = (V::zeros(), V::zeros(), V::zeros());
+        let ux = V::new(1.0, 0.0);
+        for k in 0..steps {
+            let u = tracker_input(&q, &v, &pp, &gains);
+            // Within the period: u held, w switching at the response's zeros; 50
+            // exact sub-steps (the motion is a polynomial between switches).
+            let sub = h / 50.0;
+            for j in 0..50 {
+                let t = k as f64 * h + (j as f64 + 0.5) * sub;
+                let (hw, hd) = responses(alpha, beta, end - t);
+                let w = ux * (omega * hw.signum());
+                let a = u + ux * (p.disturbance_bound * (1.0 - 1e-12) * hd.signum());
+                pp += w * sub;
+                q += v * sub + a * (0.5 * sub * sub);
+                v += a * sub;
+            }
+        }
+        (pp - q).norm()
+    };
+    let (khz, slow) = (held(1e-3), held(5e-2));
+    eprintln!("ε_pp {eps}: held at 1 kHz {khz}, at 20 Hz {slow}");
+    assert!(
+        (khz - eps).abs() <= 1e-2 * eps,
+        "1 kHz: {khz} vs ε_pp {eps}"
+    );
+    assert!(
+        (slow - eps).abs() > (khz - eps).abs(),
+        "20 Hz: {slow}, 1 kHz {khz}, ε_pp {eps}"
+    );
+}
