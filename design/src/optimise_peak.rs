@@ -82,9 +82,12 @@ impl UnitProblem {
         let [ew, ed, vw, vd] = unit_norms(w);
         let d = self.delta;
         // ε_pp < ε̄:   ω N_ew α + Δ N_ed < 2(μ−Δ)/w;  sup W < v̄:  ω N_vw α + Δ N_vd < (μ+Δ)/2.
-        let by_error = (2.0 * (1.0 - d) / w - d * ed) / ew;
-        let by_speed = (0.5 * (1.0 + d) - d * vd) / vw;
-        let alpha = by_error.min(by_speed) * (1.0 - margin);
+        // Each condition keeps a relative slack of `margin` at α → 0 too, so that a
+        // class at the edge of feasibility (μ = 3Δ) is infeasible, not lost to rounding.
+        let (error_room, speed_room) = (2.0 * (1.0 - d) / w, 0.5 * (1.0 + d));
+        let by_error = ((1.0 - margin) * error_room - d * ed) / ew;
+        let by_speed = ((1.0 - margin) * speed_room - d * vd) / vw;
+        let alpha = by_error.min(by_speed);
         if !(alpha.is_finite() && alpha > 0.0) {
             return None;
         }

@@ -87,10 +87,14 @@ pub struct TeamReport {
     pub control_step: Option<Real>,
     /// Which certificates may bound ‖q − p‖.
     pub bound: Bound,
-    /// max ε over the classes, m (upper bound): each class's smallest certified
-    /// bound. `None` if a class has none.
+    /// max ε of Prop. 3 over the classes, m (upper bound). `None` if a class has
+    /// no certified Prop. 3 bound.
     pub max_epsilon: Option<Real>,
-    /// The certificate that proved max ε, and so set the radii.
+    /// The bound the radii use, m: the largest over the classes of each class's
+    /// smallest certified bound (under [`TeamReport::bound`]). With
+    /// [`Bound::Prop3`] it is `max_epsilon`.
+    pub radii_epsilon: Option<Real>,
+    /// The certificate that proved `radii_epsilon`, and so set the radii.
     pub radii_certificate: Option<Certificate>,
     /// r_p = r + 2 max ε (communicated) or r + 3 max ε (sensed), m, rounded up.
     pub virtual_safety_radius: Option<Real>,
@@ -434,6 +438,7 @@ fn build(
         control_step,
         bound: opts.bound,
         max_epsilon: None,
+        radii_epsilon: None,
         radii_certificate: None,
         virtual_safety_radius: None,
         min_sensing_radius: None,
@@ -463,7 +468,17 @@ fn build(
     );
     let eps = largest.map_or(0.0, |b| b.epsilon);
     let radii = GuaranteeRadii::new(r, team.sensing_radius, team.variant, eps);
-    report.max_epsilon = Some(eps);
+    report.max_epsilon = report
+        .classes
+        .iter()
+        .map(|c| {
+            c.analysis
+                .as_ref()
+                .filter(|a| a.verdict.is_certified())
+                .map(|a| a.epsilon)
+        })
+        .try_fold(0.0, |m: Real, e| e.map(|e| m.max(e)));
+    report.radii_epsilon = Some(eps);
     report.radii_certificate = largest.map(|b| b.certificate);
     report.virtual_safety_radius = Some(radii.virtual_safety);
     report.min_sensing_radius = Some(radii.least_sensing);
@@ -492,9 +507,13 @@ fn build(
             report.verdict = Verdict::Violated {
                 reason: format!(
                     "the sensing radius R = {given} m does not exceed r + {}·max ε = {least} m \
-                     (max ε ≤ {} m), so R_p ≤ r_p and the barrier has no room",
+                     (max ε ≤ {} m{}), so R_p ≤ r_p and the barrier has no room",
                     team.variant.sensing_inflation(),
-                    directed(eps, 7, Rounding::Up)
+                    directed(eps, 7, Rounding::Up),
+                    match report.radii_certificate {
+                        Some(Certificate::Peak) => ", by the peak certificate",
+                        _ => "",
+                    }
                 ),
             };
         }
@@ -611,6 +630,7 @@ mod tests {
         // Prop. 3 alone: today's numbers, set by Prop. 3.
         let a = prop3.classes[0].analysis.as_ref().unwrap();
         assert_eq!(prop3.max_epsilon, Some(a.epsilon));
+        assert_eq!(prop3.radii_epsilon, Some(a.epsilon));
         assert_eq!(prop3.radii_certificate, Some(Certificate::Prop3));
         assert_eq!(
             prop3.min_sensing_radius,
@@ -621,12 +641,13 @@ mod tests {
         assert_eq!(b.analysis.as_ref().unwrap().gains, a.gains);
         let at_gains = b.peak.as_ref().unwrap().epsilon_pp;
         assert!(at_gains < a.epsilon);
-        assert_eq!(best.max_epsilon, Some(at_gains));
+        assert_eq!(best.max_epsilon, prop3.max_epsilon);
+        assert_eq!(best.radii_epsilon, Some(at_gains));
         assert_eq!(best.radii_certificate, Some(Certificate::Peak));
         assert_eq!(best.initial_speed_bounds[0].1, 0.0);
         assert!(b.peak_design.is_some());
         // Peak: the peak-optimal gains, smaller still.
-        let optimum = peak.max_epsilon.unwrap();
+        let optimum = peak.radii_epsilon.unwrap();
         assert!(optimum < at_gains);
         assert_eq!(peak.radii_certificate, Some(Certificate::Peak));
         assert!(optimum >= peak.classes[0].reversal_limit);

@@ -10,10 +10,11 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use tether_design::{
-    Analysis, ClassParams, Design, DesignOptions, Dimension, GainSource, Gains, HoldCoverage,
-    InverseResult, KktBackend, NoDesign, ParamError, SampledDesign, Shown, SweepAxis, SweepRow,
-    Team, TeamClass, TeamReport, Variant, VehicleClass, Verdict, analyse, analyse_best_lambda,
-    design_team, max_planner_speed, min_accel_bound, optimise, optimise_sampled, sweep,
+    Analysis, Bound, ClassParams, Design, DesignOptions, Dimension, GainSource, Gains,
+    HoldCoverage, InverseResult, KktBackend, NoDesign, ParamError, PeakAnalysis, PeakDesign,
+    SampledDesign, Shown, SweepAxis, SweepRow, Team, TeamClass, TeamReport, TrackingBound, Variant,
+    VehicleClass, Verdict, analyse, analyse_best_lambda, analyse_peak, design_team,
+    max_planner_speed, min_accel_bound, optimise, optimise_peak, optimise_sampled, sweep,
 };
 
 use crate::Outcome;
@@ -38,6 +39,9 @@ Quantities (SI units throughout):
   ω = v^d + ρ               bound on the virtual agent's speed, m/s
   ψ                         left side of (9); (9) is ψ < (μ−Δ)/2, m/s²
   ε                         tracking bound (10): ‖q − p‖ < ε at all times, m
+  ε_pp                      the peak certificate: ‖q − p‖'s exact worst case in the
+                            linear regime, from rest (continuous control), m
+  ω²/(μ−Δ)                  the reversal limit: no causal tracker does better, m
   r, R                      safety and sensing radii, m
   r_p, R_p                  the virtual agents' radii: r + 2ε (r + 3ε sensed), R − 2ε, m
   f  --control-rate         the rate at which (8) is computed and held, Hz (h = 1/f)
@@ -275,8 +279,49 @@ impl ControlArgs {
     }
 }
 
+/// Which certificate bounds ‖q − p‖.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+enum BoundArg {
+    /// Prop. 3 alone (the paper's rule): gains minimise ε of (10).
+    Prop3,
+    /// The peak certificate alone (exact in the linear regime, from rest): gains
+    /// minimise ε_pp.
+    Peak,
+    /// Prop. 3's optimal gains, bounded by the smaller certified of ε and ε_pp; the
+    /// peak-optimal design is shown beside.
+    #[default]
+    Best,
+}
+
+impl From<BoundArg> for Bound {
+    fn from(b: BoundArg) -> Self {
+        match b {
+            BoundArg::Prop3 => Bound::Prop3,
+            BoundArg::Peak => Bound::Peak,
+            BoundArg::Best => Bound::Best,
+        }
+    }
+}
+
+/// The bound chosen, refused with a control rate when it needs the peak
+/// certificate alone (which is for continuous-time control).
+fn bound_for(bound: BoundArg, rate: Option<(f64, f64)>) -> Result<Bound> {
+    if bound == BoundArg::Peak && rate.is_some() {
+        bail!(
+            "--bound peak with --control-rate: the peak certificate covers continuous-time \
+             control only; use --bound prop3 (or best, which falls back to Prop. 3) for a \
+             held loop"
+        );
+    }
+    Ok(bound.into())
+}
+
 #[derive(Debug, Args)]
 struct OptimiseArgs {
+    /// Which certificate bounds ‖q − p‖ and sets the team's radii: Prop. 3's ε, the
+    /// peak certificate's ε_pp, or the smaller certified of the two.
+    #[arg(long, value_enum, default_value_t = BoundArg::Best)]
+    bound: BoundArg,
     /// A team file (TOML): classes, r, R, dimension, variant. Classes with a `gains`
     /// table are analysed at those gains; the others are optimised.
     #[arg(long, value_name = "FILE")]
@@ -307,6 +352,10 @@ struct AnalyseArgs {
     /// designed for, m/s², when they must cover a --control-rate [default: Δ].
     #[arg(long, value_name = "M/S²", requires = "control_rate")]
     design_disturbance_bound: Option<f64>,
+    /// Which certificate bounds ‖q − p‖ and sets the team's radii: Prop. 3's ε, the
+    /// peak certificate's ε_pp, or the smaller certified of the two.
+    #[arg(long, value_enum, default_value_t = BoundArg::Best)]
+    bound: BoundArg,
     #[command(flatten)]
     class: ClassArgs,
     #[command(flatten)]
@@ -472,6 +521,17 @@ struct ClassDesignJson<'a> {
     control: Option<ControlJson>,
     design: Option<&'a Analysis>,
     no_design: Option<&'a NoDesign>,
+    /// Which certificates may bound ‖q − p‖.
+    bound: Bound,
+    /// The peak certificate at the gains, from rest (continuous control).
+    peak: Option<&'a PeakAnalysis>,
+    /// With `--bound best`: the peak-optimal design beside.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    peak_design: Option<&'a PeakDesign>,
+    /// ω²/(μ − Δ), lower end, m.
+    reversal_limit: f64,
+    /// The smallest certified bound the bound admits, and its certificate.
+    tracking_bound: Option<TrackingBound>,
 }
 
 #[derive(Serialize)]

@@ -4,8 +4,9 @@
 use super::*;
 
 pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
-    let opts = a.common.options()?;
+    let mut opts = a.common.options()?;
     let rate = a.control.rate()?;
+    opts.bound = bound_for(a.bound, rate)?;
     let control = TeamControl {
         rate,
         design_disturbance: None,
@@ -25,6 +26,9 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         .map_err(|e| anyhow::anyhow!("{e} (or give a team file with --config)"))?;
     if let Some(team) = team_from_flags(class, None, &a.team)? {
         return report_team("optimise", &team, &opts, &control, false, a.common.json);
+    }
+    if opts.bound == Bound::Peak {
+        return peak_only(&class, &opts, a.common.json);
     }
     // Continuous control is the sampled design at h = 0 in all but its iterations;
     // it stays the plain optimiser, so that its output is unchanged.
@@ -48,8 +52,20 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         )),
         _ => None,
     };
-    let certified = analysis.is_some_and(|a| a.verdict.is_certified())
-        && cover.as_ref().is_none_or(|c| c.covered);
+    // The peak certificate is for continuous-time control.
+    let continuous = rate.is_none();
+    let peak = analysis
+        .filter(|_| continuous)
+        .and_then(|a| analyse_peak(&class, a.gains.alpha, a.gains.beta, 0.0).ok());
+    let peak_design = (continuous && opts.bound == Bound::Best)
+        .then(|| optimise_peak(&class, &opts).ok())
+        .flatten();
+    let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
+        opts.bound.smallest(analysis, peak.as_ref())
+    } else {
+        None
+    };
+    let certified = tracking_bound.is_some();
     if a.common.json {
         let iterations = result
             .as_ref()
@@ -65,6 +81,11 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
                 .map(|((f, _), c)| ControlJson::new(f, c, iterations)),
             design: analysis,
             no_design,
+            bound: opts.bound,
+            peak: peak.as_ref(),
+            peak_design: peak_design.as_ref(),
+            reversal_limit: reversal_limit(&class),
+            tracking_bound,
         })?;
         return Ok(outcome(certified));
     }
@@ -73,6 +94,12 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         Ok((d, _)) => {
             let hold = rate.map(|(f, _)| f).zip(cover.as_ref());
             print_analysis(&d.analysis, Some(d), hold);
+            print_peak_at_gains(peak.as_ref(), &class, rate.is_some());
+            if let Some(pd) = &peak_design {
+                println!();
+                print_peak_design(pd);
+            }
+            print_tracking_bound(tracking_bound, opts.bound);
             if certified {
                 println!("{BINARY64}");
             }
@@ -83,10 +110,180 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
     Ok(outcome(certified))
 }
 
+/// `tether design --bound peak` for one class: the peak-optimal gains, and Prop. 3
+/// at them.
+fn peak_only(class: &VehicleClass, opts: &DesignOptions, json: bool) -> Result<Outcome> {
+    let result = optimise_peak(class, opts);
+    if let Err(no) = &result {
+        out_of_range(no, None)?;
+    }
+    let prop3 = result
+        .as_ref()
+        .ok()
+        .map(|d| analyse_best_lambda(class, d.analysis.alpha, d.analysis.beta, opts));
+    let peak = result.as_ref().ok().map(|d| &d.analysis);
+    let tracking_bound = opts.bound.smallest(prop3.as_ref(), peak);
+    let certified = tracking_bound.is_some();
+    if json {
+        print_json(&ClassDesignJson {
+            command: "optimise",
+            class: class.params(),
+            certified,
+            control: None,
+            design: prop3.as_ref(),
+            no_design: result.as_ref().err(),
+            bound: opts.bound,
+            peak,
+            peak_design: result.as_ref().ok(),
+            reversal_limit: reversal_limit(class),
+            tracking_bound,
+        })?;
+        return Ok(outcome(certified));
+    }
+    print_class_header("Peak-optimal design", "class-0", class);
+    match (&result, &prop3) {
+        (Ok(d), Some(a)) => {
+            print_peak_design(d);
+            print_prop3_line(a);
+            print_tracking_bound(tracking_bound, opts.bound);
+            if certified {
+                println!("{BINARY64}");
+            }
+        }
+        (Err(no), _) => println!("not certified: {}", no.reason()),
+        (Ok(_), None) => {}
+    }
+    println!("\nGive --safety-radius (and --sensing-radius) for r_p, R_p and the least R.");
+    Ok(outcome(certified))
+}
+
+/// ω²/(μ − Δ), lower end, m: it does not depend on the gains.
+pub(super) fn reversal_limit(class: &VehicleClass) -> f64 {
+    tether_design::peak_enclosures(class, 1.0, 1.0, 0.0)
+        .reversal_limit
+        .inf()
+}
+
+/// The peak-optimal design: its gains and the peak certificate's quantities.
+pub(super) fn print_peak_design(d: &PeakDesign) {
+    let a = &d.analysis;
+    println!("Peak-optimal design (minimises ε_pp, `--bound peak`):");
+    let mut t = Table::with_header(&["quantity", "", "value", "unit"]);
+    t.row(&["α", "derivative gain", &Shown(a.alpha).to_string(), "1/s"]);
+    t.row(&["β", "proportional gain", &Shown(a.beta).to_string(), "1/s²"]);
+    t.row(&[
+        "4β/α²",
+        "damping (< 1: real roots)",
+        &num(d.damping_ratio, 6),
+        "-",
+    ]);
+    peak_rows(&mut t, a, true);
+    print!("{}", t.render());
+    println!(
+        "({} closed-form evaluations: scaling laws, a scan and golden section over 4β/α²)",
+        d.evaluations
+    );
+    print_peak_verdict(a);
+}
+
+fn peak_rows(t: &mut Table, a: &PeakAnalysis, levels: bool) {
+    if levels {
+        t.row(&[
+            "v̄",
+            "speed bound (μ+Δ)/(2α)",
+            &num_up(a.speed_bound, 7),
+            "m/s",
+        ]);
+        t.row(&[
+            "ε̄",
+            "error saturation (μ−Δ)/(2β)",
+            &num(a.error_saturation, 7),
+            "m",
+        ]);
+    }
+    t.row(&[
+        "sup ‖q̇‖",
+        "worst speed, from rest",
+        &num_up(a.speed_peak, 7),
+        "m/s",
+    ]);
+    let label = if a.verdict.is_certified() {
+        "worst ‖q − p‖ (peak certificate)"
+    } else {
+        "NOT a bound: the loop may saturate"
+    };
+    t.row(&["ε_pp", label, &num_up(a.epsilon_pp, 7), "m"]);
+    t.row(&[
+        "ω²/(μ−Δ)",
+        "reversal limit (any tracker)",
+        &num_down(a.reversal_limit, 7),
+        "m",
+    ]);
+}
+
+fn print_peak_verdict(a: &PeakAnalysis) {
+    match a.verdict.reason() {
+        None => println!(
+            "peak verdict: certified, sup ‖q̇‖ < v̄ and ε_pp < ε̄ (interval check): from rest \
+             the loop stays linear and ‖q − p‖ ≤ ε_pp at all times"
+        ),
+        Some(why) => println!("peak verdict: NOT certified: {why}"),
+    }
+}
+
+/// The peak certificate at a design's gains (or why it is not evaluated).
+pub(super) fn print_peak_at_gains(peak: Option<&PeakAnalysis>, class: &VehicleClass, held: bool) {
+    match peak {
+        Some(a) => {
+            println!("\nThe peak certificate at these gains (PEAK.md, from rest):");
+            let mut t = Table::with_header(&["quantity", "", "value", "unit"]);
+            peak_rows(&mut t, a, false);
+            print!("{}", t.render());
+            print_peak_verdict(a);
+        }
+        None if held => println!(
+            "(the peak certificate is for continuous-time control; reversal limit \
+             ω²/(μ−Δ) = {} m)",
+            num_down(reversal_limit(class), 7)
+        ),
+        None => {}
+    }
+}
+
+/// Prop. 3 at the peak-optimal gains, in one line.
+fn print_prop3_line(a: &Analysis) {
+    match a.verdict.reason() {
+        None => println!(
+            "Prop. 3 at these gains (best λ = {}): ε = {} m, certified",
+            num(a.gains.lambda, 6),
+            num_up(a.epsilon, 7)
+        ),
+        Some(why) => println!("Prop. 3 at these gains: NOT certified: {why}"),
+    }
+}
+
+/// Which certificate bounds ‖q − p‖, under the bound chosen.
+pub(super) fn print_tracking_bound(b: Option<TrackingBound>, bound: Bound) {
+    let rule = match bound {
+        Bound::Prop3 => "`--bound prop3`: Prop. 3 alone",
+        Bound::Peak => "`--bound peak`: the peak certificate alone",
+        Bound::Best => "`--bound best`: the smaller certified bound",
+    };
+    match b {
+        Some(b) => println!(
+            "\nbound on ‖q − p‖: {} m, by {} ({rule})",
+            num_up(b.epsilon, 7),
+            b.certificate.label()
+        ),
+        None => println!("\nbound on ‖q − p‖: none certified ({rule})"),
+    }
+}
+
 pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
-    let opts = a.common.options()?;
+    let mut opts = a.common.options()?;
     let class = a.class.class(None)?;
     let rate = a.control.rate()?;
+    opts.bound = bound_for(a.bound, rate)?;
     finite_positive("--alpha", a.alpha, "the derivative gain α (1/s)")?;
     finite_positive("--beta", a.beta, "the proportional gain β (1/s²)")?;
     if let Some(l) = a.lambda {
@@ -120,7 +317,16 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
     };
     let cover =
         rate.map(|(_, h)| HoldCoverage::of(&class, design_disturbance, (a.alpha, a.beta), h));
-    let certified = analysis.verdict.is_certified() && cover.as_ref().is_none_or(|c| c.covered);
+    let peak = rate
+        .is_none()
+        .then(|| analyse_peak(&class, a.alpha, a.beta, 0.0).ok())
+        .flatten();
+    let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
+        opts.bound.smallest(Some(&analysis), peak.as_ref())
+    } else {
+        None
+    };
+    let certified = tracking_bound.is_some();
     if a.common.json {
         print_json(&ClassDesignJson {
             command: "analyse",
@@ -131,11 +337,18 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
                 .map(|((f, _), c)| ControlJson::new(f, c, None)),
             design: Some(&analysis),
             no_design: None,
+            bound: opts.bound,
+            peak: peak.as_ref(),
+            peak_design: None,
+            reversal_limit: reversal_limit(&class),
+            tracking_bound,
         })?;
         return Ok(outcome(certified));
     }
     print_class_header("Analysis of given gains", "class-0", &class);
     print_analysis(&analysis, None, rate.map(|(f, _)| f).zip(cover.as_ref()));
+    print_peak_at_gains(peak.as_ref(), &class, rate.is_some());
+    print_tracking_bound(tracking_bound, opts.bound);
     if certified {
         println!("{BINARY64}");
     }
@@ -193,6 +406,12 @@ pub(super) fn report_team(
             Some(a) => {
                 let hold = control.rate.map(|(f, _)| f).zip(class.hold.as_ref());
                 print_analysis(a, None, hold);
+                print_peak_at_gains(class.peak.as_ref(), &entry.vehicle, hold.is_some());
+                if let Some(pd) = &class.peak_design {
+                    println!();
+                    print_peak_design(pd);
+                }
+                print_tracking_bound(class.tracking_bound, report.bound);
                 // A class that fails only its hold says so under its verdict.
                 if a.verdict.is_certified() && !class.verdict.is_certified() {
                     println!(
@@ -385,7 +604,14 @@ pub(super) fn print_team(r: &TeamReport) {
         ),
     };
     let mut t = Table::with_header(&["quantity", "value"]);
-    t.row(&["max ε", &opt_num(r.max_epsilon, "m", Print::Up)]);
+    t.row(&["max ε (Prop. 3)", &opt_num(r.max_epsilon, "m", Print::Up)]);
+    t.row(&[
+        "radii set by",
+        &match (r.radii_certificate, r.radii_epsilon) {
+            (Some(c), Some(e)) => format!("{}, bound {} m", c.label(), num_up(e, 7)),
+            _ => "-".to_owned(),
+        },
+    ]);
     t.row(&[
         "r_p, virtual safety radius",
         &opt_num(r.virtual_safety_radius, "m", Print::Up),

@@ -34,9 +34,10 @@ fn team_json_is_consistent() {
     assert_eq!(code, 0);
     assert_eq!(v["certified"], true);
     let team = &v["team"];
-    let eps = team["max_epsilon"].as_f64().unwrap();
+    let eps = team["radii_epsilon"].as_f64().unwrap();
     let least = team["min_sensing_radius"].as_f64().unwrap();
     assert!((least - (0.3 + 4.0 * eps)).abs() < 1e-12);
+    assert!(eps <= team["max_epsilon"].as_f64().unwrap());
     let class = &team["classes"][0];
     assert_eq!(class["source"], "optimal");
     assert_eq!(class["verdict"]["status"], "certified");
@@ -593,4 +594,166 @@ fn a_sweep_refuses_flags_it_would_ignore() {
         .args(["--points", "3", "--thrust", "30", "--json"])
         .assert()
         .code(0);
+}
+
+fn run(args: &[&str]) -> (i32, String) {
+    let out = tether().args(args).output().unwrap();
+    (
+        out.status.code().unwrap(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+    )
+}
+
+const PAPER_ROTORCRAFT: [&str; 5] = ["design", "--accel-bound", "12.5", "--planner-speed", "0.5"];
+
+fn with<'a>(base: &[&'a str], more: &[&'a str]) -> Vec<&'a str> {
+    base.iter().chain(more).copied().collect()
+}
+
+#[test]
+fn bound_prop3_reproduces_the_papers_rule() {
+    let (code, v) = json(&with(&PAPER_ROTORCRAFT, &["--bound", "prop3"]));
+    assert_eq!(code, 0);
+    assert_eq!(v["bound"], "prop3");
+    let eps = v["design"]["epsilon"].as_f64().unwrap();
+    assert_eq!(v["tracking_bound"]["certificate"], "prop3");
+    assert_eq!(v["tracking_bound"]["epsilon"].as_f64().unwrap(), eps);
+    // ε_pp is reported beside it, with the reversal limit ω²/(μ−Δ) = 0.02 m.
+    assert!(v["peak"]["epsilon_pp"].as_f64().unwrap() < eps);
+    let limit = v["reversal_limit"].as_f64().unwrap();
+    assert!((limit - 0.02).abs() < 1e-12);
+    // A team's radii are Prop. 3's, as before the peak certificate.
+    let (code, t) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "prop3", "--safety-radius", "0.3"],
+    ));
+    assert_eq!(code, 0);
+    assert_eq!(t["team"]["radii_certificate"], "prop3");
+    assert_eq!(t["team"]["radii_epsilon"], t["team"]["max_epsilon"]);
+    assert_eq!(t["team"]["max_epsilon"].as_f64().unwrap(), eps);
+}
+
+#[test]
+fn bound_peak_designs_for_the_peak_certificate() {
+    let (code, v) = json(&with(&PAPER_ROTORCRAFT, &["--bound", "peak"]));
+    assert_eq!(code, 0);
+    assert_eq!(v["certified"], true);
+    assert_eq!(v["bound"], "peak");
+    let eps_pp = v["peak"]["epsilon_pp"].as_f64().unwrap();
+    assert_eq!(
+        v["peak_design"]["analysis"]["epsilon_pp"].as_f64().unwrap(),
+        eps_pp
+    );
+    assert_eq!(v["tracking_bound"]["certificate"], "peak");
+    // Far below Prop. 3's ε* ≈ 0.488 m, above the reversal limit.
+    assert!(eps_pp < 0.2 && eps_pp > v["reversal_limit"].as_f64().unwrap());
+    assert!(v["peak_design"]["evaluations"].as_u64().unwrap() > 0);
+    // Prop. 3 does not certify the peak-optimal gains.
+    assert_eq!(v["design"]["verdict"]["status"], "violated");
+    let (code, text) = run(&with(&PAPER_ROTORCRAFT, &["--bound", "peak"]));
+    assert_eq!(code, 0);
+    assert!(text.contains("Peak-optimal design"), "{text}");
+    assert!(text.contains("by the peak certificate"), "{text}");
+    // A team: radii from ε_pp, vehicles at rest.
+    let (code, t) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "peak", "--safety-radius", "0.3"],
+    ));
+    assert_eq!(code, 0);
+    let team = &t["team"];
+    assert_eq!(team["radii_certificate"], "peak");
+    let least = team["min_sensing_radius"].as_f64().unwrap();
+    assert!((least - (0.3 + 4.0 * eps_pp)).abs() < 1e-12);
+    assert!(team["max_epsilon"].is_null());
+    assert_eq!(team["initial_speed_bounds"][0][1].as_f64().unwrap(), 0.0);
+}
+
+#[test]
+fn bound_best_is_the_default_and_takes_the_smaller_certified_bound() {
+    let (code, default) = json(&with(&PAPER_ROTORCRAFT, &["--safety-radius", "0.3"]));
+    assert_eq!(code, 0);
+    let (_, best) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "best", "--safety-radius", "0.3"],
+    ));
+    assert_eq!(default, best);
+    let team = &best["team"];
+    let class = &team["classes"][0];
+    let eps = class["analysis"]["epsilon"].as_f64().unwrap();
+    let at_gains = class["peak"]["epsilon_pp"].as_f64().unwrap();
+    assert!(at_gains < eps);
+    assert_eq!(team["radii_certificate"], "peak");
+    assert_eq!(team["radii_epsilon"].as_f64().unwrap(), at_gains);
+    // The peak-optimal design is shown beside, and is lower still.
+    assert!(
+        class["peak_design"]["analysis"]["epsilon_pp"]
+            .as_f64()
+            .unwrap()
+            < at_gains
+    );
+    let (code, text) = run(&with(&PAPER_ROTORCRAFT, &["--safety-radius", "0.3"]));
+    assert_eq!(code, 0);
+    assert!(text.contains("radii set by"), "{text}");
+    assert!(text.contains("Peak-optimal design"), "{text}");
+}
+
+#[test]
+fn bound_peak_with_a_control_rate_is_bad_input() {
+    tether()
+        .args(with(
+            &PAPER_ROTORCRAFT,
+            &["--bound", "peak", "--control-rate", "1000"],
+        ))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("continuous-time"));
+    tether()
+        .args(with(&PAPER_ROTORCRAFT, &["--bound", "nonsense"]))
+        .assert()
+        .code(2);
+    // best with a rate falls back to Prop. 3.
+    let (code, v) = json(&with(&PAPER_ROTORCRAFT, &["--control-rate", "1000"]));
+    assert_eq!(code, 0);
+    assert!(v["peak"].is_null());
+    assert_eq!(v["tracking_bound"]["certificate"], "prop3");
+}
+
+#[test]
+fn bound_peak_refuses_gains_that_saturate() {
+    // The paper's Sec. VI gains leave the linear regime: the peak certificate says
+    // nothing, and Prop. 3 fails for them too.
+    let (code, v) = json(&[
+        "design",
+        "analyse",
+        "--alpha",
+        "8.9",
+        "--beta",
+        "80",
+        "--accel-bound",
+        "12.5",
+        "--planner-speed",
+        "0.5",
+        "--bound",
+        "peak",
+    ]);
+    assert_eq!(code, 1);
+    assert_eq!(v["peak"]["verdict"]["status"], "violated");
+    assert!(v["tracking_bound"].is_null());
+}
+
+#[test]
+fn bound_infeasible_class_exits_one() {
+    let (code, v) = json(&[
+        "design",
+        "--accel-bound",
+        "3",
+        "--disturbance-bound",
+        "1",
+        "--planner-speed",
+        "0.5",
+        "--bound",
+        "peak",
+    ]);
+    assert_eq!(code, 1);
+    assert_eq!(v["no_design"]["kind"], "infeasible");
 }

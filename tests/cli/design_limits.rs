@@ -446,7 +446,13 @@ fn an_overflowing_epsilon_is_not_called_a_failure_of_nine() {
 
 #[test]
 fn the_neighbour_bound_reads_as_a_count() {
-    let (_, text) = run(&["design", "--config", "examples/two-rotorcraft.toml"]);
+    let (_, text) = run(&[
+        "design",
+        "--config",
+        "examples/two-rotorcraft.toml",
+        "--bound",
+        "prop3",
+    ]);
     assert!(text.contains("at most 1 (Remark 3's bound: 1.01"), "{text}");
     assert!(!text.contains("(≤"), "{text}");
     let (code, text) = run(&[
