@@ -56,8 +56,8 @@ pub struct ClassReport {
     pub no_design: Option<NoDesign>,
     /// The peak certificate at the gains, from rest (continuous control only).
     pub peak: Option<PeakAnalysis>,
-    /// With [`Bound::Best`] and optimal gains: the peak-optimal design, beside the
-    /// Prop. 3 one the class uses.
+    /// With optimal gains and [`Bound::Best`], the peak-optimal design beside the
+    /// Prop. 3 one the class uses; with [`Bound::Peak`], the design it uses.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub peak_design: Option<PeakDesign>,
     /// `ω²/(μ − Δ)`, lower end: no causal tracker with ‖u‖ ≤ μ keeps ‖q − p‖ below
@@ -235,7 +235,8 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
                         Ok(analyse_best_lambda(vehicle, a, b, opts)),
                         None,
                     );
-                    r.peak = Some(d.analysis);
+                    r.peak = Some(d.analysis.clone());
+                    r.peak_design = Some(d);
                     with_bound(r, opts.bound)
                 }
                 Err(no) => report(GainSource::Optimal, Err(no), None),

@@ -396,14 +396,21 @@ pub(super) fn report_team(
         return Ok(outcome(certified));
     }
     for (class, entry) in report.classes.iter().zip(&team.classes) {
+        let peak_only = report.bound == Bound::Peak && class.source == GainSource::Optimal;
         let title = match class.source {
+            GainSource::Optimal if peak_only => "Peak-optimal design",
             GainSource::Optimal => "Optimal design",
             GainSource::Given => "Analysis of given gains",
             GainSource::GivenBestLambda => "Analysis of given gains (best λ)",
         };
         print_class_header(title, &class.name, &entry.vehicle);
-        match &class.analysis {
-            Some(a) => {
+        match (&class.analysis, &class.peak_design) {
+            (Some(a), Some(pd)) if peak_only => {
+                print_peak_design(pd);
+                print_prop3_line(a);
+                print_tracking_bound(class.tracking_bound, report.bound);
+            }
+            (Some(a), _) => {
                 let hold = control.rate.map(|(f, _)| f).zip(class.hold.as_ref());
                 print_analysis(a, None, hold);
                 print_peak_at_gains(class.peak.as_ref(), &entry.vehicle, hold.is_some());
@@ -420,7 +427,7 @@ pub(super) fn report_team(
                     );
                 }
             }
-            None => println!("not certified: {}", class.verdict.reason().unwrap_or("")),
+            (None, _) => println!("not certified: {}", class.verdict.reason().unwrap_or("")),
         }
         println!();
     }
