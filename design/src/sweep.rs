@@ -8,6 +8,7 @@ use crate::Real;
 use crate::analysis::Gains;
 use crate::enclosure::point;
 use crate::optimise::{DesignOptions, optimise};
+use crate::optimise_peak::optimise_peak;
 use crate::params::{Variant, VehicleClass};
 
 /// What varies along a sweep.
@@ -79,6 +80,12 @@ pub struct SweepRow {
     /// The least certified sensing radius r + 4ε* (or r + 5ε*, sensed), m, rounded
     /// up; present when a safety radius r was given.
     pub min_sensing_radius: Option<Real>,
+    /// ε_pp* of the peak-optimal design at the point (the peak certificate's line,
+    /// from rest), m, rounded up; `None` when it has no design.
+    pub peak_epsilon: Option<Real>,
+    /// The least sensing radius from ε_pp*, r + 4ε_pp* (r + 5ε_pp* sensed), m,
+    /// rounded up.
+    pub peak_min_sensing_radius: Option<Real>,
     /// Why there is no design, when there is none.
     pub reason: Option<String>,
 }
@@ -102,28 +109,39 @@ pub fn sweep(
                 epsilon: None,
                 speed_bound: None,
                 min_sensing_radius: None,
+                peak_epsilon: None,
+                peak_min_sensing_radius: None,
                 reason: Some(reason),
             };
             let c = match class.with_accel_bound(mu) {
                 Ok(c) => c,
                 Err(e) => return empty(e.to_string()),
             };
-            match optimise(&c, opts) {
+            let least = |eps: Real| {
+                safety_radius
+                    .map(|r| (point(r) + point(variant.sensing_inflation()) * point(eps)).sup())
+            };
+            let peak_epsilon = optimise_peak(&c, opts).ok().map(|d| d.analysis.epsilon_pp);
+            let with_peak = |row: SweepRow| SweepRow {
+                peak_epsilon,
+                peak_min_sensing_radius: peak_epsilon.and_then(least),
+                ..row
+            };
+            with_peak(match optimise(&c, opts) {
                 Ok(d) if d.analysis.verdict.is_certified() => SweepRow {
                     mass,
                     accel_bound: mu,
                     gains: Some(d.analysis.gains),
                     epsilon: Some(d.analysis.epsilon),
                     speed_bound: Some(d.analysis.speed_bound),
-                    min_sensing_radius: safety_radius.map(|r| {
-                        (point(r) + point(variant.sensing_inflation()) * point(d.analysis.epsilon))
-                            .sup()
-                    }),
+                    min_sensing_radius: least(d.analysis.epsilon),
+                    peak_epsilon: None,
+                    peak_min_sensing_radius: None,
                     reason: None,
                 },
                 Ok(d) => empty(d.analysis.verdict.reason().unwrap_or_default().to_owned()),
                 Err(no) => empty(no.reason().to_owned()),
-            }
+            })
         })
         .collect()
 }

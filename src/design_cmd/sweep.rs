@@ -143,6 +143,8 @@ pub(super) fn run_sweep(a: SweepArgs) -> Result<Outcome> {
         "v̄ (m/s)",
         "ε* (m)",
         "least R (m)",
+        "ε_pp* (m)",
+        "least R, peak (m)",
     ]);
     for row in &rows {
         let g = row.gains;
@@ -159,6 +161,8 @@ pub(super) fn run_sweep(a: SweepArgs) -> Result<Outcome> {
             row.epsilon
                 .map_or_else(|| "none".to_owned(), |v| num_up(v, 6)),
             up(row.min_sensing_radius),
+            up(row.peak_epsilon),
+            up(row.peak_min_sensing_radius),
         ]);
     }
     print!("{}", t.render());
@@ -171,6 +175,12 @@ pub(super) fn run_sweep(a: SweepArgs) -> Result<Outcome> {
     }
     if a.team.safety_radius.is_none() {
         println!("(give --safety-radius for the least certified sensing radius, r + 4ε*)");
+    }
+    if rows.iter().any(|r| r.peak_epsilon.is_some()) {
+        println!(
+            "(ε_pp*: the peak-optimal design, `tether design --bound peak`; its line lies \
+             below Prop. 3's, and its least R needs vehicles that start at rest)"
+        );
     }
     Ok(outcome(certified))
 }

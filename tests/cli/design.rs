@@ -757,3 +757,25 @@ fn bound_infeasible_class_exits_one() {
     assert_eq!(code, 1);
     assert_eq!(v["no_design"]["kind"], "infeasible");
 }
+
+#[test]
+fn design_sweep_shows_the_peak_line_below_prop3s() {
+    let (code, v) = json(&[
+        "design",
+        "sweep",
+        "--masses",
+        "1,2,4",
+        "--planner-speed",
+        "0.5",
+        "--safety-radius",
+        "0.3",
+    ]);
+    assert_eq!(code, 0);
+    for row in v["rows"].as_array().unwrap() {
+        let eps = row["epsilon"].as_f64().unwrap();
+        let peak = row["peak_epsilon"].as_f64().unwrap();
+        assert!(peak < eps / 4.0, "{row}");
+        let least = row["peak_min_sensing_radius"].as_f64().unwrap();
+        assert!((least - (0.3 + 4.0 * peak)).abs() < 1e-12);
+    }
+}
