@@ -70,7 +70,8 @@ pub struct DesignArgs {
 
 #[derive(Debug, Subcommand)]
 enum DesignCommand {
-    /// The gains (α, β, λ) that minimise ε subject to (9) (the default).
+    /// The gains (α, β, λ) that minimise ε subject to (9), or with `--bound peak` the
+    /// gains (α, β) that minimise the peak certificate's ε_pp (the default command).
     #[command(allow_negative_numbers = true, after_long_help = QUANTITIES)]
     Optimise(OptimiseArgs),
     /// Prop. 3 for given gains: v̄, ε̄, ψ, the margin of (9), ε and a verdict.
@@ -81,7 +82,7 @@ enum DesignCommand {
     #[command(allow_negative_numbers = true, after_long_help = QUANTITIES)]
     Inverse(InverseArgs),
     /// ε* and the least sensing radius over a range of μ or of mass (μ = thrust/m):
-    /// the Prop. 3 line of the paper's Fig. 5.
+    /// the Prop. 3 line of the paper's Fig. 5, and the peak certificate's below it.
     #[command(allow_negative_numbers = true, after_long_help = QUANTITIES)]
     Sweep(SweepArgs),
 }
