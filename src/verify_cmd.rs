@@ -113,6 +113,11 @@ struct CertificateArgs {
     /// obligation, m [default: R_p].
     #[arg(long, value_name = "M")]
     goal_offset: Option<f64>,
+    /// The control rate, Hz: the tracker is computed every 1/F s and held, and the
+    /// certificate adds the held loop's own peak certificate (a scenario brings its
+    /// own rate).
+    #[arg(long, value_name = "HZ")]
+    control_rate: Option<f64>,
     /// Skip the optimality bound (a proven lower bound on the least ε).
     #[arg(long)]
     no_optimality: bool,
@@ -187,6 +192,14 @@ fn class_from_flags(a: &CertificateArgs) -> Result<(ClassBox, ClassParams)> {
 
 fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
     let mut start = Vec::new();
+    let mut control_step = match a.control_rate {
+        Some(f) => Some(tether_design::control_period(positive(
+            "--control-rate",
+            f,
+            "the control rate (Hz)",
+        )?)),
+        None => None,
+    };
     let (team, boxes, source) = match (&a.config, &a.scenario) {
         (Some(path), _) => {
             let team = Team::load(path)?;
@@ -194,7 +207,11 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
             (team, vec![None; n], path.display().to_string())
         }
         (None, Some(path)) => {
-            let st = tether_verify::scenario::scenario_team(&tether_sim::Scenario::load(path)?)?;
+            let scenario = tether_sim::Scenario::load(path)?;
+            control_step = control_step.or(Some(tether_design::control_period(
+                scenario.file.control_rate,
+            )));
+            let st = tether_verify::scenario::scenario_team(&scenario)?;
             start = st.obligations;
             let n = st.team.classes.len();
             (st.team, vec![None; n], path.display().to_string())
@@ -253,6 +270,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
         goal_offset: a.goal_offset,
         optimality: !a.no_optimality,
         start,
+        control_step,
     };
     let cert = certify(&team, &request);
     if a.json {
@@ -344,16 +362,21 @@ fn render(cert: &Certificate, source: &str) -> String {
                 Shown(l.error_saturation)
             );
         }
-        out.push_str(&table(&c.obligations, &mut failures, Some(&c.name)));
+        out.push_str(&table(
+            &c.obligations,
+            &mut failures,
+            Some(&c.name),
+            c.epsilon_from,
+        ));
         if let (Some(e), Some(from)) = (c.epsilon, c.epsilon_from) {
             let _ = writeln!(
                 out,
                 "certified ε = {} m, from the {} certificate (the least of those that hold)",
                 num_up(e, 7),
-                if from == "peak" {
-                    "peak (PEAK.md)"
-                } else {
-                    "Prop. 3"
+                match from {
+                    "peak" => "peak (PEAK.md)",
+                    "sampled peak" => "held loop's peak",
+                    _ => "Prop. 3",
                 }
             );
         }
@@ -371,7 +394,7 @@ fn render(cert: &Certificate, source: &str) -> String {
     }
     if !cert.team_obligations.is_empty() {
         out.push_str("\nteam\n");
-        out.push_str(&table(&cert.team_obligations, &mut failures, None));
+        out.push_str(&table(&cert.team_obligations, &mut failures, None, None));
     }
     let total = cert.obligations().count();
     let (notes, failures): (Vec<String>, Vec<String>) =
@@ -409,6 +432,7 @@ fn table(
     obligations: &[tether_verify::obligation::Obligation],
     failures: &mut Vec<String>,
     class: Option<&str>,
+    epsilon_from: Option<&str>,
 ) -> String {
     let mut t = Table::with_header(&["obligation", "ref", "verdict", "result", "cells"]);
     for o in obligations {
@@ -424,12 +448,12 @@ fn table(
             cells,
         ]);
         let who = class.map_or("team".to_owned(), |c| format!("class {c}"));
-        // An alternative certificate's failure is a note: the guarantee rests on
-        // the others.
-        let who = if o.is_alternative() {
-            format!("note: {who} (an alternative certificate, not needed)")
-        } else {
-            who
+        // A failing certificate of ε is a note when another one holds.
+        let who = match (o.epsilon_certificate(), epsilon_from) {
+            (Some(group), Some(from)) if group != from => {
+                format!("note: {who} ({group} certificate, not needed: ε comes from {from})")
+            }
+            _ => who,
         };
         match &o.status {
             Status::Violated { witness, reason } => failures.push(format!(

@@ -31,9 +31,10 @@ fn the_shipped_examples_are_certified_obligation_by_obligation() {
         assert_eq!(code, 0, "{example}");
         assert_eq!(v["certified"], true);
         let s = statuses(&v);
-        // 15 per class (the peak certificate included) and 3 for the team.
+        // 17 per class (the peak certificate and its closed-form check included)
+        // and 3 for the team.
         let classes = v["classes"].as_array().unwrap().len();
-        assert_eq!(s.len(), 15 * classes + 3, "{s:?}");
+        assert_eq!(s.len(), 17 * classes + 3, "{s:?}");
         assert!(s.iter().all(|(_, st)| st == "certified"), "{s:?}");
         // The optimality gap meets the target on the shipped examples.
         for c in v["classes"].as_array().unwrap() {

@@ -12,7 +12,7 @@ use tether_design::enclosure::point;
 use crate::class::{ClassBox, Controller, Settings, certified_epsilon, class_obligations};
 use crate::obligation::{Obligation, Status};
 use crate::optimality::{Optimality, optimality};
-use crate::peak::peak_obligation;
+use crate::peak::{peak_closed_form_obligation, peak_obligation, sampled_peak_obligation};
 use crate::planner::{PlannerBox, planner_obligations};
 use crate::team::{TeamBox, team_obligations, virtual_radii};
 
@@ -141,6 +141,9 @@ pub struct Request {
     pub goal_offset: Option<f64>,
     /// Whether to bound the optimality gap.
     pub optimality: bool,
+    /// The control period h, s, when the tracker is computed every h and held
+    /// (`None`: continuous-time control): adds the sampled peak certificate.
+    pub control_step: Option<f64>,
     /// Obligations decided elsewhere that the certificate carries with the team's
     /// (a scenario's start checks, see [`crate::scenario`]).
     pub start: Vec<Obligation>,
@@ -228,11 +231,11 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             continue;
         };
         // The controller is designed for Δ_d when given gains name one.
-        let design_delta = tc
+        let mut design_delta = tc
             .design_disturbance
             .unwrap_or(0.0)
             .max(b.disturbance_bound.sup());
-        let designed = worst.with_disturbance_bound(design_delta).unwrap_or(worst);
+        let mut designed = worst.with_disturbance_bound(design_delta).unwrap_or(worst);
         let analysis = match tc.gains {
             Some((alpha, beta, Some(lambda))) => {
                 cert.source = GainSource::Given;
@@ -243,6 +246,29 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             Some((alpha, beta, None)) => {
                 cert.source = GainSource::GivenBestLambda;
                 Some(analyse_best_lambda(&designed, alpha, beta, &opts))
+            }
+            // A held loop is designed for Δ_d = Δ + δ_h (the design crate's rule).
+            None if request.control_step.is_some() => {
+                let h = request.control_step.unwrap_or(0.0);
+                match tether_design::optimise_sampled(&worst, &opts, h) {
+                    Ok(sd) => {
+                        design_delta = sd.design_disturbance;
+                        designed = worst.with_disturbance_bound(design_delta).unwrap_or(worst);
+                        Some(sd.design.analysis)
+                    }
+                    // No design covers the hold by the δ_h rule: the continuous
+                    // design, which the held loop's peak certificate may still cover.
+                    Err(_) if optimise(&designed, &opts).is_ok() => {
+                        optimise(&designed, &opts).ok().map(|d| d.analysis)
+                    }
+                    Err(no) => {
+                        cert.obligations.push(no_gains(
+                            no.reason().to_owned(),
+                            matches!(no, tether_design::NoDesign::Infeasible { .. }),
+                        ));
+                        None
+                    }
+                }
             }
             None => match optimise(&designed, &opts) {
                 Ok(d) => Some(d.analysis),
@@ -266,6 +292,27 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
         };
         let controller =
             Controller::for_class(&b, analysis.gains, Some(design_delta), &settings.model);
+        // A held loop: Prop. 1 and Prop. 3 are decided with the hold's excess δ_h
+        // counted as disturbance (the design crate's rule, δ_h rounded up at the
+        // largest μ), which the levels built for Δ_d must cover.
+        let b = match request.control_step {
+            Some(h) => {
+                let strongest = worst.with_accel_bound(b.accel_bound.sup()).unwrap_or(worst);
+                let excess = tether_design::hold_excess(
+                    &strongest,
+                    design_delta,
+                    (analysis.gains.alpha, analysis.gains.beta),
+                    h,
+                );
+                let hi = (point(b.disturbance_bound.sup()) + point(excess)).sup();
+                ClassBox {
+                    disturbance_bound: inari::Interval::try_from((b.disturbance_bound.inf(), hi))
+                        .unwrap_or(inari::Interval::ENTIRE),
+                    ..b
+                }
+            }
+            None => b,
+        };
         cert.gains = Some(analysis.gains);
         cert.levels = Some(controller.levels);
         cert.obligations = class_obligations(&b, &controller, settings);
@@ -287,12 +334,27 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
         // The peak certificate at the worst case (ε_pp and sup W increase in Δ and
         // ω; `designed` has the largest v^d and ρ), for the levels the controller
         // holds (built for Δ_d).
+        cert.obligations.push(peak_closed_form_obligation(
+            &designed,
+            analysis.gains.alpha,
+            analysis.gains.beta,
+        ));
         cert.obligations.push(peak_obligation(
             &designed,
+            &controller.levels,
             analysis.gains.alpha,
             analysis.gains.beta,
             0.0,
         ));
+        if let Some(h) = request.control_step {
+            cert.obligations.push(sampled_peak_obligation(
+                &designed,
+                &controller.levels,
+                analysis.gains.alpha,
+                analysis.gains.beta,
+                h,
+            ));
+        }
         if let Some((e, from)) = certified_epsilon(&cert.obligations) {
             cert.epsilon = Some(e);
             cert.epsilon_from = Some(from);
@@ -365,11 +427,8 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
     team_obls.extend(request.start.iter().cloned());
     let certified = !classes.is_empty()
         && team_obls.len() > request.start.len()
-        && classes.iter().all(|c| {
-            c.obligations
-                .iter()
-                .all(|o| o.is_alternative() || o.status.is_certified())
-        })
+        // Decided on the final lists, the planner's obligations included.
+        && classes.iter().all(|c| certified_epsilon(&c.obligations).is_some())
         && team_obls.iter().all(|o| o.status.is_certified());
     Certificate {
         certified,

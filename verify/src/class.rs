@@ -406,10 +406,12 @@ fn prop3_obligations(
         status: finite(over_box.phi, "‖Φ‖max"),
     });
     // ψ: the chain against the closed form.
-    let psi_status = match (agreement, closed) {
-        (Some(exact), Some(closed)) => match finite(over_box.psi, "ψ") {
-            s @ Status::Inconclusive { .. } => s,
-            _ => compare("ψ", exact.psi, closed.psi),
+    // The closed form against the chain: a disagreement is a bug, whichever
+    // certificate of ε the class ends up using, so it is its own obligation.
+    let agreement_status = match (agreement, closed) {
+        (Some(exact), Some(closed)) => match compare("ψ", exact.psi, closed.psi) {
+            s @ Status::Violated { .. } => s,
+            _ => compare("ε", exact.epsilon, closed.epsilon),
         },
         _ => Status::Inconclusive {
             undecided: 1,
@@ -419,12 +421,11 @@ fn prop3_obligations(
                 .into(),
         },
     };
+    let psi_status = finite(over_box.psi, "ψ");
     out.push(Obligation {
         name: "prop3-psi",
         reference: "Prop. 3 (step 3), (9)",
-        statement: "ψ = α(ω + ‖Φ‖max)/D, and the closed form Δ + αω/D + (β(v̄+ω)/α)(1 − λE/D) \
-                    + α v̄ E/D agrees with it (value: ψ, m/s²)"
-            .into(),
+        statement: "ψ = α(ω + ‖Φ‖max)/D (value: ψ, m/s²)".into(),
         domain: domain.clone(),
         value: Some(up(over_box.psi)),
         status: psi_status,
@@ -480,53 +481,65 @@ fn prop3_obligations(
         value: Some(up(over_box.transient)),
         status: finite(over_box.transient, "(v̄+ω)λ/α"),
     });
-    let eps_status = match (agreement, closed) {
-        (Some(exact), Some(closed)) => compare("ε", exact.epsilon, closed.epsilon),
-        _ => Status::Inconclusive {
-            undecided: 1,
-            fraction: 1.0,
-            reason: "the closed form cannot be evaluated at the box's centre".into(),
-        },
-    };
-    let eps_status = match finite(over_box.epsilon, "ε") {
-        s @ Status::Inconclusive { .. } => s,
-        _ => eps_status,
-    };
+    let eps_status = finite(over_box.epsilon, "ε");
     out.push(Obligation {
         name: "prop3-epsilon",
         reference: "(10)",
-        statement: "‖q − p‖ < ε = max{ψ/β, (v̄+ω)λ/α} for all t, and the closed form agrees \
-                    (value: ε, m)"
-            .into(),
-        domain,
+        statement: "‖q − p‖ < ε = max{ψ/β, (v̄+ω)λ/α} for all t (value: ε, m)".into(),
+        domain: domain.clone(),
         value: Some(up(over_box.epsilon)),
         status: needs_nine(eps_status),
+    });
+    out.push(Obligation {
+        name: "prop3-closed-form",
+        reference: "Prop. 3, (9)-(10)",
+        statement: "the design crate's closed forms ψ = Δ + αω/D + (β(v̄+ω)/α)(1 − λE/D) + \
+                    α v̄ E/D and ε agree with the proof's chain at the box's centre, with the \
+                    exact v̄ = (μ+Δ)/(2α)"
+            .into(),
+        domain,
+        value: None,
+        status: agreement_status,
     });
     out
 }
 
-/// The certified ε of a class and the certificate that proved it: the least of
-/// Prop. 3's (the chain's upper end over the box) and the peak certificate's, among
-/// those certified, when every required obligation is certified (alternatives,
-/// [`Obligation::is_alternative`], need not be).
+/// The certified ε of a class and the certificate that proved it: the least ε
+/// among the certificates ([`EPSILON_CERTIFICATES`](crate::obligation::EPSILON_CERTIFICATES))
+/// whose obligations all hold, when every obligation outside them holds too. With
+/// a control period (a `peak-sampled` obligation present) the continuous peak
+/// certificate does not apply (it ignores the hold); Prop. 3 then counts the hold's
+/// excess δ_h as disturbance.
 pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static str)> {
-    if !obligations
+    let others_hold = obligations
         .iter()
-        .filter(|o| !o.is_alternative())
-        .all(|o| o.status.is_certified())
-    {
+        .filter(|o| o.epsilon_certificate().is_none())
+        .all(|o| o.status.is_certified());
+    if !others_hold {
         return None;
     }
-    let of = |name: &str| {
+    let held = obligations.iter().any(|o| o.name == "peak-sampled");
+    let value = |name: &str| {
         obligations
             .iter()
-            .find(|o| o.name == name && o.status.is_certified())
+            .find(|o| o.name == name)
             .and_then(|o| o.value)
     };
-    let prop3 = of("prop3-epsilon").map(|e| (e, "Prop. 3"));
-    let peak = of("peak-linear-regime").map(|e| (e, "peak"));
-    match (prop3, peak) {
-        (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
-        (a, b) => a.or(b),
-    }
+    crate::obligation::EPSILON_CERTIFICATES
+        .iter()
+        .filter(|(group, _)| *group != if held { "peak" } else { "sampled peak" })
+        .filter_map(|(group, names)| {
+            let members: Vec<&Obligation> = obligations
+                .iter()
+                .filter(|o| names.contains(&o.name))
+                .collect();
+            let holds = !members.is_empty() && members.iter().all(|o| o.status.is_certified());
+            let eps = match *group {
+                "Prop. 3" => value("prop3-epsilon"),
+                "peak" => value("peak-linear-regime"),
+                _ => value("peak-sampled"),
+            };
+            holds.then_some(eps).flatten().map(|e| (e, *group))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
 }

@@ -49,5 +49,6 @@ pub mod optimality;
 pub mod peak;
 pub mod planner;
 pub mod quadrature;
+pub mod sampled;
 pub mod scenario;
 pub mod team;

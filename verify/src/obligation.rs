@@ -126,9 +126,26 @@ impl Status {
     }
 }
 
-/// The obligations that are alternatives: a second certificate of a bound another
-/// obligation also proves. Their failure leaves the guarantee to the others.
-pub const ALTERNATIVES: [&str; 1] = ["peak-linear-regime"];
+/// The certificates of the tracking bound ε, each a group of obligations: any
+/// one whose obligations all hold gives a valid ε (Prop. 4 and the radii use ε only
+/// as a bound on ‖q − p‖), so a class needs one, and takes the least.
+/// `(group, obligations)`.
+pub const EPSILON_CERTIFICATES: [(&str, &[&str]); 3] = [
+    (
+        "Prop. 3",
+        &[
+            "prop1-speed-invariance",
+            "prop3-window-integral",
+            "prop3-psi",
+            "condition-9",
+            "prop3-ultimate-bound",
+            "prop3-transient-bound",
+            "prop3-epsilon",
+        ],
+    ),
+    ("peak", &["peak-linear-regime"]),
+    ("sampled peak", &["peak-sampled"]),
+];
 
 /// A named proof obligation with its verdict.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -149,9 +166,12 @@ pub struct Obligation {
 }
 
 impl Obligation {
-    /// Whether this obligation is an alternative certificate ([`ALTERNATIVES`]):
-    /// the guarantee does not need it to hold.
-    pub fn is_alternative(&self) -> bool {
-        ALTERNATIVES.contains(&self.name)
+    /// The certificate of ε this obligation belongs to ([`EPSILON_CERTIFICATES`]),
+    /// if any.
+    pub fn epsilon_certificate(&self) -> Option<&'static str> {
+        EPSILON_CERTIFICATES
+            .iter()
+            .find(|(_, names)| names.contains(&self.name))
+            .map(|(group, _)| *group)
     }
 }

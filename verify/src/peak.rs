@@ -16,7 +16,9 @@
 use inari::Interval;
 use tether_design::elementary::{cos, exp, sin};
 use tether_design::enclosure::point;
-use tether_design::{PeakEnclosures, VehicleClass, Verdict, analyse_peak, peak_enclosures};
+use tether_design::{
+    PeakEnclosures, SaturationLevels, VehicleClass, analyse_peak, peak_enclosures,
+};
 
 use crate::obligation::{Obligation, Status};
 
@@ -159,9 +161,33 @@ impl Response {
     }
 }
 
+/// The agreement of the design crate's closed forms of `∫|h|` with the validated
+/// time-domain quadrature, at gains (α, β): a disagreement is a bug.
+pub fn peak_closed_form_obligation(class: &VehicleClass, alpha: f64, beta: f64) -> Obligation {
+    let enc = peak_enclosures(class, alpha, beta, 0.0);
+    Obligation {
+        name: "peak-closed-form",
+        reference: "PEAK.md",
+        statement: "the design crate's closed forms of ∫|h_ew|, ∫|h_ed|, ∫|h_vw|, ∫|h_vd| \
+                    agree with a validated time-domain quadrature (skipped within rounding of \
+                    a repeated root, where the time-domain form degenerates)"
+            .into(),
+        domain: Vec::new(),
+        value: None,
+        status: match disagreement(alpha, beta, &enc) {
+            Some(reason) => Status::Violated {
+                witness: vec![alpha, beta],
+                reason,
+            },
+            None => Status::scalar_certified(0.0, Vec::new()),
+        },
+    }
+}
+
 /// The peak obligation for a class at gains (α, β) and initial-speed bound v₀.
 pub fn peak_obligation(
     class: &VehicleClass,
+    levels: &SaturationLevels,
     alpha: f64,
     beta: f64,
     initial_speed: f64,
@@ -169,8 +195,7 @@ pub fn peak_obligation(
     let statement = format!(
         "from ‖q̇(0)‖ ≤ v₀ = {initial_speed} m/s, sup W < v̄ and sup E < ε̄: the tracker never \
          leaves its linear region, and ‖q − p‖ ≤ ε_pp for every admissible w and d, the exact \
-         worst case (PEAK.md); the closed forms of ∫|h| agree with a validated time-domain \
-         quadrature (value: ε_pp, m)"
+         worst case (PEAK.md) (value: ε_pp, m)"
     );
     let mut obligation = Obligation {
         name: "peak-linear-regime",
@@ -184,58 +209,49 @@ pub fn peak_obligation(
             reason: "not evaluated".into(),
         },
     };
-    let analysis = match analyse_peak(class, alpha, beta, initial_speed) {
-        Ok(a) => a,
-        Err(e) => {
-            obligation.status = Status::Inconclusive {
-                undecided: 1,
-                fraction: 1.0,
-                reason: e.to_string(),
-            };
-            return obligation;
-        }
-    };
-    obligation.value = Some(analysis.epsilon_pp);
-    let enc = peak_enclosures(class, alpha, beta, initial_speed);
-    if let Some(reason) = disagreement(class, alpha, beta, &enc) {
-        obligation.status = Status::Violated {
-            witness: vec![alpha, beta],
-            reason,
+    if let Err(e) = analyse_peak(class, alpha, beta, initial_speed) {
+        obligation.status = Status::Inconclusive {
+            undecided: 1,
+            fraction: 1.0,
+            reason: e.to_string(),
         };
         return obligation;
     }
-    obligation.status = match analysis.verdict {
-        Verdict::Certified => Status::scalar_certified(
-            (analysis.error_saturation - analysis.epsilon_pp).max(0.0),
-            Vec::new(),
-        ),
-        Verdict::Violated { reason } => Status::Violated {
+    // Decided against the levels the controller under test holds.
+    let enc = peak_enclosures(class, alpha, beta, initial_speed);
+    let (v_bar, e_bar) = (levels.speed_bound, levels.error_saturation);
+    obligation.value = Some(enc.epsilon_pp.sup());
+    obligation.status = if enc.speed_peak.sup() < v_bar && enc.epsilon_pp.sup() < e_bar {
+        Status::scalar_certified(e_bar - enc.epsilon_pp.sup(), Vec::new())
+    } else if enc.speed_at_rest.inf() >= v_bar || enc.epsilon_at_rest.inf() >= e_bar {
+        Status::Violated {
             witness: vec![alpha, beta],
-            reason,
-        },
-        Verdict::Inconclusive { reason } => Status::Inconclusive {
+            reason: format!(
+                "outside the linear regime: from rest sup ‖q̇‖ ≥ {} (v̄ = {v_bar}) or ε_pp ≥ {} \
+                 (ε̄ = {e_bar}); the loop saturates for some admissible input and the peak \
+                 certificate says nothing",
+                tether_design::Shown(enc.speed_at_rest.inf()),
+                tether_design::Shown(enc.epsilon_at_rest.inf()),
+            ),
+        }
+    } else {
+        Status::Inconclusive {
             undecided: 1,
             fraction: 1.0,
-            reason,
-        },
+            reason: "the worst cases and the saturation levels agree within rounding".into(),
+        }
     };
     obligation
 }
 
 /// Where the closed forms and the quadrature disagree (disjoint enclosures), why.
-fn disagreement(
-    class: &VehicleClass,
-    alpha: f64,
-    beta: f64,
-    enc: &PeakEnclosures,
-) -> Option<String> {
+fn disagreement(alpha: f64, beta: f64, enc: &PeakEnclosures) -> Option<String> {
     let checks = [
         ("∫|h_ew|", 1.0, alpha, enc.norms.error_per_speed),
         ("∫|h_ed|", 0.0, -1.0, enc.norms.error_per_disturbance),
         ("∫|h_vw|", 0.0, beta, enc.norms.speed_per_speed),
         ("∫|h_vd|", 1.0, 0.0, enc.norms.speed_per_disturbance),
     ];
-    let _ = class;
     for (name, n1, n0, closed) in checks {
         // At a repeated root the time-domain form degenerates: the closed form alone.
         let Some(response) = Response::new(alpha, beta, n1, n0) else {
@@ -254,6 +270,73 @@ fn disagreement(
         }
     }
     None
+}
+
+/// The peak certificate of the held loop (see [`crate::sampled`]) for a class at
+/// gains (α, β) and control period h, from rest, against the controller's float
+/// levels.
+pub fn sampled_peak_obligation(
+    class: &VehicleClass,
+    levels: &SaturationLevels,
+    alpha: f64,
+    beta: f64,
+    h: f64,
+) -> Obligation {
+    let p = class.params();
+    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
+    let mut obligation = Obligation {
+        name: "peak-sampled",
+        reference: "(8) held, PEAK.md",
+        statement: format!(
+            "with (8) computed every h = {h} s and held, the samples' worst cases stay inside \
+             the linear region (‖v_k‖ < v̄, ‖e_k‖ < ε̄), so ‖q − p‖ ≤ ε_h for every \
+             admissible w and d, between samples included (value: ε_h, m)"
+        ),
+        domain: Vec::new(),
+        value: None,
+        status: Status::Inconclusive {
+            undecided: 1,
+            fraction: 1.0,
+            reason: "not evaluated".into(),
+        },
+    };
+    let Some(peak) =
+        crate::sampled::sampled_peak(alpha, beta, h, omega, point(p.disturbance_bound))
+    else {
+        obligation.status = Status::Inconclusive {
+            undecided: 1,
+            fraction: 1.0,
+            reason: "the sampled loop's matrix is not proven stable, or its eigenvalues are \
+                     within rounding of repeated"
+                .into(),
+        };
+        return obligation;
+    };
+    obligation.value = Some(peak.epsilon.sup());
+    let (speed, error) = (peak.sample_speed, peak.sample_error);
+    obligation.status = if speed.sup() < levels.speed_bound && error.sup() < levels.error_saturation
+    {
+        Status::scalar_certified(levels.error_saturation - error.sup(), Vec::new())
+    } else if speed.inf() >= levels.speed_bound || error.inf() >= levels.error_saturation {
+        Status::Violated {
+            witness: vec![alpha, beta, h],
+            reason: format!(
+                "outside the linear region at the samples: sup ‖v_k‖ ≥ {} (v̄ = {}), sup ‖e_k‖ \
+                 ≥ {} (ε̄ = {})",
+                speed.inf(),
+                levels.speed_bound,
+                error.inf(),
+                levels.error_saturation
+            ),
+        }
+    } else {
+        Status::Inconclusive {
+            undecided: 1,
+            fraction: 1.0,
+            reason: "the samples' worst cases and the levels agree within rounding".into(),
+        }
+    };
+    obligation
 }
 
 #[cfg(test)]

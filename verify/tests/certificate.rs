@@ -13,6 +13,7 @@ fn request() -> Request {
         goal_offset: None,
         optimality: true,
         start: Vec::new(),
+        control_step: None,
     }
 }
 

@@ -276,3 +276,122 @@ fn the_one_kilohertz_hold_moves_the_worst_case_by_under_one_percent() {
         "20 Hz: {slow}, 1 kHz {khz}, ε_pp {eps}"
     );
 }
+
+#[test]
+fn the_sampled_certificate_tends_to_the_continuous_one_and_bounds_the_held_loop() {
+    use tether_design::enclosure::point;
+    use tether_verify::sampled::sampled_peak;
+    let (p, alpha, beta) = (cases()[1].0, 4.0, 6.0);
+    let vc = VehicleClass::new(p, "").unwrap();
+    let eps = analyse_peak(&vc, alpha, beta, 0.0).unwrap().epsilon_pp;
+    let omega = point(p.desired_speed_bound + p.planner_speed);
+    let delta = point(p.disturbance_bound);
+    let fine = sampled_peak(alpha, beta, 1e-4, omega, delta).unwrap();
+    assert!(
+        (fine.epsilon.sup() - eps).abs() <= 2e-3 * eps,
+        "{:?} vs {eps}",
+        fine.epsilon
+    );
+    let khz = sampled_peak(alpha, beta, 1e-3, omega, delta).unwrap();
+    let slow = sampled_peak(alpha, beta, 5e-2, omega, delta).unwrap();
+    eprintln!(
+        "ε_pp {eps}; sampled: 10 kHz {:?}, 1 kHz {:?}, 20 Hz {:?}",
+        fine.epsilon, khz.epsilon, slow.epsilon
+    );
+    // At 1 kHz the held loop's certified worst case is within 1e-4 of the
+    // continuous one; every certified ε is at least its samples' error.
+    assert!(
+        (khz.epsilon.sup() - eps).abs() < 1e-4 * eps,
+        "{:?} vs {eps}",
+        khz.epsilon
+    );
+    for c in [&fine, &khz, &slow] {
+        assert!(c.epsilon.sup() >= c.sample_error.sup());
+    }
+    // Random inputs through the held loop never exceed the 20 Hz certificate.
+    let h = 5e-2;
+    let gains = TrackerGains::new(alpha, beta, p.accel_bound, p.disturbance_bound);
+    let mut rng = Rng(0x7777_1234_abcd_0001);
+    for _ in 0..300 {
+        let (freq, phase, dir) = (
+            0.1 + 5.0 * rng.next(),
+            std::f64::consts::TAU * rng.next(),
+            rng.unit(),
+        );
+        let (mut pp, mut q, mut v) = (V::zeros(), V::zeros(), V::zeros());
+        let mut worst = 0.0f64;
+        for k in 0..200 {
+            let u = tracker_input(&q, &v, &pp, &gains);
+            let sub = h / 20.0;
+            for j in 0..20 {
+                let t = k as f64 * h + (j as f64 + 0.5) * sub;
+                let w = dir * (0.7 * (freq * t + phase).sin().signum());
+                let e = pp - q;
+                let d = if e.norm() > 0.0 {
+                    e * (-0.999_999 / e.norm())
+                } else {
+                    dir * 0.999_999
+                };
+                let a = u + d;
+                pp += w * sub;
+                q += v * sub + a * (0.5 * sub * sub);
+                v += a * sub;
+                worst = worst.max((pp - q).norm());
+            }
+        }
+        assert!(
+            worst <= slow.epsilon.sup() * (1.0 + 1e-9),
+            "{worst} > {:?}",
+            slow.epsilon
+        );
+    }
+}
+
+/// The sampled certificate's formulas against the held loop itself: the input
+/// aligned with the kernel of the error at sample m (w per period, d within each
+/// period), computed in floats from Φ's powers, drives the sim's held tracker to
+/// within 1e-3 of the certified sample error, from below.
+#[test]
+fn the_sampled_worst_case_is_reached_by_its_aligned_input() {
+    use tether_design::enclosure::point;
+    use tether_verify::sampled::sampled_peak;
+    let (p, alpha, beta) = (cases()[1].0, 4.0, 6.0);
+    let (omega, delta, h) = (0.7, p.disturbance_bound, 5e-2);
+    let cert = sampled_peak(alpha, beta, h, point(omega), point(delta)).unwrap();
+    let phi = [
+        1.0 - beta * h * h / 2.0,
+        -h + alpha * h * h / 2.0,
+        beta * h,
+        1.0 - alpha * h,
+    ];
+    let m = 600;
+    // (p_k, q_k) = first row of Φ^k: c = (1, 0) at a sample.
+    let mut rows = Vec::with_capacity(m);
+    let (mut r0, mut r1) = (1.0, 0.0);
+    for _ in 0..m {
+        rows.push((r0, r1));
+        (r0, r1) = (r0 * phi[0] + r1 * phi[2], r0 * phi[1] + r1 * phi[3]);
+    }
+    let gains = TrackerGains::new(alpha, beta, p.accel_bound, p.disturbance_bound);
+    let ux = V::new(1.0, 0.0);
+    let (mut pp, mut q, mut v) = (V::zeros(), V::zeros(), V::zeros());
+    let sub = 400;
+    for j in 0..m {
+        let (pk, qk) = rows[m - 1 - j];
+        let u = tracker_input(&q, &v, &pp, &gains);
+        let dt = h / f64::from(sub);
+        for i in 0..sub {
+            let r = (f64::from(i) + 0.5) * dt;
+            let w = ux * (omega * pk.signum());
+            let d = ux * (delta * (1.0 - 1e-12) * (qk - (h - r) * pk).signum());
+            let a = u + d;
+            pp += w * dt;
+            q += v * dt + a * (0.5 * dt * dt);
+            v += a * dt;
+        }
+    }
+    let e = (pp - q).norm();
+    let bound = cert.sample_error.sup();
+    assert!(e <= bound * (1.0 + 1e-9), "{e} > {bound}");
+    assert!(e >= bound * (1.0 - 1e-3), "{e} < {bound}(1 − 1e-3)");
+}

@@ -248,7 +248,7 @@ proptest! {
             let violated = matches!(nine.status, tether_verify::obligation::Status::Violated { .. });
             prop_assert!(violated, "{:?}", nine.status);
         }
-        for name in ["prop3-psi", "input-bound", "prop1-speed-invariance"] {
+        for name in ["prop3-closed-form", "input-bound", "prop1-speed-invariance"] {
             let o = obligations.iter().find(|o| o.name == name).unwrap();
             prop_assert!(o.status.is_certified(), "{name}: {:?}", o.status);
         }
