@@ -254,9 +254,7 @@ fn disagreement(alpha: f64, beta: f64, enc: &PeakEnclosures) -> Option<String> {
     ];
     for (name, n1, n0, closed) in checks {
         // At a repeated root the time-domain form degenerates: the closed form alone.
-        let Some(response) = Response::new(alpha, beta, n1, n0) else {
-            return None;
-        };
+        let response = Response::new(alpha, beta, n1, n0)?;
         let quadrature = response.l1();
         if quadrature.intersection(closed).is_empty() {
             return Some(format!(

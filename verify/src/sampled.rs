@@ -47,6 +47,9 @@ use tether_design::enclosure::point;
 
 type M = [Interval; 4]; // row-major 2×2
 
+/// The columns of one power Φ^k: `(Φ^k e₁)₀, (Φ^k e₁)₁, (Φ^k e₂)₀, (Φ^k e₂)₁`.
+type Columns = (Interval, Interval, Interval, Interval);
+
 /// `∫_0^h |q − p x| dx`.
 fn linear_l1(q: Interval, p: Interval, h: Interval) -> Interval {
     let end = q - p * h;
@@ -152,7 +155,7 @@ pub fn sampled_peak(
 /// Cayley–Hamilton, `Φ^k = f_k Φ − det(Φ) f_{k−1} I` with `f_k = (λ₁^k − λ₂^k)/(λ₁ −
 /// λ₂)`: for complex eigenvalues `r e^{±iθ}`, `f_k = r^{k−1} sin(kθ)/sin θ`, with
 /// `r^k` a scalar product (no wrapping) and `sin(kθ)` enclosed directly.
-fn powers(phi: &M) -> Option<(Vec<(Interval, Interval, Interval, Interval)>, Interval)> {
+fn powers(phi: &M) -> Option<(Vec<Columns>, Interval)> {
     let tr = phi[0] + phi[3];
     let det = phi[0] * phi[3] - phi[1] * phi[2];
     let disc = tr.sqr() - point(4.0) * det;
@@ -226,7 +229,7 @@ fn powers(phi: &M) -> Option<(Vec<(Interval, Interval, Interval, Interval)>, Int
 /// N with ρ^N < 10⁻¹⁴ (ρ < 1 the spectral radius), at most 4·10⁶.
 fn periods_for(rho: f64) -> Option<usize> {
     let n = ((1e-14f64).ln() / rho.ln()).ceil();
-    (n.is_finite() && n >= 2.0 && n <= 4e6).then_some(n as usize)
+    (n.is_finite() && (2.0..=4e6).contains(&n)).then_some(n as usize)
 }
 
 /// `x^n` for `x ≥ 0`, by repeated squaring.
