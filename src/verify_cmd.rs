@@ -192,6 +192,7 @@ fn class_from_flags(a: &CertificateArgs) -> Result<(ClassBox, ClassParams)> {
 
 fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
     let mut start = Vec::new();
+    let mut initial_speed = 0.0;
     let mut control_step = match a.control_rate {
         Some(f) => Some(tether_design::control_period(positive(
             "--control-rate",
@@ -213,6 +214,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
             )));
             let st = tether_verify::scenario::scenario_team(&scenario)?;
             start = st.obligations;
+            initial_speed = st.initial_speed;
             let n = st.team.classes.len();
             (st.team, vec![None; n], path.display().to_string())
         }
@@ -271,6 +273,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
         optimality: !a.no_optimality,
         start,
         control_step,
+        initial_speed,
     };
     let cert = certify(&team, &request);
     if a.json {

@@ -278,3 +278,51 @@ fn scenario_files_are_certified_with_their_start() {
         .assert()
         .code(2);
 }
+
+#[test]
+fn a_scenario_that_starts_moving_carries_its_initial_speed_into_the_peak_certificates() {
+    let text = std::fs::read_to_string("scenarios/paper-swap-certified.toml").unwrap();
+    let moving = text.replacen(
+        "start = [-3.0, 0.0]\n",
+        "start = [-3.0, 0.0]\nvelocity = [0.2, 0.0]\n",
+        1,
+    );
+    assert_ne!(
+        moving, text,
+        "the scenario's first vehicle moved in the file"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("moving.toml");
+    std::fs::write(&path, moving).unwrap();
+    let (_, at_rest) = json(&[
+        "verify",
+        "certificate",
+        "--scenario",
+        "scenarios/paper-swap-certified.toml",
+        "--no-optimality",
+    ]);
+    let (_, v) = json(&[
+        "verify",
+        "certificate",
+        "--scenario",
+        path.to_str().unwrap(),
+        "--no-optimality",
+    ]);
+    let find = |v: &Value, name: &str| {
+        v["classes"][0]["obligations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|o| o["name"] == name)
+            .unwrap()
+            .clone()
+    };
+    // The continuous peak bound grows by v₀ sup|h_ed|; the held loop's, which is
+    // for a start at rest, is not claimed.
+    let rest = find(&at_rest, "peak-linear-regime")["value"]
+        .as_f64()
+        .unwrap();
+    let moving = find(&v, "peak-linear-regime")["value"].as_f64().unwrap();
+    assert!(moving > rest, "{moving} ≤ {rest}");
+    assert_eq!(find(&v, "peak-sampled")["status"]["status"], "inconclusive");
+}

@@ -141,6 +141,9 @@ pub struct Request {
     pub goal_offset: Option<f64>,
     /// Whether to bound the optimality gap.
     pub optimality: bool,
+    /// v₀, the largest initial speed ‖q̇(0)‖, m/s (0: the team starts at rest), for
+    /// the peak certificates.
+    pub initial_speed: f64,
     /// The control period h, s, when the tracker is computed every h and held
     /// (`None`: continuous-time control): adds the sampled peak certificate.
     pub control_step: Option<f64>,
@@ -344,16 +347,29 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             &controller.levels,
             analysis.gains.alpha,
             analysis.gains.beta,
-            0.0,
+            request.initial_speed,
         ));
         if let Some(h) = request.control_step {
-            cert.obligations.push(sampled_peak_obligation(
+            let mut held = sampled_peak_obligation(
                 &designed,
                 &controller.levels,
                 analysis.gains.alpha,
                 analysis.gains.beta,
                 h,
-            ));
+            );
+            if request.initial_speed > 0.0 {
+                held.value = None;
+                held.status = Status::Inconclusive {
+                    undecided: 1,
+                    fraction: 1.0,
+                    reason: format!(
+                        "the held loop's certificate is for a start at rest; here ‖q̇(0)‖ \
+                         reaches {} m/s",
+                        request.initial_speed
+                    ),
+                };
+            }
+            cert.obligations.push(held);
         }
         if let Some((e, from)) = certified_epsilon(&cert.obligations) {
             cert.epsilon = Some(e);

@@ -7,11 +7,12 @@
 //! the scenario; the certificate reports them as two obligations beside the
 //! class and team obligations.
 
+use tether_design::enclosure::point;
 use tether_design::{
     DesignOptions, Dimension, Team, TeamClass, Variant, VehicleClass, control_period,
     optimise_sampled,
 };
-use tether_sim::{Scenario, ScenarioError};
+use tether_sim::{BuiltScenario, Scenario, ScenarioError};
 
 use crate::obligation::{Obligation, Status};
 
@@ -22,6 +23,9 @@ pub struct ScenarioTeam {
     pub team: Team,
     /// `start-hypotheses` and `scenario-conditions`.
     pub obligations: Vec<Obligation>,
+    /// The largest initial speed ‖q̇(0)‖ of any vehicle, rounded up, m/s: the v₀ of
+    /// the peak certificates.
+    pub initial_speed: f64,
 }
 
 fn listed(
@@ -52,6 +56,24 @@ fn listed(
 /// rate (designed for Δ_d, which covers the hold).
 pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError> {
     let run = scenario.build()?;
+    let speed_up = |v: &[f64]| {
+        v.iter()
+            .fold(point(0.0), |acc, x| acc + point(*x).sqr())
+            .sqrt()
+            .sup()
+    };
+    let initial_speed = match &run.simulation {
+        BuiltScenario::Two(sim) => sim
+            .agents()
+            .iter()
+            .map(|a| speed_up(a.velocity.as_slice()))
+            .fold(0.0, f64::max),
+        BuiltScenario::Three(sim) => sim
+            .agents()
+            .iter()
+            .map(|a| speed_up(a.velocity.as_slice()))
+            .fold(0.0, f64::max),
+    };
     let f = &scenario.file;
     let hyp = &run.hypotheses;
     let [r, big_r, _, _] = hyp.radii;
@@ -111,5 +133,9 @@ pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError>
             &hyp.not_certified,
         ),
     ];
-    Ok(ScenarioTeam { team, obligations })
+    Ok(ScenarioTeam {
+        team,
+        obligations,
+        initial_speed,
+    })
 }

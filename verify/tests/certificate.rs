@@ -14,6 +14,7 @@ fn request() -> Request {
         optimality: true,
         start: Vec::new(),
         control_step: None,
+        initial_speed: 0.0,
     }
 }
 

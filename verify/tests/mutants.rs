@@ -143,6 +143,7 @@ fn certificate_with(model: Model) -> tether_verify::certificate::Certificate {
             optimality: false,
             start: Vec::new(),
             control_step: None,
+            initial_speed: 0.0,
         },
     )
 }
@@ -334,6 +335,7 @@ fn witnesses_re_evaluate_as_violated() {
             optimality: false,
             start: Vec::new(),
             control_step: None,
+            initial_speed: 0.0,
         },
     );
     let class = &cert.classes[0];
