@@ -18,7 +18,9 @@ use crate::table::{Table, num_down, num_up};
 const OBLIGATIONS: &str = "\
 Obligations, per class: input-bound (8), prop1-speed-invariance (Prop. 1), \
 prop3-window-integral, prop3-psi, condition-9, prop3-ultimate-bound, \
-prop3-transient-bound, prop3-epsilon (Prop. 3, (9), (10)); the planner's \
+prop3-transient-bound, prop3-epsilon (Prop. 3, (9), (10)), prop3-closed-form; the \
+peak certificate peak-closed-form, peak-linear-regime (PEAK.md) and, with a control \
+rate, peak-sampled; the planner's \
 barrier-vanishes, barrier-grows (2), gradient-antisymmetric (3), planner-speed, \
 perturbation-perpendicular (7), lyapunov-decrease (Prop. 4); for the team: \
 sensing-radius, radii-rule, virtual-radii. Each is decided by interval \
@@ -30,8 +32,10 @@ Ranges: any class flag takes a value (5), a range (4.75..5.25) or a centre and a
 half-width (5±5%, 5+-5%, 5±0.25). The controller is built for the worst case (least \
 μ, largest Δ) and every obligation is decided for every value in the box.
 
-Exit: 0 every obligation certified; 1 any violated or inconclusive (which, and why); \
-2 bad input.";
+Certificates of ε: Prop. 3's obligations, the peak certificate and the held loop's \
+peak certificate each prove a bound on ‖q − p‖; a class needs one that holds in full \
+and takes the least. Exit: 0 the guarantee is certified; 1 an obligation it needs is \
+violated or inconclusive (which, and why); 2 bad input.";
 
 /// Arguments of `tether verify`.
 #[derive(Debug, Args)]
@@ -63,7 +67,8 @@ struct CertificateArgs {
     /// against the hypotheses of Props. 1 and 4.
     #[arg(long, value_name = "SCENARIO.toml", conflicts_with_all = [
         "config", "accel_bound", "disturbance_bound", "desired_speed_bound", "planner_speed",
-        "sigma", "gamma", "alpha", "beta", "lambda", "safety_radius", "sensing_radius"
+        "sigma", "gamma", "alpha", "beta", "lambda", "safety_radius", "sensing_radius",
+        "control_rate"
     ])]
     scenario: Option<PathBuf>,
     /// μ: the bound on ‖u‖, m/s² (a value or a range).
@@ -193,6 +198,7 @@ fn class_from_flags(a: &CertificateArgs) -> Result<(ClassBox, ClassParams)> {
 fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
     let mut start = Vec::new();
     let mut initial_speed = 0.0;
+    let mut radii_epsilon = None;
     let mut control_step = match a.control_rate {
         Some(f) => Some(tether_design::control_period(positive(
             "--control-rate",
@@ -215,6 +221,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
             let st = tether_verify::scenario::scenario_team(&scenario)?;
             start = st.obligations;
             initial_speed = st.initial_speed;
+            radii_epsilon = Some(st.epsilon);
             let n = st.team.classes.len();
             (st.team, vec![None; n], path.display().to_string())
         }
@@ -274,6 +281,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
         start,
         control_step,
         initial_speed,
+        radii_epsilon,
     };
     let cert = certify(&team, &request);
     if a.json {

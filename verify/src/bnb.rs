@@ -119,7 +119,12 @@ impl<T> Ord for Keyed<T> {
 
 /// Upper enclosure of `f` over `x` with the monotonicity test applied.
 fn bound(f: &dyn Objective, x: &[Interval]) -> Interval {
-    let natural = f.enclose(x);
+    // An empty enclosure (a division by [0, 0], a square root of a negative) says
+    // nothing about f: treat it as the whole line, never as a certificate.
+    let natural = match f.enclose(x) {
+        e if e.is_empty() => Interval::ENTIRE,
+        e => e,
+    };
     let Some(grad) = f.gradient(x) else {
         return natural;
     };

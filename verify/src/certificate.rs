@@ -101,7 +101,9 @@ pub struct TeamInputs {
 /// A certificate.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Certificate {
-    /// Whether every obligation is certified.
+    /// Whether the guarantee is certified: every obligation outside the
+    /// certificates of ε holds, every class has one certificate of ε that holds in
+    /// full, and every team obligation holds.
     pub certified: bool,
     /// The team's inputs.
     pub team: TeamInputs,
@@ -141,6 +143,9 @@ pub struct Request {
     pub goal_offset: Option<f64>,
     /// Whether to bound the optimality gap.
     pub optimality: bool,
+    /// The ε a scenario's radii are built from, m: the team obligations are then
+    /// decided at those radii, and that ε must be at least the certified one.
+    pub radii_epsilon: Option<f64>,
     /// v₀, the largest initial speed ‖q̇(0)‖, m/s (0: the team starts at rest), for
     /// the peak certificates.
     pub initial_speed: f64,
@@ -406,15 +411,40 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             (least * point(1.0 + DEFAULT_ROOM)).sup()
         });
         inputs.sensing_radius_used = Some(big_r);
+        // A scenario builds its radii from its own ε: the team is decided there, if
+        // that ε covers the certified one.
+        let radii_eps = request.radii_epsilon.unwrap_or(eps);
         let tb = TeamBox {
             safety_radius: team.safety_radius,
             sensing_radius: big_r,
             variant: team.variant,
-            epsilon: eps,
+            epsilon: radii_eps,
             design_epsilon: d_eps,
         };
         team_obls = team_obligations(&tb, &settings.model);
-        let (r_p, big_rp) = virtual_radii(&tb, eps);
+        if let Some(e_s) = request.radii_epsilon {
+            team_obls.push(Obligation {
+                name: "scenario-epsilon",
+                reference: "Props. 3-4",
+                statement: format!(
+                    "the ε the scenario's radii are built from, {e_s} m, is at least the \
+                     certified ε, {eps} m"
+                ),
+                domain: Vec::new(),
+                value: None,
+                status: if e_s >= eps {
+                    Status::scalar_certified(((point(e_s) - point(eps)).inf()).max(0.0), Vec::new())
+                } else {
+                    Status::Violated {
+                        witness: vec![e_s, eps],
+                        reason: format!(
+                            "the scenario's radii use ε = {e_s} m, below the certified {eps} m"
+                        ),
+                    }
+                },
+            });
+        }
+        let (r_p, big_rp) = virtual_radii(&tb, radii_eps);
         if big_rp.inf() > r_p.sup() {
             for (k, c) in classes.iter_mut().enumerate() {
                 let b = request
@@ -440,11 +470,16 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             }
         }
     }
+    // The classes' ε on their final lists (the planner's obligations included).
+    for c in &mut classes {
+        let best = certified_epsilon(&c.obligations);
+        c.epsilon = best.map(|b| b.0);
+        c.epsilon_from = best.map(|b| b.1);
+    }
     team_obls.extend(request.start.iter().cloned());
     let certified = !classes.is_empty()
         && team_obls.len() > request.start.len()
-        // Decided on the final lists, the planner's obligations included.
-        && classes.iter().all(|c| certified_epsilon(&c.obligations).is_some())
+        && classes.iter().all(|c| c.epsilon.is_some())
         && team_obls.iter().all(|o| o.status.is_certified());
     Certificate {
         certified,

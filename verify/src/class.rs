@@ -533,7 +533,9 @@ pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static st
                 .iter()
                 .filter(|o| names.contains(&o.name))
                 .collect();
-            let holds = !members.is_empty() && members.iter().all(|o| o.status.is_certified());
+            // Every obligation of the group must be present and certified.
+            let holds =
+                members.len() == names.len() && members.iter().all(|o| o.status.is_certified());
             let eps = match *group {
                 "Prop. 3" => value("prop3-epsilon"),
                 "peak" => value("peak-linear-regime"),

@@ -25,6 +25,8 @@
 //! 7. [`optimality`]: a proven lower bound on the least ε Prop. 3 allows.
 //! 8. [`certificate`]: everything for a team, with the inputs.
 //! 9. [`scenario`]: a scenario file as a team, with its start checks.
+//! 10. [`peak`] and [`sampled`]: the peak certificates of the tracker (PEAK.md),
+//!     continuous and held, with a validated time-domain check of the closed forms.
 //!
 //! Data flows one way: this crate reads `tether-design` (gains, levels, the closed
 //! form, the radii rule) and `tether-sim` (its float control laws, checked against
@@ -33,7 +35,8 @@
 //! # What "certified" means
 //!
 //! Every enclosure is computed with inari's outward rounding (its elementary
-//! functions are not built; `e^{−x}` comes from `tether_design::enclosure`), and
+//! functions are not built; `exp`, `sin`, `cos` and `atan` come from
+//! `tether_design::enclosure` and `tether_design::elementary`), and
 //! a verdict is certified only when the goal holds for the upper end of every
 //! cell's enclosure. Where the paper's statement is strict but its supremum is
 //! attained in the closure (Prop. 1 at ‖d‖ = Δ, ‖w − q̇^d‖ < ρ as ‖g‖ → ∞), the

@@ -157,7 +157,8 @@ impl Response {
         for k in 0..pieces {
             total += self.piece(width * f64::from(k), width * f64::from(k + 1), 48);
         }
-        total + self.tail(end)
+        // The tail from where the pieces end (not `end`: they may differ by rounding).
+        total + self.tail(width * f64::from(pieces))
     }
 }
 
@@ -222,7 +223,7 @@ pub fn peak_obligation(
     let (v_bar, e_bar) = (levels.speed_bound, levels.error_saturation);
     obligation.value = Some(enc.epsilon_pp.sup());
     obligation.status = if enc.speed_peak.sup() < v_bar && enc.epsilon_pp.sup() < e_bar {
-        Status::scalar_certified(e_bar - enc.epsilon_pp.sup(), Vec::new())
+        Status::scalar_certified((point(e_bar) - enc.epsilon_pp).inf().max(0.0), Vec::new())
     } else if enc.speed_at_rest.inf() >= v_bar || enc.epsilon_at_rest.inf() >= e_bar {
         Status::Violated {
             witness: vec![alpha, beta],
@@ -314,7 +315,10 @@ pub fn sampled_peak_obligation(
     let (speed, error) = (peak.sample_speed, peak.sample_error);
     obligation.status = if speed.sup() < levels.speed_bound && error.sup() < levels.error_saturation
     {
-        Status::scalar_certified(levels.error_saturation - error.sup(), Vec::new())
+        Status::scalar_certified(
+            (point(levels.error_saturation) - error).inf().max(0.0),
+            Vec::new(),
+        )
     } else if speed.inf() >= levels.speed_bound || error.inf() >= levels.error_saturation {
         Status::Violated {
             witness: vec![alpha, beta, h],

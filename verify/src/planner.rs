@@ -225,7 +225,7 @@ fn antisymmetry(
         if cells >= budget {
             break Status::Inconclusive {
                 undecided: stack.len() as u64 + 1,
-                fraction: f64::NAN,
+                fraction: 1.0,
                 reason: format!("undecided after {cells} cells: raise --budget"),
             };
         }

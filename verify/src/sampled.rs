@@ -85,7 +85,8 @@ pub struct SampledPeak {
 }
 
 /// The worst cases of the held loop at gains (α, β) and period h, for
-/// ‖w‖ ≤ ω and ‖d‖ ≤ Δ. `None` when Φ is not proven stable within 2^24 periods.
+/// ‖w‖ ≤ ω and ‖d‖ ≤ Δ. `None` when Φ is not proven stable, its eigenvalues are
+/// within rounding of repeated, or more than 4·10⁶ periods would be needed.
 pub fn sampled_peak(
     alpha: f64,
     beta: f64,
@@ -179,7 +180,8 @@ fn powers(phi: &M) -> Option<(Vec<Columns>, Interval)> {
             f.push(r_pow * sin(point(k as f64) * theta) / sin_theta);
             r_pow *= r;
         }
-        // |f_k| ≤ r^{k−1}/sin θ: Σ_{k≥N−1} ≤ r^{N−2}/((1 − r) sin θ).
+        // |f_k| ≤ r^{k−1}/sin θ: Σ_{k≥N−1} ≤ r^{N−2}/((1 − r) sin θ), bounded here
+        // by the larger r^{N−3}/(…) (r < 1).
         let tail = r_power(r, n as u64 - 1) / r.sqr() / ((point(1.0) - r) * sin_theta);
         (f, tail)
     } else if disc.inf() > 0.0 {

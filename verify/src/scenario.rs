@@ -9,7 +9,7 @@
 
 use tether_design::enclosure::point;
 use tether_design::{
-    DesignOptions, Dimension, Team, TeamClass, Variant, VehicleClass, control_period,
+    DesignOptions, Dimension, Team, TeamClass, Variant, VehicleClass, control_period, optimise,
     optimise_sampled,
 };
 use tether_sim::{BuiltScenario, Scenario, ScenarioError};
@@ -23,6 +23,9 @@ pub struct ScenarioTeam {
     pub team: Team,
     /// `start-hypotheses` and `scenario-conditions`.
     pub obligations: Vec<Obligation>,
+    /// The ε the scenario's radii are built from, m: the certificate's ε must not
+    /// exceed it.
+    pub epsilon: f64,
     /// The largest initial speed ‖q̇(0)‖ of any vehicle, rounded up, m/s: the v₀ of
     /// the peak certificates.
     pub initial_speed: f64,
@@ -84,17 +87,26 @@ pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError>
         let Ok(vehicle) = VehicleClass::new(c.params(), "") else {
             continue;
         };
-        let (gains, design_disturbance) = match (c.alpha, c.beta) {
-            (Some(a), Some(b)) => ((Some((a, b, None))), c.design_disturbance_bound),
-            _ => match optimise_sampled(&vehicle, &DesignOptions::default(), h) {
-                Ok(s) => {
-                    let g = s.design.analysis.gains;
-                    (
-                        Some((g.alpha, g.beta, Some(g.lambda))),
-                        Some(s.design_disturbance),
-                    )
-                }
-                Err(_) => (None, None),
+        // The gains the sim runs (scenario::classes): given; or optimal for a given
+        // Δ_d; or optimal for the hold (Δ_d = Δ + δ_h), else the continuous design.
+        let opts = DesignOptions::default();
+        let optimal_for = |dd: f64| {
+            vehicle
+                .with_disturbance_bound(dd)
+                .ok()
+                .and_then(|v| optimise(&v, &opts).ok())
+                .map(|d| d.analysis.gains)
+        };
+        let as_given = |g: tether_design::Gains| (g.alpha, g.beta, Some(g.lambda));
+        let (gains, design_disturbance) = match (c.alpha, c.beta, c.design_disturbance_bound) {
+            (Some(a), Some(b), dd) => (Some((a, b, None)), dd),
+            (_, _, Some(dd)) => (optimal_for(dd).map(as_given), Some(dd)),
+            _ => match optimise_sampled(&vehicle, &opts, h) {
+                Ok(s) => (
+                    Some(as_given(s.design.analysis.gains)),
+                    Some(s.design_disturbance),
+                ),
+                Err(_) => (optimal_for(c.disturbance_bound).map(as_given), None),
             },
         };
         classes.push(TeamClass {
@@ -136,6 +148,7 @@ pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError>
     Ok(ScenarioTeam {
         team,
         obligations,
+        epsilon: hyp.epsilon,
         initial_speed,
     })
 }

@@ -15,6 +15,7 @@ fn request() -> Request {
         start: Vec::new(),
         control_step: None,
         initial_speed: 0.0,
+        radii_epsilon: None,
     }
 }
 

@@ -144,6 +144,7 @@ fn certificate_with(model: Model) -> tether_verify::certificate::Certificate {
             start: Vec::new(),
             control_step: None,
             initial_speed: 0.0,
+            radii_epsilon: None,
         },
     )
 }
@@ -336,6 +337,7 @@ fn witnesses_re_evaluate_as_violated() {
             start: Vec::new(),
             control_step: None,
             initial_speed: 0.0,
+            radii_epsilon: None,
         },
     );
     let class = &cert.classes[0];
