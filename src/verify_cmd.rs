@@ -50,6 +50,30 @@ enum VerifyCommand {
     /// barrier and the radii) as an interval certificate, with its verdict.
     #[command(allow_negative_numbers = true, after_long_help = OBLIGATIONS)]
     Certificate(CertificateArgs),
+    /// The certified ε against the control rate, per class of a team: Prop. 3 with
+    /// the hold's excess δ_h, and the held loop's peak certificate at the
+    /// peak-optimal and at Prop. 3's gains, from continuous time down to the rate
+    /// where no certificate holds.
+    Rates(RatesArgs),
+}
+
+/// Arguments of `tether verify rates`.
+#[derive(Debug, Args)]
+struct RatesArgs {
+    /// A team file (as for `tether design --config`).
+    #[arg(long, value_name = "TEAM.toml")]
+    config: PathBuf,
+    /// The control rates, Hz.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "HZ,...",
+        default_value = "1000,500,200,100,50,20,10,5,2,1"
+    )]
+    rates: Vec<f64>,
+    /// Print one JSON document on stdout instead of tables.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Arguments of `tether verify certificate`.
@@ -135,6 +159,7 @@ struct CertificateArgs {
 pub fn run(args: VerifyArgs) -> Result<Outcome> {
     match args.command {
         VerifyCommand::Certificate(a) => run_certificate(a),
+        VerifyCommand::Rates(a) => run_rates(a),
     }
 }
 
@@ -494,4 +519,67 @@ fn table(
         }
     }
     t.render()
+}
+
+fn run_rates(a: RatesArgs) -> Result<Outcome> {
+    let team = Team::load(&a.config)?;
+    for &f in &a.rates {
+        positive("--rates", f, "every control rate (Hz)")?;
+    }
+    let curves: Vec<(String, Vec<tether_verify::rates::RatePoint>)> = team
+        .classes
+        .iter()
+        .map(|c| {
+            (
+                c.name.clone(),
+                tether_verify::rates::rate_curve(&c.vehicle, &a.rates),
+            )
+        })
+        .collect();
+    let all = curves
+        .iter()
+        .all(|(_, curve)| curve.iter().all(|p| p.best().is_some()));
+    if a.json {
+        let doc: Vec<serde_json::Value> = curves
+            .iter()
+            .map(|(name, curve)| serde_json::json!({ "class": name, "curve": curve }))
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        let cell = |x: Option<f64>| x.map_or("—".to_owned(), |e| num_up(e, 5));
+        for (name, curve) in &curves {
+            println!("class {name}: certified ε (m) against the control rate");
+            let mut t = Table::with_header(&[
+                "rate (Hz)",
+                "Prop. 3 + δ_h",
+                "peak, peak gains",
+                "peak, Prop. 3 gains",
+                "best",
+            ]);
+            for p in curve {
+                t.row(&[
+                    p.rate
+                        .map_or("continuous".to_owned(), |r| Shown(r).to_string()),
+                    cell(p.prop3_held),
+                    cell(p.peak_held),
+                    cell(p.peak_held_prop3_gains),
+                    cell(p.best()),
+                ]);
+            }
+            print!("{}", t.render());
+            if let Some(p) = curve.iter().find(|p| p.best().is_none()) {
+                println!(
+                    "no certificate holds at {} Hz",
+                    p.rate
+                        .map_or("continuous".to_owned(), |r| Shown(r).to_string())
+                );
+            }
+            println!();
+        }
+    }
+    Ok(if all {
+        Outcome::Certified
+    } else {
+        Outcome::NotCertified
+    })
 }

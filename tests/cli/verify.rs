@@ -326,3 +326,48 @@ fn a_scenario_that_starts_moving_carries_its_initial_speed_into_the_peak_certifi
     assert!(moving > rest, "{moving} ≤ {rest}");
     assert_eq!(find(&v, "peak-sampled")["status"]["status"], "inconclusive");
 }
+
+#[test]
+fn the_rate_curve_reaches_continuous_time_and_names_where_it_ends() {
+    let out = tether()
+        .args([
+            "verify",
+            "rates",
+            "--config",
+            "examples/two-rotorcraft.toml",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    // Some rates certify nothing: an answer, exit 1.
+    assert_eq!(out.status.code(), Some(1));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let curve = v[0]["curve"].as_array().unwrap();
+    assert!(
+        curve[0]["rate"].is_null(),
+        "the first row is continuous time"
+    );
+    let best = |p: &Value| {
+        ["prop3_held", "peak_held", "peak_held_prop3_gains"]
+            .iter()
+            .filter_map(|k| p[k].as_f64())
+            .fold(f64::INFINITY, f64::min)
+    };
+    // At 1 kHz the best certified ε is within 0.1 % of continuous time's.
+    assert_eq!(curve[1]["rate"], 1000.0);
+    assert!(best(&curve[1]) <= best(&curve[0]) * 1.001);
+    // At 1 Hz nothing holds.
+    assert!(best(curve.last().unwrap()).is_infinite());
+    tether()
+        .args([
+            "verify",
+            "rates",
+            "--config",
+            "examples/two-rotorcraft.toml",
+            "--rates",
+            "0",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--rates"));
+}

@@ -52,6 +52,7 @@ pub mod optimality;
 pub mod peak;
 pub mod planner;
 pub mod quadrature;
+pub mod rates;
 pub mod sampled;
 pub mod scenario;
 pub mod team;
