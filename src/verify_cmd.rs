@@ -49,7 +49,7 @@ enum VerifyCommand {
     /// Every proof obligation of a class or team (Props. 1, 3, 4, (8)-(10), the
     /// barrier and the radii) as an interval certificate, with its verdict.
     #[command(allow_negative_numbers = true, after_long_help = OBLIGATIONS)]
-    Certificate(CertificateArgs),
+    Certificate(Box<CertificateArgs>),
     /// The certified ε against the control rate, per class of a team: Prop. 3 with
     /// the hold's excess δ_h, and the held loop's peak certificate at the
     /// peak-optimal and at Prop. 3's gains, from continuous time down to the rate
@@ -158,7 +158,7 @@ struct CertificateArgs {
 /// Runs `tether verify`.
 pub fn run(args: VerifyArgs) -> Result<Outcome> {
     match args.command {
-        VerifyCommand::Certificate(a) => run_certificate(a),
+        VerifyCommand::Certificate(a) => run_certificate(*a),
         VerifyCommand::Rates(a) => run_rates(a),
     }
 }
