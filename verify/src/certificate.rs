@@ -195,6 +195,56 @@ fn worst_class(b: &ClassBox) -> Option<VehicleClass> {
     .ok()
 }
 
+/// The gains a class is certified at, the Δ_d its levels are built for and the
+/// class designed with it: given gains (at Δ_d when given, else the box's largest
+/// Δ), or the optimal design for the worst case; for a held loop the design for
+/// Δ_d = Δ + δ_h (the design crate's rule), else the continuous design, which the
+/// held loop's peak certificate may still cover. Err: the `design` obligation that
+/// says why there are no gains.
+fn choose_gains(
+    tc: &tether_design::TeamClass,
+    worst: &VehicleClass,
+    b: &ClassBox,
+    control_step: Option<f64>,
+    opts: &DesignOptions,
+) -> Result<(tether_design::Analysis, f64, VehicleClass), Box<Obligation>> {
+    let no_design = |no: tether_design::NoDesign| {
+        Box::new(no_gains(
+            no.reason().to_owned(),
+            matches!(no, tether_design::NoDesign::Infeasible { .. }),
+        ))
+    };
+    let design_delta = tc
+        .design_disturbance
+        .unwrap_or(0.0)
+        .max(b.disturbance_bound.sup());
+    let designed = worst.with_disturbance_bound(design_delta).unwrap_or(*worst);
+    match (tc.gains, control_step) {
+        (Some((alpha, beta, Some(lambda))), _) => Gains::new(alpha, beta, lambda)
+            .map(|g| (tether_design::analyse(&designed, g), design_delta, designed))
+            .map_err(|_| Box::new(no_gains("the given gains are not valid".into(), true))),
+        (Some((alpha, beta, None)), _) => Ok((
+            analyse_best_lambda(&designed, alpha, beta, opts),
+            design_delta,
+            designed,
+        )),
+        (None, Some(h)) => match tether_design::optimise_sampled(worst, opts, h) {
+            Ok(sd) => {
+                let held = worst
+                    .with_disturbance_bound(sd.design_disturbance)
+                    .unwrap_or(*worst);
+                Ok((sd.design.analysis, sd.design_disturbance, held))
+            }
+            Err(_) => optimise(&designed, opts)
+                .map(|d| (d.analysis, design_delta, designed))
+                .map_err(no_design),
+        },
+        (None, None) => optimise(&designed, opts)
+            .map(|d| (d.analysis, design_delta, designed))
+            .map_err(no_design),
+    }
+}
+
 /// Certifies `team` (its classes possibly widened to ranges by `request`).
 pub fn certify(team: &Team, request: &Request) -> Certificate {
     let settings = &request.settings;
@@ -238,65 +288,20 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             design_eps.push(None);
             continue;
         };
-        // The controller is designed for Δ_d when given gains name one.
-        let mut design_delta = tc
-            .design_disturbance
-            .unwrap_or(0.0)
-            .max(b.disturbance_bound.sup());
-        let mut designed = worst.with_disturbance_bound(design_delta).unwrap_or(worst);
-        let analysis = match tc.gains {
-            Some((alpha, beta, Some(lambda))) => {
-                cert.source = GainSource::Given;
-                Gains::new(alpha, beta, lambda)
-                    .ok()
-                    .map(|g| tether_design::analyse(&designed, g))
-            }
-            Some((alpha, beta, None)) => {
-                cert.source = GainSource::GivenBestLambda;
-                Some(analyse_best_lambda(&designed, alpha, beta, &opts))
-            }
-            // A held loop is designed for Δ_d = Δ + δ_h (the design crate's rule).
-            None if request.control_step.is_some() => {
-                let h = request.control_step.unwrap_or(0.0);
-                match tether_design::optimise_sampled(&worst, &opts, h) {
-                    Ok(sd) => {
-                        design_delta = sd.design_disturbance;
-                        designed = worst.with_disturbance_bound(design_delta).unwrap_or(worst);
-                        Some(sd.design.analysis)
-                    }
-                    // No design covers the hold by the δ_h rule: the continuous
-                    // design, which the held loop's peak certificate may still cover.
-                    Err(_) if optimise(&designed, &opts).is_ok() => {
-                        optimise(&designed, &opts).ok().map(|d| d.analysis)
-                    }
-                    Err(no) => {
-                        cert.obligations.push(no_gains(
-                            no.reason().to_owned(),
-                            matches!(no, tether_design::NoDesign::Infeasible { .. }),
-                        ));
-                        None
-                    }
-                }
-            }
-            None => match optimise(&designed, &opts) {
-                Ok(d) => Some(d.analysis),
-                Err(no) => {
-                    cert.obligations.push(no_gains(
-                        no.reason().to_owned(),
-                        matches!(no, tether_design::NoDesign::Infeasible { .. }),
-                    ));
-                    None
-                }
-            },
+        cert.source = match tc.gains {
+            Some((_, _, Some(_))) => GainSource::Given,
+            Some((_, _, None)) => GainSource::GivenBestLambda,
+            None => GainSource::Optimal,
         };
-        let Some(analysis) = analysis else {
-            if cert.obligations.is_empty() {
-                cert.obligations
-                    .push(no_gains("the given gains are not valid".into(), true));
+        let chosen = choose_gains(tc, &worst, &b, request.control_step, &opts);
+        let (analysis, design_delta, designed) = match chosen {
+            Ok(c) => c,
+            Err(no) => {
+                cert.obligations.push(*no);
+                classes.push(cert);
+                design_eps.push(None);
+                continue;
             }
-            classes.push(cert);
-            design_eps.push(None);
-            continue;
         };
         let controller =
             Controller::for_class(&b, analysis.gains, Some(design_delta), &settings.model);
