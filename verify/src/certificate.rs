@@ -157,6 +157,24 @@ pub struct Request {
     pub start: Vec<Obligation>,
 }
 
+impl Request {
+    /// A request for the team as given: its own parameters (no ranges), continuous
+    /// control, a start at rest, the optimality bound on, nothing carried from a
+    /// scenario.
+    pub fn new(settings: Settings) -> Self {
+        Self {
+            boxes: Vec::new(),
+            settings,
+            goal_offset: None,
+            optimality: true,
+            start: Vec::new(),
+            control_step: None,
+            initial_speed: 0.0,
+            radii_epsilon: None,
+        }
+    }
+}
+
 fn no_gains(reason: String, violated: bool) -> Obligation {
     Obligation {
         name: "design",

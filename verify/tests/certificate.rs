@@ -7,16 +7,7 @@ use tether_verify::certificate::{Request, certify};
 use tether_verify::class::Settings;
 
 fn request() -> Request {
-    Request {
-        boxes: Vec::new(),
-        settings: Settings::default(),
-        goal_offset: None,
-        optimality: true,
-        start: Vec::new(),
-        control_step: None,
-        initial_speed: 0.0,
-        radii_epsilon: None,
-    }
+    Request::new(Settings::default())
 }
 
 fn example(name: &str) -> Team {

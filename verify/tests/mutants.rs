@@ -134,17 +134,11 @@ fn certificate_with(model: Model) -> tether_verify::certificate::Certificate {
     certify(
         &team,
         &Request {
-            boxes: Vec::new(),
-            settings: Settings {
+            optimality: false,
+            ..Request::new(Settings {
                 budget: 20_000,
                 model,
-            },
-            goal_offset: None,
-            optimality: false,
-            start: Vec::new(),
-            control_step: None,
-            initial_speed: 0.0,
-            radii_epsilon: None,
+            })
         },
     )
 }
@@ -330,14 +324,8 @@ fn witnesses_re_evaluate_as_violated() {
     let cert = certify(
         &team,
         &Request {
-            boxes: Vec::new(),
-            settings: Settings::default(),
-            goal_offset: None,
             optimality: false,
-            start: Vec::new(),
-            control_step: None,
-            initial_speed: 0.0,
-            radii_epsilon: None,
+            ..Request::new(Settings::default())
         },
     );
     let class = &cert.classes[0];

@@ -121,25 +121,18 @@ fn the_aligned_worst_case_reaches_epsilon_pp_from_below() {
     }
 }
 
-/// A small deterministic generator.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn unit(&mut self) -> V {
-        let a = std::f64::consts::TAU * self.next();
-        V::new(a.cos(), a.sin())
-    }
+mod common;
+
+/// A random unit vector of the plane.
+fn unit(rng: &mut common::Rng) -> V {
+    let [x, y] = rng.unit();
+    V::new(x, y)
 }
 
 #[test]
 fn ten_thousand_random_inputs_never_exceed_epsilon_pp() {
     let cases = cases();
-    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut rng = common::Rng(0x9e37_79b9_7f4a_7c15);
     for run_index in 0..10_000 {
         let (p, alpha, beta) = cases[run_index % cases.len()];
         let vc = VehicleClass::new(p, "").unwrap();
@@ -152,10 +145,12 @@ fn ten_thousand_random_inputs_never_exceed_epsilon_pp() {
         let (freq, phase, dir, turn) = (
             0.1 + 5.0 * rng.next(),
             std::f64::consts::TAU * rng.next(),
-            rng.unit(),
+            unit(&mut rng),
             4.0 * (rng.next() - 0.5),
         );
-        let switches: Vec<(f64, V)> = (0..12).map(|_| (end * rng.next(), rng.unit())).collect();
+        let switches: Vec<(f64, V)> = (0..12)
+            .map(|_| (end * rng.next(), unit(&mut rng)))
+            .collect();
         let mut input = |t: f64, e: V, _v: V| {
             let w = match kind {
                 // Bang-bang: full speed, direction switching at random times.
@@ -311,12 +306,12 @@ fn the_sampled_certificate_tends_to_the_continuous_one_and_bounds_the_held_loop(
     // Random inputs through the held loop never exceed the 20 Hz certificate.
     let h = 5e-2;
     let gains = TrackerGains::new(alpha, beta, p.accel_bound, p.disturbance_bound);
-    let mut rng = Rng(0x7777_1234_abcd_0001);
+    let mut rng = common::Rng(0x7777_1234_abcd_0001);
     for _ in 0..300 {
         let (freq, phase, dir) = (
             0.1 + 5.0 * rng.next(),
             std::f64::consts::TAU * rng.next(),
-            rng.unit(),
+            unit(&mut rng),
         );
         let (mut pp, mut q, mut v) = (V::zeros(), V::zeros(), V::zeros());
         let mut worst = 0.0f64;

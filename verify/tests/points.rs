@@ -11,23 +11,8 @@ use tether_design::{ClassParams, DesignOptions, VehicleClass, optimise, saturati
 
 const POINTS: usize = 1_000_000;
 
-/// A small deterministic generator (xorshift), so the million points are the same
-/// on every run.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn signed(&mut self) -> f64 {
-        2.0 * self.next() - 1.0
-    }
-    fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
-        (0..n).map(|_| scale * self.signed()).collect()
-    }
-}
+mod common;
+use common::Rng;
 
 fn dot(a: &[Interval], b: &[Interval]) -> Interval {
     a.iter()
