@@ -62,7 +62,9 @@ enum Command {
     /// reported figure beside Tether's, with SVG plots.
     Reproduce(reproduce_cmd::ReproduceArgs),
     /// Interval certificates of every proof obligation behind the guarantee:
-    /// `tether verify certificate` (Props. 1, 3, 4, the barrier, the radii).
+    /// `tether verify certificate` (Props. 1, 3, 4, the barrier, the radii, the
+    /// peak certificates) and `tether verify rates` (the certified ε against the
+    /// control rate).
     Verify(verify_cmd::VerifyArgs),
     /// Measure performance: `tether bench sim` reports agent-steps per second.
     Bench(bench_cmd::BenchArgs),

@@ -67,8 +67,10 @@ impl<F: Fn(&[Interval]) -> Interval> Objective for Scalar<F> {
 /// The planner obligations.
 pub fn planner_obligations(planner: &PlannerBox, model: &Model, budget: u64) -> Vec<Obligation> {
     let (rp, big_rp) = (planner.virtual_safety, planner.virtual_sensing);
-    let a2 = point(rp).sqr();
-    let b2 = point(big_rp).sqr();
+    // The squared radii as the planner computes them (`r_p.powi(2)`, one
+    // rounding): the barrier the sim runs, whose zero set starts exactly at b².
+    let a2 = point(rp.powi(2));
+    let b2 = point(big_rp.powi(2));
     let barrier = model.barrier;
     let mut out = Vec::new();
 

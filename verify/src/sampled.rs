@@ -210,14 +210,18 @@ fn powers(phi: &M) -> Option<(Vec<Columns>, Interval)> {
     let n = f.len() - 1;
     let cols = (0..n)
         .map(|k| {
-            // Φ^k = f_k Φ − det f_{k−1} I (Φ^0 = I: f_0 = 0, f_{−1} = −1/det).
-            let (fk, prev) = if k == 0 {
-                (point(0.0), -point(1.0) / det)
-            } else {
-                (f[k], f[k - 1])
-            };
-            let d = det * prev;
-            (fk * phi[0] - d, fk * phi[2], fk * phi[1], fk * phi[3] - d)
+            // Φ^k = f_k Φ − det f_{k−1} I; Φ^0 = I exactly.
+            if k == 0 {
+                let (one, zero) = (point(1.0), point(0.0));
+                return (one, zero, zero, one);
+            }
+            let d = det * f[k - 1];
+            (
+                f[k] * phi[0] - d,
+                f[k] * phi[2],
+                f[k] * phi[1],
+                f[k] * phi[3] - d,
+            )
         })
         .collect();
     // Σ_{k≥N} ‖Φ^k‖ ≤ ‖Φ‖ Σ_{k≥N} |f_k| + |det| Σ_{k≥N−1} |f_k|.
