@@ -25,6 +25,19 @@ impl From<ControllerArg> for ControllerName {
     }
 }
 
+/// `value` if it is finite and positive, else the error naming `flag` and saying
+/// what it must be (`what` names the quantity and its unit).
+pub fn finite_positive(flag: &str, value: f64, what: &str) -> anyhow::Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        anyhow::bail!(
+            "invalid `{flag}` = {}: {what} must be a finite positive number",
+            tether_design::Shown(value)
+        )
+    }
+}
+
 /// `--variant`: how vehicles learn their neighbours.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
 pub enum VariantArg {

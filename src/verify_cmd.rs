@@ -12,7 +12,7 @@ use tether_verify::class::{ClassBox, Settings};
 use tether_verify::obligation::Status;
 
 use crate::Outcome;
-use crate::flags::{RangeArg, VariantArg};
+use crate::flags::{RangeArg, VariantArg, finite_positive};
 use crate::table::{Table, num_down, num_up};
 
 const OBLIGATIONS: &str = "\
@@ -163,14 +163,6 @@ pub fn run(args: VerifyArgs) -> Result<Outcome> {
     }
 }
 
-fn positive(flag: &str, value: f64, what: &str) -> Result<f64> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        bail!("invalid `{flag}` = {value}: {what} must be a finite positive number")
-    }
-}
-
 /// A class box from flags, validated at both of its corners.
 fn class_from_flags(a: &CertificateArgs) -> Result<(ClassBox, ClassParams)> {
     let zero = RangeArg { lo: 0.0, hi: 0.0 };
@@ -225,7 +217,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
     let mut initial_speed = 0.0;
     let mut radii_epsilon = None;
     let mut control_step = match a.control_rate {
-        Some(f) => Some(tether_design::control_period(positive(
+        Some(f) => Some(tether_design::control_period(finite_positive(
             "--control-rate",
             f,
             "the control rate (Hz)",
@@ -255,16 +247,16 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
             let Some(r) = a.safety_radius else {
                 bail!("--safety-radius is required (without --config): r, m")
             };
-            positive("--safety-radius", r, "the safety radius r (m)")?;
+            finite_positive("--safety-radius", r, "the safety radius r (m)")?;
             if let Some(big_r) = a.sensing_radius {
-                positive("--sensing-radius", big_r, "the sensing radius R (m)")?;
+                finite_positive("--sensing-radius", big_r, "the sensing radius R (m)")?;
             }
             let gains = match (a.alpha, a.beta) {
                 (Some(alpha), Some(beta)) => {
-                    positive("--alpha", alpha, "α (1/s)")?;
-                    positive("--beta", beta, "β (1/s²)")?;
+                    finite_positive("--alpha", alpha, "α (1/s)")?;
+                    finite_positive("--beta", beta, "β (1/s²)")?;
                     if let Some(l) = a.lambda {
-                        positive("--lambda", l, "λ")?;
+                        finite_positive("--lambda", l, "λ")?;
                     }
                     Some((alpha, beta, a.lambda))
                 }
@@ -293,7 +285,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
         bail!("invalid `--budget` = 0: at least one cell is needed");
     }
     if let Some(l) = a.goal_offset {
-        positive("--goal-offset", l, "the goal-offset half-width (m)")?;
+        finite_positive("--goal-offset", l, "the goal-offset half-width (m)")?;
     }
     let request = Request {
         boxes,
@@ -524,7 +516,7 @@ fn table(
 fn run_rates(a: RatesArgs) -> Result<Outcome> {
     let team = Team::load(&a.config)?;
     for &f in &a.rates {
-        positive("--rates", f, "every control rate (Hz)")?;
+        finite_positive("--rates", f, "every control rate (Hz)")?;
     }
     let curves: Vec<(String, Vec<tether_verify::rates::RatePoint>)> = team
         .classes

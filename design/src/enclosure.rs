@@ -25,6 +25,14 @@ pub fn point(x: Real) -> Interval {
     Interval::try_from((x, x)).unwrap_or(Interval::ENTIRE)
 }
 
+/// The interval `[lo, hi]`.
+///
+/// Domain: `lo ≤ hi`, neither NaN; otherwise the entire line (a sound, useless
+/// enclosure) rather than a panic.
+pub fn between(lo: Real, hi: Real) -> Interval {
+    Interval::try_from((lo, hi)).unwrap_or(Interval::ENTIRE)
+}
+
 /// An interval containing `e^{−x}`, for `x ≥ 0` exactly representable.
 ///
 /// Edges: `x = 0` gives `[1, 1]`; `x > 745.2` (where `e^{−x}` is below the least

@@ -18,7 +18,7 @@ use tether_design::{
 };
 
 use crate::Outcome;
-use crate::flags::VariantArg;
+use crate::flags::{VariantArg, finite_positive};
 use crate::table::{Print, Table, in_order, num, num_down, num_up};
 use inverse::*;
 use optimise::*;
@@ -435,17 +435,6 @@ pub fn run(args: DesignArgs) -> Result<Outcome> {
         Some(DesignCommand::Analyse(a)) => run_analyse(a),
         Some(DesignCommand::Inverse(a)) => run_inverse(a),
         Some(DesignCommand::Sweep(a)) => run_sweep(a),
-    }
-}
-
-fn finite_positive(flag: &str, value: f64, what: &str) -> Result<f64> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        bail!(
-            "invalid `{flag}` = {}: {what} must be a finite positive number",
-            Shown(value)
-        )
     }
 }
 

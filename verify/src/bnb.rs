@@ -17,6 +17,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use inari::Interval;
+use tether_design::enclosure::point;
 
 /// A function to bound over boxes.
 pub trait Objective {
@@ -27,6 +28,15 @@ pub trait Objective {
     /// by the monotonicity test. `None` (the default) skips the test.
     fn gradient(&self, _x: &[Interval]) -> Option<Vec<Interval>> {
         None
+    }
+}
+
+/// An objective given by its enclosure alone (no gradient).
+pub struct Enclosure<F: Fn(&[Interval]) -> Interval>(pub F);
+
+impl<F: Fn(&[Interval]) -> Interval> Objective for Enclosure<F> {
+    fn enclose(&self, x: &[Interval]) -> Interval {
+        (self.0)(x)
     }
 }
 
@@ -148,11 +158,6 @@ fn bound(f: &dyn Objective, x: &[Interval]) -> Interval {
     // The maximum over x is f at the fixed ends: an upper end from the reduced box.
     let up = f.enclose(&fixed).sup().min(natural.sup());
     Interval::try_from((natural.inf(), up)).unwrap_or(natural)
-}
-
-/// The point interval `[x, x]` (the entire line for a non-finite `x`).
-pub fn point(x: f64) -> Interval {
-    Interval::try_from((x, x)).unwrap_or(Interval::ENTIRE)
 }
 
 /// The midpoint of an interval, finite even for unbounded ones.
@@ -291,13 +296,6 @@ pub fn decide(f: &dyn Objective, domain: &[Interval], goal: Goal, budget: u64) -
 mod tests {
     use super::*;
 
-    struct Fn1<F: Fn(&[Interval]) -> Interval>(F);
-    impl<F: Fn(&[Interval]) -> Interval> Objective for Fn1<F> {
-        fn enclose(&self, x: &[Interval]) -> Interval {
-            (self.0)(x)
-        }
-    }
-
     fn iv(lo: f64, hi: f64) -> Interval {
         Interval::try_from((lo, hi)).unwrap()
     }
@@ -306,7 +304,7 @@ mod tests {
     fn a_function_below_zero_is_certified_after_subdivision() {
         // x² − x − 1 < 0 on [0, 1.5]: the natural extension over the whole box is
         // [−2.5, 1.25], so it needs splitting; the true maximum is −0.25 at 1.5.
-        let f = Fn1(|x: &[Interval]| x[0].sqr() - x[0] - point(1.0));
+        let f = Enclosure(|x: &[Interval]| x[0].sqr() - x[0] - point(1.0));
         match decide(&f, &[iv(0.0, 1.5)], Goal::Negative, 10_000) {
             Outcome::Certified { worst, cells, .. } => {
                 assert!((-0.25 - 1e-12..0.0).contains(&worst), "{worst}");
@@ -319,7 +317,7 @@ mod tests {
     #[test]
     fn a_positive_point_is_a_witness() {
         // x² − 2 ≤ 0 fails on [0, 2] near 2.
-        let f = Fn1(|x: &[Interval]| x[0].sqr() - point(2.0));
+        let f = Enclosure(|x: &[Interval]| x[0].sqr() - point(2.0));
         match decide(&f, &[iv(0.0, 2.0)], Goal::NonPositive, 10_000) {
             Outcome::Violated { witness, value, .. } => {
                 assert!(witness[0] * witness[0] > 2.0);
@@ -332,7 +330,7 @@ mod tests {
     #[test]
     fn a_touching_maximum_is_inconclusive_under_a_strict_goal() {
         // −x² < 0 fails only at 0, which no cell centre hits exactly on [−1, 2].
-        let f = Fn1(|x: &[Interval]| -x[0].sqr());
+        let f = Enclosure(|x: &[Interval]| -x[0].sqr());
         match decide(&f, &[iv(-1.0, 2.0)], Goal::Negative, 200) {
             Outcome::Inconclusive {
                 fraction, cells, ..

@@ -7,7 +7,7 @@ use tether_design::{
     analyse_best_lambda, optimise,
 };
 
-use tether_design::enclosure::point;
+use tether_design::enclosure::{between, point};
 
 use crate::class::{ClassBox, Controller, Settings, certified_epsilon, class_obligations};
 use crate::obligation::{Obligation, Status};
@@ -337,8 +337,7 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
                 );
                 let hi = (point(b.disturbance_bound.sup()) + point(excess)).sup();
                 ClassBox {
-                    disturbance_bound: inari::Interval::try_from((b.disturbance_bound.inf(), hi))
-                        .unwrap_or(inari::Interval::ENTIRE),
+                    disturbance_bound: between(b.disturbance_bound.inf(), hi),
                     ..b
                 }
             }

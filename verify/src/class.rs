@@ -24,7 +24,7 @@
 //! exactly the state spaces' images: nothing is lost and nothing added.
 
 use inari::Interval;
-use tether_design::enclosure::{exp_neg, point};
+use tether_design::enclosure::{between, exp_neg, point};
 use tether_design::{ClassParams, Gains, SaturationLevels, VehicleClass};
 
 use crate::bnb::{Goal, Objective, decide};
@@ -191,10 +191,6 @@ impl Default for Settings {
     }
 }
 
-fn iv(lo: f64, hi: f64) -> Interval {
-    Interval::try_from((lo, hi)).unwrap_or(Interval::ENTIRE)
-}
-
 /// `‖u‖² − μ²` over `(a, b, c, μ)`.
 struct InputBound {
     alpha: Interval,
@@ -208,7 +204,7 @@ impl Objective for InputBound {
         // −2αβab c ≤ 2αβab for c ≥ −1, so ‖u‖² − μ² ≤ (αa + βb − μ)(αa + βb + μ).
         let sum = pa + pb;
         let factored = (sum - x[3]) * (sum + x[3]);
-        iv(natural.inf(), natural.sup().min(factored.sup()))
+        between(natural.inf(), natural.sup().min(factored.sup()))
     }
 }
 
@@ -257,9 +253,13 @@ pub fn class_obligations(
 
     // 1. The input bound.
     let domain = [
-        Coordinate::new("‖sat q̇‖", "m/s", iv(0.0, controller.levels.speed_bound)),
-        Coordinate::new("‖sat q̃‖", "m", iv(0.0, e_bar)),
-        Coordinate::new("cos∠(q̇, q̃)", "1", iv(-1.0, 1.0)),
+        Coordinate::new(
+            "‖sat q̇‖",
+            "m/s",
+            between(0.0, controller.levels.speed_bound),
+        ),
+        Coordinate::new("‖sat q̃‖", "m", between(0.0, e_bar)),
+        Coordinate::new("cos∠(q̇, q̃)", "1", between(-1.0, 1.0)),
         Coordinate::new("μ", "m/s²", class.accel_bound),
     ];
     let x: Vec<Interval> = domain.iter().map(Coordinate::interval).collect();
@@ -282,10 +282,10 @@ pub fn class_obligations(
 
     // 2. Prop. 1.
     let domain = [
-        Coordinate::new("‖sat q̃‖", "m", iv(0.0, e_bar)),
-        Coordinate::new("cos∠(q̇, q̃)", "1", iv(-1.0, 1.0)),
-        Coordinate::new("‖d‖/Δ", "1", iv(0.0, 1.0)),
-        Coordinate::new("cos∠(q̇, d)", "1", iv(-1.0, 1.0)),
+        Coordinate::new("‖sat q̃‖", "m", between(0.0, e_bar)),
+        Coordinate::new("cos∠(q̇, q̃)", "1", between(-1.0, 1.0)),
+        Coordinate::new("‖d‖/Δ", "1", between(0.0, 1.0)),
+        Coordinate::new("cos∠(q̇, d)", "1", between(-1.0, 1.0)),
         Coordinate::new("Δ", "m/s²", class.disturbance_bound),
     ];
     let x: Vec<Interval> = domain.iter().map(Coordinate::interval).collect();

@@ -2,6 +2,7 @@
 
 use inari::Interval;
 use serde::Serialize;
+use tether_design::enclosure::between;
 
 use crate::bnb::Outcome;
 
@@ -31,7 +32,7 @@ impl Coordinate {
 
     /// The coordinate as an interval.
     pub fn interval(&self) -> Interval {
-        Interval::try_from((self.lo, self.hi)).unwrap_or(Interval::ENTIRE)
+        between(self.lo, self.hi)
     }
 }
 

@@ -26,7 +26,7 @@ use std::collections::BinaryHeap;
 
 use inari::Interval;
 use serde::Serialize;
-use tether_design::enclosure::{exp_neg, point};
+use tether_design::enclosure::{between, exp_neg, point};
 use tether_design::{Gains, VehicleClass, analyse};
 
 use crate::bnb::Keyed;
@@ -46,10 +46,6 @@ pub struct Optimality {
 
 /// The relative gap the search stops at.
 pub const TARGET_GAP: f64 = 1e-5;
-
-fn iv(lo: f64, hi: f64) -> Interval {
-    Interval::try_from((lo, hi)).unwrap_or(Interval::ENTIRE)
-}
 
 struct Problem {
     c_v: Interval,
@@ -72,7 +68,7 @@ impl Problem {
     /// anywhere in it.
     fn lower(&self, alpha: Interval, lambda: Interval) -> f64 {
         let (l1, l2) = (lambda.inf(), lambda.sup());
-        let e = iv(exp_neg(l2).inf(), exp_neg(l1).sup());
+        let e = between(exp_neg(l2).inf(), exp_neg(l1).sup());
         let d = point(1.0) - e;
         // E/D = 1/(e^λ − 1), decreasing: from the ends.
         let ed_at = |l: f64| {
@@ -83,13 +79,13 @@ impl Problem {
                 e / (point(1.0) - e)
             }
         };
-        let ed = iv(ed_at(l2).inf(), ed_at(l1).sup());
+        let ed = between(ed_at(l2).inf(), ed_at(l1).sup());
         let psi0 = self.delta + alpha * self.omega / d + self.c_v * ed;
         let room = self.limit.sup() - psi0.inf();
         if room.is_nan() || room <= 0.0 {
             return f64::INFINITY;
         }
-        let k = iv(Self::k_at(l1).inf().max(0.0), Self::k_at(l2).sup().max(0.0));
+        let k = between(Self::k_at(l1).inf().max(0.0), Self::k_at(l2).sup().max(0.0));
         let v = self.c_v / alpha;
         let slope = (v + self.omega) * k / alpha;
         // β* ≤ room / slope.inf; ψ/β ≥ (μ−Δ)/2 / β*.
@@ -125,7 +121,7 @@ pub fn optimality(class: &VehicleClass, gains: &Gains, budget: u64) -> Option<Op
     let alpha_hi = (problem.limit / problem.omega).sup();
     let lambda_hi = (point(upper) * point(alpha_hi) / problem.omega).sup();
     let mut heap = BinaryHeap::new();
-    let root = (iv(0.0, alpha_hi), iv(0.0, lambda_hi));
+    let root = (between(0.0, alpha_hi), between(0.0, lambda_hi));
     heap.push(Reverse(Keyed {
         key: problem.lower(root.0, root.1),
         item: root,
@@ -149,14 +145,14 @@ pub fn optimality(class: &VehicleClass, gains: &Gains, budget: u64) -> Option<Op
         let halves = if split_alpha {
             let m = cell_alpha.mid();
             [
-                (iv(cell_alpha.inf(), m), cell_lambda),
-                (iv(m, cell_alpha.sup()), cell_lambda),
+                (between(cell_alpha.inf(), m), cell_lambda),
+                (between(m, cell_alpha.sup()), cell_lambda),
             ]
         } else {
             let m = cell_lambda.mid();
             [
-                (cell_alpha, iv(cell_lambda.inf(), m)),
-                (cell_alpha, iv(m, cell_lambda.sup())),
+                (cell_alpha, between(cell_lambda.inf(), m)),
+                (cell_alpha, between(m, cell_lambda.sup())),
             ]
         };
         for (alpha, lambda) in halves {

@@ -15,7 +15,7 @@
 
 use inari::Interval;
 use tether_design::elementary::{cos, exp, sin};
-use tether_design::enclosure::point;
+use tether_design::enclosure::{between, point};
 use tether_design::{
     PeakEnclosures, SaturationLevels, VehicleClass, analyse_peak, peak_enclosures,
 };
@@ -106,7 +106,7 @@ impl Response {
             }
             Self::Complex { sigma, a, b, .. } => (a.abs() + b.abs()) * exp(-sigma * t) / sigma,
         };
-        Interval::try_from((0.0, up.sup())).unwrap_or(Interval::ENTIRE)
+        between(0.0, up.sup())
     }
 
     fn decay(&self) -> f64 {
@@ -129,7 +129,7 @@ impl Response {
     /// the width times `max|h|`.
     fn piece(&self, a: f64, b: f64, depth: u32) -> Interval {
         let exact = (self.antiderivative(point(b)) - self.antiderivative(point(a))).abs();
-        let cell = Interval::try_from((a, b)).unwrap_or(Interval::ENTIRE);
+        let cell = between(a, b);
         let h = self.value(cell);
         if h.inf() > 0.0 || h.sup() < 0.0 {
             return exact;
@@ -138,8 +138,7 @@ impl Response {
         if depth > 0 && a < m && m < b {
             return self.piece(a, m, depth - 1) + self.piece(m, b, depth - 1);
         }
-        Interval::try_from((exact.inf(), exact.sup().max((point(b - a) * h.abs()).sup())))
-            .unwrap_or(Interval::ENTIRE)
+        between(exact.inf(), exact.sup().max((point(b - a) * h.abs()).sup()))
     }
 
     /// An enclosure of `∫₀^∞ |h|` by the validated quadrature.

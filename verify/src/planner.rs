@@ -3,9 +3,9 @@
 //! pair of virtual agents.
 
 use inari::Interval;
-use tether_design::enclosure::point;
+use tether_design::enclosure::{between, point};
 
-use crate::bnb::{Goal, Objective, decide};
+use crate::bnb::{Enclosure, Goal, Objective, decide};
 use crate::model::Model;
 use crate::obligation::{Coordinate, Obligation, Status};
 
@@ -27,10 +27,6 @@ pub struct PlannerBox {
     /// The half-width L of the box of goal offsets `p_i − q_i^d ∈ [−L, L]^n` of
     /// the Lyapunov obligation, m.
     pub goal_offset: f64,
-}
-
-fn iv(lo: f64, hi: f64) -> Interval {
-    Interval::try_from((lo, hi)).unwrap_or(Interval::ENTIRE)
 }
 
 /// A violated status if any, else an inconclusive one, else certified (margin 0:
@@ -57,13 +53,6 @@ fn worst(statuses: Vec<Status>) -> Status {
     }
 }
 
-struct Scalar<F: Fn(&[Interval]) -> Interval>(F);
-impl<F: Fn(&[Interval]) -> Interval> Objective for Scalar<F> {
-    fn enclose(&self, x: &[Interval]) -> Interval {
-        (self.0)(x)
-    }
-}
-
 /// The planner obligations.
 pub fn planner_obligations(planner: &PlannerBox, model: &Model, budget: u64) -> Vec<Obligation> {
     let (rp, big_rp) = (planner.virtual_safety, planner.virtual_sensing);
@@ -78,10 +67,10 @@ pub fn planner_obligations(planner: &PlannerBox, model: &Model, budget: u64) -> 
     let domain = vec![Coordinate::new(
         "s = ‖x − y‖²",
         "m²",
-        iv(b2.sup(), f64::INFINITY),
+        between(b2.sup(), f64::INFINITY),
     )];
     let x: Vec<Interval> = domain.iter().map(Coordinate::interval).collect();
-    let f = Scalar(|x: &[Interval]| barrier(x[0], a2, b2));
+    let f = Enclosure(|x: &[Interval]| barrier(x[0], a2, b2));
     out.push(Obligation {
         name: "barrier-vanishes",
         reference: "(2)",
@@ -92,9 +81,9 @@ pub fn planner_obligations(planner: &PlannerBox, model: &Model, budget: u64) -> 
     });
 
     // (2): positive inside, growing towards r_p, without bound.
-    let inner = iv(a2.sup(), b2.inf().next_down());
+    let inner = between(a2.sup(), b2.inf().next_down());
     let positive = decide(
-        &Scalar(|x: &[Interval]| -barrier(x[0], a2, b2)),
+        &Enclosure(|x: &[Interval]| -barrier(x[0], a2, b2)),
         &[inner],
         Goal::Negative,
         budget,
@@ -102,17 +91,17 @@ pub fn planner_obligations(planner: &PlannerBox, model: &Model, budget: u64) -> 
     // Radial gradient at offset (t, 0, ...): ≤ 0 means A grows towards r_p.
     let n = planner.dimension;
     let gradient = model.pair_gradient;
-    let radial = Scalar(|x: &[Interval]| {
+    let radial = Enclosure(|x: &[Interval]| {
         let mut p = vec![point(0.0); n];
         p[0] = x[0];
         gradient(&p, &vec![point(0.0); n], a2, b2)[0]
     });
-    let growing = decide(&radial, &[iv(rp, big_rp)], Goal::NonPositive, budget);
+    let growing = decide(&radial, &[between(rp, big_rp)], Goal::NonPositive, budget);
     // Unbounded: A ≥ 10¹² within κ of r_p², κ = (R_p² − r_p²)·10⁻⁷.
     let kappa = ((b2 - a2) * point(1e-7)).inf();
-    let near = iv(a2.sup(), (a2 + point(kappa)).inf().max(a2.sup()));
+    let near = between(a2.sup(), (a2 + point(kappa)).inf().max(a2.sup()));
     let unbounded = decide(
-        &Scalar(|x: &[Interval]| point(1e12) - barrier(x[0], a2, b2)),
+        &Enclosure(|x: &[Interval]| point(1e12) - barrier(x[0], a2, b2)),
         &[near],
         Goal::NonPositive,
         budget,
@@ -124,7 +113,7 @@ pub fn planner_obligations(planner: &PlannerBox, model: &Model, budget: u64) -> 
                     neighbour (∂A/∂x · (x − y) ≤ 0, so A grows towards r_p); and A ≥ 10¹² \
                     within 10⁻⁷ (R_p² − r_p²) of r_p² (it is unbounded there)"
             .into(),
-        domain: vec![Coordinate::new("‖x − y‖", "m", iv(rp, big_rp))],
+        domain: vec![Coordinate::new("‖x − y‖", "m", between(rp, big_rp))],
         value: None,
         status: worst(vec![
             Status::from_outcome(positive, "−A"),
@@ -172,7 +161,13 @@ fn antisymmetry(
         .sqr()
         .inf();
     let domain: Vec<Coordinate> = (0..n)
-        .map(|k| Coordinate::new(["x₁ − y₁", "x₂ − y₂", "x₃ − y₃"][k], "m", iv(-big, big)))
+        .map(|k| {
+            Coordinate::new(
+                ["x₁ − y₁", "x₂ − y₂", "x₃ − y₃"][k],
+                "m",
+                between(-big, big),
+            )
+        })
         .collect();
     let g = model.pair_gradient;
     let origin = vec![point(0.0); n];
@@ -236,8 +231,8 @@ fn antisymmetry(
             .expect("non-empty");
         let m = cell[i].mid();
         let (mut lo, mut hi) = (cell.clone(), cell);
-        lo[i] = iv(lo[i].inf(), m);
-        hi[i] = iv(m, hi[i].sup());
+        lo[i] = between(lo[i].inf(), m);
+        hi[i] = between(m, hi[i].sup());
         stack.push(lo);
         stack.push(hi);
     };
@@ -259,11 +254,11 @@ fn antisymmetry(
 fn planner_speed(planner: &PlannerBox, budget: u64) -> Obligation {
     let sigma = point(planner.sigma);
     let domain = vec![
-        Coordinate::new("‖g − η‖", "m", iv(0.0, f64::INFINITY)),
+        Coordinate::new("‖g − η‖", "m", between(0.0, f64::INFINITY)),
         Coordinate::new("ρ", "m/s", planner.planner_speed),
     ];
     let x: Vec<Interval> = domain.iter().map(Coordinate::interval).collect();
-    let f = Scalar(|x: &[Interval]| {
+    let f = Enclosure(|x: &[Interval]| {
         // ρ (t/(t+σ) − 1), with t/(t+σ) = 1/(1 + σ/t) increasing in t: enclosed
         // from the cell's ends (0 at t = 0, at most 1 on unbounded cells).
         let at = |t: f64| {
@@ -275,7 +270,7 @@ fn planner_speed(planner: &PlannerBox, budget: u64) -> Obligation {
                 point(0.0)
             }
         };
-        let ratio = iv(at(x[0].inf()).inf(), at(x[0].sup()).sup());
+        let ratio = between(at(x[0].inf()).inf(), at(x[0].sup()).sup());
         x[1] * (ratio - point(1.0))
     });
     out_of(
@@ -406,11 +401,7 @@ impl Objective for Lyapunov<'_> {
                 let g_eta = (gamma * gjg / vnorm).convex_hull(zero);
                 numer = numer.convex_hull(norm2 - g_eta);
                 // ‖g − η‖ ≤ ‖g‖ + γ.
-                denom = denom.convex_hull(
-                    Interval::try_from((0.0, (norm2.sqrt() + gamma).sup()))
-                        .unwrap_or(Interval::ENTIRE)
-                        + sigma,
-                );
+                denom = denom.convex_hull(between(0.0, (norm2.sqrt() + gamma).sup()) + sigma);
             }
             total -= rho * numer / denom;
         }
@@ -430,11 +421,11 @@ fn lyapunov(
     let mut domain = vec![Coordinate::new(
         "‖p₁ − p₂‖",
         "m",
-        iv(planner.virtual_safety.next_up(), planner.virtual_sensing),
+        between(planner.virtual_safety.next_up(), planner.virtual_sensing),
     )];
     for names in [["e₁₁", "e₁₂", "e₁₃"], ["e₂₁", "e₂₂", "e₂₃"]] {
         for name in names.iter().take(n) {
-            domain.push(Coordinate::new(name, "m", iv(-big_l, big_l)));
+            domain.push(Coordinate::new(name, "m", between(-big_l, big_l)));
         }
     }
     let x: Vec<Interval> = domain.iter().map(Coordinate::interval).collect();

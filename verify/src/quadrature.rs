@@ -11,7 +11,7 @@
 //! `∫_X^∞ e^{−x}(a x + b) dx = e^{−X}(a(X+1) + b)`.
 
 use inari::Interval;
-use tether_design::enclosure::{exp_neg, point};
+use tether_design::enclosure::{between, exp_neg, point};
 
 /// Series terms kept: `0.5^22 / (21! · 22) < 1e-27`, far below an ulp.
 const TERMS: u32 = 22;
@@ -33,7 +33,7 @@ fn j_k(k: u32, w: f64) -> Interval {
     }
     // The first omitted term bounds the truncation error.
     let tail = (power / point(f64::from(TERMS + k + 1))).sup();
-    sum + Interval::try_from((-tail, tail)).unwrap_or(Interval::ENTIRE)
+    sum + between(-tail, tail)
 }
 
 /// An enclosure of `∫_0^λ e^{−x} (a x + b) dx` for `a, b ≥ 0` (intervals) and a
@@ -59,7 +59,7 @@ pub fn window_integral(a: Interval, b: Interval, lambda: f64) -> Interval {
     if lambda > TAIL_START {
         let x = point(TAIL_START);
         let tail = exp_neg(TAIL_START) * (a * (x + point(1.0)) + b);
-        total += Interval::try_from((0.0, tail.sup())).unwrap_or(Interval::ENTIRE);
+        total += between(0.0, tail.sup());
     }
     total
 }

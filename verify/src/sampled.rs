@@ -43,7 +43,7 @@
 
 use inari::Interval;
 use tether_design::elementary::{atan, sin};
-use tether_design::enclosure::point;
+use tether_design::enclosure::{between, point};
 
 type M = [Interval; 4]; // row-major 2×2
 
@@ -67,7 +67,7 @@ fn linear_l1(q: Interval, p: Interval, h: Interval) -> Interval {
         // p may vanish: between |∫(q − px)| and h·max|q − px|, the maximum of a
         // linear function's modulus sitting at an end.
         let up = (h * q.abs().max(end.abs())).sup();
-        Interval::try_from((same.inf(), up.max(same.inf()))).unwrap_or(Interval::ENTIRE)
+        between(same.inf(), up.max(same.inf()))
     }
 }
 
@@ -130,11 +130,10 @@ pub fn sampled_peak(
     let cells = 32;
     let mut epsilon = sample_error;
     for j in 0..cells {
-        let s = Interval::try_from((
+        let s = between(
             h * f64::from(j) / f64::from(cells),
             h * f64::from(j + 1) / f64::from(cells),
-        ))
-        .unwrap_or(Interval::ENTIRE);
+        );
         let c0 = point(1.0) - b * s.sqr() / point(2.0);
         let c1 = -s + a * s.sqr() / point(2.0);
         epsilon = epsilon.convex_hull(worst(c0, c1, s));
@@ -226,10 +225,7 @@ fn powers(phi: &M) -> Option<(Vec<Columns>, Interval)> {
         .collect();
     // Σ_{k≥N} ‖Φ^k‖ ≤ ‖Φ‖ Σ_{k≥N} |f_k| + |det| Σ_{k≥N−1} |f_k|.
     let t = ((norm + det.abs()) * f_tail).sup();
-    Some((
-        cols,
-        Interval::try_from((0.0, t)).unwrap_or(Interval::ENTIRE),
-    ))
+    Some((cols, between(0.0, t)))
 }
 
 /// N with ρ^N < 10⁻¹⁴ (ρ < 1 the spectral radius), at most 4·10⁶.
