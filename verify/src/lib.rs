@@ -27,6 +27,7 @@
 //! 9. [`scenario`]: a scenario file as a team, with its start checks.
 //! 10. [`peak`] and [`sampled`]: the peak certificates of the tracker (PEAK.md),
 //!     continuous and held, with a validated time-domain check of the closed forms.
+//! 11. [`rrd`]: Rerun recordings of runs (traces), an observer of the sim engine.
 //!
 //! Data flows one way: this crate reads `tether-design` (gains, levels, the closed
 //! form, the radii rule) and `tether-sim` (its float control laws, checked against
@@ -53,6 +54,7 @@ pub mod peak;
 pub mod planner;
 pub mod quadrature;
 pub mod rates;
+pub mod rrd;
 pub mod sampled;
 pub mod scenario;
 pub mod team;

@@ -40,7 +40,7 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 
 pub use columns::{Cell, Column, Kind, columns};
-pub use row::{AxisValue, RunRow, Status, failures, run_one};
+pub use row::{AxisValue, Prepared, RunRow, Status, failures, prepare, run_one};
 pub use spec::{AxisFile, Campaign, CampaignFile, MAX_RUNS, RunSpec};
 pub use store::{FileKind, FileTag, Shard, StoreError, read_rows, write_rows};
 pub use summary::{ArrivalStats, Extreme, Failure, Summary};

@@ -241,6 +241,17 @@ impl<const D: usize> Simulation<D> {
         &self.settings
     }
 
+    /// The vehicle classes.
+    pub fn classes(&self) -> &[ClassModel] {
+        &self.classes
+    }
+
+    /// The class of `vehicle` (an index into [`Self::classes`]); `vehicle` must be
+    /// below the team's size.
+    pub fn class_of(&self, vehicle: usize) -> usize {
+        self.class_of[vehicle] as usize
+    }
+
     /// Runs to the end (or to the first fatal violation) and reports.
     pub fn run(&mut self, observer: &mut impl Observer<D>) -> RunReport {
         let total = (self.settings.duration / self.settings.control_step).round() as u64;
