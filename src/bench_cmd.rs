@@ -26,6 +26,10 @@ enum BenchCommand {
     /// Runs per second of a campaign: the four-corner Monte Carlo (Table 1 #1,
     /// jittered, 20 s per run), on 1 thread and on all, with the parallel efficiency.
     Campaign(crate::bench_campaign::CampaignBenchArgs),
+    /// What a Rerun recording costs: the time to write the paper swap's (2
+    /// vehicles, 30 s, every period) and the size of a large antipodal circle's
+    /// (10,000 vehicles at 10 Hz for 10 s).
+    Rrd(crate::bench_rrd::RrdBenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -62,7 +66,7 @@ fn heap_bytes() -> f64 {
 }
 
 /// The antipodal circle with N agents 2 m apart along it, certified radii.
-fn antipodal(n: usize) -> Result<Scenario> {
+pub(crate) fn antipodal(n: usize) -> Result<Scenario> {
     let radius = 2.0 * n as f64 / std::f64::consts::TAU;
     let text = format!(
         r#"
@@ -153,6 +157,7 @@ pub fn run(a: BenchArgs) -> Result<Outcome> {
     let b = match a.what {
         BenchCommand::Sim(b) => b,
         BenchCommand::Campaign(c) => return crate::bench_campaign::run(c),
+        BenchCommand::Rrd(r) => return crate::bench_rrd::run(r),
     };
     let agents = if b.agents.is_empty() {
         vec![1000, 10_000, 100_000]

@@ -12,7 +12,9 @@ use tether_sim::campaign::{
 };
 
 use crate::Outcome;
+use crate::flags::RrdHow;
 use crate::table::{Table, num};
+use tether_verify::rrd::{check_output_dir, check_output_path, record_campaign_run};
 
 /// Arguments of `tether campaign`.
 #[derive(Debug, Args)]
@@ -66,6 +68,11 @@ struct ShowArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Re-run that run (with --run) and write its Rerun recording to this file.
+    #[arg(long, value_name = "FILE.rrd", requires = "run")]
+    rrd: Option<PathBuf>,
+    #[command(flatten)]
+    rrd_how: RrdHow,
 }
 
 #[derive(Debug, Args)]
@@ -97,6 +104,16 @@ struct RunArgs {
     /// A test hook: start at most K runs, then wait for a signal.
     #[arg(long, value_name = "K", hide = true)]
     hold_after: Option<u64>,
+    /// Once the campaign is done, re-run the K runs with the least vehicle distance
+    /// (exact: a run depends only on the campaign and its index) and write their
+    /// Rerun recordings to --rrd-dir, as `run-<index>.rrd`.
+    #[arg(long, value_name = "K", requires = "rrd_dir")]
+    rrd_worst: Option<u64>,
+    /// The folder for the --rrd-worst recordings (checked before the campaign starts).
+    #[arg(long, value_name = "DIR", requires = "rrd_worst")]
+    rrd_dir: Option<PathBuf>,
+    #[command(flatten)]
+    rrd_how: RrdHow,
 }
 
 #[derive(Debug, Args)]
@@ -244,6 +261,11 @@ fn run_campaign(a: RunArgs) -> Result<Outcome> {
     };
     let campaign = Campaign::load(&file)?;
     refuse_shared_out(&out, &file)?;
+    // The recordings' folder is checked before any run starts.
+    let rrd_options = a.rrd_how.options()?;
+    if let Some(dir) = &a.rrd_dir {
+        check_output_dir(dir)?;
+    }
     if !a.json {
         println!(
             "Campaign `{}` ({}): {} runs{}, results in `{}`",
@@ -284,7 +306,60 @@ fn run_campaign(a: RunArgs) -> Result<Outcome> {
         );
         return Ok(Outcome::Interrupted);
     }
-    report(&outcome.summary, a.json, &out, a.exit_zero)
+    // The results are on disk and the summary printed before any recording.
+    let verdict = report(&outcome.summary, a.json, &out, a.exit_zero);
+    if let (Some(k), Some(dir)) = (a.rrd_worst, &a.rrd_dir) {
+        record_worst(&campaign, &outcome.rows, k, dir, &rrd_options, a.json)?;
+    }
+    verdict
+}
+
+/// Records the `k` runs of `rows` with the least vehicle distance (ties by index)
+/// in `dir`, checking that each re-run reproduces its row's least distance.
+fn record_worst(
+    campaign: &Campaign,
+    rows: &[RunRow],
+    k: u64,
+    dir: &std::path::Path,
+    options: &tether_verify::rrd::RrdOptions,
+    json: bool,
+) -> Result<()> {
+    let mut ranked: Vec<(f64, u64)> = rows
+        .iter()
+        .filter_map(|r| r.min_vehicle_distance.map(|d| (d, r.run)))
+        .collect();
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let say = |line: String| {
+        if json {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    };
+    for &(least, run) in ranked.iter().take(k.min(usize::MAX as u64) as usize) {
+        let path = dir.join(format!("run-{run}.rrd"));
+        let recorded = record_campaign_run(campaign, run, &path, options)?;
+        let again = recorded.report.min_vehicle_distance.map(|p| p.distance);
+        if again != Some(least) {
+            bail!(
+                "internal error: run {run} re-ran to a least distance of {again:?} m, not its \
+                 row's {least} m"
+            );
+        }
+        say(format!(
+            "recording: run {run} (least vehicle distance {} m): {}",
+            num(least, 7),
+            recorded.recording.describe()
+        ));
+    }
+    if (ranked.len() as u64) < k {
+        say(format!(
+            "recordings: {} of the {k} asked for (only {} runs had two vehicles within R)",
+            ranked.len().min(k as usize),
+            ranked.len()
+        ));
+    }
+    Ok(())
 }
 
 fn merge(m: MergeArgs) -> Result<Outcome> {
@@ -295,6 +370,10 @@ fn merge(m: MergeArgs) -> Result<Outcome> {
 
 fn show(a: ShowArgs) -> Result<Outcome> {
     let campaign = Campaign::load(&a.file)?;
+    let rrd_options = a.rrd_how.options()?;
+    if let Some(path) = &a.rrd {
+        check_output_path(path)?;
+    }
     if !a.out.join(campaign::RESULTS).exists() && !a.out.join(campaign::PARTS).exists() {
         bail!(
             "`{}` holds no results (no {} and no {}/): run `tether campaign {} --out {}` first",
@@ -324,6 +403,10 @@ fn show(a: ShowArgs) -> Result<Outcome> {
             a.out.display()
         );
     };
+    let recording = match &a.rrd {
+        Some(path) => Some(record_campaign_run(&campaign, k, path, &rrd_options)?),
+        None => None,
+    };
     let cols = campaign.columns();
     let cells = row.cells();
     if a.json {
@@ -350,6 +433,14 @@ fn show(a: ShowArgs) -> Result<Outcome> {
             t.row(&[c.name.as_str(), v.as_deref().unwrap_or("null")]);
         }
         print!("{}", t.render());
+    }
+    if let Some(r) = &recording {
+        let line = format!("recording: {}", r.recording.describe());
+        if a.json {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
     }
     Ok(match row.status {
         Status::Passed => Outcome::Certified,

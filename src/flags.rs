@@ -155,3 +155,49 @@ mod tests {
         }
     }
 }
+
+/// The Rerun recording flags of `tether sim` (and the rate and R_p flags of the
+/// other recording commands).
+#[derive(Debug, Clone, clap::Args)]
+pub struct RrdArgs {
+    /// Write a Rerun recording of the run to this file (open it with `rerun FILE.rrd`).
+    #[arg(long, value_name = "FILE.rrd")]
+    pub rrd: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub how: RrdHow,
+}
+
+/// How a Rerun recording samples and draws a run.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RrdHow {
+    /// Samples per second of simulated time in the recording [default: every
+    /// control period, or fewer so that vehicles × samples stays within 10⁶].
+    #[arg(long, value_name = "HZ")]
+    pub rrd_rate: Option<f64>,
+    /// Also draw R_p around every virtual agent in the recording.
+    #[arg(long)]
+    pub rrd_sensing: bool,
+}
+
+impl RrdArgs {
+    /// The recording options, validated.
+    pub fn options(&self) -> anyhow::Result<tether_verify::rrd::RrdOptions> {
+        self.how.options()
+    }
+}
+
+impl RrdHow {
+    /// The recording options, validated.
+    pub fn options(&self) -> anyhow::Result<tether_verify::rrd::RrdOptions> {
+        use tether_verify::rrd::{LogRate, RrdOptions};
+        let rate = match self.rrd_rate {
+            Some(hz) => LogRate::Hz(finite_positive("--rrd-rate", hz, "the logging rate (Hz)")?),
+            None => LogRate::Auto,
+        };
+        Ok(RrdOptions {
+            rate,
+            virtual_sensing: self.rrd_sensing,
+            ..RrdOptions::default()
+        })
+    }
+}

@@ -17,6 +17,7 @@ static ALLOCATOR: &StatsAlloc<std::alloc::System> = &INSTRUMENTED_SYSTEM;
 
 mod bench_campaign;
 mod bench_cmd;
+mod bench_rrd;
 mod campaign_cmd;
 mod design_cmd;
 mod flags;

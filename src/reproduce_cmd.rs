@@ -7,7 +7,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use tether_reports::{Comparison, Distances, Fig4Series, Real, Table1Series, reproduce};
+use tether_reports::{
+    CONCENTRIC, Comparison, Distances, FOUR_CORNERS, Fig4Series, PAPER_SWAP, PAPER_SWAP_BASELINE,
+    PAPER_SWAP_MATCHED, Real, Shipped, Table1Series, reproduce,
+};
+use tether_verify::rrd::{RrdOptions, check_output_dir, record_scenario};
 
 use crate::Outcome;
 use crate::plot::{Line, YScale, write_svg};
@@ -30,6 +34,33 @@ pub struct ReproduceArgs {
     /// Print the comparison as JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also write a Rerun recording of each paper scenario run (Sec. VI: the
+    /// two-layer controller and both baselines; Table 1 #1 and #2) to this folder,
+    /// as `<scenario>.rrd`.
+    #[arg(long, value_name = "DIR")]
+    rrd_dir: Option<PathBuf>,
+    #[command(flatten)]
+    rrd_how: crate::flags::RrdHow,
+}
+
+/// The paper's scenarios as `tether reproduce` runs them.
+const RECORDED: [Shipped; 5] = [
+    PAPER_SWAP,
+    PAPER_SWAP_BASELINE,
+    PAPER_SWAP_MATCHED,
+    FOUR_CORNERS,
+    CONCENTRIC,
+];
+
+/// Records every scenario of [`RECORDED`] in `dir`; one line each.
+fn record_paper(dir: &Path, options: &RrdOptions) -> Result<Vec<String>> {
+    let mut lines = Vec::new();
+    for shipped in RECORDED {
+        let path = dir.join(shipped.name.replace(".toml", ".rrd"));
+        let recorded = record_scenario(&shipped.scenario()?, &path, options)?;
+        lines.push(format!("recording: {}", recorded.recording.describe()));
+    }
+    Ok(lines)
 }
 
 /// The r line of a distance plot, from t = 0 to `span`, s.
@@ -130,6 +161,10 @@ fn markdown(rows: &[Comparison]) -> String {
 pub fn run(a: ReproduceArgs) -> Result<Outcome> {
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create `{}`", a.out.display()))?;
+    let rrd_options = a.rrd_how.options()?;
+    if let Some(dir) = &a.rrd_dir {
+        check_output_dir(dir)?;
+    }
     let found = reproduce()?;
     fig4_svg(&a.out, &found.fig4)?;
     write_svg(
@@ -170,6 +205,15 @@ pub fn run(a: ReproduceArgs) -> Result<Outcome> {
              fig5-rmin.svg, table1-1-distance.svg, table1-2-distance.svg",
             a.out.join("paper-vs-tether.md").display()
         );
+    }
+    if let Some(dir) = &a.rrd_dir {
+        for line in record_paper(dir, &rrd_options)? {
+            if a.json {
+                eprintln!("{line}");
+            } else {
+                println!("{line}");
+            }
+        }
     }
     let differ = found.disagreements();
     if differ == 0 {

@@ -7,6 +7,7 @@ use clap::Args;
 use serde::Serialize;
 use tether_sim::campaign::{Campaign, failures};
 use tether_sim::{Agent, CsvTrace, Hypotheses, Observer, RunReport, Scenario, Vector};
+use tether_verify::rrd::{RecordingSummary, RrdRecorder, check_output_path};
 
 use crate::Outcome;
 use crate::flags::ControllerArg;
@@ -53,6 +54,8 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 10, value_name = "K",
           value_parser = clap::value_parser!(u64).range(1..))]
     trace_every: u64,
+    #[command(flatten)]
+    rrd: crate::flags::RrdArgs,
     /// Run even if the start violates the guarantee's hypotheses.
     #[arg(long)]
     force: bool,
@@ -86,6 +89,40 @@ struct SimJson<'a> {
     passed: bool,
     reasons: &'a [String],
     report: &'a RunReport,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    recording: Option<&'a RecordingSummary>,
+}
+
+/// Two observers side by side.
+struct Tee<A, B>(A, B);
+
+impl<A: Observer<D>, B: Observer<D>, const D: usize> Observer<D> for Tee<A, B> {
+    fn on_start(&mut self, t: f64, agents: &[Agent<D>]) {
+        self.0.on_start(t, agents);
+        self.1.on_start(t, agents);
+    }
+
+    fn on_tick(&mut self, t: f64, agents: &[Agent<D>], inputs: &[Vector<D>]) {
+        self.0.on_tick(t, agents, inputs);
+        self.1.on_tick(t, agents, inputs);
+    }
+}
+
+/// An observer, or none.
+struct Maybe<O>(Option<O>);
+
+impl<O: Observer<D>, const D: usize> Observer<D> for Maybe<O> {
+    fn on_start(&mut self, t: f64, agents: &[Agent<D>]) {
+        if let Some(o) = &mut self.0 {
+            o.on_start(t, agents);
+        }
+    }
+
+    fn on_tick(&mut self, t: f64, agents: &[Agent<D>], inputs: &[Vector<D>]) {
+        if let Some(o) = &mut self.0 {
+            o.on_tick(t, agents, inputs);
+        }
+    }
 }
 
 /// Shows simulated time on stderr (only when stderr is a terminal), then forwards to
@@ -144,6 +181,11 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
         );
     }
     crate::set_threads(a.threads)?;
+    // A recording path that cannot be written is refused before anything runs.
+    let rrd_options = a.rrd.options()?;
+    if let Some(path) = &a.rrd.rrd {
+        check_output_path(path)?;
+    }
     let (mut scenario, force) = match (&a.file, &a.from_campaign, a.run) {
         (_, Some(c), Some(k)) => {
             let campaign = Campaign::load(c)?;
@@ -191,30 +233,40 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
         print_hypotheses(&run.name, &hyp, force);
     }
     let steps = (scenario.file.duration * scenario.file.control_rate).round() as u64;
-    let report = match &a.trace {
+    let trace = match &a.trace {
         Some(path) => {
             let file = std::fs::File::create(path)
                 .with_context(|| format!("cannot create `{}`", path.display()))?;
             let out = std::io::BufWriter::new(file);
-            let trace = match &run.simulation {
+            Some(match &run.simulation {
                 tether_sim::BuiltScenario::Two(_) => CsvTrace::new::<2>(out, a.trace_every)?,
                 tether_sim::BuiltScenario::Three(_) => CsvTrace::new::<3>(out, a.trace_every)?,
-            };
-            let mut progress = Progress::new(steps, trace);
-            let report = run.run_observed(&mut progress);
-            progress.bar.finish_and_clear();
-            progress
-                .inner
-                .finish()
-                .with_context(|| format!("writing `{}`", path.display()))?;
-            report
+            })
         }
-        None => {
-            let mut progress = Progress::new(steps, tether_sim::NoObserver);
-            let report = run.run_observed(&mut progress);
-            progress.bar.finish_and_clear();
-            report
+        None => None,
+    };
+    let recorder = match &a.rrd.rrd {
+        Some(path) => Some(RrdRecorder::create(&run, path, &rrd_options)?),
+        None => None,
+    };
+    let mut progress = Progress::new(steps, Tee(Maybe(trace), Maybe(recorder)));
+    let report = run.run_observed(&mut progress);
+    progress.bar.finish_and_clear();
+    let Tee(Maybe(trace), Maybe(recorder)) = progress.inner;
+    if let (Some(trace), Some(path)) = (trace, &a.trace) {
+        trace
+            .finish()
+            .with_context(|| format!("writing `{}`", path.display()))?;
+    }
+    // Written before the report is printed, reported after it.
+    let recording = recorder.map(|r| r.finish(&report, &hyp));
+    let recording = match recording {
+        Some(Ok(s)) => Some(s),
+        Some(Err(e)) => {
+            print_report(&report);
+            return Err(e.into());
         }
+        None => None,
     };
     let reasons = failures(&report);
     let passed = reasons.is_empty();
@@ -226,7 +278,8 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
                 hypotheses: &hyp,
                 passed,
                 reasons: &reasons,
-                report: &report
+                report: &report,
+                recording: recording.as_ref(),
             })?
         );
     } else {
@@ -235,6 +288,9 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
             println!("result: PASSED: safe, no violations, every vehicle arrived");
         } else {
             println!("result: FAILED: {}", reasons.join("; "));
+        }
+        if let Some(r) = &recording {
+            println!("recording: {}", r.describe());
         }
     }
     Ok(if passed {

@@ -8,6 +8,7 @@ mod design;
 mod design_limits;
 mod hardening;
 mod reproduce;
+mod rrd;
 mod sim;
 mod sweep;
 mod transcripts;
