@@ -1,8 +1,12 @@
 //! Inverse design: the fastest planner a sensing radius allows, and the least
 //! acceleration bound that buys a guarantee.
 //!
-//! Both are monotone one-dimensional searches around [`optimise`]: ε* grows with ρ
-//! (indeed `ε* ∝ (v^d + ρ)²`) and shrinks as μ grows, so the set of certified
+//! Both are monotone one-dimensional searches around the optimal design of the
+//! bound chosen ([`DesignOptions::bound`]): Prop. 3's ε* ([`optimise`]), the peak
+//! certificate's ε_pp* ([`optimise_peak`]), or, with [`Bound::Best`], the smaller
+//! certified of ε and ε_pp at Prop. 3's optimal gains, the rule `tether design`
+//! uses. Each grows with ρ (indeed `∝ (v^d + ρ)²`, the ω scaling law that both
+//! certificates obey exactly) and shrinks as μ grows, so the set of certified
 //! values is an interval and bisection finds its end. The value returned is the
 //! certified end of the final bracket, so it always comes with a certified design.
 //!
@@ -16,10 +20,72 @@
 use serde::Serialize;
 
 use crate::Real;
+use crate::bound::{Bound, Certificate, TrackingBound};
 use crate::enclosure::point;
 use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{Design, DesignOptions, NoDesign, VALUE_RANGE, optimise};
+use crate::optimise_peak::optimise_peak;
 use crate::params::{Variant, VehicleClass};
+use crate::peak::{PeakAnalysis, analyse_peak};
+
+/// An optimal design under a [`Bound`], and the bound on ‖q − p‖ it certifies.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BoundedDesign {
+    /// Prop. 3's optimal design (absent with [`Bound::Peak`], whose gains are the
+    /// peak certificate's).
+    pub design: Option<Design>,
+    /// The peak certificate at the gains used, from rest: the peak-optimal design's
+    /// with [`Bound::Peak`], at Prop. 3's optimal gains with [`Bound::Best`]
+    /// (absent with [`Bound::Prop3`], or where the gains leave its domain).
+    pub peak: Option<PeakAnalysis>,
+    /// The smallest certified bound the [`Bound`] admits, and which certificate
+    /// proved it.
+    pub tracking_bound: TrackingBound,
+}
+
+impl BoundedDesign {
+    /// The gains (α, β) used, 1/s and 1/s².
+    pub fn gains(&self) -> (Real, Real) {
+        match (&self.design, &self.peak) {
+            (Some(d), _) => (d.analysis.gains.alpha, d.analysis.gains.beta),
+            (None, Some(p)) => (p.alpha, p.beta),
+            (None, None) => unreachable!("a bounded design has gains"),
+        }
+    }
+}
+
+/// The certified optimal design of `class` under `opts.bound`. Errors as the
+/// optimisers': [`NoDesign::Infeasible`] is a proof that no gains are certified.
+pub fn bounded_design(
+    class: &VehicleClass,
+    opts: &DesignOptions,
+) -> Result<BoundedDesign, NoDesign> {
+    if opts.bound == Bound::Peak {
+        let peak = optimise_peak(class, opts)?.analysis;
+        return Ok(BoundedDesign {
+            design: None,
+            tracking_bound: TrackingBound {
+                certificate: Certificate::Peak,
+                epsilon: peak.epsilon_pp,
+            },
+            peak: Some(peak),
+        });
+    }
+    let design = certified(optimise(class, opts)?)?;
+    let g = design.analysis.gains;
+    let peak = (opts.bound == Bound::Best)
+        .then(|| analyse_peak(class, g.alpha, g.beta, 0.0).ok())
+        .flatten();
+    let tracking_bound = opts
+        .bound
+        .smallest(Some(&design.analysis), peak.as_ref())
+        .expect("Prop. 3's certified design admits its own ε");
+    Ok(BoundedDesign {
+        design: Some(design),
+        peak,
+        tracking_bound,
+    })
+}
 
 /// The result of an inverse search.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -32,9 +98,11 @@ pub struct InverseResult {
     /// to 2^40 m/s fits), `0` for μ (every μ down to 2^-40 m/s² fits), so the value
     /// is a bound on the limit, not its estimate.
     pub limit_bracket: (Real, Real),
-    /// The optimal design at `value`.
-    pub design: Design,
-    /// R − (r + k·ε*) at `value`, m (positive, rounded down).
+    /// The optimal design at `value`, under the bound searched.
+    #[serde(flatten)]
+    pub design: BoundedDesign,
+    /// R − (r + k·ε*) at `value`, m (positive, rounded down), ε* the design's
+    /// tracking bound.
     pub sensing_margin: Real,
 }
 
@@ -57,7 +125,7 @@ fn supported(x: Real) -> bool {
 const ESTIMATE_STEPS: u32 = 60;
 
 /// A certified design and the margin `R − (r + k ε*)` it leaves, m.
-type Fit = (Design, Real);
+type Fit = (BoundedDesign, Real);
 
 /// An optimal design whose interval check failed is a solver failure here.
 fn certified(design: Design) -> Result<Design, NoDesign> {
@@ -73,11 +141,15 @@ fn certified(design: Design) -> Result<Design, NoDesign> {
     }
 }
 
-/// The certified optimal design of `class`, or `None` where (9) is infeasible (a
-/// proof). Solver failures, uncertified designs and classes out of range are errors.
-fn design_of(class: &VehicleClass, opts: &DesignOptions) -> Result<Option<Design>, NoDesign> {
-    match optimise(class, opts) {
-        Ok(d) => certified(d).map(Some),
+/// The certified optimal design of `class` under the bound, or `None` where no
+/// gains are certified (a proof). Solver failures, uncertified designs and classes
+/// out of range are errors.
+fn design_of(
+    class: &VehicleClass,
+    opts: &DesignOptions,
+) -> Result<Option<BoundedDesign>, NoDesign> {
+    match bounded_design(class, opts) {
+        Ok(d) => Ok(Some(d)),
         Err(NoDesign::Infeasible { .. }) => Ok(None),
         Err(other) => Err(other),
     }
@@ -93,14 +165,14 @@ struct Radii {
 
 impl Radii {
     /// `R − (r + k ε*)` rounded down, when positive: then R is certified.
-    fn margin(&self, design: &Design) -> Option<Real> {
+    fn margin(&self, design: &BoundedDesign) -> Option<Real> {
         let need = point(self.safety)
-            + point(self.variant.sensing_inflation()) * point(design.analysis.epsilon);
+            + point(self.variant.sensing_inflation()) * point(design.tracking_bound.epsilon);
         let margin = (point(self.sensing) - point(need.sup())).inf();
         (margin > 0.0).then_some(margin)
     }
 
-    fn fit(&self, design: Option<Design>) -> Option<Fit> {
+    fn fit(&self, design: Option<BoundedDesign>) -> Option<Fit> {
         let design = design?;
         let margin = self.margin(&design)?;
         Some((design, margin))
@@ -228,13 +300,13 @@ pub fn max_planner_speed(
     };
     // (Where that leaves the supported values, μ itself is out of range: say so.)
     let start = if supported(start) { start } else { 1.0 };
-    let first = certified(optimise(&with_rho(start)?, opts)?)?;
+    let first = bounded_design(&with_rho(start)?, opts)?;
     let (mut lo, mut lo_fit) = match radii.margin(&first) {
         Some(m) => (start, (first, m)),
         None => {
             // ε*(ω) = ε*(ω₁)(ω/ω₁)² with ω = v^d + ρ: the largest ω that fits.
             let omega1 = vd + start;
-            let eps1 = first.analysis.epsilon;
+            let eps1 = first.tracking_bound.epsilon;
             let omega = omega1 * (radii.budget() / eps1).sqrt();
             let eps_at_vd = eps1 * (vd / omega1) * (vd / omega1);
             if vd > 0.0 && eps_at_vd >= radii.budget() {
@@ -347,7 +419,7 @@ pub fn min_accel_bound(
         None => {
             // ε*(μ) = (ω²/μ) f(Δ/μ) with f increasing, so above `start` ε* falls at
             // least as fast as 1/μ: μ = start·ε*(start)/budget fits, up to rounding.
-            let estimate = start * (first.analysis.epsilon / radii.budget()) * (1.0 + 1e-6);
+            let estimate = start * (first.tracking_bound.epsilon / radii.budget()) * (1.0 + 1e-6);
             let what = "the least acceleration bound that certifies R";
             match first_fit(&at, estimate, true, what, "accel_bound")? {
                 Some(found) => found,
@@ -417,7 +489,7 @@ mod tests {
         let unit = optimise(&class(1e-30, 0.0, 0.0, 1.0), &opts).unwrap();
         let law = ((big_r - r) / (4.0 * unit.analysis.epsilon)).sqrt();
         let rho = max_planner_speed(&class(1e-30, 0.0, 0.0, 1.0), r, big_r, v, &opts).unwrap();
-        assert!(rho.design.analysis.verdict.is_certified());
+        assert_eq!(rho.design.tracking_bound.certificate, Certificate::Prop3);
         assert!((rho.value / law - 1.0).abs() < 1e-6, "{} {law}", rho.value);
         let (lo, hi) = rho.limit_bracket;
         assert!(lo == rho.value && hi > lo && hi - lo < 1e-8 * hi);
@@ -441,5 +513,78 @@ mod tests {
         let no = max_planner_speed(&class(1.0, 0.0, 5.0, 1.0), r, 0.31, v, &opts).unwrap_err();
         assert!(matches!(no, NoDesign::Infeasible { .. }));
         assert!(no.reason().contains("ω = v^d"), "{}", no.reason());
+    }
+
+    fn with(bound: Bound) -> DesignOptions {
+        DesignOptions {
+            bound,
+            ..DesignOptions::default()
+        }
+    }
+
+    #[test]
+    fn each_bound_searches_its_own_certificate() {
+        // The paper's 2 kg rotorcraft (μ = 12.5 m/s², ρ = 0.5 m/s), r = 0.3 m, R = 1 m.
+        let (r, big_r, v) = (0.3, 1.0, Variant::Communicated);
+        let rotorcraft = class(12.5, 0.0, 0.0, 0.5);
+        let mut rho = Vec::new();
+        for bound in [Bound::Prop3, Bound::Peak, Bound::Best] {
+            let opts = with(bound);
+            let found = max_planner_speed(&rotorcraft, r, big_r, v, &opts).unwrap();
+            // The bound at the value found fits R: r + 4ε < R, and it is the one
+            // the bound's own design gives there.
+            let at = bounded_design(&rotorcraft.with_planner_speed(found.value).unwrap(), &opts)
+                .unwrap();
+            assert_eq!(at.tracking_bound, found.design.tracking_bound);
+            let eps = found.design.tracking_bound.epsilon;
+            assert!(r + 4.0 * eps < big_r && found.sensing_margin > 0.0);
+            // The ω² law from one independent design at ρ = 1 (v^d = 0, so ω = ρ).
+            let unit = bounded_design(&rotorcraft.with_planner_speed(1.0).unwrap(), &opts)
+                .unwrap()
+                .tracking_bound
+                .epsilon;
+            let law = ((big_r - r) / (4.0 * unit)).sqrt();
+            assert!(
+                (found.value / law - 1.0).abs() < 1e-6,
+                "{bound:?}: {} {law}",
+                found.value
+            );
+            // And past the bracket's far end the bound's design no longer fits.
+            let beyond = rotorcraft.with_planner_speed(found.limit_bracket.1 * (1.0 + 1e-6));
+            let past = bounded_design(&beyond.unwrap(), &opts).unwrap();
+            assert!(r + 4.0 * past.tracking_bound.epsilon >= big_r * (1.0 - 1e-9));
+            rho.push(found.value);
+        }
+        // The peak certificate's optimum is the smallest bound, so the fastest planner;
+        // best (Prop. 3's gains, bounded by ε_pp there) lies in between.
+        assert!(rho[1] > rho[2] && rho[2] > rho[0], "{rho:?}");
+        assert_eq!(
+            max_planner_speed(&rotorcraft, r, big_r, v, &with(Bound::Peak))
+                .unwrap()
+                .design
+                .tracking_bound
+                .certificate,
+            Certificate::Peak
+        );
+    }
+
+    #[test]
+    fn the_least_acceleration_under_the_peak_certificate_fits_and_a_smaller_does_not() {
+        let (r, big_r, v) = (0.3, 0.6, Variant::Communicated);
+        let c = class(12.5, 1.0, 0.2, 0.5);
+        let opts = with(Bound::Peak);
+        let mu = min_accel_bound(&c, r, big_r, v, &opts).unwrap();
+        assert_eq!(mu.design.tracking_bound.certificate, Certificate::Peak);
+        assert!(mu.design.design.is_none());
+        let fits = |m: Real| {
+            let d = bounded_design(&c.with_accel_bound(m).unwrap(), &opts).unwrap();
+            r + 4.0 * d.tracking_bound.epsilon < big_r
+        };
+        assert!(fits(mu.value));
+        // The bracket's lower end is the last value that did not fit.
+        assert!(mu.limit_bracket.0 < mu.value && !fits(mu.limit_bracket.0));
+        // Prop. 3 needs more acceleration for the same radii.
+        let prop3 = min_accel_bound(&c, r, big_r, v, &with(Bound::Prop3)).unwrap();
+        assert!(prop3.value > mu.value, "{} {}", prop3.value, mu.value);
     }
 }

@@ -135,7 +135,9 @@ pub use error::{
 };
 pub use geometric_program::KktBackend;
 pub use input::{MAX_INPUT_BYTES, read_input};
-pub use inverse::{InverseResult, max_planner_speed, min_accel_bound};
+pub use inverse::{
+    BoundedDesign, InverseResult, bounded_design, max_planner_speed, min_accel_bound,
+};
 pub use levels::{SaturationLevels, saturation_levels};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
 pub use optimise_peak::PeakDesign;

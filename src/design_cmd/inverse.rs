@@ -7,13 +7,15 @@ use super::*;
 pub(super) struct InverseJson<'a> {
     command: &'a str,
     solve_for: &'a str,
+    bound: Bound,
     certified: bool,
     result: Option<&'a InverseResult>,
     no_design: Option<&'a NoDesign>,
 }
 
 pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
-    let opts = a.common.options()?;
+    let mut opts = a.common.options()?;
+    opts.bound = a.bound.into();
     let (flag, name, field) = match a.solve_for {
         Unknown::PlannerSpeed => ("--planner-speed", "planner-speed", "planner_speed"),
         Unknown::AccelBound => ("--accel-bound", "accel-bound", "accel_bound"),
@@ -60,6 +62,7 @@ pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
         print_json(&InverseJson {
             command: "inverse",
             solve_for: name,
+            bound: opts.bound,
             certified,
             result: result.as_ref().ok(),
             no_design: result.as_ref().err(),
@@ -98,8 +101,21 @@ pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
                 Unknown::AccelBound => class.with_accel_bound(res.value),
             }
             .map_err(flag_error)?;
-            print_class_header("Optimal design at that value", "class-0", &c);
-            print_analysis(&res.design.analysis, Some(&res.design), None);
+            let d = &res.design;
+            match &d.design {
+                Some(prop3) => {
+                    print_class_header("Optimal design at that value", "class-0", &c);
+                    print_analysis(&prop3.analysis, Some(prop3), None);
+                    print_peak_at_gains(d.peak.as_ref(), &c, false);
+                }
+                None => {
+                    print_class_header("Peak-optimal design at that value", "class-0", &c);
+                    if let Some(peak) = &d.peak {
+                        print_peak_gains(peak);
+                    }
+                }
+            }
+            print_tracking_bound(Some(d.tracking_bound), opts.bound);
             println!("{BINARY64}");
         }
         Err(no) => println!("not certified: {}", no.reason()),

@@ -380,6 +380,11 @@ struct InverseArgs {
     /// What to solve for.
     #[arg(long, value_enum)]
     solve_for: Unknown,
+    /// Which certificate's bound must fit R: Prop. 3's optimal ε*, the peak
+    /// certificate's optimal ε_pp*, or the smaller certified of ε and ε_pp at Prop.
+    /// 3's optimal gains (the rule of `tether design`).
+    #[arg(long, value_enum, default_value_t = BoundArg::Best)]
+    bound: BoundArg,
     #[command(flatten)]
     class: ClassArgs,
     #[command(flatten)]

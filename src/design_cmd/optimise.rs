@@ -166,24 +166,39 @@ pub(super) fn reversal_limit(class: &VehicleClass) -> f64 {
 
 /// The peak-optimal design: its gains and the peak certificate's quantities.
 pub(super) fn print_peak_design(d: &PeakDesign) {
-    let a = &d.analysis;
     println!("Peak-optimal design (minimises ε_pp, `--bound peak`):");
+    print!(
+        "{}",
+        peak_gains_table(&d.analysis, d.damping_ratio).render()
+    );
+    println!(
+        "({} closed-form evaluations: scaling laws, a scan and golden section over 4β/α²)",
+        d.evaluations
+    );
+    print_peak_verdict(&d.analysis);
+}
+
+/// The peak certificate with the gains it is evaluated at, for a design.
+pub(super) fn print_peak_gains(a: &PeakAnalysis) {
+    print!(
+        "{}",
+        peak_gains_table(a, 4.0 * a.beta / (a.alpha * a.alpha)).render()
+    );
+    print_peak_verdict(a);
+}
+
+fn peak_gains_table(a: &PeakAnalysis, damping_ratio: f64) -> Table {
     let mut t = Table::with_header(&["quantity", "", "value", "unit"]);
     t.row(&["α", "derivative gain", &Shown(a.alpha).to_string(), "1/s"]);
     t.row(&["β", "proportional gain", &Shown(a.beta).to_string(), "1/s²"]);
     t.row(&[
         "4β/α²",
         "damping (< 1: real roots)",
-        &num(d.damping_ratio, 6),
+        &num(damping_ratio, 6),
         "-",
     ]);
     peak_rows(&mut t, a, true);
-    print!("{}", t.render());
-    println!(
-        "({} closed-form evaluations: scaling laws, a scan and golden section over 4β/α²)",
-        d.evaluations
-    );
-    print_peak_verdict(a);
+    t
 }
 
 fn peak_rows(t: &mut Table, a: &PeakAnalysis, levels: bool) {

@@ -406,6 +406,8 @@ fn inverse_design_finds_a_certified_limit() {
     let (code, v) = json(&[
         "design",
         "inverse",
+        "--bound",
+        "prop3",
         "--solve-for",
         "planner-speed",
         "--accel-bound",
@@ -457,6 +459,8 @@ fn inverse_design_finds_a_certified_limit() {
     let (code, v) = json(&[
         "design",
         "inverse",
+        "--bound",
+        "prop3",
         "--solve-for",
         "accel-bound",
         "--planner-speed",
@@ -475,6 +479,56 @@ fn inverse_design_finds_a_certified_limit() {
         "μ {mu} vs {predicted} by the 1/μ law"
     );
     fits(&v);
+}
+
+#[test]
+fn inverse_design_under_the_peak_certificate_follows_its_scaling_laws() {
+    // The forward peak-optimal design at ρ = 0.5 m/s, and the ω² and 1/μ laws of
+    // ε_pp* (Δ = 0, v^d = 0), predict both inverse answers for R = 1 m.
+    let (code, forward) = json(&[
+        "design",
+        "--bound",
+        "peak",
+        "--accel-bound",
+        "12.5",
+        "--planner-speed",
+        "0.5",
+        "--safety-radius",
+        "0.3",
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(forward["team"]["radii_certificate"], "peak");
+    let eps0 = forward["team"]["radii_epsilon"].as_f64().unwrap();
+    let target = (1.0 - 0.3) / 4.0;
+    let inverse = |unknown: &str, known: &str, value: &str| {
+        let (code, v) = json(&[
+            "design",
+            "inverse",
+            "--bound",
+            "peak",
+            "--solve-for",
+            unknown,
+            known,
+            value,
+            "--safety-radius",
+            "0.3",
+            "--sensing-radius",
+            "1",
+        ]);
+        assert_eq!(code, 0);
+        assert_eq!(v["bound"], "peak");
+        let bound = &v["result"]["tracking_bound"];
+        assert_eq!(bound["certificate"], "peak");
+        assert_eq!(v["result"]["peak"]["verdict"]["status"], "certified");
+        assert!(0.3 + 4.0 * bound["epsilon"].as_f64().unwrap() < 1.0);
+        v["result"]["value"].as_f64().unwrap()
+    };
+    let rho = inverse("planner-speed", "--accel-bound", "12.5");
+    let predicted = 0.5 * (target / eps0).sqrt();
+    assert!((rho / predicted - 1.0).abs() < 1e-6, "ρ {rho} vs {predicted}");
+    let mu = inverse("accel-bound", "--planner-speed", "0.5");
+    let predicted = 12.5 * eps0 / target;
+    assert!((mu / predicted - 1.0).abs() < 1e-6, "μ {mu} vs {predicted}");
 }
 
 #[test]
