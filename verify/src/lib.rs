@@ -27,6 +27,8 @@
 //! 9. [`scenario`]: a scenario file as a team, with its start checks.
 //! 10. [`peak`] and [`sampled`]: the peak certificates of the tracker (PEAK.md),
 //!     continuous and held, with a validated time-domain check of the closed forms.
+//! 11. [`search`]: property-test campaigns, simulated cases that try to break
+//!     every guarantee, and the shrinking of what breaks one.
 //!
 //! Data flows one way: this crate reads `tether-design` (gains, levels, the closed
 //! form, the radii rule) and `tether-sim` (its float control laws, checked against
@@ -55,4 +57,5 @@ pub mod quadrature;
 pub mod rates;
 pub mod sampled;
 pub mod scenario;
+pub mod search;
 pub mod team;

@@ -41,7 +41,7 @@ use rayon::prelude::*;
 
 pub use columns::{Cell, Column, Kind, columns};
 pub use row::{AxisValue, RunRow, Status, failures, run_one};
-pub use spec::{AxisFile, Campaign, CampaignFile, MAX_RUNS, RunSpec};
+pub use spec::{AxisFile, Campaign, CampaignFile, MAX_RUNS, RunSpec, splitmix64};
 pub use store::{FileKind, FileTag, Shard, StoreError, read_rows, write_rows};
 pub use summary::{ArrivalStats, Extreme, Failure, Summary};
 

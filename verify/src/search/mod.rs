@@ -1,0 +1,91 @@
+//! Property-test campaigns: search for the run that comes closest to breaking each
+//! guarantee of a certified team, and shrink what breaks one to the smallest
+//! scenario that shows it.
+//!
+//! # The stages, in order
+//!
+//! 1. `template`: the team under test, a scenario file used as a template, with
+//!    each class's certified bounds (Prop. 3's ε, the held loop's peak ε_h) and the
+//!    least start spacing r_p + 2ε; [`Mutant`]s plant a bug for the search's own
+//!    tests.
+//! 2. `case` and `layout`: a proptest strategy of cases that meet the guarantee's
+//!    hypotheses (1 to N vehicles; random pairs, swaps, circles, crossing flows and
+//!    dense clusters at exactly the least spacing; initial speeds below v̄; fixed
+//!    goals, circles, lemniscates and waypoints within v^d; no disturbance, wind,
+//!    random draws, gusts or the adversary along q − p, strictly inside Δ; 2-D and
+//!    3-D), and the scenario file each case becomes.
+//! 3. `property`: the run of a case and every property it checks, as a ratio to
+//!    its bound ([`Property`]).
+//! 4. `shrink`: case k's proptest value tree from (seed, k), and shrinking by
+//!    `ValueTree::simplify` / `complicate`.
+//! 5. `driver`: the parallel, shardable search, the [`SearchSummary`] and the files
+//!    it writes.
+//!
+//! A search measures a float simulation: it finds counterexamples and how close
+//! the runs came to each bound; it certifies nothing.
+
+mod case;
+mod driver;
+mod layout;
+mod property;
+mod shrink;
+mod template;
+
+use std::path::PathBuf;
+
+pub use case::{
+    Case, DisturbanceDraw, Limits, MIN_DURATION, TrajectoryDraw, VehicleDraw, case_strategy,
+};
+pub use driver::{
+    Counterexample, PropertySummary, Search, SearchOptions, SearchProgress, SearchSummary, Silent,
+    case_scenario, run_search,
+};
+pub use layout::Layout;
+pub use property::{CaseOutcome, Observed, Property, evaluate};
+pub use shrink::{Shrunk, case_seed, draw, shrink};
+pub use template::{ClassBounds, Mutant, Template};
+
+/// Why a search could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SearchError {
+    /// The template is not a scenario Tether can run.
+    #[error(transparent)]
+    Scenario(#[from] tether_sim::ScenarioError),
+    /// A setting is out of range.
+    #[error("invalid `{field}`: {reason}")]
+    Invalid {
+        /// The field or flag.
+        field: String,
+        /// Why, and what to give instead.
+        reason: String,
+    },
+    /// A generated case could not be built: a bug in the generator.
+    #[error(
+        "case {index} could not be built (a bug in Tether's case generator, please report \
+         it with the template and seed): {reason}"
+    )]
+    Case {
+        /// The case.
+        index: u64,
+        /// The build error.
+        reason: String,
+    },
+    /// An output file could not be written.
+    #[error("cannot write `{}`: {reason}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+}
+
+impl SearchError {
+    /// An out-of-range setting.
+    pub fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self::Invalid {
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+}

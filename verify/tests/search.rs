@@ -1,0 +1,193 @@
+//! Property-test campaigns (`tether_verify::search`): a certified team survives,
+//! planted bugs are found and shrunk, runs replay bit for bit on any thread count.
+
+use std::path::{Path, PathBuf};
+
+use tether_sim::Scenario;
+use tether_verify::search::{
+    CaseOutcome, Limits, Mutant, Property, SearchOptions, Silent, Template, case_scenario,
+    run_search,
+};
+
+fn shipped(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(name)
+}
+
+fn template(name: &str, max_vehicles: Option<usize>) -> Template {
+    let scenario = Scenario::load(&shipped(name)).expect("a shipped scenario");
+    Template::new(&scenario, max_vehicles).expect("a template")
+}
+
+fn options(cases: u64, seed: u64, max_duration: f64) -> SearchOptions {
+    SearchOptions {
+        cases,
+        seed,
+        limits: Limits {
+            max_duration,
+            both_dimensions: true,
+        },
+        ..SearchOptions::default()
+    }
+}
+
+/// The search on a pool of `threads` threads.
+fn on_threads(threads: usize, t: &Template, opts: &SearchOptions) -> tether_verify::search::Search {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a pool")
+        .install(|| run_search(t, opts, &Silent).expect("runs"))
+}
+
+#[test]
+fn a_certified_team_breaks_nothing_and_every_ratio_is_below_one() {
+    let t = template("scenarios/four-corners-certified.toml", None);
+    let search = run_search(&t, &options(24, 1, 4.0), &Silent).expect("runs");
+    let s = &search.summary;
+    assert_eq!(s.ran, 24, "{s:#?}");
+    assert_eq!(s.refused, 0, "the generator meets the hypotheses: {s:#?}");
+    assert_eq!(s.failures, 0, "{s:#?}");
+    assert!(s.counterexamples.is_empty());
+    assert!(s.simulated_seconds >= 24.0);
+    for p in [
+        Property::Finite,
+        Property::TrackingRadii,
+        Property::TrackingProp3,
+        Property::Speed,
+        Property::Input,
+    ] {
+        let p = s.property(p).expect("listed");
+        assert!(p.cases > 0, "{p:?}");
+        let worst = p.worst_ratio.expect("measured");
+        assert!((0.0..1.0).contains(&worst), "{p:?}");
+    }
+}
+
+#[test]
+fn the_worst_ratio_is_the_replayed_cases_own() {
+    // Independently of the search: the case's scenario file, run alone by the sim
+    // crate, reports the same worst ‖q − p‖/ε bit for bit.
+    let t = template("scenarios/four-corners-certified.toml", None);
+    let opts = options(8, 5, 3.0);
+    let search = run_search(&t, &opts, &Silent).expect("runs");
+    let p = search
+        .summary
+        .property(Property::TrackingRadii)
+        .expect("listed");
+    let (k, worst) = (
+        p.worst_case.expect("a case"),
+        p.worst_ratio.expect("a ratio"),
+    );
+    let file = case_scenario(&t, &opts, k);
+    let text = toml::to_string(&file).expect("serialises");
+    let replay = Scenario::from_toml_str(&text, Path::new("case.toml")).expect("parses");
+    let report = replay.build().expect("builds").run();
+    assert_eq!(report.worst_tracking.expect("two-layer").ratio, worst);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_search_on_one_or_two_threads() {
+    let t = template("scenarios/four-corners-certified.toml", None);
+    let opts = options(10, 9, 2.0);
+    let on = |threads| on_threads(threads, &t, &opts);
+    let (one, two) = (on(1), on(2));
+    assert_eq!(one.summary, two.summary);
+    assert_eq!(one.outcomes, two.outcomes);
+    let other = run_search(&t, &options(10, 10, 2.0), &Silent).expect("runs");
+    assert_ne!(
+        other.outcomes, one.outcomes,
+        "another seed draws other cases"
+    );
+}
+
+#[test]
+fn shards_split_the_cases_exactly() {
+    let t = template("scenarios/four-corners-certified.toml", Some(2));
+    let whole = run_search(&t, &options(6, 3, 1.5), &Silent).expect("runs");
+    let mut joined = Vec::new();
+    for k in 1..=2 {
+        let mut o = options(6, 3, 1.5);
+        o.shard = tether_sim::campaign::Shard::parse(&format!("{k}/2")).expect("a shard");
+        joined.extend(run_search(&t, &o, &Silent).expect("runs").outcomes);
+    }
+    joined.sort_by_key(|(k, _)| *k);
+    assert_eq!(joined, whole.outcomes);
+}
+
+/// Asserts that `mutant` on `name` breaks `property` within `cases` cases, and
+/// that the shrunk counterexample is no bigger and still breaks it when replayed.
+fn finds_and_shrinks(name: &str, mutant: Mutant, property: Property, cases: u64) {
+    let t = template(name, None).with_mutant(mutant);
+    let opts = options(cases, 2, 15.0);
+    let search = run_search(&t, &opts, &Silent).expect("runs");
+    let s = &search.summary;
+    let first = s
+        .property(property)
+        .and_then(|p| p.first_broken)
+        .unwrap_or_else(|| panic!("{mutant:?} not found: {s:#?}"));
+    let c = s
+        .counterexamples
+        .iter()
+        .find(|c| c.property == property)
+        .expect("shrunk");
+    assert_eq!(c.case, first);
+    let original = tether_verify::search::draw(
+        &tether_verify::search::case_strategy(&t, &opts.limits),
+        opts.seed,
+        first,
+    );
+    assert!(c.shrunk.vehicles.len() <= original.vehicles.len());
+    assert!(c.shrunk.duration <= original.duration);
+    assert!(c.shrink_runs > 0);
+    let file = &search.files[s
+        .counterexamples
+        .iter()
+        .position(|x| x.property == property)
+        .expect("listed")];
+    let outcome = tether_verify::search::evaluate(
+        &t,
+        file.clone(),
+        c.shrunk.from_rest(),
+        &Default::default(),
+    )
+    .expect("builds");
+    assert!(outcome.breaks(property), "{outcome:?}");
+    assert!(matches!(outcome, CaseOutcome::Ran { .. }));
+}
+
+#[test]
+fn a_tracker_with_half_its_beta_is_found_and_shrunk() {
+    finds_and_shrinks(
+        "scenarios/search-gusty-team.toml",
+        Mutant::HalvedBeta,
+        Property::TrackingRadii,
+        200,
+    );
+}
+
+#[test]
+fn a_planner_without_the_clock_pause_is_found_and_shrunk() {
+    finds_and_shrinks(
+        "scenarios/search-gusty-team.toml",
+        Mutant::NoClockPause,
+        Property::ClockPause,
+        200,
+    );
+}
+
+#[test]
+fn stop_at_first_keeps_the_cases_up_to_the_first_failure_on_any_threads() {
+    let t = template("scenarios/search-gusty-team.toml", None).with_mutant(Mutant::NoClockPause);
+    let mut opts = options(60, 2, 15.0);
+    opts.stop_at_first = true;
+    opts.shrink_budget = 0;
+    let on = |threads| on_threads(threads, &t, &opts);
+    let (one, two) = (on(1), on(2));
+    assert_eq!(one.summary, two.summary);
+    let s = &one.summary;
+    assert!(s.stopped_at_first);
+    assert_eq!(s.failures, 1, "{s:#?}");
+    let last = one.outcomes.last().expect("cases").0;
+    assert_eq!(one.outcomes.len() as u64, last + 1);
+    assert!(!one.outcomes.last().expect("cases").1.broken().is_empty());
+}
