@@ -4,8 +4,10 @@
 //! Both are sound bounds on every ‖q_i − p_i‖, and the team argument (Prop. 4,
 //! `r_p = r + 2ε`, `R > r + 4ε`) uses ε only as such a bound, so the radii rule
 //! ([`GuaranteeRadii`](crate::GuaranteeRadii)) takes whichever is certified and
-//! smallest. The peak certificate is for continuous-time control from rest
-//! (v₀ = 0); a class it bounds must start at rest.
+//! smallest. The peak certificate is for control from rest (v₀ = 0), so a class
+//! it bounds must start at rest; it covers a loop held over a control period the
+//! way Prop. 3 does, evaluated for the class designed for Δ_d ≥ Δ + δ_h
+//! ([`optimise_peak_sampled`](crate::optimise_peak_sampled)).
 
 use serde::Serialize;
 

@@ -150,7 +150,8 @@ pub use peak::{
     ImpulseNorms, PeakAnalysis, PeakEnclosures, Roots, analyse_peak, impulse_norms, peak_enclosures,
 };
 pub use sampling::{
-    HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_sampled,
+    HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_peak_sampled,
+    optimise_sampled,
 };
 pub use sweep::{Spacing, SweepAxis, SweepRow, spaced, sweep};
 pub use team::{ClassReport, GainSource, GuaranteeRadii, TeamReport, design_team};

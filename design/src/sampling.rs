@@ -26,6 +26,7 @@ use serde::Serialize;
 use crate::Real;
 use crate::enclosure::point;
 use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
+use crate::optimise_peak::{PeakDesign, optimise_peak};
 use crate::params::VehicleClass;
 
 /// The control period of a loop run at `rate` Hz, rounded up (s): `1/rate` is
@@ -75,12 +76,13 @@ pub fn covers_hold(
     need.sup() <= design_disturbance
 }
 
-/// An optimal design for the sampled loop.
+/// An optimal design for the sampled loop: by default Prop. 3's ([`Design`]);
+/// [`optimise_peak_sampled`] gives the peak certificate's ([`PeakDesign`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SampledDesign {
+pub struct SampledDesign<D = Design> {
     /// The design for the disturbance bound `design_disturbance`: its gains, its
-    /// saturation levels and its ε are the ones to use.
-    pub design: Design,
+    /// saturation levels and its bound are the ones to use.
+    pub design: D,
     /// Δ_d, the disturbance bound the gains were designed for, m/s²: the class's Δ
     /// plus at least δ_h.
     pub design_disturbance: Real,
@@ -109,23 +111,60 @@ pub fn optimise_sampled(
     opts: &DesignOptions,
     h: Real,
 ) -> Result<SampledDesign, NoDesign> {
+    held_fixed_point(
+        class,
+        h,
+        |c| optimise(c, opts),
+        |d| (d.analysis.gains.alpha, d.analysis.gains.beta),
+    )
+}
+
+/// The gains minimising ε_pp of the peak certificate for the loop held over
+/// periods of `h` seconds, from rest: the same fixed point as [`optimise_sampled`]
+/// around [`optimise_peak`].
+///
+/// The module's argument carries over: while `‖q̇‖ ≤ v̄` the held input is within
+/// δ_h of (8), so the held loop is the continuous one with a disturbance below
+/// `Δ + δ_h ≤ Δ_d`, and the peak certificate for Δ_d keeps `‖q̇‖ ≤ sup W < v̄` (and
+/// `‖q − p‖ ≤ ε_pp`) up to the first time either could fail, hence always.
+pub fn optimise_peak_sampled(
+    class: &VehicleClass,
+    opts: &DesignOptions,
+    h: Real,
+) -> Result<SampledDesign<PeakDesign>, NoDesign> {
+    held_fixed_point(
+        class,
+        h,
+        |c| optimise_peak(c, opts),
+        |d| (d.analysis.alpha, d.analysis.beta),
+    )
+}
+
+/// The fixed point `Δ_d = Δ + (1 + 10⁻³) δ_h(Δ_d)` around the optimiser `design`
+/// of the class designed for Δ_d, whose gains `gains` reads.
+fn held_fixed_point<D>(
+    class: &VehicleClass,
+    h: Real,
+    design: impl Fn(&VehicleClass) -> Result<D, NoDesign>,
+    gains: impl Fn(&D) -> (Real, Real),
+) -> Result<SampledDesign<D>, NoDesign> {
     let base = class.params().disturbance_bound;
     let mut design_disturbance = base;
     for iterations in 1..=MAX_ITERATIONS {
         let designed = class
             .with_disturbance_bound(design_disturbance)
             .map_err(|_| too_slow(class, h, design_disturbance, "it is not below μ"))?;
-        let design = optimise(&designed, opts).map_err(|no| match no {
+        let found = design(&designed).map_err(|no| match no {
             NoDesign::Infeasible { reason } if iterations > 1 => {
                 too_slow(class, h, design_disturbance, &reason)
             }
             other => other,
         })?;
-        let gains = (design.analysis.gains.alpha, design.analysis.gains.beta);
-        let excess = hold_excess(class, design_disturbance, gains, h);
-        if covers_hold(class, design_disturbance, gains, h) {
+        let g = gains(&found);
+        let excess = hold_excess(class, design_disturbance, g, h);
+        if covers_hold(class, design_disturbance, g, h) {
             return Ok(SampledDesign {
-                design,
+                design: found,
                 design_disturbance,
                 hold_excess: excess,
                 iterations,
@@ -229,6 +268,37 @@ mod tests {
         }
         let fast = optimise_sampled(&c, &opts, 1e-7).expect("a design");
         let rel = fast.design.analysis.epsilon / continuous.analysis.epsilon - 1.0;
+        assert!(rel > 0.0 && rel < 1e-4, "{rel}");
+    }
+
+    #[test]
+    fn the_peak_sampled_design_covers_its_hold_and_tends_to_the_continuous_one() {
+        let c = rotorcraft();
+        let opts = DesignOptions::default();
+        let continuous = optimise_peak(&c, &opts).expect("a design").analysis;
+        let mut last = continuous.epsilon_pp;
+        for rate in [1e5, 1e4, 1e3, 200.0] {
+            let h = 1.0 / rate;
+            let s = optimise_peak_sampled(&c, &opts, h).expect("a design");
+            let a = &s.design.analysis;
+            // Re-derived here: Δ + δ_h at the returned gains, against Δ_d, and the
+            // certificate is of the class designed for Δ_d (its levels use it).
+            let delta_h = h
+                * (a.alpha * 12.5
+                    + a.beta * ((12.5 + s.design_disturbance) / (2.0 * a.alpha) + 0.5));
+            assert!(delta_h <= s.design_disturbance, "{rate} Hz");
+            assert!(a.verdict.is_certified());
+            let levels = crate::saturation_levels(12.5, s.design_disturbance, a.alpha, a.beta);
+            assert_eq!(a.speed_bound, levels.speed_bound);
+            // A slower loop pays for its hold with a larger ε_pp, and at every rate
+            // the peak certificate stays well below Prop. 3's design for the hold.
+            assert!(a.epsilon_pp > last, "{rate} Hz");
+            last = a.epsilon_pp;
+            let prop3 = optimise_sampled(&c, &opts, h).expect("a design");
+            assert!(a.epsilon_pp < 0.5 * prop3.design.analysis.epsilon);
+        }
+        let fast = optimise_peak_sampled(&c, &opts, 1e-7).expect("a design");
+        let rel = fast.design.analysis.epsilon_pp / continuous.epsilon_pp - 1.0;
         assert!(rel > 0.0 && rel < 1e-4, "{rel}");
     }
 

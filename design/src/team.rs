@@ -22,7 +22,7 @@ use crate::optimise::{DesignOptions, NoDesign, analyse_best_lambda, optimise};
 use crate::optimise_peak::{PeakDesign, optimise_peak};
 use crate::params::{Team, TeamClass, Variant};
 use crate::peak::{PeakAnalysis, analyse_peak, peak_enclosures};
-use crate::sampling::{HoldCoverage, optimise_sampled};
+use crate::sampling::{HoldCoverage, optimise_peak_sampled, optimise_sampled};
 
 /// How a class's gains were obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -237,7 +237,7 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
                     );
                     r.peak = Some(d.analysis.clone());
                     r.peak_design = Some(d);
-                    with_bound(r, opts.bound)
+                    with_bound(r, opts.bound, class)
                 }
                 Err(no) => report(GainSource::Optimal, Err(no), None),
             },
@@ -250,21 +250,47 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
                     ),
                     vehicle,
                     opts.bound,
+                    class,
                 );
                 if opts.bound == Bound::Best {
                     r.peak_design = optimise_peak(vehicle, opts).ok();
                 }
                 r
             }
+            Some(h) if opts.bound == Bound::Peak => match optimise_peak_sampled(vehicle, opts, h) {
+                Ok(s) => {
+                    let peak = s.design.analysis.clone();
+                    let g = (peak.alpha, peak.beta);
+                    let cover = HoldCoverage::of(vehicle, s.design_disturbance, g, h);
+                    let prop3 = vehicle
+                        .with_disturbance_bound(s.design_disturbance)
+                        .map(|designed| analyse_best_lambda(&designed, g.0, g.1, opts))
+                        .map_err(|e| NoDesign::Infeasible {
+                            reason: format!("the design disturbance bound Δ_d: {e}"),
+                        });
+                    let mut r = report(GainSource::Optimal, prop3, Some(cover));
+                    r.peak = Some(peak);
+                    r.peak_design = Some(s.design);
+                    with_bound(r, Bound::Peak, class)
+                }
+                Err(no) => report(GainSource::Optimal, Err(no), None),
+            },
             Some(h) => match optimise_sampled(vehicle, opts, h) {
                 Ok(s) => {
                     let g = &s.design.analysis.gains;
                     let cover =
                         HoldCoverage::of(vehicle, s.design_disturbance, (g.alpha, g.beta), h);
-                    with_bound(
-                        report(GainSource::Optimal, Ok(s.design.analysis), Some(cover)),
-                        Bound::Prop3,
-                    )
+                    let designed = vehicle.with_disturbance_bound(s.design_disturbance).ok();
+                    let mut r = report(GainSource::Optimal, Ok(s.design.analysis), Some(cover));
+                    if opts.bound == Bound::Best {
+                        r.peak_design = optimise_peak_sampled(vehicle, opts, h)
+                            .ok()
+                            .map(|s| s.design);
+                    }
+                    match designed {
+                        Some(designed) => with_peak(r, &designed, opts.bound, class),
+                        None => with_bound(r, opts.bound, class),
+                    }
                 }
                 Err(no) => report(GainSource::Optimal, Err(no), None),
             },
@@ -304,45 +330,53 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
         .control_step
         .map(|h| HoldCoverage::of(vehicle, design_disturbance, (alpha, beta), h));
     let r = report(source, Ok(analysis), hold);
-    if control.control_step.is_some() {
-        return with_bound(r, Bound::Prop3);
-    }
-    with_peak(r, vehicle, opts.bound)
+    // The peak certificate of the class as designed (its levels use Δ_d, and for a
+    // held loop Δ_d covers the hold's excess too).
+    with_peak(r, &designed, opts.bound, class)
 }
 
-/// Adds the peak certificate at the report's gains (continuous control), then
-/// [`with_bound`].
+/// Adds the peak certificate at the report's gains for `designed`, the class with
+/// the disturbance bound Δ_d the gains and saturation levels are designed for
+/// (Δ itself for continuous control), then [`with_bound`].
 fn with_peak(
     mut r: ClassReport,
-    vehicle: &crate::params::VehicleClass,
+    designed: &crate::params::VehicleClass,
     bound: Bound,
+    class: &TeamClass,
 ) -> ClassReport {
     r.peak = r
         .analysis
         .as_ref()
-        .and_then(|a| analyse_peak(vehicle, a.gains.alpha, a.gains.beta, 0.0).ok());
-    with_bound(r, bound)
+        .and_then(|a| analyse_peak(designed, a.gains.alpha, a.gains.beta, 0.0).ok());
+    with_bound(r, bound, class)
 }
 
 /// The class's smallest certified bound under `bound`, and its verdict: certified
-/// when some certificate `bound` admits is (a held loop also needs its hold
-/// covered, which only Prop. 3 handles).
-fn with_bound(mut r: ClassReport, bound: Bound) -> ClassReport {
-    let held = r.hold.is_some();
-    let bound = if held { Bound::Prop3 } else { bound };
-    r.tracking_bound = if r.verdict.is_certified() || !held {
-        bound.smallest(r.analysis.as_ref(), r.peak.as_ref())
-    } else {
-        None
+/// when some certificate `bound` admits is and, for a held loop, the hold is
+/// covered (δ_h within Δ_d, which both certificates then absorb as disturbance).
+fn with_bound(mut r: ClassReport, bound: Bound, class: &TeamClass) -> ClassReport {
+    let uncovered = r.hold.filter(|c| !c.covered);
+    r.tracking_bound = match uncovered {
+        None => bound.smallest(r.analysis.as_ref(), r.peak.as_ref()),
+        Some(_) => None,
     };
-    r.verdict = match (bound, &r.tracking_bound) {
-        (Bound::Prop3, _) => r.verdict,
-        (_, Some(_)) => Verdict::Certified,
-        (Bound::Peak, None) => match &r.peak {
+    let proven = |v: Option<&Verdict>| v.is_some_and(Verdict::is_certified);
+    r.verdict = match (bound, &r.tracking_bound, uncovered) {
+        (Bound::Prop3, _, _) => r.verdict,
+        (_, Some(_), _) => Verdict::Certified,
+        (_, None, Some(cover))
+            if proven(r.peak.as_ref().map(|p| &p.verdict))
+                || proven(r.analysis.as_ref().map(|a| &a.verdict)) =>
+        {
+            Verdict::Inconclusive {
+                reason: not_covered(class, &cover),
+            }
+        }
+        (Bound::Peak, None, _) => match &r.peak {
             Some(p) => p.verdict.clone(),
             None => r.verdict,
         },
-        (Bound::Best, None) => match (&r.peak, r.verdict.reason()) {
+        (Bound::Best, None, _) => match (&r.peak, r.verdict.reason()) {
             (Some(p), Some(why)) => Verdict::Violated {
                 reason: format!(
                     "neither certificate holds: Prop. 3: {why}; the peak certificate: {}",
@@ -655,14 +689,57 @@ mod tests {
     }
 
     #[test]
-    fn a_held_loop_keeps_prop3_whatever_the_bound() {
-        let opts = DesignOptions {
-            bound: Bound::Best,
+    fn a_held_loop_is_bounded_by_either_certificate_once_its_hold_is_covered() {
+        let opts = |bound| DesignOptions {
+            bound,
             ..DesignOptions::default()
         };
-        let held = TeamReport::held(&team(None, Dimension::Two, None), &opts, 1e-3, &[]);
-        assert!(held.verdict.is_certified());
-        assert_eq!(held.radii_certificate, Some(Certificate::Prop3));
-        assert!(held.classes[0].peak.is_none());
+        let h = 1e-3;
+        let best = TeamReport::held(
+            &team(None, Dimension::Two, None),
+            &opts(Bound::Best),
+            h,
+            &[],
+        );
+        assert!(best.verdict.is_certified(), "{:?}", best.verdict);
+        let class = &best.classes[0];
+        let cover = class.hold.expect("a held class reports its hold");
+        assert!(cover.covered);
+        // Best: Prop. 3's gains for the hold, bounded by ε_pp of the class designed
+        // for Δ_d (the levels the tracker runs with), which is smaller.
+        let a = class.analysis.as_ref().unwrap();
+        let p = class
+            .peak
+            .as_ref()
+            .expect("the peak certificate at the held gains");
+        let levels =
+            crate::saturation_levels(12.5, cover.design_disturbance, a.gains.alpha, a.gains.beta);
+        assert_eq!((p.alpha, p.beta), (a.gains.alpha, a.gains.beta));
+        assert_eq!(p.speed_bound, levels.speed_bound);
+        assert!(p.verdict.is_certified() && p.epsilon_pp < a.epsilon);
+        assert_eq!(best.radii_certificate, Some(Certificate::Peak));
+        assert_eq!(best.radii_epsilon, Some(p.epsilon_pp));
+        // Peak: the peak-optimal gains for the hold, smaller still.
+        let peak = TeamReport::held(
+            &team(None, Dimension::Two, None),
+            &opts(Bound::Peak),
+            h,
+            &[],
+        );
+        assert!(peak.verdict.is_certified(), "{:?}", peak.verdict);
+        assert!(peak.classes[0].hold.unwrap().covered);
+        assert!(peak.radii_epsilon.unwrap() < p.epsilon_pp);
+        // Gains designed for Δ alone do not cover any hold, whichever certificate.
+        let g = a.gains;
+        let given = Some((g.alpha, g.beta, Some(g.lambda)));
+        for bound in [Bound::Best, Bound::Peak] {
+            let plain = TeamReport::held(&team(None, Dimension::Two, given), &opts(bound), h, &[]);
+            let why = plain.verdict.reason().unwrap_or("");
+            assert!(
+                why.contains("not proven to cover the zero-order hold"),
+                "{bound:?}: {why}"
+            );
+            assert_eq!(plain.radii_epsilon, None);
+        }
     }
 }

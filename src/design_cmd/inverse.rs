@@ -106,7 +106,7 @@ pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
                 Some(prop3) => {
                     print_class_header("Optimal design at that value", "class-0", &c);
                     print_analysis(&prop3.analysis, Some(prop3), None);
-                    print_peak_at_gains(d.peak.as_ref(), &c, false);
+                    print_peak_at_gains(d.peak.as_ref());
                 }
                 None => {
                     print_class_header("Peak-optimal design at that value", "class-0", &c);

@@ -14,7 +14,8 @@ use tether_design::{
     HoldCoverage, InverseResult, KktBackend, NoDesign, ParamError, PeakAnalysis, PeakDesign,
     SampledDesign, Shown, SweepAxis, SweepRow, Team, TeamClass, TeamReport, TrackingBound, Variant,
     VehicleClass, Verdict, analyse, analyse_best_lambda, analyse_peak, design_team,
-    max_planner_speed, min_accel_bound, optimise, optimise_peak, optimise_sampled, sweep,
+    max_planner_speed, min_accel_bound, optimise, optimise_peak, optimise_peak_sampled,
+    optimise_sampled, sweep,
 };
 
 use crate::Outcome;
@@ -302,19 +303,6 @@ impl From<BoundArg> for Bound {
             BoundArg::Best => Bound::Best,
         }
     }
-}
-
-/// The bound chosen, refused with a control rate when it needs the peak
-/// certificate alone (which is for continuous-time control).
-fn bound_for(bound: BoundArg, rate: Option<(f64, f64)>) -> Result<Bound> {
-    if bound == BoundArg::Peak && rate.is_some() {
-        bail!(
-            "--bound peak with --control-rate: the peak certificate covers continuous-time \
-             control only; use --bound prop3 (or best, which falls back to Prop. 3) for a \
-             held loop"
-        );
-    }
-    Ok(bound.into())
 }
 
 #[derive(Debug, Args)]

@@ -6,7 +6,7 @@ use super::*;
 pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
     let mut opts = a.common.options()?;
     let rate = a.control.rate()?;
-    opts.bound = bound_for(a.bound, rate)?;
+    opts.bound = a.bound.into();
     let control = TeamControl {
         rate,
         design_disturbance: None,
@@ -28,7 +28,7 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         return report_team("optimise", &team, &opts, &control, false, a.common.json);
     }
     if opts.bound == Bound::Peak {
-        return peak_only(&class, &opts, a.common.json);
+        return peak_only(&class, &opts, rate, a.common.json);
     }
     // Continuous control is the sampled design at h = 0 in all but its iterations;
     // it stays the plain optimiser, so that its output is unchanged.
@@ -52,14 +52,22 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         )),
         _ => None,
     };
-    // The peak certificate is for continuous-time control.
-    let continuous = rate.is_none();
+    // The peak certificate at the gains, of the class as designed (Δ_d for a held
+    // loop), and with `best` the peak-optimal design beside.
+    let designed = match &result {
+        Ok((_, Some(s))) => class.with_disturbance_bound(s.design_disturbance).ok(),
+        _ => Some(class.clone()),
+    };
     let peak = analysis
-        .filter(|_| continuous)
-        .and_then(|a| analyse_peak(&class, a.gains.alpha, a.gains.beta, 0.0).ok());
-    let peak_design = (continuous && opts.bound == Bound::Best)
-        .then(|| optimise_peak(&class, &opts).ok())
-        .flatten();
+        .zip(designed.as_ref())
+        .and_then(|(a, designed)| analyse_peak(designed, a.gains.alpha, a.gains.beta, 0.0).ok());
+    let peak_design = match (opts.bound, rate) {
+        (Bound::Best, None) => optimise_peak(&class, &opts).ok(),
+        (Bound::Best, Some((_, h))) => optimise_peak_sampled(&class, &opts, h)
+            .ok()
+            .map(|s| s.design),
+        _ => None,
+    };
     let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
         opts.bound.smallest(analysis, peak.as_ref())
     } else {
@@ -94,7 +102,7 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         Ok((d, _)) => {
             let hold = rate.map(|(f, _)| f).zip(cover.as_ref());
             print_analysis(&d.analysis, Some(d), hold);
-            print_peak_at_gains(peak.as_ref(), &class, rate.is_some());
+            print_peak_at_gains(peak.as_ref());
             if let Some(pd) = &peak_design {
                 println!();
                 print_peak_design(pd);
@@ -112,29 +120,61 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
 
 /// `tether design --bound peak` for one class: the peak-optimal gains, and Prop. 3
 /// at them.
-fn peak_only(class: &VehicleClass, opts: &DesignOptions, json: bool) -> Result<Outcome> {
-    let result = optimise_peak(class, opts);
+fn peak_only(
+    class: &VehicleClass,
+    opts: &DesignOptions,
+    rate: Option<(f64, f64)>,
+    json: bool,
+) -> Result<Outcome> {
+    // Continuous control is the sampled design at h = 0 in all but its iterations.
+    let result = match rate {
+        None => optimise_peak(class, opts).map(|d| (d, None)),
+        Some((_, h)) => optimise_peak_sampled(class, opts, h).map(|s| (s.design.clone(), Some(s))),
+    };
     if let Err(no) = &result {
         out_of_range(no, None)?;
     }
-    let prop3 = result
-        .as_ref()
-        .ok()
-        .map(|d| analyse_best_lambda(class, d.analysis.alpha, d.analysis.beta, opts));
-    let peak = result.as_ref().ok().map(|d| &d.analysis);
-    let tracking_bound = opts.bound.smallest(prop3.as_ref(), peak);
+    let cover = match (&result, rate) {
+        (Ok((d, Some(s))), Some((_, h))) => Some(HoldCoverage::of(
+            class,
+            s.design_disturbance,
+            (d.analysis.alpha, d.analysis.beta),
+            h,
+        )),
+        _ => None,
+    };
+    let design_disturbance = cover.map_or(class.disturbance_bound(), |c| c.design_disturbance);
+    let prop3 = result.as_ref().ok().map(|(d, _)| {
+        let designed = class
+            .with_disturbance_bound(design_disturbance)
+            .expect("the sampled design's Δ_d is a valid bound");
+        analyse_best_lambda(&designed, d.analysis.alpha, d.analysis.beta, opts)
+    });
+    let peak = result.as_ref().ok().map(|(d, _)| &d.analysis);
+    let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
+        opts.bound.smallest(prop3.as_ref(), peak)
+    } else {
+        None
+    };
     let certified = tracking_bound.is_some();
     if json {
+        let iterations = result
+            .as_ref()
+            .ok()
+            .and_then(|(_, s)| s.as_ref())
+            .map(|s| s.iterations);
         print_json(&ClassDesignJson {
             command: "optimise",
             class: class.params(),
             certified,
-            control: None,
+            control: rate
+                .zip(cover.as_ref())
+                .map(|((f, _), c)| ControlJson::new(f, c, iterations)),
             design: prop3.as_ref(),
             no_design: result.as_ref().err(),
             bound: opts.bound,
             peak,
-            peak_design: result.as_ref().ok(),
+            peak_design: result.as_ref().ok().map(|(d, _)| d),
             reversal_limit: reversal_limit(class),
             tracking_bound,
         })?;
@@ -142,8 +182,11 @@ fn peak_only(class: &VehicleClass, opts: &DesignOptions, json: bool) -> Result<O
     }
     print_class_header("Peak-optimal design", "class-0", class);
     match (&result, &prop3) {
-        (Ok(d), Some(a)) => {
+        (Ok((d, _)), Some(a)) => {
             print_peak_design(d);
+            if let Some((f, c)) = rate.map(|(f, _)| f).zip(cover.as_ref()) {
+                print_hold(f, c);
+            }
             print_prop3_line(a);
             print_tracking_bound(tracking_bound, opts.bound);
             if certified {
@@ -246,23 +289,31 @@ fn print_peak_verdict(a: &PeakAnalysis) {
     }
 }
 
-/// The peak certificate at a design's gains (or why it is not evaluated).
-pub(super) fn print_peak_at_gains(peak: Option<&PeakAnalysis>, class: &VehicleClass, held: bool) {
-    match peak {
-        Some(a) => {
-            println!("\nThe peak certificate at these gains (PEAK.md, from rest):");
-            let mut t = Table::with_header(&["quantity", "", "value", "unit"]);
-            peak_rows(&mut t, a, false);
-            print!("{}", t.render());
-            print_peak_verdict(a);
-        }
-        None if held => println!(
-            "(the peak certificate is for continuous-time control; reversal limit \
-             ω²/(μ−Δ) = {} m)",
-            num_down(reversal_limit(class), 7)
-        ),
-        None => {}
+/// The peak certificate at a design's gains, where its domain admits them.
+pub(super) fn print_peak_at_gains(peak: Option<&PeakAnalysis>) {
+    if let Some(a) = peak {
+        println!("\nThe peak certificate at these gains (PEAK.md, from rest):");
+        let mut t = Table::with_header(&["quantity", "", "value", "unit"]);
+        peak_rows(&mut t, a, false);
+        print!("{}", t.render());
+        print_peak_verdict(a);
     }
+}
+
+/// The hold a peak-optimal design covers, in one line: its certificate is of the
+/// class designed for Δ_d.
+fn print_hold(rate: f64, cover: &HoldCoverage) {
+    println!(
+        "held at {} Hz: designed for Δ_d = {} m/s² ≥ Δ + δ_h, δ_h ≤ {} m/s²: {}",
+        Shown(rate),
+        Shown(cover.design_disturbance),
+        num_up(cover.hold_excess, 7),
+        if cover.covered {
+            "the hold is covered (interval check)"
+        } else {
+            "the hold is NOT proven covered"
+        }
+    );
 }
 
 /// Prop. 3 at the peak-optimal gains, in one line.
@@ -298,7 +349,7 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
     let mut opts = a.common.options()?;
     let class = a.class.class(None)?;
     let rate = a.control.rate()?;
-    opts.bound = bound_for(a.bound, rate)?;
+    opts.bound = a.bound.into();
     finite_positive("--alpha", a.alpha, "the derivative gain α (1/s)")?;
     finite_positive("--beta", a.beta, "the proportional gain β (1/s²)")?;
     if let Some(l) = a.lambda {
@@ -332,10 +383,9 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
     };
     let cover =
         rate.map(|(_, h)| HoldCoverage::of(&class, design_disturbance, (a.alpha, a.beta), h));
-    let peak = rate
-        .is_none()
-        .then(|| analyse_peak(&class, a.alpha, a.beta, 0.0).ok())
-        .flatten();
+    // The peak certificate of the class as designed (for Δ_d, which a held loop's
+    // hold must fit in).
+    let peak = analyse_peak(&designed, a.alpha, a.beta, 0.0).ok();
     let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
         opts.bound.smallest(Some(&analysis), peak.as_ref())
     } else {
@@ -362,7 +412,7 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
     }
     print_class_header("Analysis of given gains", "class-0", &class);
     print_analysis(&analysis, None, rate.map(|(f, _)| f).zip(cover.as_ref()));
-    print_peak_at_gains(peak.as_ref(), &class, rate.is_some());
+    print_peak_at_gains(peak.as_ref());
     print_tracking_bound(tracking_bound, opts.bound);
     if certified {
         println!("{BINARY64}");
@@ -422,13 +472,16 @@ pub(super) fn report_team(
         match (&class.analysis, &class.peak_design) {
             (Some(a), Some(pd)) if peak_only => {
                 print_peak_design(pd);
+                if let Some((f, c)) = control.rate.map(|(f, _)| f).zip(class.hold.as_ref()) {
+                    print_hold(f, c);
+                }
                 print_prop3_line(a);
                 print_tracking_bound(class.tracking_bound, report.bound);
             }
             (Some(a), _) => {
                 let hold = control.rate.map(|(f, _)| f).zip(class.hold.as_ref());
                 print_analysis(a, None, hold);
-                print_peak_at_gains(class.peak.as_ref(), &entry.vehicle, hold.is_some());
+                print_peak_at_gains(class.peak.as_ref());
                 if let Some(pd) = &class.peak_design {
                     println!();
                     print_peak_design(pd);

@@ -525,7 +525,10 @@ fn inverse_design_under_the_peak_certificate_follows_its_scaling_laws() {
     };
     let rho = inverse("planner-speed", "--accel-bound", "12.5");
     let predicted = 0.5 * (target / eps0).sqrt();
-    assert!((rho / predicted - 1.0).abs() < 1e-6, "ρ {rho} vs {predicted}");
+    assert!(
+        (rho / predicted - 1.0).abs() < 1e-6,
+        "ρ {rho} vs {predicted}"
+    );
     let mu = inverse("accel-bound", "--planner-speed", "0.5");
     let predicted = 12.5 * eps0 / target;
     assert!((mu / predicted - 1.0).abs() < 1e-6, "μ {mu} vs {predicted}");
@@ -752,24 +755,42 @@ fn bound_best_is_the_default_and_takes_the_smaller_certified_bound() {
 }
 
 #[test]
-fn bound_peak_with_a_control_rate_is_bad_input() {
-    tether()
-        .args(with(
-            &PAPER_ROTORCRAFT,
-            &["--bound", "peak", "--control-rate", "1000"],
-        ))
-        .assert()
-        .code(2)
-        .stderr(predicate::str::contains("continuous-time"));
+fn a_held_loop_is_bounded_by_the_peak_certificate_of_its_design_disturbance() {
+    // At 1 kHz the peak-optimal gains are designed for Δ_d ≥ Δ + δ_h; the hold is
+    // re-derived here from the printed gains, and costs ε_pp a little.
+    let (code, v) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "peak", "--control-rate", "1000"],
+    ));
+    assert_eq!(code, 0);
+    assert_eq!(v["tracking_bound"]["certificate"], "peak");
+    let d = &v["peak_design"]["analysis"];
+    let (alpha, beta) = (d["alpha"].as_f64().unwrap(), d["beta"].as_f64().unwrap());
+    let dd = v["control"]["design_disturbance"].as_f64().unwrap();
+    let delta_h = 1e-3 * (alpha * 12.5 + beta * ((12.5 + dd) / (2.0 * alpha) + 0.5));
+    assert!(delta_h <= dd, "δ_h {delta_h} Δ_d {dd}");
+    assert_eq!(v["control"]["covered"], true);
+    // The certificate's levels are those of Δ_d, which the tracker runs with.
+    let v_bar = (12.5 + dd) / (2.0 * alpha);
+    assert!((d["speed_bound"].as_f64().unwrap() / v_bar - 1.0).abs() < 1e-12);
+    let held = v["tracking_bound"]["epsilon"].as_f64().unwrap();
+    let (code, c) = json(&with(&PAPER_ROTORCRAFT, &["--bound", "peak"]));
+    assert_eq!(code, 0);
+    let continuous = c["tracking_bound"]["epsilon"].as_f64().unwrap();
+    assert!(
+        held > continuous && held < 1.2 * continuous,
+        "{held} {continuous}"
+    );
     tether()
         .args(with(&PAPER_ROTORCRAFT, &["--bound", "nonsense"]))
         .assert()
         .code(2);
-    // best with a rate falls back to Prop. 3.
+    // best with a rate: Prop. 3's gains for the hold, bounded by ε_pp there.
     let (code, v) = json(&with(&PAPER_ROTORCRAFT, &["--control-rate", "1000"]));
     assert_eq!(code, 0);
-    assert!(v["peak"].is_null());
-    assert_eq!(v["tracking_bound"]["certificate"], "prop3");
+    assert_eq!(v["tracking_bound"]["certificate"], "peak");
+    assert_eq!(v["peak"]["alpha"], v["design"]["gains"]["alpha"]);
+    assert!(v["peak"]["epsilon_pp"].as_f64().unwrap() < v["design"]["epsilon"].as_f64().unwrap());
 }
 
 #[test]
