@@ -56,7 +56,7 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
     // loop), and with `best` the peak-optimal design beside.
     let designed = match &result {
         Ok((_, Some(s))) => class.with_disturbance_bound(s.design_disturbance).ok(),
-        _ => Some(class.clone()),
+        _ => Some(class),
     };
     let peak = analysis
         .zip(designed.as_ref())
