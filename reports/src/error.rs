@@ -1,4 +1,5 @@
-//! The reports crate's error type: a case that cannot be run.
+//! The reports crate's error type: a case that cannot be run, or an input that is
+//! not valid.
 
 use thiserror::Error;
 
@@ -13,6 +14,26 @@ pub enum ReportError {
     /// A shipped scenario's class is not a valid design class.
     #[error(transparent)]
     Class(#[from] tether_design::ParamError),
+    /// A team file that does not parse or validate (its message names the file
+    /// and the field).
+    #[error(transparent)]
+    Team(#[from] tether_design::DesignError),
+    /// A scenario given as evidence that does not load or build.
+    #[error("the scenario `{path}` given as evidence: {error}")]
+    Evidence {
+        /// The file as given.
+        path: String,
+        /// Why.
+        error: Box<ReportError>,
+    },
+    /// A recorded certificate that cannot be read (`--check`).
+    #[error("`{path}`: {why}")]
+    Recorded {
+        /// The file.
+        path: String,
+        /// Why.
+        why: String,
+    },
     /// A shipped scenario lacks the gains a comparison checks.
     #[error("`{scenario}` gives no gains α and β: the comparison checks the paper's")]
     NoGains {

@@ -16,18 +16,29 @@
 //!    ([`Reproduction`]). One file per part of the paper: `sec_vi`, `fig5`,
 //!    `table1`.
 //!
-//! Certification reports will join them here.
+//! 4. `certify`: certification reports (`tether certify`): a team's design, every
+//!    proof obligation, the evidence of a campaign and given scenarios, the verdict
+//!    and the fixes, as `certificate.json` ([`CertificateReport`]), `report.md` and
+//!    `report.html`, and their re-derivation ([`check`]).
 //!
-//! Data flows one way: this crate reads `tether-design` and `tether-sim`, and
-//! neither knows of it. Text a comparison states (the paper's wording, Tether's
+//! Data flows one way: this crate reads `tether-design`, `tether-sim` and
+//! `tether-verify`, and none knows of it. Text a comparison states (the paper's wording, Tether's
 //! value with its unit) is made here, since it is what the report says; tables,
 //! Markdown and plots are made by the CLI.
 
+mod certify;
 mod distances;
 mod error;
 mod paper;
 mod reproduce;
 
+pub use certify::{
+    Assumption, AssumptionStatus, CampaignEvidence, CertificateReport, Certification, CertifyInput,
+    ClassBounds, ClassDesign, Decision, DesignSection, Difference, Evidence, FORMAT, Fix, FixKind,
+    InputFile, Inputs, ObligationRow, Plots, Progress, Provenance, RadiusLines, ScenarioEvidence,
+    Silent, TeamDesign, TeamScenario, Trace, Verdict, WorstMargin, certify_team, check, compare,
+    html, inputs_hash, markdown, schema_json, sha256_hex, team_scenario,
+};
 pub use distances::Distances;
 pub use error::ReportError;
 pub use paper::{

@@ -1,0 +1,531 @@
+//! The certification pipeline, in order: the inputs recorded, the design
+//! (`tether-design`), every proof obligation (`tether-verify`), the evidence
+//! (`tether-sim`: the campaign and the given scenarios), the verdict, and, for a
+//! team that is not certified, the fixes.
+
+use std::path::Path;
+
+use tether_design::{Bound, DesignOptions, GainSource, Team, TeamReport, Variant, design_team};
+use tether_verify::certificate::{Certificate, ClassCertificate, Request, certify};
+use tether_verify::class::Settings;
+use tether_verify::obligation::{Obligation, Status};
+
+use super::evidence::{Progress, Trace, monte_carlo, scenario};
+use super::fixes::fixes;
+use super::inputs::{input_file, inputs, now, provenance};
+use super::model::{
+    Assumption, AssumptionStatus, CertificateReport, ClassDesign, Decision, DesignSection,
+    Evidence, FORMAT, ObligationRow, TeamDesign, Verdict,
+};
+use super::team_scenario::team_scenario;
+use crate::Real;
+use crate::error::ReportError;
+
+/// What to certify: the team file and the scenario files (path as given, and
+/// text), the campaign's seed and case count.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CertifyInput {
+    /// The team file: (path, text).
+    pub team: (String, String),
+    /// The scenario files: (path, text) each.
+    pub scenarios: Vec<(String, String)>,
+    /// The campaign's seed.
+    pub seed: u64,
+    /// The campaign's cases (0: no campaign).
+    pub cases: u64,
+}
+
+/// Per class, the bounds its plots draw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClassBounds {
+    /// The class name.
+    pub name: String,
+    /// Prop. 3's ε, m, when certified.
+    pub prop3: Option<Real>,
+    /// The peak certificate's ε_pp, m, when certified.
+    pub peak: Option<Real>,
+    /// v̄, m/s.
+    pub speed_bound: Option<Real>,
+    /// μ, m/s².
+    pub accel_bound: Real,
+}
+
+/// The least certified R against μ for one class (the others as they are not
+/// drawn): `(μ, r + k ε*(μ))` for each certificate at its optimal gains.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RadiusLines {
+    /// The class the μ axis belongs to.
+    pub class: String,
+    /// Prop. 3's line.
+    pub prop3: Vec<(Real, Real)>,
+    /// The peak certificate's line.
+    pub peak: Vec<(Real, Real)>,
+    /// The team's (μ, R), when R is given.
+    pub team: Option<(Real, Real)>,
+}
+
+/// What the report's plots draw (not part of `certificate.json`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Plots {
+    /// The campaign's worst case (least distance), recorded.
+    pub campaign_worst: Option<(u64, Trace)>,
+    /// Each given scenario's run.
+    pub scenarios: Vec<(String, Trace)>,
+    /// The bounds, per class.
+    pub bounds: Vec<ClassBounds>,
+    /// r, m.
+    pub safety_radius: Real,
+    /// The least certified R against μ.
+    pub radius_lines: RadiusLines,
+}
+
+/// A certification: the report and its plots' series.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Certification {
+    /// The report (`certificate.json`).
+    pub report: CertificateReport,
+    /// The plotted series.
+    pub plots: Plots,
+}
+
+fn source_word(s: GainSource) -> &'static str {
+    match s {
+        GainSource::Optimal => "optimal",
+        GainSource::Given => "given",
+        GainSource::GivenBestLambda => "given, best λ",
+    }
+}
+
+fn certified_value(c: &ClassCertificate, name: &str) -> Option<Real> {
+    c.obligations
+        .iter()
+        .find(|o| o.name == name)
+        .filter(|o| o.status.is_certified())
+        .and_then(|o| o.value)
+}
+
+fn design_section(team: &Team, report: &TeamReport, cert: &Certificate) -> DesignSection {
+    let classes = team
+        .classes
+        .iter()
+        .zip(&cert.classes)
+        .zip(&report.classes)
+        .map(|((tc, cc), dc)| {
+            let p = tc.vehicle.params();
+            let analysis = dc.analysis.as_ref();
+            ClassDesign {
+                name: tc.name.clone(),
+                count: tc.count,
+                accel_bound: p.accel_bound,
+                disturbance_bound: p.disturbance_bound,
+                desired_speed_bound: p.desired_speed_bound,
+                planner_speed: p.planner_speed,
+                sigma: p.sigma,
+                gamma: p.gamma,
+                gains_from: source_word(cc.source).into(),
+                alpha: cc.gains.map(|g| g.alpha),
+                beta: cc.gains.map(|g| g.beta),
+                lambda: cc.gains.map(|g| g.lambda),
+                speed_bound: cc.levels.map(|l| l.speed_bound),
+                error_saturation: cc.levels.map(|l| l.error_saturation),
+                psi: analysis.map(|a| a.psi),
+                margin_9: analysis.map(|a| a.margin),
+                epsilon_prop3: certified_value(cc, "prop3-epsilon"),
+                epsilon_peak: certified_value(cc, "peak-linear-regime"),
+                reversal_limit: dc.reversal_limit,
+                epsilon: cc.epsilon,
+                epsilon_from: cc.epsilon_from.map(str::to_owned),
+                optimality_gap: cc.optimality.map(|o| o.gap),
+            }
+        })
+        .collect();
+    let tr = report;
+    DesignSection {
+        classes,
+        team: TeamDesign {
+            safety_radius: team.safety_radius,
+            sensing_radius: team.sensing_radius,
+            variant: variant_word(team.variant).into(),
+            dimension: team.dimension.n(),
+            vehicles: team.vehicle_count(),
+            epsilon: cert.epsilon,
+            radii_set_by: tr.radii_certificate.map(|c| c.label().to_owned()),
+            virtual_safety_radius: tr.virtual_safety_radius,
+            least_sensing_radius: tr.min_sensing_radius,
+            virtual_sensing_radius: tr.virtual_sensing_radius,
+            sensing_margin: tr.sensing_margin,
+            neighbour_bound: tr.neighbour_bound,
+            initial_spacing: tr.initial_spacing,
+        },
+    }
+}
+
+fn variant_word(v: Variant) -> &'static str {
+    match v {
+        Variant::Communicated => "communicated",
+        Variant::Sensed => "sensed",
+    }
+}
+
+fn row(scope: &str, o: &Obligation, epsilon_from: Option<&str>) -> ObligationRow {
+    let (decision, margin, cells, reason, witness) = match &o.status {
+        Status::Certified { margin, cells, .. } => {
+            (Decision::Certified, Some(*margin), Some(*cells), None, None)
+        }
+        Status::Violated { witness, reason } => {
+            let named = if witness.is_empty() {
+                None
+            } else if witness.len() == o.domain.len() {
+                Some(
+                    o.domain
+                        .iter()
+                        .zip(witness)
+                        .map(|(c, w)| format!("{} = {w}", c.name))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                )
+            } else {
+                Some(
+                    witness
+                        .iter()
+                        .map(|w| w.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                )
+            };
+            (Decision::Violated, None, None, Some(reason.clone()), named)
+        }
+        Status::Inconclusive { reason, .. } => (
+            Decision::Inconclusive,
+            None,
+            None,
+            Some(reason.clone()),
+            None,
+        ),
+    };
+    // A certificate of ε that fails is not needed when another one gave ε.
+    let needed = match (o.epsilon_certificate(), epsilon_from) {
+        (Some(group), Some(from)) => group == from || o.status.is_certified(),
+        _ => true,
+    };
+    ObligationRow {
+        id: format!("{scope}/{}", o.name),
+        scope: scope.to_owned(),
+        name: o.name.to_owned(),
+        reference: o.reference.to_owned(),
+        statement: o.statement.clone(),
+        decision,
+        margin,
+        value: o.value,
+        cells,
+        reason,
+        witness,
+        needed,
+    }
+}
+
+fn obligations(cert: &Certificate) -> Vec<ObligationRow> {
+    let mut out = Vec::new();
+    for c in &cert.classes {
+        for o in &c.obligations {
+            out.push(row(&c.name, o, c.epsilon_from));
+        }
+    }
+    for o in &cert.team_obligations {
+        out.push(row("team", o, None));
+    }
+    out
+}
+
+fn assumptions(team: &Team) -> Vec<Assumption> {
+    let moving = team
+        .classes
+        .iter()
+        .any(|c| c.vehicle.params().desired_speed_bound > 0.0);
+    let mut out = vec![
+        Assumption {
+            id: "cooperative".into(),
+            statement: "every vehicle runs the same planner and tracker (the guarantee says \
+                        nothing about non-cooperative vehicles)"
+                .into(),
+            status: AssumptionStatus::Assumed,
+            how: "the operator ensures it".into(),
+        },
+        match team.variant {
+            Variant::Communicated => Assumption {
+                id: "communicated-virtual-positions".into(),
+                statement: "each vehicle knows the virtual positions p_j of the agents within R, \
+                            exactly and without delay"
+                    .into(),
+                status: AssumptionStatus::Assumed,
+                how: "the communication link is not modelled; the simulations share p_j exactly"
+                    .into(),
+            },
+            Variant::Sensed => Assumption {
+                id: "sensed-positions".into(),
+                statement: "each vehicle senses the positions q_j within R exactly (r_p = r + 3ε)"
+                    .into(),
+                status: AssumptionStatus::Assumed,
+                how: "sensing errors are not modelled".into(),
+            },
+        },
+        Assumption {
+            id: "assumption-iv2".into(),
+            statement: "Assumption IV.2: q̇^d = 0 whenever another virtual agent is within R_p"
+                .into(),
+            status: if moving {
+                AssumptionStatus::Enforced
+            } else {
+                AssumptionStatus::Assumed
+            },
+            how: if moving {
+                "enforced in the simulations by pausing the desired trajectory's clock; the \
+                 operator's trajectory generator must do the same"
+                    .into()
+            } else {
+                "holds trivially: v^d = 0 for every class (fixed goals)".into()
+            },
+        },
+        Assumption {
+            id: "disturbance-bound".into(),
+            statement: "‖d_i‖ < Δ_i at all times".into(),
+            status: AssumptionStatus::Assumed,
+            how: "a property of the vehicles and their environment".into(),
+        },
+        Assumption {
+            id: "continuous-control".into(),
+            statement: "the tracker (8) acts in continuous time (the certificates are for it)"
+                .into(),
+            status: AssumptionStatus::Assumed,
+            how: "the simulations hold the input for 1 ms (1 kHz); the held loop is certified \
+                  by `tether verify certificate --control-rate`, not here"
+                .into(),
+        },
+        Assumption {
+            id: "start".into(),
+            statement: "every vehicle starts at rest, p(0) = q(0), pairs at least the design's \
+                        initial spacing apart"
+                .into(),
+            status: AssumptionStatus::Assumed,
+            how: "a team file has no initial conditions: the campaign's starts meet it, and a \
+                  scenario's start is checked by its own hypotheses"
+                .into(),
+        },
+    ];
+    out.shrink_to_fit();
+    out
+}
+
+/// The least certified R against μ for the class with the largest ε (the first
+/// when none has one): 33 values of μ around the class's, log-spaced over a factor
+/// of 4 either side (kept above 3Δ, where designs exist).
+fn radius_lines(team: &Team, cert: &Certificate) -> RadiusLines {
+    let k = cert
+        .classes
+        .iter()
+        .enumerate()
+        .max_by(|a, b| {
+            a.1.epsilon
+                .unwrap_or(0.0)
+                .total_cmp(&b.1.epsilon.unwrap_or(0.0))
+                .then(b.0.cmp(&a.0))
+        })
+        .map_or(0, |(k, _)| k);
+    let tc = &team.classes[k];
+    let p = tc.vehicle.params();
+    let opts = DesignOptions::default();
+    let (lo, hi) = (
+        (p.accel_bound / 4.0).max(3.5 * p.disturbance_bound),
+        p.accel_bound * 4.0,
+    );
+    let mut lines = RadiusLines {
+        class: tc.name.clone(),
+        team: team.sensing_radius.map(|r| (p.accel_bound, r)),
+        ..RadiusLines::default()
+    };
+    let least = |eps: Real| {
+        tether_design::GuaranteeRadii::new(team.safety_radius, None, team.variant, eps)
+            .least_sensing
+    };
+    for j in 0..=32 {
+        let mu = lo * (hi / lo).powf(Real::from(j) / 32.0);
+        let Ok(class) = tc.vehicle.with_accel_bound(mu) else {
+            continue;
+        };
+        if let Ok(d) = tether_design::optimise(&class, &opts)
+            && d.analysis.verdict.is_certified()
+        {
+            lines.prop3.push((mu, least(d.analysis.epsilon)));
+        }
+        if let Ok(d) = tether_design::optimise_peak(&class, &opts)
+            && d.analysis.verdict.is_certified()
+        {
+            lines.peak.push((mu, least(d.analysis.epsilon_pp)));
+        }
+    }
+    lines
+}
+
+/// Certifies a team: every section of the report, with the plots' series.
+/// `Err` for bad input (a file that does not parse or build), naming it.
+pub fn certify_team(
+    input: &CertifyInput,
+    progress: &dyn Progress,
+) -> Result<Certification, ReportError> {
+    let (team_path, team_text) = &input.team;
+    let team = Team::from_toml_str(team_text, Path::new(team_path))?;
+    let design = design_team(
+        &team,
+        &DesignOptions {
+            bound: Bound::Best,
+            ..DesignOptions::default()
+        },
+    );
+    let cert = certify(&team, &Request::new(Settings::default()));
+    let design_section = design_section(&team, &design, &cert);
+    let obligations = obligations(&cert);
+
+    // Evidence: the given scenarios (bad input if one does not run), then the
+    // campaign.
+    let mut plots = Plots {
+        safety_radius: team.safety_radius,
+        ..Plots::default()
+    };
+    let mut scenario_evidence = Vec::new();
+    for (path, text) in &input.scenarios {
+        let (e, trace) = scenario(path, text).map_err(|e| ReportError::Evidence {
+            path: path.clone(),
+            error: Box::new(e),
+        })?;
+        plots.scenarios.push((e.name.clone(), trace));
+        scenario_evidence.push(e);
+    }
+    let (campaign, campaign_note) = if input.cases == 0 {
+        (None, "no campaign: --cases 0".to_owned())
+    } else {
+        match team_scenario(&team, &cert, design.initial_spacing) {
+            Ok(ts) => {
+                let (e, trace) =
+                    monte_carlo(&ts.text, &ts.description, input.seed, input.cases, progress)?;
+                plots.campaign_worst = trace.map(|t| (e.worst.first().map_or(0, |w| w.case), t));
+                (
+                    Some(e),
+                    "Run by the sim crate's campaign runner, each case from its own seed; \
+                     any other campaign reports through the same summary"
+                        .to_owned(),
+                )
+            }
+            Err(why) => (None, format!("no campaign: {why}")),
+        }
+    };
+    let evidence = Evidence {
+        campaign,
+        campaign_note,
+        scenarios: scenario_evidence,
+    };
+
+    // The verdict.
+    let mut reasons = Vec::new();
+    for o in obligations.iter().filter(|o| o.needed) {
+        if o.decision != Decision::Certified {
+            reasons.push(format!(
+                "{} {}: {}: {}",
+                o.id,
+                o.reference,
+                o.decision.word(),
+                o.reason.as_deref().unwrap_or("")
+            ));
+        }
+    }
+    if !cert.classes.is_empty() && cert.team_obligations.is_empty() {
+        reasons.push(
+            "team: the team obligations and the planner's need a certified ε for every class"
+                .into(),
+        );
+    }
+    if let Some(c) = &evidence.campaign {
+        if c.violations > 0 {
+            reasons.push(format!(
+                "evidence: {} of {} campaign cases broke a bound or collided (first: {})",
+                c.violations,
+                c.cases,
+                c.first_violations.first().map_or("", String::as_str)
+            ));
+        }
+        if c.errors > 0 {
+            reasons.push(format!(
+                "evidence: {} campaign cases could not run",
+                c.errors
+            ));
+        }
+    }
+    for s in &evidence.scenarios {
+        if s.violations > 0 {
+            reasons.push(format!(
+                "evidence: scenario `{}` ({}): {} violation(s), first: {}",
+                s.name,
+                s.path,
+                s.violations,
+                s.first_violations.first().map_or("", String::as_str)
+            ));
+        }
+    }
+    let certified = cert.certified && reasons.is_empty();
+    let total = obligations.len();
+    let summary = if certified {
+        format!(
+            "CERTIFIED: every obligation holds ({total} decided), ε ≤ {} m, and the evidence \
+             has no violation: no two vehicles come closer than r = {} m",
+            tether_design::directed(
+                cert.epsilon.unwrap_or(Real::NAN),
+                7,
+                tether_design::Rounding::Up
+            ),
+            team.safety_radius
+        )
+    } else {
+        format!("NOT CERTIFIED: {} reason(s)", reasons.len().max(1))
+    };
+    if !certified && reasons.is_empty() {
+        reasons.push("the certificate does not hold".into());
+    }
+    let fixes = if certified { Vec::new() } else { fixes(&team) };
+
+    plots.bounds = team
+        .classes
+        .iter()
+        .zip(&design_section.classes)
+        .map(|(tc, d)| ClassBounds {
+            name: tc.name.clone(),
+            prop3: d.epsilon_prop3,
+            peak: d.epsilon_peak,
+            speed_bound: d.speed_bound,
+            accel_bound: tc.vehicle.params().accel_bound,
+        })
+        .collect();
+    plots.radius_lines = radius_lines(&team, &cert);
+
+    let team_file = input_file(team_path, team_text);
+    let scenario_files = input
+        .scenarios
+        .iter()
+        .map(|(p, t)| input_file(p, t))
+        .collect();
+    let report = CertificateReport {
+        format: FORMAT.into(),
+        tether: provenance(),
+        date: now(),
+        inputs: inputs(team_file, scenario_files, input.seed, input.cases),
+        design: design_section,
+        obligations,
+        assumptions: assumptions(&team),
+        evidence,
+        verdict: Verdict {
+            certified,
+            summary,
+            reasons,
+        },
+        fixes,
+    };
+    Ok(Certification { report, plots })
+}

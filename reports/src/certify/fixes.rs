@@ -1,0 +1,127 @@
+//! What would fix a team that is not certified, by inverse design under each
+//! certificate: the least R at the optimal gains, and, for the R given, per class
+//! the largest ρ and the least μ with their gains. Every value comes from the
+//! design crate ([`bounded_design`], [`max_planner_speed`], [`min_accel_bound`]
+//! with [`Bound::Prop3`] or [`Bound::Peak`]): each is the certified end of its
+//! search, with the certified design there.
+
+use tether_design::{
+    Bound, BoundedDesign, DesignOptions, GuaranteeRadii, InverseResult, NoDesign, Team,
+    bounded_design, max_planner_speed, min_accel_bound,
+};
+
+use super::model::{Fix, FixKind};
+use crate::Real;
+
+/// The two certificates, as the report names them, with their bounds.
+const CERTIFICATES: [(&str, Bound); 2] = [("Prop. 3", Bound::Prop3), ("peak", Bound::Peak)];
+
+fn fix(kind: FixKind, certificate: &str, class: Option<&str>, unit: &str) -> Fix {
+    Fix {
+        kind,
+        certificate: certificate.into(),
+        class: class.map(str::to_owned),
+        value: None,
+        unit: unit.into(),
+        alpha: None,
+        beta: None,
+        epsilon: None,
+        note: String::new(),
+    }
+}
+
+fn gains_of(f: &mut Fix, d: &BoundedDesign) {
+    let (alpha, beta) = d.gains();
+    (f.alpha, f.beta, f.epsilon) = (Some(alpha), Some(beta), Some(d.tracking_bound.epsilon));
+}
+
+fn gains_words(bound: Bound) -> &'static str {
+    match bound {
+        Bound::Peak => "the peak-optimal gains, starting at rest",
+        _ => "the Prop. 3-optimal gains",
+    }
+}
+
+/// The fixes of `team` under both certificates.
+pub fn fixes(team: &Team) -> Vec<Fix> {
+    let (r, variant) = (team.safety_radius, team.variant);
+    let mut out = Vec::new();
+    let single = team.classes.len() == 1;
+    for (certificate, bound) in CERTIFICATES {
+        let opts = DesignOptions {
+            bound,
+            ..DesignOptions::default()
+        };
+        // The least R: r + k·max ε at this certificate's optimal gains.
+        let mut f = fix(FixKind::LeastSensingRadius, certificate, None, "m");
+        let designs: Result<Vec<BoundedDesign>, NoDesign> = team
+            .classes
+            .iter()
+            .map(|c| bounded_design(&c.vehicle, &opts))
+            .collect();
+        match designs {
+            Ok(d) => {
+                let eps = d
+                    .iter()
+                    .map(|x| x.tracking_bound.epsilon)
+                    .fold(0.0, Real::max);
+                let radii = GuaranteeRadii::new(r, None, variant, eps);
+                f.value = Some(radii.least_sensing_plus(0.0));
+                if single {
+                    gains_of(&mut f, &d[0]);
+                }
+                f.epsilon = Some(eps);
+                f.note = format!(
+                    "R must exceed r + {}·ε = {} m, every class at {}",
+                    variant.sensing_inflation(),
+                    radii.least_sensing,
+                    gains_words(bound)
+                );
+            }
+            Err(no) => f.note = format!("none: {}", no.reason()),
+        }
+        out.push(f);
+        let Some(big_r) = team.sensing_radius else {
+            continue;
+        };
+        let others = if single {
+            ""
+        } else {
+            ", the other classes as they are"
+        };
+        type Search = fn(
+            &tether_design::VehicleClass,
+            Real,
+            Real,
+            tether_design::Variant,
+            &DesignOptions,
+        ) -> Result<InverseResult, NoDesign>;
+        let searches: [(FixKind, &str, &str, Search); 2] = [
+            (
+                FixKind::LargestPlannerSpeed,
+                "m/s",
+                "ρ ≤",
+                max_planner_speed,
+            ),
+            (FixKind::LeastAccelBound, "m/s²", "μ ≥", min_accel_bound),
+        ];
+        for c in &team.classes {
+            for (kind, unit, relation, search) in searches {
+                let mut f = fix(kind, certificate, Some(&c.name), unit);
+                match search(&c.vehicle, r, big_r, variant, &opts) {
+                    Ok(found) => {
+                        f.value = Some(found.value);
+                        gains_of(&mut f, &found.design);
+                        f.note = format!(
+                            "{relation} this certifies R = {big_r} m at {}{others}",
+                            gains_words(bound)
+                        );
+                    }
+                    Err(no) => f.note = format!("none: {}", no.reason()),
+                }
+                out.push(f);
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,163 @@
+//! The team as a scenario, for the Monte Carlo campaign: every vehicle on a
+//! circle (in the x–y plane, also in 3-D), each going to the antipodal point, at
+//! the certified gains and radii, starts and goals jittered per case, at rest, with
+//! a random disturbance of up to 90 % of Δ where Δ > 0.
+//!
+//! Antipodal swaps send every vehicle through the centre at once: the densest
+//! encounter a team of this size has, where the barrier and the deadlock rule
+//! are all exercised.
+
+use tether_design::Team;
+use tether_verify::certificate::Certificate;
+use toml::Value;
+use toml::map::Map;
+
+use crate::Real;
+
+/// The campaign's scenario and what it varies, in words.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TeamScenario {
+    /// The scenario file's text.
+    pub text: String,
+    /// What the cases vary.
+    pub description: String,
+}
+
+/// The starts' jitter, as a fraction of the least initial spacing.
+const JITTER: Real = 0.05;
+
+fn table(pairs: Vec<(&str, Value)>) -> Value {
+    let mut m = Map::new();
+    for (k, v) in pairs {
+        m.insert(k.to_owned(), v);
+    }
+    Value::Table(m)
+}
+
+/// The scenario of `team` at the gains and ε of `cert`, or why there is none (no
+/// gains, or no R and no certified ε to build radii from).
+pub fn team_scenario(
+    team: &Team,
+    cert: &Certificate,
+    spacing: Option<Real>,
+) -> Result<TeamScenario, String> {
+    let big_r = team
+        .sensing_radius
+        .or(cert.team.sensing_radius_used)
+        .ok_or("the team gives no R and no ε is certified to choose one")?;
+    let r = team.safety_radius;
+    // ε for r_p and R_p: the certified one, else the paper's rule R = r + 4ε + 0.02 m
+    // (the paper's own choice for its Sec. VI runs).
+    let epsilon = match cert.epsilon {
+        Some(e) => Value::Float(e),
+        None => Value::String("paper-rule".into()),
+    };
+    let n: usize = team.classes.iter().map(|c| c.count as usize).sum();
+    // The least spacing the guarantee asks (r_p + 2ε), or R where none is certified.
+    let spacing = spacing.unwrap_or(big_r).max(r);
+    let jitter = JITTER * spacing;
+    // Neighbours on the circle must start `spacing` apart after jitter, and the
+    // circle must be wide enough for the vehicles to meet at full speed.
+    let chord = spacing * 1.05 + 2.0 * jitter;
+    let by_chord = if n > 1 {
+        chord / (2.0 * (std::f64::consts::PI / n as Real).sin())
+    } else {
+        0.0
+    };
+    let radius = by_chord.max(1.5 * big_r).max(1.0);
+    let slowest = team
+        .classes
+        .iter()
+        .map(|c| c.vehicle.params().planner_speed)
+        .fold(Real::INFINITY, Real::min);
+    let duration = (3.0 * 2.0 * radius / slowest + 10.0).ceil();
+    let mut classes = Vec::new();
+    for (tc, cc) in team.classes.iter().zip(&cert.classes) {
+        let p = tc.vehicle.params();
+        let mut c = vec![
+            ("name", Value::String(tc.name.clone())),
+            ("accel_bound", Value::Float(p.accel_bound)),
+            ("disturbance_bound", Value::Float(p.disturbance_bound)),
+            ("desired_speed_bound", Value::Float(p.desired_speed_bound)),
+            ("planner_speed", Value::Float(p.planner_speed)),
+            ("sigma", Value::Float(p.sigma)),
+            ("gamma", Value::Float(p.gamma)),
+        ];
+        let g = cc
+            .gains
+            .ok_or_else(|| format!("class `{}` has no gains to run", tc.name))?;
+        c.push(("alpha", Value::Float(g.alpha)));
+        c.push(("beta", Value::Float(g.beta)));
+        classes.push(table(c));
+    }
+    let dim = team.dimension.n() as usize;
+    let mut vehicles = Vec::new();
+    let mut k = 0usize;
+    for tc in &team.classes {
+        for _ in 0..tc.count {
+            let angle = 2.0 * std::f64::consts::PI * k as Real / n as Real;
+            let at = |s: Real| {
+                let mut v = vec![
+                    Value::Float(s * radius * angle.cos()),
+                    Value::Float(s * radius * angle.sin()),
+                ];
+                v.resize(dim, Value::Float(0.0));
+                Value::Array(v)
+            };
+            vehicles.push(table(vec![
+                ("class", Value::String(tc.name.clone())),
+                ("start", at(1.0)),
+                ("goal", at(-1.0)),
+            ]));
+            k += 1;
+        }
+    }
+    let disturbed = team
+        .classes
+        .iter()
+        .any(|c| c.vehicle.params().disturbance_bound > 0.0);
+    let mut doc = vec![
+        ("name", Value::String("certify-campaign".into())),
+        ("dimension", Value::Integer(dim as i64)),
+        ("duration", Value::Float(duration)),
+        ("controller", Value::String("two-layer".into())),
+        (
+            "radii",
+            table(vec![
+                ("safety", Value::Float(r)),
+                ("sensing", Value::Float(big_r)),
+                ("epsilon", epsilon),
+            ]),
+        ),
+        ("class", Value::Array(classes)),
+        ("vehicle", Value::Array(vehicles)),
+        (
+            "perturb",
+            table(vec![
+                ("start_jitter", Value::Float(jitter)),
+                ("goal_jitter", Value::Float(jitter)),
+            ]),
+        ),
+    ];
+    if disturbed {
+        doc.push((
+            "disturbance",
+            table(vec![
+                ("kind", Value::String("random".into())),
+                ("fraction", Value::Float(0.9)),
+                ("period", Value::Float(0.5)),
+            ]),
+        ));
+    }
+    let text = toml::to_string(&table(doc)).map_err(|e| e.to_string())?;
+    let description = format!(
+        "{n} vehicles on a circle of radius {radius:.3} m, each to its antipode, at rest, \
+         starts and goals jittered by up to {jitter:.3} m per case{}, {duration} s at 1 kHz",
+        if disturbed {
+            ", a random disturbance of up to 0.9 Δ held 0.5 s"
+        } else {
+            ", no disturbance (Δ = 0)"
+        }
+    );
+    Ok(TeamScenario { text, description })
+}
