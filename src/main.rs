@@ -17,7 +17,9 @@ static ALLOCATOR: &StatsAlloc<std::alloc::System> = &INSTRUMENTED_SYSTEM;
 
 mod bench_campaign;
 mod bench_cmd;
+mod bench_search;
 mod campaign_cmd;
+mod certify_cmd;
 mod design_cmd;
 mod flags;
 mod plot;
@@ -26,6 +28,7 @@ mod sim_cmd;
 mod sweep_cmd;
 mod table;
 mod verify_cmd;
+mod verify_search_cmd;
 
 /// Verified design and analysis of two-layer decentralized collision avoidance.
 ///
@@ -46,6 +49,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The main job: certify a team (design, every proof obligation, a campaign and
+    /// any scenarios as evidence) and write report.html, report.md and
+    /// certificate.json; `--check` re-derives a recorded certificate.
+    Certify(Box<certify_cmd::CertifyArgs>),
     /// Gain design: the gains that minimise ε, the radii they need, inverse design
     /// and sweeps (Prop. 3 and Remark 3 of the paper).
     Design(Box<design_cmd::DesignArgs>),
@@ -145,6 +152,7 @@ fn main() -> ExitCode {
     exit_quietly_on_a_closed_stdout();
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Certify(args) => certify_cmd::run(*args),
         Command::Design(args) => design_cmd::run(*args),
         Command::Sim(args) => sim_cmd::run(args),
         Command::Campaign(args) => campaign_cmd::run(*args),

@@ -3,6 +3,7 @@
 
 mod bench;
 mod campaign;
+mod certify;
 mod common;
 mod design;
 mod design_limits;
@@ -12,3 +13,4 @@ mod sim;
 mod sweep;
 mod transcripts;
 mod verify;
+mod verify_search;

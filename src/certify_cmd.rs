@@ -1,0 +1,262 @@
+//! `tether certify`: a team's certification report (`tether_reports::certify_team`)
+//! written as report.html, report.md and certificate.json, or a recorded
+//! certificate re-derived (`--check`). This file reads the files, shows the
+//! campaign's progress and prints the summary.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use tether_reports::{CertificateReport, CertifyInput, Decision, Progress, certify_team};
+
+use crate::Outcome;
+
+/// Arguments of `tether certify`.
+#[derive(Debug, Args)]
+#[command(after_long_help = "\
+Writes to DIR: report.html (one self-contained page: inline SVG plots, no scripts, readable \
+on a phone, printable), report.md (for review in a repository) and certificate.json (every \
+claim with its numbers and the inputs verbatim; its JSON Schema is \
+schemas/certificate.schema.json).
+
+The report: the inputs with their SHA-256 hashes, Tether's version and commit, the date and \
+the seed; the design (gains, levels, (9), Prop. 3's ε and the peak certificate's ε_pp beside \
+the reversal limit, the radii); every proof obligation with its verdict and margin, and what is \
+assumed rather than checked; the evidence (a Monte Carlo campaign of the team, every vehicle \
+swapping to the antipode of a circle with jittered starts and goals, and the scenarios given), \
+with its worst margins and plots; the verdict and, for a team that is not certified, the fixes \
+of inverse design under each certificate.
+
+--check FILE re-derives every claim of a recorded certificate from its own inputs with this \
+Tether, and names each one that no longer holds or an input whose hash changed.
+
+Exit codes: 0 certified (or, with --check, every claim holds); 1 not certified (the report \
+is still written; the reasons are printed) or a claim no longer holds; 2 bad input.")]
+pub struct CertifyArgs {
+    /// The team file (as for `tether design --config`).
+    #[arg(value_name = "TEAM.toml", required_unless_present = "check")]
+    team: Option<PathBuf>,
+    /// The output directory (created if needed).
+    #[arg(long, value_name = "DIR", required_unless_present = "check")]
+    out: Option<PathBuf>,
+    /// A scenario file (as for `tether sim`) to run as evidence; may be repeated.
+    #[arg(long, value_name = "FILE")]
+    scenario: Vec<PathBuf>,
+    /// The campaign's seed.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    seed: u64,
+    /// The campaign's cases (0: no campaign).
+    #[arg(long, value_name = "K", default_value_t = 200)]
+    cases: u64,
+    /// Re-derive a recorded certificate.json and report every claim that changed.
+    #[arg(long, value_name = "CERTIFICATE.json", conflicts_with_all = ["team", "out", "scenario", "seed", "cases"])]
+    check: Option<PathBuf>,
+}
+
+/// The most cases a certification runs (a campaign of more belongs to `tether
+/// campaign`).
+const MAX_CASES: u64 = 100_000;
+
+/// The campaign's progress bar, on stderr (hidden when stderr is not a terminal).
+struct Bar(indicatif::ProgressBar);
+
+impl Bar {
+    fn new() -> Self {
+        let bar =
+            indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "campaign {elapsed_precise} [{bar:30}] {pos}/{len} cases, ETA {eta}",
+            )
+            .expect("a valid template"),
+        );
+        Self(bar)
+    }
+}
+
+impl Progress for Bar {
+    fn begin(&self, cases: u64) {
+        self.0.set_length(cases);
+    }
+    fn advance(&self) {
+        self.0.inc(1);
+    }
+    fn finish(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+fn read(path: &Path, what: &str) -> Result<String> {
+    tether_design::read_input(path)
+        .with_context(|| format!("cannot read the {what} `{}`", path.display()))
+}
+
+/// Runs `tether certify`.
+pub fn run(a: CertifyArgs) -> Result<Outcome> {
+    if let Some(path) = &a.check {
+        return run_check(path);
+    }
+    let (Some(team), Some(out)) = (&a.team, &a.out) else {
+        bail!("give a team file and --out DIR (or --check CERTIFICATE.json)")
+    };
+    if a.cases > MAX_CASES {
+        bail!(
+            "invalid `--cases` = {}: at most {MAX_CASES} (run larger campaigns with `tether campaign`)",
+            a.cases
+        );
+    }
+    let input = CertifyInput {
+        team: (team.display().to_string(), read(team, "team file")?),
+        scenarios: a
+            .scenario
+            .iter()
+            .map(|p| Ok((p.display().to_string(), read(p, "scenario file")?)))
+            .collect::<Result<_>>()?,
+        seed: a.seed,
+        cases: a.cases,
+    };
+    let found = certify_team(&input, &Bar::new())?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    let mut json = serde_json::to_string_pretty(&found.report)?;
+    json.push('\n');
+    for (name, text) in [
+        ("report.html", tether_reports::html(&found)),
+        ("report.md", tether_reports::markdown(&found)),
+        ("certificate.json", json),
+    ] {
+        let path = out.join(name);
+        std::fs::write(&path, text)
+            .with_context(|| format!("cannot write `{}`", path.display()))?;
+    }
+    print!("{}", summary(&found.report));
+    println!(
+        "written: {}, report.md, certificate.json",
+        out.join("report.html").display()
+    );
+    Ok(if found.report.verdict.certified {
+        Outcome::Certified
+    } else {
+        Outcome::NotCertified
+    })
+}
+
+/// The report in a few lines.
+fn summary(r: &CertificateReport) -> String {
+    let mut s = format!("certify {}\n", r.inputs.team.path);
+    let count = |d: Decision| r.obligations.iter().filter(|o| o.decision == d).count();
+    s.push_str(&format!(
+        "obligations: {} certified, {} violated, {} inconclusive ({} not needed)\n",
+        count(Decision::Certified),
+        count(Decision::Violated),
+        count(Decision::Inconclusive),
+        r.obligations.iter().filter(|o| !o.needed).count()
+    ));
+    for c in &r.design.classes {
+        s.push_str(&format!(
+            "class {}: ε = {} ({})\n",
+            c.name,
+            c.epsilon.map_or("none certified".into(), |e| format!(
+                "{} m",
+                tether_design::directed(e, 7, tether_design::Rounding::Up)
+            )),
+            c.epsilon_from.as_deref().unwrap_or("no certificate holds")
+        ));
+    }
+    match &r.evidence.campaign {
+        Some(e) => {
+            s.push_str(&format!(
+                "campaign: {} cases (seed {}): {} passed, {} with violations, {} refused, {} errors",
+                e.cases, r.inputs.seed, e.passed, e.violations, e.refused, e.errors
+            ));
+            if let Some(w) = e.worst.first() {
+                s.push_str(&format!(
+                    "; least distance {} m (r = {} m) in case {}",
+                    tether_design::significant(w.value, 6),
+                    w.limit,
+                    w.case
+                ));
+            }
+            s.push('\n');
+        }
+        None => s.push_str(&format!("{}\n", r.evidence.campaign_note)),
+    }
+    for e in &r.evidence.scenarios {
+        s.push_str(&format!(
+            "scenario {}: {}, {} violation(s)\n",
+            e.path,
+            if e.passed { "passed" } else { "did not pass" },
+            e.violations
+        ));
+    }
+    s.push_str(&format!("verdict: {}\n", r.verdict.summary));
+    for reason in &r.verdict.reasons {
+        s.push_str(&format!("  - {reason}\n"));
+    }
+    if !r.fixes.is_empty() {
+        s.push_str("fixes (inverse design, see the report):\n");
+        for f in &r.fixes {
+            let what = match f.kind {
+                tether_reports::FixKind::LeastSensingRadius => "least R",
+                tether_reports::FixKind::LargestPlannerSpeed => "largest ρ",
+                tether_reports::FixKind::LeastAccelBound => "least μ",
+            };
+            let value = f.value.map_or("none".to_owned(), |v| {
+                let dir = if f.kind == tether_reports::FixKind::LargestPlannerSpeed {
+                    tether_design::Rounding::Down
+                } else {
+                    tether_design::Rounding::Up
+                };
+                format!("{} {}", tether_design::directed(v, 6, dir), f.unit)
+            });
+            s.push_str(&format!(
+                "  - {what} ({}{}): {value}\n",
+                f.certificate,
+                f.class
+                    .as_ref()
+                    .map_or(String::new(), |c| format!(", class {c}"))
+            ));
+        }
+    }
+    s
+}
+
+fn run_check(path: &Path) -> Result<Outcome> {
+    let text = read(path, "certificate")?;
+    let (recorded, differences) =
+        tether_reports::check(&text, &path.display().to_string(), &Bar::new())?;
+    if differences.is_empty() {
+        println!(
+            "check {}: every claim holds: re-derived from its inputs (hash {}), {} obligations, \
+             verdict {}",
+            path.display(),
+            &recorded.inputs.hash[..16],
+            recorded.obligations.len(),
+            if recorded.verdict.certified {
+                "certified"
+            } else {
+                "not certified"
+            }
+        );
+        if recorded.tether.version != env!("CARGO_PKG_VERSION") {
+            println!(
+                "note: written by Tether {}, checked with {}",
+                recorded.tether.version,
+                env!("CARGO_PKG_VERSION")
+            );
+        }
+        Ok(Outcome::Certified)
+    } else {
+        println!(
+            "check {}: FAILED: {} claim(s) no longer hold:",
+            path.display(),
+            differences.len()
+        );
+        for d in &differences {
+            println!(
+                "  - {}: recorded {}, derived {}",
+                d.claim, d.recorded, d.derived
+            );
+        }
+        Ok(Outcome::NotCertified)
+    }
+}

@@ -1,0 +1,652 @@
+//! `tether certify`: the report's files, exit codes, golden files, the JSON
+//! Schema, `--check` and the HTML in a real browser.
+//!
+//! Regenerate the golden files and the shipped schema after an intended change
+//! with `TETHER_BLESS=1 cargo test --release --test cli certify`, and review the
+//! diff.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::common::*;
+
+const SHIPPED: &str = "examples/two-rotorcraft.toml";
+const FAILING: &str = "examples/paper-sec-vi-published.toml";
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn bless() -> bool {
+    std::env::var_os("TETHER_BLESS").is_some()
+}
+
+/// Runs `tether certify` from the repository root; (exit code, stdout).
+fn certify(args: &[&str]) -> (i32, String, String) {
+    let out = tether()
+        .current_dir(root())
+        .arg("certify")
+        .args(args)
+        .output()
+        .expect("runs");
+    (
+        out.status.code().expect("exited"),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&read(path)).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// A certified team and a failing one, each certified once for every test here
+/// (OnceLock: the tests of this module share the two runs).
+struct Runs {
+    _dir: tempfile::TempDir,
+    shipped: PathBuf,
+    shipped_out: (i32, String, String),
+    failing: PathBuf,
+    failing_out: (i32, String, String),
+}
+
+fn runs() -> &'static Runs {
+    static RUNS: std::sync::OnceLock<Runs> = std::sync::OnceLock::new();
+    RUNS.get_or_init(|| {
+        let dir = tempfile::tempdir().expect("tmp");
+        let shipped = dir.path().join("shipped");
+        let failing = dir.path().join("failing");
+        let shipped_out = certify(&[SHIPPED, "--out", arg(&shipped), "--cases", "12"]);
+        let failing_out = certify(&[FAILING, "--out", arg(&failing), "--cases", "4"]);
+        Runs {
+            _dir: dir,
+            shipped,
+            shipped_out,
+            failing,
+            failing_out,
+        }
+    })
+}
+
+#[test]
+fn a_certified_team_exits_0_and_writes_three_files() {
+    let r = runs();
+    let (code, stdout, stderr) = &r.shipped_out;
+    assert_eq!(*code, 0, "{stdout}{stderr}");
+    assert!(stdout.contains("verdict: CERTIFIED"), "{stdout}");
+    for f in ["report.html", "report.md", "certificate.json"] {
+        assert!(r.shipped.join(f).is_file(), "{f} not written");
+    }
+    let cert = read_json(&r.shipped.join("certificate.json"));
+    assert_eq!(cert["verdict"]["certified"], true);
+    assert_eq!(cert["format"], "tether-certificate/1");
+    // The inputs verbatim, with the hash of their bytes (computed here with the
+    // sha2 crate's own test vector checked in the reports crate).
+    let text = read(&root().join(SHIPPED));
+    assert_eq!(cert["inputs"]["team"]["text"], text.as_str());
+    assert_eq!(
+        cert["inputs"]["team"]["sha256"],
+        tether_reports::sha256_hex(text.as_bytes()).as_str()
+    );
+    // Every obligation certified, and the campaign clean: 12 cases, no violation.
+    let obligations = cert["obligations"].as_array().unwrap();
+    assert_eq!(obligations.len(), 20);
+    assert!(obligations.iter().all(|o| o["decision"] == "certified"));
+    let campaign = &cert["evidence"]["campaign"];
+    assert_eq!(
+        (campaign["cases"].as_u64(), campaign["violations"].as_u64()),
+        (Some(12), Some(0))
+    );
+    // The least distance stays above r, as the certificate says it must.
+    let worst = &campaign["worst"][0];
+    assert!(worst["value"].as_f64().unwrap() > 0.3, "{worst}");
+    assert!(cert["fixes"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn the_papers_published_gains_are_not_certified_with_reasons_and_fixes() {
+    let r = runs();
+    let (code, stdout, stderr) = &r.failing_out;
+    assert_eq!(*code, 1, "{stdout}{stderr}");
+    assert!(stdout.contains("verdict: NOT CERTIFIED"), "{stdout}");
+    for f in ["report.html", "report.md", "certificate.json"] {
+        assert!(r.failing.join(f).is_file(), "{f} not written");
+    }
+    let cert = read_json(&r.failing.join("certificate.json"));
+    assert_eq!(cert["verdict"]["certified"], false);
+    let reasons: Vec<&str> = cert["verdict"]["reasons"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    // (9) fails at the gains α = 8.9, β = 80 and the peak certificate's linear
+    // regime is left: no ε, so no radii.
+    assert!(
+        reasons
+            .iter()
+            .any(|r| r.starts_with("rotorcraft-2kg/condition-9") && r.contains("violated")),
+        "{reasons:?}"
+    );
+    assert!(
+        reasons
+            .iter()
+            .any(|r| r.starts_with("rotorcraft-2kg/peak-linear-regime")),
+        "{reasons:?}"
+    );
+    // The fixes, against the scaling laws (independent of the inverse searches):
+    // at Δ = 0 both ε* ∝ ω²/μ, so from the optimal ε at the class's own ρ = 0.5 and
+    // μ = 12.5 the R = 0.35 m limit ε = (R − r)/4 = 0.0125 m gives
+    // ρ_max = 0.5·√(0.0125/ε*) and μ_min = 12.5·ε*/0.0125.
+    let fixes = cert["fixes"].as_array().unwrap();
+    let find = |kind: &str, certificate: &str| -> f64 {
+        fixes
+            .iter()
+            .find(|f| f["kind"] == kind && f["certificate"] == certificate)
+            .and_then(|f| f["value"].as_f64())
+            .unwrap_or_else(|| panic!("no {kind} under {certificate}: {fixes:?}"))
+    };
+    let class = tether_design::VehicleClass::new(
+        tether_design::ClassParams {
+            accel_bound: 12.5,
+            disturbance_bound: 0.0,
+            desired_speed_bound: 0.0,
+            planner_speed: 0.5,
+            sigma: 1.0,
+            gamma: 0.05,
+        },
+        "",
+    )
+    .unwrap();
+    let opts = tether_design::DesignOptions::default();
+    let prop3 = tether_design::optimise(&class, &opts)
+        .unwrap()
+        .analysis
+        .epsilon;
+    let peak = tether_design::optimise_peak(&class, &opts)
+        .unwrap()
+        .analysis
+        .epsilon_pp;
+    let target = (0.35 - 0.3) / 4.0;
+    for (certificate, eps) in [("Prop. 3", prop3), ("peak", peak)] {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-5 * b;
+        let least_r = find("least-sensing-radius", certificate);
+        assert!(
+            close(least_r, 0.3 + 4.0 * eps),
+            "{certificate}: least R {least_r}"
+        );
+        let rho = find("largest-planner-speed", certificate);
+        assert!(
+            close(rho, 0.5 * (target / eps).sqrt()),
+            "{certificate}: ρ {rho}"
+        );
+        let mu = find("least-accel-bound", certificate);
+        assert!(close(mu, 12.5 * eps / target), "{certificate}: μ {mu}");
+    }
+    // The paper's numbers: ε* ≈ 0.488 m and ε_pp* ≈ 0.103 m, so R ≈ 2.25 m and 0.71 m.
+    assert!((find("least-sensing-radius", "Prop. 3") - 2.252).abs() < 1e-3);
+    assert!((find("least-sensing-radius", "peak") - 0.7122).abs() < 1e-3);
+    // The report says so too.
+    let md = read(&r.failing.join("report.md"));
+    assert!(
+        md.contains("NOT CERTIFIED") && md.contains("What would fix it"),
+        "{md}"
+    );
+}
+
+#[test]
+fn certificates_validate_against_the_shipped_schema() {
+    let shipped = root().join("schemas/certificate.schema.json");
+    let generated = tether_reports::schema_json();
+    if bless() {
+        std::fs::write(&shipped, &generated).expect("write the schema");
+    }
+    assert_eq!(
+        read(&shipped),
+        generated,
+        "schemas/certificate.schema.json is not the schema of the report's types: \
+         regenerate it with TETHER_BLESS=1 cargo test --release --test cli certify"
+    );
+    let schema: Value = serde_json::from_str(&generated).unwrap();
+    let validator = jsonschema::validator_for(&schema).expect("a valid JSON Schema");
+    let r = runs();
+    for dir in [&r.shipped, &r.failing] {
+        let cert = read_json(&dir.join("certificate.json"));
+        let errors: Vec<String> = validator
+            .iter_errors(&cert)
+            .map(|e| format!("{} at {}", e, e.instance_path))
+            .collect();
+        assert!(errors.is_empty(), "{}: {errors:?}", dir.display());
+    }
+    // The schema is strict: an unknown field, or a verdict of the wrong type, fails.
+    let mut cert = read_json(&r.shipped.join("certificate.json"));
+    cert["verdict"]["certified"] = Value::String("yes".into());
+    assert!(!validator.is_valid(&cert));
+    let mut cert = read_json(&r.shipped.join("certificate.json"));
+    cert["extra"] = Value::Bool(true);
+    assert!(!validator.is_valid(&cert));
+}
+
+/// Numbers within a relative `tol`; everything else exactly.
+fn same_json(path: &str, a: &Value, b: &Value, tol: f64, out: &mut Vec<String>) {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for k in keys {
+                same_json(
+                    &format!("{path}.{k}"),
+                    x.get(k).unwrap_or(&Value::Null),
+                    y.get(k).unwrap_or(&Value::Null),
+                    tol,
+                    out,
+                );
+            }
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+            for (k, (p, q)) in x.iter().zip(y).enumerate() {
+                same_json(&format!("{path}[{k}]"), p, q, tol, out);
+            }
+        }
+        (Value::Number(x), Value::Number(y)) => {
+            let (p, q) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            if (p - q).abs() > tol * p.abs().max(q.abs()) {
+                out.push(format!("{path}: golden {p}, now {q}"));
+            }
+        }
+        (x, y) if x == y => {}
+        (x, y) => out.push(format!("{path}: golden {x}, now {y}")),
+    }
+}
+
+/// The date and the commit, which change with every run and build.
+fn normalised_json(mut v: Value) -> Value {
+    v["date"] = Value::String("DATE".into());
+    v["tether"]["commit"] = Value::String("COMMIT".into());
+    v
+}
+
+fn normalised_md(text: &str) -> String {
+    text.lines()
+        .map(|l| {
+            if l.starts_with("- date: ") {
+                "- date: DATE".to_owned()
+            } else if l.starts_with("- Tether ") {
+                "- Tether VERSION, commit COMMIT".to_owned()
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+        + "\n"
+}
+
+/// Lines equal but for numbers within a relative `tol` (a printed digit's drift).
+fn same_line(a: &str, b: &str, tol: f64) -> bool {
+    let split = |s: &str| -> Vec<String> {
+        s.split(|c: char| c.is_whitespace() || c == '|' || c == ',' || c == '(' || c == ')')
+            .filter(|t| !t.is_empty())
+            .map(str::to_owned)
+            .collect()
+    };
+    let (x, y) = (split(a), split(b));
+    x.len() == y.len()
+        && x.iter().zip(&y).all(|(p, q)| {
+            p == q
+                || match (p.parse::<f64>(), q.parse::<f64>()) {
+                    (Ok(p), Ok(q)) => (p - q).abs() <= tol * p.abs().max(q.abs()),
+                    _ => false,
+                }
+        })
+}
+
+#[test]
+fn report_md_and_certificate_json_match_their_golden_files() {
+    let r = runs();
+    let golden = root().join("tests/golden/two-rotorcraft");
+    let md = normalised_md(&read(&r.shipped.join("report.md")));
+    let json = normalised_json(read_json(&r.shipped.join("certificate.json")));
+    if bless() {
+        std::fs::create_dir_all(&golden).unwrap();
+        std::fs::write(golden.join("report.md"), &md).unwrap();
+        std::fs::write(
+            golden.join("certificate.json"),
+            serde_json::to_string_pretty(&json).unwrap() + "\n",
+        )
+        .unwrap();
+    }
+    let hint = "regenerate with TETHER_BLESS=1 cargo test --release --test cli certify, then \
+                review `git diff tests/golden`";
+    // report.md: line by line, numbers within 1e-6 (seven printed digits).
+    let want = read(&golden.join("report.md"));
+    let (w, g): (Vec<&str>, Vec<&str>) = (want.lines().collect(), md.lines().collect());
+    let differing: Vec<String> = (0..w.len().max(g.len()))
+        .filter(|&k| !same_line(w.get(k).unwrap_or(&""), g.get(k).unwrap_or(&""), 1e-6))
+        .take(8)
+        .map(|k| {
+            format!(
+                "line {}:\n  golden: {}\n  now:    {}",
+                k + 1,
+                w.get(k).unwrap_or(&""),
+                g.get(k).unwrap_or(&"")
+            )
+        })
+        .collect();
+    assert!(
+        differing.is_empty(),
+        "report.md differs from the golden file ({hint}):\n{}",
+        differing.join("\n")
+    );
+    // certificate.json: field by field, numbers within 1e-9.
+    let mut out = Vec::new();
+    same_json(
+        "",
+        &read_json(&golden.join("certificate.json")),
+        &json,
+        1e-9,
+        &mut out,
+    );
+    assert!(
+        out.is_empty(),
+        "certificate.json differs from the golden file ({hint}):\n{}",
+        out.join("\n")
+    );
+}
+
+#[test]
+fn the_golden_comparison_sees_a_changed_digit_and_forgives_the_last() {
+    assert!(same_line(
+        "| ε | m | 0.3157251 |",
+        "| ε | m | 0.3157252 |",
+        1e-6
+    ));
+    assert!(!same_line(
+        "| ε | m | 0.3157251 |",
+        "| ε | m | 0.3158251 |",
+        1e-6
+    ));
+    assert!(!same_line(
+        "| ε | m | certified |",
+        "| ε | m | violated |",
+        1e-6
+    ));
+    let mut out = Vec::new();
+    same_json(
+        "",
+        &serde_json::json!({"a": [1.0, "x"]}),
+        &serde_json::json!({"a": [1.1, "x"]}),
+        1e-9,
+        &mut out,
+    );
+    assert_eq!(out, [".a[0]: golden 1, now 1.1"]);
+}
+
+#[test]
+fn check_re_derives_a_certificate_and_names_what_changed() {
+    let r = runs();
+    let path = r.shipped.join("certificate.json");
+    let (code, stdout, stderr) = certify(&["--check", arg(&path)]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(stdout.contains("every claim holds"), "{stdout}");
+    // An edited claim: the margin of (9) and the campaign's count.
+    let dir = tempfile::tempdir().unwrap();
+    let mut cert = read_json(&path);
+    let obligations = cert["obligations"].as_array_mut().unwrap();
+    let nine = obligations
+        .iter_mut()
+        .find(|o| o["name"] == "condition-9")
+        .unwrap();
+    nine["margin"] = serde_json::json!(1.0);
+    cert["evidence"]["campaign"]["passed"] = serde_json::json!(3);
+    let edited = dir.path().join("edited.json");
+    std::fs::write(&edited, serde_json::to_string_pretty(&cert).unwrap()).unwrap();
+    let (code, stdout, _) = certify(&["--check", arg(&edited)]);
+    assert_eq!(code, 1, "{stdout}");
+    assert!(stdout.contains("2 claim(s) no longer hold"), "{stdout}");
+    assert!(
+        stdout.contains("obligations[rotorcraft-2kg/condition-9].margin: recorded 1.0"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("evidence.campaign.passed: recorded 3, derived 12"),
+        "{stdout}"
+    );
+    // Edited inputs: the hash no longer matches the text.
+    let mut cert = read_json(&path);
+    let text = cert["inputs"]["team"]["text"]
+        .as_str()
+        .unwrap()
+        .replace("sensing_radius = 2.26", "sensing_radius = 2.5");
+    cert["inputs"]["team"]["text"] = Value::String(text);
+    std::fs::write(&edited, serde_json::to_string_pretty(&cert).unwrap()).unwrap();
+    let (code, stdout, _) = certify(&["--check", arg(&edited)]);
+    assert_eq!(code, 1, "{stdout}");
+    assert!(
+        stdout.contains("inputs.team.sha256 (the input changed)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("inputs.hash (the inputs changed)"),
+        "{stdout}"
+    );
+    // And the claims that follow from R: its margin.
+    assert!(
+        stdout.contains("design.team.sensing_radius: recorded 2.26, derived 2.5"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_file_or_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let (code, _, stderr) = certify(&["no/such/team.toml", "--out", arg(&out)]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("no/such/team.toml"), "{stderr}");
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "safety_radius = -1\n[[class]]\naccel_bound = 5\ndisturbance_bound = 0\ndesired_speed_bound = 0\nplanner_speed = 0.5\n").unwrap();
+    let (code, _, stderr) = certify(&[arg(&bad), "--out", arg(&out)]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("safety_radius"), "{stderr}");
+    let (code, _, stderr) = certify(&[SHIPPED, "--out", arg(&out), "--cases", "1000000"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--cases"), "{stderr}");
+    let (code, _, stderr) = certify(&[SHIPPED, "--out", arg(&out), "--scenario", "no/such.toml"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("no/such.toml"), "{stderr}");
+    // Nothing was written for bad input.
+    assert!(!out.exists());
+    let garbage = dir.path().join("garbage.json");
+    std::fs::write(&garbage, "{\"format\": 1}").unwrap();
+    let (code, _, stderr) = certify(&["--check", arg(&garbage)]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("not a Tether certificate"), "{stderr}");
+    let (code, _, stderr) = certify(&[SHIPPED]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--out"), "{stderr}");
+}
+
+#[test]
+fn a_given_scenario_is_evidence_in_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let (code, stdout, stderr) = certify(&[
+        SHIPPED,
+        "--out",
+        arg(&out),
+        "--cases",
+        "0",
+        "--scenario",
+        "scenarios/paper-swap-certified.toml",
+    ]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let cert = read_json(&out.join("certificate.json"));
+    assert!(cert["evidence"]["campaign"].is_null());
+    let s = &cert["evidence"]["scenarios"][0];
+    assert_eq!(s["name"], "paper-swap-certified");
+    assert_eq!(
+        (s["passed"].as_bool(), s["violations"].as_u64()),
+        (Some(true), Some(0))
+    );
+    assert_eq!(
+        cert["inputs"]["scenarios"][0]["text"],
+        read(&root().join("scenarios/paper-swap-certified.toml")).as_str()
+    );
+    // The same run as `tether sim` reports: its least distance.
+    let sim = tether()
+        .current_dir(root())
+        .args(["sim", "scenarios/paper-swap-certified.toml", "--json"])
+        .output()
+        .unwrap();
+    let sim: Value = serde_json::from_slice(&sim.stdout).unwrap();
+    let least = sim["report"]["min_vehicle_distance"]["distance"]
+        .as_f64()
+        .expect("the least distance");
+    assert_eq!(s["worst"][0]["value"].as_f64(), Some(least));
+    // A scenario with a violation makes the team not certified, with the reason.
+    let (code, stdout, _) = certify(&[
+        SHIPPED,
+        "--out",
+        arg(&out),
+        "--cases",
+        "0",
+        "--scenario",
+        "scenarios/paper-swap.toml",
+    ]);
+    assert_eq!(code, 1, "{stdout}");
+    assert!(
+        stdout.contains("evidence: scenario `paper-swap`"),
+        "{stdout}"
+    );
+}
+
+/// Chromium, as Debian installs it (`.ci/run` does: `apt-get install -y chromium`).
+fn chromium() -> PathBuf {
+    ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .iter()
+        .map(PathBuf::from)
+        .find(|p| p.exists())
+        .expect(
+            "the browser test needs Debian's chromium (/usr/bin/chromium): install it with \
+             `apt-get install -y chromium` (.ci/run does)",
+        )
+}
+
+fn headless(page: &Path, extra: &[&str]) -> std::process::Output {
+    let profile = tempfile::tempdir().unwrap();
+    std::process::Command::new(chromium())
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--disable-extensions",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--allow-file-access-from-files",
+            "--virtual-time-budget=5000",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .args(extra)
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .expect("chromium runs")
+}
+
+#[test]
+fn the_html_report_loads_in_a_real_browser_and_every_plot_has_a_size() {
+    let r = runs();
+    let page = std::fs::canonicalize(r.failing.join("report.html")).unwrap();
+    let html = read(&page);
+    // Self-contained: no script, no external resource.
+    assert!(!html.contains("<script"), "the report needs no scripts");
+    for external in ["src=\"http", "href=\"http", "url(http", "<link"] {
+        assert!(!html.contains(external), "external resource `{external}`");
+    }
+    let figures = html.matches("<figure class=\"plot\"").count();
+    assert!(figures >= 6, "{figures} plots");
+    // The page as shipped: no console message, no failed load.
+    let logs =
+        std::env::var_os("CI_LOGS").map_or_else(|| root().join("target/ci-logs"), PathBuf::from);
+    std::fs::create_dir_all(&logs).unwrap();
+    let shot = logs.join("certify-report.png");
+    let _ = std::fs::remove_file(&shot);
+    let out = headless(
+        &page,
+        &[
+            "--window-size=1024,4000",
+            &format!("--screenshot={}", shot.display()),
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "chromium failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let console: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.contains("CONSOLE") || l.contains("Failed to load"))
+        .collect();
+    assert!(console.is_empty(), "console messages: {console:?}");
+    let png = std::fs::read(&shot).expect("a screenshot");
+    assert!(
+        png.starts_with(b"\x89PNG") && png.len() > 10_000,
+        "{} bytes",
+        png.len()
+    );
+    // The same page with a probe appended (a copy: the report itself has no script)
+    // that writes every plot's rendered size into the DOM.
+    let probe = page.with_file_name("probe.html");
+    std::fs::write(
+        &probe,
+        html.replace(
+            "</body>",
+            "<script>window.addEventListener('load',function(){var s=[];\
+             document.querySelectorAll('figure.plot svg').forEach(function(e){var r=e.getBoundingClientRect();\
+             s.push(Math.round(r.width)+'x'+Math.round(r.height));});\
+             var p=document.createElement('pre');p.id='probe';p.textContent='SIZES '+document.documentElement.clientWidth+' '+s.join(' ');\
+             document.body.appendChild(p);});</script></body>",
+        ),
+    )
+    .unwrap();
+    let out = headless(&probe, &["--window-size=390,844", "--dump-dom"]);
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let line = dom
+        .lines()
+        .find(|l| l.contains("<pre id=\"probe\">"))
+        .unwrap_or_else(|| panic!("no probe in the DOM: {dom}"));
+    let mut numbers = line
+        .split("<pre id=\"probe\">SIZES")
+        .nth(1)
+        .and_then(|rest| rest.split("</pre>").next())
+        .unwrap_or_else(|| panic!("no sizes in {line}"))
+        .split_whitespace();
+    let viewport: f64 = numbers
+        .next()
+        .and_then(|w| w.parse().ok())
+        .expect("the viewport");
+    let sizes: Vec<(f64, f64)> = numbers
+        .map(|s| {
+            let (w, h) = s.split_once('x').unwrap();
+            (w.parse().unwrap(), h.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(sizes.len(), figures, "{line}");
+    // On a phone's width every plot is drawn, scaled to the screen (headless
+    // Chromium keeps its window at least 500 px wide, so the viewport is measured).
+    assert!(viewport > 0.0 && viewport < 800.0, "viewport {viewport} px");
+    for (w, h) in sizes {
+        assert!(
+            w > 100.0 && w <= viewport && h > 50.0,
+            "a plot of {w} x {h} px in a viewport {viewport} px wide"
+        );
+    }
+}
