@@ -17,7 +17,6 @@ static ALLOCATOR: &StatsAlloc<std::alloc::System> = &INSTRUMENTED_SYSTEM;
 
 mod bench_campaign;
 mod bench_cmd;
-mod bench_search;
 mod campaign_cmd;
 mod certify_cmd;
 mod design_cmd;
@@ -28,7 +27,6 @@ mod sim_cmd;
 mod sweep_cmd;
 mod table;
 mod verify_cmd;
-mod verify_search_cmd;
 
 /// Verified design and analysis of two-layer decentralized collision avoidance.
 ///

@@ -13,4 +13,3 @@ mod sim;
 mod sweep;
 mod transcripts;
 mod verify;
-mod verify_search;
