@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
+use tether_design::{Bound, Certificate};
 use tether_sim::campaign::{Campaign, failures};
 use tether_sim::{Agent, CsvTrace, Hypotheses, Observer, RunReport, Scenario, Vector};
 
@@ -254,11 +255,23 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
         num_up(rp, 6),
         num_down(big_rp, 6)
     );
-    for (class, e) in &h.certified_epsilon {
-        match e {
-            // An upper bound: printed rounded up.
-            Some(e) => println!("  class `{class}`: certified ε = {} m", num_up(*e, 6)),
-            None => println!("  class `{class}`: gains not certified by Prop. 3"),
+    for ((class, e), (_, by)) in h.certified_epsilon.iter().zip(&h.certificates) {
+        match (e, by) {
+            // An upper bound: printed rounded up. Prop. 3 is the paper's rule, and
+            // goes unnamed; the peak certificate is named.
+            (Some(e), Some(Certificate::Peak)) => println!(
+                "  class `{class}`: certified ε = {} m, by the peak certificate",
+                num_up(*e, 6)
+            ),
+            (Some(e), _) => println!("  class `{class}`: certified ε = {} m", num_up(*e, 6)),
+            (None, _) => println!(
+                "  class `{class}`: gains not certified by {}",
+                match h.bound {
+                    Bound::Prop3 => "Prop. 3",
+                    Bound::Peak => "the peak certificate",
+                    Bound::Best => "either certificate",
+                }
+            ),
         }
     }
     if h.guaranteed {

@@ -9,7 +9,7 @@
 //! way Prop. 3 does, evaluated for the class designed for Δ_d ≥ Δ + δ_h
 //! ([`optimise_peak_sampled`](crate::optimise_peak_sampled)).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::analysis::Analysis;
@@ -17,7 +17,7 @@ use crate::peak::PeakAnalysis;
 
 /// Which certificates a design may use (and, for optimal gains, which it
 /// optimises).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Bound {
     /// Prop. 3 alone: the paper's rule (the default of the library, so that callers

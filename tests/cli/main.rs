@@ -8,6 +8,7 @@ mod common;
 mod design;
 mod design_limits;
 mod hardening;
+mod peak_scenarios;
 mod reproduce;
 mod sim;
 mod sweep;

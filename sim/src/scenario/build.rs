@@ -95,7 +95,7 @@ pub(super) fn build<const D: usize>(
         .classes
         .iter()
         .enumerate()
-        .map(|(k, c)| cache.resolve(k, c, 1.0 / rate))
+        .map(|(k, c)| cache.resolve(k, c, 1.0 / rate, f.bound))
         .collect::<Result<Vec<_>, _>>()?;
     for (k, c) in classes.iter().enumerate() {
         if classes[..k].iter().any(|o| o.model.name == c.model.name) {
@@ -128,6 +128,11 @@ pub(super) fn build<const D: usize>(
     hyp.certified_epsilon = classes
         .iter()
         .map(|c| (c.model.name.clone(), c.certified_epsilon))
+        .collect();
+    hyp.bound = f.bound;
+    hyp.certificates = classes
+        .iter()
+        .map(|c| (c.model.name.clone(), c.certificate))
         .collect();
     let big_r = match f.radii.sensing {
         RadiusChoice::Value(v) => finite_positive("radii.sensing", v, "the sensing radius R (m)")?,

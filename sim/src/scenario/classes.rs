@@ -3,8 +3,9 @@
 //! that lets a campaign design each class once.
 
 use tether_design::{
-    ClassParams, DesignOptions, HoldCoverage, Rounding, Shown, VehicleClass, analyse_best_lambda,
-    directed, optimise, optimise_sampled,
+    Analysis, Bound, Certificate, ClassParams, DesignOptions, HoldCoverage, NoDesign, Rounding,
+    Shown, VehicleClass, analyse_best_lambda, analyse_peak, directed, optimise, optimise_peak,
+    optimise_peak_sampled, optimise_sampled,
 };
 
 use super::file::ClassFile;
@@ -29,10 +30,11 @@ pub(super) struct ClassKey {
     pub(super) numbers: [u64; 7],
     pub(super) design_disturbance: Option<u64>,
     pub(super) gains: Option<(u64, u64)>,
+    pub(super) bound: Bound,
 }
 
 impl ClassKey {
-    fn of(c: &ClassFile, h: Real) -> Option<Self> {
+    fn of(c: &ClassFile, h: Real, bound: Bound) -> Option<Self> {
         let gains = match (c.alpha, c.beta) {
             (None, None) => None,
             (Some(a), Some(b)) => Some((a.to_bits(), b.to_bits())),
@@ -52,6 +54,7 @@ impl ClassKey {
             .map(Real::to_bits),
             design_disturbance: c.design_disturbance_bound.map(Real::to_bits),
             gains,
+            bound,
         })
     }
 }
@@ -77,9 +80,10 @@ impl DesignCache {
         k: usize,
         c: &ClassFile,
         h: Real,
+        bound: Bound,
     ) -> Result<ResolvedClass, ScenarioError> {
-        let Some(key) = ClassKey::of(c, h) else {
-            return resolve_class(k, c, h);
+        let Some(key) = ClassKey::of(c, h, bound) else {
+            return resolve_class(k, c, h, bound);
         };
         let lock = || self.designs.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(found) = lock().get(&key) {
@@ -87,7 +91,7 @@ impl DesignCache {
         }
         // Designed outside the lock: two threads may both design a new class, and
         // get the same answer.
-        let resolved = resolve_class(k, c, h)?;
+        let resolved = resolve_class(k, c, h, bound)?;
         lock().insert(key, resolved.clone());
         Ok(resolved)
     }
@@ -103,20 +107,27 @@ pub(super) fn up(x: Real) -> String {
 pub(super) struct ResolvedClass {
     pub(super) model: ClassModel,
     pub(super) params: ClassParams,
+    /// The smallest certified bound on ‖q − p‖ the scenario's bound admits, m.
     pub(super) certified_epsilon: Option<Real>,
+    /// The certificate that proved it (the peak certificate's needs a start at
+    /// rest, which the build checks).
+    pub(super) certificate: Option<Certificate>,
     /// Whether the gains and saturation levels cover the zero-order hold.
     pub(super) hold: HoldCoverage,
     /// Why the guarantee does not cover this class (its gains, or its hold).
     pub(super) notes: Vec<String>,
 }
 
-/// Resolves class `k` for a loop with control period `h` (s): its gains (given,
-/// or optimal for the sampled loop), their Prop. 3 analysis at the disturbance
-/// bound Δ_d they are designed for, and whether that covers the hold.
+/// Resolves class `k` for a loop with control period `h` (s) under `bound`: its
+/// gains (given, or optimal for the sampled loop: Prop. 3's, or with
+/// [`Bound::Peak`] the peak certificate's), their analyses at the disturbance bound
+/// Δ_d they are designed for, the smallest certified bound on ‖q − p‖ the bound
+/// admits, and whether Δ_d covers the hold.
 pub(super) fn resolve_class(
     k: usize,
     c: &ClassFile,
     h: Real,
+    bound: Bound,
 ) -> Result<ResolvedClass, ScenarioError> {
     let prefix = format!("class[{k}].");
     let params = c.params();
@@ -153,28 +164,39 @@ pub(super) fn resolve_class(
             format!("no optimal gains exist ({reason}); give alpha and beta to simulate anyway"),
         )
     };
-    let (alpha, beta, dd, certified_epsilon) = match (c.alpha, c.beta) {
+    // The gains, Δ_d, and Prop. 3's analysis where it certifies them (or why not,
+    // for given gains).
+    let mut prop3_failure = None;
+    let (alpha, beta, dd, prop3): (Real, Real, Real, Option<Analysis>) = match (c.alpha, c.beta) {
+        (None, None) if bound == Bound::Peak => {
+            let design = match given_dd {
+                Some(dd) => optimise_peak(&designed_as(dd)?, &opts).map(|d| (d, dd)),
+                None => optimise_peak_sampled(&vehicle, &opts, h)
+                    .map(|s| (s.design, s.design_disturbance))
+                    .or_else(|why| {
+                        continuous_instead(&mut notes, &mut hold_noted, c, &why);
+                        optimise_peak(&vehicle, &opts).map(|d| (d, c.disturbance_bound))
+                    }),
+            };
+            let (d, dd) = design.map_err(|no| no_design(no.reason()))?;
+            (d.analysis.alpha, d.analysis.beta, dd, None)
+        }
         (None, None) => {
             let design = match given_dd {
                 Some(dd) => optimise(&designed_as(dd)?, &opts).map(|d| (d, dd)),
-                None => match optimise_sampled(&vehicle, &opts, h) {
-                    Ok(s) => Ok((s.design, s.design_disturbance)),
-                    // No covering design (too slow a loop, or the solver failed
-                    // on the way): the continuous design runs, outside the
-                    // guarantee, and the note says why.
-                    Err(why) => optimise(&vehicle, &opts).map(|d| {
-                        notes.push(format!("class `{}`: {}", c.name, why.reason()));
-                        hold_noted = true;
-                        (d, c.disturbance_bound)
+                None => optimise_sampled(&vehicle, &opts, h)
+                    .map(|s| (s.design, s.design_disturbance))
+                    .or_else(|why| {
+                        continuous_instead(&mut notes, &mut hold_noted, c, &why);
+                        optimise(&vehicle, &opts).map(|d| (d, c.disturbance_bound))
                     }),
-                },
             };
             match design {
                 Ok((d, dd)) if d.analysis.verdict.is_certified() => (
                     d.analysis.gains.alpha,
                     d.analysis.gains.beta,
                     dd,
-                    Some(d.analysis.epsilon),
+                    Some(d.analysis),
                 ),
                 Ok(d) => {
                     return Err(ScenarioError::invalid(
@@ -194,13 +216,9 @@ pub(super) fn resolve_class(
             let dd = given_dd.unwrap_or(c.disturbance_bound);
             let analysis = analyse_best_lambda(&designed_as(dd)?, a, b, &opts);
             if analysis.verdict.is_certified() {
-                (a, b, dd, Some(analysis.epsilon))
+                (a, b, dd, Some(analysis))
             } else {
-                let why = analysis.verdict.reason().unwrap_or("");
-                notes.push(format!(
-                    "class `{}`: its gains are not certified by Prop. 3: {why}",
-                    c.name
-                ));
+                prop3_failure = analysis.verdict.reason().map(str::to_owned);
                 (a, b, dd, None)
             }
         }
@@ -211,6 +229,37 @@ pub(super) fn resolve_class(
             ));
         }
     };
+    // The peak certificate of the class as designed (for Δ_d, which covers the
+    // hold when the hold is covered), from rest.
+    let peak = match bound {
+        Bound::Prop3 => None,
+        _ => analyse_peak(&designed_as(dd)?, alpha, beta, 0.0).ok(),
+    };
+    let tracking = bound.smallest(prop3.as_ref(), peak.as_ref());
+    if tracking.is_none() {
+        let peak_failure = peak.as_ref().map_or("its gains leave its domain", |p| {
+            p.verdict.reason().unwrap_or("")
+        });
+        let prop3_failure = prop3_failure.as_deref().unwrap_or("");
+        notes.push(match bound {
+            Bound::Prop3 => format!(
+                "class `{}`: its gains are not certified by Prop. 3: {prop3_failure}",
+                c.name
+            ),
+            Bound::Peak => format!(
+                "class `{}`: its gains are not certified by the peak certificate: \
+                 {peak_failure}",
+                c.name
+            ),
+            Bound::Best => format!(
+                "class `{}`: neither certificate holds at its gains: Prop. 3: \
+                 {prop3_failure}; the peak certificate: {peak_failure}",
+                c.name
+            ),
+        });
+    }
+    let certified_epsilon = tracking.map(|t| t.epsilon);
+    let certificate = tracking.map(|t| t.certificate);
     let hold = HoldCoverage::of(&vehicle, dd, (alpha, beta), h);
     if !hold.covered && !hold_noted {
         notes.push(format!(
@@ -242,9 +291,22 @@ pub(super) fn resolve_class(
         model,
         params,
         certified_epsilon,
+        certificate,
         hold,
         notes,
     })
+}
+
+/// Where no design covers the hold (too slow a loop, or the solver failed on the
+/// way), the continuous design runs, outside the guarantee: the note says why.
+fn continuous_instead(
+    notes: &mut Vec<String>,
+    hold_noted: &mut bool,
+    c: &ClassFile,
+    why: &NoDesign,
+) {
+    notes.push(format!("class `{}`: {}", c.name, why.reason()));
+    *hold_noted = true;
 }
 
 pub(super) fn class_index(
@@ -294,10 +356,10 @@ mod tests {
     fn a_class_is_designed_for_its_control_rate_once() {
         let cache = DesignCache::new();
         assert!(cache.is_empty());
-        let fast = cache.resolve(0, &class(None), 1e-3).unwrap();
-        let again = cache.resolve(0, &class(None), 1e-3).unwrap();
+        let fast = cache.resolve(0, &class(None), 1e-3, Bound::Prop3).unwrap();
+        let again = cache.resolve(0, &class(None), 1e-3, Bound::Prop3).unwrap();
         assert_eq!(cache.len(), 1, "designed once");
-        let slow = cache.resolve(0, &class(None), 5e-3).unwrap();
+        let slow = cache.resolve(0, &class(None), 5e-3, Bound::Prop3).unwrap();
         assert_eq!(cache.len(), 2, "another rate, another design");
         assert_eq!(fast.model.tracker, again.model.tracker);
         assert!(fast.hold.covered && slow.hold.covered);
@@ -305,15 +367,21 @@ mod tests {
         assert!(slow.hold.design_disturbance > fast.hold.design_disturbance);
         assert!(slow.certified_epsilon.unwrap() > fast.certified_epsilon.unwrap());
         assert_ne!(
-            ClassKey::of(&class(None), 1e-3),
-            ClassKey::of(&class(None), 5e-3)
+            ClassKey::of(&class(None), 1e-3, Bound::Prop3),
+            ClassKey::of(&class(None), 5e-3, Bound::Prop3)
         );
+        // Another bound, another design.
+        let peak = cache.resolve(0, &class(None), 1e-3, Bound::Peak).unwrap();
+        assert_eq!(cache.len(), 3);
+        assert_eq!(peak.certificate, Some(Certificate::Peak));
+        assert!(peak.hold.covered);
+        assert!(peak.certified_epsilon.unwrap() < 0.5 * fast.certified_epsilon.unwrap());
     }
 
     #[test]
     fn given_gains_that_prop_3_does_not_certify_carry_a_note() {
         // The paper's α = 8.9, β = 80: (9) fails for every λ.
-        let r = resolve_class(0, &class(Some(8.9)), 1e-3).unwrap();
+        let r = resolve_class(0, &class(Some(8.9)), 1e-3, Bound::Prop3).unwrap();
         assert_eq!(r.certified_epsilon, None);
         assert!(!r.hold.covered);
         assert!(
@@ -325,6 +393,10 @@ mod tests {
         // Half the gains: refused.
         let mut half = class(Some(8.9));
         half.beta = None;
-        assert!(resolve_class(0, &half, 1e-3).is_err());
+        assert!(resolve_class(0, &half, 1e-3, Bound::Prop3).is_err());
+        // The peak certificate says nothing for them either: they saturate.
+        let r = resolve_class(0, &class(Some(8.9)), 1e-3, Bound::Best).unwrap();
+        assert_eq!(r.certified_epsilon, None);
+        assert!(r.notes.iter().any(|n| n.contains("neither certificate")));
     }
 }

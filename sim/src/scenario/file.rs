@@ -2,7 +2,7 @@
 //! their defaults (validated later, when the scenario is built).
 
 use serde::{Deserialize, Serialize};
-use tether_design::ClassParams;
+use tether_design::{Bound, ClassParams};
 
 use crate::Real;
 use crate::trajectory::Turn;
@@ -365,6 +365,13 @@ pub struct ScenarioFile {
     /// Stall window for deadlocks, s (default 2).
     #[serde(default = "default_stall")]
     pub stall_window: Real,
+    /// Which certificate bounds ‖q − p‖ for `radii.epsilon = "certified"` and
+    /// `radii.sensing = "certified"`, and which one optimal gains minimise:
+    /// `"prop3"` (the default: the paper's rule, so that a file keeps its meaning),
+    /// `"peak"` (the peak certificate alone, from rest) or `"best"` (Prop. 3's
+    /// gains, bounded by the smaller certified of ε and ε_pp).
+    #[serde(default)]
+    pub bound: Bound,
     /// The radii.
     pub radii: RadiiFile,
     /// The baseline's gains.

@@ -3,7 +3,9 @@
 //! and everything that voids the guarantee.
 
 use serde::Serialize;
-use tether_design::{GuaranteeRadii, HoldCoverage, Print, Shown, Variant, in_order};
+use tether_design::{
+    Bound, Certificate, GuaranteeRadii, HoldCoverage, Print, Shown, Variant, in_order,
+};
 
 use super::classes::{ResolvedClass, up};
 use super::file::ScenarioFile;
@@ -28,8 +30,13 @@ pub struct Hypotheses {
     pub epsilon: Real,
     /// r, R, r_p, R_p, m.
     pub radii: [Real; 4],
-    /// Certified ε per class, when the class's gains are certified, m.
+    /// Certified ε per class, when the class's gains are certified, m: the smallest
+    /// certified bound the scenario's `bound` admits.
     pub certified_epsilon: Vec<(String, Option<Real>)>,
+    /// Per class, the certificate that proved its ε.
+    pub certificates: Vec<(String, Option<Certificate>)>,
+    /// Which certificates the scenario admits (its `bound`).
+    pub bound: Bound,
     /// Per class, whether its gains and saturation levels cover the zero-order
     /// hold of the control period (Δ + δ_h ≤ Δ_d, soundly).
     pub hold: Vec<(String, HoldCoverage)>,
@@ -154,6 +161,17 @@ pub(super) fn check_hypotheses<const D: usize>(
                 hyp.violations.push(format!(
                     "Prop. 1: vehicle {i} starts at {most} m/s, not provably at most \
                      v̄ = {start} m/s"
+                ));
+            }
+            // The peak certificate is from rest: a class it bounds must start at rest
+            // (the run goes ahead, outside the guarantee).
+            if c.certificate == Some(Certificate::Peak) && speed > 0.0 {
+                hyp.not_certified.push(format!(
+                    "class `{}` is bounded by the peak certificate, which is for vehicles \
+                     that start at rest, and vehicle {i} starts at {} m/s (set `bound = \
+                     \"prop3\"`, or start it at rest)",
+                    c.model.name,
+                    Shown(speed)
                 ));
             }
             // The trajectory's speed bound rounded up: accepted only where it is

@@ -1,0 +1,99 @@
+//! Scenarios certified by the peak certificate (`bound = "peak"`): the paper's swap
+//! and Table 1 #1, with the radii the smaller bound buys.
+
+use crate::common::{json, tether};
+use predicates::prelude::*;
+
+/// `tether design --bound peak` for the class of a scenario, held at 1 kHz: the
+/// bound the scenario's radii must use, from the design command's own path.
+fn designed_bound(accel: &str, safety: &str) -> f64 {
+    let (code, v) = json(&[
+        "design",
+        "--bound",
+        "peak",
+        "--control-rate",
+        "1000",
+        "--accel-bound",
+        accel,
+        "--planner-speed",
+        "0.5",
+        "--safety-radius",
+        safety,
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(v["team"]["radii_certificate"], "peak");
+    v["team"]["radii_epsilon"].as_f64().unwrap()
+}
+
+#[test]
+fn the_peak_certified_swap_and_four_corners_are_guaranteed_and_safe() {
+    for (file, accel, safety, margin, prop3_file) in [
+        (
+            "scenarios/paper-swap-peak.toml",
+            "12.5",
+            0.3,
+            0.02,
+            "scenarios/paper-swap-certified.toml",
+        ),
+        (
+            "scenarios/four-corners-peak.toml",
+            "5",
+            0.1,
+            0.02,
+            "scenarios/four-corners-certified.toml",
+        ),
+    ] {
+        let (code, v) = json(&["sim", file]);
+        assert_eq!(code, 0, "{file}");
+        let h = &v["hypotheses"];
+        assert_eq!(h["guaranteed"], true, "{file}: {h}");
+        assert_eq!(h["bound"], "peak");
+        assert_eq!(h["certificates"][0][1], "peak");
+        let eps = h["epsilon"].as_f64().unwrap();
+        assert_eq!(eps, designed_bound(accel, &safety.to_string()), "{file}");
+        // The paper's rule with the certified bound: R = r + 4ε + margin, to rounding.
+        let radii: Vec<f64> = serde_json::from_value(h["radii"].clone()).unwrap();
+        let rule = safety + 4.0 * eps + margin;
+        assert!((radii[1] / rule - 1.0).abs() < 1e-12, "{file}: R {}", radii[1]);
+        assert!(radii[2] >= safety + 2.0 * eps, "r_p");
+        // Safe, and the worst error seen stays below the certified bound.
+        let r = &v["report"];
+        assert_eq!(r["safe"], true);
+        assert!(r["min_vehicle_distance"]["distance"].as_f64().unwrap() > safety);
+        let worst = r["worst_tracking"]["value"].as_f64().unwrap();
+        assert!(worst > 0.0 && worst < eps, "{file}: {worst} vs {eps}");
+        // Prop. 3's certified version of the same scenario needs a larger R.
+        let (_, p) = json(&["sim", prop3_file]);
+        let prop3_r = p["hypotheses"]["radii"][1].as_f64().unwrap();
+        assert!(radii[1] < 0.6 * prop3_r, "{file}: {} vs {prop3_r}", radii[1]);
+    }
+}
+
+#[test]
+fn a_class_bounded_by_the_peak_certificate_must_start_at_rest() {
+    let dir = tempfile::tempdir().unwrap();
+    let shipped = std::fs::read_to_string("scenarios/paper-swap-peak.toml").unwrap();
+    let moving = shipped.replacen(
+        "start = [-3.0, 0.0]\n",
+        "start = [-3.0, 0.0]\nvelocity = [0.1, 0.0]\n",
+        1,
+    );
+    assert_ne!(moving, shipped);
+    let path = dir.path().join("moving.toml");
+    std::fs::write(&path, moving).unwrap();
+    tether()
+        .args(["sim", path.to_str().unwrap()])
+        .assert()
+        .stdout(predicate::str::contains("guarantee: NOT certified"))
+        .stdout(predicate::str::contains(
+            "bounded by the peak certificate, which is for vehicles that start at rest",
+        ));
+    // A bound the file cannot name is bad input, naming the field.
+    let bad = shipped.replace("bound = \"peak\"", "bound = \"sharpest\"");
+    std::fs::write(&path, bad).unwrap();
+    tether()
+        .args(["sim", path.to_str().unwrap()])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("bound"));
+}
