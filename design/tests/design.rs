@@ -754,7 +754,16 @@ fn max_planner_speed_matches_the_omega_squared_law() {
         found.value
     );
     assert!(found.value <= found.limit_bracket.1);
-    assert!(found.design.design.as_ref().unwrap().analysis.verdict.is_certified());
+    assert!(
+        found
+            .design
+            .design
+            .as_ref()
+            .unwrap()
+            .analysis
+            .verdict
+            .is_certified()
+    );
     assert!(found.sensing_margin > 0.0);
 }
 
@@ -987,10 +996,26 @@ fn an_inverse_search_that_reaches_its_cap_says_the_limit_lies_beyond() {
     let c = class(10.0, 0.0, 0.0, 1.0);
     let opts = DesignOptions::default();
     let rho = max_planner_speed(&c, 1.0, 1e300, Variant::Communicated, &opts).unwrap();
-    assert!(rho.design.design.as_ref().unwrap().analysis.verdict.is_certified());
+    assert!(
+        rho.design
+            .design
+            .as_ref()
+            .unwrap()
+            .analysis
+            .verdict
+            .is_certified()
+    );
     assert_eq!(rho.limit_bracket, (rho.value, f64::INFINITY));
     let mu = min_accel_bound(&c, 1.0, 1e300, Variant::Communicated, &opts).unwrap();
-    assert!(mu.design.design.as_ref().unwrap().analysis.verdict.is_certified());
+    assert!(
+        mu.design
+            .design
+            .as_ref()
+            .unwrap()
+            .analysis
+            .verdict
+            .is_certified()
+    );
     assert_eq!(mu.limit_bracket, (0.0, mu.value));
     // An ordinary radius still brackets the limit tightly.
     let tight = max_planner_speed(&c, 1.0, 5.0, Variant::Communicated, &opts).unwrap();
