@@ -144,12 +144,17 @@ pub fn run(a: CertifyArgs) -> Result<Outcome> {
 fn summary(r: &CertificateReport) -> String {
     let mut s = format!("certify {}\n", r.inputs.team.path);
     let count = |d: Decision| r.obligations.iter().filter(|o| o.decision == d).count();
+    let unneeded = r.obligations.iter().filter(|o| !o.needed).count();
     s.push_str(&format!(
-        "obligations: {} certified, {} violated, {} inconclusive ({} not needed)\n",
+        "obligations: {} certified, {} violated, {} inconclusive{}\n",
         count(Decision::Certified),
         count(Decision::Violated),
         count(Decision::Inconclusive),
-        r.obligations.iter().filter(|o| !o.needed).count()
+        if unneeded > 0 {
+            format!(" ({unneeded} not needed: another certificate of ε holds)")
+        } else {
+            String::new()
+        }
     ));
     for c in &r.design.classes {
         s.push_str(&format!(

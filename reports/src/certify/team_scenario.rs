@@ -152,11 +152,17 @@ pub fn team_scenario(
     let text = toml::to_string(&table(doc)).map_err(|e| e.to_string())?;
     let description = format!(
         "{n} vehicles on a circle of radius {radius:.3} m, each to its antipode, at rest, \
-         starts and goals jittered by up to {jitter:.3} m per case{}, {duration} s at 1 kHz",
+         starts and goals jittered by up to {jitter:.3} m per case{}, {duration} s at 1 kHz, \
+         at the gains certified (or given) and the team's R{}",
         if disturbed {
             ", a random disturbance of up to 0.9 Δ held 0.5 s"
         } else {
             ", no disturbance (Δ = 0)"
+        },
+        if cert.epsilon.is_none() {
+            " (no ε is certified: r_p and R_p from the paper's rule R = r + 4ε + 0.02 m)"
+        } else {
+            ""
         }
     );
     Ok(TeamScenario { text, description })
