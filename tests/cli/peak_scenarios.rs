@@ -54,7 +54,11 @@ fn the_peak_certified_swap_and_four_corners_are_guaranteed_and_safe() {
         // The paper's rule with the certified bound: R = r + 4ε + margin, to rounding.
         let radii: Vec<f64> = serde_json::from_value(h["radii"].clone()).unwrap();
         let rule = safety + 4.0 * eps + margin;
-        assert!((radii[1] / rule - 1.0).abs() < 1e-12, "{file}: R {}", radii[1]);
+        assert!(
+            (radii[1] / rule - 1.0).abs() < 1e-12,
+            "{file}: R {}",
+            radii[1]
+        );
         assert!(radii[2] >= safety + 2.0 * eps, "r_p");
         // Safe, and the worst error seen stays below the certified bound.
         let r = &v["report"];
@@ -65,12 +69,19 @@ fn the_peak_certified_swap_and_four_corners_are_guaranteed_and_safe() {
         // Prop. 3's certified version of the same scenario needs a larger R.
         let (_, p) = json(&["sim", prop3_file]);
         let prop3_r = p["hypotheses"]["radii"][1].as_f64().unwrap();
-        assert!(radii[1] < 0.6 * prop3_r, "{file}: {} vs {prop3_r}", radii[1]);
+        assert!(
+            radii[1] < 0.6 * prop3_r,
+            "{file}: {} vs {prop3_r}",
+            radii[1]
+        );
     }
 }
 
 #[test]
-fn a_class_bounded_by_the_peak_certificate_must_start_at_rest() {
+fn the_peak_certificate_is_evaluated_for_the_fastest_start_of_its_class() {
+    // The peak-optimal gains sit on the edge ε_pp = ε̄ from rest, so the
+    // certificate for a vehicle that starts at 0.1 m/s (v₀ = 0.1) fails, and the
+    // certified radii cannot be formed: bad input, with the reason.
     let dir = tempfile::tempdir().unwrap();
     let shipped = std::fs::read_to_string("scenarios/paper-swap-peak.toml").unwrap();
     let moving = shipped.replacen(
@@ -80,14 +91,29 @@ fn a_class_bounded_by_the_peak_certificate_must_start_at_rest() {
     );
     assert_ne!(moving, shipped);
     let path = dir.path().join("moving.toml");
-    std::fs::write(&path, moving).unwrap();
+    std::fs::write(&path, &moving).unwrap();
     tether()
         .args(["sim", path.to_str().unwrap()])
         .assert()
-        .stdout(predicate::str::contains("guarantee: NOT certified"))
-        .stdout(predicate::str::contains(
-            "bounded by the peak certificate, which is for vehicles that start at rest",
-        ));
+        .code(2)
+        .stderr(predicate::str::contains("radii.sensing"))
+        .stderr(predicate::str::contains(
+            "not certified by the peak certificate",
+        ))
+        .stderr(predicate::str::contains("v₀ = 0.1"));
+    // With `best`, Prop. 3's gains leave room: the peak certificate holds for v₀ =
+    // 0.1 m/s there, with a bound above its bound from rest.
+    let at = |text: &str| {
+        std::fs::write(&path, text).unwrap();
+        let (code, v) = json(&["sim", path.to_str().unwrap()]);
+        assert_eq!(code, 0);
+        assert_eq!(v["hypotheses"]["guaranteed"], true);
+        assert_eq!(v["hypotheses"]["certificates"][0][1], "peak");
+        v["hypotheses"]["epsilon"].as_f64().unwrap()
+    };
+    let rest = at(&shipped.replace("bound = \"peak\"", "bound = \"best\""));
+    let moving = at(&moving.replace("bound = \"peak\"", "bound = \"best\""));
+    assert!(moving > rest, "{moving} {rest}");
     // A bound the file cannot name is bad input, naming the field.
     let bad = shipped.replace("bound = \"peak\"", "bound = \"sharpest\"");
     std::fs::write(&path, bad).unwrap();

@@ -3,7 +3,7 @@
 
 use tether_design::{GuaranteeRadii, Shown, Variant, check_name};
 
-use super::classes::{DesignCache, class_index};
+use super::classes::{DesignCache, ResolvedClass, class_index};
 use super::file::{
     ControllerName, DisturbanceFile, EpsilonChoice, EpsilonRule, RadiusChoice, RadiusRule,
     ScenarioFile,
@@ -95,7 +95,7 @@ pub(super) fn build<const D: usize>(
         .classes
         .iter()
         .enumerate()
-        .map(|(k, c)| cache.resolve(k, c, 1.0 / rate, f.bound))
+        .map(|(k, c)| cache.resolve(k, c, 1.0 / rate, f.bound, initial_speed(f, k)))
         .collect::<Result<Vec<_>, _>>()?;
     for (k, c) in classes.iter().enumerate() {
         if classes[..k].iter().any(|o| o.model.name == c.model.name) {
@@ -140,7 +140,10 @@ pub(super) fn build<const D: usize>(
             let e = certified_max.ok_or_else(|| {
                 ScenarioError::invalid(
                     "radii.sensing",
-                    "\"certified\" needs every class's gains certified",
+                    format!(
+                        "\"certified\" needs every class's gains certified: {}",
+                        uncertified(&classes)
+                    ),
                 )
             })?;
             GuaranteeRadii::new(r, None, Variant::Communicated, e).least_sensing_plus(margin)
@@ -157,7 +160,11 @@ pub(super) fn build<const D: usize>(
         EpsilonChoice::Rule(EpsilonRule::Certified) => certified_max.ok_or_else(|| {
             ScenarioError::invalid(
                 "radii.epsilon",
-                "\"certified\" needs every class's gains certified: give ε, or \"paper-rule\"",
+                format!(
+                    "\"certified\" needs every class's gains certified (give ε, or \
+                     \"paper-rule\"): {}",
+                    uncertified(&classes)
+                ),
             )
         })?,
         EpsilonChoice::Rule(EpsilonRule::PaperRule) => {
@@ -351,4 +358,47 @@ mod tests {
         let e = built(&text).err().unwrap();
         assert_eq!(field(&e), "radii.sensing");
     }
+}
+
+/// v₀ of class `k`: a bound on the initial speed ‖q̇(0)‖ of its vehicles, m/s, for
+/// the peak certificate. The largest listed `velocity` of the class, plus the
+/// perturbation's `initial_speed` (which every vehicle may draw, generated ones
+/// too), rounded up. Malformed entries count as zero here: the vehicles' own checks
+/// refuse them with the field named.
+fn initial_speed(f: &ScenarioFile, k: usize) -> Real {
+    use tether_design::enclosure::point;
+    let ours = |v: &&super::file::VehicleFile| match &v.class {
+        Some(name) => f.classes.get(k).is_some_and(|c| &c.name == name),
+        None => f.classes.len() == 1,
+    };
+    let listed = f
+        .vehicles
+        .iter()
+        .filter(ours)
+        .filter_map(|v| v.velocity.as_ref())
+        .map(|v| {
+            let squares = v
+                .iter()
+                .fold(point(0.0), |acc, &x| acc + point(x) * point(x));
+            squares.sqrt().sup()
+        })
+        .filter(|s| s.is_finite())
+        .fold(0.0, Real::max);
+    let drawn = f.perturb.initial_speed;
+    let drawn = if drawn.is_finite() && drawn > 0.0 {
+        drawn
+    } else {
+        0.0
+    };
+    (point(listed) + point(drawn)).sup()
+}
+
+/// Why the classes without a certified ε have none: their notes, joined.
+fn uncertified(classes: &[ResolvedClass]) -> String {
+    classes
+        .iter()
+        .filter(|c| c.certified_epsilon.is_none())
+        .flat_map(|c| c.notes.iter().map(String::as_str))
+        .collect::<Vec<_>>()
+        .join("; ")
 }

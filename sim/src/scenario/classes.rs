@@ -31,10 +31,11 @@ pub(super) struct ClassKey {
     pub(super) design_disturbance: Option<u64>,
     pub(super) gains: Option<(u64, u64)>,
     pub(super) bound: Bound,
+    pub(super) initial_speed: u64,
 }
 
 impl ClassKey {
-    fn of(c: &ClassFile, h: Real, bound: Bound) -> Option<Self> {
+    fn of(c: &ClassFile, h: Real, bound: Bound, initial_speed: Real) -> Option<Self> {
         let gains = match (c.alpha, c.beta) {
             (None, None) => None,
             (Some(a), Some(b)) => Some((a.to_bits(), b.to_bits())),
@@ -55,6 +56,7 @@ impl ClassKey {
             design_disturbance: c.design_disturbance_bound.map(Real::to_bits),
             gains,
             bound,
+            initial_speed: initial_speed.to_bits(),
         })
     }
 }
@@ -81,9 +83,10 @@ impl DesignCache {
         c: &ClassFile,
         h: Real,
         bound: Bound,
+        initial_speed: Real,
     ) -> Result<ResolvedClass, ScenarioError> {
-        let Some(key) = ClassKey::of(c, h, bound) else {
-            return resolve_class(k, c, h, bound);
+        let Some(key) = ClassKey::of(c, h, bound, initial_speed) else {
+            return resolve_class(k, c, h, bound, initial_speed);
         };
         let lock = || self.designs.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(found) = lock().get(&key) {
@@ -91,7 +94,7 @@ impl DesignCache {
         }
         // Designed outside the lock: two threads may both design a new class, and
         // get the same answer.
-        let resolved = resolve_class(k, c, h, bound)?;
+        let resolved = resolve_class(k, c, h, bound, initial_speed)?;
         lock().insert(key, resolved.clone());
         Ok(resolved)
     }
@@ -109,9 +112,11 @@ pub(super) struct ResolvedClass {
     pub(super) params: ClassParams,
     /// The smallest certified bound on ‖q − p‖ the scenario's bound admits, m.
     pub(super) certified_epsilon: Option<Real>,
-    /// The certificate that proved it (the peak certificate's needs a start at
-    /// rest, which the build checks).
+    /// The certificate that proved it.
     pub(super) certificate: Option<Certificate>,
+    /// v₀, the initial-speed bound the peak certificate was evaluated for, m/s
+    /// (the start checks hold every vehicle of the class to it).
+    pub(super) initial_speed: Real,
     /// Whether the gains and saturation levels cover the zero-order hold.
     pub(super) hold: HoldCoverage,
     /// Why the guarantee does not cover this class (its gains, or its hold).
@@ -121,13 +126,15 @@ pub(super) struct ResolvedClass {
 /// Resolves class `k` for a loop with control period `h` (s) under `bound`: its
 /// gains (given, or optimal for the sampled loop: Prop. 3's, or with
 /// [`Bound::Peak`] the peak certificate's), their analyses at the disturbance bound
-/// Δ_d they are designed for, the smallest certified bound on ‖q − p‖ the bound
-/// admits, and whether Δ_d covers the hold.
+/// Δ_d they are designed for (the peak certificate's for vehicles that start no
+/// faster than `initial_speed`, m/s), the smallest certified bound on ‖q − p‖ the
+/// bound admits, and whether Δ_d covers the hold.
 pub(super) fn resolve_class(
     k: usize,
     c: &ClassFile,
     h: Real,
     bound: Bound,
+    initial_speed: Real,
 ) -> Result<ResolvedClass, ScenarioError> {
     let prefix = format!("class[{k}].");
     let params = c.params();
@@ -230,10 +237,10 @@ pub(super) fn resolve_class(
         }
     };
     // The peak certificate of the class as designed (for Δ_d, which covers the
-    // hold when the hold is covered), from rest.
+    // hold when the hold is covered), for starts no faster than v₀.
     let peak = match bound {
         Bound::Prop3 => None,
-        _ => analyse_peak(&designed_as(dd)?, alpha, beta, 0.0).ok(),
+        _ => analyse_peak(&designed_as(dd)?, alpha, beta, initial_speed).ok(),
     };
     let tracking = bound.smallest(prop3.as_ref(), peak.as_ref());
     if tracking.is_none() {
@@ -292,6 +299,7 @@ pub(super) fn resolve_class(
         params,
         certified_epsilon,
         certificate,
+        initial_speed,
         hold,
         notes,
     })
@@ -356,10 +364,16 @@ mod tests {
     fn a_class_is_designed_for_its_control_rate_once() {
         let cache = DesignCache::new();
         assert!(cache.is_empty());
-        let fast = cache.resolve(0, &class(None), 1e-3, Bound::Prop3).unwrap();
-        let again = cache.resolve(0, &class(None), 1e-3, Bound::Prop3).unwrap();
+        let fast = cache
+            .resolve(0, &class(None), 1e-3, Bound::Prop3, 0.0)
+            .unwrap();
+        let again = cache
+            .resolve(0, &class(None), 1e-3, Bound::Prop3, 0.0)
+            .unwrap();
         assert_eq!(cache.len(), 1, "designed once");
-        let slow = cache.resolve(0, &class(None), 5e-3, Bound::Prop3).unwrap();
+        let slow = cache
+            .resolve(0, &class(None), 5e-3, Bound::Prop3, 0.0)
+            .unwrap();
         assert_eq!(cache.len(), 2, "another rate, another design");
         assert_eq!(fast.model.tracker, again.model.tracker);
         assert!(fast.hold.covered && slow.hold.covered);
@@ -367,11 +381,13 @@ mod tests {
         assert!(slow.hold.design_disturbance > fast.hold.design_disturbance);
         assert!(slow.certified_epsilon.unwrap() > fast.certified_epsilon.unwrap());
         assert_ne!(
-            ClassKey::of(&class(None), 1e-3, Bound::Prop3),
-            ClassKey::of(&class(None), 5e-3, Bound::Prop3)
+            ClassKey::of(&class(None), 1e-3, Bound::Prop3, 0.0),
+            ClassKey::of(&class(None), 5e-3, Bound::Prop3, 0.0)
         );
         // Another bound, another design.
-        let peak = cache.resolve(0, &class(None), 1e-3, Bound::Peak).unwrap();
+        let peak = cache
+            .resolve(0, &class(None), 1e-3, Bound::Peak, 0.0)
+            .unwrap();
         assert_eq!(cache.len(), 3);
         assert_eq!(peak.certificate, Some(Certificate::Peak));
         assert!(peak.hold.covered);
@@ -381,7 +397,7 @@ mod tests {
     #[test]
     fn given_gains_that_prop_3_does_not_certify_carry_a_note() {
         // The paper's α = 8.9, β = 80: (9) fails for every λ.
-        let r = resolve_class(0, &class(Some(8.9)), 1e-3, Bound::Prop3).unwrap();
+        let r = resolve_class(0, &class(Some(8.9)), 1e-3, Bound::Prop3, 0.0).unwrap();
         assert_eq!(r.certified_epsilon, None);
         assert!(!r.hold.covered);
         assert!(
@@ -393,9 +409,9 @@ mod tests {
         // Half the gains: refused.
         let mut half = class(Some(8.9));
         half.beta = None;
-        assert!(resolve_class(0, &half, 1e-3, Bound::Prop3).is_err());
+        assert!(resolve_class(0, &half, 1e-3, Bound::Prop3, 0.0).is_err());
         // The peak certificate says nothing for them either: they saturate.
-        let r = resolve_class(0, &class(Some(8.9)), 1e-3, Bound::Best).unwrap();
+        let r = resolve_class(0, &class(Some(8.9)), 1e-3, Bound::Best, 0.0).unwrap();
         assert_eq!(r.certified_epsilon, None);
         assert!(r.notes.iter().any(|n| n.contains("neither certificate")));
     }

@@ -163,14 +163,17 @@ pub(super) fn check_hypotheses<const D: usize>(
                      v̄ = {start} m/s"
                 ));
             }
-            // The peak certificate is from rest: a class it bounds must start at rest
-            // (the run goes ahead, outside the guarantee).
-            if c.certificate == Some(Certificate::Peak) && speed > 0.0 {
+            // The peak certificate holds for starts no faster than the v₀ it was
+            // evaluated for (the class's listed velocities and drawn speeds, rounded
+            // up): checked here against the start as built (the run goes ahead,
+            // outside the guarantee, if one is faster).
+            if c.certificate == Some(Certificate::Peak) && speed > c.initial_speed {
                 hyp.not_certified.push(format!(
-                    "class `{}` is bounded by the peak certificate, which is for vehicles \
-                     that start at rest, and vehicle {i} starts at {} m/s (set `bound = \
-                     \"prop3\"`, or start it at rest)",
+                    "class `{}` is bounded by the peak certificate for starts at most \
+                     v₀ = {} m/s, and vehicle {i} starts at {} m/s (set `bound = \
+                     \"prop3\"`, or start it slower)",
                     c.model.name,
+                    Shown(c.initial_speed),
                     Shown(speed)
                 ));
             }
