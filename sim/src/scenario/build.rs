@@ -319,47 +319,6 @@ pub(super) fn build<const D: usize>(
     ))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::super::testing::{built, field, swap};
-
-    fn one_vehicle(extra: &str) -> String {
-        format!(
-            "{extra}\n{}",
-            swap("[[vehicle]]\nstart = [0.0, 0.0]\ngoal = [1.0, 0.0]")
-                .replace("duration = 1.0\n", "")
-                .replace("control_rate = 100.0\n", "")
-        )
-    }
-
-    #[test]
-    fn a_run_lasts_whole_control_periods() {
-        let e = built(&one_vehicle("duration = 0.0105\ncontrol_rate = 100.0"))
-            .err()
-            .unwrap();
-        assert_eq!(field(&e), "duration");
-        assert!(e.to_string().contains("whole"), "{e}");
-        assert!(built(&one_vehicle("duration = 0.02\ncontrol_rate = 100.0")).is_ok());
-        let e = built(&one_vehicle("duration = 1e9\ncontrol_rate = 1e3"))
-            .err()
-            .unwrap();
-        assert!(e.to_string().contains("more than"), "{e}");
-    }
-
-    #[test]
-    fn radii_follow_the_certified_rule_and_r_must_be_below_r_big() {
-        let run = built(&one_vehicle("duration = 1.0\ncontrol_rate = 100.0")).unwrap();
-        let [r, big_r, rp, big_rp] = run.hypotheses.radii;
-        let e = run.hypotheses.epsilon;
-        assert!((big_r - (r + 4.0 * e + 0.02)).abs() < 1e-12);
-        assert!((rp - (r + 2.0 * e)).abs() < 1e-12 && (big_rp - (big_r - 2.0 * e)).abs() < 1e-12);
-        let text = one_vehicle("duration = 1.0\ncontrol_rate = 100.0")
-            .replace("sensing = \"certified\"", "sensing = 0.2");
-        let e = built(&text).err().unwrap();
-        assert_eq!(field(&e), "radii.sensing");
-    }
-}
-
 /// v₀ of class `k`: a bound on the initial speed ‖q̇(0)‖ of its vehicles, m/s, for
 /// the peak certificate. The largest listed `velocity` of the class, plus the
 /// perturbation's `initial_speed` (which every vehicle may draw, generated ones
@@ -401,4 +360,45 @@ fn uncertified(classes: &[ResolvedClass]) -> String {
         .flat_map(|c| c.notes.iter().map(String::as_str))
         .collect::<Vec<_>>()
         .join("; ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{built, field, swap};
+
+    fn one_vehicle(extra: &str) -> String {
+        format!(
+            "{extra}\n{}",
+            swap("[[vehicle]]\nstart = [0.0, 0.0]\ngoal = [1.0, 0.0]")
+                .replace("duration = 1.0\n", "")
+                .replace("control_rate = 100.0\n", "")
+        )
+    }
+
+    #[test]
+    fn a_run_lasts_whole_control_periods() {
+        let e = built(&one_vehicle("duration = 0.0105\ncontrol_rate = 100.0"))
+            .err()
+            .unwrap();
+        assert_eq!(field(&e), "duration");
+        assert!(e.to_string().contains("whole"), "{e}");
+        assert!(built(&one_vehicle("duration = 0.02\ncontrol_rate = 100.0")).is_ok());
+        let e = built(&one_vehicle("duration = 1e9\ncontrol_rate = 1e3"))
+            .err()
+            .unwrap();
+        assert!(e.to_string().contains("more than"), "{e}");
+    }
+
+    #[test]
+    fn radii_follow_the_certified_rule_and_r_must_be_below_r_big() {
+        let run = built(&one_vehicle("duration = 1.0\ncontrol_rate = 100.0")).unwrap();
+        let [r, big_r, rp, big_rp] = run.hypotheses.radii;
+        let e = run.hypotheses.epsilon;
+        assert!((big_r - (r + 4.0 * e + 0.02)).abs() < 1e-12);
+        assert!((rp - (r + 2.0 * e)).abs() < 1e-12 && (big_rp - (big_r - 2.0 * e)).abs() < 1e-12);
+        let text = one_vehicle("duration = 1.0\ncontrol_rate = 100.0")
+            .replace("sensing = \"certified\"", "sensing = 0.2");
+        let e = built(&text).err().unwrap();
+        assert_eq!(field(&e), "radii.sensing");
+    }
 }
