@@ -26,6 +26,10 @@ enum BenchCommand {
     /// Runs per second of a campaign: the four-corner Monte Carlo (Table 1 #1,
     /// jittered, 20 s per run), on 1 thread and on all, with the parallel efficiency.
     Campaign(crate::bench_campaign::CampaignBenchArgs),
+    /// Cases per second of a property-test campaign (`tether verify search`) on the
+    /// certified four corners, and the time to shrink a planted failure (a tracker
+    /// with half its β).
+    Search(crate::bench_search::SearchBenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -153,6 +157,7 @@ pub fn run(a: BenchArgs) -> Result<Outcome> {
     let b = match a.what {
         BenchCommand::Sim(b) => b,
         BenchCommand::Campaign(c) => return crate::bench_campaign::run(c),
+        BenchCommand::Search(c) => return crate::bench_search::run(c),
     };
     let agents = if b.agents.is_empty() {
         vec![1000, 10_000, 100_000]

@@ -17,6 +17,7 @@ static ALLOCATOR: &StatsAlloc<std::alloc::System> = &INSTRUMENTED_SYSTEM;
 
 mod bench_campaign;
 mod bench_cmd;
+mod bench_search;
 mod campaign_cmd;
 mod certify_cmd;
 mod design_cmd;
@@ -27,6 +28,7 @@ mod sim_cmd;
 mod sweep_cmd;
 mod table;
 mod verify_cmd;
+mod verify_search_cmd;
 
 /// Verified design and analysis of two-layer decentralized collision avoidance.
 ///
@@ -68,8 +70,9 @@ enum Command {
     Reproduce(reproduce_cmd::ReproduceArgs),
     /// Interval certificates of every proof obligation behind the guarantee:
     /// `tether verify certificate` (Props. 1, 3, 4, the barrier, the radii, the
-    /// peak certificates) and `tether verify rates` (the certified ε against the
-    /// control rate).
+    /// peak certificates), `tether verify rates` (the certified ε against the
+    /// control rate) and `tether verify search` (property-test campaigns that try
+    /// to break every guarantee, with shrunk counterexamples).
     Verify(verify_cmd::VerifyArgs),
     /// Measure performance: `tether bench sim` reports agent-steps per second.
     Bench(bench_cmd::BenchArgs),

@@ -37,11 +37,20 @@ peak certificate each prove a bound on ‖q − p‖; a class needs one that hol
 and takes the least. Exit: 0 the guarantee is certified; 1 an obligation it needs is \
 violated or inconclusive (which, and why); 2 bad input.";
 
-/// Arguments of `tether verify`.
+/// Arguments of `tether verify`: a subcommand, or `tether verify SCENARIO.toml
+/// --cases K` for `tether verify search`.
 #[derive(Debug, Args)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    after_long_help = "`tether verify SCENARIO.toml --cases K ...` is `tether verify search \
+SCENARIO.toml --cases K ...` (see `tether verify search --help`)."
+)]
 pub struct VerifyArgs {
     #[command(subcommand)]
-    command: VerifyCommand,
+    command: Option<VerifyCommand>,
+    #[command(flatten)]
+    search: crate::verify_search_cmd::SearchArgs,
 }
 
 #[derive(Debug, Subcommand)]
@@ -55,6 +64,11 @@ enum VerifyCommand {
     /// peak-optimal and at Prop. 3's gains, from continuous time down to the rate
     /// where no certificate holds.
     Rates(RatesArgs),
+    /// A property-test campaign: K random cases of a certified team that try to
+    /// break every guarantee, the worst ratio to each bound, and each failure
+    /// shrunk to a scenario file (also `tether verify SCENARIO.toml --cases K`).
+    #[command(after_long_help = crate::verify_search_cmd::SEARCH_HELP)]
+    Search(Box<crate::verify_search_cmd::SearchArgs>),
 }
 
 /// Arguments of `tether verify rates`.
@@ -158,8 +172,10 @@ struct CertificateArgs {
 /// Runs `tether verify`.
 pub fn run(args: VerifyArgs) -> Result<Outcome> {
     match args.command {
-        VerifyCommand::Certificate(a) => run_certificate(*a),
-        VerifyCommand::Rates(a) => run_rates(a),
+        Some(VerifyCommand::Certificate(a)) => run_certificate(*a),
+        Some(VerifyCommand::Rates(a)) => run_rates(a),
+        Some(VerifyCommand::Search(a)) => crate::verify_search_cmd::run(*a),
+        None => crate::verify_search_cmd::run(args.search),
     }
 }
 

@@ -14,3 +14,4 @@ mod sim;
 mod sweep;
 mod transcripts;
 mod verify;
+mod verify_search;

@@ -191,3 +191,56 @@ fn stop_at_first_keeps_the_cases_up_to_the_first_failure_on_any_threads() {
     assert_eq!(one.outcomes.len() as u64, last + 1);
     assert!(!one.outcomes.last().expect("cases").1.broken().is_empty());
 }
+
+#[test]
+fn the_shipped_counterexamples_still_break_their_property() {
+    // Each file in counterexamples/ was shrunk by a search of its template; replayed
+    // against the template's bounds it must still break what it was shrunk for.
+    for (file, template_file, property) in [
+        (
+            "paper-sec-vi-collision.toml",
+            "scenarios/paper-swap.toml",
+            Property::VehicleDistance,
+        ),
+        (
+            "paper-sec-vi-tracking.toml",
+            "scenarios/paper-swap.toml",
+            Property::TrackingRadii,
+        ),
+        (
+            "table1-1-tracking.toml",
+            "scenarios/four-corners.toml",
+            Property::TrackingRadii,
+        ),
+        (
+            "table1-2-collision.toml",
+            "scenarios/concentric-circles.toml",
+            Property::VehicleDistance,
+        ),
+        (
+            "no-clock-pause.toml",
+            "scenarios/search-gusty-team-no-pause.toml",
+            Property::ClockPause,
+        ),
+    ] {
+        let t = template(template_file, None);
+        let scenario = Scenario::load(&shipped(&format!("counterexamples/{file}"))).expect(file);
+        let from_rest = scenario.file.vehicles.iter().all(|v| {
+            v.velocity
+                .as_ref()
+                .is_none_or(|u| u.iter().all(|x| *x == 0.0))
+        });
+        let outcome =
+            tether_verify::search::evaluate(&t, scenario.file, from_rest, &Default::default())
+                .expect(file);
+        assert!(outcome.breaks(property), "{file}: {outcome:?}");
+    }
+}
+
+#[test]
+fn bad_settings_name_the_field() {
+    let scenario =
+        Scenario::load(&shipped("scenarios/four-corners-certified.toml")).expect("a file");
+    let e = Template::new(&scenario, Some(0)).expect_err("no vehicles");
+    assert!(e.to_string().contains("--max-vehicles"), "{e}");
+}

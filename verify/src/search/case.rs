@@ -138,9 +138,15 @@ impl Default for Limits {
     }
 }
 
+/// A fraction k/1000 for k in `range`: proptest shrinks integers to the least
+/// that still fails (its float search gives up after one try).
+fn per_mille(range: std::ops::RangeInclusive<u32>) -> impl Strategy<Value = f64> {
+    range.prop_map(|k| f64::from(k) / 1000.0)
+}
+
 /// A speed fraction in (0, 1], shrinking towards the slowest.
 fn speed() -> impl Strategy<Value = f64> {
-    prop_oneof![Just(1.0), 0.05..1.0]
+    prop_oneof![Just(1.0), per_mille(50..=1000)]
 }
 
 fn trajectory(moving: bool) -> SBoxedStrategy<TrajectoryDraw> {
@@ -166,7 +172,7 @@ fn disturbance(disturbed: bool) -> SBoxedStrategy<DisturbanceDraw> {
     if !disturbed {
         return Just(DisturbanceDraw::None).sboxed();
     }
-    let fraction = || prop_oneof![0.0..0.999, Just(0.999)];
+    let fraction = || prop_oneof![per_mille(0..=999), Just(0.999)];
     let angle = || 0.0..std::f64::consts::TAU;
     prop_oneof![
         Just(DisturbanceDraw::None),
@@ -194,7 +200,7 @@ pub fn case_strategy(template: &Template, limits: &Limits) -> SBoxedStrategy<Cas
     let vehicle = (
         0..classes,
         trajectory(moving),
-        prop_oneof![Just(0.0), 0.0..0.999],
+        prop_oneof![Just(0.0), per_mille(0..=999)],
         0.0..std::f64::consts::TAU,
         -1.5..1.5,
     )
@@ -220,24 +226,25 @@ pub fn case_strategy(template: &Template, limits: &Limits) -> SBoxedStrategy<Cas
         Just(Layout::CrossingFlows),
         Just(Layout::DenseCluster),
     ];
-    let max_duration = limits.max_duration.max(MIN_DURATION);
-    let duration = if max_duration > MIN_DURATION {
-        (MIN_DURATION..max_duration).sboxed()
-    } else {
-        Just(MIN_DURATION).sboxed()
-    };
+    // In whole milliseconds: proptest's integer search shrinks a duration to the
+    // least that fails, its float search gives up after one try.
+    let most = (limits.max_duration.max(MIN_DURATION) * 1000.0).round() as u64;
+    let least = (MIN_DURATION * 1000.0) as u64;
+    let duration = (least..=most.max(least)).prop_map(|ms| ms as f64 / 1000.0);
+    // proptest shrinks a tuple member by member, in order: what makes a
+    // counterexample small comes first.
     (
-        dimension,
-        layout,
-        prop_oneof![Just(1.0), 1.0..3.0],
         proptest::collection::vec(vehicle, 1..=template.max_vehicles),
         duration,
         disturbance(disturbed),
+        dimension,
+        layout,
+        prop_oneof![Just(1.0), 1.0..3.0],
         // Below 2⁶³: TOML integers are signed.
         0..=i64::MAX as u64,
     )
         .prop_map(
-            |(dimension, layout, spacing, vehicles, duration, disturbance, seed)| Case {
+            |(vehicles, duration, disturbance, dimension, layout, spacing, seed)| Case {
                 dimension,
                 layout,
                 spacing,

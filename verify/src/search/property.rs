@@ -243,8 +243,16 @@ pub fn evaluate(
         .iter()
         .any(|v| matches!(v, Violation::NonFinite { .. }));
     add(Property::Finite, if finite { 0.0 } else { 1.0 }, !finite);
+    // Broken where the sim recorded the violation (with its tolerances for the
+    // rounding of the saturations: ‖q̇‖ > v̄ (1 + 10⁻⁹), ‖u‖ > μ (1 + 10⁻¹²)).
+    let recorded = |kind: fn(&Violation) -> bool| report.violations.iter().any(kind);
+    let collided = recorded(|v| matches!(v, Violation::Collision { .. }));
     if let Some(m) = report.min_vehicle_distance {
-        add(Property::VehicleDistance, r / m.distance, m.distance <= r);
+        add(
+            Property::VehicleDistance,
+            r / m.distance,
+            collided || m.distance <= r,
+        );
     }
     let crossed = matches!(report.stopped_early, Some(Stop::BarrierCrossing { .. }));
     if let Some(m) = report.min_virtual_distance {
@@ -257,7 +265,8 @@ pub fn evaluate(
         add(Property::VirtualDistance, 1.0, true);
     }
     if let Some(w) = report.worst_tracking {
-        add(Property::TrackingRadii, w.ratio, w.value >= w.bound);
+        let broken = recorded(|v| matches!(v, Violation::TrackingBound { .. }));
+        add(Property::TrackingRadii, w.ratio, broken);
     }
     // Per vehicle against its class's certified bounds.
     let bound_of = |v: &tether_sim::VehicleReport, peak: bool| {
@@ -296,10 +305,12 @@ pub fn evaluate(
         }
     }
     if let Some(w) = report.worst_speed {
-        add(Property::Speed, w.ratio, w.value > w.bound);
+        let broken = recorded(|v| matches!(v, Violation::SpeedBound { .. }));
+        add(Property::Speed, w.ratio, broken);
     }
     if let Some(w) = report.worst_input {
-        add(Property::Input, w.ratio, w.value > w.bound);
+        let broken = recorded(|v| matches!(v, Violation::InputBound { .. }));
+        add(Property::Input, w.ratio, broken);
     }
     if let Some(w) = &watch {
         add(Property::ClockPause, w.broken as f64, w.broken > 0);

@@ -53,8 +53,9 @@ pub struct Shrunk {
 }
 
 /// Shrinks case `index` (which `fails`) while `fails` still holds, running at
-/// most `budget` candidates: proptest's loop, simplify after each failure and
-/// complicate after each pass.
+/// most `budget` candidates: proptest's loop (simplify after each failure,
+/// complicate after each pass), carried on to the next member of the case when a
+/// pass cannot be complicated. The result always fails.
 pub fn shrink(
     strategy: &SBoxedStrategy<Case>,
     seed: u64,
@@ -79,7 +80,10 @@ pub fn shrink(
                 if !tree.simplify() {
                     break;
                 }
-            } else if !tree.complicate() {
+            } else if !tree.complicate() && !tree.simplify() {
+                // proptest's runner stops once a pass cannot be complicated; a
+                // tuple's later members (the duration, the disturbance) would then
+                // never shrink, so simplify on from there until nothing is left.
                 break;
             }
         }

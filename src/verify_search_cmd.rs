@@ -1,0 +1,293 @@
+//! `tether verify search` (also `tether verify FILE --cases K`): a property-test
+//! campaign against a certified team, with the worst ratio to every bound and the
+//! shrunk counterexamples.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use anyhow::{Result, bail};
+use clap::Args;
+use tether_design::significant;
+use tether_sim::Scenario;
+use tether_sim::campaign::Shard;
+use tether_verify::search::{
+    Limits, MIN_DURATION, Property, SearchOptions, SearchProgress, SearchSummary, Template,
+    case_scenario, run_search,
+};
+
+use crate::Outcome;
+use crate::table::Table;
+
+/// The long help of `tether verify search`.
+pub const SEARCH_HELP: &str = "\
+Draws K random cases from the template scenario (1 to N vehicles; random pairs, swaps, \
+circles, crossing flows and dense clusters at exactly the least spacing Prop. 4 allows; \
+initial speeds below v̄; goals, circles, lemniscates and waypoints within v^d; no \
+disturbance, wind, random draws, gusts or the adversary along q − p, inside Δ; 2-D and \
+3-D), runs each, and checks every guarantee: vehicle distance > r, virtual distance > \
+r_p, ‖q − p‖ < ε (the radii's, Prop. 3's and the held peak certificate's, each \
+separately), ‖q̇‖ ≤ v̄, ‖u‖ ≤ μ, Assumption IV.2, finite states. Case k is drawn from \
+splitmix64(seed ^ splitmix64(k)): the same command gives the same cases and numbers on \
+any thread count. The first failure of each property is shrunk (fewer vehicles, shorter, \
+simpler trajectories, smaller disturbances) and, with --out, written as a scenario file \
+`tether sim` replays; `--case K --write FILE` writes any case's scenario.
+
+Exit codes: 0 no guarantee broke (the table says how close the cases came); 1 some \
+guarantee broke (the counterexamples say which); 2 bad input.";
+
+/// Arguments of `tether verify search`.
+#[derive(Debug, Args)]
+pub struct SearchArgs {
+    /// The template: a scenario file (as for `tether sim`) whose classes, radii,
+    /// controller and control rate every case keeps.
+    #[arg(value_name = "SCENARIO.toml", required = true)]
+    pub file: Option<PathBuf>,
+    /// How many cases.
+    #[arg(long, value_name = "K", default_value_t = 100)]
+    pub cases: u64,
+    /// The search seed.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// The most vehicles in a case [default: the template's count].
+    #[arg(long, value_name = "N")]
+    pub max_vehicles: Option<usize>,
+    /// The longest case, s (cases last 1 s to this).
+    #[arg(long, value_name = "S", default_value_t = 15.0)]
+    pub max_duration: f64,
+    /// Draw only the template's dimension (default: 2-D and 3-D).
+    #[arg(long)]
+    pub same_dimension: bool,
+    /// Stop at the first failing case (the lowest index that breaks anything).
+    #[arg(long)]
+    pub stop_at_first: bool,
+    /// The most runs to shrink each counterexample (0: no shrinking).
+    #[arg(long, value_name = "RUNS", default_value_t = 300)]
+    pub shrink_budget: u64,
+    /// Run only the K-th of N disjoint slices of the cases (k mod N = K − 1).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, value_name = "T")]
+    pub threads: Option<usize>,
+    /// Write summary.json, cases.json and the counterexamples' scenario files here.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// With --write: the case whose scenario to write (nothing runs).
+    #[arg(long, value_name = "K", requires = "write")]
+    pub case: Option<u64>,
+    /// Write case --case's scenario file here, for `tether sim`.
+    #[arg(long, value_name = "FILE", requires = "case")]
+    pub write: Option<PathBuf>,
+    /// Print the summary as JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A progress bar on a terminal's stderr; nothing otherwise.
+struct Bar {
+    bar: Option<indicatif::ProgressBar>,
+    failed: AtomicU64,
+}
+
+impl SearchProgress for Bar {
+    fn begin(&self, total: u64) {
+        if let Some(b) = &self.bar {
+            b.set_length(total);
+        }
+    }
+
+    fn finished(&self, broke: bool) {
+        let failed = self.failed.fetch_add(u64::from(broke), Ordering::Relaxed) + u64::from(broke);
+        if let Some(b) = &self.bar {
+            b.set_message(format!("{failed} failed"));
+            b.inc(1);
+        }
+    }
+
+    fn shrinking(&self, property: Property, index: u64) {
+        if let Some(b) = &self.bar {
+            b.set_message(format!("shrinking case {index} ({})", property.name()));
+        }
+    }
+}
+
+/// Runs `tether verify search`.
+pub fn run(a: SearchArgs) -> Result<Outcome> {
+    let Some(file) = a.file.clone() else {
+        bail!("give the template scenario file: tether verify search SCENARIO.toml --cases K");
+    };
+    crate::set_threads(a.threads)?;
+    if a.cases == 0 {
+        bail!("invalid `--cases` = 0: give at least 1");
+    }
+    if !(a.max_duration.is_finite() && a.max_duration >= MIN_DURATION) {
+        bail!(
+            "invalid `--max-duration` = {}: give a number of seconds, at least {MIN_DURATION}",
+            a.max_duration
+        );
+    }
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s).map_err(|e| anyhow::anyhow!("invalid `--shard`: {e}"))?,
+        None => Shard::WHOLE,
+    };
+    let scenario = Scenario::load(&file)?;
+    let template = Template::new(&scenario, a.max_vehicles)?;
+    let options = SearchOptions {
+        cases: a.cases,
+        seed: a.seed,
+        shard,
+        limits: Limits {
+            max_duration: a.max_duration,
+            both_dimensions: !a.same_dimension,
+        },
+        stop_at_first: a.stop_at_first,
+        shrink_budget: a.shrink_budget,
+    };
+    if let (Some(k), Some(out)) = (a.case, &a.write) {
+        if k >= a.cases {
+            bail!(
+                "invalid `--case` = {k}: the search has {} cases, numbered 0 to {}",
+                a.cases,
+                a.cases - 1
+            );
+        }
+        let text = toml::to_string(&case_scenario(&template, &options, k))?;
+        std::fs::write(out, text)
+            .map_err(|e| anyhow::anyhow!("cannot write `{}`: {e}", out.display()))?;
+        println!(
+            "case {k} of seed {} written to `{}` (replay: tether sim {})",
+            a.seed,
+            out.display(),
+            out.display()
+        );
+        return Ok(Outcome::Certified);
+    }
+    let bar = Bar {
+        bar: (std::io::stderr().is_terminal() && !a.json).then(|| {
+            let b = indicatif::ProgressBar::new(0);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:30}] {pos}/{len} cases, {per_sec}, ETA {eta}, {msg}",
+                )
+                .expect("a valid template"),
+            );
+            b
+        }),
+        failed: AtomicU64::new(0),
+    };
+    let search = run_search(&template, &options, &bar)?;
+    if let Some(b) = &bar.bar {
+        b.finish_and_clear();
+    }
+    if let Some(out) = &a.out {
+        search.write(out)?;
+    }
+    let s = &search.summary;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(s)?);
+    } else {
+        print!("{}", render(s, &template, a.out.as_deref()));
+    }
+    Ok(if s.broken() {
+        Outcome::NotCertified
+    } else {
+        Outcome::Certified
+    })
+}
+
+fn ratio_text(p: Property, ratio: f64) -> String {
+    match p {
+        Property::VehicleDistance => format!("least distance {} r", significant(1.0 / ratio, 4)),
+        Property::VirtualDistance => format!("least distance {} r_p", significant(1.0 / ratio, 4)),
+        Property::ClockPause => format!("{ratio} periods"),
+        Property::Finite => (if ratio > 0.0 { "not finite" } else { "finite" }).to_owned(),
+        _ => format!("{} of the bound", significant(ratio, 4)),
+    }
+}
+
+fn render(s: &SearchSummary, t: &Template, out: Option<&std::path::Path>) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "search of `{}`: {} cases (seed {}, shard {}), up to {} vehicles; {}",
+        s.template,
+        s.planned,
+        s.seed,
+        s.shard,
+        t.max_vehicles,
+        if s.template_certified {
+            "the template runs under the guarantee"
+        } else {
+            "the template runs OUTSIDE the guarantee"
+        }
+    );
+    for why in &s.not_certified {
+        let _ = writeln!(o, "  - {why}");
+    }
+    let _ = writeln!(
+        o,
+        "ran {} cases ({} refused by the hypotheses check), {} s simulated{}",
+        s.ran,
+        s.refused,
+        significant(s.simulated_seconds, 6),
+        if s.stopped_at_first {
+            ", stopped at the first failure"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(o);
+    let mut table = Table::with_header(&["property", "cases", "worst", "at case", "broken"]);
+    for p in &s.properties {
+        table.row(&[
+            p.statement.to_owned(),
+            p.cases.to_string(),
+            p.worst_ratio
+                .map_or("-".to_owned(), |r| ratio_text(p.property, r)),
+            p.worst_case.map_or("-".to_owned(), |k| k.to_string()),
+            p.broken.to_string(),
+        ]);
+    }
+    o.push_str(&table.render());
+    for c in &s.counterexamples {
+        let _ = writeln!(
+            o,
+            "counterexample: {} broken first by case {} (seed {}); shrunk in {} runs{} to {} \
+             vehicle(s), {} s{}",
+            c.property.name(),
+            c.case,
+            c.seed,
+            c.shrink_runs,
+            if c.budget_exhausted {
+                " (budget spent)"
+            } else {
+                ""
+            },
+            c.shrunk.vehicles.len(),
+            significant(c.shrunk.duration, 4),
+            match out {
+                Some(dir) => format!(": {}", dir.join(&c.file).display()),
+                None => String::new(),
+            }
+        );
+    }
+    let _ = writeln!(
+        o,
+        "{}",
+        if s.broken() {
+            format!(
+                "result: BROKEN: {} of {} cases broke a guarantee",
+                s.failures, s.ran
+            )
+        } else {
+            format!(
+                "result: nothing broke in {} cases (a search, not a proof: the table is how close \
+                 they came)",
+                s.ran
+            )
+        }
+    );
+    o
+}

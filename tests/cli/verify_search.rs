@@ -1,0 +1,183 @@
+//! `tether verify search` (and `tether verify FILE --cases K`): exit codes, JSON,
+//! determinism across thread counts, counterexample files `tether sim` replays,
+//! and bad input.
+
+use predicates::prelude::*;
+
+use crate::common::*;
+
+const CERTIFIED: &str = "scenarios/four-corners-certified.toml";
+
+fn search_json(args: &[&str]) -> (i32, serde_json::Value) {
+    let mut all = vec!["verify", "search"];
+    all.extend_from_slice(args);
+    json(&all)
+}
+
+#[test]
+fn a_certified_team_breaks_nothing_and_says_how_close_it_came() {
+    let (code, v) = search_json(&[CERTIFIED, "--cases", "12", "--max-duration", "2"]);
+    assert_eq!(code, 0, "{v:#}");
+    assert_eq!(v["ran"], 12);
+    assert_eq!(v["failures"], 0);
+    assert_eq!(v["template_certified"], true);
+    let properties = v["properties"].as_array().expect("a list");
+    assert_eq!(properties.len(), 9);
+    let tracking = properties
+        .iter()
+        .find(|p| p["property"] == "tracking-radii")
+        .expect("listed");
+    let worst = tracking["worst_ratio"].as_f64().expect("a ratio");
+    assert!(worst > 0.0 && worst < 1.0, "{tracking}");
+}
+
+#[test]
+fn the_short_form_and_every_thread_count_print_the_same() {
+    let args = [CERTIFIED, "--cases", "8", "--max-duration", "1.5", "--json"];
+    let run = |prefix: &[&str], threads: &str| {
+        let out = tether()
+            .args(prefix)
+            .args(args)
+            .args(["--threads", threads])
+            .output()
+            .expect("runs");
+        assert_eq!(out.status.code(), Some(0));
+        out.stdout
+    };
+    let long = run(&["verify", "search"], "1");
+    assert_eq!(long, run(&["verify"], "2"));
+    assert_eq!(long, run(&["verify", "search"], "2"));
+}
+
+#[test]
+fn the_papers_gains_break_and_the_counterexample_replays_in_tether_sim() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("search");
+    let assert = tether()
+        .args(["verify", "scenarios/paper-swap.toml", "--cases", "6"])
+        .args(["--max-duration", "2", "--shrink-budget", "40", "--out"])
+        .arg(&out)
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("counterexample: tracking-radii"))
+        .stdout(predicate::str::contains("result: BROKEN"));
+    drop(assert);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("written"))
+            .expect("JSON");
+    let file = summary["counterexamples"][0]["file"]
+        .as_str()
+        .expect("a file");
+    let cases: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("cases.json")).expect("written"))
+            .expect("JSON");
+    assert_eq!(cases.as_array().expect("a list").len(), 6);
+    tether()
+        .arg("sim")
+        .arg(out.join(file))
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("tracking bound"));
+}
+
+#[test]
+fn one_case_is_written_as_a_scenario_file_that_replays_its_numbers() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let (out, file) = (dir.path().join("search"), dir.path().join("case.toml"));
+    let args = [CERTIFIED, "--cases", "6", "--max-duration", "2"];
+    tether()
+        .args(["verify", "search"])
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(0);
+    tether()
+        .args(["verify", "search"])
+        .args(args)
+        .args(["--case", "3", "--write"])
+        .arg(&file)
+        .assert()
+        .code(0)
+        .stdout(predicate::str::contains("case 3 of seed 0 written"));
+    let text = std::fs::read_to_string(&file).expect("written");
+    assert!(text.contains("four-corners-certified case 3"), "{text}");
+    // `tether sim` of the file reports the worst ‖q − p‖/ε the search recorded for
+    // case 3, bit for bit (whether or not the short run arrives).
+    let sim = tether()
+        .arg("sim")
+        .arg(&file)
+        .arg("--json")
+        .output()
+        .expect("runs");
+    let sim: serde_json::Value = serde_json::from_slice(&sim.stdout).expect("JSON");
+    let cases: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("cases.json")).expect("written"))
+            .expect("JSON");
+    let case = &cases[3];
+    assert_eq!(case["case"], 3);
+    let recorded = case["outcome"]["observed"]
+        .as_array()
+        .expect("measured")
+        .iter()
+        .find(|o| o["property"] == "tracking-radii")
+        .expect("tracking")["ratio"]
+        .clone();
+    assert_eq!(sim["report"]["worst_tracking"]["ratio"], recorded);
+}
+
+#[test]
+fn the_shipped_counterexamples_replay_as_failures() {
+    for (file, what) in [
+        ("counterexamples/paper-sec-vi-collision.toml", "collision:"),
+        ("counterexamples/table1-2-collision.toml", "collision:"),
+        (
+            "counterexamples/paper-sec-vi-tracking.toml",
+            "tracking bound",
+        ),
+        ("counterexamples/table1-1-tracking.toml", "tracking bound"),
+    ] {
+        tether()
+            .args(["sim", file])
+            .assert()
+            .code(1)
+            .stdout(predicate::str::contains(what));
+    }
+}
+
+#[test]
+fn bad_input_names_the_flag_and_exits_2() {
+    for (args, what) in [
+        (vec![CERTIFIED, "--cases", "0"], "--cases"),
+        (vec![CERTIFIED, "--max-duration", "0.5"], "--max-duration"),
+        (vec![CERTIFIED, "--shard", "3/2"], "--shard"),
+        (vec![CERTIFIED, "--max-vehicles", "0"], "--max-vehicles"),
+        (
+            vec![
+                CERTIFIED, "--cases", "5", "--case", "7", "--write", "x.toml",
+            ],
+            "--case",
+        ),
+        (vec!["no/such/file.toml"], "no/such/file.toml"),
+    ] {
+        tether()
+            .arg("verify")
+            .args(&args)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(what));
+    }
+    tether().arg("verify").assert().code(2);
+}
+
+#[test]
+fn bench_search_reports_its_rates_and_the_shrink() {
+    let (code, v) = json(&["bench", "search", "--cases", "20"]);
+    assert_eq!(code, 0, "{v:#}");
+    assert_eq!(v["cases"], 20);
+    assert_eq!(v["failures"], 0, "the certified four corners");
+    let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    assert!((f("cases_per_second") * f("seconds") / 20.0 - 1.0).abs() < 1e-12);
+    assert!(f("shrink_runs") > 0.0 && f("shrink_seconds") > 0.0);
+    assert!(f("shrunk_vehicles") >= 1.0);
+}
