@@ -280,6 +280,43 @@ fn scenario_files_are_certified_with_their_start() {
 }
 
 #[test]
+fn the_peak_certified_scenarios_are_certified_by_their_peak_certificates() {
+    // The sim runs the peak-optimal gains of `bound = "peak"`; the certificate takes
+    // the same gains, finds Prop. 3 failing at them (a note, not needed) and the
+    // peak certificates holding, with an ε the scenario's radii cover.
+    for file in [
+        "scenarios/paper-swap-peak.toml",
+        "scenarios/four-corners-peak.toml",
+    ] {
+        let (code, v) = json(&[
+            "verify",
+            "certificate",
+            "--scenario",
+            file,
+            "--no-optimality",
+        ]);
+        assert_eq!(code, 0, "{file}: {v}");
+        assert_eq!(v["certified"], true);
+        let class = &v["classes"][0];
+        assert_eq!(class["source"], "given-best-lambda");
+        let from = class["epsilon_from"].as_str().unwrap();
+        assert!(from.contains("peak"), "{file}: {from}");
+        let s = statuses(&v);
+        assert!(
+            s.iter()
+                .any(|(n, st)| n == "condition-9" && st == "violated")
+        );
+        assert!(
+            s.iter()
+                .any(|(n, st)| n == "scenario-epsilon" && st == "certified")
+        );
+        let (_, sim) = json(&["sim", file]);
+        let eps = v["epsilon"].as_f64().unwrap();
+        assert!(eps <= sim["hypotheses"]["epsilon"].as_f64().unwrap());
+    }
+}
+
+#[test]
 fn a_scenario_that_starts_moving_carries_its_initial_speed_into_the_peak_certificates() {
     let text = std::fs::read_to_string("scenarios/paper-swap-certified.toml").unwrap();
     let moving = text.replacen(

@@ -405,7 +405,17 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
         if request.optimality && !b.is_range() {
             cert.optimality = optimality(&designed, &analysis.gains, settings.budget);
         }
-        design_eps.push(analysis.verdict.is_certified().then_some(analysis.epsilon));
+        // The ε the design crate's radii rule is fed: its Prop. 3 bound where that
+        // holds, else the certified ε of this certificate (the peak certificate's,
+        // for gains Prop. 3 does not certify): the radii rule is checked for
+        // whichever bound sets the radii.
+        design_eps.push(
+            analysis
+                .verdict
+                .is_certified()
+                .then_some(analysis.epsilon)
+                .or(cert.epsilon),
+        );
         classes.push(cert);
     }
 

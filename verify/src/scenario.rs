@@ -9,8 +9,8 @@
 
 use tether_design::enclosure::point;
 use tether_design::{
-    DesignOptions, Dimension, Team, TeamClass, Variant, VehicleClass, control_period, optimise,
-    optimise_sampled,
+    Bound, DesignOptions, Dimension, Team, TeamClass, Variant, VehicleClass, control_period,
+    optimise, optimise_peak, optimise_peak_sampled, optimise_sampled,
 };
 use tether_sim::{BuiltScenario, Scenario, ScenarioError};
 
@@ -87,26 +87,40 @@ pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError>
         let Ok(vehicle) = VehicleClass::new(c.params(), "") else {
             continue;
         };
-        // The gains the sim runs (scenario::classes): given; or optimal for a given
-        // Δ_d; or optimal for the hold (Δ_d = Δ + δ_h), else the continuous design.
+        // The gains the sim runs (scenario::classes): given; or optimal (Prop. 3's,
+        // or the peak certificate's with `bound = "peak"`) for a given Δ_d; or
+        // optimal for the hold (Δ_d = Δ + δ_h), else the continuous design.
         let opts = DesignOptions::default();
+        let peak = f.bound == Bound::Peak;
         let optimal_for = |dd: f64| {
-            vehicle
-                .with_disturbance_bound(dd)
-                .ok()
-                .and_then(|v| optimise(&v, &opts).ok())
-                .map(|d| d.analysis.gains)
+            let v = vehicle.with_disturbance_bound(dd).ok()?;
+            if peak {
+                let a = optimise_peak(&v, &opts).ok()?.analysis;
+                Some((a.alpha, a.beta, None))
+            } else {
+                let g = optimise(&v, &opts).ok()?.analysis.gains;
+                Some((g.alpha, g.beta, Some(g.lambda)))
+            }
         };
-        let as_given = |g: tether_design::Gains| (g.alpha, g.beta, Some(g.lambda));
+        let sampled = if peak {
+            optimise_peak_sampled(&vehicle, &opts, h).map(|s| {
+                (
+                    (s.design.analysis.alpha, s.design.analysis.beta, None),
+                    s.design_disturbance,
+                )
+            })
+        } else {
+            optimise_sampled(&vehicle, &opts, h).map(|s| {
+                let g = s.design.analysis.gains;
+                ((g.alpha, g.beta, Some(g.lambda)), s.design_disturbance)
+            })
+        };
         let (gains, design_disturbance) = match (c.alpha, c.beta, c.design_disturbance_bound) {
             (Some(a), Some(b), dd) => (Some((a, b, None)), dd),
-            (_, _, Some(dd)) => (optimal_for(dd).map(as_given), Some(dd)),
-            _ => match optimise_sampled(&vehicle, &opts, h) {
-                Ok(s) => (
-                    Some(as_given(s.design.analysis.gains)),
-                    Some(s.design_disturbance),
-                ),
-                Err(_) => (optimal_for(c.disturbance_bound).map(as_given), None),
+            (_, _, Some(dd)) => (optimal_for(dd), Some(dd)),
+            _ => match sampled {
+                Ok((g, dd)) => (Some(g), Some(dd)),
+                Err(_) => (optimal_for(c.disturbance_bound), None),
             },
         };
         classes.push(TeamClass {
