@@ -19,7 +19,9 @@ use crate::table::Table;
 Writes to DIR: paper-vs-tether.md and .json (every figure the paper reports, its value,
 Tether's, and whether they agree within the stated tolerance), fig4-distance.svg (the two
 controllers' distance over time, log axis), fig5-rmin.svg (R_min against μ with the
-Prop. 3 line), table1-1-distance.svg and table1-2-distance.svg (least distance over time).
+Prop. 3 line), table1-1-distance.svg and table1-2-distance.svg (least distance over time),
+and all of it as one report, report.md and report.html (self-contained, as `tether
+certify` writes).
 
 Exit codes: 0 every row agrees with the paper; 1 some do not (the table says which and
 why); 2 bad input or an output that cannot be written.")]
@@ -143,9 +145,12 @@ pub fn run(a: ReproduceArgs) -> Result<Outcome> {
     table1_svgs(&a.out, &found.table1)?;
     let rows = &found.comparisons;
     let json = serde_json::to_string_pretty(rows)?;
+    let (report_md, report_html) = tether_reports::reproduction_report(&found);
     for (name, text) in [
         ("paper-vs-tether.json", format!("{json}\n")),
         ("paper-vs-tether.md", markdown(rows)),
+        ("report.md", report_md),
+        ("report.html", report_html),
     ] {
         let path = a.out.join(name);
         std::fs::write(&path, text)
@@ -167,7 +172,8 @@ pub fn run(a: ReproduceArgs) -> Result<Outcome> {
         print!("{}", t.render());
         println!(
             "written: {} (with tolerances and notes), paper-vs-tether.json, fig4-distance.svg, \
-             fig5-rmin.svg, table1-1-distance.svg, table1-2-distance.svg",
+             fig5-rmin.svg, table1-1-distance.svg, table1-2-distance.svg, and the same as a \
+             report: report.md, report.html",
             a.out.join("paper-vs-tether.md").display()
         );
     }

@@ -45,7 +45,9 @@ pub use paper::{
     Around, CONCENTRIC, FIG_5, FOUR_CORNERS, Fig5, PAPER_SWAP, PAPER_SWAP_BASELINE,
     PAPER_SWAP_MATCHED, SEC_VI, SecVi, Shipped, TABLE_1, Table1,
 };
-pub use reproduce::{Comparison, Fig4Series, Reproduction, Table1Series, reproduce};
+pub use reproduce::{
+    Comparison, Fig4Series, Reproduction, Table1Series, reproduce, reproduction_report,
+};
 
 /// The one scalar type of Tether.
 pub use tether_sim::Real;

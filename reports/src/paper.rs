@@ -70,7 +70,9 @@ pub struct Fig5 {
     pub mass_count: usize,
     /// The bisection's tolerance on R, m.
     pub tolerance: Real,
-    /// The largest R tried, m.
+    /// The search's hard cap on R, m: R grows geometrically from the search floor
+    /// until the run is collision-free (the baseline's heavier masses need a little
+    /// more than 10 m), and a mass with no collision-free R up to the cap says so.
     pub max_radius: Real,
     /// How far R_min may fall from one mass to the next and still count as
     /// non-decreasing, m (twice the bisection's tolerance).
@@ -84,7 +86,7 @@ pub const FIG_5: Fig5 = Fig5 {
     mass_step: 0.5,
     mass_count: 10,
     tolerance: 1e-3,
-    max_radius: 10.0,
+    max_radius: 100.0,
     growth_slack: 2e-3,
 };
 

@@ -59,7 +59,10 @@ pub struct RminSettings {
     pub epsilon: RminEpsilon,
     /// Bisection stops at this bracket width, m.
     pub tolerance: Real,
-    /// The largest R tried, m.
+    /// The hard cap on R, m: the search grows its bracket geometrically from the
+    /// floor until the run is collision-free, and never tries an R above this; a
+    /// point that reaches it without a collision-free run has no R_min and its
+    /// reason names the cap.
     pub max_radius: Real,
 }
 
@@ -160,8 +163,17 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
     let mut runs = 0;
     // A scenario that cannot be built even at the largest R (e.g. "certified" ε with
     // uncertified gains) has no R_min: say why.
+    // Under the paper's rule ε grows with R, so a large R may not be set up at all
+    // (r_p = r + 2ε beyond the start's spacing): that R counts as not
+    // collision-free, and the check is made at the floor. Otherwise ε is fixed and
+    // the scenario must be set up at the cap.
+    let paper_rule = controller == ControllerName::TwoLayer && st.epsilon == RminEpsilon::PaperRule;
     let mut widest = s.clone();
-    widest.file.radii.sensing = RadiusChoice::Value(st.max_radius);
+    widest.file.radii.sensing = RadiusChoice::Value(if paper_rule {
+        (r + s.file.radii.sensing_margin) * (1.0 + 1e-9)
+    } else {
+        st.max_radius
+    });
     let eps = match widest.build() {
         Ok(b) => b.hypotheses.epsilon,
         Err(e) => {
@@ -215,6 +227,7 @@ fn point(base: &Scenario, mass: Real, controller: ControllerName, st: &RminSetti
                 "not collision-free at any R tried, up to {} m",
                 st.max_radius
             );
+            // (The cap: no larger R is tried.)
             return result(None, None, runs, Some(why));
         }
         lo = hi;

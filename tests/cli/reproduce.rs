@@ -36,6 +36,34 @@ fn reproduce_writes_the_comparison_and_the_plots() {
         );
         assert!(md.lines().any(|l| l == line), "no table line {line}");
     }
+    // The same comparison as a report: every table line in report.md, and
+    // report.html self-contained, with the four plots inline.
+    let report = read("report.md");
+    for line in md
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| where"))
+    {
+        assert!(report.lines().any(|l| l == line), "report.md lacks {line}");
+    }
+    let html = read("report.html");
+    assert!(html.starts_with("<!DOCTYPE html>") && !html.contains("<script"));
+    assert_eq!(html.matches("<figure class=\"plot\"").count(), 4);
+    for title in [
+        "Fig. 4(b)",
+        "Fig. 5: minimum collision-free",
+        "Table 1 #1",
+        "Table 1 #2",
+    ] {
+        assert!(html.contains(title), "report.html: no `{title}`");
+    }
+    // Every point of Fig. 5 has its R_min: the bracket grows past 10 m where the
+    // baseline needs it (up to the hard cap of 100 m).
+    let fig5 = rows
+        .iter()
+        .filter(|r| r["figure"] == "Sec. VI, Fig. 5")
+        .collect::<Vec<_>>();
+    assert_eq!(fig5.len(), 4);
+    assert!(fig5.iter().all(|r| r["agrees"] == true), "{fig5:?}");
     // Each plot is a whole SVG with its title, every curve on its canvas.
     let mut longest = Vec::new();
     for (file, title) in [

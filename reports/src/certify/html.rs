@@ -61,10 +61,17 @@ figcaption{font-size:0.88rem;color:#333}\
 
 /// The report as one HTML page.
 pub fn html(c: &Certification) -> String {
-    let title = format!("Tether certification: {}", c.report.inputs.team.path);
+    render(
+        &format!("Tether certification: {}", c.report.inputs.team.path),
+        &blocks(c),
+    )
+}
+
+/// Blocks as one HTML page titled `title` (shared with the reproduction report).
+pub(crate) fn render(title: &str, blocks: &[Block]) -> String {
     let mut body = String::new();
     let mut figures = 0;
-    for b in blocks(c) {
+    for b in blocks.iter().cloned() {
         match b {
             Block::Heading(level, text) => {
                 body.push_str(&format!("<h{level}>{}</h{level}>\n", inline(&text)));
@@ -123,7 +130,7 @@ pub fn html(c: &Certification) -> String {
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta \
          name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>{}</title>\n\
          <style>{STYLE}</style>\n</head>\n<body>\n{body}</body>\n</html>\n",
-        escape(&title)
+        escape(title)
     )
 }
 

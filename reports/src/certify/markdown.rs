@@ -11,9 +11,14 @@ fn cell(s: &str) -> String {
 
 /// The report as Markdown.
 pub fn markdown(c: &Certification) -> String {
+    render(&blocks(c))
+}
+
+/// Blocks as Markdown (shared with the reproduction report).
+pub(crate) fn render(blocks: &[Block]) -> String {
     let mut out = String::new();
     let mut figures = 0;
-    for b in blocks(c) {
+    for b in blocks.iter().cloned() {
         match b {
             Block::Heading(level, text) => {
                 out.push_str(&format!("{} {text}\n\n", "#".repeat(level as usize)));

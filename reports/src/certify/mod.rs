@@ -27,12 +27,12 @@ mod check;
 mod derive;
 mod evidence;
 mod fixes;
-mod html;
+pub(crate) mod html;
 mod inputs;
-mod markdown;
+pub(crate) mod markdown;
 mod model;
-mod page;
-mod plot;
+pub(crate) mod page;
+pub(crate) mod plot;
 mod team_scenario;
 
 pub use check::{Difference, check, compare};

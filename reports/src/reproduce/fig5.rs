@@ -60,16 +60,21 @@ fn grows(controller: ControllerName, line: &[&RminPoint]) -> Comparison {
         quantity: format!("R_min grows as μ shrinks, {}", controller.name()),
         paper: "yes".into(),
         tether: if missing > 0 {
-            format!("{range}; no collision-free R ≤ 10 m at {missing} masses")
+            format!(
+                "{range}; no collision-free R up to the hard cap of {} m at {missing} masses",
+                FIG_5.max_radius
+            )
         } else {
             range
         },
         agrees: grows,
         tolerance: "R_min non-decreasing in m (±2 mm), found at every mass".into(),
-        note: if controller == ControllerName::Baseline && !grows {
-            "with the printed gains the baseline collides at every R up to 10 m for \
-             the heavier vehicles"
-                .into()
+        note: if missing > 0 {
+            format!(
+                "the search grows R geometrically up to its hard cap of {} m; beyond that \
+                 no R is tried",
+                FIG_5.max_radius
+            )
         } else {
             String::new()
         },
@@ -127,13 +132,13 @@ mod tests {
         assert!(!gap.agrees && !gap.note.is_empty());
         assert!(
             gap.tether
-                .ends_with("no collision-free R ≤ 10 m at 1 masses")
+                .ends_with("no collision-free R up to the hard cap of 100 m at 1 masses")
         );
         let falls = point(1.0, Some(1.0 - 2.0 * FIG_5.growth_slack), None);
         assert!(!grows(ControllerName::TwoLayer, &[&a, &falls]).agrees);
         assert_eq!(
             grows(ControllerName::TwoLayer, &[&c]).tether,
-            "none found; no collision-free R ≤ 10 m at 1 masses"
+            "none found; no collision-free R up to the hard cap of 100 m at 1 masses"
         );
     }
 

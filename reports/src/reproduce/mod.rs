@@ -6,8 +6,11 @@
 //! within the stated tolerance of the paper's.
 
 mod fig5;
+mod report;
 mod sec_vi;
 mod table1;
+
+pub use report::reproduction_report;
 
 use serde::Serialize;
 use tether_design::significant;
