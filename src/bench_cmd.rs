@@ -30,6 +30,10 @@ enum BenchCommand {
     /// vehicles, 30 s, every period) and the size of a large antipodal circle's
     /// (10,000 vehicles at 10 Hz for 10 s).
     Rrd(crate::bench_rrd::RrdBenchArgs),
+    /// Cases per second of a property-test campaign (`tether verify search`) on the
+    /// certified four corners, and the time to shrink a planted failure (a tracker
+    /// with half its β).
+    Search(crate::bench_search::SearchBenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -158,6 +162,7 @@ pub fn run(a: BenchArgs) -> Result<Outcome> {
         BenchCommand::Sim(b) => b,
         BenchCommand::Campaign(c) => return crate::bench_campaign::run(c),
         BenchCommand::Rrd(r) => return crate::bench_rrd::run(r),
+        BenchCommand::Search(c) => return crate::bench_search::run(c),
     };
     let agents = if b.agents.is_empty() {
         vec![1000, 10_000, 100_000]

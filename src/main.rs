@@ -18,7 +18,9 @@ static ALLOCATOR: &StatsAlloc<std::alloc::System> = &INSTRUMENTED_SYSTEM;
 mod bench_campaign;
 mod bench_cmd;
 mod bench_rrd;
+mod bench_search;
 mod campaign_cmd;
+mod certify_cmd;
 mod design_cmd;
 mod flags;
 mod plot;
@@ -27,6 +29,7 @@ mod sim_cmd;
 mod sweep_cmd;
 mod table;
 mod verify_cmd;
+mod verify_search_cmd;
 
 /// Verified design and analysis of two-layer decentralized collision avoidance.
 ///
@@ -47,6 +50,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The main job: certify a team (design, every proof obligation, a campaign and
+    /// any scenarios as evidence) and write report.html, report.md and
+    /// certificate.json; `--check` re-derives a recorded certificate.
+    Certify(Box<certify_cmd::CertifyArgs>),
     /// Gain design: the gains that minimise ε, the radii they need, inverse design
     /// and sweeps (Prop. 3 and Remark 3 of the paper).
     Design(Box<design_cmd::DesignArgs>),
@@ -64,8 +71,9 @@ enum Command {
     Reproduce(reproduce_cmd::ReproduceArgs),
     /// Interval certificates of every proof obligation behind the guarantee:
     /// `tether verify certificate` (Props. 1, 3, 4, the barrier, the radii, the
-    /// peak certificates) and `tether verify rates` (the certified ε against the
-    /// control rate).
+    /// peak certificates), `tether verify rates` (the certified ε against the
+    /// control rate) and `tether verify search` (property-test campaigns that try
+    /// to break every guarantee, with shrunk counterexamples).
     Verify(verify_cmd::VerifyArgs),
     /// Measure performance: `tether bench sim` reports agent-steps per second.
     Bench(bench_cmd::BenchArgs),
@@ -146,6 +154,7 @@ fn main() -> ExitCode {
     exit_quietly_on_a_closed_stdout();
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Certify(args) => certify_cmd::run(*args),
         Command::Design(args) => design_cmd::run(*args),
         Command::Sim(args) => sim_cmd::run(args),
         Command::Campaign(args) => campaign_cmd::run(*args),

@@ -4,10 +4,12 @@
 //! Both are sound bounds on every ‖q_i − p_i‖, and the team argument (Prop. 4,
 //! `r_p = r + 2ε`, `R > r + 4ε`) uses ε only as such a bound, so the radii rule
 //! ([`GuaranteeRadii`](crate::GuaranteeRadii)) takes whichever is certified and
-//! smallest. The peak certificate is for continuous-time control from rest
-//! (v₀ = 0); a class it bounds must start at rest.
+//! smallest. The peak certificate is for control from rest (v₀ = 0), so a class
+//! it bounds must start at rest; it covers a loop held over a control period the
+//! way Prop. 3 does, evaluated for the class designed for Δ_d ≥ Δ + δ_h
+//! ([`optimise_peak_sampled`](crate::optimise_peak_sampled)).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::analysis::Analysis;
@@ -15,7 +17,7 @@ use crate::peak::PeakAnalysis;
 
 /// Which certificates a design may use (and, for optimal gains, which it
 /// optimises).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Bound {
     /// Prop. 3 alone: the paper's rule (the default of the library, so that callers

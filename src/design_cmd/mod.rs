@@ -14,7 +14,8 @@ use tether_design::{
     HoldCoverage, InverseResult, KktBackend, NoDesign, ParamError, PeakAnalysis, PeakDesign,
     SampledDesign, Shown, SweepAxis, SweepRow, Team, TeamClass, TeamReport, TrackingBound, Variant,
     VehicleClass, Verdict, analyse, analyse_best_lambda, analyse_peak, design_team,
-    max_planner_speed, min_accel_bound, optimise, optimise_peak, optimise_sampled, sweep,
+    max_planner_speed, min_accel_bound, optimise, optimise_peak, optimise_peak_sampled,
+    optimise_sampled, sweep,
 };
 
 use crate::Outcome;
@@ -304,19 +305,6 @@ impl From<BoundArg> for Bound {
     }
 }
 
-/// The bound chosen, refused with a control rate when it needs the peak
-/// certificate alone (which is for continuous-time control).
-fn bound_for(bound: BoundArg, rate: Option<(f64, f64)>) -> Result<Bound> {
-    if bound == BoundArg::Peak && rate.is_some() {
-        bail!(
-            "--bound peak with --control-rate: the peak certificate covers continuous-time \
-             control only; use --bound prop3 (or best, which falls back to Prop. 3) for a \
-             held loop"
-        );
-    }
-    Ok(bound.into())
-}
-
 #[derive(Debug, Args)]
 struct OptimiseArgs {
     /// Which certificate bounds ‖q − p‖ and sets the team's radii: Prop. 3's ε, the
@@ -380,6 +368,11 @@ struct InverseArgs {
     /// What to solve for.
     #[arg(long, value_enum)]
     solve_for: Unknown,
+    /// Which certificate's bound must fit R: Prop. 3's optimal ε*, the peak
+    /// certificate's optimal ε_pp*, or the smaller certified of ε and ε_pp at Prop.
+    /// 3's optimal gains (the rule of `tether design`).
+    #[arg(long, value_enum, default_value_t = BoundArg::Best)]
+    bound: BoundArg,
     #[command(flatten)]
     class: ClassArgs,
     #[command(flatten)]

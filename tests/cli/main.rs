@@ -3,13 +3,16 @@
 
 mod bench;
 mod campaign;
+mod certify;
 mod common;
 mod design;
 mod design_limits;
 mod hardening;
+mod peak_scenarios;
 mod reproduce;
 mod rrd;
 mod sim;
 mod sweep;
 mod transcripts;
 mod verify;
+mod verify_search;

@@ -37,8 +37,8 @@
 //!
 //! `events` is a text log: the violations, an early stop, the closest approach,
 //! arrivals, deadlocks and the clock deadlock, at their times. `summary` is a
-//! static Markdown document: the team, radii, each class's gains and ε with its
-//! Prop. 3 certificate, the guarantee, the verdict and the extremes.
+//! static Markdown document: the team, radii, each class's gains and ε with the
+//! certificate that proved it (Prop. 3 or the peak certificate), the guarantee, the verdict and the extremes.
 //!
 //! Every temporal entity is written as columns (Rerun's `send_columns`), one
 //! chunk per entity per block of up to about a million vehicle-samples, so a

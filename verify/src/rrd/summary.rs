@@ -1,5 +1,5 @@
 //! The recording's static summary, as Markdown: the team, its radii, each class's
-//! gains and ε with its certificate, the guarantee, the verdict and the run's
+//! gains and ε with the certificate that proved it, the guarantee, the verdict and the run's
 //! extremes.
 
 use std::fmt::Write;
@@ -36,16 +36,24 @@ pub(super) fn markdown(f: &Frame, report: &RunReport, h: &Hypotheses) -> String 
     let _ = writeln!(s, "## Classes\n");
     let _ = writeln!(
         s,
-        "| class | μ (m/s²) | Δ (m/s²) | α (1/s) | β (1/s²) | v̄ (m/s) | ρ (m/s) | σ (m) | γ (m) | ε (m) | certified ε (Prop. 3) |"
+        "| class | μ (m/s²) | Δ (m/s²) | α (1/s) | β (1/s²) | v̄ (m/s) | ρ (m/s) | σ (m) | γ (m) | ε (m) | certified ε, and its certificate |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     for c in &f.classes {
+        let by = h
+            .certificates
+            .iter()
+            .find(|(name, _)| *name == c.name)
+            .and_then(|(_, c)| *c);
         let certified = h
             .certified_epsilon
             .iter()
             .find(|(name, _)| *name == c.name)
             .and_then(|(_, e)| *e)
-            .map_or("not certified".to_owned(), |e| format!("{e} m"));
+            .map_or("not certified".to_owned(), |e| match by {
+                Some(by) => format!("{e} m, by {}", by.label()),
+                None => format!("{e} m"),
+            });
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {certified} |",
