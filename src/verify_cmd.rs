@@ -286,6 +286,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
                 vehicle: VehicleClass::new(centre, "")?,
                 gains,
                 design_disturbance: None,
+                initial_speed: 0.0,
             };
             let team = Team::new(
                 r,

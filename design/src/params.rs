@@ -319,6 +319,11 @@ pub struct ClassConfig {
     pub gamma: Real,
     /// Gains to analyse instead of optimising.
     pub gains: Option<GainsConfig>,
+    /// v₀, m/s: a bound on the initial speed ‖q̇(0)‖ of the class's vehicles
+    /// (default 0: they start at rest). The peak certificate is evaluated for it;
+    /// Prop. 1 needs it at most v̄.
+    #[serde(default)]
+    pub initial_speed: Real,
 }
 
 fn default_count() -> u64 {
@@ -376,6 +381,9 @@ pub struct TeamClass {
     pub gains: Option<(Real, Real, Option<Real>)>,
     /// Δ_d of the given gains, m/s² (`None`: the class's Δ).
     pub design_disturbance: Option<Real>,
+    /// v₀, the bound on the initial speed ‖q̇(0)‖ of its vehicles, m/s (0: at
+    /// rest), validated finite and non-negative.
+    pub initial_speed: Real,
 }
 
 /// A validated team.
@@ -451,6 +459,12 @@ impl Team {
                     "a class needs at least one vehicle",
                 ));
             }
+            check(
+                &format!("class[{k}].initial_speed"),
+                c.initial_speed,
+                c.initial_speed.is_finite() && c.initial_speed >= 0.0,
+                "the initial-speed bound v₀ must be finite, zero (at rest) or positive (m/s)",
+            )?;
             if let Some((alpha, beta, lambda)) = c.gains {
                 Gains::new(alpha, beta, lambda.unwrap_or(1.0)).map_err(|e| ParamError {
                     field: format!("class[{k}].gains.{}", e.field),
@@ -491,6 +505,7 @@ impl Team {
                 vehicle,
                 gains: c.gains.map(|g| (g.alpha, g.beta, g.lambda)),
                 design_disturbance,
+                initial_speed: c.initial_speed,
             });
         }
         Self::new(
@@ -542,7 +557,7 @@ mod tests {
         .unwrap();
         let mut table = toml::Value::try_from(&c).unwrap();
         let t = table.as_table_mut().unwrap();
-        for own in ["name", "count", "gains"] {
+        for own in ["name", "count", "gains", "initial_speed"] {
             t.remove(own);
         }
         let back: ClassParams = table.try_into().expect("the same fields");

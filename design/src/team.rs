@@ -235,7 +235,7 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
                         Ok(analyse_best_lambda(vehicle, a, b, opts)),
                         None,
                     );
-                    r.peak = Some(d.analysis.clone());
+                    r.peak = at_initial_speed(d.analysis.clone(), vehicle, class);
                     r.peak_design = Some(d);
                     with_bound(r, opts.bound, class)
                 }
@@ -269,7 +269,10 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
                             reason: format!("the design disturbance bound Δ_d: {e}"),
                         });
                     let mut r = report(GainSource::Optimal, prop3, Some(cover));
-                    r.peak = Some(peak);
+                    r.peak = vehicle
+                        .with_disturbance_bound(s.design_disturbance)
+                        .ok()
+                        .and_then(|designed| at_initial_speed(peak, &designed, class));
                     r.peak_design = Some(s.design);
                     with_bound(r, Bound::Peak, class)
                 }
@@ -344,10 +347,9 @@ fn with_peak(
     bound: Bound,
     class: &TeamClass,
 ) -> ClassReport {
-    r.peak = r
-        .analysis
-        .as_ref()
-        .and_then(|a| analyse_peak(designed, a.gains.alpha, a.gains.beta, 0.0).ok());
+    r.peak = r.analysis.as_ref().and_then(|a| {
+        analyse_peak(designed, a.gains.alpha, a.gains.beta, class.initial_speed).ok()
+    });
     with_bound(r, bound, class)
 }
 
@@ -356,10 +358,27 @@ fn with_peak(
 /// covered (δ_h within Δ_d, which both certificates then absorb as disturbance).
 fn with_bound(mut r: ClassReport, bound: Bound, class: &TeamClass) -> ClassReport {
     let uncovered = r.hold.filter(|c| !c.covered);
+    // Prop. 1 (and so Prop. 3) needs ‖q̇(0)‖ ≤ v̄: a team whose v₀ exceeds v̄ is
+    // outside Prop. 3's hypotheses.
+    let v0 = class.initial_speed;
+    let too_fast = r.analysis.as_ref().filter(|a| v0 > a.speed_bound).map(|a| {
+        format!(
+            "the initial-speed bound v₀ = {} m/s exceeds v̄ = {} m/s: Prop. 1 needs \
+                 ‖q̇(0)‖ ≤ v̄",
+            Shown(v0),
+            Shown(a.speed_bound)
+        )
+    });
+    let prop3 = r.analysis.as_ref().filter(|_| too_fast.is_none());
     r.tracking_bound = match uncovered {
-        None => bound.smallest(r.analysis.as_ref(), r.peak.as_ref()),
+        None => bound.smallest(prop3, r.peak.as_ref()),
         Some(_) => None,
     };
+    if let (Some(why), true) = (&too_fast, r.verdict.is_certified()) {
+        r.verdict = Verdict::Violated {
+            reason: why.clone(),
+        };
+    }
     let proven = |v: Option<&Verdict>| v.is_some_and(Verdict::is_certified);
     r.verdict = match (bound, &r.tracking_bound, uncovered) {
         (Bound::Prop3, _, _) => r.verdict,
@@ -387,6 +406,26 @@ fn with_bound(mut r: ClassReport, bound: Bound, class: &TeamClass) -> ClassRepor
         },
     };
     r
+}
+
+/// The peak certificate of a peak-optimal design (made from rest) for the class's
+/// initial-speed bound v₀: the design's own analysis at v₀ = 0, else re-analysed
+/// for `designed` (the class as designed, Δ_d for a held loop) at v₀.
+fn at_initial_speed(
+    from_rest: PeakAnalysis,
+    designed: &crate::params::VehicleClass,
+    class: &TeamClass,
+) -> Option<PeakAnalysis> {
+    if class.initial_speed == 0.0 {
+        return Some(from_rest);
+    }
+    analyse_peak(
+        designed,
+        from_rest.alpha,
+        from_rest.beta,
+        class.initial_speed,
+    )
+    .ok()
 }
 
 /// Why gains that satisfy (9) for Δ_d do not cover their hold.
@@ -446,16 +485,23 @@ fn build(
         .collect();
     let r = team.safety_radius;
     let n = team.dimension.n();
-    // A class bounded by the peak certificate must start at rest (v₀ = 0).
+    // A class bounded by the peak certificate starts no faster than its v₀ (the
+    // certificate's hypothesis); one bounded by Prop. 3, no faster than v̄.
     let initial_speed_bounds = classes
         .iter()
-        .filter_map(|c| {
-            let at_rest = c
+        .zip(&team.classes)
+        .filter_map(|(c, t)| {
+            let by_peak = c
                 .tracking_bound
                 .is_some_and(|b| b.certificate == Certificate::Peak);
-            c.analysis
-                .as_ref()
-                .map(|a| (c.name.clone(), if at_rest { 0.0 } else { a.speed_bound }))
+            c.analysis.as_ref().map(|a| {
+                let bound = if by_peak {
+                    t.initial_speed
+                } else {
+                    a.speed_bound
+                };
+                (c.name.clone(), bound)
+            })
         })
         .collect();
     let failed: Vec<String> = classes
@@ -573,6 +619,7 @@ mod tests {
             vehicle,
             gains,
             design_disturbance: None,
+            initial_speed: 0.0,
         };
         Team::new(0.3, big_r, dimension, Variant::Communicated, vec![class]).unwrap()
     }
@@ -686,6 +733,46 @@ mod tests {
         assert!(optimum < at_gains);
         assert_eq!(peak.radii_certificate, Some(Certificate::Peak));
         assert!(optimum >= peak.classes[0].reversal_limit);
+    }
+
+    #[test]
+    fn the_initial_speed_bound_enters_the_peak_certificate_and_prop_1() {
+        let opts = DesignOptions {
+            bound: Bound::Best,
+            ..DesignOptions::default()
+        };
+        let with_v0 = |v0| {
+            let mut t = team(None, Dimension::Two, None);
+            t.classes[0].initial_speed = v0;
+            design_team(&t, &opts)
+        };
+        let (rest, moving) = (with_v0(0.0), with_v0(0.05));
+        assert!(rest.verdict.is_certified() && moving.verdict.is_certified());
+        let p = moving.classes[0].peak.as_ref().unwrap();
+        assert_eq!(p.initial_speed, 0.05);
+        // The v₀ term adds v₀ sup|h_ed| to ε_pp (PEAK.md), independently of the
+        // input's part: re-derived here from the enclosures.
+        let g = moving.classes[0].analysis.as_ref().unwrap().gains;
+        let free = crate::peak::impulse_norms(g.alpha, g.beta)
+            .error_per_initial_speed
+            .sup();
+        let (e0, e1) = (rest.radii_epsilon.unwrap(), moving.radii_epsilon.unwrap());
+        assert!(
+            e1 > e0 && e1 <= e0 + 0.05 * free * (1.0 + 1e-9),
+            "{e0} {e1} {free}"
+        );
+        assert_eq!(moving.radii_certificate, Some(Certificate::Peak));
+        assert_eq!(moving.initial_speed_bounds[0].1, 0.05);
+        // Faster than v̄ = 0.77 m/s: outside Prop. 1, and the peak certificate
+        // refuses v₀ ≥ v̄ too.
+        let fast = with_v0(1.0);
+        let why = fast.verdict.reason().unwrap_or("");
+        assert!(why.contains("v₀ = 1 m/s exceeds v̄"), "{why}");
+        assert_eq!(fast.radii_epsilon, None);
+        let prop3 = DesignOptions::default();
+        let mut t = team(None, Dimension::Two, None);
+        t.classes[0].initial_speed = 1.0;
+        assert!(!design_team(&t, &prop3).verdict.is_certified());
     }
 
     #[test]

@@ -660,6 +660,7 @@ fn the_papers_published_radius_is_not_certified_but_the_designed_one_is() {
                 vehicle: c,
                 gains: None,
                 design_disturbance: None,
+                initial_speed: 0.0,
             }],
         )
         .unwrap()

@@ -451,6 +451,7 @@ fn team_from_flags(
         vehicle: class,
         gains,
         design_disturbance: None,
+        initial_speed: 0.0,
     };
     let team = Team::new(
         r,

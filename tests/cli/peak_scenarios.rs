@@ -123,3 +123,40 @@ fn the_peak_certificate_is_evaluated_for_the_fastest_start_of_its_class() {
         .code(2)
         .stderr(predicate::str::contains("bound"));
 }
+
+#[test]
+fn a_team_files_initial_speed_bound_sets_the_peak_certificate_and_is_validated() {
+    let dir = tempfile::tempdir().unwrap();
+    let shipped = std::fs::read_to_string("examples/two-rotorcraft.toml").unwrap();
+    let path = dir.path().join("team.toml");
+    let with = |v0: &str| {
+        let text = shipped.replace(
+            "gamma = 0.05              # γ, m",
+            &format!("gamma = 0.05\ninitial_speed = {v0}\n#"),
+        );
+        assert_ne!(text, shipped);
+        std::fs::write(&path, text).unwrap();
+        json(&["design", "--config", path.to_str().unwrap()])
+    };
+    let (code, rest) = with("0.0");
+    assert_eq!(code, 0);
+    let (code, moving) = with("0.05");
+    assert_eq!(code, 0);
+    let class = &moving["team"]["classes"][0];
+    assert_eq!(class["peak"]["initial_speed"], 0.05);
+    assert_eq!(moving["team"]["initial_speed_bounds"][0][1], 0.05);
+    let eps = |v: &serde_json::Value| v["team"]["radii_epsilon"].as_f64().unwrap();
+    assert!(eps(&moving) > eps(&rest));
+    for bad in ["-1.0", "nan"] {
+        let text = shipped.replace(
+            "gamma = 0.05              # γ, m",
+            &format!("gamma = 0.05\ninitial_speed = {bad}\n#"),
+        );
+        std::fs::write(&path, text).unwrap();
+        tether()
+            .args(["design", "--config", path.to_str().unwrap()])
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("class[0].initial_speed"));
+    }
+}

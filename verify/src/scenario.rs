@@ -129,6 +129,7 @@ pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError>
             vehicle,
             gains,
             design_disturbance,
+            initial_speed,
         });
     }
     let dimension = if f.dimension == 3 {
