@@ -48,8 +48,12 @@ pub struct CertifyArgs {
     /// The campaign's cases (0: no campaign).
     #[arg(long, value_name = "K", default_value_t = 200)]
     cases: u64,
+    /// The property-test search's cases (`tether verify search` over the team's
+    /// scenario; 0: none).
+    #[arg(long, value_name = "K", default_value_t = 50)]
+    property_cases: u64,
     /// Re-derive a recorded certificate.json and report every claim that changed.
-    #[arg(long, value_name = "CERTIFICATE.json", conflicts_with_all = ["team", "out", "scenario", "seed", "cases"])]
+    #[arg(long, value_name = "CERTIFICATE.json", conflicts_with_all = ["team", "out", "scenario", "seed", "cases", "property_cases"])]
     check: Option<PathBuf>,
 }
 
@@ -99,6 +103,12 @@ pub fn run(a: CertifyArgs) -> Result<Outcome> {
     let (Some(team), Some(out)) = (&a.team, &a.out) else {
         bail!("give a team file and --out DIR (or --check CERTIFICATE.json)")
     };
+    if a.property_cases > MAX_CASES {
+        bail!(
+            "invalid `--property-cases` = {}: at most {MAX_CASES} (run larger searches with `tether verify search`)",
+            a.property_cases
+        );
+    }
     if a.cases > MAX_CASES {
         bail!(
             "invalid `--cases` = {}: at most {MAX_CASES} (run larger campaigns with `tether campaign`)",
@@ -114,6 +124,7 @@ pub fn run(a: CertifyArgs) -> Result<Outcome> {
             .collect::<Result<_>>()?,
         seed: a.seed,
         cases: a.cases,
+        property_cases: a.property_cases,
     };
     let found = certify_team(&input, &Bar::new())?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create `{}`", out.display()))?;
@@ -184,6 +195,13 @@ fn summary(r: &CertificateReport) -> String {
             s.push('\n');
         }
         None => s.push_str(&format!("{}\n", r.evidence.campaign_note)),
+    }
+    match &r.evidence.property {
+        Some(e) => s.push_str(&format!(
+            "property search: {} cases: {} passed, {} broke a property, {} refused\n",
+            e.cases, e.passed, e.violations, e.refused
+        )),
+        None => s.push_str(&format!("{}\n", r.evidence.property_note)),
     }
     for e in &r.evidence.scenarios {
         s.push_str(&format!(

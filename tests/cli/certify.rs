@@ -61,8 +61,24 @@ fn runs() -> &'static Runs {
         let dir = tempfile::tempdir().expect("tmp");
         let shipped = dir.path().join("shipped");
         let failing = dir.path().join("failing");
-        let shipped_out = certify(&[SHIPPED, "--out", arg(&shipped), "--cases", "12"]);
-        let failing_out = certify(&[FAILING, "--out", arg(&failing), "--cases", "4"]);
+        let shipped_out = certify(&[
+            SHIPPED,
+            "--out",
+            arg(&shipped),
+            "--cases",
+            "12",
+            "--property-cases",
+            "8",
+        ]);
+        let failing_out = certify(&[
+            FAILING,
+            "--out",
+            arg(&failing),
+            "--cases",
+            "4",
+            "--property-cases",
+            "4",
+        ]);
         Runs {
             _dir: dir,
             shipped,
@@ -105,6 +121,14 @@ fn a_certified_team_exits_0_and_writes_three_files() {
     // The least distance stays above r, as the certificate says it must.
     let worst = &campaign["worst"][0];
     assert!(worst["value"].as_f64().unwrap() > 0.3, "{worst}");
+    // The property search over the same team: 8 cases, none broke a property.
+    let property = &cert["evidence"]["property"];
+    assert_eq!(
+        (property["cases"].as_u64(), property["violations"].as_u64()),
+        (Some(8), Some(0)),
+        "{property}"
+    );
+    assert_eq!(property["kind"], "property");
     assert!(cert["fixes"].as_array().unwrap().is_empty());
 }
 
@@ -483,12 +507,15 @@ fn a_given_scenario_is_evidence_in_the_report() {
         arg(&out),
         "--cases",
         "0",
+        "--property-cases",
+        "0",
         "--scenario",
         "scenarios/paper-swap-certified.toml",
     ]);
     assert_eq!(code, 0, "{stdout}{stderr}");
     let cert = read_json(&out.join("certificate.json"));
     assert!(cert["evidence"]["campaign"].is_null());
+    assert!(cert["evidence"]["property"].is_null());
     let s = &cert["evidence"]["scenarios"][0];
     assert_eq!(s["name"], "paper-swap-certified");
     assert_eq!(
@@ -516,6 +543,8 @@ fn a_given_scenario_is_evidence_in_the_report() {
         "--out",
         arg(&out),
         "--cases",
+        "0",
+        "--property-cases",
         "0",
         "--scenario",
         "scenarios/paper-swap.toml",

@@ -155,7 +155,7 @@ pub fn check(
             });
         }
     }
-    let hash = inputs_hash(&i.team, &i.scenarios, i.seed, i.cases);
+    let hash = inputs_hash(&i.team, &i.scenarios, i.seed, (i.cases, i.property_cases));
     if hash != i.hash {
         out.push(Difference {
             claim: "inputs.hash (the inputs changed)".into(),
@@ -172,6 +172,7 @@ pub fn check(
             .collect(),
         seed: i.seed,
         cases: i.cases,
+        property_cases: i.property_cases,
     };
     let derived = certify_team(&input, progress)?;
     for d in compare(&recorded, &derived.report) {

@@ -10,7 +10,7 @@ use tether_verify::certificate::{Certificate, ClassCertificate, Request, certify
 use tether_verify::class::Settings;
 use tether_verify::obligation::{Obligation, Status};
 
-use super::evidence::{Progress, Trace, monte_carlo, scenario};
+use super::evidence::{Progress, Trace, monte_carlo, property_search, scenario};
 use super::fixes::fixes;
 use super::inputs::{input_file, inputs, now, provenance};
 use super::model::{
@@ -33,6 +33,8 @@ pub struct CertifyInput {
     pub seed: u64,
     /// The campaign's cases (0: no campaign).
     pub cases: u64,
+    /// The property-test search's cases (0: none).
+    pub property_cases: u64,
 }
 
 /// Per class, the bounds its plots draw.
@@ -400,27 +402,44 @@ pub fn certify_team(
         plots.scenarios.push((e.name.clone(), trace));
         scenario_evidence.push(e);
     }
+    let team_scenario = team_scenario(&team, &cert, design.initial_spacing);
     let (campaign, campaign_note) = if input.cases == 0 {
         (None, "no campaign: --cases 0".to_owned())
     } else {
-        match team_scenario(&team, &cert, design.initial_spacing) {
+        match &team_scenario {
             Ok(ts) => {
                 let (e, trace) =
                     monte_carlo(&ts.text, &ts.description, input.seed, input.cases, progress)?;
                 plots.campaign_worst = trace.map(|t| (e.worst.first().map_or(0, |w| w.case), t));
                 (
                     Some(e),
-                    "Run by the sim crate's campaign runner, each case from its own seed; \
-                     any other campaign reports through the same summary"
+                    "Run by the sim crate's campaign runner, each case from its own seed"
                         .to_owned(),
                 )
             }
             Err(why) => (None, format!("no campaign: {why}")),
         }
     };
+    let (property, property_note) = if input.property_cases == 0 {
+        (None, "no property search: --property-cases 0".to_owned())
+    } else {
+        match &team_scenario {
+            Ok(ts) => match property_search(&ts.text, input.seed, input.property_cases, progress) {
+                Ok(e) => (
+                    Some(e),
+                    "The verify crate's property-test search, each case drawn from the seed"
+                        .to_owned(),
+                ),
+                Err(why) => (None, format!("no property search: {why}")),
+            },
+            Err(why) => (None, format!("no property search: {why}")),
+        }
+    };
     let evidence = Evidence {
         campaign,
         campaign_note,
+        property,
+        property_note,
         scenarios: scenario_evidence,
     };
 
@@ -443,12 +462,13 @@ pub fn certify_team(
                 .into(),
         );
     }
-    if let Some(c) = &evidence.campaign {
+    for c in evidence.campaign.iter().chain(&evidence.property) {
         if c.violations > 0 {
             reasons.push(format!(
-                "evidence: {} of {} campaign cases broke a bound or collided (first: {})",
+                "evidence: {} of {} {} cases broke a bound or collided (first: {})",
                 c.violations,
                 c.cases,
+                c.kind,
                 c.first_violations.first().map_or("", String::as_str)
             ));
         }
@@ -515,7 +535,12 @@ pub fn certify_team(
         format: FORMAT.into(),
         tether: provenance(),
         date: now(),
-        inputs: inputs(team_file, scenario_files, input.seed, input.cases),
+        inputs: inputs(
+            team_file,
+            scenario_files,
+            input.seed,
+            (input.cases, input.property_cases),
+        ),
         design: design_section,
         obligations,
         assumptions: assumptions(&team),

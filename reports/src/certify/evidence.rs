@@ -271,6 +271,96 @@ pub fn monte_carlo(
     Ok((evidence, trace))
 }
 
+/// The property-test search of `tether verify search` over `template` (a scenario
+/// file's text: the team's campaign scenario), `cases` cases from `seed`, as a
+/// campaign summary; `Err` with the reason when the search cannot run.
+pub fn property_search(
+    template: &str,
+    seed: u64,
+    cases: u64,
+    progress: &dyn Progress,
+) -> Result<CampaignEvidence, String> {
+    use tether_verify::search::{SearchOptions, SearchProgress, Template, run_search};
+    struct Forward<'a>(&'a dyn Progress);
+    impl SearchProgress for Forward<'_> {
+        fn begin(&self, total: u64) {
+            self.0.begin(total);
+        }
+        fn finished(&self, _: bool) {
+            self.0.advance();
+        }
+    }
+    let scenario = Scenario::from_toml_str(template, Path::new("team-scenario.toml"))
+        .map_err(|e| e.to_string())?;
+    let template = Template::new(&scenario, None).map_err(|e| e.to_string())?;
+    let options = SearchOptions {
+        cases,
+        seed,
+        ..SearchOptions::default()
+    };
+    let found = run_search(&template, &options, &Forward(progress)).map_err(|e| e.to_string())?;
+    progress.finish();
+    let s = found.summary;
+    let worst = s
+        .properties
+        .iter()
+        .filter_map(|p| {
+            let (v, case) = (p.worst_ratio?, p.worst_case?);
+            Some(WorstMargin {
+                quantity: format!("{} (ratio to its bound)", p.property.name()),
+                value: v,
+                limit: 1.0,
+                margin: 1.0 - v,
+                case,
+            })
+        })
+        .collect();
+    Ok(CampaignEvidence {
+        kind: "property".into(),
+        description: format!(
+            "the property-test search of `tether verify search` over the team's scenario: random \
+             layouts, starts, goals, trajectories and disturbances within the guarantee's \
+             hypotheses, up to {} vehicles{}",
+            template.max_vehicles,
+            if s.template_certified {
+                String::new()
+            } else {
+                format!(
+                    " (the template is not certified: {})",
+                    s.not_certified.join("; ")
+                )
+            }
+        ),
+        cases: s.planned,
+        ran: s.ran,
+        passed: s.ran - s.failures,
+        refused: s.refused,
+        errors: 0,
+        violations: s.failures,
+        collisions: s
+            .properties
+            .iter()
+            .filter(|p| p.property.name() == "vehicle-distance")
+            .map(|p| p.broken)
+            .sum(),
+        unfinished: 0,
+        worst,
+        first_violations: s
+            .counterexamples
+            .iter()
+            .take(LISTED)
+            .map(|c| {
+                format!(
+                    "case {}: {} broken (shrunk: {})",
+                    c.case,
+                    c.property.name(),
+                    c.file
+                )
+            })
+            .collect(),
+    })
+}
+
 /// One scenario file (its text), run once with a recorder.
 pub fn scenario(path: &str, text: &str) -> Result<(ScenarioEvidence, Trace), ReportError> {
     let s = Scenario::from_toml_str(text, Path::new(path))?;

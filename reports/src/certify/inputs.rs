@@ -24,8 +24,14 @@ pub fn input_file(path: &str, text: &str) -> InputFile {
 }
 
 /// The hash over every input: each file's path and text (length-prefixed, so no
-/// two different inputs concatenate alike), then the seed and the case count.
-pub fn inputs_hash(team: &InputFile, scenarios: &[InputFile], seed: u64, cases: u64) -> String {
+/// two different inputs concatenate alike), then the seed and the case counts
+/// (the campaign's, the property search's).
+pub fn inputs_hash(
+    team: &InputFile,
+    scenarios: &[InputFile],
+    seed: u64,
+    cases: (u64, u64),
+) -> String {
     let mut h = Sha256::new();
     h.update(b"tether-certificate-inputs/1\n");
     for f in std::iter::once(team).chain(scenarios) {
@@ -35,18 +41,20 @@ pub fn inputs_hash(team: &InputFile, scenarios: &[InputFile], seed: u64, cases: 
         }
     }
     h.update(seed.to_le_bytes());
-    h.update(cases.to_le_bytes());
+    h.update(cases.0.to_le_bytes());
+    h.update(cases.1.to_le_bytes());
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// The recorded inputs.
-pub fn inputs(team: InputFile, scenarios: Vec<InputFile>, seed: u64, cases: u64) -> Inputs {
+pub fn inputs(team: InputFile, scenarios: Vec<InputFile>, seed: u64, cases: (u64, u64)) -> Inputs {
     let hash = inputs_hash(&team, &scenarios, seed, cases);
     Inputs {
         team,
         scenarios,
         seed,
-        cases,
+        cases: cases.0,
+        property_cases: cases.1,
         hash,
     }
 }
@@ -115,18 +123,19 @@ mod tests {
     #[test]
     fn the_inputs_hash_sees_every_input() {
         let team = input_file("t.toml", "a = 1\n");
-        let base = inputs_hash(&team, &[], 1, 10);
+        let base = inputs_hash(&team, &[], 1, (10, 5));
         assert_ne!(
             base,
-            inputs_hash(&input_file("t.toml", "a = 2\n"), &[], 1, 10)
+            inputs_hash(&input_file("t.toml", "a = 2\n"), &[], 1, (10, 5))
         );
         assert_ne!(
             base,
-            inputs_hash(&input_file("u.toml", "a = 1\n"), &[], 1, 10)
+            inputs_hash(&input_file("u.toml", "a = 1\n"), &[], 1, (10, 5))
         );
-        assert_ne!(base, inputs_hash(&team, &[], 2, 10));
-        assert_ne!(base, inputs_hash(&team, &[], 1, 11));
-        assert_ne!(base, inputs_hash(&team, &[input_file("s", "")], 1, 10));
-        assert_eq!(base, inputs_hash(&team.clone(), &[], 1, 10));
+        assert_ne!(base, inputs_hash(&team, &[], 2, (10, 5)));
+        assert_ne!(base, inputs_hash(&team, &[], 1, (11, 5)));
+        assert_ne!(base, inputs_hash(&team, &[], 1, (10, 6)));
+        assert_ne!(base, inputs_hash(&team, &[input_file("s", "")], 1, (10, 5)));
+        assert_eq!(base, inputs_hash(&team.clone(), &[], 1, (10, 5)));
     }
 }

@@ -73,8 +73,10 @@ pub struct Inputs {
     pub seed: u64,
     /// The campaign's case count (`--cases`).
     pub cases: u64,
+    /// The property search's case count (`--property-cases`).
+    pub property_cases: u64,
     /// SHA-256 over every input (each file's path and text, the seed and the case
-    /// count, in this order): what `--check` compares first.
+    /// counts, in this order): what `--check` compares first.
     pub hash: String,
 }
 
@@ -269,7 +271,8 @@ pub struct WorstMargin {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CampaignEvidence {
-    /// `monte-carlo` (the sim crate's campaign runner).
+    /// `monte-carlo` (the sim crate's campaign runner) or `property` (the verify
+    /// crate's property-test search).
     pub kind: String,
     /// What the cases vary, in words.
     pub description: String,
@@ -324,6 +327,11 @@ pub struct Evidence {
     pub campaign: Option<CampaignEvidence>,
     /// Why there is no campaign, or what it assumed.
     pub campaign_note: String,
+    /// The property-test search of `tether verify search` over the same team
+    /// scenario (absent when it could not run: see `property_note`).
+    pub property: Option<CampaignEvidence>,
+    /// Why there is no property search, or how many cases it ran.
+    pub property_note: String,
     /// The given scenarios.
     pub scenarios: Vec<ScenarioEvidence>,
 }

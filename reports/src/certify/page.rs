@@ -434,7 +434,10 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
         files,
     ));
     out.push(Block::List(vec![
-        format!("campaign: seed {}, {} cases", r.inputs.seed, r.inputs.cases),
+        format!(
+            "seed {}: {} Monte Carlo cases, {} property-search cases",
+            r.inputs.seed, r.inputs.cases, r.inputs.property_cases
+        ),
         format!("inputs hash (SHA-256): `{}`", r.inputs.hash),
         format!("Tether {}, commit `{}`", r.tether.version, r.tether.commit),
         format!("date: {}", r.date),
@@ -444,51 +447,56 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
     obligation_blocks(r, &mut out);
     // 4. Evidence.
     out.push(Block::Heading(2, "4. Evidence".into()));
-    match &r.evidence.campaign {
-        Some(e) => {
-            out.push(Block::Paragraph(format!(
-                "Campaign ({}): {}. {}.",
-                e.kind, e.description, r.evidence.campaign_note
-            )));
-            out.push(Block::Table(
-                [
-                    "cases",
-                    "ran",
-                    "passed",
-                    "violations",
-                    "collisions",
-                    "refused",
-                    "errors",
-                    "unfinished (liveness)",
-                ]
-                .map(String::from)
-                .to_vec(),
-                vec![
+    for (campaign, note) in [
+        (&r.evidence.campaign, &r.evidence.campaign_note),
+        (&r.evidence.property, &r.evidence.property_note),
+    ] {
+        match campaign {
+            Some(e) => {
+                out.push(Block::Paragraph(format!(
+                    "Campaign ({}): {}. {}.",
+                    e.kind, e.description, note
+                )));
+                out.push(Block::Table(
                     [
-                        e.cases,
-                        e.ran,
-                        e.passed,
-                        e.violations,
-                        e.collisions,
-                        e.refused,
-                        e.errors,
-                        e.unfinished,
+                        "cases",
+                        "ran",
+                        "passed",
+                        "violations",
+                        "collisions",
+                        "refused",
+                        "errors",
+                        "unfinished (liveness)",
                     ]
-                    .map(|x| x.to_string())
-                    .to_vec(),
-                ],
-            ));
-            out.push(Block::Table(
-                ["worst over the cases", "value", "limit", "margin", "case"]
                     .map(String::from)
                     .to_vec(),
-                worst_rows(&e.worst, true),
-            ));
-            if !e.first_violations.is_empty() {
-                out.push(Block::List(e.first_violations.clone()));
+                    vec![
+                        [
+                            e.cases,
+                            e.ran,
+                            e.passed,
+                            e.violations,
+                            e.collisions,
+                            e.refused,
+                            e.errors,
+                            e.unfinished,
+                        ]
+                        .map(|x| x.to_string())
+                        .to_vec(),
+                    ],
+                ));
+                out.push(Block::Table(
+                    ["worst over the cases", "value", "limit", "margin", "case"]
+                        .map(String::from)
+                        .to_vec(),
+                    worst_rows(&e.worst, true),
+                ));
+                if !e.first_violations.is_empty() {
+                    out.push(Block::List(e.first_violations.clone()));
+                }
             }
+            None => out.push(Block::Paragraph(note.clone())),
         }
-        None => out.push(Block::Paragraph(r.evidence.campaign_note.clone())),
     }
     if let Some((case, trace)) = &c.plots.campaign_worst {
         trace_figures(
