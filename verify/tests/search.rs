@@ -78,6 +78,10 @@ fn the_worst_ratio_is_the_replayed_cases_own() {
         p.worst_case.expect("a case"),
         p.worst_ratio.expect("a ratio"),
     );
+    assert_eq!(
+        p.worst_seed,
+        Some(tether_verify::search::case_seed(opts.seed, k))
+    );
     let file = case_scenario(&t, &opts, k);
     let text = toml::to_string(&file).expect("serialises");
     let replay = Scenario::from_toml_str(&text, Path::new("case.toml")).expect("parses");

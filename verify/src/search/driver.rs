@@ -80,6 +80,8 @@ pub struct PropertySummary {
     pub worst_ratio: Option<f64>,
     /// The case that reached it.
     pub worst_case: Option<u64>,
+    /// That case's seed (splitmix64(search seed ⊕ splitmix64(case))).
+    pub worst_seed: Option<u64>,
     /// Cases that broke it.
     pub broken: u64,
     /// The first case that broke it.
@@ -274,6 +276,7 @@ fn summarise(
             cases: 0,
             worst_ratio: None,
             worst_case: None,
+            worst_seed: None,
             broken: 0,
             first_broken: None,
         })
@@ -301,6 +304,7 @@ fn summarise(
                     if p.worst_ratio.is_none_or(|w| o.ratio > w) {
                         p.worst_ratio = Some(o.ratio);
                         p.worst_case = Some(*k);
+                        p.worst_seed = Some(case_seed(options.seed, *k));
                     }
                     if o.broken {
                         p.broken += 1;
