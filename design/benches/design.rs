@@ -1,6 +1,8 @@
 //! Benchmarks of the design kernels: one Prop. 3 analysis, one peak-certificate
 //! analysis, one optimal design (about 30 geometric programs), one peak-optimal
-//! design (about 110 closed-form evaluations), and a 100-point sweep.
+//! design (about 110 closed-form evaluations), a 100-point sweep with Δ > 0 (a
+//! design per point) and the paper's 1,000-mass sweep with Δ = 0 (one design,
+//! scaled and checked at each point).
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -58,6 +60,30 @@ fn benches(c: &mut Criterion) {
             sweep(
                 black_box(&class),
                 &axis,
+                Some(0.3),
+                Variant::Communicated,
+                &opts,
+            )
+        })
+    });
+    // The paper's Fig. 5 axis, 1,000 masses from 0.5 to 5 kg, μ = 25 N/m, Δ = 0.
+    let paper = VehicleClass::new(
+        ClassParams {
+            disturbance_bound: 0.0,
+            ..*class.params()
+        },
+        "",
+    )
+    .expect("valid class");
+    let masses = SweepAxis::Mass {
+        thrust: 25.0,
+        masses: tether_design::spaced(0.5, 5.0, 1000, tether_design::Spacing::Even),
+    };
+    group.bench_function("1000 masses, Δ = 0", |b| {
+        b.iter(|| {
+            sweep(
+                black_box(&paper),
+                &masses,
                 Some(0.3),
                 Variant::Communicated,
                 &opts,

@@ -1,15 +1,73 @@
 //! Sweeps of the optimal design over the acceleration bound: ε*(μ) and the least
-//! certified sensing radius, the Prop. 3 line of the paper's Fig. 5.
+//! certified sensing radius, the Prop. 3 line of the paper's Fig. 5, and the peak
+//! certificate's line below it.
+//!
+//! # The scaling law
+//!
+//! Both optimal designs depend on μ only through the scale μ/ω and the ratio Δ/μ:
+//! `(μ, Δ) → k(μ, Δ)` maps the optimal gains `(α, β, λ) → (kα, k²β, λ)` and the
+//! bounds `ε → ε/k` exactly (the crate docs). With Δ = 0 the ratio is the same at
+//! every point, so a sweep designs once, at its first point, and scales: each
+//! point's scaled gains are then checked with outward rounding at that point
+//! ([`analyse`], [`analyse_peak`]), and a point where the check falls short (by
+//! rounding) is designed from scratch. The scaled design equals the point's own
+//! optimum up to the optimiser's tolerance (a relative 1e-9 in ε here); the sweep
+//! costs one design and a check per point instead of a design per point.
 
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::Real;
-use crate::analysis::Gains;
+use crate::analysis::{Analysis, Gains, analyse};
 use crate::enclosure::point;
-use crate::optimise::{DesignOptions, optimise};
+use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
 use crate::optimise_peak::optimise_peak;
 use crate::params::{Variant, VehicleClass};
+use crate::peak::{PeakAnalysis, analyse_peak};
+
+/// One design of each kind at a reference μ, for the scaling law (Δ = 0).
+struct Reference {
+    accel_bound: Real,
+    prop3: Option<Design>,
+    peak: Option<PeakAnalysis>,
+}
+
+impl Reference {
+    /// At the first point of `axis` that is a valid class with Δ = 0.
+    fn of(class: &VehicleClass, axis: &SweepAxis, opts: &DesignOptions) -> Option<Self> {
+        if class.disturbance_bound() != 0.0 {
+            return None;
+        }
+        let (mu, c) = axis
+            .points()
+            .into_iter()
+            .find_map(|(_, mu)| class.with_accel_bound(mu).ok().map(|c| (mu, c)))?;
+        Some(Self {
+            accel_bound: mu,
+            prop3: optimise(&c, opts).ok(),
+            peak: optimise_peak(&c, opts).ok().map(|d| d.analysis),
+        })
+    }
+
+    /// Prop. 3's design at `c` (μ = `mu`) by scaling, when its check certifies it.
+    fn prop3_at(&self, c: &VehicleClass, mu: Real) -> Option<Analysis> {
+        let g = self.prop3.as_ref()?.analysis.gains;
+        let k = mu / self.accel_bound;
+        let gains = Gains::new(k * g.alpha, k * k * g.beta, g.lambda).ok()?;
+        Some(analyse(c, gains)).filter(|a| a.verdict.is_certified())
+    }
+
+    /// The peak-optimal ε_pp at `c` (μ = `mu`) by scaling, when its check
+    /// certifies it.
+    fn peak_at(&self, c: &VehicleClass, mu: Real) -> Option<Real> {
+        let p = self.peak.as_ref()?;
+        let k = mu / self.accel_bound;
+        analyse_peak(c, k * p.alpha, k * k * p.beta, 0.0)
+            .ok()
+            .filter(|a| a.verdict.is_certified())
+            .map(|a| a.epsilon_pp)
+    }
+}
 
 /// What varies along a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,6 +157,7 @@ pub fn sweep(
     variant: Variant,
     opts: &DesignOptions,
 ) -> Vec<SweepRow> {
+    let reference = Reference::of(class, axis, opts);
     axis.points()
         .into_par_iter()
         .map(|(mass, mu)| {
@@ -121,25 +180,32 @@ pub fn sweep(
                 safety_radius
                     .map(|r| (point(r) + point(variant.sensing_inflation()) * point(eps)).sup())
             };
-            let peak_epsilon = optimise_peak(&c, opts).ok().map(|d| d.analysis.epsilon_pp);
+            let scaled = reference.as_ref();
+            let peak_epsilon = scaled
+                .and_then(|r| r.peak_at(&c, mu))
+                .or_else(|| optimise_peak(&c, opts).ok().map(|d| d.analysis.epsilon_pp));
             let with_peak = |row: SweepRow| SweepRow {
                 peak_epsilon,
                 peak_min_sensing_radius: peak_epsilon.and_then(least),
                 ..row
             };
-            with_peak(match optimise(&c, opts) {
-                Ok(d) if d.analysis.verdict.is_certified() => SweepRow {
+            let design: Result<Analysis, NoDesign> = match scaled.and_then(|r| r.prop3_at(&c, mu)) {
+                Some(a) => Ok(a),
+                None => optimise(&c, opts).map(|d| d.analysis),
+            };
+            with_peak(match design {
+                Ok(a) if a.verdict.is_certified() => SweepRow {
                     mass,
                     accel_bound: mu,
-                    gains: Some(d.analysis.gains),
-                    epsilon: Some(d.analysis.epsilon),
-                    speed_bound: Some(d.analysis.speed_bound),
-                    min_sensing_radius: least(d.analysis.epsilon),
+                    gains: Some(a.gains),
+                    epsilon: Some(a.epsilon),
+                    speed_bound: Some(a.speed_bound),
+                    min_sensing_radius: least(a.epsilon),
                     peak_epsilon: None,
                     peak_min_sensing_radius: None,
                     reason: None,
                 },
-                Ok(d) => empty(d.analysis.verdict.reason().unwrap_or_default().to_owned()),
+                Ok(a) => empty(a.verdict.reason().unwrap_or_default().to_owned()),
                 Err(no) => empty(no.reason().to_owned()),
             })
         })
@@ -164,6 +230,38 @@ mod tests {
         assert_eq!(spaced(3.0, 1.0, 3, Spacing::Even), [3.0, 2.0, 1.0]);
         assert_eq!(spaced(2.0, 5.0, 1, Spacing::Even), [2.0]);
         assert!(spaced(2.0, 5.0, 0, Spacing::Geometric).is_empty());
+    }
+
+    #[test]
+    fn a_scaled_sweep_agrees_with_designing_every_point() {
+        // Δ = 0: every point is the first one's design, scaled and checked. Against
+        // the optimiser run at each point (independently): ε and ε_pp agree to 1e-9.
+        let class = VehicleClass::for_test(1.0, 0.0, 0.0, 0.5);
+        let masses = spaced(0.5, 5.0, 7, Spacing::Even);
+        let axis = SweepAxis::Mass {
+            thrust: 25.0,
+            masses: masses.clone(),
+        };
+        let opts = DesignOptions::default();
+        let rows = sweep(&class, &axis, Some(0.3), Variant::Communicated, &opts);
+        for (row, m) in rows.iter().zip(&masses) {
+            let c = class.with_accel_bound(25.0 / m).unwrap();
+            let own = optimise(&c, &opts).unwrap().analysis;
+            let eps = row.epsilon.unwrap();
+            assert!(
+                (eps / own.epsilon - 1.0).abs() < 1e-9,
+                "{m}: {eps} {}",
+                own.epsilon
+            );
+            let peak = optimise_peak(&c, &opts).unwrap().analysis.epsilon_pp;
+            let pp = row.peak_epsilon.unwrap();
+            assert!((pp / peak - 1.0).abs() < 1e-9, "{m}: {pp} {peak}");
+            // And the row's gains are certified at the point itself.
+            assert!(analyse(&c, row.gains.unwrap()).verdict.is_certified());
+        }
+        // With Δ > 0 the ratio Δ/μ changes, and every point is designed.
+        let disturbed = VehicleClass::for_test(1.0, 0.5, 0.0, 0.5);
+        assert!(Reference::of(&disturbed, &axis, &opts).is_none());
     }
 
     #[test]
