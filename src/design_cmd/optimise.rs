@@ -75,11 +75,7 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
     };
     let certified = tracking_bound.is_some();
     if a.common.json {
-        let iterations = result
-            .as_ref()
-            .ok()
-            .and_then(|(_, s)| s.as_ref())
-            .map(|s| s.iterations);
+        let iterations = fixed_point_iterations(&result);
         print_json(&ClassDesignJson {
             command: "optimise",
             class: class.params(),
@@ -158,11 +154,7 @@ fn peak_only(
     };
     let certified = tracking_bound.is_some();
     if json {
-        let iterations = result
-            .as_ref()
-            .ok()
-            .and_then(|(_, s)| s.as_ref())
-            .map(|s| s.iterations);
+        let iterations = fixed_point_iterations(&result);
         print_json(&ClassDesignJson {
             command: "optimise",
             class: class.params(),
@@ -198,6 +190,17 @@ fn peak_only(
     }
     println!("\nGive --safety-radius (and --sensing-radius) for r_p, R_p and the least R.");
     Ok(outcome(certified))
+}
+
+/// How many designs a held loop's fixed point took (none for continuous control).
+fn fixed_point_iterations<D>(
+    result: &Result<(D, Option<SampledDesign<D>>), NoDesign>,
+) -> Option<u32> {
+    result
+        .as_ref()
+        .ok()
+        .and_then(|(_, s)| s.as_ref())
+        .map(|s| s.iterations)
 }
 
 /// ω²/(μ − Δ), lower end, m: it does not depend on the gains.
