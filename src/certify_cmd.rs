@@ -7,7 +7,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use tether_reports::{CertificateReport, CertifyInput, Decision, Progress, certify_team};
+use tether_reports::{
+    CertificateReport, CertifyInput, Decision, Progress, RecordableRun, TraceFile, certify_team,
+};
+use tether_verify::rrd::{LogRate, RrdOptions, check_output_dir, record_scenario};
 
 use crate::Outcome;
 
@@ -15,9 +18,11 @@ use crate::Outcome;
 #[derive(Debug, Args)]
 #[command(after_long_help = "\
 Writes to DIR: report.html (one self-contained page: inline SVG plots, no scripts, readable \
-on a phone, printable), report.md (for review in a repository) and certificate.json (every \
+on a phone, printable), report.md (for review in a repository), certificate.json (every \
 claim with its numbers and the inputs verbatim; its JSON Schema is \
-schemas/certificate.schema.json).
+schemas/certificate.schema.json) and, unless --no-traces, traces/: a Rerun recording (20 \
+samples per second) of the campaign's worst case (least distance) and of each --scenario, \
+linked from both reports and listed in certificate.json.
 
 The report: the inputs with their SHA-256 hashes, Tether's version and commit, the date and \
 the seed; the design (gains, levels, (9), Prop. 3's ε and the peak certificate's ε_pp beside \
@@ -52,8 +57,11 @@ pub struct CertifyArgs {
     /// scenario; 0: none).
     #[arg(long, value_name = "K", default_value_t = 50)]
     property_cases: u64,
+    /// Do not write the Rerun recordings of the worst cases to DIR/traces/.
+    #[arg(long)]
+    no_traces: bool,
     /// Re-derive a recorded certificate.json and report every claim that changed.
-    #[arg(long, value_name = "CERTIFICATE.json", conflicts_with_all = ["team", "out", "scenario", "seed", "cases", "property_cases"])]
+    #[arg(long, value_name = "CERTIFICATE.json", conflicts_with_all = ["team", "out", "scenario", "seed", "cases", "property_cases", "no_traces"])]
     check: Option<PathBuf>,
 }
 
@@ -126,8 +134,15 @@ pub fn run(a: CertifyArgs) -> Result<Outcome> {
         cases: a.cases,
         property_cases: a.property_cases,
     };
-    let found = certify_team(&input, &Bar::new())?;
+    let traces = out.join("traces");
+    if !a.no_traces {
+        check_output_dir(&traces)?;
+    }
+    let mut found = certify_team(&input, &Bar::new())?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    if !a.no_traces {
+        found.report.traces = record_traces(&found.recordable, &traces)?;
+    }
     let mut json = serde_json::to_string_pretty(&found.report)?;
     json.push('\n');
     for (name, text) in [
@@ -144,11 +159,40 @@ pub fn run(a: CertifyArgs) -> Result<Outcome> {
         "written: {}, report.md, certificate.json",
         out.join("report.html").display()
     );
+    if !found.report.traces.is_empty() {
+        println!(
+            "traces: {} Rerun recording(s) in {} (linked from the report)",
+            found.report.traces.len(),
+            traces.display()
+        );
+    }
     Ok(if found.report.verdict.certified {
         Outcome::Certified
     } else {
         Outcome::NotCertified
     })
+}
+
+/// Samples per second of simulated time in a recording: every run of the shipped
+/// examples stays well under a few MB.
+const TRACE_RATE_HZ: tether_reports::Real = 20.0;
+
+/// Records each run in `dir` (which [`check_output_dir`] accepted).
+fn record_traces(runs: &[RecordableRun], dir: &Path) -> Result<Vec<TraceFile>> {
+    let options = RrdOptions {
+        rate: LogRate::Hz(TRACE_RATE_HZ),
+        ..RrdOptions::default()
+    };
+    runs.iter()
+        .map(|r| {
+            let recorded = record_scenario(&r.scenario, &dir.join(&r.file), &options)?;
+            Ok(TraceFile {
+                file: r.file.clone(),
+                run: r.run.clone(),
+                bytes: recorded.recording.bytes,
+            })
+        })
+        .collect()
 }
 
 /// The report in a few lines.

@@ -130,6 +130,43 @@ fn a_certified_team_exits_0_and_writes_three_files() {
     );
     assert_eq!(property["kind"], "property");
     assert!(cert["fixes"].as_array().unwrap().is_empty());
+    // The campaign's worst case (the least distance above) recorded for Rerun in
+    // traces/, listed with its size and linked from both reports.
+    let case = worst["case"].as_u64().expect("the worst case");
+    let traces = cert["traces"].as_array().expect("traces listed");
+    assert_eq!(traces.len(), 1, "{traces:?}");
+    let file = format!("campaign-case-{case}.rrd");
+    assert_eq!(traces[0]["file"], file.as_str());
+    assert_eq!(
+        traces[0]["run"],
+        format!("campaign case {case} (least distance)").as_str()
+    );
+    assert_trace(&r.shipped, &file, traces[0]["bytes"].as_u64());
+    assert!(
+        stdout.contains("traces: 1 Rerun recording(s) in"),
+        "{stdout}"
+    );
+}
+
+/// `DIR/traces/FILE` exists, is a Rerun file of `bytes` bytes, and report.md and
+/// report.html link to it by its relative path.
+fn assert_trace(dir: &Path, file: &str, bytes: Option<u64>) {
+    let path = dir.join("traces").join(file);
+    let data = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(Some(data.len() as u64), bytes, "{}", path.display());
+    // Rerun's file header (`RRF` and a version), then messages: not empty.
+    assert!(data.len() > 1000 && data.starts_with(b"RRF"), "{file}");
+    let link = format!("traces/{file}");
+    let md = read(&dir.join("report.md"));
+    assert!(
+        md.contains(&format!("[{file}]({link})")),
+        "{file} not linked from report.md"
+    );
+    let html = read(&dir.join("report.html"));
+    assert!(
+        html.contains(&format!("<a href=\"{link}\">{file}</a>")),
+        "{file} not linked from report.html"
+    );
 }
 
 #[test]
@@ -537,6 +574,37 @@ fn a_given_scenario_is_evidence_in_the_report() {
         .as_f64()
         .expect("the least distance");
     assert_eq!(s["worst"][0]["value"].as_f64(), Some(least));
+    // Its recording, linked; no campaign, so no other.
+    let traces = cert["traces"].as_array().expect("traces listed");
+    assert_eq!(traces.len(), 1, "{traces:?}");
+    assert_eq!(traces[0]["file"], "scenario-1-paper-swap-certified.rrd");
+    assert_eq!(
+        traces[0]["run"],
+        "scenario scenarios/paper-swap-certified.toml"
+    );
+    assert_trace(
+        &out,
+        "scenario-1-paper-swap-certified.rrd",
+        traces[0]["bytes"].as_u64(),
+    );
+    // --no-traces: none written, none listed, none linked.
+    let bare = dir.path().join("bare");
+    let (code, stdout, stderr) = certify(&[
+        SHIPPED,
+        "--out",
+        arg(&bare),
+        "--cases",
+        "0",
+        "--property-cases",
+        "0",
+        "--scenario",
+        "scenarios/paper-swap-certified.toml",
+        "--no-traces",
+    ]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(!bare.join("traces").exists());
+    assert!(read_json(&bare.join("certificate.json"))["traces"].is_null());
+    assert!(!read(&bare.join("report.md")).contains("traces/"));
     // A scenario with a violation makes the team not certified, with the reason.
     let (code, stdout, _) = certify(&[
         SHIPPED,

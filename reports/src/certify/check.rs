@@ -99,14 +99,15 @@ fn walk(path: &str, recorded: &Value, derived: &Value, out: &mut Vec<Difference>
     }
 }
 
-/// The claims of `recorded` that differ from `derived` (the date and provenance
-/// aside).
+/// The claims of `recorded` that differ from `derived` (the date, the provenance
+/// and the recordings written beside it aside).
 pub fn compare(recorded: &CertificateReport, derived: &CertificateReport) -> Vec<Difference> {
     let strip = |r: &CertificateReport| {
         let mut v = serde_json::to_value(r).expect("a report is always serialisable");
         if let Some(m) = v.as_object_mut() {
             m.remove("date");
             m.remove("tether");
+            m.remove("traces");
         }
         v
     };

@@ -88,6 +88,21 @@ pub struct Certification {
     pub report: CertificateReport,
     /// The plotted series.
     pub plots: Plots,
+    /// The runs worth a Rerun recording (`tether certify` writes them to
+    /// `traces/` and lists them in [`CertificateReport::traces`]): the
+    /// campaign's worst case, then each given scenario.
+    pub recordable: Vec<RecordableRun>,
+}
+
+/// A run of the evidence that can be recorded again, exactly as it ran.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordableRun {
+    /// The recording's file name (`campaign-case-17.rrd`).
+    pub file: String,
+    /// The run, in words (`campaign case 17 (least distance)`).
+    pub run: String,
+    /// Its scenario (with the case's seed).
+    pub scenario: tether_sim::Scenario,
 }
 
 fn source_word(s: GainSource) -> &'static str {
@@ -394,23 +409,41 @@ pub fn certify_team(
         ..Plots::default()
     };
     let mut scenario_evidence = Vec::new();
-    for (path, text) in &input.scenarios {
+    let mut scenario_runs = Vec::new();
+    for (k, (path, text)) in input.scenarios.iter().enumerate() {
         let (e, trace) = scenario(path, text).map_err(|e| ReportError::Evidence {
             path: path.clone(),
             error: Box::new(e),
         })?;
         plots.scenarios.push((e.name.clone(), trace));
+        // It parsed and ran above.
+        if let Ok(s) = tether_sim::Scenario::from_toml_str(text, Path::new(path)) {
+            scenario_runs.push(RecordableRun {
+                file: format!("scenario-{}-{}.rrd", k + 1, file_stem(path)),
+                run: format!("scenario {path}"),
+                scenario: s,
+            });
+        }
         scenario_evidence.push(e);
     }
+    let mut recordable = Vec::new();
     let team_scenario = team_scenario(&team, &cert, design.initial_spacing);
     let (campaign, campaign_note) = if input.cases == 0 {
         (None, "no campaign: --cases 0".to_owned())
     } else {
         match &team_scenario {
             Ok(ts) => {
-                let (e, trace) =
+                let (e, worst) =
                     monte_carlo(&ts.text, &ts.description, input.seed, input.cases, progress)?;
-                plots.campaign_worst = trace.map(|t| (e.worst.first().map_or(0, |w| w.case), t));
+                let case = e.worst.first().map_or(0, |w| w.case);
+                if let Some((t, s)) = worst {
+                    plots.campaign_worst = Some((case, t));
+                    recordable.push(RecordableRun {
+                        file: format!("campaign-case-{case}.rrd"),
+                        run: format!("campaign case {case} (least distance)"),
+                        scenario: s,
+                    });
+                }
                 (
                     Some(e),
                     "Run by the sim crate's campaign runner, each case from its own seed"
@@ -551,6 +584,34 @@ pub fn certify_team(
             reasons,
         },
         fixes,
+        traces: Vec::new(),
     };
-    Ok(Certification { report, plots })
+    recordable.extend(scenario_runs);
+    Ok(Certification {
+        report,
+        plots,
+        recordable,
+    })
+}
+
+/// A file name's stem in letters, digits, `-` and `_` only (`paper-swap`).
+fn file_stem(path: &str) -> String {
+    let stem = Path::new(path)
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let clean: String = stem
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if clean.is_empty() {
+        "scenario".into()
+    } else {
+        clean
+    }
 }

@@ -183,14 +183,15 @@ const LISTED: usize = 5;
 
 /// A Monte Carlo campaign: `cases` runs of `base` (a scenario's TOML text), each
 /// the base with its own seed drawn from `seed`. Returns its summary and the trace
-/// of its worst case (the least distance), rerun with a recorder.
+/// of its worst case (the least distance), rerun with a recorder, with that case's
+/// scenario (to record it again for Rerun).
 pub fn monte_carlo(
     base: &str,
     description: &str,
     seed: u64,
     cases: u64,
     progress: &dyn Progress,
-) -> Result<(CampaignEvidence, Option<Trace>), ReportError> {
+) -> Result<(CampaignEvidence, Option<(Trace, Scenario)>), ReportError> {
     let file = CampaignFile {
         name: Some("certify".into()),
         description: Some(description.to_owned()),
@@ -264,7 +265,7 @@ pub fn monte_carlo(
             let steps = (spec.scenario.file.duration * spec.scenario.file.control_rate) as u64;
             let mut trace = Trace::new(steps);
             run.run_observed(&mut trace);
-            Some(trace)
+            Some((trace, spec.scenario))
         }
         None => None,
     };

@@ -117,6 +117,18 @@ pub(crate) fn render(title: &str, blocks: &[Block]) -> String {
                     inline(&caption)
                 ));
             }
+            Block::Links(links) => {
+                body.push_str("<ul>\n");
+                for (href, text, rest) in links {
+                    body.push_str(&format!(
+                        "<li><a href=\"{}\">{}</a>{}</li>\n",
+                        escape(&href),
+                        escape(&text),
+                        inline(&rest)
+                    ));
+                }
+                body.push_str("</ul>\n");
+            }
             Block::Verdict(certified, summary) => {
                 body.push_str(&format!(
                     "<p class=\"verdict {}\">{}</p>\n",

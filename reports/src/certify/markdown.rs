@@ -61,6 +61,12 @@ pub(crate) fn render(blocks: &[Block]) -> String {
                     "*Figure {figures} (in report.html): {caption}*\n\n"
                 ));
             }
+            Block::Links(links) => {
+                for (href, text, rest) in links {
+                    out.push_str(&format!("- [{text}]({href}){}\n", rest.replace('\n', " ")));
+                }
+                out.push('\n');
+            }
             Block::Verdict(certified, summary) => {
                 out.push_str(&format!(
                     "> **{}** {summary}\n\n",

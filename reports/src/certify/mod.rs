@@ -36,7 +36,9 @@ pub(crate) mod plot;
 mod team_scenario;
 
 pub use check::{Difference, check, compare};
-pub use derive::{Certification, CertifyInput, ClassBounds, Plots, RadiusLines, certify_team};
+pub use derive::{
+    Certification, CertifyInput, ClassBounds, Plots, RadiusLines, RecordableRun, certify_team,
+};
 pub use evidence::{Progress, Silent, Trace};
 pub use html::html;
 pub use inputs::{inputs_hash, sha256_hex};
@@ -44,6 +46,6 @@ pub use markdown::markdown;
 pub use model::{
     Assumption, AssumptionStatus, CampaignEvidence, CertificateReport, ClassDesign, Decision,
     DesignSection, Evidence, FORMAT, Fix, FixKind, InputFile, Inputs, ObligationRow, Provenance,
-    ScenarioEvidence, TeamDesign, Verdict, WorstMargin, schema_json,
+    ScenarioEvidence, TeamDesign, TraceFile, Verdict, WorstMargin, schema_json,
 };
 pub use team_scenario::{TeamScenario, team_scenario};

@@ -37,6 +37,24 @@ pub struct CertificateReport {
     /// For a team that is not certified: what would fix it, by inverse design
     /// (empty for a certified team).
     pub fixes: Vec<Fix>,
+    /// The Rerun recordings written beside the report, in `traces/` (absent when
+    /// none were written: `--no-traces`, or nothing to record). Outputs, not
+    /// claims: `--check` does not compare them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub traces: Vec<TraceFile>,
+}
+
+/// A Rerun recording of one run of the evidence.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TraceFile {
+    /// Its file name in `traces/` (`campaign-case-17.rrd`).
+    pub file: String,
+    /// The run it records (`campaign case 17 (least distance)`, `scenario
+    /// scenarios/paper-swap.toml`).
+    pub run: String,
+    /// Its size, bytes.
+    pub bytes: u64,
 }
 
 /// Which Tether wrote a report.

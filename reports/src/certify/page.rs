@@ -28,6 +28,8 @@ pub enum Block {
     Figure(String, String),
     /// The verdict, as a banner.
     Verdict(bool, String),
+    /// A list of links: (relative address, the link's text, what follows it).
+    Links(Vec<(String, String, String)>),
 }
 
 fn up(x: Real) -> String {
@@ -531,6 +533,26 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
             out.push(Block::List(s.first_violations.clone()));
         }
         trace_figures(&format!("Scenario {name}"), trace, &c.plots, &mut out);
+    }
+    if !r.traces.is_empty() {
+        out.push(Block::Heading(3, "Rerun traces".into()));
+        out.push(Block::Paragraph(
+            "Each worst case recorded again for Rerun, exactly as it ran (open one with \
+             `rerun traces/FILE.rrd`):"
+                .into(),
+        ));
+        out.push(Block::Links(
+            r.traces
+                .iter()
+                .map(|t| {
+                    (
+                        format!("traces/{}", t.file),
+                        t.file.clone(),
+                        format!(": {}, {} bytes", t.run, t.bytes),
+                    )
+                })
+                .collect(),
+        ));
     }
     let lines = &c.plots.radius_lines;
     let mut series = vec![
