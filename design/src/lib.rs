@@ -154,7 +154,7 @@ pub use sampling::{
     optimise_sampled,
 };
 pub use sweep::{Spacing, SweepAxis, SweepRow, spaced, sweep};
-pub use team::{ClassReport, GainSource, GuaranteeRadii, TeamReport, design_team};
+pub use team::{ClassReport, GainSource, GuaranteeRadii, TeamReport, design_team, neighbour_bound};
 
 /// The one scalar type of Tether.
 pub type Real = f64;

@@ -169,6 +169,19 @@ impl GuaranteeRadii {
     }
 }
 
+/// Remark 3's bound on the neighbours acting on a virtual agent,
+/// ((n + 2)/2)·(R_p/(√2 r_p))^n, from the upper end of R_p = R − 2ε and the lower
+/// end of r_p, rounded up: for safety radius `r`, sensing radius `big_r`, the
+/// `variant`, ε (m) and the dimension `n`.
+pub fn neighbour_bound(r: Real, big_r: Real, variant: Variant, epsilon: Real, n: u32) -> Real {
+    let eps_i = point(epsilon);
+    let big_r_p = point(big_r) - point(2.0) * eps_i;
+    let r_p = point(r) + point(variant.avoidance_inflation()) * eps_i;
+    let ratio = big_r_p / (r_p * point(2.0).sqrt());
+    let power = (1..n).fold(ratio, |acc, _| acc * ratio); // ratio^n, n = 2 or 3
+    (point(0.5 * Real::from(n + 2)) * power).sup()
+}
+
 /// Where a class's gains come from, and how they are held.
 struct Control {
     /// h, s, for a held loop.
@@ -570,14 +583,7 @@ fn build(
         report.sensing_margin = Some((point(big_r) - point(radii.least_sensing)).inf() + 0.0);
         // R > r + k·max ε (its upper end) gives R_p = R − 2 max ε > r_p exactly.
         if radii.sensing_suffices == Some(true) {
-            // Remark 3, from the upper end of R_p and the lower end of r_p.
-            let eps_i = point(eps);
-            let big_r_p = point(big_r) - point(2.0) * eps_i;
-            let r_p = point(r) + point(team.variant.avoidance_inflation()) * eps_i;
-            let ratio = big_r_p / (r_p * point(2.0).sqrt());
-            let power = (1..n).fold(ratio, |acc, _| acc * ratio); // ratio^n, n = 2 or 3
-            let bound = point(0.5 * Real::from(n + 2)) * power;
-            report.neighbour_bound = Some(bound.sup());
+            report.neighbour_bound = Some(neighbour_bound(r, big_r, team.variant, eps, n));
         } else {
             let (given, least) = in_order(
                 (big_r, Print::Exact),

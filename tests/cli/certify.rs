@@ -109,10 +109,32 @@ fn a_certified_team_exits_0_and_writes_three_files() {
         cert["inputs"]["team"]["sha256"],
         tether_reports::sha256_hex(text.as_bytes()).as_str()
     );
-    // Every obligation certified, and the campaign clean: 12 cases, no violation.
+    // Every obligation certified (17 per class, the held loop's peak certificate
+    // for the default 1 kHz, 3 for the team), and the campaign clean: 12 cases, no
+    // violation.
     let obligations = cert["obligations"].as_array().unwrap();
-    assert_eq!(obligations.len(), 20);
+    assert_eq!(obligations.len(), 21);
     assert!(obligations.iter().all(|o| o["decision"] == "certified"));
+    assert!(
+        obligations
+            .iter()
+            .any(|o| o["id"] == "rotorcraft-2kg/peak-sampled")
+    );
+    assert_eq!(cert["inputs"]["control_rate"], 1000.0);
+    assert_eq!(cert["design"]["team"]["control_rate"], 1000.0);
+    let assumed: Vec<&str> = cert["assumptions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["id"].as_str().unwrap())
+        .collect();
+    assert!(assumed.contains(&"control-rate"), "{assumed:?}");
+    // The class is designed for a Δ_d that covers the hold (Δ = 0 here).
+    let class = &cert["design"]["classes"][0];
+    assert!(
+        class["design_disturbance"].as_f64().unwrap() > 0.0,
+        "{class}"
+    );
     let campaign = &cert["evidence"]["campaign"];
     assert_eq!(
         (campaign["cases"].as_u64(), campaign["violations"].as_u64()),
@@ -130,6 +152,67 @@ fn a_certified_team_exits_0_and_writes_three_files() {
     );
     assert_eq!(property["kind"], "property");
     assert!(cert["fixes"].as_array().unwrap().is_empty());
+    // The campaign's worst case (the least distance above) recorded for Rerun in
+    // traces/, listed with its size and linked from both reports.
+    let case = worst["case"].as_u64().expect("the worst case");
+    let traces = cert["traces"].as_array().expect("traces listed");
+    assert_eq!(traces.len(), 2, "{traces:?}");
+    let file = format!("campaign-case-{case}.rrd");
+    assert_eq!(traces[0]["file"], file.as_str());
+    assert_eq!(
+        traces[0]["run"],
+        format!("campaign case {case} (least distance)").as_str()
+    );
+    assert_trace(&r.shipped, &file, &traces[0]);
+    // And the property search's case with the highest ratio to its bound.
+    let property = &cert["evidence"]["property"];
+    let closest = property["worst"]
+        .as_array()
+        .expect("the property search's worst ratios")
+        .iter()
+        .reduce(|a, b| {
+            if b["value"].as_f64() > a["value"].as_f64() {
+                b
+            } else {
+                a
+            }
+        })
+        .expect("a ratio");
+    let file = format!("property-case-{}.rrd", closest["case"]);
+    assert_eq!(traces[1]["file"], file.as_str(), "{closest}");
+    assert_trace(&r.shipped, &file, &traces[1]);
+    assert!(
+        stdout.contains("traces: 2 Rerun recording(s) in"),
+        "{stdout}"
+    );
+}
+
+/// `DIR/traces/FILE` exists and is a Rerun file, its listing's samples are
+/// those of 20 a second up to its last time, and report.md and report.html link
+/// to it by its relative path.
+fn assert_trace(dir: &Path, file: &str, listed: &Value) {
+    let path = dir.join("traces").join(file);
+    let data = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let samples = listed["samples"].as_u64().expect("samples") as f64;
+    let last = listed["last_time"].as_f64().expect("last_time");
+    assert!(last > 1.0, "{listed}");
+    assert!(
+        (samples - (20.0 * last + 1.0)).abs() <= 1.0,
+        "{samples} samples to t = {last} s at 20 Hz"
+    );
+    // Rerun's file header (`RRF` and a version), then messages: not empty.
+    assert!(data.len() > 1000 && data.starts_with(b"RRF"), "{file}");
+    let link = format!("traces/{file}");
+    let md = read(&dir.join("report.md"));
+    assert!(
+        md.contains(&format!("[{file}]({link})")),
+        "{file} not linked from report.md"
+    );
+    let html = read(&dir.join("report.html"));
+    assert!(
+        html.contains(&format!("<a href=\"{link}\">{file}</a>")),
+        "{file} not linked from report.html"
+    );
 }
 
 #[test]
@@ -468,6 +551,71 @@ fn check_re_derives_a_certificate_and_names_what_changed() {
 }
 
 #[test]
+fn continuous_time_certifies_the_papers_loop_and_changes_the_inputs_hash() {
+    let dir = tempfile::tempdir().unwrap();
+    let (held, continuous) = (dir.path().join("held"), dir.path().join("continuous"));
+    let few = ["--cases", "2", "--property-cases", "0", "--no-traces"];
+    let (code, stdout, stderr) = certify(&[&[SHIPPED, "--out", arg(&held)][..], &few].concat());
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let (code, stdout, stderr) = certify(
+        &[
+            &[SHIPPED, "--out", arg(&continuous), "--continuous-time"][..],
+            &few,
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let (h, c) = (
+        read_json(&held.join("certificate.json")),
+        read_json(&continuous.join("certificate.json")),
+    );
+    assert!(c["inputs"]["control_rate"].is_null());
+    assert_ne!(h["inputs"]["hash"], c["inputs"]["hash"]);
+    // No held loop: no sampled certificate, Δ_d = Δ, and the assumption says so.
+    let ids = |v: &Value| -> Vec<String> {
+        v["obligations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| o["id"].as_str().unwrap().to_owned())
+            .collect()
+    };
+    assert!(!ids(&c).iter().any(|id| id.ends_with("/peak-sampled")));
+    assert_eq!(ids(&c).len() + 1, ids(&h).len());
+    assert_eq!(c["design"]["classes"][0]["design_disturbance"], 0.0);
+    assert!(
+        c["assumptions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|a| a["id"] == "continuous-control")
+    );
+    // The hold costs tracking: the held loop's certified ε is the larger.
+    let eps = |v: &Value| v["design"]["team"]["epsilon"].as_f64().unwrap();
+    assert!(eps(&h) > eps(&c), "{} vs {}", eps(&h), eps(&c));
+    // --check re-derives each at its own rate: both still hold.
+    for d in [&held, &continuous] {
+        let (code, stdout, _) = certify(&["--check", arg(&d.join("certificate.json"))]);
+        assert_eq!(code, 0, "{stdout}");
+    }
+    // A control rate edited in the certificate is an input that changed.
+    let mut edited = h.clone();
+    edited["inputs"]["control_rate"] = Value::from(500.0);
+    let path = dir.path().join("edited.json");
+    std::fs::write(&path, serde_json::to_string(&edited).unwrap()).unwrap();
+    let (code, stdout, _) = certify(&["--check", arg(&path)]);
+    assert_eq!(code, 1, "{stdout}");
+    assert!(
+        stdout.contains("inputs.hash (the inputs changed)"),
+        "{stdout}"
+    );
+    // A rate that is not a positive number is bad input.
+    let (code, _, stderr) = certify(&[SHIPPED, "--out", arg(&held), "--control-rate", "0"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--control-rate"), "{stderr}");
+}
+
+#[test]
 fn bad_input_exits_2_naming_the_file_or_field() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
@@ -487,6 +635,16 @@ fn bad_input_exits_2_naming_the_file_or_field() {
     assert!(stderr.contains("no/such.toml"), "{stderr}");
     // Nothing was written for bad input.
     assert!(!out.exists());
+    // A `traces` that is a file is refused before the campaign.
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("traces"), "x").unwrap();
+    let (code, _, stderr) = certify(&[SHIPPED, "--out", arg(&out)]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("traces") && stderr.contains("--no-traces"),
+        "{stderr}"
+    );
+    assert!(!out.join("report.md").exists());
     let garbage = dir.path().join("garbage.json");
     std::fs::write(&garbage, "{\"format\": 1}").unwrap();
     let (code, _, stderr) = certify(&["--check", arg(&garbage)]);
@@ -537,6 +695,33 @@ fn a_given_scenario_is_evidence_in_the_report() {
         .as_f64()
         .expect("the least distance");
     assert_eq!(s["worst"][0]["value"].as_f64(), Some(least));
+    // Its recording, linked; no campaign, so no other.
+    let traces = cert["traces"].as_array().expect("traces listed");
+    assert_eq!(traces.len(), 1, "{traces:?}");
+    assert_eq!(traces[0]["file"], "scenario-1-paper-swap-certified.rrd");
+    assert_eq!(
+        traces[0]["run"],
+        "scenario scenarios/paper-swap-certified.toml"
+    );
+    assert_trace(&out, "scenario-1-paper-swap-certified.rrd", &traces[0]);
+    // --no-traces: none written, none listed, none linked.
+    let bare = dir.path().join("bare");
+    let (code, stdout, stderr) = certify(&[
+        SHIPPED,
+        "--out",
+        arg(&bare),
+        "--cases",
+        "0",
+        "--property-cases",
+        "0",
+        "--scenario",
+        "scenarios/paper-swap-certified.toml",
+        "--no-traces",
+    ]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(!bare.join("traces").exists());
+    assert!(read_json(&bare.join("certificate.json"))["traces"].is_null());
+    assert!(!read(&bare.join("report.md")).contains("traces/"));
     // A scenario with a violation makes the team not certified, with the reason.
     let (code, stdout, _) = certify(&[
         SHIPPED,

@@ -99,14 +99,15 @@ fn walk(path: &str, recorded: &Value, derived: &Value, out: &mut Vec<Difference>
     }
 }
 
-/// The claims of `recorded` that differ from `derived` (the date and provenance
-/// aside).
+/// The claims of `recorded` that differ from `derived` (the date, the provenance
+/// and the recordings written beside it aside).
 pub fn compare(recorded: &CertificateReport, derived: &CertificateReport) -> Vec<Difference> {
     let strip = |r: &CertificateReport| {
         let mut v = serde_json::to_value(r).expect("a report is always serialisable");
         if let Some(m) = v.as_object_mut() {
             m.remove("date");
             m.remove("tether");
+            m.remove("traces");
         }
         v
     };
@@ -155,7 +156,13 @@ pub fn check(
             });
         }
     }
-    let hash = inputs_hash(&i.team, &i.scenarios, i.seed, (i.cases, i.property_cases));
+    let hash = inputs_hash(
+        &i.team,
+        &i.scenarios,
+        i.seed,
+        (i.cases, i.property_cases),
+        i.control_rate,
+    );
     if hash != i.hash {
         out.push(Difference {
             claim: "inputs.hash (the inputs changed)".into(),
@@ -173,6 +180,7 @@ pub fn check(
         seed: i.seed,
         cases: i.cases,
         property_cases: i.property_cases,
+        control_rate: i.control_rate,
     };
     let derived = certify_team(&input, progress)?;
     for d in compare(&recorded, &derived.report) {

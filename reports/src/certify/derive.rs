@@ -5,7 +5,10 @@
 
 use std::path::Path;
 
-use tether_design::{Bound, DesignOptions, GainSource, Team, TeamReport, Variant, design_team};
+use tether_design::{
+    Bound, DesignOptions, GainSource, GuaranteeRadii, Team, TeamReport, Variant, control_period,
+    design_team, neighbour_bound,
+};
 use tether_verify::certificate::{Certificate, ClassCertificate, Request, certify};
 use tether_verify::class::Settings;
 use tether_verify::obligation::{Obligation, Status};
@@ -35,6 +38,10 @@ pub struct CertifyInput {
     pub cases: u64,
     /// The property-test search's cases (0: none).
     pub property_cases: u64,
+    /// The control rate f, Hz, at which the tracker is computed and held (`None`:
+    /// continuous-time control): the certificates are then for the held loop, the
+    /// design is [`TeamReport::held`], and the campaigns run at f.
+    pub control_rate: Option<Real>,
 }
 
 /// Per class, the bounds its plots draw.
@@ -88,6 +95,22 @@ pub struct Certification {
     pub report: CertificateReport,
     /// The plotted series.
     pub plots: Plots,
+    /// The runs worth a Rerun recording (`tether certify` writes them to
+    /// `traces/` and lists them in [`CertificateReport::traces`]): the
+    /// campaign's worst case, the property search's case closest to breaking a
+    /// guarantee, then each given scenario.
+    pub recordable: Vec<RecordableRun>,
+}
+
+/// A run of the evidence that can be recorded again, exactly as it ran.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordableRun {
+    /// The recording's file name (`campaign-case-17.rrd`).
+    pub file: String,
+    /// The run, in words (`campaign case 17 (least distance)`).
+    pub run: String,
+    /// Its scenario (with the case's seed).
+    pub scenario: tether_sim::Scenario,
 }
 
 fn source_word(s: GainSource) -> &'static str {
@@ -104,6 +127,74 @@ fn certified_value(c: &ClassCertificate, name: &str) -> Option<Real> {
         .find(|o| o.name == name)
         .filter(|o| o.status.is_certified())
         .and_then(|o| o.value)
+}
+
+/// The radii the certificate's team obligations were decided at: from its ε
+/// (the largest certified over the classes) when there is one, else the design
+/// crate's. (The two agree for continuous control; for a held loop the verify
+/// crate counts only Prop. 3 and the held loop's peak certificate, while the
+/// design crate also accepts the continuous peak certificate at Δ_d, so the
+/// design's ε may be a few ulps to digits lower.)
+struct Radii {
+    epsilon: Option<Real>,
+    set_by: Option<String>,
+    virtual_safety: Option<Real>,
+    least_sensing: Option<Real>,
+    virtual_sensing: Option<Real>,
+    sensing_margin: Option<Real>,
+    neighbour_bound: Option<Real>,
+    initial_spacing: Option<Real>,
+}
+
+fn radii(team: &Team, report: &TeamReport, cert: &Certificate) -> Radii {
+    let Some(eps) = cert.epsilon else {
+        return Radii {
+            epsilon: None,
+            set_by: report.radii_certificate.map(|c| c.label().to_owned()),
+            virtual_safety: report.virtual_safety_radius,
+            least_sensing: report.min_sensing_radius,
+            virtual_sensing: report.virtual_sensing_radius,
+            sensing_margin: report.sensing_margin,
+            neighbour_bound: report.neighbour_bound,
+            initial_spacing: report.initial_spacing,
+        };
+    };
+    let (r, big_r, variant) = (team.safety_radius, team.sensing_radius, team.variant);
+    let g = GuaranteeRadii::new(r, big_r, variant, eps);
+    // The class whose ε is the team's (the first on ties) names the certificate.
+    let set_by = cert
+        .classes
+        .iter()
+        .find(|c| c.epsilon == Some(eps))
+        .and_then(|c| c.epsilon_from)
+        .map(|from| {
+            match from {
+                "peak" => "the peak certificate",
+                "sampled peak" => "the held loop's peak certificate",
+                other => other,
+            }
+            .to_owned()
+        });
+    let suffices = g.sensing_suffices == Some(true);
+    Radii {
+        epsilon: Some(eps),
+        set_by,
+        virtual_safety: Some(g.virtual_safety),
+        least_sensing: Some(g.least_sensing),
+        virtual_sensing: g.virtual_sensing,
+        sensing_margin: big_r.map(|big_r| difference_down(big_r, g.least_sensing)),
+        neighbour_bound: big_r
+            .filter(|_| suffices)
+            .map(|big_r| neighbour_bound(r, big_r, variant, eps, team.dimension.n())),
+        initial_spacing: Some(g.initial_spacing),
+    }
+}
+
+/// a − b rounded down (outward rounding: a margin claimed from it holds).
+fn difference_down(a: Real, b: Real) -> Real {
+    let point = |x: Real| inari::Interval::try_from((x, x)).unwrap_or(inari::Interval::ENTIRE);
+    // (+ 0.0: an interval's lower end at zero is −0.)
+    (point(a) - point(b)).inf() + 0.0
 }
 
 fn design_section(team: &Team, report: &TeamReport, cert: &Certificate) -> DesignSection {
@@ -128,12 +219,19 @@ fn design_section(team: &Team, report: &TeamReport, cert: &Certificate) -> Desig
                 alpha: cc.gains.map(|g| g.alpha),
                 beta: cc.gains.map(|g| g.beta),
                 lambda: cc.gains.map(|g| g.lambda),
+                design_disturbance: dc
+                    .hold
+                    .as_ref()
+                    .map_or(tc.design_disturbance.unwrap_or(p.disturbance_bound), |h| {
+                        h.design_disturbance
+                    }),
                 speed_bound: cc.levels.map(|l| l.speed_bound),
                 error_saturation: cc.levels.map(|l| l.error_saturation),
                 psi: analysis.map(|a| a.psi),
                 margin_9: analysis.map(|a| a.margin),
                 epsilon_prop3: certified_value(cc, "prop3-epsilon"),
                 epsilon_peak: certified_value(cc, "peak-linear-regime"),
+                epsilon_peak_held: certified_value(cc, "peak-sampled"),
                 reversal_limit: dc.reversal_limit,
                 epsilon: cc.epsilon,
                 epsilon_from: cc.epsilon_from.map(str::to_owned),
@@ -141,7 +239,7 @@ fn design_section(team: &Team, report: &TeamReport, cert: &Certificate) -> Desig
             }
         })
         .collect();
-    let tr = report;
+    let radii = radii(team, report, cert);
     DesignSection {
         classes,
         team: TeamDesign {
@@ -150,14 +248,15 @@ fn design_section(team: &Team, report: &TeamReport, cert: &Certificate) -> Desig
             variant: variant_word(team.variant).into(),
             dimension: team.dimension.n(),
             vehicles: team.vehicle_count(),
-            epsilon: cert.epsilon,
-            radii_set_by: tr.radii_certificate.map(|c| c.label().to_owned()),
-            virtual_safety_radius: tr.virtual_safety_radius,
-            least_sensing_radius: tr.min_sensing_radius,
-            virtual_sensing_radius: tr.virtual_sensing_radius,
-            sensing_margin: tr.sensing_margin,
-            neighbour_bound: tr.neighbour_bound,
-            initial_spacing: tr.initial_spacing,
+            control_rate: report.control_step.map(|h| h.recip()),
+            epsilon: radii.epsilon,
+            radii_set_by: radii.set_by,
+            virtual_safety_radius: radii.virtual_safety,
+            least_sensing_radius: radii.least_sensing,
+            virtual_sensing_radius: radii.virtual_sensing,
+            sensing_margin: radii.sensing_margin,
+            neighbour_bound: radii.neighbour_bound,
+            initial_spacing: radii.initial_spacing,
         },
     }
 }
@@ -239,7 +338,7 @@ fn obligations(cert: &Certificate) -> Vec<ObligationRow> {
     out
 }
 
-fn assumptions(team: &Team) -> Vec<Assumption> {
+fn assumptions(team: &Team, control_rate: Option<Real>) -> Vec<Assumption> {
     let moving = team
         .classes
         .iter()
@@ -294,14 +393,30 @@ fn assumptions(team: &Team) -> Vec<Assumption> {
             status: AssumptionStatus::Assumed,
             how: "a property of the vehicles and their environment".into(),
         },
-        Assumption {
-            id: "continuous-control".into(),
-            statement: "the tracker (8) acts in continuous time (the certificates are for it)"
-                .into(),
-            status: AssumptionStatus::Assumed,
-            how: "the simulations hold the input for 1 ms (1 kHz); the held loop is certified \
-                  by `tether verify certificate --control-rate`, not here"
-                .into(),
+        match control_rate {
+            Some(f) => Assumption {
+                id: "control-rate".into(),
+                statement: format!(
+                    "the tracker (8) is computed every h = 1/{f} s and its input held in \
+                     between (a zero-order hold at {f} Hz)"
+                ),
+                status: AssumptionStatus::Assumed,
+                how: format!(
+                    "the certificates are for this held loop (Prop. 3 at the design \
+                     disturbance Δ_d ≥ Δ + δ_h, and the held loop's peak certificate), and the \
+                     simulations run at {f} Hz; the vehicles' controllers must run at this rate \
+                     (a different rate needs its own certificate: --control-rate)"
+                ),
+            },
+            None => Assumption {
+                id: "continuous-control".into(),
+                statement: "the tracker (8) acts in continuous time (the certificates are for it)"
+                    .into(),
+                status: AssumptionStatus::Assumed,
+                how: "--continuous-time: the simulations hold the input for 1 ms (1 kHz), which \
+                      the certificates do not cover; certify the held loop with --control-rate"
+                    .into(),
+            },
         },
         Assumption {
             id: "start".into(),
@@ -376,14 +491,25 @@ pub fn certify_team(
 ) -> Result<Certification, ReportError> {
     let (team_path, team_text) = &input.team;
     let team = Team::from_toml_str(team_text, Path::new(team_path))?;
-    let design = design_team(
+    let opts = DesignOptions {
+        bound: Bound::Best,
+        ..DesignOptions::default()
+    };
+    let control_step = input.control_rate.map(control_period);
+    let design = match control_step {
+        Some(h) => {
+            let dd: Vec<Option<Real>> = team.classes.iter().map(|c| c.design_disturbance).collect();
+            TeamReport::held(&team, &opts, h, &dd)
+        }
+        None => design_team(&team, &opts),
+    };
+    let cert = certify(
         &team,
-        &DesignOptions {
-            bound: Bound::Best,
-            ..DesignOptions::default()
+        &Request {
+            control_step,
+            ..Request::new(Settings::default())
         },
     );
-    let cert = certify(&team, &Request::new(Settings::default()));
     let design_section = design_section(&team, &design, &cert);
     let obligations = obligations(&cert);
 
@@ -394,23 +520,41 @@ pub fn certify_team(
         ..Plots::default()
     };
     let mut scenario_evidence = Vec::new();
-    for (path, text) in &input.scenarios {
+    let mut scenario_runs = Vec::new();
+    for (k, (path, text)) in input.scenarios.iter().enumerate() {
         let (e, trace) = scenario(path, text).map_err(|e| ReportError::Evidence {
             path: path.clone(),
             error: Box::new(e),
         })?;
         plots.scenarios.push((e.name.clone(), trace));
+        // It parsed and ran above.
+        if let Ok(s) = tether_sim::Scenario::from_toml_str(text, Path::new(path)) {
+            scenario_runs.push(RecordableRun {
+                file: format!("scenario-{}-{}.rrd", k + 1, file_stem(path)),
+                run: format!("scenario {path}"),
+                scenario: s,
+            });
+        }
         scenario_evidence.push(e);
     }
-    let team_scenario = team_scenario(&team, &cert, design.initial_spacing);
+    let mut recordable = Vec::new();
+    let team_scenario = team_scenario(&team, &cert, &design, input.control_rate);
     let (campaign, campaign_note) = if input.cases == 0 {
         (None, "no campaign: --cases 0".to_owned())
     } else {
         match &team_scenario {
             Ok(ts) => {
-                let (e, trace) =
+                let (e, worst) =
                     monte_carlo(&ts.text, &ts.description, input.seed, input.cases, progress)?;
-                plots.campaign_worst = trace.map(|t| (e.worst.first().map_or(0, |w| w.case), t));
+                let case = e.worst.first().map_or(0, |w| w.case);
+                if let Some((t, s)) = worst {
+                    plots.campaign_worst = Some((case, t));
+                    recordable.push(RecordableRun {
+                        file: format!("campaign-case-{case}.rrd"),
+                        run: format!("campaign case {case} (least distance)"),
+                        scenario: s,
+                    });
+                }
                 (
                     Some(e),
                     "Run by the sim crate's campaign runner, each case from its own seed"
@@ -425,11 +569,23 @@ pub fn certify_team(
     } else {
         match &team_scenario {
             Ok(ts) => match property_search(&ts.text, input.seed, input.property_cases, progress) {
-                Ok(e) => (
-                    Some(e),
-                    "The verify crate's property-test search, each case drawn from the seed"
-                        .to_owned(),
-                ),
+                Ok((e, closest)) => {
+                    if let Some(c) = closest {
+                        recordable.push(RecordableRun {
+                            file: format!("property-case-{}.rrd", c.case),
+                            run: format!(
+                                "property search case {} (closest to breaking {})",
+                                c.case, c.property
+                            ),
+                            scenario: c.scenario,
+                        });
+                    }
+                    (
+                        Some(e),
+                        "The verify crate's property-test search, each case drawn from the seed"
+                            .to_owned(),
+                    )
+                }
                 Err(why) => (None, format!("no property search: {why}")),
             },
             Err(why) => (None, format!("no property search: {why}")),
@@ -540,10 +696,11 @@ pub fn certify_team(
             scenario_files,
             input.seed,
             (input.cases, input.property_cases),
+            input.control_rate,
         ),
         design: design_section,
         obligations,
-        assumptions: assumptions(&team),
+        assumptions: assumptions(&team, input.control_rate),
         evidence,
         verdict: Verdict {
             certified,
@@ -551,6 +708,34 @@ pub fn certify_team(
             reasons,
         },
         fixes,
+        traces: Vec::new(),
     };
-    Ok(Certification { report, plots })
+    recordable.extend(scenario_runs);
+    Ok(Certification {
+        report,
+        plots,
+        recordable,
+    })
+}
+
+/// A file name's stem in letters, digits, `-` and `_` only (`paper-swap`).
+fn file_stem(path: &str) -> String {
+    let stem = Path::new(path)
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let clean: String = stem
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if clean.is_empty() {
+        "scenario".into()
+    } else {
+        clean
+    }
 }

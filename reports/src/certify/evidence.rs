@@ -183,14 +183,15 @@ const LISTED: usize = 5;
 
 /// A Monte Carlo campaign: `cases` runs of `base` (a scenario's TOML text), each
 /// the base with its own seed drawn from `seed`. Returns its summary and the trace
-/// of its worst case (the least distance), rerun with a recorder.
+/// of its worst case (the least distance), rerun with a recorder, with that case's
+/// scenario (to record it again for Rerun).
 pub fn monte_carlo(
     base: &str,
     description: &str,
     seed: u64,
     cases: u64,
     progress: &dyn Progress,
-) -> Result<(CampaignEvidence, Option<Trace>), ReportError> {
+) -> Result<(CampaignEvidence, Option<(Trace, Scenario)>), ReportError> {
     let file = CampaignFile {
         name: Some("certify".into()),
         description: Some(description.to_owned()),
@@ -264,23 +265,37 @@ pub fn monte_carlo(
             let steps = (spec.scenario.file.duration * spec.scenario.file.control_rate) as u64;
             let mut trace = Trace::new(steps);
             run.run_observed(&mut trace);
-            Some(trace)
+            Some((trace, spec.scenario))
         }
         None => None,
     };
     Ok((evidence, trace))
 }
 
+/// A property search's case closest to breaking a guarantee: its index, the
+/// property, and its scenario (the case exactly as the search drew it).
+pub struct ClosestCase {
+    /// The case's index.
+    pub case: u64,
+    /// The property whose ratio to its bound was the highest.
+    pub property: &'static str,
+    /// The case as a scenario.
+    pub scenario: Scenario,
+}
+
 /// The property-test search of `tether verify search` over `template` (a scenario
 /// file's text: the team's campaign scenario), `cases` cases from `seed`, as a
-/// campaign summary; `Err` with the reason when the search cannot run.
+/// campaign summary, with the case that came closest to breaking a guarantee;
+/// `Err` with the reason when the search cannot run.
 pub fn property_search(
     template: &str,
     seed: u64,
     cases: u64,
     progress: &dyn Progress,
-) -> Result<CampaignEvidence, String> {
-    use tether_verify::search::{SearchOptions, SearchProgress, Template, run_search};
+) -> Result<(CampaignEvidence, Option<ClosestCase>), String> {
+    use tether_verify::search::{
+        SearchOptions, SearchProgress, Template, case_scenario, run_search,
+    };
     struct Forward<'a>(&'a dyn Progress);
     impl SearchProgress for Forward<'_> {
         fn begin(&self, total: u64) {
@@ -301,6 +316,25 @@ pub fn property_search(
     let found = run_search(&template, &options, &Forward(progress)).map_err(|e| e.to_string())?;
     progress.finish();
     let s = found.summary;
+    // The highest ratio to its bound (the first property on a tie).
+    let closest = s
+        .properties
+        .iter()
+        .filter_map(|p| Some((p.worst_ratio?, p.worst_case?, p.property.name())))
+        .fold(
+            None,
+            |best: Option<(Real, u64, &'static str)>, x| match best {
+                Some(b) if b.0 >= x.0 => Some(b),
+                _ => Some(x),
+            },
+        )
+        .map(|(_, case, property)| ClosestCase {
+            case,
+            property,
+            scenario: Scenario {
+                file: case_scenario(&template, &options, case),
+            },
+        });
     let worst = s
         .properties
         .iter()
@@ -315,7 +349,7 @@ pub fn property_search(
             })
         })
         .collect();
-    Ok(CampaignEvidence {
+    let evidence = CampaignEvidence {
         kind: "property".into(),
         description: format!(
             "the property-test search of `tether verify search` over the team's scenario: random \
@@ -358,7 +392,8 @@ pub fn property_search(
                 )
             })
             .collect(),
-    })
+    };
+    Ok((evidence, closest))
 }
 
 /// One scenario file (its text), run once with a recorder.

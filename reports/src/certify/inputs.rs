@@ -5,6 +5,7 @@
 use sha2::{Digest, Sha256};
 
 use super::model::{InputFile, Inputs, Provenance};
+use crate::Real;
 
 /// Lower-case hex of SHA-256 of `bytes`.
 pub fn sha256_hex(bytes: &[u8]) -> String {
@@ -24,16 +25,18 @@ pub fn input_file(path: &str, text: &str) -> InputFile {
 }
 
 /// The hash over every input: each file's path and text (length-prefixed, so no
-/// two different inputs concatenate alike), then the seed and the case counts
-/// (the campaign's, the property search's).
+/// two different inputs concatenate alike), then the seed, the case counts (the
+/// campaign's, the property search's) and the control rate (its bits, or
+/// `continuous`).
 pub fn inputs_hash(
     team: &InputFile,
     scenarios: &[InputFile],
     seed: u64,
     cases: (u64, u64),
+    control_rate: Option<Real>,
 ) -> String {
     let mut h = Sha256::new();
-    h.update(b"tether-certificate-inputs/1\n");
+    h.update(b"tether-certificate-inputs/2\n");
     for f in std::iter::once(team).chain(scenarios) {
         for part in [f.path.as_bytes(), f.text.as_bytes()] {
             h.update((part.len() as u64).to_le_bytes());
@@ -43,18 +46,32 @@ pub fn inputs_hash(
     h.update(seed.to_le_bytes());
     h.update(cases.0.to_le_bytes());
     h.update(cases.1.to_le_bytes());
+    match control_rate {
+        Some(f) => {
+            h.update(b"rate");
+            h.update(f.to_bits().to_le_bytes());
+        }
+        None => h.update(b"continuous"),
+    }
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// The recorded inputs.
-pub fn inputs(team: InputFile, scenarios: Vec<InputFile>, seed: u64, cases: (u64, u64)) -> Inputs {
-    let hash = inputs_hash(&team, &scenarios, seed, cases);
+pub fn inputs(
+    team: InputFile,
+    scenarios: Vec<InputFile>,
+    seed: u64,
+    cases: (u64, u64),
+    control_rate: Option<Real>,
+) -> Inputs {
+    let hash = inputs_hash(&team, &scenarios, seed, cases, control_rate);
     Inputs {
         team,
         scenarios,
         seed,
         cases: cases.0,
         property_cases: cases.1,
+        control_rate,
         hash,
     }
 }
@@ -122,20 +139,26 @@ mod tests {
 
     #[test]
     fn the_inputs_hash_sees_every_input() {
+        const K: Option<Real> = Some(1000.0);
         let team = input_file("t.toml", "a = 1\n");
-        let base = inputs_hash(&team, &[], 1, (10, 5));
+        let base = inputs_hash(&team, &[], 1, (10, 5), K);
         assert_ne!(
             base,
-            inputs_hash(&input_file("t.toml", "a = 2\n"), &[], 1, (10, 5))
+            inputs_hash(&input_file("t.toml", "a = 2\n"), &[], 1, (10, 5), K)
         );
         assert_ne!(
             base,
-            inputs_hash(&input_file("u.toml", "a = 1\n"), &[], 1, (10, 5))
+            inputs_hash(&input_file("u.toml", "a = 1\n"), &[], 1, (10, 5), K)
         );
-        assert_ne!(base, inputs_hash(&team, &[], 2, (10, 5)));
-        assert_ne!(base, inputs_hash(&team, &[], 1, (11, 5)));
-        assert_ne!(base, inputs_hash(&team, &[], 1, (10, 6)));
-        assert_ne!(base, inputs_hash(&team, &[input_file("s", "")], 1, (10, 5)));
-        assert_eq!(base, inputs_hash(&team.clone(), &[], 1, (10, 5)));
+        assert_ne!(base, inputs_hash(&team, &[], 2, (10, 5), K));
+        assert_ne!(base, inputs_hash(&team, &[], 1, (11, 5), K));
+        assert_ne!(base, inputs_hash(&team, &[], 1, (10, 6), K));
+        assert_ne!(
+            base,
+            inputs_hash(&team, &[input_file("s", "")], 1, (10, 5), K)
+        );
+        assert_ne!(base, inputs_hash(&team, &[], 1, (10, 5), Some(500.0)));
+        assert_ne!(base, inputs_hash(&team, &[], 1, (10, 5), None));
+        assert_eq!(base, inputs_hash(&team.clone(), &[], 1, (10, 5), K));
     }
 }

@@ -37,6 +37,28 @@ pub struct CertificateReport {
     /// For a team that is not certified: what would fix it, by inverse design
     /// (empty for a certified team).
     pub fixes: Vec<Fix>,
+    /// The Rerun recordings written beside the report, in `traces/` (absent when
+    /// none were written: `--no-traces`, or nothing to record). Outputs, not
+    /// claims: `--check` does not compare them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub traces: Vec<TraceFile>,
+}
+
+/// A Rerun recording of one run of the evidence.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TraceFile {
+    /// Its file name in `traces/` (`campaign-case-17.rrd`).
+    pub file: String,
+    /// The run it records (`campaign case 17 (least distance)`, `scenario
+    /// scenarios/paper-swap.toml`).
+    pub run: String,
+    /// Samples recorded (t = 0 included). Not its size in bytes: Rerun stamps
+    /// ids from the clock, so the bytes (and their compressed size) change from
+    /// run to run while the decoded data does not.
+    pub samples: u64,
+    /// The last sample's time, s.
+    pub last_time: Real,
 }
 
 /// Which Tether wrote a report.
@@ -75,8 +97,13 @@ pub struct Inputs {
     pub cases: u64,
     /// The property search's case count (`--property-cases`).
     pub property_cases: u64,
-    /// SHA-256 over every input (each file's path and text, the seed and the case
-    /// counts, in this order): what `--check` compares first.
+    /// The control rate f, Hz, at which the tracker (8) is computed and held for
+    /// h = 1/f (`--control-rate`, default 1000): the certificates are for that
+    /// held loop, and the campaigns run at it. `null`: continuous-time control
+    /// (`--continuous-time`), with the campaigns at 1 kHz.
+    pub control_rate: Option<Real>,
+    /// SHA-256 over every input (each file's path and text, the seed, the case
+    /// counts and the control rate, in this order): what `--check` compares first.
     pub hash: String,
 }
 
@@ -108,7 +135,11 @@ pub struct ClassDesign {
     pub beta: Option<Real>,
     /// λ of Prop. 3's proof window.
     pub lambda: Option<Real>,
-    /// v̄ = (μ+Δ)/(2α), m/s.
+    /// Δ_d, m/s²: the disturbance the gains and levels are designed for: Δ (or
+    /// the team file's `design_disturbance_bound`) for continuous control, at
+    /// least Δ plus the hold's excess δ_h for a held loop.
+    pub design_disturbance: Real,
+    /// v̄ = (μ+Δ)/(2α), m/s (Δ_d in place of Δ for a held loop).
     pub speed_bound: Option<Real>,
     /// ε̄ = (μ−Δ)/(2β), m.
     pub error_saturation: Option<Real>,
@@ -120,6 +151,10 @@ pub struct ClassDesign {
     pub epsilon_prop3: Option<Real>,
     /// The peak certificate's ε_pp, m, when certified (from rest).
     pub epsilon_peak: Option<Real>,
+    /// The held loop's peak certificate's ε_pp, m, where certified (a control
+    /// rate only): the bound the certificate counts for the held loop, which the
+    /// continuous one above does not cover in the verify crate's rule.
+    pub epsilon_peak_held: Option<Real>,
     /// ω²/(μ−Δ), m: no tracker with ‖u‖ ≤ μ does better.
     pub reversal_limit: Real,
     /// The class's certified ε, m: the least of those that hold.
@@ -134,6 +169,9 @@ pub struct ClassDesign {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TeamDesign {
+    /// The control rate the certificates are for, Hz (absent: continuous-time
+    /// control).
+    pub control_rate: Option<Real>,
     /// r, m.
     pub safety_radius: Real,
     /// R as given, m.

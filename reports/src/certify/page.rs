@@ -28,6 +28,8 @@ pub enum Block {
     Figure(String, String),
     /// The verdict, as a banner.
     Verdict(bool, String),
+    /// A list of links: (relative address, the link's text, what follows it).
+    Links(Vec<(String, String, String)>),
 }
 
 fn up(x: Real) -> String {
@@ -58,7 +60,10 @@ fn design_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
     out.push(Block::Paragraph(
         "Per class: the gains, the saturation levels of (8), condition (9), every certified \
          bound on ‖q − p‖ beside the reversal limit ω²/(μ − Δ) that no tracker with ‖u‖ ≤ μ \
-         beats, and how far Prop. 3's ε is from the least Prop. 3 allows."
+         beats, and how far Prop. 3's ε is from the least Prop. 3 allows. Δ_d is the \
+         disturbance the gains and levels are designed for: Δ for continuous control, at \
+         least Δ plus the hold's excess δ_h when (8) is computed and held at a control rate \
+         (the held loop is then the continuous one with a disturbance below Δ_d)."
             .into(),
     ));
     let classes = &r.design.classes;
@@ -86,6 +91,11 @@ fn design_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
             "m/s",
             Box::new(|c| exact(c.planner_speed)),
         ),
+        (
+            "Δ_d, the disturbance (8) is designed for",
+            "m/s²",
+            Box::new(|c| exact(c.design_disturbance)),
+        ),
         ("gains", "", Box::new(|c| c.gains_from.clone())),
         (
             "α, derivative gain",
@@ -99,18 +109,18 @@ fn design_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
         ),
         ("λ, proof window", "", Box::new(|c| opt(c.lambda, exact))),
         (
-            "v̄ = (μ+Δ)/(2α)",
+            "v̄ = (μ+Δ_d)/(2α)",
             "m/s",
             Box::new(|c| opt(c.speed_bound, near)),
         ),
         (
-            "ε̄ = (μ−Δ)/(2β)",
+            "ε̄ = (μ−Δ_d)/(2β)",
             "m",
             Box::new(|c| opt(c.error_saturation, near)),
         ),
         ("ψ, left side of (9)", "m/s²", Box::new(|c| opt(c.psi, up))),
         (
-            "(9) margin (μ−Δ)/2 − ψ",
+            "(9) margin (μ−Δ_d)/2 − ψ",
             "m/s²",
             Box::new(|c| opt(c.margin_9, down)),
         ),
@@ -120,9 +130,14 @@ fn design_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
             Box::new(|c| opt(c.epsilon_prop3, up)),
         ),
         (
-            "ε_pp, peak certificate",
+            "ε_pp, peak certificate (continuous loop)",
             "m",
             Box::new(|c| opt(c.epsilon_peak, up)),
+        ),
+        (
+            "ε_pp, the held loop's peak certificate",
+            "m",
+            Box::new(|c| opt(c.epsilon_peak_held, up)),
         ),
         (
             "ω²/(μ−Δ), reversal limit",
@@ -130,7 +145,7 @@ fn design_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
             Box::new(|c| near(c.reversal_limit)),
         ),
         (
-            "certified ε (the least that holds)",
+            "certified ε (the least that holds for the loop that runs)",
             "m",
             Box::new(|c| opt(c.epsilon, up)),
         ),
@@ -171,6 +186,12 @@ fn design_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
                 "R, sensing radius (given)".into(),
                 t.sensing_radius
                     .map_or("not given".into(), |x| format!("{} m", exact(x))),
+            ],
+            vec![
+                "control".into(),
+                t.control_rate.map_or("continuous time".into(), |f| {
+                    format!("held at {} Hz (h = {} s)", exact(f), exact(f.recip()))
+                }),
             ],
             vec![
                 "vehicles, dimension, variant".into(),
@@ -531,6 +552,29 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
             out.push(Block::List(s.first_violations.clone()));
         }
         trace_figures(&format!("Scenario {name}"), trace, &c.plots, &mut out);
+    }
+    if !r.traces.is_empty() {
+        out.push(Block::Heading(3, "Rerun traces".into()));
+        out.push(Block::Paragraph(
+            "Each worst case recorded again for Rerun, exactly as it ran (open one with \
+             `rerun traces/FILE.rrd`):"
+                .into(),
+        ));
+        out.push(Block::Links(
+            r.traces
+                .iter()
+                .map(|t| {
+                    (
+                        format!("traces/{}", t.file),
+                        t.file.clone(),
+                        format!(
+                            ": {}, {} samples to t = {} s",
+                            t.run, t.samples, t.last_time
+                        ),
+                    )
+                })
+                .collect(),
+        ));
     }
     let lines = &c.plots.radius_lines;
     let mut series = vec![

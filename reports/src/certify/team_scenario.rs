@@ -1,13 +1,14 @@
 //! The team as a scenario, for the Monte Carlo campaign: every vehicle on a
 //! circle (in the x–y plane, also in 3-D), each going to the antipodal point, at
 //! the certified gains and radii, starts and goals jittered per case, at rest, with
-//! a random disturbance of up to 90 % of Δ where Δ > 0.
+//! a random disturbance of up to 90 % of Δ where Δ > 0, at the certificate's
+//! control rate (1 kHz for a continuous-time certificate).
 //!
 //! Antipodal swaps send every vehicle through the centre at once: the densest
 //! encounter a team of this size has, where the barrier and the deadlock rule
 //! are all exercised.
 
-use tether_design::Team;
+use tether_design::{Team, TeamReport};
 use tether_verify::certificate::Certificate;
 use toml::Value;
 use toml::map::Map;
@@ -34,13 +35,21 @@ fn table(pairs: Vec<(&str, Value)>) -> Value {
     Value::Table(m)
 }
 
-/// The scenario of `team` at the gains and ε of `cert`, or why there is none (no
-/// gains, or no R and no certified ε to build radii from).
+/// The simulations' control rate for a continuous-time certificate, Hz.
+const CONTINUOUS_RUN_RATE: Real = 1000.0;
+
+/// The scenario of `team` at the gains and ε of `cert` (with `design`'s initial
+/// spacing, and its design disturbance Δ_d where the classes hold the tracker at
+/// `control_rate`), or why there is none (no gains, or no R and no certified ε to
+/// build radii from).
 pub fn team_scenario(
     team: &Team,
     cert: &Certificate,
-    spacing: Option<Real>,
+    design: &TeamReport,
+    control_rate: Option<Real>,
 ) -> Result<TeamScenario, String> {
+    let spacing = design.initial_spacing;
+    let rate = control_rate.unwrap_or(CONTINUOUS_RUN_RATE);
     let big_r = team
         .sensing_radius
         .or(cert.team.sensing_radius_used)
@@ -72,7 +81,7 @@ pub fn team_scenario(
         .fold(Real::INFINITY, Real::min);
     let duration = (3.0 * 2.0 * radius / slowest + 10.0).ceil();
     let mut classes = Vec::new();
-    for (tc, cc) in team.classes.iter().zip(&cert.classes) {
+    for ((tc, cc), dc) in team.classes.iter().zip(&cert.classes).zip(&design.classes) {
         let p = tc.vehicle.params();
         let mut c = vec![
             ("name", Value::String(tc.name.clone())),
@@ -88,6 +97,14 @@ pub fn team_scenario(
             .ok_or_else(|| format!("class `{}` has no gains to run", tc.name))?;
         c.push(("alpha", Value::Float(g.alpha)));
         c.push(("beta", Value::Float(g.beta)));
+        // The Δ_d the held loop's gains and levels are built for (the sim checks
+        // that it covers the hold, as the certificate did).
+        if let Some(hold) = dc.hold.as_ref().filter(|_| control_rate.is_some()) {
+            c.push((
+                "design_disturbance_bound",
+                Value::Float(hold.design_disturbance),
+            ));
+        }
         classes.push(table(c));
     }
     let dim = team.dimension.n() as usize;
@@ -120,6 +137,7 @@ pub fn team_scenario(
         ("name", Value::String("certify-campaign".into())),
         ("dimension", Value::Integer(dim as i64)),
         ("duration", Value::Float(duration)),
+        ("control_rate", Value::Float(rate)),
         ("controller", Value::String("two-layer".into())),
         (
             "radii",
@@ -152,7 +170,7 @@ pub fn team_scenario(
     let text = toml::to_string(&table(doc)).map_err(|e| e.to_string())?;
     let description = format!(
         "{n} vehicles on a circle of radius {radius:.3} m, each to its antipode, at rest, \
-         starts and goals jittered by up to {jitter:.3} m per case{}, {duration} s at 1 kHz, \
+         starts and goals jittered by up to {jitter:.3} m per case{}, {duration} s at {rate} Hz, \
          at the gains certified (or given) and the team's R{}",
         if disturbed {
             ", a random disturbance of up to 0.9 Δ held 0.5 s"
