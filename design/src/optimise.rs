@@ -1,13 +1,17 @@
 //! The optimal design: minimise ε of (10) over α, β, λ > 0 subject to (9).
 //!
-//! For each λ the problem is the geometric program of
-//! `geometric_program`; an outer search over λ finishes
-//! it. λ lives on `(λ_min, ∞)` (see [`lambda_min`]); the search runs on
+//! For each λ the problem is the geometric program of `geometric_program`, and
+//! its optimum has a closed form ([`alpha_at_fixed_lambda`]): with β on the
+//! boundary of (9), ε is a unimodal function of α whose minimum is a root of a
+//! quadratic or the kink of the max in (10). An outer search over λ finishes it.
+//! λ lives on `(λ_min, ∞)` (see [`lambda_min`]); the search runs on
 //! `τ = ln(λ − λ_min)`: a coarse scan brackets the best λ, then Brent's method
-//! polishes it. At the optimum of each fixed-λ program β sits on the boundary of
-//! (9), so β is snapped to that boundary in closed form (this removes the solver's
-//! residual slack without leaving the margin), and α is polished to rounding by a
-//! one-dimensional search (see [`polish_alpha`]).
+//! polishes it. At each λ, β is snapped to the boundary of (9) in closed form and α
+//! is polished to rounding by a one-dimensional search (see [`polish_alpha`]). At
+//! the best λ, clarabel solves the geometric program itself (its result used only
+//! with status `Solved`), and the polish from its α is kept where it does better:
+//! the closed form is checked by an independent method on every design, at the cost
+//! of one solve instead of one per λ.
 //!
 //! The search runs at unit scale and the scaling laws of the crate docs carry its
 //! gains back: the optimum for (μ, Δ, ω) is the optimum for (1, Δ/μ, 1) with
@@ -66,7 +70,8 @@ pub struct Design {
     pub analysis: Analysis,
     /// The least λ at which (9) can hold with the margin.
     pub lambda_min: Real,
-    /// How many values of λ the search tried (one clarabel solve each).
+    /// How many values of λ the search tried (a closed-form fixed-λ optimum and
+    /// its polish each; clarabel solves the program once, at the best λ).
     pub solves: u32,
 }
 
@@ -218,21 +223,70 @@ fn epsilon_on_boundary(
     Some((gains, epsilon_float(class, &gains)))
 }
 
+/// The α of the fixed-λ optimum (β on the margin boundary of (9)) in closed form,
+/// or `None` where no β > 0 fits (9) at λ (`B ≤ 0` or `K ≤ 0` below).
+///
+/// With `a = αω`, `c_v = (μ+Δ)/2`, `T = (1 − margin)(μ−Δ)/2`, `E = e^{−λ}`,
+/// `D = 1 − E`, `K = 1 − λE/D`, `B = T − Δ − c_v E/D` and `s = D B`, (9) on its
+/// boundary gives `β = (B − a/D) α²/((c_v + a) K)`, so that (10) is
+///
+/// `ε(α) = ((c_v + a)/α²) · max{T K D/(s − a), λ}`, for `0 < a < s`.
+///
+/// The first factor falls with a. The transient branch λ wins below the kink
+/// `a_k = s − T K D/λ`, where ε falls. On the ultimate branch,
+/// `d/da ln ε = 1/(c_v + a) − 2/a + 1/(s − a)`, whose sign is that of
+/// `2a² + (3c_v − s) a − 2 c_v s`: negative at 0 and positive at s, so one root
+/// `a_u` in (0, s), a minimum. Hence ε is unimodal in α with its minimum at
+/// `α* = max(a_u, a_k)/ω`. Units: α in 1/s; λ dimensionless. The polish
+/// ([`polish_alpha`]) takes it from here to the float optimum.
+pub(crate) fn alpha_at_fixed_lambda(
+    class: &VehicleClass,
+    lambda: Real,
+    margin: Real,
+) -> Option<Real> {
+    let p = class.params();
+    let (mu, delta) = (p.accel_bound, p.disturbance_bound);
+    let omega = class.virtual_speed_bound();
+    let c_v = 0.5 * (mu + delta);
+    let target = (1.0 - margin) * 0.5 * (mu - delta);
+    let e = (-lambda).exp();
+    let d = -(-lambda).exp_m1();
+    let k = 1.0 - lambda * e / d;
+    let b = target - delta - c_v * e / d;
+    // NaN-safe: a NaN b or k also ends here.
+    if b.is_nan() || k.is_nan() || b <= 0.0 || k <= 0.0 {
+        return None;
+    }
+    let s = d * b;
+    // The positive root of 2a² + (3c_v − s) a − 2 c_v s, in the form that does not
+    // cancel: (√disc − l)/4 = 4 c_v s/(l + √disc) for l = 3c_v − s ≥ 0.
+    let l = 3.0 * c_v - s;
+    let root = (l * l + 16.0 * c_v * s).sqrt();
+    let a_u = if l >= 0.0 {
+        4.0 * c_v * s / (l + root)
+    } else {
+        0.25 * (root - l)
+    };
+    let a_k = s - target * k * d / lambda;
+    let alpha = a_u.max(a_k) / omega;
+    (alpha.is_finite() && alpha > 0.0).then_some(alpha)
+}
+
 /// Half-width, in `ln α`, of the first bracket of the α polish.
 const ALPHA_BRACKET: Real = 0.05;
 
-/// The fixed-λ optimum to rounding: the GP's α refined by Brent's method on
-/// `ln α`, with β on the boundary.
+/// The fixed-λ optimum to rounding: a starting α (the closed form's, or
+/// clarabel's) refined by Brent's method on `ln α`, with β on the boundary.
 ///
 /// clarabel stops at its tolerances (about 1e-8 relative), and ε at its α inherits
 /// an error of that size that varies irregularly with λ. The outer search over λ
 /// compares values a few 1e-8 apart, so that noise misleads it (it once settled
-/// 1.3e-5 above the optimum). The polish is sound: for fixed λ the program is
-/// convex in `(ln α, ln β, ln t)`, so its value, `ln ε` minimised over `ln β`
-/// (that is, β on the boundary, since ε falls as β grows), is convex in `ln α`
-/// and Brent's unimodal search finds its minimum. The search runs on the offset
-/// from the GP's `ln α`, so that its tolerance is absolute, and widens its
-/// bracket while the minimum sits at an end.
+/// 1.3e-5 above the optimum); the closed form's α carries rounding of its own. The
+/// polish is sound: for fixed λ the program is convex in `(ln α, ln β, ln t)`, so
+/// its value, `ln ε` minimised over `ln β` (that is, β on the boundary, since ε
+/// falls as β grows), is convex in `ln α` and Brent's unimodal search finds its
+/// minimum. The search runs on the offset from the starting `ln α`, so that its
+/// tolerance is absolute, and widens its bracket while the minimum sits at an end.
 fn polish_alpha(
     class: &VehicleClass,
     alpha: Real,
@@ -262,9 +316,6 @@ struct LambdaSearch<'a> {
     opts: &'a DesignOptions,
     lambda_min: Real,
     scale: Real,
-    /// The polished α of the last λ that gave a design: where the polish starts
-    /// when clarabel does not solve the program.
-    start: Option<Real>,
     best: Option<(Gains, Real)>,
     failures: Vec<String>,
     solves: u32,
@@ -272,31 +323,18 @@ struct LambdaSearch<'a> {
 
 impl LambdaSearch<'_> {
     /// ε at the fixed-λ optimum for `λ = λ_min + scale·e^τ`, or ∞ when no design
-    /// was found there.
-    ///
-    /// The polish starts from clarabel's α. Where clarabel ends short of `Solved`
-    /// (it reported `AlmostSolved` at one λ of a random class, which made ε(λ)
-    /// look infinite there and stopped the outer search at that point), the polish
-    /// starts from the last λ's α instead. The unsolved result is never used: the
-    /// polish needs only a starting point, and widens its bracket until the
-    /// minimum is inside.
+    /// was found there: the closed form's α ([`alpha_at_fixed_lambda`]), polished.
     fn epsilon(&mut self, tau: Real) -> Real {
         let lambda = self.lambda_min + self.scale * tau.exp();
         self.solves += 1;
-        let start =
-            match solve_fixed_lambda(self.class, lambda, self.opts.margin, self.opts.backend) {
-                Ok(opt) => Some(opt.alpha),
-                Err(reason) => {
-                    self.failures.push(reason);
-                    self.start
-                }
-            };
-        let Some((gains, eps)) =
-            start.and_then(|alpha| polish_alpha(self.class, alpha, lambda, self.opts.margin))
+        let margin = self.opts.margin;
+        let Some((gains, eps)) = alpha_at_fixed_lambda(self.class, lambda, margin)
+            .and_then(|alpha| polish_alpha(self.class, alpha, lambda, margin))
         else {
+            self.failures
+                .push(format!("no β > 0 satisfies (9) at λ = {lambda}"));
             return Real::INFINITY;
         };
-        self.start = Some(gains.alpha);
         if self.best.is_none_or(|(_, best)| eps < best) {
             self.best = Some((gains, eps));
         }
@@ -400,7 +438,6 @@ fn optimise_at_unit_scale(class: &VehicleClass, opts: &DesignOptions) -> Result<
         opts,
         lambda_min,
         scale: lambda_min.max(1.0),
-        start: None,
         best: None,
         failures: Vec::new(),
         solves: 0,
@@ -417,7 +454,7 @@ fn optimise_at_unit_scale(class: &VehicleClass, opts: &DesignOptions) -> Result<
         let first = search.failures.first().map_or("", String::as_str);
         return Err(NoDesign::SolverFailure {
             reason: format!(
-                "no λ of the scan gave a solved program ({} values tried): {first}{}",
+                "no λ of the scan gave a design ({} values tried): {first}{}",
                 SCAN.len(),
                 if n > 1 {
                     format!(" (and {} more failures)", n - 1)
@@ -436,7 +473,18 @@ fn optimise_at_unit_scale(class: &VehicleClass, opts: &DesignOptions) -> Result<
         opts.lambda_tolerance,
         200,
     );
-    let (gains, _) = search.best.expect("the scan found a design");
+    let (mut gains, eps) = search.best.expect("the scan found a design");
+    // The independent check of the closed form at the best λ: clarabel's optimum of
+    // the geometric program (used only when `Solved`), polished the same way. Both
+    // polishes reach the same minimum (to about 1e-15 relative in ε); should the
+    // closed form ever miss it, the solver's start is kept.
+    if let Some((g, e)) = solve_fixed_lambda(class, gains.lambda, opts.margin, opts.backend)
+        .ok()
+        .and_then(|gp| polish_alpha(class, gp.alpha, gains.lambda, opts.margin))
+        && e < eps
+    {
+        gains = g;
+    }
     Ok(Design {
         analysis: analyse(class, gains),
         lambda_min,
@@ -526,6 +574,136 @@ mod tests {
 
     fn class(mu: Real, delta: Real, vd: Real, rho: Real) -> VehicleClass {
         VehicleClass::for_test(mu, delta, vd, rho)
+    }
+
+    /// Classes and λ for the checks of the closed form: ordinary, disturbed, near
+    /// infeasibility (λ_min large) and far from unit scale.
+    fn fixed_lambda_cases() -> Vec<(VehicleClass, Real)> {
+        let mut cases = Vec::new();
+        for c in [
+            class(1.0, 0.0, 0.0, 1.0),
+            class(1.0, 0.2, 0.0, 1.0),
+            class(12.5, 0.5, 0.3, 0.5),
+            class(5.0, 5.0 / 3.0 * (1.0 - 1e-3), 0.0, 0.5),
+            class(1e3, 100.0, 2.0, 0.01),
+        ] {
+            let lmin = lambda_min(&c, 1e-6).unwrap();
+            for offset in [1e-3, 0.03, 0.3, 1.0, 3.0, 30.0, 300.0] {
+                cases.push((c, lmin + offset * lmin.max(1.0)));
+            }
+        }
+        cases
+    }
+
+    #[test]
+    fn the_closed_form_fixed_lambda_optimum_matches_a_dense_grid() {
+        // Independent of the closed form and of the affine β boundary: at each α of
+        // a dense log grid over the feasible α, β is the largest that keeps ψ within
+        // the margin target (bisection on ln β with ψ evaluated whole), and ε of
+        // (10) is evaluated there. The polished closed-form optimum is never beaten
+        // by the grid beyond rounding, and the grid's best comes within its spacing.
+        let margin = 1e-6;
+        for (c, lambda) in fixed_lambda_cases() {
+            let p = c.params();
+            let target = (1.0 - margin) * 0.5 * (p.accel_bound - p.disturbance_bound);
+            let alpha = alpha_at_fixed_lambda(&c, lambda, margin).unwrap();
+            let (_, eps) = polish_alpha(&c, alpha, lambda, margin).unwrap();
+            let scale = p.accel_bound / c.virtual_speed_bound();
+            let at = |alpha: Real| {
+                let psi = |ln_beta: Real| {
+                    psi_float(
+                        &c,
+                        &Gains {
+                            alpha,
+                            beta: ln_beta.exp(),
+                            lambda,
+                        },
+                    )
+                };
+                let (mut a, mut b) = ((scale * scale * 1e-30).ln(), (scale * scale * 1e10).ln());
+                if psi(a) > target {
+                    return Real::INFINITY;
+                }
+                for _ in 0..80 {
+                    let m = 0.5 * (a + b);
+                    if psi(m) <= target { a = m } else { b = m }
+                }
+                let g = Gains {
+                    alpha,
+                    beta: a.exp(),
+                    lambda,
+                };
+                epsilon_float(&c, &g)
+            };
+            // A coarse grid over 11 decades of α, then a fine one around its best
+            // (the minimum may sit at the kink of the max in (10), where a grid's
+            // error is linear in its spacing).
+            let search = |lo: Real, hi: Real| {
+                let n = 2000;
+                (0..=n)
+                    .map(|j| lo + (hi - lo) * j as Real / n as Real)
+                    .map(|x| (x, at(x.exp())))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .unwrap()
+            };
+            let (lo, hi) = ((scale * 1e-8).ln(), (scale * 1e3).ln());
+            let step = (hi - lo) / 2000.0;
+            let (x, _) = search(lo, hi);
+            let (_, grid) = search(x - 2.0 * step, x + 2.0 * step);
+            assert!(
+                eps <= grid * (1.0 + 1e-12),
+                "{:?} λ = {lambda}: closed form {eps} above the grid's {grid}",
+                p
+            );
+            assert!(
+                grid <= eps * (1.0 + 1e-4),
+                "{:?} λ = {lambda}: grid {grid} far above {eps}",
+                p
+            );
+        }
+    }
+
+    #[test]
+    fn the_closed_form_fixed_lambda_optimum_matches_clarabel() {
+        // The geometric program solved by clarabel (status Solved only) against the
+        // closed form: α within clarabel's tolerance (ε is flat in α at its minimum,
+        // so α is fixed only to about the square root of the solver's 1e-8 in ε:
+        // 7e-5 relative was seen near infeasibility), and ε after the polish from
+        // each start equal to rounding.
+        let margin = 1e-6;
+        for (c, lambda) in fixed_lambda_cases() {
+            let gp = solve_fixed_lambda(&c, lambda, margin, KktBackend::Qdldl)
+                .unwrap_or_else(|e| panic!("{:?} λ = {lambda}: {e}", c.params()));
+            let alpha = alpha_at_fixed_lambda(&c, lambda, margin).unwrap();
+            assert!(
+                (alpha / gp.alpha - 1.0).abs() < 1e-3,
+                "{:?} λ = {lambda}: α {alpha} vs clarabel's {}",
+                c.params(),
+                gp.alpha
+            );
+            let (_, closed) = polish_alpha(&c, alpha, lambda, margin).unwrap();
+            let (_, solver) = polish_alpha(&c, gp.alpha, lambda, margin).unwrap();
+            assert!(
+                (closed / solver - 1.0).abs() < 1e-10,
+                "{:?} λ = {lambda}: ε {closed} vs {solver}",
+                c.params()
+            );
+            assert!(
+                (closed / gp.epsilon - 1.0).abs() < 1e-6,
+                "{:?} λ = {lambda}: ε {closed} vs clarabel's {}",
+                c.params(),
+                gp.epsilon
+            );
+        }
+    }
+
+    #[test]
+    fn the_closed_form_fixed_lambda_optimum_refuses_infeasible_lambda() {
+        let c = class(1.0, 0.2, 0.0, 1.0);
+        let lmin = lambda_min(&c, 1e-6).unwrap();
+        assert!(alpha_at_fixed_lambda(&c, 0.5 * lmin, 1e-6).is_none());
+        assert!(alpha_at_fixed_lambda(&c, Real::NAN, 1e-6).is_none());
+        assert!(alpha_at_fixed_lambda(&c, 1.01 * lmin, 1e-6).is_some());
     }
 
     #[test]
