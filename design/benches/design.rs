@@ -1,8 +1,9 @@
 //! Benchmarks of the design kernels: one Prop. 3 analysis, one peak-certificate
-//! analysis, one optimal design (about 30 geometric programs), one peak-optimal
-//! design (about 110 closed-form evaluations), a 100-point sweep with Δ > 0 (a
-//! design per point) and the paper's 1,000-mass sweep with Δ = 0 (one design,
-//! scaled and checked at each point).
+//! analysis, one optimal design (about 30 closed-form fixed-λ optima and one
+//! geometric program), one peak-optimal design (about 110 closed-form
+//! evaluations), a 1,000-point sweep with Δ > 0 (a design per point) and the
+//! paper's 1,000-mass sweep with Δ = 0 (one design, scaled and checked at each
+//! point).
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -52,10 +53,17 @@ fn benches(c: &mut Criterion) {
     c.bench_function("optimise_peak", |b| {
         b.iter(|| optimise_peak(black_box(&class), &opts))
     });
-    let axis = SweepAxis::AccelBound((1..=100).map(|k| 2.0 + k as f64).collect());
+    // 1,000 values of μ from 3 to 102 m/s² with Δ = 0.5 m/s²: Δ/μ changes along
+    // the axis, so no scaling shortcut, and every point is designed.
+    let axis = SweepAxis::AccelBound(tether_design::spaced(
+        3.0,
+        102.0,
+        1000,
+        tether_design::Spacing::Even,
+    ));
     let mut group = c.benchmark_group("sweep");
     group.sample_size(10);
-    group.bench_function("100 designs", |b| {
+    group.bench_function("1000 designs, Δ > 0", |b| {
         b.iter(|| {
             sweep(
                 black_box(&class),
