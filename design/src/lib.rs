@@ -9,8 +9,10 @@
 //! 2. `analysis`: for given gains (α, β, λ), the quantities of Prop. 3 and a
 //!    sound [`Verdict`] on condition (9).
 //! 3. `optimise`: the gains minimising ε of (10) subject to (9): a geometric
-//!    program in (α, β) for each λ, solved with clarabel's exponential cones, inside
-//!    a one-dimensional search over λ.
+//!    program in (α, β) for each λ, whose optimum has a closed form (a root of a
+//!    quadratic in α, or the kink of the max in (10)), inside a one-dimensional
+//!    search over λ; clarabel's exponential cones solve the program at the best λ,
+//!    an independent check of the closed form.
 //! 4. `team`: per-class designs and the team's radii, margins and hypotheses.
 //! 5. `inverse` and `sweep`: monotone searches and tables around the optimiser.
 //!
@@ -58,7 +60,8 @@
 //! - `ψ > Δ + (μ+Δ)/(2(e^λ − 1))` for every gain, so (9) is feasible at λ only if
 //!   `λ > λ_min = ln(1 + (μ+Δ)/(μ − 3Δ))`, and at some λ only if `μ > 3Δ`.
 //! - For fixed λ, (9) and both branches of (10) are posynomials in (α, β): a
-//!   geometric program, convex in (log α, log β).
+//!   geometric program, convex in (log α, log β). With β on the boundary of (9),
+//!   ε is unimodal in α, with its minimum in closed form (`optimise`).
 //! - Scaling laws: (μ, Δ) → k(μ, Δ) maps optimal gains (α, β) → (kα, k²β) and
 //!   ε* → ε*/k; ω → cω maps (α, β) → (α/c, β/c²) and ε* → c²ε*. Hence
 //!   `ε*(μ, Δ, ω) = (ω²/μ) f(Δ/μ)` for a single function `f`.

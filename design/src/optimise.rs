@@ -45,7 +45,8 @@ pub struct DesignOptions {
     pub margin: Real,
     /// Absolute tolerance of the outer search on `ln(λ − λ_min)`. Default 1e-6.
     pub lambda_tolerance: Real,
-    /// clarabel's linear-system backend.
+    /// clarabel's linear-system backend, for the geometric program solved at the
+    /// best λ of each design.
     pub backend: KktBackend,
     /// Which certificates bound ‖q − p‖ in team designs ([`design_team`](crate::design_team)),
     /// and which one optimal gains minimise there. Default [`Bound::Prop3`]: the paper's rule.
