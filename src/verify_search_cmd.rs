@@ -268,6 +268,11 @@ fn render(s: &SearchSummary, t: &Template, out: Option<&std::path::Path>) -> Str
             c.shrunk.vehicles.len(),
             significant(c.shrunk.duration, 4),
             match out {
+                Some(dir) if s.mutant.is_none() => format!(
+                    ": {} (trace: {})",
+                    dir.join(&c.file).display(),
+                    dir.join(&c.file).with_extension("rrd").display()
+                ),
                 Some(dir) => format!(": {}", dir.join(&c.file).display()),
                 None => String::new(),
             }

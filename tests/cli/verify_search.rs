@@ -78,6 +78,29 @@ fn the_papers_gains_break_and_the_counterexample_replays_in_tether_sim() {
         .assert()
         .code(1)
         .stdout(predicate::str::contains("tracking bound"));
+    // Its Rerun trace beside it, named in the output; a recording of the replay
+    // (verify/tests/rrd.rs checks what recordings hold).
+    let trace = out.join(file).with_extension("rrd");
+    let size = std::fs::metadata(&trace)
+        .expect("the trace is written")
+        .len();
+    assert!(size > 1000, "{size} bytes");
+    let shown = String::from_utf8(assert_stdout_of(&out)).expect("UTF-8");
+    assert!(
+        shown.contains(&format!("(trace: {})", trace.display())),
+        "{shown}"
+    );
+}
+
+/// The text output of the same search again (it replays bit for bit), into `out`.
+fn assert_stdout_of(out: &std::path::Path) -> Vec<u8> {
+    tether()
+        .args(["verify", "scenarios/paper-swap.toml", "--cases", "6"])
+        .args(["--max-duration", "2", "--shrink-budget", "40", "--out"])
+        .arg(out)
+        .output()
+        .expect("runs")
+        .stdout
 }
 
 #[test]

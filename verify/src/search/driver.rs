@@ -334,7 +334,9 @@ fn summarise(
 
 impl Search {
     /// Writes `summary.json`, `cases.json` (every case's outcome) and each
-    /// counterexample's scenario file into `dir` (created if needed).
+    /// counterexample's scenario file into `dir` (created if needed), with its Rerun
+    /// trace beside it (`<name>.rrd`; not for a search with a planted bug, which
+    /// the file does not carry).
     pub fn write(&self, dir: &Path) -> Result<(), SearchError> {
         let io = |path: &Path| {
             let path = path.to_owned();
@@ -374,10 +376,18 @@ impl Search {
                 c.file
             );
             std::fs::write(&path, header + &text).map_err(io(&path))?;
-            // RERUN (issue 14, merged later): the counterexample's trace is written
-            // here, beside its scenario file, by
-            // `tether_verify::rrd::record_scenario(file, &path.with_extension("rrd"))`.
-            // Not called yet: no `.rrd` is written until that work lands.
+            // Its Rerun trace beside it (same stem, `.rrd`): the file replayed, which
+            // shows the failure unless the search planted a bug in the code (a
+            // mutant is not in the file, so its replay would not fail).
+            if self.summary.mutant.is_none() {
+                let trace = path.with_extension("rrd");
+                let scenario = tether_sim::Scenario { file: file.clone() };
+                crate::rrd::record_scenario(&scenario, &trace, &crate::rrd::RrdOptions::default())
+                    .map_err(|e| SearchError::Write {
+                        path: trace.clone(),
+                        reason: e.to_string(),
+                    })?;
+            }
         }
         Ok(())
     }
