@@ -70,7 +70,8 @@ pub struct SearchArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
-    /// Write summary.json, cases.json and the counterexamples' scenario files here.
+    /// Write summary.json, cases.json and the counterexamples' scenario files and
+    /// Rerun traces (`.rrd`) here.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// With --write: the case whose scenario to write (nothing runs).

@@ -53,15 +53,16 @@ fn the_short_form_and_every_thread_count_print_the_same() {
 fn the_papers_gains_break_and_the_counterexample_replays_in_tether_sim() {
     let dir = tempfile::tempdir().expect("tmp");
     let out = dir.path().join("search");
-    let assert = tether()
+    let run = tether()
         .args(["verify", "scenarios/paper-swap.toml", "--cases", "6"])
         .args(["--max-duration", "2", "--shrink-budget", "40", "--out"])
         .arg(&out)
-        .assert()
-        .code(1)
-        .stdout(predicate::str::contains("counterexample: tracking-radii"))
-        .stdout(predicate::str::contains("result: BROKEN"));
-    drop(assert);
+        .output()
+        .expect("runs");
+    assert_eq!(run.status.code(), Some(1));
+    let shown = String::from_utf8(run.stdout).expect("UTF-8");
+    assert!(shown.contains("counterexample: tracking-radii"), "{shown}");
+    assert!(shown.contains("result: BROKEN"), "{shown}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("written"))
             .expect("JSON");
@@ -85,22 +86,10 @@ fn the_papers_gains_break_and_the_counterexample_replays_in_tether_sim() {
         .expect("the trace is written")
         .len();
     assert!(size > 1000, "{size} bytes");
-    let shown = String::from_utf8(assert_stdout_of(&out)).expect("UTF-8");
     assert!(
         shown.contains(&format!("(trace: {})", trace.display())),
         "{shown}"
     );
-}
-
-/// The text output of the same search again (it replays bit for bit), into `out`.
-fn assert_stdout_of(out: &std::path::Path) -> Vec<u8> {
-    tether()
-        .args(["verify", "scenarios/paper-swap.toml", "--cases", "6"])
-        .args(["--max-duration", "2", "--shrink-budget", "40", "--out"])
-        .arg(out)
-        .output()
-        .expect("runs")
-        .stdout
 }
 
 #[test]
