@@ -9,6 +9,7 @@ use tether_design::{Bound, Certificate};
 use tether_sim::campaign::{Campaign, failures};
 use tether_sim::{Agent, CsvTrace, Hypotheses, Observer, RunReport, Scenario, Vector};
 use tether_verify::rrd::{RecordingSummary, RrdRecorder, check_output_path};
+use tether_verify::search::SavedSearch;
 
 use crate::Outcome;
 use crate::flags::ControllerArg;
@@ -28,7 +29,7 @@ run's outcome, whether or not Props. 3-4 guarantee it: the `guarantee` line (and
 )]
 pub struct SimArgs {
     /// The scenario file (TOML); shipped ones are in scenarios/.
-    #[arg(required_unless_present = "from_campaign")]
+    #[arg(required_unless_present_any = ["from_campaign", "from_verify"])]
     file: Option<PathBuf>,
     /// Run one run of a campaign instead of a scenario file (with --run): the same
     /// scenario, seed and policy as in the campaign, so the report equals its row.
@@ -42,6 +43,20 @@ pub struct SimArgs {
     /// The run's index in the campaign (from 0).
     #[arg(long, value_name = "K", requires = "from_campaign")]
     run: Option<u64>,
+    /// Run one case of a saved property search instead of a scenario file (with
+    /// --case): the summary.json of `tether verify search --out DIR` (or its --json).
+    /// Case K is drawn again from the summary's template, seed and limits and run as
+    /// the search ran it, so its worst ratios equal the search's, bit for bit.
+    #[arg(
+        long,
+        value_name = "SUMMARY.json",
+        conflicts_with_all = ["file", "from_campaign"],
+        requires = "case"
+    )]
+    from_verify: Option<PathBuf>,
+    /// The case's index in the search (from 0).
+    #[arg(long, value_name = "K", requires = "from_verify")]
+    case: Option<u64>,
     /// Run this controller instead of the file's.
     #[arg(long, value_enum)]
     controller: Option<ControllerArg>,
@@ -181,6 +196,12 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
              instead of a scenario file"
         );
     }
+    if a.case.is_some() && a.from_verify.is_none() {
+        bail!(
+            "`--case K` picks a case of a saved search: give `--from-verify SUMMARY.json` \
+             instead of a scenario file"
+        );
+    }
     crate::set_threads(a.threads)?;
     // A recording path that cannot be written is refused before anything runs.
     let rrd_options = a.rrd.options()?;
@@ -188,6 +209,18 @@ pub fn run(a: SimArgs) -> Result<Outcome> {
         check_output_path(path)?;
     }
     let (mut scenario, force) = match (&a.file, &a.from_campaign, a.run) {
+        _ if a.from_verify.is_some() => {
+            let (Some(path), Some(k)) = (&a.from_verify, a.case) else {
+                bail!("give --from-verify SUMMARY.json --case K");
+            };
+            let saved = SavedSearch::load(path)?;
+            (
+                Scenario {
+                    file: saved.case(k)?,
+                },
+                a.force,
+            )
+        }
         (_, Some(c), Some(k)) => {
             let campaign = Campaign::load(c)?;
             let spec = campaign.run(k)?;

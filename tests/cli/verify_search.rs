@@ -138,6 +138,137 @@ fn one_case_is_written_as_a_scenario_file_that_replays_its_numbers() {
     assert_eq!(sim["report"]["worst_tracking"]["ratio"], recorded);
 }
 
+/// `tether verify search CERTIFIED ARGS --out DIR` (exit 0), with its summary
+/// and cases read back.
+fn saved_search(out: &std::path::Path, args: &[&str]) -> (serde_json::Value, serde_json::Value) {
+    tether()
+        .args(["verify", "search", CERTIFIED])
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .assert()
+        .code(0);
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(name)).expect("written"))
+            .expect("JSON")
+    };
+    (read("summary.json"), read("cases.json"))
+}
+
+#[test]
+fn sim_from_verify_replays_a_saved_case_bit_for_bit() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("search");
+    // Not the defaults: the seed, the vehicle bound and the limits must come back
+    // from the summary.
+    let (summary, cases) = saved_search(
+        &out,
+        &[
+            "--cases",
+            "6",
+            "--seed",
+            "7",
+            "--max-vehicles",
+            "3",
+            "--max-duration",
+            "2.5",
+            "--same-dimension",
+        ],
+    );
+    let worst = summary["properties"]
+        .as_array()
+        .expect("a list")
+        .iter()
+        .find(|p| p["property"] == "tracking-radii")
+        .expect("listed");
+    let worst_case = worst["worst_case"].as_u64().expect("a case");
+    for k in [worst_case, 0, 5] {
+        let (_, sim) = json(&[
+            "sim",
+            "--from-verify",
+            arg(&out.join("summary.json")),
+            "--case",
+            &k.to_string(),
+        ]);
+        let case = &cases[k as usize];
+        assert_eq!(case["case"], k);
+        let observed = |name: &str| {
+            case["outcome"]["observed"]
+                .as_array()
+                .expect("measured")
+                .iter()
+                .find(|o| o["property"] == name)
+                .map(|o| o["ratio"].clone())
+        };
+        let report = &sim["report"];
+        assert_eq!(sim["scenario"], format!("four-corners-certified case {k}"));
+        for (property, field) in [
+            ("tracking-radii", "worst_tracking"),
+            ("speed", "worst_speed"),
+            ("input", "worst_input"),
+        ] {
+            assert_eq!(
+                Some(report[field]["ratio"].clone()),
+                observed(property),
+                "case {k}: {property}"
+            );
+        }
+        if let Some(ratio) = observed("vehicle-distance") {
+            let r = sim["hypotheses"]["radii"][0].as_f64().expect("r");
+            let d = report["min_vehicle_distance"]["distance"]
+                .as_f64()
+                .expect("a distance");
+            assert_eq!(ratio.as_f64(), Some(r / d), "case {k}");
+        }
+        if k == worst_case {
+            assert_eq!(report["worst_tracking"]["ratio"], worst["worst_ratio"]);
+        }
+    }
+}
+
+#[test]
+fn sim_from_verify_refuses_a_bad_summary_or_case_with_exit_2() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("search");
+    saved_search(&out, &["--cases", "2", "--max-duration", "1"]);
+    let summary = out.join("summary.json");
+    let corrupt = dir.path().join("corrupt.json");
+    std::fs::write(&corrupt, "{\"template\": \"four-corners\", ").expect("write");
+    let missing = dir.path().join("no-such-summary.json");
+    for (args, what) in [
+        (
+            vec!["--from-verify", arg(&summary), "--case", "2"],
+            "--case",
+        ),
+        (
+            vec!["--from-verify", arg(&summary), "--case", "99"],
+            "numbered 0 to 1",
+        ),
+        (
+            vec!["--from-verify", arg(&corrupt), "--case", "0"],
+            "not the summary of a search",
+        ),
+        // Another JSON file of the search, not its summary.
+        (
+            vec!["--from-verify", arg(&out.join("cases.json")), "--case", "0"],
+            "not the summary of a search",
+        ),
+        (
+            vec!["--from-verify", arg(&missing), "--case", "0"],
+            "no-such-summary.json",
+        ),
+        (vec!["--from-verify", arg(&summary)], "--case"),
+        (vec![CERTIFIED, "--case", "0"], "--case"),
+    ] {
+        tether()
+            .arg("sim")
+            .args(&args)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(what));
+    }
+}
+
 #[test]
 fn the_shipped_counterexamples_replay_as_failures() {
     for (file, what) in [

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use tether_sim::Scenario;
 use tether_verify::search::{
-    CaseOutcome, Limits, Mutant, Property, SearchOptions, Silent, Template, case_scenario,
-    run_search,
+    CaseOutcome, Limits, Mutant, Property, SavedSearch, SearchOptions, Silent, Template,
+    case_scenario, run_search,
 };
 
 fn shipped(name: &str) -> PathBuf {
@@ -87,6 +87,36 @@ fn the_worst_ratio_is_the_replayed_cases_own() {
     let replay = Scenario::from_toml_str(&text, Path::new("case.toml")).expect("parses");
     let report = replay.build().expect("builds").run();
     assert_eq!(report.worst_tracking.expect("two-layer").ratio, worst);
+}
+
+#[test]
+fn a_saved_summary_draws_every_case_again() {
+    // The summary's JSON alone (template, seed, vehicle bound, limits) gives back
+    // each case's scenario file, and running it gives back the case's outcome.
+    let t = template("scenarios/four-corners-certified.toml", Some(3));
+    let mut opts = options(5, 11, 2.0);
+    opts.limits.both_dimensions = false;
+    let search = run_search(&t, &opts, &Silent).expect("runs");
+    let text = serde_json::to_string(&search.summary).expect("serialises");
+    let saved = SavedSearch::parse(&text, Path::new("summary.json")).expect("a summary");
+    assert_eq!(saved.options.limits, opts.limits);
+    assert_eq!(saved.template.max_vehicles, 3);
+    for (k, outcome) in &search.outcomes {
+        let file = saved.case(*k).expect("in range");
+        assert_eq!(file, case_scenario(&t, &opts, *k));
+        let from_rest = file.vehicles.iter().all(|v| {
+            v.velocity
+                .as_ref()
+                .is_none_or(|u| u.iter().all(|x| *x == 0.0))
+        });
+        let again = tether_verify::search::evaluate(&t, file, from_rest, &Default::default())
+            .expect("builds");
+        assert_eq!(&again, outcome, "case {k}");
+    }
+    let e = saved.case(5).expect_err("past the end");
+    assert!(e.to_string().contains("--case"), "{e}");
+    let e = SavedSearch::parse("[1, 2]", Path::new("x.json")).expect_err("not a summary");
+    assert!(e.to_string().contains("not the summary of a search"), "{e}");
 }
 
 #[test]

@@ -8,7 +8,7 @@
 
 use proptest::prelude::*;
 use proptest::strategy::SBoxedStrategy;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use tether_sim::{DisturbanceFile, PerturbFile, ScenarioFile, TrajectoryFile, VehicleFile};
 
 use super::layout::{Layout, Point, place};
@@ -121,7 +121,7 @@ pub struct Case {
 pub const MIN_DURATION: f64 = 1.0;
 
 /// How a search draws its cases.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Limits {
     /// The longest case, s (at least [`MIN_DURATION`]).
     pub max_duration: f64,

@@ -139,6 +139,14 @@ pub struct SearchSummary {
     pub properties: Vec<PropertySummary>,
     /// The first failure of each broken property, shrunk.
     pub counterexamples: Vec<Counterexample>,
+    /// The most vehicles a case has (what `--max-vehicles` gave).
+    pub max_vehicles: usize,
+    /// How the cases were drawn.
+    pub limits: Limits,
+    /// The template scenario as TOML: with the seed, the limits and the vehicle
+    /// bound, what it takes to draw any case again ([`SavedSearch`](super::SavedSearch),
+    /// `tether sim --from-verify`).
+    pub template_scenario: String,
 }
 
 impl SearchSummary {
@@ -329,6 +337,10 @@ fn summarise(
         stopped_at_first,
         properties,
         counterexamples: Vec::new(),
+        max_vehicles: template.max_vehicles,
+        limits: options.limits,
+        // A parsed scenario file always serialises (it was read from TOML).
+        template_scenario: toml::to_string(&template.file).expect("a scenario file serialises"),
     }
 }
 

@@ -20,6 +20,8 @@
 //!    `ValueTree::simplify` / `complicate`.
 //! 5. `driver`: the parallel, shardable search, the [`SearchSummary`] and the files
 //!    it writes.
+//! 6. `replay`: a saved summary read back ([`SavedSearch`]), to draw and run any of
+//!    its cases again.
 //!
 //! A search measures a float simulation: it finds counterexamples and how close
 //! the runs came to each bound; it certifies nothing.
@@ -28,6 +30,7 @@ mod case;
 mod driver;
 mod layout;
 mod property;
+mod replay;
 mod shrink;
 mod template;
 
@@ -42,6 +45,7 @@ pub use driver::{
 };
 pub use layout::Layout;
 pub use property::{CaseOutcome, Observed, Property, evaluate};
+pub use replay::SavedSearch;
 pub use shrink::{Shrunk, case_seed, draw, shrink};
 pub use template::{ClassBounds, Mutant, Template};
 
@@ -68,6 +72,14 @@ pub enum SearchError {
         /// The case.
         index: u64,
         /// The build error.
+        reason: String,
+    },
+    /// A saved search summary that cannot be read back.
+    #[error("cannot replay the search summary `{}`: {reason}", path.display())]
+    Summary {
+        /// The file.
+        path: PathBuf,
+        /// Why.
         reason: String,
     },
     /// An output file could not be written.
