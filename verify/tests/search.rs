@@ -278,3 +278,31 @@ fn bad_settings_name_the_field() {
     let e = Template::new(&scenario, Some(0)).expect_err("no vehicles");
     assert!(e.to_string().contains("--max-vehicles"), "{e}");
 }
+
+#[test]
+fn a_barrier_that_is_zero_inside_r_p_is_never_reached_so_no_search_can_find_it() {
+    // The third planted bug of issue 15. The planner's wall at r_p is infinite and
+    // ‖w‖ ≤ v^d + ρ, so a pair can enter r_p only by one step jumping the gap; the
+    // closest pair of 300 cases stays 0.35 % outside r_p, far more than a period's
+    // move. So the bug never acts: the search with it is the search without it,
+    // bit for bit (which also checks that the hook changes nothing outside r_p),
+    // and there is nothing to find or shrink.
+    let t = template("scenarios/search-gusty-team.toml", None);
+    let mut opts = options(300, 2, 15.0);
+    opts.shrink_budget = 0;
+    let clean = run_search(&t, &opts, &Silent).expect("runs");
+    let planted =
+        run_search(&t.with_mutant(Mutant::BarrierZeroInside), &opts, &Silent).expect("runs");
+    assert_eq!(planted.outcomes, clean.outcomes);
+    let s = &planted.summary;
+    assert_eq!(s.mutant, Some(Mutant::BarrierZeroInside));
+    assert_eq!(s.failures, 0, "{s:#?}");
+    let closest = s
+        .property(Property::VirtualDistance)
+        .and_then(|p| p.worst_ratio)
+        .expect("pairs met");
+    assert!(
+        closest < 1.0 && closest > 0.99,
+        "r_p / least distance {closest}"
+    );
+}

@@ -50,7 +50,7 @@ impl<const D: usize> Simulation<D> {
             &self.trajectories,
             &self.class_of,
             &self.classes,
-            (self.omega_max, self.filippov),
+            (self.omega_max, self.filippov, self.barrier_hole),
         );
         let t = self.time;
         let fail = |metrics: &mut Metrics<D>, v: Violation| {

@@ -109,6 +109,9 @@ pub struct Simulation<const D: usize> {
     /// Whether the planner integrates the sliding modes it recognises as Filippov's
     /// solutions (always, but in the tests that compare them with the error floor).
     filippov: bool,
+    /// A planted bug, for the tests of `tether verify search` only (see
+    /// [`Self::plant_barrier_hole`]): false in every real run.
+    barrier_hole: bool,
     /// How much farther than the planner's reach every pair of virtual agents was
     /// at the last search that found none within it, less 2 ω_max h for each period
     /// since (each moves at most ω_max h a period while none is in an island): while
@@ -199,6 +202,7 @@ impl<const D: usize> Simulation<D> {
             shared_search: true,
             shortcuts: true,
             filippov: true,
+            barrier_hole: false,
             virtual_clear: 0.0,
             vehicle_clear: 0.0,
             fusable: false,
@@ -219,6 +223,16 @@ impl<const D: usize> Simulation<D> {
             omega_max,
             any_moving,
         }
+    }
+
+    /// Plants a bug, for testing that a property search finds it: the planner's
+    /// barrier becomes the paper's formula (2) taken literally, zero inside r_p, and
+    /// no step is checked against r_p, so a pair that a step carries across r_p
+    /// meets no barrier and nothing stops the run. Never called by Tether itself:
+    /// only `tether_verify::search::Mutant::BarrierZeroInside` calls it.
+    #[doc(hidden)]
+    pub fn plant_barrier_hole(&mut self) {
+        self.barrier_hole = true;
     }
 
     /// The agents' current states.

@@ -26,6 +26,9 @@ pub(super) struct PlannerContext<'a, const D: usize> {
     /// Whether the capture rules of [`crate::capture`] apply (always, but in the
     /// tests that compare them with the error floor alone).
     pub(super) filippov: bool,
+    /// The planted bug of [`Simulation::plant_barrier_hole`](super::Simulation::plant_barrier_hole):
+    /// a barrier that is zero inside r_p, and no crossing check.
+    pub(super) hole: bool,
 }
 
 /// The result of integrating one island over a period.
@@ -73,7 +76,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         trajectories: &'a [Trajectory<D>],
         class_of: &'a [u32],
         classes: &'a [ClassModel],
-        (omega_max, filippov): (Real, bool),
+        (omega_max, filippov, hole): (Real, bool, bool),
     ) -> Self {
         Self {
             trajectories,
@@ -88,6 +91,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
                 .planner_tolerance
                 .max(CAPTURE_REACH * omega_max * s.control_step),
             filippov,
+            hole,
         }
     }
 
@@ -146,8 +150,14 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         in_range.fill(false);
         for (n, &(a, b)) in pairs.iter().enumerate() {
             let off = p[a as usize] - p[b as usize];
-            if off.norm_squared() < self.outer2 {
-                let g = barrier_gradient(&off, self.inner2, self.outer2);
+            let s2 = off.norm_squared();
+            if s2 < self.outer2 {
+                // The planted bug: (2)'s formula gives 0 again inside r_p.
+                let g = if self.hole && s2 <= self.inner2 {
+                    Vector::<D>::zeros()
+                } else {
+                    barrier_gradient(&off, self.inner2, self.outer2)
+                };
                 grad[a as usize] += g;
                 grad[b as usize] -= g; // (3): antisymmetric
                 if slide != Some(n) {
@@ -184,6 +194,9 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
         a: &[Vector<D>],
         b: &[Vector<D>],
     ) -> Result<(), (u32, u32)> {
+        if self.hole {
+            return Ok(());
+        }
         for &(i, j) in pairs {
             let d0 = a[i as usize] - a[j as usize];
             let d1 = b[i as usize] - b[j as usize];

@@ -198,7 +198,7 @@ impl<const D: usize> Simulation<D> {
             trajectories,
             class_of,
             classes,
-            (self.omega_max, self.filippov),
+            (self.omega_max, self.filippov, self.barrier_hole),
         );
         let refs = self.verlet.as_ref().map(|v| &v.refs[..]);
         let grad = &grad;

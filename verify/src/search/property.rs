@@ -9,7 +9,7 @@ use tether_sim::{
     Agent, BuiltScenario, Observer, RunReport, Scenario, ScenarioFile, Stop, Vector, Violation,
 };
 
-use super::template::Template;
+use super::template::{Mutant, Template};
 
 /// A guarantee a case checks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
@@ -208,6 +208,12 @@ pub fn evaluate(
         return Ok(CaseOutcome::Refused {
             reason: run.hypotheses.violations.join("; "),
         });
+    }
+    if template.mutant == Some(Mutant::BarrierZeroInside) {
+        match &mut run.simulation {
+            BuiltScenario::Two(s) => s.plant_barrier_hole(),
+            BuiltScenario::Three(s) => s.plant_barrier_hole(),
+        }
     }
     let [r, _, rp, big_rp] = run.hypotheses.radii;
     let (moving, omega, h) = match &run.simulation {

@@ -76,6 +76,11 @@ pub enum Mutant {
     HalvedBeta,
     /// The planner ignores Assumption IV.2: desired trajectories never pause.
     NoClockPause,
+    /// The planner's barrier is the paper's formula (2) taken literally, zero inside
+    /// r_p, and nothing checks a step against r_p: a pair that one step carries
+    /// across r_p meets no barrier (the sim's hook
+    /// `Simulation::plant_barrier_hole`; not in the scenario file).
+    BarrierZeroInside,
 }
 
 impl Template {
@@ -162,6 +167,8 @@ impl Template {
                 self.file.radii.sensing = RadiusChoice::Value(self.radii[1]);
             }
             Mutant::NoClockPause => self.file.pause_clocks = false,
+            // Planted in the built simulation, by `evaluate`.
+            Mutant::BarrierZeroInside => {}
         }
         self.mutant = Some(mutant);
         self
