@@ -4,7 +4,7 @@
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use anyhow::{Result, bail};
 use clap::Args;
@@ -33,8 +33,12 @@ any thread count. The first failure of each property is shrunk (fewer vehicles, 
 simpler trajectories, smaller disturbances) and, with --out, written as a scenario file \
 `tether sim` replays; `--case K --write FILE` writes any case's scenario.
 
+Ctrl-C (or SIGTERM) stops the search: no new case starts, the partial summary is \
+printed and, with --out, written (`interrupted` in summary.json, with the cases that ran), \
+and it exits 130.
+
 Exit codes: 0 no guarantee broke (the table says how close the cases came); 1 some \
-guarantee broke (the counterexamples say which); 2 bad input.";
+guarantee broke (the counterexamples say which); 2 bad input; 130 interrupted.";
 
 /// Arguments of `tether verify search`.
 #[derive(Debug, Args)]
@@ -83,12 +87,32 @@ pub struct SearchArgs {
     /// Print the summary as JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// A test hook: start at most K cases, then wait for a signal.
+    #[arg(long, value_name = "K", hide = true)]
+    pub hold_after: Option<u64>,
+}
+
+/// Set by Ctrl-C or SIGTERM: no new case starts, the running ones finish, the
+/// partial summary is written and printed, and the search exits 130.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+fn install_interrupt() {
+    // A second signal exits at once (the files are written only at the end).
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: finishing the cases in progress (again to quit now)");
+    });
 }
 
 /// A progress bar on a terminal's stderr; nothing otherwise.
 struct Bar {
     bar: Option<indicatif::ProgressBar>,
     failed: AtomicU64,
+    done: AtomicU64,
+    /// `--hold-after K`: say so on stderr once K cases are done.
+    hold_after: Option<u64>,
 }
 
 impl SearchProgress for Bar {
@@ -100,6 +124,10 @@ impl SearchProgress for Bar {
 
     fn finished(&self, broke: bool) {
         let failed = self.failed.fetch_add(u64::from(broke), Ordering::Relaxed) + u64::from(broke);
+        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
+        if self.hold_after == Some(done) {
+            eprintln!("holding after {done} cases until a signal");
+        }
         if let Some(b) = &self.bar {
             b.set_message(format!("{failed} failed"));
             b.inc(1);
@@ -110,6 +138,10 @@ impl SearchProgress for Bar {
         if let Some(b) = &self.bar {
             b.set_message(format!("shrinking case {index} ({})", property.name()));
         }
+    }
+
+    fn stop_requested(&self) -> bool {
+        STOP.load(Ordering::SeqCst)
     }
 }
 
@@ -144,6 +176,7 @@ pub fn run(a: SearchArgs) -> Result<Outcome> {
         },
         stop_at_first: a.stop_at_first,
         shrink_budget: a.shrink_budget,
+        hold_after: a.hold_after,
     };
     if let (Some(k), Some(out)) = (a.case, &a.write) {
         if k >= a.cases {
@@ -176,7 +209,10 @@ pub fn run(a: SearchArgs) -> Result<Outcome> {
             b
         }),
         failed: AtomicU64::new(0),
+        done: AtomicU64::new(0),
+        hold_after: a.hold_after,
     };
+    install_interrupt();
     let search = run_search(&template, &options, &bar)?;
     if let Some(b) = &bar.bar {
         b.finish_and_clear();
@@ -190,7 +226,18 @@ pub fn run(a: SearchArgs) -> Result<Outcome> {
     } else {
         print!("{}", render(s, &template, a.out.as_deref()));
     }
-    Ok(if s.broken() {
+    Ok(if s.interrupted {
+        eprintln!(
+            "interrupted after {} of {} cases; the summary{} is partial",
+            s.ran + s.refused,
+            s.planned,
+            a.out.as_ref().map_or(String::new(), |d| format!(
+                " in `{}`",
+                d.join("summary.json").display()
+            ))
+        );
+        Outcome::Interrupted
+    } else if s.broken() {
         Outcome::NotCertified
     } else {
         Outcome::Certified
@@ -282,7 +329,15 @@ fn render(s: &SearchSummary, t: &Template, out: Option<&std::path::Path>) -> Str
     let _ = writeln!(
         o,
         "{}",
-        if s.broken() {
+        if s.interrupted {
+            format!(
+                "result: INTERRUPTED after {} of {} cases ({} broke a guarantee): a partial \
+                 search, its failures not all shrunk",
+                s.ran + s.refused,
+                s.planned,
+                s.failures
+            )
+        } else if s.broken() {
             format!(
                 "result: BROKEN: {} of {} cases broke a guarantee",
                 s.failures, s.ran

@@ -324,3 +324,70 @@ fn bench_search_reports_its_rates_and_the_shrink() {
     assert!(f("shrink_runs") > 0.0 && f("shrink_seconds") > 0.0);
     assert!(f("shrunk_vehicles") >= 1.0);
 }
+
+#[test]
+fn a_search_interrupted_by_sigint_writes_its_partial_summary_and_exits_130() {
+    use std::io::BufRead as _;
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("search");
+    // One thread, held after 3 cases until the signal: exactly 3 run.
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("tether"))
+        .args(["verify", "search", CERTIFIED, "--cases", "40"])
+        .args([
+            "--max-duration",
+            "1.5",
+            "--threads",
+            "1",
+            "--hold-after",
+            "3",
+        ])
+        .args(["--out", arg(&out)])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let mut stderr = std::io::BufReader::new(child.stderr.take().expect("piped"));
+    let mut err = String::new();
+    while !err.contains("holding after 3 cases") {
+        assert!(
+            stderr.read_line(&mut err).expect("reads") > 0,
+            "exited before holding: {err}"
+        );
+    }
+    let sent = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(sent.success());
+    let done = child.wait_with_output().expect("exits");
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut rest).expect("reads");
+    err.push_str(&rest);
+    assert_eq!(done.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted after 3 of 40 cases"), "{err}");
+    let shown = String::from_utf8(done.stdout).expect("UTF-8");
+    assert!(
+        shown.contains("result: INTERRUPTED after 3 of 40 cases"),
+        "{shown}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("written"))
+            .expect("JSON");
+    assert_eq!(summary["interrupted"], true);
+    assert_eq!(summary["ran"], 3);
+    assert_eq!(summary["planned"], 40);
+    let cases: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("cases.json")).expect("written"))
+            .expect("JSON");
+    let ran: Vec<u64> = cases
+        .as_array()
+        .expect("a list")
+        .iter()
+        .map(|c| c["case"].as_u64().expect("an index"))
+        .collect();
+    assert_eq!(ran, [0, 1, 2]);
+    // An uninterrupted search says so.
+    let (code, whole) = search_json(&[CERTIFIED, "--cases", "2", "--max-duration", "1"]);
+    assert_eq!(code, 0);
+    assert_eq!(whole["interrupted"], false);
+}

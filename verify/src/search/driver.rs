@@ -31,6 +31,9 @@ pub struct SearchOptions {
     pub stop_at_first: bool,
     /// The most candidate runs to shrink each counterexample (0: no shrinking).
     pub shrink_budget: u64,
+    /// A test hook: start at most this many cases, then wait until
+    /// [`SearchProgress::stop_requested`] (`None`: never wait).
+    pub hold_after: Option<u64>,
 }
 
 impl Default for SearchOptions {
@@ -42,6 +45,7 @@ impl Default for SearchOptions {
             limits: Limits::default(),
             stop_at_first: false,
             shrink_budget: 300,
+            hold_after: None,
         }
     }
 }
@@ -59,6 +63,12 @@ pub trait SearchProgress: Sync {
     /// Before shrinking the first failure of `property` (case `index`).
     fn shrinking(&self, property: Property, index: u64) {
         let _ = (property, index);
+    }
+    /// Whether to stop (Ctrl-C): asked before each case starts; once true, no
+    /// case starts, the cases running finish, nothing is shrunk, and the summary
+    /// says [`SearchSummary::interrupted`].
+    fn stop_requested(&self) -> bool {
+        false
     }
 }
 
@@ -135,6 +145,10 @@ pub struct SearchSummary {
     pub failures: u64,
     /// Whether `--stop-at-first` cut the search short.
     pub stopped_at_first: bool,
+    /// Whether the search was interrupted (Ctrl-C): only `ran` (and `refused`) of
+    /// the planned cases ran, not necessarily the first ones, and the failures not
+    /// shrunk by then have no counterexample (`first_broken` still names them).
+    pub interrupted: bool,
     /// Per property.
     pub properties: Vec<PropertySummary>,
     /// The first failure of each broken property, shrunk.
@@ -194,11 +208,22 @@ pub fn run_search(
     // The least failing index so far: with --stop-at-first, a later case need not
     // run, and every earlier one does, so the result is the same on any threads.
     let first_failure = AtomicU64::new(u64::MAX);
+    let started = AtomicU64::new(0);
     let results: Vec<Option<Result<(u64, CaseOutcome), SearchError>>> = pending
         .par_iter()
         .with_max_len(1)
         .map(|&k| {
             if options.stop_at_first && k > first_failure.load(Ordering::SeqCst) {
+                return None;
+            }
+            if let Some(most) = options.hold_after
+                && started.fetch_add(1, Ordering::SeqCst) >= most
+            {
+                while !progress.stop_requested() {
+                    std::thread::sleep(std::time::Duration::from_millis(10));
+                }
+            }
+            if progress.stop_requested() {
                 return None;
             }
             let case = draw(&strategy, options.seed, k);
@@ -228,6 +253,7 @@ pub fn run_search(
         outcomes.retain(|(k, _)| *k <= cut);
     }
     let mut summary = summarise(template, options, &outcomes, stopped_at_first);
+    summary.interrupted = progress.stop_requested();
     let mut files = Vec::new();
     // Shrink the first failure of each broken property, in property order.
     let firsts: Vec<(Property, u64)> = summary
@@ -236,6 +262,11 @@ pub fn run_search(
         .filter_map(|p| p.first_broken.map(|k| (p.property, k)))
         .collect();
     for (property, index) in firsts {
+        // Interrupted: what ran is reported as it is, unshrunk.
+        if progress.stop_requested() {
+            summary.interrupted = true;
+            break;
+        }
         progress.shrinking(property, index);
         let shrunk = shrink(
             &strategy,
@@ -335,6 +366,7 @@ fn summarise(
         simulated_seconds,
         failures,
         stopped_at_first,
+        interrupted: false,
         properties,
         counterexamples: Vec::new(),
         max_vehicles: template.max_vehicles,
