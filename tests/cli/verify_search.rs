@@ -53,15 +53,16 @@ fn the_short_form_and_every_thread_count_print_the_same() {
 fn the_papers_gains_break_and_the_counterexample_replays_in_tether_sim() {
     let dir = tempfile::tempdir().expect("tmp");
     let out = dir.path().join("search");
-    let assert = tether()
+    let run = tether()
         .args(["verify", "scenarios/paper-swap.toml", "--cases", "6"])
         .args(["--max-duration", "2", "--shrink-budget", "40", "--out"])
         .arg(&out)
-        .assert()
-        .code(1)
-        .stdout(predicate::str::contains("counterexample: tracking-radii"))
-        .stdout(predicate::str::contains("result: BROKEN"));
-    drop(assert);
+        .output()
+        .expect("runs");
+    assert_eq!(run.status.code(), Some(1));
+    let shown = String::from_utf8(run.stdout).expect("UTF-8");
+    assert!(shown.contains("counterexample: tracking-radii"), "{shown}");
+    assert!(shown.contains("result: BROKEN"), "{shown}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("written"))
             .expect("JSON");
@@ -78,6 +79,17 @@ fn the_papers_gains_break_and_the_counterexample_replays_in_tether_sim() {
         .assert()
         .code(1)
         .stdout(predicate::str::contains("tracking bound"));
+    // Its Rerun trace beside it, named in the output; a recording of the replay
+    // (verify/tests/rrd.rs checks what recordings hold).
+    let trace = out.join(file).with_extension("rrd");
+    let size = std::fs::metadata(&trace)
+        .expect("the trace is written")
+        .len();
+    assert!(size > 1000, "{size} bytes");
+    assert!(
+        shown.contains(&format!("(trace: {})", trace.display())),
+        "{shown}"
+    );
 }
 
 #[test]
@@ -124,6 +136,137 @@ fn one_case_is_written_as_a_scenario_file_that_replays_its_numbers() {
         .expect("tracking")["ratio"]
         .clone();
     assert_eq!(sim["report"]["worst_tracking"]["ratio"], recorded);
+}
+
+/// `tether verify search CERTIFIED ARGS --out DIR` (exit 0), with its summary
+/// and cases read back.
+fn saved_search(out: &std::path::Path, args: &[&str]) -> (serde_json::Value, serde_json::Value) {
+    tether()
+        .args(["verify", "search", CERTIFIED])
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .assert()
+        .code(0);
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(name)).expect("written"))
+            .expect("JSON")
+    };
+    (read("summary.json"), read("cases.json"))
+}
+
+#[test]
+fn sim_from_verify_replays_a_saved_case_bit_for_bit() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("search");
+    // Not the defaults: the seed, the vehicle bound and the limits must come back
+    // from the summary.
+    let (summary, cases) = saved_search(
+        &out,
+        &[
+            "--cases",
+            "6",
+            "--seed",
+            "7",
+            "--max-vehicles",
+            "3",
+            "--max-duration",
+            "2.5",
+            "--same-dimension",
+        ],
+    );
+    let worst = summary["properties"]
+        .as_array()
+        .expect("a list")
+        .iter()
+        .find(|p| p["property"] == "tracking-radii")
+        .expect("listed");
+    let worst_case = worst["worst_case"].as_u64().expect("a case");
+    for k in [worst_case, 0, 5] {
+        let (_, sim) = json(&[
+            "sim",
+            "--from-verify",
+            arg(&out.join("summary.json")),
+            "--case",
+            &k.to_string(),
+        ]);
+        let case = &cases[k as usize];
+        assert_eq!(case["case"], k);
+        let observed = |name: &str| {
+            case["outcome"]["observed"]
+                .as_array()
+                .expect("measured")
+                .iter()
+                .find(|o| o["property"] == name)
+                .map(|o| o["ratio"].clone())
+        };
+        let report = &sim["report"];
+        assert_eq!(sim["scenario"], format!("four-corners-certified case {k}"));
+        for (property, field) in [
+            ("tracking-radii", "worst_tracking"),
+            ("speed", "worst_speed"),
+            ("input", "worst_input"),
+        ] {
+            assert_eq!(
+                Some(report[field]["ratio"].clone()),
+                observed(property),
+                "case {k}: {property}"
+            );
+        }
+        if let Some(ratio) = observed("vehicle-distance") {
+            let r = sim["hypotheses"]["radii"][0].as_f64().expect("r");
+            let d = report["min_vehicle_distance"]["distance"]
+                .as_f64()
+                .expect("a distance");
+            assert_eq!(ratio.as_f64(), Some(r / d), "case {k}");
+        }
+        if k == worst_case {
+            assert_eq!(report["worst_tracking"]["ratio"], worst["worst_ratio"]);
+        }
+    }
+}
+
+#[test]
+fn sim_from_verify_refuses_a_bad_summary_or_case_with_exit_2() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("search");
+    saved_search(&out, &["--cases", "2", "--max-duration", "1"]);
+    let summary = out.join("summary.json");
+    let corrupt = dir.path().join("corrupt.json");
+    std::fs::write(&corrupt, "{\"template\": \"four-corners\", ").expect("write");
+    let missing = dir.path().join("no-such-summary.json");
+    for (args, what) in [
+        (
+            vec!["--from-verify", arg(&summary), "--case", "2"],
+            "--case",
+        ),
+        (
+            vec!["--from-verify", arg(&summary), "--case", "99"],
+            "numbered 0 to 1",
+        ),
+        (
+            vec!["--from-verify", arg(&corrupt), "--case", "0"],
+            "not the summary of a search",
+        ),
+        // Another JSON file of the search, not its summary.
+        (
+            vec!["--from-verify", arg(&out.join("cases.json")), "--case", "0"],
+            "not the summary of a search",
+        ),
+        (
+            vec!["--from-verify", arg(&missing), "--case", "0"],
+            "no-such-summary.json",
+        ),
+        (vec!["--from-verify", arg(&summary)], "--case"),
+        (vec![CERTIFIED, "--case", "0"], "--case"),
+    ] {
+        tether()
+            .arg("sim")
+            .args(&args)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(what));
+    }
 }
 
 #[test]
@@ -180,4 +323,71 @@ fn bench_search_reports_its_rates_and_the_shrink() {
     assert!((f("cases_per_second") * f("seconds") / 20.0 - 1.0).abs() < 1e-12);
     assert!(f("shrink_runs") > 0.0 && f("shrink_seconds") > 0.0);
     assert!(f("shrunk_vehicles") >= 1.0);
+}
+
+#[test]
+fn a_search_interrupted_by_sigint_writes_its_partial_summary_and_exits_130() {
+    use std::io::BufRead as _;
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("search");
+    // One thread, held after 3 cases until the signal: exactly 3 run.
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("tether"))
+        .args(["verify", "search", CERTIFIED, "--cases", "40"])
+        .args([
+            "--max-duration",
+            "1.5",
+            "--threads",
+            "1",
+            "--hold-after",
+            "3",
+        ])
+        .args(["--out", arg(&out)])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let mut stderr = std::io::BufReader::new(child.stderr.take().expect("piped"));
+    let mut err = String::new();
+    while !err.contains("holding after 3 cases") {
+        assert!(
+            stderr.read_line(&mut err).expect("reads") > 0,
+            "exited before holding: {err}"
+        );
+    }
+    let sent = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(sent.success());
+    let done = child.wait_with_output().expect("exits");
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut rest).expect("reads");
+    err.push_str(&rest);
+    assert_eq!(done.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted after 3 of 40 cases"), "{err}");
+    let shown = String::from_utf8(done.stdout).expect("UTF-8");
+    assert!(
+        shown.contains("result: INTERRUPTED after 3 of 40 cases"),
+        "{shown}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("written"))
+            .expect("JSON");
+    assert_eq!(summary["interrupted"], true);
+    assert_eq!(summary["ran"], 3);
+    assert_eq!(summary["planned"], 40);
+    let cases: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("cases.json")).expect("written"))
+            .expect("JSON");
+    let ran: Vec<u64> = cases
+        .as_array()
+        .expect("a list")
+        .iter()
+        .map(|c| c["case"].as_u64().expect("an index"))
+        .collect();
+    assert_eq!(ran, [0, 1, 2]);
+    // An uninterrupted search says so.
+    let (code, whole) = search_json(&[CERTIFIED, "--cases", "2", "--max-duration", "1"]);
+    assert_eq!(code, 0);
+    assert_eq!(whole["interrupted"], false);
 }
