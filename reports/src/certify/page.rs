@@ -623,6 +623,15 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
             3,
             "What would fix it (inverse design)".into(),
         ));
+        if let Some(f) = r.inputs.control_rate {
+            out.push(Block::Paragraph(format!(
+                "Each fix is computed by the design crate's inverse design for continuous-time \
+                 control; the certificate above is for (8) held at {} Hz, whose hold adds its \
+                 excess δ_h to the disturbance, so a fix needs a little more there: certify the \
+                 fixed team again.",
+                exact(f)
+            )));
+        }
         out.push(Block::Table(
             [
                 "fix",
