@@ -135,6 +135,9 @@ fn a_certified_team_exits_0_and_writes_three_files() {
         class["design_disturbance"].as_f64().unwrap() > 0.0,
         "{class}"
     );
+    // Its Prop. 3 ε is proven near the least Prop. 3 allows at that Δ_d.
+    let gap = class["optimality_gap"].as_f64().expect("an optimality gap");
+    assert!((0.0..1e-4).contains(&gap), "{gap}");
     let campaign = &cert["evidence"]["campaign"];
     assert_eq!(
         (campaign["cases"].as_u64(), campaign["violations"].as_u64()),

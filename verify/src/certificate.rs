@@ -326,6 +326,9 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
         // A held loop: Prop. 1 and Prop. 3 are decided with the hold's excess δ_h
         // counted as disturbance (the design crate's rule, δ_h rounded up at the
         // largest μ), which the levels built for Δ_d must cover.
+        // A point class stays one for the optimality bound when the hold widens its
+        // disturbance to [Δ, Δ + δ_h] below: the bound is for the class at Δ_d.
+        let point_class = !b.is_range();
         let b = match request.control_step {
             Some(h) => {
                 let strongest = worst.with_accel_bound(b.accel_bound.sup()).unwrap_or(worst);
@@ -402,7 +405,7 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             cert.epsilon = Some(e);
             cert.epsilon_from = Some(from);
         }
-        if request.optimality && !b.is_range() {
+        if request.optimality && point_class {
             cert.optimality = optimality(&designed, &analysis.gains, settings.budget);
         }
         // The ε the design crate's radii rule is fed: its Prop. 3 bound where that
