@@ -56,7 +56,13 @@ impl ClassKey {
             design_disturbance: c.design_disturbance_bound.map(Real::to_bits),
             gains,
             bound,
-            initial_speed: initial_speed.to_bits(),
+            // Only the peak certificate depends on v₀: under Prop. 3 alone every
+            // v₀ resolves alike (the cached copy is given its own v₀), so a
+            // campaign that draws each case's start speed still designs once.
+            initial_speed: match bound {
+                Bound::Prop3 => 0,
+                _ => initial_speed.to_bits(),
+            },
         })
     }
 }
@@ -89,13 +95,18 @@ impl DesignCache {
             return resolve_class(k, c, h, bound, initial_speed);
         };
         let lock = || self.designs.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(found) = lock().get(&key) {
-            return Ok(found.clone());
-        }
-        // Designed outside the lock: two threads may both design a new class, and
-        // get the same answer.
-        let resolved = resolve_class(k, c, h, bound, initial_speed)?;
-        lock().insert(key, resolved.clone());
+        let found = lock().get(&key).cloned();
+        let mut resolved = match found {
+            Some(found) => found,
+            None => {
+                // Designed outside the lock: two threads may both design a new
+                // class, and get the same answer.
+                let resolved = resolve_class(k, c, h, bound, initial_speed)?;
+                lock().insert(key, resolved.clone());
+                resolved
+            }
+        };
+        resolved.initial_speed = initial_speed;
         Ok(resolved)
     }
 }
@@ -392,6 +403,35 @@ mod tests {
         assert_eq!(peak.certificate, Some(Certificate::Peak));
         assert!(peak.hold.covered);
         assert!(peak.certified_epsilon.unwrap() < 0.5 * fast.certified_epsilon.unwrap());
+    }
+
+    #[test]
+    fn under_prop_3_every_initial_speed_shares_one_design() {
+        let cache = DesignCache::new();
+        let slow = cache
+            .resolve(0, &class(None), 1e-3, Bound::Prop3, 0.0)
+            .unwrap();
+        let fast = cache
+            .resolve(0, &class(None), 1e-3, Bound::Prop3, 0.3)
+            .unwrap();
+        assert_eq!(cache.len(), 1, "v₀ does not enter Prop. 3");
+        // Each copy carries its own v₀, and is what an uncached resolution gives.
+        let direct = resolve_class(0, &class(None), 1e-3, Bound::Prop3, 0.3).unwrap();
+        assert_eq!((slow.initial_speed, fast.initial_speed), (0.0, 0.3));
+        assert_eq!(fast.model.tracker, direct.model.tracker);
+        assert_eq!(
+            fast.certified_epsilon.map(Real::to_bits),
+            direct.certified_epsilon.map(Real::to_bits)
+        );
+        assert_eq!(fast.initial_speed, direct.initial_speed);
+        assert_eq!(fast.notes, direct.notes);
+        // The peak certificate depends on v₀: one design per v₀.
+        for v0 in [0.0, 0.1] {
+            cache
+                .resolve(0, &class(None), 1e-3, Bound::Best, v0)
+                .unwrap();
+        }
+        assert_eq!(cache.len(), 3);
     }
 
     #[test]
