@@ -7,7 +7,7 @@ use clap::Args;
 use serde::Serialize;
 use tether_design::{Bound, Certificate};
 use tether_sim::campaign::{Campaign, failures};
-use tether_sim::{Agent, CsvTrace, Hypotheses, Observer, RunReport, Scenario, Vector};
+use tether_sim::{Agent, CsvTrace, Hypotheses, Observer, Real, RunReport, Scenario, Vector};
 use tether_verify::rrd::{RecordingSummary, RrdRecorder, check_output_path};
 use tether_verify::search::SavedSearch;
 
@@ -344,7 +344,25 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
         num_up(rp, 6),
         num_down(big_rp, 6)
     );
-    for ((class, e), (_, by)) in h.certified_epsilon.iter().zip(&h.certificates) {
+    let admitted = |which: Bound| h.bound == Bound::Best || h.bound == which;
+    let show = |e: Option<Real>, which: Bound| match e {
+        None => "not certified".to_owned(),
+        Some(e) if admitted(which) => format!("= {} m", num_up(e, 6)),
+        Some(e) => format!(
+            "= {} m (not used: the scenario's bound is {})",
+            num_up(e, 6),
+            match h.bound {
+                Bound::Peak => "the peak certificate",
+                _ => "Prop. 3",
+            }
+        ),
+    };
+    let classes = h
+        .certified_epsilon
+        .iter()
+        .zip(&h.certificates)
+        .zip(&h.bounds);
+    for (((class, e), (_, by)), (_, b)) in classes {
         match (e, by) {
             // An upper bound: printed rounded up. Prop. 3 is the paper's rule, and
             // goes unnamed; the peak certificate is named.
@@ -362,6 +380,13 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
                 }
             ),
         }
+        // Every certified bound beside the one used, and the reversal limit.
+        println!(
+            "    Prop. 3: ε {}; peak certificate: ε_pp {}; reversal limit ω²/(μ − Δ) = {} m",
+            show(b.prop3, Bound::Prop3),
+            show(b.peak, Bound::Peak),
+            num(b.reversal_limit, 6)
+        );
     }
     if h.guaranteed {
         println!("guarantee: Props. 3-4 apply: no two vehicles can come closer than r");

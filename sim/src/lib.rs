@@ -57,7 +57,8 @@ pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_check, rmin_masses, rm
 pub use scenario::{
     BaselineFile, BuiltScenario, ClassFile, ControllerName, DesignCache, DisturbanceFile,
     EpsilonChoice, EpsilonRule, GeneratorFile, Hypotheses, MAX_GENERATED, PerturbFile, RadiiFile,
-    RadiusChoice, RadiusRule, Scenario, ScenarioFile, SimRun, TrajectoryFile, VehicleFile,
+    RadiusChoice, RadiusRule, Scenario, ScenarioFile, SimRun, TrackingBounds, TrajectoryFile,
+    VehicleFile,
 };
 pub use trace::CsvTrace;
 

@@ -22,6 +22,46 @@ fn sim_certified_swap_passes_and_reports_json() {
 }
 
 #[test]
+fn sim_reports_every_certified_bound_beside_the_one_it_uses() {
+    // Prop. 3's swap: ε from Prop. 3, the peak certificate's ε_pp reported beside
+    // it (not used), and the reversal limit ω²/(μ − Δ).
+    let (code, v) = json(&["sim", "scenarios/paper-swap-certified.toml"]);
+    assert_eq!(code, 0);
+    let b = &v["hypotheses"]["bounds"][0][1];
+    let (prop3, peak) = (b["prop3"].as_f64().unwrap(), b["peak"].as_f64().unwrap());
+    assert_eq!(
+        Some(prop3),
+        v["hypotheses"]["certified_epsilon"][0][1].as_f64()
+    );
+    // Both bound what the run saw (independent evidence), and the peak
+    // certificate is the sharper one; neither beats what any tracker can do.
+    let seen = v["report"]["worst_tracking"]["value"].as_f64().unwrap();
+    let limit = b["reversal_limit"].as_f64().unwrap();
+    let (omega, mu) = (0.5, 12.5); // v^d + ρ and μ of the file, Δ = 0
+    assert!((limit - omega * omega / mu).abs() <= 1e-15, "{limit}");
+    assert!(seen < peak && peak < prop3 && limit < peak, "{b} {seen}");
+    let out = tether()
+        .args(["sim", "scenarios/paper-swap-certified.toml"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("(not used: the scenario's bound is Prop. 3)"),
+        "{text}"
+    );
+    // The peak scenario: ε from the peak certificate, Prop. 3 does not certify its
+    // gains.
+    let (code, v) = json(&["sim", "scenarios/paper-swap-peak.toml"]);
+    assert_eq!(code, 0);
+    let b = &v["hypotheses"]["bounds"][0][1];
+    assert!(b["prop3"].is_null(), "{b}");
+    assert_eq!(
+        b["peak"].as_f64(),
+        v["hypotheses"]["certified_epsilon"][0][1].as_f64()
+    );
+}
+
+#[test]
 fn sim_controller_override_and_failures_exit_one() {
     tether()
         .args([

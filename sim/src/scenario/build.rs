@@ -134,6 +134,10 @@ pub(super) fn build<const D: usize>(
         .iter()
         .map(|c| (c.model.name.clone(), c.certificate))
         .collect();
+    hyp.bounds = classes
+        .iter()
+        .map(|c| (c.model.name.clone(), c.bounds))
+        .collect();
     let big_r = match f.radii.sensing {
         RadiusChoice::Value(v) => finite_positive("radii.sensing", v, "the sensing radius R (m)")?,
         RadiusChoice::Rule(RadiusRule::Certified) => {

@@ -14,6 +14,7 @@ use crate::Real;
 use crate::controllers::{PlannerGains, TrackerGains};
 use crate::engine::ClassModel;
 use crate::error::ScenarioError;
+use crate::scenario::hypotheses::TrackingBounds;
 
 /// Class designs shared between builds: a class with the same parameters is
 /// designed (or analysed) once. Campaigns build thousands of scenarios from a few
@@ -106,9 +107,32 @@ impl DesignCache {
                 resolved
             }
         };
-        resolved.initial_speed = initial_speed;
+        if resolved.initial_speed.to_bits() != initial_speed.to_bits() {
+            // Shared under Prop. 3 alone: the peak certificate, reported beside
+            // it, is for this v₀.
+            resolved.initial_speed = initial_speed;
+            resolved.bounds.peak = peak_epsilon(
+                &resolved.params,
+                resolved.hold.design_disturbance,
+                (resolved.model.tracker.alpha, resolved.model.tracker.beta),
+                initial_speed,
+            );
+        }
         Ok(resolved)
     }
+}
+
+/// The peak certificate's ε_pp for a class of `params` designed for Δ_d = `dd`
+/// at `gains`, from starts no faster than `v0` (m/s), where certified.
+fn peak_epsilon(params: &ClassParams, dd: Real, gains: (Real, Real), v0: Real) -> Option<Real> {
+    let designed = VehicleClass::new(*params, "")
+        .ok()?
+        .with_disturbance_bound(dd)
+        .ok()?;
+    analyse_peak(&designed, gains.0, gains.1, v0)
+        .ok()
+        .filter(|p| p.verdict.is_certified())
+        .map(|p| p.epsilon_pp)
 }
 
 /// An upper bound as messages print it: six digits, rounded up.
@@ -130,6 +154,9 @@ pub(super) struct ResolvedClass {
     pub(super) initial_speed: Real,
     /// Whether the gains and saturation levels cover the zero-order hold.
     pub(super) hold: HoldCoverage,
+    /// Every certified bound on ‖q − p‖ at the gains, admitted by the
+    /// scenario's `bound` or not, beside the reversal limit.
+    pub(super) bounds: TrackingBounds,
     /// Why the guarantee does not cover this class (its gains, or its hold).
     pub(super) notes: Vec<String>,
 }
@@ -248,12 +275,29 @@ pub(super) fn resolve_class(
         }
     };
     // The peak certificate of the class as designed (for Δ_d, which covers the
-    // hold when the hold is covered), for starts no faster than v₀.
-    let peak = match bound {
-        Bound::Prop3 => None,
-        _ => analyse_peak(&designed_as(dd)?, alpha, beta, initial_speed).ok(),
-    };
+    // hold when the hold is covered), for starts no faster than v₀: used where
+    // the scenario's bound admits it, reported beside Prop. 3 in any case.
+    let peak = analyse_peak(&designed_as(dd)?, alpha, beta, initial_speed).ok();
     let tracking = bound.smallest(prop3.as_ref(), peak.as_ref());
+    // Prop. 3 at peak-optimal gains is analysed too, for the report.
+    let prop3_epsilon = match &prop3 {
+        Some(a) => Some(a.epsilon),
+        None if c.alpha.is_none() => {
+            Some(analyse_best_lambda(&designed_as(dd)?, alpha, beta, &opts))
+                .filter(|a| a.verdict.is_certified())
+                .map(|a| a.epsilon)
+        }
+        None => None,
+    };
+    let bounds = TrackingBounds {
+        prop3: prop3_epsilon,
+        peak: peak
+            .as_ref()
+            .filter(|p| p.verdict.is_certified())
+            .map(|p| p.epsilon_pp),
+        reversal_limit: analyse_peak(&vehicle, alpha, beta, 0.0)
+            .map_or(Real::NAN, |p| p.reversal_limit),
+    };
     if tracking.is_none() {
         let peak_failure = peak.as_ref().map_or("its gains leave its domain", |p| {
             p.verdict.reason().unwrap_or("")
@@ -312,6 +356,7 @@ pub(super) fn resolve_class(
         certificate,
         initial_speed,
         hold,
+        bounds,
         notes,
     })
 }

@@ -35,6 +35,9 @@ pub struct Hypotheses {
     pub certified_epsilon: Vec<(String, Option<Real>)>,
     /// Per class, the certificate that proved its ε.
     pub certificates: Vec<(String, Option<Certificate>)>,
+    /// Per class, every certified bound on ‖q − p‖ at its gains (whether or not
+    /// the scenario's `bound` admits it) beside the reversal limit.
+    pub bounds: Vec<(String, TrackingBounds)>,
     /// Which certificates the scenario admits (its `bound`).
     pub bound: Bound,
     /// Per class, whether its gains and saturation levels cover the zero-order
@@ -42,6 +45,19 @@ pub struct Hypotheses {
     pub hold: Vec<(String, HoldCoverage)>,
     /// What the guarantee assumes rather than checks (two-layer).
     pub assumptions: Vec<String>,
+}
+
+/// A class's certified bounds on ‖q − p‖ at its gains, m: Prop. 3's ε and the
+/// peak certificate's ε_pp (for the class's v₀), where each holds, and the
+/// reversal limit ω²/(μ − Δ) that no tracker with ‖u‖ ≤ μ beats.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct TrackingBounds {
+    /// Prop. 3's ε, m, where (9) holds.
+    pub prop3: Option<Real>,
+    /// The peak certificate's ε_pp, m, where it holds.
+    pub peak: Option<Real>,
+    /// ω²/(μ − Δ), m (lower end).
+    pub reversal_limit: Real,
 }
 
 /// The start checks: collisions at t = 0 are errors; the hypotheses of Props. 1 and

@@ -30,7 +30,7 @@ pub use file::{
     GeneratorFile, PerturbFile, RadiiFile, RadiusChoice, RadiusRule, ScenarioFile, TrajectoryFile,
     VehicleFile,
 };
-pub use hypotheses::Hypotheses;
+pub use hypotheses::{Hypotheses, TrackingBounds};
 pub use layouts::MAX_GENERATED;
 
 /// A parsed scenario file.
