@@ -416,12 +416,14 @@ fn render(cert: &Certificate, source: &str) -> String {
         if let (Some(e), Some(from)) = (c.epsilon, c.epsilon_from) {
             let _ = writeln!(
                 out,
-                "certified ε = {} m, from the {} certificate (the least of those that hold)",
+                "certified ε = {} m, from {} (the least of those that hold)",
                 num_up(e, 7),
                 match from {
-                    "peak" => "peak (PEAK.md)",
-                    "sampled peak" => "held loop's peak",
-                    _ => "Prop. 3",
+                    "peak" => "the peak (PEAK.md) certificate",
+                    "sampled peak" => "the held loop's peak certificate",
+                    "peak at Δ_d" =>
+                        "the peak (PEAK.md) certificate at Δ_d, which covers the hold",
+                    _ => "the Prop. 3 certificate",
                 }
             );
         }

@@ -109,11 +109,11 @@ fn a_certified_team_exits_0_and_writes_three_files() {
         cert["inputs"]["team"]["sha256"],
         tether_reports::sha256_hex(text.as_bytes()).as_str()
     );
-    // Every obligation certified (17 per class, the held loop's peak certificate
-    // for the default 1 kHz, 3 for the team), and the campaign clean: 12 cases, no
-    // violation.
+    // Every obligation certified (17 per class, and for the default 1 kHz the held
+    // loop's peak certificate and the hold's coverage; 3 for the team), and the
+    // campaign clean: 12 cases, no violation.
     let obligations = cert["obligations"].as_array().unwrap();
-    assert_eq!(obligations.len(), 21);
+    assert_eq!(obligations.len(), 22);
     assert!(obligations.iter().all(|o| o["decision"] == "certified"));
     assert!(
         obligations
@@ -583,8 +583,11 @@ fn continuous_time_certifies_the_papers_loop_and_changes_the_inputs_hash() {
             .map(|o| o["id"].as_str().unwrap().to_owned())
             .collect()
     };
-    assert!(!ids(&c).iter().any(|id| id.ends_with("/peak-sampled")));
-    assert_eq!(ids(&c).len() + 1, ids(&h).len());
+    for held_only in ["/peak-sampled", "/hold-covered"] {
+        assert!(!ids(&c).iter().any(|id| id.ends_with(held_only)));
+        assert!(ids(&h).iter().any(|id| id.ends_with(held_only)));
+    }
+    assert_eq!(ids(&c).len() + 2, ids(&h).len());
     assert_eq!(c["design"]["classes"][0]["design_disturbance"], 0.0);
     assert!(
         c["assumptions"]

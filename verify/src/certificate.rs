@@ -197,6 +197,37 @@ fn no_gains(reason: String, violated: bool) -> Obligation {
     }
 }
 
+/// Whether the hold is covered: `hi`, an upper bound of Δ + δ_h (outward, with
+/// the hold's excess δ_h ≤ `excess` at the largest μ), is at most the `dd` = Δ_d
+/// the gains and levels are built for. Then the held loop is the continuous loop
+/// with a disturbance of norm below Δ_d, and the peak certificate at Δ_d
+/// (`peak-linear-regime`) bounds it: the group `peak at Δ_d`.
+fn hold_covered_obligation(hi: f64, excess: f64, dd: f64) -> Obligation {
+    Obligation {
+        name: "hold-covered",
+        reference: "(8) held",
+        statement: format!(
+            "Δ + δ_h ≤ Δ_d: the disturbance bound plus the hold's excess (δ_h ≤ {excess} \
+             m/s²) stays within the Δ_d = {dd} m/s² the gains and levels are built for, so \
+             the held loop is the continuous one with ‖d‖ < Δ_d"
+        ),
+        domain: Vec::new(),
+        value: Some(hi),
+        status: if hi <= dd {
+            Status::scalar_certified((point(dd) - point(hi)).inf().max(0.0), Vec::new())
+        } else {
+            Status::Violated {
+                witness: Vec::new(),
+                reason: format!(
+                    "Δ + δ_h may reach {hi} m/s², above Δ_d = {dd} m/s²: the continuous peak \
+                     certificate at Δ_d does not cover this hold (design the gains for the \
+                     control rate)"
+                ),
+            }
+        },
+    }
+}
+
 /// The worst case of a box as a class: least μ, largest Δ, v^d and ρ.
 fn worst_class(b: &ClassBox) -> Option<VehicleClass> {
     VehicleClass::new(
@@ -323,12 +354,14 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
         };
         let controller =
             Controller::for_class(&b, analysis.gains, Some(design_delta), &settings.model);
-        // A held loop: Prop. 1 and Prop. 3 are decided with the hold's excess δ_h
-        // counted as disturbance (the design crate's rule, δ_h rounded up at the
-        // largest μ), which the levels built for Δ_d must cover.
         // A point class stays one for the optimality bound when the hold widens its
         // disturbance to [Δ, Δ + δ_h] below: the bound is for the class at Δ_d.
         let point_class = !b.is_range();
+        // A held loop: Prop. 1 and Prop. 3 are decided with the hold's excess δ_h
+        // counted as disturbance (the design crate's rule, δ_h rounded up at the
+        // largest μ), which the levels built for Δ_d must cover; so is the
+        // continuous peak certificate at Δ_d, where Δ + δ_h ≤ Δ_d is proven.
+        let mut hold_covered = None;
         let b = match request.control_step {
             Some(h) => {
                 let strongest = worst.with_accel_bound(b.accel_bound.sup()).unwrap_or(worst);
@@ -339,6 +372,7 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
                     h,
                 );
                 let hi = (point(b.disturbance_bound.sup()) + point(excess)).sup();
+                hold_covered = Some(hold_covered_obligation(hi, excess, design_delta));
                 ClassBox {
                     disturbance_bound: between(b.disturbance_bound.inf(), hi),
                     ..b
@@ -401,6 +435,7 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             }
             cert.obligations.push(held);
         }
+        cert.obligations.extend(hold_covered);
         if let Some((e, from)) = certified_epsilon(&cert.obligations) {
             cert.epsilon = Some(e);
             cert.epsilon_from = Some(from);

@@ -508,8 +508,9 @@ fn prop3_obligations(
 /// among the certificates ([`EPSILON_CERTIFICATES`](crate::obligation::EPSILON_CERTIFICATES))
 /// whose obligations all hold, when every obligation outside them holds too. With
 /// a control period (a `peak-sampled` obligation present) the continuous peak
-/// certificate does not apply (it ignores the hold); Prop. 3 then counts the hold's
-/// excess δ_h as disturbance.
+/// certificate applies only at Δ_d with the hold covered (`peak at Δ_d`: Δ + δ_h ≤
+/// Δ_d proven), beside the held loop's own; Prop. 3 then counts the hold's excess
+/// δ_h as disturbance. Without one, neither held certificate applies.
 pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static str)> {
     let others_hold = obligations
         .iter()
@@ -527,7 +528,13 @@ pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static st
     };
     crate::obligation::EPSILON_CERTIFICATES
         .iter()
-        .filter(|(group, _)| *group != if held { "peak" } else { "sampled peak" })
+        .filter(|(group, _)| {
+            if held {
+                *group != "peak"
+            } else {
+                !matches!(*group, "sampled peak" | "peak at Δ_d")
+            }
+        })
         .filter_map(|(group, names)| {
             let members: Vec<&Obligation> = obligations
                 .iter()
@@ -538,7 +545,7 @@ pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static st
                 members.len() == names.len() && members.iter().all(|o| o.status.is_certified());
             let eps = match *group {
                 "Prop. 3" => value("prop3-epsilon"),
-                "peak" => value("peak-linear-regime"),
+                "peak" | "peak at Δ_d" => value("peak-linear-regime"),
                 _ => value("peak-sampled"),
             };
             holds.then_some(eps).flatten().map(|e| (e, *group))

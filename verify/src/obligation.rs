@@ -131,7 +131,7 @@ impl Status {
 /// one whose obligations all hold gives a valid ε (Prop. 4 and the radii use ε only
 /// as a bound on ‖q − p‖), so a class needs one, and takes the least.
 /// `(group, obligations)`.
-pub const EPSILON_CERTIFICATES: [(&str, &[&str]); 3] = [
+pub const EPSILON_CERTIFICATES: [(&str, &[&str]); 4] = [
     (
         "Prop. 3",
         &[
@@ -145,6 +145,7 @@ pub const EPSILON_CERTIFICATES: [(&str, &[&str]); 3] = [
         ],
     ),
     ("peak", &["peak-linear-regime"]),
+    ("peak at Δ_d", &["peak-linear-regime", "hold-covered"]),
     ("sampled peak", &["peak-sampled"]),
 ];
 

@@ -131,10 +131,8 @@ fn certified_value(c: &ClassCertificate, name: &str) -> Option<Real> {
 
 /// The radii the certificate's team obligations were decided at: from its ε
 /// (the largest certified over the classes) when there is one, else the design
-/// crate's. (The two agree for continuous control; for a held loop the verify
-/// crate counts only Prop. 3 and the held loop's peak certificate, while the
-/// design crate also accepts the continuous peak certificate at Δ_d, so the
-/// design's ε may be a few ulps to digits lower.)
+/// crate's (the two apply the same rules, but the verify crate's ε is the one its
+/// obligations were decided for).
 struct Radii {
     epsilon: Option<Real>,
     set_by: Option<String>,
@@ -171,6 +169,7 @@ fn radii(team: &Team, report: &TeamReport, cert: &Certificate) -> Radii {
             match from {
                 "peak" => "the peak certificate",
                 "sampled peak" => "the held loop's peak certificate",
+                "peak at Δ_d" => "the peak certificate at Δ_d (covering the hold)",
                 other => other,
             }
             .to_owned()

@@ -152,8 +152,8 @@ pub struct ClassDesign {
     /// The peak certificate's ε_pp, m, when certified (from rest).
     pub epsilon_peak: Option<Real>,
     /// The held loop's peak certificate's ε_pp, m, where certified (a control
-    /// rate only): the bound the certificate counts for the held loop, which the
-    /// continuous one above does not cover in the verify crate's rule.
+    /// rate only). The continuous one above bounds the held loop too where the
+    /// hold is covered (Δ + δ_h ≤ Δ_d, the obligation `hold-covered`).
     pub epsilon_peak_held: Option<Real>,
     /// ω²/(μ−Δ), m: no tracker with ‖u‖ ≤ μ does better.
     pub reversal_limit: Real,

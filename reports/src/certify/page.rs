@@ -130,7 +130,7 @@ fn design_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
             Box::new(|c| opt(c.epsilon_prop3, up)),
         ),
         (
-            "ε_pp, peak certificate (continuous loop)",
+            "ε_pp, peak certificate (continuous loop at Δ_d)",
             "m",
             Box::new(|c| opt(c.epsilon_peak, up)),
         ),
