@@ -150,7 +150,8 @@ pub use params::{
     TeamClass, TeamConfig, Variant, VehicleClass, check_name,
 };
 pub use peak::{
-    ImpulseNorms, PeakAnalysis, PeakEnclosures, Roots, analyse_peak, impulse_norms, peak_enclosures,
+    ImpulseNorms, PeakAnalysis, PeakEnclosures, Roots, aligned_disturbance_sign, analyse_peak,
+    disturbance_half_period, impulse_norms, peak_enclosures,
 };
 pub use sampling::{
     HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_peak_sampled,

@@ -325,6 +325,49 @@ pub fn analyse_peak(
     })
 }
 
+/// The spacing π/ν (s) of the zeros of `h_ed = L⁻¹[−1/den] = −e^{−σt} sin(νt)/ν`
+/// (PEAK.md) at gains α (1/s) and β (1/s²), for complex roots `−σ ± iν`
+/// (`ν² = β − α²/4 > 0` in floats). `None` where `h_ed` keeps one sign on (0, ∞):
+/// real or repeated roots, or α, β not finite and positive.
+///
+/// The floats are those of the simulated input, not an enclosure: the aligned
+/// worst case switches there (see [`aligned_disturbance_sign`]).
+pub fn disturbance_half_period(alpha: Real, beta: Real) -> Option<Real> {
+    let positive = |x: Real| x.is_finite() && x > 0.0;
+    if !(positive(alpha) && positive(beta)) {
+        return None;
+    }
+    let sigma = 0.5 * alpha;
+    let nu2 = beta - sigma * sigma;
+    let half = std::f64::consts::PI / nu2.sqrt();
+    (nu2 > 0.0 && half.is_finite()).then_some(half)
+}
+
+/// The sign (±1) of the tracker's aligned worst-case disturbance along its direction
+/// at time `t` (s), for a peak at `peak_time` T (s), at gains α (1/s), β (1/s²):
+/// `sign h_ed(T − t)` (PEAK.md, "the linear region"), so that `d = Δ s(t) u` drives
+/// the linear loop's error e = p − q to `Δ ∫₀ᵀ |h_ed| u` at T, the disturbance part
+/// of ε_pp as T → ∞.
+///
+/// With complex roots the sign flips at the zeros `T − kπ/ν` and is continued past
+/// T with the same period 2π/ν (the sign of `−sin(ν(T − t))`), so the error comes
+/// back to at least its value at T every 2π/ν; with real or repeated roots `h_ed < 0`
+/// throughout and the sign is −1 at every t. Computed from `floor((T − t)/(π/ν))`
+/// (no sine): the same bits on every machine. Domain: any finite t and T; a
+/// non-finite quotient gives −1.
+pub fn aligned_disturbance_sign(alpha: Real, beta: Real, peak_time: Real, t: Real) -> Real {
+    let Some(half) = disturbance_half_period(alpha, beta) else {
+        return -1.0;
+    };
+    let k = ((peak_time - t) / half).floor();
+    // h_ed < 0 on (0, π/ν), then alternates; k even ⇔ negative.
+    if !k.is_finite() || k.rem_euclid(2.0) == 0.0 {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
 /// The sound verdict of the peak certificate against the float levels v̄ and ε̄.
 fn peak_verdict(
     enc: &PeakEnclosures,

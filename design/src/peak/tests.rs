@@ -305,6 +305,46 @@ fn epsilon_scales_exactly_as_the_laws_say() {
     }
 }
 
+#[test]
+fn the_aligned_disturbance_sign_is_the_sign_of_h_ed() {
+    for (alpha, beta) in regime_gains() {
+        let half = disturbance_half_period(alpha, beta);
+        let complex = beta > alpha * alpha / 4.0 * (1.0 + 1e-9);
+        let real = beta < alpha * alpha / 4.0 * (1.0 - 1e-9);
+        assert!(!complex || half.is_some(), "{alpha} {beta}");
+        assert!(!real || half.is_none(), "{alpha} {beta}");
+        let scale = 1.0 / slow_rate(alpha, beta);
+        let mut seed = 0x5eed_0f00_d15c_0001;
+        for _ in 0..2000 {
+            let peak = 30.0 * scale * uniform(&mut seed);
+            let t = peak * uniform(&mut seed);
+            let h = responses(alpha, beta, peak - t).1;
+            // Skip the neighbourhood of a zero, where the float responses may differ.
+            let near_zero = half.is_some_and(|p| {
+                let x = (peak - t) / p;
+                (x - x.round()).abs() < 1e-9 * (1.0 + x)
+            });
+            if near_zero || h == 0.0 {
+                continue;
+            }
+            let s = aligned_disturbance_sign(alpha, beta, peak, t);
+            assert_eq!(s, h.signum(), "α {alpha} β {beta} T {peak} t {t}");
+        }
+        // Past T: the pattern's period 2π/ν (constant with real roots).
+        let s = |t: Real| aligned_disturbance_sign(alpha, beta, 1.0, t);
+        let period = half.map_or(1.0, |p| 2.0 * p);
+        for t in [0.1, 0.37, 0.9] {
+            assert_eq!(s(t), s(t + period), "α {alpha} β {beta}");
+        }
+    }
+    assert_eq!(disturbance_half_period(0.0, 1.0), None);
+    assert_eq!(disturbance_half_period(1.0, Real::NAN), None);
+    assert_eq!(
+        aligned_disturbance_sign(1.0, 100.0, Real::INFINITY, 0.0),
+        -1.0
+    );
+}
+
 /// Runs the scalar saturated loop (8) from rest with piecewise-constant inputs
 /// `w`, `d` (RK4, steps landing on every switch), returning `(e(T), max|e|, max|v|)`.
 fn saturated_run(
