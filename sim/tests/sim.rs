@@ -456,6 +456,77 @@ fn an_adversarial_disturbance_stays_within_the_certified_epsilon() {
     assert!(worst.ratio < 1.0 && worst.ratio > 0.3, "{worst:?}");
 }
 
+/// One vehicle at rest on a fixed goal (its virtual agent stays there: no
+/// neighbours, ω plays no part) under the tracker's aligned worst-case disturbance
+/// peaking at `peak_time`, at `rate` Hz, with given gains: the run's report.
+fn lone_worst_case(alpha: f64, beta: f64, peak_time: f64, rate: f64) -> RunReport {
+    let text = format!(
+        "name = \"worst-case\"\nduration = {duration}\ncontrol_rate = {rate}\n\
+         [radii]\nsafety = 0.1\nsensing = 5.0\nepsilon = 1.0\n\
+         [[class]]\nname = \"q\"\naccel_bound = 10.0\ndisturbance_bound = 1.0\n\
+         planner_speed = 0.5\nalpha = {alpha}\nbeta = {beta}\n\
+         [disturbance]\nkind = \"worst-case\"\nfraction = 0.999\n\
+         direction = [0.6, -0.8]\npeak_time = {peak_time}\n\
+         [[vehicle]]\nstart = [1.0, 2.0]\ngoal = [1.0, 2.0]\n",
+        duration = (peak_time + 0.5).ceil(),
+    );
+    let mut built = scenario(&text).expect("parses").build().expect("builds");
+    built.run()
+}
+
+/// The engine holds u (and d) over each control period; the certificate is for the
+/// continuous loop. The hold's delay lowers the loop's damping a little, so the held
+/// peak sits O(h) *above* the continuous worst case (α = 4, β = 20: by about 1.3 h/s
+/// relative, 1.3e-3 at the shipped 1 kHz, when this test was written); what the
+/// closed form must match is the limit h → 0, first order in h, from either side.
+#[test]
+fn the_worst_case_disturbance_reaches_the_peak_certificates_disturbance_part() {
+    // Complex roots (α² = 16 < 4β = 80) and real ones (α² = 36 > 4β = 16); both stay
+    // in the linear region (f Δ ∫|h_ed| well below ε̄ = (μ − Δ)/(2β)).
+    for (alpha, beta) in [(4.0, 20.0), (6.0, 4.0)] {
+        let norms = tether_design::impulse_norms(alpha, beta);
+        // The disturbance-only part of ε_pp: f Δ ∫₀^∞ |h_ed|.
+        let exact = 0.999 * 1.0 * norms.error_per_disturbance.mid();
+        // ∫₀ᵀ |h_ed| misses a tail about e^{−18} of it at T = 18 over the slowest rate.
+        let sigma = 0.5 * alpha;
+        let slow = if beta > sigma * sigma {
+            sigma
+        } else {
+            beta / (sigma + (sigma * sigma - beta).sqrt())
+        };
+        let peak_time = 18.0 / slow;
+        let deviation = |rate: f64| {
+            let r = lone_worst_case(alpha, beta, peak_time, rate);
+            let worst = r.worst_tracking.expect("two-layer");
+            eprintln!(
+                "α {alpha} β {beta} at {rate} Hz: peak ‖q − p‖ {} at {} s, f Δ ∫|h_ed| {exact}",
+                worst.value, worst.time
+            );
+            // The error comes back near its peak every 2π/ν before and after T
+            // (complex roots), or creeps up to it (real roots): late in the run.
+            assert!(worst.time >= 0.5 * peak_time, "{worst:?}");
+            (worst.value - exact) / exact
+        };
+        let (coarse, fine) = (deviation(2_000.0), deviation(40_000.0));
+        // Within 1e-4 at 40 kHz, and shrinking as h: (h_fine/h_coarse = 1/20).
+        assert!(
+            fine.abs() <= 1e-4,
+            "α {alpha} β {beta}: {fine:e} off at 40 kHz"
+        );
+        assert!(
+            fine.abs() <= 0.1 * coarse.abs() + 1e-7,
+            "α {alpha} β {beta}: {coarse:e} at 2 kHz, {fine:e} at 40 kHz: not converging"
+        );
+        // A peak early in the run is lower: ∫₀ᵀ |h_ed| grows with T.
+        let early = lone_worst_case(alpha, beta, 1.0 / slow, 40_000.0);
+        let e = early.worst_tracking.expect("two-layer").value;
+        assert!(
+            e < exact * (1.0 - 1e-2) && e > 0.5 * exact,
+            "{e} vs {exact}"
+        );
+    }
+}
+
 // ---------------------------------------------------------------------------
 // Determinism and convergence.
 // ---------------------------------------------------------------------------
@@ -783,6 +854,36 @@ fn bad_scenarios_are_errors_that_name_the_field() {
                 "{SWAP}\n[disturbance]\nkind = \"wind\"\nfraction = 1.0\ndirection = [1.0, 0.0]\n"
             ),
             "disturbance.fraction",
+        ),
+        (
+            format!("{SWAP}\n[disturbance]\nkind = \"worst-case\"\npeak_time = -1.0\n"),
+            "disturbance.peak_time",
+        ),
+        (
+            format!("{SWAP}\n[disturbance]\nkind = \"worst-case\"\npeak_time = inf\n"),
+            "disturbance.peak_time",
+        ),
+        (
+            format!("{SWAP}\n[disturbance]\nkind = \"worst-case\"\n"),
+            "missing field `peak_time`",
+        ),
+        (
+            format!(
+                "{SWAP}\n[disturbance]\nkind = \"worst-case\"\npeak_time = 1.0\nfraction = 1.5\n"
+            ),
+            "disturbance.fraction",
+        ),
+        (
+            format!(
+                "{SWAP}\n[disturbance]\nkind = \"worst-case\"\npeak_time = 1.0\ndirection = [0.0, 0.0]\n"
+            ),
+            "disturbance.direction",
+        ),
+        (
+            format!(
+                "{SWAP}\n[disturbance]\nkind = \"worst-case\"\npeak_time = 1.0\ndirection = [1.0]\n"
+            ),
+            "disturbance.direction",
         ),
         (
             SWAP.replace("goal = [3.0, 0.0]", "goal = [3.0, 0.0]\nclass = \"nobody\""),

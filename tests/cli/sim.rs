@@ -188,3 +188,47 @@ fn sizes_beyond_what_a_run_can_do_are_refused_with_the_limit() {
             .stderr(predicate::str::contains(needle));
     }
 }
+
+#[test]
+fn sim_runs_the_worst_case_disturbance_and_names_its_bad_fields() {
+    let dir = tempfile::tempdir().expect("tmp");
+    // A team with Δ > 0 and no disturbance table of its own.
+    let base = std::fs::read_to_string("scenarios/search-gusty-team.toml").unwrap();
+    let with = |table: &str| {
+        let path = dir.path().join("worst.toml");
+        std::fs::write(&path, format!("{base}\n[disturbance]\n{table}")).unwrap();
+        path
+    };
+    // The same file, the same run, bit for bit.
+    let good = with("kind = \"worst-case\"\npeak_time = 3.0\ndirection = [0.0, 1.0]\n");
+    let run = || {
+        tether()
+            .args(["sim", good.to_str().unwrap(), "--duration", "4", "--json"])
+            .output()
+            .unwrap()
+    };
+    let (a, b) = (run(), run());
+    assert!(matches!(a.status.code(), Some(0 | 1)), "{a:?}");
+    assert_eq!(a.stdout, b.stdout);
+    for (table, field) in [
+        (
+            "kind = \"worst-case\"\npeak_time = 0.0\n",
+            "disturbance.peak_time",
+        ),
+        (
+            "kind = \"worst-case\"\npeak_time = 1.0\nfraction = 1.0\n",
+            "disturbance.fraction",
+        ),
+        (
+            "kind = \"worst-case\"\npeak_time = 1.0\ndirection = [0.0, 0.0, 1.0]\n",
+            "disturbance.direction",
+        ),
+        ("kind = \"worst-case\"\n", "peak_time"),
+    ] {
+        tether()
+            .args(["sim", with(table).to_str().unwrap()])
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(field));
+    }
+}

@@ -208,7 +208,10 @@ impl<const D: usize> Simulation<D> {
                     let u =
                         tracker_input(&a.position, &a.velocity, &a.virtual_position, &c.tracker);
                     let away = a.position - a.virtual_position;
-                    (u, disturbance.sample(i, c.disturbance_bound, t, &away))
+                    (
+                        u,
+                        disturbance.sample(i, c.disturbance_bound, &c.tracker, t, &away),
+                    )
                 }
                 Controller::Baseline { .. } | Controller::BaselineMatched { .. } => {
                     let (goal, _) = trajectories[i].sample(t);
@@ -230,7 +233,10 @@ impl<const D: usize> Simulation<D> {
                         c.accel_bound,
                     );
                     let away = a.position - goal;
-                    (u, disturbance.sample(i, c.disturbance_bound, t, &away))
+                    (
+                        u,
+                        disturbance.sample(i, c.disturbance_bound, &c.tracker, t, &away),
+                    )
                 }
             }
         };

@@ -295,6 +295,18 @@ pub(super) fn build<const D: usize>(
         DisturbanceFile::Adversarial { fraction: fr } => Disturbance::Adversarial {
             fraction: fraction("disturbance.fraction", *fr)?,
         },
+        DisturbanceFile::WorstCase {
+            fraction: fr,
+            direction: d,
+            peak_time,
+        } => Disturbance::WorstCase {
+            fraction: fraction("disturbance.fraction", *fr)?,
+            direction: match d {
+                Some(d) => direction::<D>("disturbance.direction", d)?,
+                None => Vector::<D>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 }),
+            },
+            peak_time: finite_positive("disturbance.peak_time", *peak_time, "the peak time (s)")?,
+        },
     };
 
     check_hypotheses(f, &classes, &vehicles, &placed, controller, &mut hyp)?;

@@ -268,6 +268,18 @@ pub enum DisturbanceFile {
         #[serde(default = "adversarial_default")]
         fraction: Real,
     },
+    /// The tracker's aligned worst case for each vehicle's gains: `f Δ u`, its sign
+    /// flipping at the zeros of the error response `h_ed(T − t)` (`paper/PEAK.md`).
+    WorstCase {
+        /// f ∈ [0, 1) (default 0.999).
+        #[serde(default = "adversarial_default")]
+        fraction: Real,
+        /// A non-zero direction (default the first axis).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        direction: Option<Vec<Real>>,
+        /// The time T at which the error peaks, s.
+        peak_time: Real,
+    },
 }
 
 fn adversarial_default() -> Real {
