@@ -391,3 +391,70 @@ fn a_search_interrupted_by_sigint_writes_its_partial_summary_and_exits_130() {
     assert_eq!(code, 0);
     assert_eq!(whole["interrupted"], false);
 }
+
+#[test]
+fn a_case_with_the_trackers_worst_case_replays_from_the_summary_bit_for_bit() {
+    // A team with Δ > 0, so that the search draws disturbances.
+    const GUSTY: &str = "scenarios/search-gusty-team.toml";
+    let dir = tempfile::tempdir().expect("tmp");
+    let limits = ["--seed", "3", "--max-vehicles", "2", "--max-duration", "2"];
+    let written = dir.path().join("case.toml");
+    let k = (0..40)
+        .find(|k| {
+            tether()
+                .args(["verify", "search", GUSTY, "--case", &k.to_string()])
+                .args(limits)
+                .arg("--write")
+                .arg(&written)
+                .assert()
+                .code(0);
+            std::fs::read_to_string(&written)
+                .expect("written")
+                .contains("kind = \"worst-case\"")
+        })
+        .expect("a worst-case disturbance among 40 cases");
+    let out = dir.path().join("search");
+    tether()
+        .args(["verify", "search", GUSTY, "--cases", &(k + 1).to_string()])
+        .args(limits)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(0);
+    let cases: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("cases.json")).expect("written"))
+            .expect("JSON");
+    let case = cases
+        .as_array()
+        .expect("a list")
+        .iter()
+        .find(|c| c["case"] == k)
+        .expect("ran");
+    let (_, sim) = json(&[
+        "sim",
+        "--from-verify",
+        arg(&out.join("summary.json")),
+        "--case",
+        &k.to_string(),
+    ]);
+    // And the written file is the same run.
+    let (_, file) = json(&["sim", arg(&written)]);
+    for (property, field) in [
+        ("tracking-radii", "worst_tracking"),
+        ("speed", "worst_speed"),
+        ("input", "worst_input"),
+    ] {
+        let observed = case["outcome"]["observed"]
+            .as_array()
+            .expect("measured")
+            .iter()
+            .find(|o| o["property"] == property)
+            .map(|o| o["ratio"].clone());
+        assert_eq!(
+            Some(sim["report"][field]["ratio"].clone()),
+            observed,
+            "case {k}: {property}"
+        );
+        assert_eq!(file["report"][field], sim["report"][field], "{property}");
+    }
+}

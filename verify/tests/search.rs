@@ -306,3 +306,55 @@ fn a_barrier_that_is_zero_inside_r_p_is_never_reached_so_no_search_can_find_it()
         "r_p / least distance {closest}"
     );
 }
+
+#[test]
+fn the_trackers_worst_case_is_drawn_replays_from_its_file_and_shrinks_to_simpler() {
+    use tether_sim::DisturbanceFile;
+    use tether_verify::search::{DisturbanceDraw, case_strategy, draw, shrink};
+    let t = template("scenarios/search-gusty-team.toml", Some(2));
+    let limits = Limits::default();
+    let strategy = case_strategy(&t, &limits);
+    let seed = 7;
+    let (k, case) = (0..400)
+        .map(|k| (k, draw(&strategy, seed, k)))
+        .find(|(_, c)| matches!(c.disturbance, DisturbanceDraw::WorstCase { .. }))
+        .expect("the strategy draws the tracker's worst case");
+    let file = case.scenario(&t, "worst");
+    match &file.disturbance {
+        Some(DisturbanceFile::WorstCase {
+            fraction,
+            direction: Some(u),
+            peak_time,
+        }) => {
+            assert!((0.0..1.0).contains(fraction), "{fraction}");
+            assert!(
+                *peak_time > 0.0 && *peak_time <= file.duration,
+                "{peak_time}"
+            );
+            let n: f64 = u.iter().map(|x| x * x).sum();
+            assert!((n - 1.0).abs() < 1e-12 && u.len() == usize::from(file.dimension));
+        }
+        other => panic!("{other:?}"),
+    }
+    // Written and read back, the file is the same, and so is its run.
+    let text = toml::to_string(&file).expect("serialises");
+    let again = Scenario::from_toml_str(&text, Path::new("worst.toml")).expect("parses");
+    assert_eq!(again.file, file);
+    let run = |f: &tether_sim::ScenarioFile| {
+        tether_verify::search::evaluate(&t, f.clone(), case.from_rest(), &Default::default())
+            .expect("builds")
+    };
+    assert_eq!(run(&again.file), run(&file));
+    // Shrinking a failure that needs only some disturbance ends at a simpler kind.
+    let shrunk = shrink(&strategy, seed, k, 2_000, |c| {
+        c.disturbance != DisturbanceDraw::None
+    });
+    assert!(
+        !matches!(
+            shrunk.case.disturbance,
+            DisturbanceDraw::None | DisturbanceDraw::WorstCase { .. }
+        ),
+        "{:?}",
+        shrunk.case.disturbance
+    );
+}

@@ -2,7 +2,7 @@
 //! proptest strategy from a template, and the scenario file it becomes.
 //!
 //! The strategy lists every choice simplest first (a fixed goal before a circle, no
-//! disturbance before wind, rest before motion, the template's dimension before
+//! disturbance before wind and the tracker's worst case last, rest before motion, the template's dimension before
 //! the other), so proptest's shrinking (`ValueTree::simplify`) moves towards fewer
 //! vehicles, shorter runs, simpler trajectories and smaller disturbances.
 
@@ -96,6 +96,16 @@ pub enum DisturbanceDraw {
         /// f ∈ [0, 1).
         fraction: f64,
     },
+    /// The tracker's aligned worst case for each vehicle's gains (`paper/PEAK.md`),
+    /// along `angle` (rad, in the x–y plane), peaking at `peak` × the case's duration.
+    WorstCase {
+        /// f ∈ [0, 1).
+        fraction: f64,
+        /// rad.
+        angle: f64,
+        /// The peak time over the duration, in (0, 1].
+        peak: f64,
+    },
 }
 
 /// One generated case.
@@ -188,6 +198,13 @@ fn disturbance(disturbed: bool) -> SBoxedStrategy<DisturbanceDraw> {
             }
         }),
         fraction().prop_map(|fraction| DisturbanceDraw::Adversarial { fraction }),
+        (fraction(), angle(), per_mille(1..=1000)).prop_map(|(fraction, angle, peak)| {
+            DisturbanceDraw::WorstCase {
+                fraction,
+                angle,
+                peak,
+            }
+        }),
     ]
     .sboxed()
 }
@@ -388,6 +405,15 @@ impl Case {
             },
             DisturbanceDraw::Adversarial { fraction } => DisturbanceFile::Adversarial {
                 fraction: *fraction,
+            },
+            DisturbanceDraw::WorstCase {
+                fraction,
+                angle,
+                peak,
+            } => DisturbanceFile::WorstCase {
+                fraction: *fraction,
+                direction: Some(planar(*angle, d)),
+                peak_time: peak * f.duration,
             },
         });
         f

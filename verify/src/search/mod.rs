@@ -12,7 +12,8 @@
 //!    hypotheses (1 to N vehicles; random pairs, swaps, circles, crossing flows and
 //!    dense clusters at exactly the least spacing; initial speeds below v̄; fixed
 //!    goals, circles, lemniscates and waypoints within v^d; no disturbance, wind,
-//!    random draws, gusts or the adversary along q − p, strictly inside Δ; 2-D and
+//!    random draws, gusts, the adversary along q − p or the tracker's aligned worst
+//!    case (peak certificate) at a random peak time, strictly inside Δ; 2-D and
 //!    3-D), and the scenario file each case becomes.
 //! 3. `property`: the run of a case and every property it checks, as a ratio to
 //!    its bound ([`Property`]).
