@@ -46,22 +46,70 @@ struct Term {
     g: [Real; 3],
 }
 
+/// The constants of (9) and (10) at one λ, for a class and a relative margin
+/// inside (9): what the geometric program and the closed-form optimum
+/// ([`crate::optimise`]) are both written in.
+pub(crate) struct FixedLambda {
+    /// Δ, m/s².
+    pub(crate) delta: Real,
+    /// ω = v^d + ρ, m/s.
+    pub(crate) omega: Real,
+    /// c_v = (μ + Δ)/2, m/s².
+    pub(crate) c_v: Real,
+    /// (1 − margin)(μ − Δ)/2, the right side of (9) kept inside, m/s².
+    pub(crate) target: Real,
+    /// e^{−λ}.
+    pub(crate) e: Real,
+    /// D = 1 − e^{−λ}.
+    pub(crate) d: Real,
+    /// K = 1 − λ e^{−λ}/D.
+    pub(crate) k: Real,
+    /// B = target − Δ − c_v e^{−λ}/D.
+    pub(crate) b: Real,
+}
+
+impl FixedLambda {
+    /// The constants at λ, or `None` if (9) is infeasible there (`B ≤ 0` or
+    /// `K ≤ 0`, NaN included).
+    pub(crate) fn at(class: &VehicleClass, lambda: Real, margin: Real) -> Option<Self> {
+        let p = class.params();
+        let (mu, delta) = (p.accel_bound, p.disturbance_bound);
+        let c_v = 0.5 * (mu + delta);
+        let target = (1.0 - margin) * 0.5 * (mu - delta);
+        let e = (-lambda).exp();
+        let d = -(-lambda).exp_m1();
+        let k = 1.0 - lambda * e / d;
+        let b = target - delta - c_v * e / d;
+        // NaN-safe: a NaN b or k also ends here.
+        if b.is_nan() || k.is_nan() || b <= 0.0 || k <= 0.0 {
+            return None;
+        }
+        Some(Self {
+            delta,
+            omega: class.virtual_speed_bound(),
+            c_v,
+            target,
+            e,
+            d,
+            k,
+            b,
+        })
+    }
+}
+
 /// The coefficients of the three posynomials at one λ, or `None` if (9) is
 /// infeasible there (`B ≤ 0`).
 fn posynomials(class: &VehicleClass, lambda: Real, margin: Real) -> Option<[Vec<Term>; 3]> {
-    let p = class.params();
-    let (mu, delta) = (p.accel_bound, p.disturbance_bound);
-    let omega = class.virtual_speed_bound();
-    let c_v = 0.5 * (mu + delta);
-    let target = (1.0 - margin) * 0.5 * (mu - delta);
-    let e = (-lambda).exp();
-    let d = -(-lambda).exp_m1();
-    let k = 1.0 - lambda * e / d;
-    let b = target - delta - c_v * e / d;
-    // NaN-safe: a NaN b or k also ends here.
-    if b.is_nan() || k.is_nan() || b <= 0.0 || k <= 0.0 {
-        return None;
-    }
+    let FixedLambda {
+        delta,
+        omega,
+        c_v,
+        e,
+        d,
+        k,
+        b,
+        ..
+    } = FixedLambda::at(class, lambda, margin)?;
     let t = |coef: Real, g: [Real; 3]| Term { coef, g };
     // ω ≥ ρ > 0 and c_v > 0 for a validated class, so every coefficient is positive.
     let nine = vec![

@@ -151,7 +151,7 @@ pub use params::{
 };
 pub use peak::{
     ImpulseNorms, PeakAnalysis, PeakEnclosures, Roots, aligned_disturbance_sign, analyse_peak,
-    disturbance_half_period, impulse_norms, peak_enclosures,
+    disturbance_half_period, impulse_norms, peak_enclosures, reversal_limit,
 };
 pub use sampling::{
     HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_peak_sampled,

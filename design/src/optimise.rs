@@ -31,7 +31,7 @@ use crate::analysis::{
 };
 use crate::bound::Bound;
 use crate::error::{Print, Rounding, Shown, directed, in_order};
-use crate::geometric_program::{KktBackend, solve_fixed_lambda};
+use crate::geometric_program::{FixedLambda, KktBackend, solve_fixed_lambda};
 use crate::line_search::brent;
 use crate::params::{ClassParams, VehicleClass};
 
@@ -245,19 +245,15 @@ pub(crate) fn alpha_at_fixed_lambda(
     lambda: Real,
     margin: Real,
 ) -> Option<Real> {
-    let p = class.params();
-    let (mu, delta) = (p.accel_bound, p.disturbance_bound);
-    let omega = class.virtual_speed_bound();
-    let c_v = 0.5 * (mu + delta);
-    let target = (1.0 - margin) * 0.5 * (mu - delta);
-    let e = (-lambda).exp();
-    let d = -(-lambda).exp_m1();
-    let k = 1.0 - lambda * e / d;
-    let b = target - delta - c_v * e / d;
-    // NaN-safe: a NaN b or k also ends here.
-    if b.is_nan() || k.is_nan() || b <= 0.0 || k <= 0.0 {
-        return None;
-    }
+    let FixedLambda {
+        omega,
+        c_v,
+        target,
+        d,
+        k,
+        b,
+        ..
+    } = FixedLambda::at(class, lambda, margin)?;
     let s = d * b;
     // The positive root of 2a² + (3c_v − s) a − 2 c_v s, in the form that does not
     // cancel: (√disc − l)/4 = 4 c_v s/(l + √disc) for l = 3c_v − s ≥ 0.

@@ -246,7 +246,7 @@ pub fn peak_enclosures(
     let p = class.params();
     let norms = impulse_norms(alpha, beta);
     let omega = point(p.desired_speed_bound) + point(p.planner_speed);
-    let (mu, delta) = (point(p.accel_bound), point(p.disturbance_bound));
+    let delta = point(p.disturbance_bound);
     let v0 = if initial_speed.is_finite() && initial_speed >= 0.0 {
         point(initial_speed)
     } else {
@@ -261,8 +261,21 @@ pub fn peak_enclosures(
         speed_at_rest,
         epsilon_pp: epsilon_at_rest + v0 * norms.error_per_initial_speed,
         speed_peak: speed_at_rest + v0,
-        reversal_limit: omega.sqr() / (mu - delta),
+        reversal_limit: reversal_enclosure(class),
     }
+}
+
+/// Encloses ω²/(μ − Δ), m: no causal tracker with ‖u‖ ≤ μ keeps ‖q − p‖ below it.
+fn reversal_enclosure(class: &VehicleClass) -> Interval {
+    let p = class.params();
+    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
+    omega.sqr() / (point(p.accel_bound) - point(p.disturbance_bound))
+}
+
+/// The reversal limit ω²/(μ − Δ) of `class`, m, rounded down: no causal tracker
+/// with ‖u‖ ≤ μ keeps ‖q − p‖ below it, whatever its gains.
+pub fn reversal_limit(class: &VehicleClass) -> Real {
+    reversal_enclosure(class).inf()
 }
 
 /// Evaluates the peak certificate for `class` at gains α (1/s), β (1/s²) and

@@ -21,7 +21,7 @@ use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{DesignOptions, NoDesign, analyse_best_lambda, optimise};
 use crate::optimise_peak::{PeakDesign, optimise_peak};
 use crate::params::{Team, TeamClass, Variant};
-use crate::peak::{PeakAnalysis, analyse_peak, peak_enclosures};
+use crate::peak::{PeakAnalysis, analyse_peak, reversal_limit};
 use crate::sampling::{HoldCoverage, optimise_peak_sampled, optimise_sampled};
 
 /// How a class's gains were obtained.
@@ -137,6 +137,8 @@ pub struct GuaranteeRadii {
     /// Whether the R given exceeds the least sensing radius (so R_p > r_p): decided
     /// on the rounded-up least radius, so `true` is sound.
     pub sensing_suffices: Option<bool>,
+    /// R − the least sensing radius for the R given, m, rounded down.
+    pub sensing_margin: Option<Real>,
 }
 
 impl GuaranteeRadii {
@@ -153,6 +155,8 @@ impl GuaranteeRadii {
             initial_spacing: (r_p + point(2.0) * eps_i).sup(),
             virtual_sensing: sensing.map(|big_r| (point(big_r) - point(2.0) * eps_i).inf()),
             sensing_suffices: sensing.map(|big_r| big_r > least_sensing),
+            // (+ 0.0: an interval's lower end at zero is −0.)
+            sensing_margin: sensing.map(|big_r| (point(big_r) - least).inf() + 0.0),
         }
     }
 
@@ -229,10 +233,7 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
             no_design,
             peak: None,
             peak_design: None,
-            // (The limit does not depend on the gains.)
-            reversal_limit: peak_enclosures(&class.vehicle, 1.0, 1.0, 0.0)
-                .reversal_limit
-                .inf(),
+            reversal_limit: reversal_limit(&class.vehicle),
             tracking_bound: None,
             verdict,
         }
@@ -579,8 +580,7 @@ fn build(
     report.initial_spacing = Some(radii.initial_spacing);
     if let Some(big_r) = team.sensing_radius {
         report.virtual_sensing_radius = radii.virtual_sensing;
-        // (+ 0.0: an interval's lower end at zero is −0.)
-        report.sensing_margin = Some((point(big_r) - point(radii.least_sensing)).inf() + 0.0);
+        report.sensing_margin = radii.sensing_margin;
         // R > r + k·max ε (its upper end) gives R_p = R − 2 max ε > r_p exactly.
         if radii.sensing_suffices == Some(true) {
             report.neighbour_bound = Some(neighbour_bound(r, big_r, team.variant, eps, n));

@@ -665,17 +665,22 @@ fn bad_input_exits_2_naming_the_file_or_field() {
 fn a_given_scenario_is_evidence_in_the_report() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let (code, stdout, stderr) = certify(&[
-        SHIPPED,
-        "--out",
-        arg(&out),
-        "--cases",
-        "0",
-        "--property-cases",
-        "0",
-        "--scenario",
-        "scenarios/paper-swap-certified.toml",
-    ]);
+    // The shipped team with one scenario as its only evidence.
+    let with_scenario = |out: &Path, scenario: &str, extra: &[&str]| {
+        let only = [
+            SHIPPED,
+            "--out",
+            arg(out),
+            "--cases",
+            "0",
+            "--property-cases",
+            "0",
+            "--scenario",
+            scenario,
+        ];
+        certify(&[&only[..], extra].concat())
+    };
+    let (code, stdout, stderr) = with_scenario(&out, "scenarios/paper-swap-certified.toml", &[]);
     assert_eq!(code, 0, "{stdout}{stderr}");
     let cert = read_json(&out.join("certificate.json"));
     assert!(cert["evidence"]["campaign"].is_null());
@@ -712,34 +717,17 @@ fn a_given_scenario_is_evidence_in_the_report() {
     assert_trace(&out, "scenario-1-paper-swap-certified.rrd", &traces[0]);
     // --no-traces: none written, none listed, none linked.
     let bare = dir.path().join("bare");
-    let (code, stdout, stderr) = certify(&[
-        SHIPPED,
-        "--out",
-        arg(&bare),
-        "--cases",
-        "0",
-        "--property-cases",
-        "0",
-        "--scenario",
+    let (code, stdout, stderr) = with_scenario(
+        &bare,
         "scenarios/paper-swap-certified.toml",
-        "--no-traces",
-    ]);
+        &["--no-traces"],
+    );
     assert_eq!(code, 0, "{stdout}{stderr}");
     assert!(!bare.join("traces").exists());
     assert!(read_json(&bare.join("certificate.json"))["traces"].is_null());
     assert!(!read(&bare.join("report.md")).contains("traces/"));
     // A scenario with a violation makes the team not certified, with the reason.
-    let (code, stdout, _) = certify(&[
-        SHIPPED,
-        "--out",
-        arg(&out),
-        "--cases",
-        "0",
-        "--property-cases",
-        "0",
-        "--scenario",
-        "scenarios/paper-swap.toml",
-    ]);
+    let (code, stdout, _) = with_scenario(&out, "scenarios/paper-swap.toml", &[]);
     assert_eq!(code, 1, "{stdout}");
     assert!(
         stdout.contains("evidence: scenario `paper-swap`"),

@@ -155,6 +155,19 @@ fn saved_search(out: &std::path::Path, args: &[&str]) -> (serde_json::Value, ser
     (read("summary.json"), read("cases.json"))
 }
 
+/// `tether sim --from-verify OUT/summary.json --case K --json`.
+fn from_verify(out: &std::path::Path, case: u64) -> serde_json::Value {
+    let summary = out.join("summary.json");
+    json(&[
+        "sim",
+        "--from-verify",
+        arg(&summary),
+        "--case",
+        &case.to_string(),
+    ])
+    .1
+}
+
 #[test]
 fn sim_from_verify_replays_a_saved_case_bit_for_bit() {
     let dir = tempfile::tempdir().expect("tmp");
@@ -183,13 +196,7 @@ fn sim_from_verify_replays_a_saved_case_bit_for_bit() {
         .expect("listed");
     let worst_case = worst["worst_case"].as_u64().expect("a case");
     for k in [worst_case, 0, 5] {
-        let (_, sim) = json(&[
-            "sim",
-            "--from-verify",
-            arg(&out.join("summary.json")),
-            "--case",
-            &k.to_string(),
-        ]);
+        let sim = from_verify(&out, k);
         let case = &cases[k as usize];
         assert_eq!(case["case"], k);
         let observed = |name: &str| {
@@ -430,13 +437,7 @@ fn a_case_with_the_trackers_worst_case_replays_from_the_summary_bit_for_bit() {
         .iter()
         .find(|c| c["case"] == k)
         .expect("ran");
-    let (_, sim) = json(&[
-        "sim",
-        "--from-verify",
-        arg(&out.join("summary.json")),
-        "--case",
-        &k.to_string(),
-    ]);
+    let sim = from_verify(&out, k);
     // And the written file is the same run.
     let (_, file) = json(&["sim", arg(&written)]);
     for (property, field) in [

@@ -181,19 +181,12 @@ fn radii(team: &Team, report: &TeamReport, cert: &Certificate) -> Radii {
         virtual_safety: Some(g.virtual_safety),
         least_sensing: Some(g.least_sensing),
         virtual_sensing: g.virtual_sensing,
-        sensing_margin: big_r.map(|big_r| difference_down(big_r, g.least_sensing)),
+        sensing_margin: g.sensing_margin,
         neighbour_bound: big_r
             .filter(|_| suffices)
             .map(|big_r| neighbour_bound(r, big_r, variant, eps, team.dimension.n())),
         initial_spacing: Some(g.initial_spacing),
     }
-}
-
-/// a − b rounded down (outward rounding: a margin claimed from it holds).
-fn difference_down(a: Real, b: Real) -> Real {
-    let point = |x: Real| inari::Interval::try_from((x, x)).unwrap_or(inari::Interval::ENTIRE);
-    // (+ 0.0: an interval's lower end at zero is −0.)
-    (point(a) - point(b)).inf() + 0.0
 }
 
 fn design_section(team: &Team, report: &TeamReport, cert: &Certificate) -> DesignSection {

@@ -5,7 +5,7 @@
 use tether_design::{
     Analysis, Bound, Certificate, ClassParams, DesignOptions, HoldCoverage, NoDesign, Rounding,
     Shown, VehicleClass, analyse_best_lambda, analyse_peak, directed, optimise, optimise_peak,
-    optimise_peak_sampled, optimise_sampled,
+    optimise_peak_sampled, optimise_sampled, reversal_limit,
 };
 
 use super::file::ClassFile;
@@ -295,8 +295,7 @@ pub(super) fn resolve_class(
             .as_ref()
             .filter(|p| p.verdict.is_certified())
             .map(|p| p.epsilon_pp),
-        reversal_limit: analyse_peak(&vehicle, alpha, beta, 0.0)
-            .map_or(Real::NAN, |p| p.reversal_limit),
+        reversal_limit: reversal_limit(&vehicle),
     };
     if tracking.is_none() {
         let peak_failure = peak.as_ref().map_or("its gains leave its domain", |p| {
