@@ -3,7 +3,7 @@
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
@@ -143,19 +143,6 @@ pub fn run(a: CampaignArgs) -> Result<Outcome> {
     }
 }
 
-/// Set by Ctrl-C or SIGTERM: no new runs start, finished ones are written.
-static STOP: AtomicBool = AtomicBool::new(false);
-
-fn install_interrupt() {
-    // A second signal exits at once: every file on disk is complete at any instant.
-    let _ = ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("\ninterrupted: finishing the runs in progress (again to quit now)");
-    });
-}
-
 /// The progress bar on a terminal; otherwise a line every 10 % (for batch logs).
 struct Bar {
     bar: indicatif::ProgressBar,
@@ -280,7 +267,9 @@ fn run_campaign(a: RunArgs) -> Result<Outcome> {
             out.display()
         );
     }
-    install_interrupt();
+    // No new runs start, finished ones are written; every file on disk is
+    // complete at any instant, so a second signal may exit at once.
+    crate::interrupt::install("the runs in progress");
     let bar = Bar::new();
     let outcome = campaign::run_campaign(
         &campaign,
@@ -292,7 +281,7 @@ fn run_campaign(a: RunArgs) -> Result<Outcome> {
             ..RunOptions::default()
         },
         &bar,
-        &STOP,
+        &crate::interrupt::STOP,
     )?;
     bar.bar.finish_and_clear();
     for note in &outcome.notes {

@@ -23,6 +23,7 @@ mod campaign_cmd;
 mod certify_cmd;
 mod design_cmd;
 mod flags;
+mod interrupt;
 mod plot;
 mod reproduce_cmd;
 mod sim_cmd;

@@ -4,7 +4,7 @@
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::{Result, bail};
 use clap::Args;
@@ -92,20 +92,6 @@ pub struct SearchArgs {
     pub hold_after: Option<u64>,
 }
 
-/// Set by Ctrl-C or SIGTERM: no new case starts, the running ones finish, the
-/// partial summary is written and printed, and the search exits 130.
-static STOP: AtomicBool = AtomicBool::new(false);
-
-fn install_interrupt() {
-    // A second signal exits at once (the files are written only at the end).
-    let _ = ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("\ninterrupted: finishing the cases in progress (again to quit now)");
-    });
-}
-
 /// A progress bar on a terminal's stderr; nothing otherwise.
 struct Bar {
     bar: Option<indicatif::ProgressBar>,
@@ -141,7 +127,7 @@ impl SearchProgress for Bar {
     }
 
     fn stop_requested(&self) -> bool {
-        STOP.load(Ordering::SeqCst)
+        crate::interrupt::STOP.load(Ordering::SeqCst)
     }
 }
 
@@ -212,7 +198,10 @@ pub fn run(a: SearchArgs) -> Result<Outcome> {
         done: AtomicU64::new(0),
         hold_after: a.hold_after,
     };
-    install_interrupt();
+    // No new case starts, the running ones finish, the partial summary is
+    // written and printed, and the search exits 130 (a second signal exits at
+    // once: the files are written only at the end).
+    crate::interrupt::install("the cases in progress");
     let search = run_search(&template, &options, &bar)?;
     if let Some(b) = &bar.bar {
         b.finish_and_clear();
