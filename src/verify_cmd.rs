@@ -68,7 +68,7 @@ enum VerifyCommand {
     /// break every guarantee, the worst ratio to each bound, and each failure
     /// shrunk to a scenario file (also `tether verify SCENARIO.toml --cases K`).
     #[command(after_long_help = crate::verify_search_cmd::SEARCH_HELP)]
-    Search(Box<crate::verify_search_cmd::SearchArgs>),
+    Search(Box<crate::verify_search_cmd::SearchCommandArgs>),
 }
 
 /// Arguments of `tether verify rates`.
@@ -174,7 +174,7 @@ pub fn run(args: VerifyArgs) -> Result<Outcome> {
     match args.command {
         Some(VerifyCommand::Certificate(a)) => run_certificate(*a),
         Some(VerifyCommand::Rates(a)) => run_rates(a),
-        Some(VerifyCommand::Search(a)) => crate::verify_search_cmd::run(*a),
+        Some(VerifyCommand::Search(a)) => crate::verify_search_cmd::run_command(*a),
         None => crate::verify_search_cmd::run(args.search),
     }
 }

@@ -3,17 +3,17 @@
 //! shrunk counterexamples.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::{Result, bail};
-use clap::Args;
+use clap::{Args, Subcommand};
 use tether_design::significant;
 use tether_sim::Scenario;
 use tether_sim::campaign::Shard;
 use tether_verify::search::{
-    Limits, MIN_DURATION, Property, SearchOptions, SearchProgress, SearchSummary, Template,
-    case_scenario, run_search,
+    Limits, MIN_DURATION, Property, SUMMARY, Search, SearchOptions, SearchProgress, SearchSummary,
+    Template, case_scenario, merge_search, run_search,
 };
 
 use crate::Outcome;
@@ -31,7 +31,16 @@ separately), ‖q̇‖ ≤ v̄, ‖u‖ ≤ μ, Assumption IV.2, finite states. 
 splitmix64(seed ^ splitmix64(k)): the same command gives the same cases and numbers on \
 any thread count. The first failure of each property is shrunk (fewer vehicles, shorter, \
 simpler trajectories, smaller disturbances) and, with --out, written as a scenario file \
-`tether sim` replays; `--case K --write FILE` writes any case's scenario.
+`tether sim` replays, with its Rerun trace; `--case K --write FILE` writes any case's \
+scenario.
+
+Results (--out DIR), as a campaign's: one Parquet row per case (its seed, layout, \
+vehicles, disturbance, and every property's ratio and verdict) in DIR/parts/*.parquet \
+while running, then DIR/results.parquet, with DIR/summary.json. Interrupted (Ctrl-C, \
+SIGTERM, kill -9, --stop-after), the same command resumes and skips the cases done; a \
+damaged or foreign results file is reported, never reused. --shard K/N runs one slice; \
+`tether verify search merge --out DIR SHARD_DIR...` joins the slices' results, checking \
+that every case appears once, and shrinks as the unsharded search would: the same files.
 
 Ctrl-C (or SIGTERM) stops the search: no new case starts, the partial summary is \
 printed and, with --out, written (`interrupted` in summary.json, with the cases that ran), \
@@ -39,6 +48,43 @@ and it exits 130.
 
 Exit codes: 0 no guarantee broke (the table says how close the cases came); 1 some \
 guarantee broke (the counterexamples say which); 2 bad input; 130 interrupted.";
+
+/// Arguments of `tether verify search`: a search, or its `merge`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SearchCommandArgs {
+    #[command(subcommand)]
+    command: Option<SearchCommand>,
+    #[command(flatten)]
+    search: SearchArgs,
+}
+
+#[derive(Debug, Subcommand)]
+enum SearchCommand {
+    /// Join the results of a search's shards (each the --out of `tether verify search
+    /// --shard K/N`), checking that every case appears exactly once, then shrink and
+    /// write as the unsharded search would: the same files, bit for bit (the Rerun
+    /// traces' ids excepted).
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+struct MergeArgs {
+    /// The merged results directory.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// The shards' results directories (the search is read from the first one's
+    /// summary.json; every shard's rows must be of that search).
+    #[arg(required = true, value_name = "SHARD_DIR")]
+    shards: Vec<PathBuf>,
+    /// Worker threads for the shrinking (default: all cores). Results do not
+    /// depend on it.
+    #[arg(long, value_name = "T")]
+    threads: Option<usize>,
+    /// Print the summary as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
 
 /// Arguments of `tether verify search`.
 #[derive(Debug, Args)]
@@ -74,10 +120,15 @@ pub struct SearchArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
-    /// Write summary.json, cases.json and the counterexamples' scenario files and
-    /// Rerun traces (`.rrd`) here.
+    /// The results directory (created if needed; resumed if it holds this search's
+    /// rows): results.parquet (a row per case), summary.json, and the
+    /// counterexamples' scenario files and Rerun traces (`.rrd`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Start at most K cases now, then stop as Ctrl-C would (exit 130); the same
+    /// command with the same --out resumes. For time-boxed batches.
+    #[arg(long, value_name = "K", requires = "out")]
+    pub stop_after: Option<u64>,
     /// With --write: the case whose scenario to write (nothing runs).
     #[arg(long, value_name = "K", requires = "write")]
     pub case: Option<u64>,
@@ -108,6 +159,15 @@ impl SearchProgress for Bar {
         }
     }
 
+    fn resumed(&self, done: u64, broke: u64) {
+        self.done.store(done, Ordering::SeqCst);
+        self.failed.store(broke, Ordering::SeqCst);
+        if let Some(b) = &self.bar {
+            b.set_position(done);
+            b.set_message(format!("{broke} failed, {done} resumed"));
+        }
+    }
+
     fn finished(&self, broke: bool) {
         let failed = self.failed.fetch_add(u64::from(broke), Ordering::Relaxed) + u64::from(broke);
         let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
@@ -129,6 +189,74 @@ impl SearchProgress for Bar {
     fn stop_requested(&self) -> bool {
         crate::interrupt::STOP.load(Ordering::SeqCst)
     }
+}
+
+/// Runs `tether verify search` or its `merge`.
+pub fn run_command(a: SearchCommandArgs) -> Result<Outcome> {
+    match a.command {
+        Some(SearchCommand::Merge(m)) => merge(m),
+        None => run(a.search),
+    }
+}
+
+fn progress_bar(hidden: bool, hold_after: Option<u64>) -> Bar {
+    Bar {
+        bar: (std::io::stderr().is_terminal() && !hidden).then(|| {
+            let b = indicatif::ProgressBar::new(0);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:30}] {pos}/{len} cases, {per_sec}, ETA {eta}, {msg}",
+                )
+                .expect("a valid template"),
+            );
+            b
+        }),
+        failed: AtomicU64::new(0),
+        done: AtomicU64::new(0),
+        hold_after,
+    }
+}
+
+fn merge(m: MergeArgs) -> Result<Outcome> {
+    crate::set_threads(m.threads)?;
+    let bar = progress_bar(m.json, None);
+    crate::interrupt::install("the shrinking in progress");
+    let search = merge_search(&m.shards, &m.out, &bar)?;
+    if let Some(b) = &bar.bar {
+        b.finish_and_clear();
+    }
+    conclude(&search, m.json, Some(&m.out))
+}
+
+/// Prints a search's summary and gives its exit code.
+fn conclude(search: &Search, json: bool, out: Option<&Path>) -> Result<Outcome> {
+    let s = &search.summary;
+    if json {
+        println!("{}", serde_json::to_string_pretty(s)?);
+    } else {
+        print!("{}", render(s, out));
+    }
+    Ok(if s.interrupted {
+        eprintln!(
+            "interrupted after {} of {} cases; the summary{} is partial{}",
+            s.ran + s.refused,
+            s.planned,
+            out.map_or(String::new(), |d| format!(
+                " in `{}`",
+                d.join(SUMMARY).display()
+            )),
+            if out.is_some() {
+                " (the same command resumes)"
+            } else {
+                ""
+            }
+        );
+        Outcome::Interrupted
+    } else if s.broken() {
+        Outcome::NotCertified
+    } else {
+        Outcome::Certified
+    })
 }
 
 /// Runs `tether verify search`.
@@ -162,7 +290,9 @@ pub fn run(a: SearchArgs) -> Result<Outcome> {
         },
         stop_at_first: a.stop_at_first,
         shrink_budget: a.shrink_budget,
+        stop_after: a.stop_after,
         hold_after: a.hold_after,
+        out: a.out.clone(),
     };
     if let (Some(k), Some(out)) = (a.case, &a.write) {
         if k >= a.cases {
@@ -183,54 +313,16 @@ pub fn run(a: SearchArgs) -> Result<Outcome> {
         );
         return Ok(Outcome::Certified);
     }
-    let bar = Bar {
-        bar: (std::io::stderr().is_terminal() && !a.json).then(|| {
-            let b = indicatif::ProgressBar::new(0);
-            b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:30}] {pos}/{len} cases, {per_sec}, ETA {eta}, {msg}",
-                )
-                .expect("a valid template"),
-            );
-            b
-        }),
-        failed: AtomicU64::new(0),
-        done: AtomicU64::new(0),
-        hold_after: a.hold_after,
-    };
+    let bar = progress_bar(a.json, a.hold_after);
     // No new case starts, the running ones finish, the partial summary is
     // written and printed, and the search exits 130 (a second signal exits at
-    // once: the files are written only at the end).
+    // once: every results file on disk is complete at any instant).
     crate::interrupt::install("the cases in progress");
     let search = run_search(&template, &options, &bar)?;
     if let Some(b) = &bar.bar {
         b.finish_and_clear();
     }
-    if let Some(out) = &a.out {
-        search.write(out)?;
-    }
-    let s = &search.summary;
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(s)?);
-    } else {
-        print!("{}", render(s, &template, a.out.as_deref()));
-    }
-    Ok(if s.interrupted {
-        eprintln!(
-            "interrupted after {} of {} cases; the summary{} is partial",
-            s.ran + s.refused,
-            s.planned,
-            a.out.as_ref().map_or(String::new(), |d| format!(
-                " in `{}`",
-                d.join("summary.json").display()
-            ))
-        );
-        Outcome::Interrupted
-    } else if s.broken() {
-        Outcome::NotCertified
-    } else {
-        Outcome::Certified
-    })
+    conclude(&search, a.json, a.out.as_deref())
 }
 
 fn ratio_text(p: Property, ratio: f64) -> String {
@@ -243,7 +335,7 @@ fn ratio_text(p: Property, ratio: f64) -> String {
     }
 }
 
-fn render(s: &SearchSummary, t: &Template, out: Option<&std::path::Path>) -> String {
+fn render(s: &SearchSummary, out: Option<&Path>) -> String {
     use std::fmt::Write as _;
     let mut o = String::new();
     let _ = writeln!(
@@ -253,7 +345,7 @@ fn render(s: &SearchSummary, t: &Template, out: Option<&std::path::Path>) -> Str
         s.planned,
         s.seed,
         s.shard,
-        t.max_vehicles,
+        s.max_vehicles,
         if s.template_certified {
             "the template runs under the guarantee"
         } else {

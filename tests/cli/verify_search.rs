@@ -8,6 +8,26 @@ use crate::common::*;
 
 const CERTIFIED: &str = "scenarios/four-corners-certified.toml";
 
+/// The rows a search wrote into `out` (results.parquet, or its parts), read back
+/// through the search its summary describes.
+fn search_rows(out: &std::path::Path) -> Vec<tether_verify::search::CaseRow> {
+    tether_verify::search::SavedSearch::load(&out.join("summary.json"))
+        .expect("a summary")
+        .rows(out)
+        .expect("its rows")
+}
+
+/// The ratio `row` measured for the property named `name`.
+fn observed(row: &tether_verify::search::CaseRow, name: &str) -> Option<f64> {
+    match &row.outcome {
+        tether_verify::search::CaseOutcome::Ran { observed, .. } => observed
+            .iter()
+            .find(|o| o.property.name() == name)
+            .map(|o| o.ratio),
+        _ => None,
+    }
+}
+
 fn search_json(args: &[&str]) -> (i32, serde_json::Value) {
     let mut all = vec!["verify", "search"];
     all.extend_from_slice(args);
@@ -69,10 +89,12 @@ fn the_papers_gains_break_and_the_counterexample_replays_in_tether_sim() {
     let file = summary["counterexamples"][0]["file"]
         .as_str()
         .expect("a file");
-    let cases: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("cases.json")).expect("written"))
-            .expect("JSON");
-    assert_eq!(cases.as_array().expect("a list").len(), 6);
+    assert_eq!(search_rows(&out).len(), 6);
+    assert!(out.join("results.parquet").is_file());
+    assert!(
+        !out.join("parts").exists(),
+        "the parts are removed once complete"
+    );
     tether()
         .arg("sim")
         .arg(out.join(file))
@@ -123,24 +145,21 @@ fn one_case_is_written_as_a_scenario_file_that_replays_its_numbers() {
         .output()
         .expect("runs");
     let sim: serde_json::Value = serde_json::from_slice(&sim.stdout).expect("JSON");
-    let cases: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("cases.json")).expect("written"))
-            .expect("JSON");
-    let case = &cases[3];
-    assert_eq!(case["case"], 3);
-    let recorded = case["outcome"]["observed"]
-        .as_array()
-        .expect("measured")
-        .iter()
-        .find(|o| o["property"] == "tracking-radii")
-        .expect("tracking")["ratio"]
-        .clone();
-    assert_eq!(sim["report"]["worst_tracking"]["ratio"], recorded);
+    let rows = search_rows(&out);
+    let case = &rows[3];
+    assert_eq!(case.case, 3);
+    assert_eq!(
+        sim["report"]["worst_tracking"]["ratio"].as_f64(),
+        observed(case, "tracking-radii")
+    );
 }
 
 /// `tether verify search CERTIFIED ARGS --out DIR` (exit 0), with its summary
-/// and cases read back.
-fn saved_search(out: &std::path::Path, args: &[&str]) -> (serde_json::Value, serde_json::Value) {
+/// and rows read back.
+fn saved_search(
+    out: &std::path::Path,
+    args: &[&str],
+) -> (serde_json::Value, Vec<tether_verify::search::CaseRow>) {
     tether()
         .args(["verify", "search", CERTIFIED])
         .args(args)
@@ -152,7 +171,7 @@ fn saved_search(out: &std::path::Path, args: &[&str]) -> (serde_json::Value, ser
         serde_json::from_str(&std::fs::read_to_string(out.join(name)).expect("written"))
             .expect("JSON")
     };
-    (read("summary.json"), read("cases.json"))
+    (read("summary.json"), search_rows(out))
 }
 
 /// `tether sim --from-verify OUT/summary.json --case K --json`.
@@ -198,15 +217,8 @@ fn sim_from_verify_replays_a_saved_case_bit_for_bit() {
     for k in [worst_case, 0, 5] {
         let sim = from_verify(&out, k);
         let case = &cases[k as usize];
-        assert_eq!(case["case"], k);
-        let observed = |name: &str| {
-            case["outcome"]["observed"]
-                .as_array()
-                .expect("measured")
-                .iter()
-                .find(|o| o["property"] == name)
-                .map(|o| o["ratio"].clone())
-        };
+        assert_eq!(case.case, k);
+        let observed = |name: &str| observed(case, name);
         let report = &sim["report"];
         assert_eq!(sim["scenario"], format!("four-corners-certified case {k}"));
         for (property, field) in [
@@ -215,7 +227,7 @@ fn sim_from_verify_replays_a_saved_case_bit_for_bit() {
             ("input", "worst_input"),
         ] {
             assert_eq!(
-                Some(report[field]["ratio"].clone()),
+                report[field]["ratio"].as_f64(),
                 observed(property),
                 "case {k}: {property}"
             );
@@ -225,7 +237,7 @@ fn sim_from_verify_replays_a_saved_case_bit_for_bit() {
             let d = report["min_vehicle_distance"]["distance"]
                 .as_f64()
                 .expect("a distance");
-            assert_eq!(ratio.as_f64(), Some(r / d), "case {k}");
+            assert_eq!(ratio, r / d, "case {k}");
         }
         if k == worst_case {
             assert_eq!(report["worst_tracking"]["ratio"], worst["worst_ratio"]);
@@ -255,9 +267,14 @@ fn sim_from_verify_refuses_a_bad_summary_or_case_with_exit_2() {
             vec!["--from-verify", arg(&corrupt), "--case", "0"],
             "not the summary of a search",
         ),
-        // Another JSON file of the search, not its summary.
+        // Another file of the search, not its summary.
         (
-            vec!["--from-verify", arg(&out.join("cases.json")), "--case", "0"],
+            vec![
+                "--from-verify",
+                arg(&out.join("results.parquet")),
+                "--case",
+                "0",
+            ],
             "not the summary of a search",
         ),
         (
@@ -383,16 +400,11 @@ fn a_search_interrupted_by_sigint_writes_its_partial_summary_and_exits_130() {
     assert_eq!(summary["interrupted"], true);
     assert_eq!(summary["ran"], 3);
     assert_eq!(summary["planned"], 40);
-    let cases: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("cases.json")).expect("written"))
-            .expect("JSON");
-    let ran: Vec<u64> = cases
-        .as_array()
-        .expect("a list")
-        .iter()
-        .map(|c| c["case"].as_u64().expect("an index"))
-        .collect();
+    // The rows of the cases that ran are on disk, as parts (no results.parquet
+    // for an unfinished search).
+    let ran: Vec<u64> = search_rows(&out).iter().map(|r| r.case).collect();
     assert_eq!(ran, [0, 1, 2]);
+    assert!(!out.join("results.parquet").exists());
     // An uninterrupted search says so.
     let (code, whole) = search_json(&[CERTIFIED, "--cases", "2", "--max-duration", "1"]);
     assert_eq!(code, 0);
@@ -428,15 +440,8 @@ fn a_case_with_the_trackers_worst_case_replays_from_the_summary_bit_for_bit() {
         .arg(&out)
         .assert()
         .code(0);
-    let cases: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("cases.json")).expect("written"))
-            .expect("JSON");
-    let case = cases
-        .as_array()
-        .expect("a list")
-        .iter()
-        .find(|c| c["case"] == k)
-        .expect("ran");
+    let rows = search_rows(&out);
+    let case = rows.iter().find(|c| c.case == k).expect("ran");
     let sim = from_verify(&out, k);
     // And the written file is the same run.
     let (_, file) = json(&["sim", arg(&written)]);
@@ -445,17 +450,192 @@ fn a_case_with_the_trackers_worst_case_replays_from_the_summary_bit_for_bit() {
         ("speed", "worst_speed"),
         ("input", "worst_input"),
     ] {
-        let observed = case["outcome"]["observed"]
-            .as_array()
-            .expect("measured")
-            .iter()
-            .find(|o| o["property"] == property)
-            .map(|o| o["ratio"].clone());
         assert_eq!(
-            Some(sim["report"][field]["ratio"].clone()),
-            observed,
+            sim["report"][field]["ratio"].as_f64(),
+            observed(case, property),
             "case {k}: {property}"
         );
         assert_eq!(file["report"][field], sim["report"][field], "{property}");
     }
+}
+
+/// Every file a finished search wrote into `dir`, by name, except the Rerun traces
+/// (whose bytes carry the clock's ids) and the lock.
+fn written_files(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .expect("a directory")
+        .map(|e| e.expect("an entry").path())
+        .filter(|p| p.is_file())
+        .map(|p| {
+            let name = p.file_name().expect("named").to_string_lossy().into_owned();
+            (name, std::fs::read(&p).expect("readable"))
+        })
+        .filter(|(name, _)| !name.ends_with(".rrd") && name != ".lock")
+        .collect()
+}
+
+/// A short search of the paper's swap, which breaks (and so shrinks and writes
+/// counterexamples).
+const SWAP_SEARCH: [&str; 9] = [
+    "verify",
+    "search",
+    "scenarios/paper-swap.toml",
+    "--cases",
+    "5",
+    "--max-duration",
+    "2",
+    "--shrink-budget",
+    "20",
+];
+
+#[test]
+fn a_search_stopped_after_k_cases_resumes_to_the_uninterrupted_files() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let (stopped, whole) = (dir.path().join("stopped"), dir.path().join("whole"));
+    let args = SWAP_SEARCH;
+    let first = tether()
+        .args(args)
+        .args([
+            "--stop-after",
+            "2",
+            "--threads",
+            "1",
+            "--out",
+            arg(&stopped),
+        ])
+        .output()
+        .expect("runs");
+    assert_eq!(first.status.code(), Some(130));
+    let err = String::from_utf8(first.stderr).expect("UTF-8");
+    assert!(err.contains("the same command resumes"), "{err}");
+    assert_eq!(search_rows(&stopped).len(), 2);
+    assert!(!stopped.join("results.parquet").exists());
+    // The same command resumes: 3 more cases run, on another thread count.
+    tether()
+        .args(args)
+        .args(["--threads", "2", "--out", arg(&stopped)])
+        .assert()
+        .code(1);
+    tether()
+        .args(args)
+        .args(["--out", arg(&whole)])
+        .assert()
+        .code(1);
+    let (a, b) = (written_files(&stopped), written_files(&whole));
+    assert!(a.contains_key("results.parquet") && a.contains_key("summary.json"));
+    assert!(a.keys().any(|k| k.ends_with(".toml")), "{:?}", a.keys());
+    assert_eq!(
+        a, b,
+        "a resumed search writes the uninterrupted one's files"
+    );
+    // Run again on a complete directory: nothing reruns, the same files.
+    tether()
+        .args(args)
+        .args(["--out", arg(&whole)])
+        .assert()
+        .code(1);
+    assert_eq!(written_files(&whole), b);
+}
+
+#[test]
+fn shards_merge_into_the_unsharded_searchs_files() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let args = SWAP_SEARCH;
+    let whole = dir.path().join("whole");
+    tether()
+        .args(args)
+        .args(["--out", arg(&whole)])
+        .assert()
+        .code(1);
+    let shard = |k: u32| dir.path().join(format!("shard-{k}"));
+    for k in 1..=3 {
+        tether()
+            .args(args)
+            .args(["--shard", &format!("{k}/3"), "--out", arg(&shard(k))])
+            .assert()
+            .code(predicate::in_iter([0, 1]));
+    }
+    assert_eq!(
+        search_rows(&shard(2))
+            .iter()
+            .map(|r| r.case)
+            .collect::<Vec<_>>(),
+        [1, 4]
+    );
+    let merged = dir.path().join("merged");
+    let run = tether()
+        .args(["verify", "search", "merge", "--out", arg(&merged)])
+        .args([arg(&shard(3)), arg(&shard(1)), arg(&shard(2))])
+        .output()
+        .expect("runs");
+    assert_eq!(
+        run.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let shown = String::from_utf8(run.stdout).expect("UTF-8");
+    assert!(shown.contains("result: BROKEN"), "{shown}");
+    assert_eq!(written_files(&merged), written_files(&whole));
+    // Shards that do not make the whole search, or of another search, are refused.
+    let refused = |shards: &[&std::path::Path], why: &str| {
+        let out = dir.path().join("refused");
+        tether()
+            .args(["verify", "search", "merge", "--out", arg(&out)])
+            .args(shards.iter().map(|p| arg(p)))
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(why));
+    };
+    refused(&[&shard(1), &shard(2)], "missing");
+    refused(
+        &[&shard(1), &shard(2), &shard(3), &shard(3)],
+        "more than one shard",
+    );
+    let other = dir.path().join("other");
+    tether()
+        .args([
+            "verify",
+            "search",
+            "scenarios/paper-swap.toml",
+            "--cases",
+            "5",
+        ])
+        .args(["--max-duration", "2", "--seed", "1", "--shrink-budget", "0"])
+        .args(["--out", arg(&other)])
+        .assert()
+        .code(1);
+    refused(&[&shard(1), &other], "belongs to");
+    refused(&[&dir.path().join("nowhere")], "holds no summary.json");
+}
+
+#[test]
+fn a_damaged_or_foreign_results_directory_is_refused_with_exit_2() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("search");
+    let args = [CERTIFIED, "--cases", "3", "--max-duration", "1"];
+    saved_search(&out, &args[1..]);
+    // Another seed into the same directory: its rows belong to another search.
+    tether()
+        .args(["verify", "search"])
+        .args(args)
+        .args(["--seed", "5", "--out", arg(&out)])
+        .assert()
+        .code(2)
+        .stderr(
+            predicate::str::contains("belongs to")
+                .and(predicate::str::contains("use another --out directory")),
+        );
+    // A damaged results file is never reused (a byte of its first data page).
+    let results = out.join("results.parquet");
+    let mut bytes = std::fs::read(&results).expect("written");
+    bytes[8] ^= 0xff;
+    std::fs::write(&results, bytes).expect("writable");
+    tether()
+        .args(["verify", "search"])
+        .args(args)
+        .args(["--out", arg(&out)])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("corrupt"));
 }

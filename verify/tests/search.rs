@@ -101,7 +101,8 @@ fn a_saved_summary_draws_every_case_again() {
     let saved = SavedSearch::parse(&text, Path::new("summary.json")).expect("a summary");
     assert_eq!(saved.options.limits, opts.limits);
     assert_eq!(saved.template.max_vehicles, 3);
-    for (k, outcome) in &search.outcomes {
+    for row in &search.rows {
+        let (k, outcome) = (&row.case, &row.outcome);
         let file = saved.case(*k).expect("in range");
         assert_eq!(file, case_scenario(&t, &opts, *k));
         let from_rest = file.vehicles.iter().all(|v| {
@@ -126,12 +127,9 @@ fn the_same_seed_gives_the_same_search_on_one_or_two_threads() {
     let on = |threads| on_threads(threads, &t, &opts);
     let (one, two) = (on(1), on(2));
     assert_eq!(one.summary, two.summary);
-    assert_eq!(one.outcomes, two.outcomes);
+    assert_eq!(one.rows, two.rows);
     let other = run_search(&t, &options(10, 10, 2.0), &Silent).expect("runs");
-    assert_ne!(
-        other.outcomes, one.outcomes,
-        "another seed draws other cases"
-    );
+    assert_ne!(other.rows, one.rows, "another seed draws other cases");
 }
 
 #[test]
@@ -142,10 +140,10 @@ fn shards_split_the_cases_exactly() {
     for k in 1..=2 {
         let mut o = options(6, 3, 1.5);
         o.shard = tether_sim::campaign::Shard::parse(&format!("{k}/2")).expect("a shard");
-        joined.extend(run_search(&t, &o, &Silent).expect("runs").outcomes);
+        joined.extend(run_search(&t, &o, &Silent).expect("runs").rows);
     }
-    joined.sort_by_key(|(k, _)| *k);
-    assert_eq!(joined, whole.outcomes);
+    joined.sort_by_key(|r| r.case);
+    assert_eq!(joined, whole.rows);
 }
 
 /// Asserts that `mutant` on `name` breaks `property` within `cases` cases, and
@@ -221,9 +219,9 @@ fn stop_at_first_keeps_the_cases_up_to_the_first_failure_on_any_threads() {
     let s = &one.summary;
     assert!(s.stopped_at_first);
     assert_eq!(s.failures, 1, "{s:#?}");
-    let last = one.outcomes.last().expect("cases").0;
-    assert_eq!(one.outcomes.len() as u64, last + 1);
-    assert!(!one.outcomes.last().expect("cases").1.broken().is_empty());
+    let last = one.rows.last().expect("cases").case;
+    assert_eq!(one.rows.len() as u64, last + 1);
+    assert!(one.rows.last().expect("cases").broke());
 }
 
 #[test]
@@ -293,7 +291,7 @@ fn a_barrier_that_is_zero_inside_r_p_is_never_reached_so_no_search_can_find_it()
     let clean = run_search(&t, &opts, &Silent).expect("runs");
     let planted =
         run_search(&t.with_mutant(Mutant::BarrierZeroInside), &opts, &Silent).expect("runs");
-    assert_eq!(planted.outcomes, clean.outcomes);
+    assert_eq!(planted.rows, clean.rows);
     let s = &planted.summary;
     assert_eq!(s.mutant, Some(Mutant::BarrierZeroInside));
     assert_eq!(s.failures, 0, "{s:#?}");
@@ -357,4 +355,26 @@ fn the_trackers_worst_case_is_drawn_replays_from_its_file_and_shrinks_to_simpler
         "{:?}",
         shrunk.case.disturbance
     );
+}
+
+#[test]
+fn a_search_into_a_directory_is_the_search_in_memory() {
+    let t = template("scenarios/four-corners-certified.toml", Some(3));
+    let memory = run_search(&t, &options(4, 21, 1.5), &Silent).expect("runs");
+    let dir = tempfile::tempdir().expect("tmp");
+    let mut opts = options(4, 21, 1.5);
+    opts.out = Some(dir.path().to_owned());
+    let disk = run_search(&t, &opts, &Silent).expect("runs");
+    assert_eq!(disk.summary, memory.summary);
+    assert_eq!(disk.rows, memory.rows);
+    // The rows read back from results.parquet are the rows of the run.
+    let saved = SavedSearch::load(&dir.path().join("summary.json")).expect("a summary");
+    assert_eq!(saved.rows(dir.path()).expect("rows"), memory.rows);
+    assert_eq!(
+        memory.summary.fingerprint,
+        tether_verify::search::fingerprint(&t, &opts)
+    );
+    // Resumed from a complete directory: nothing runs again, the same search.
+    let again = run_search(&t, &opts, &Silent).expect("runs");
+    assert_eq!(again.summary, memory.summary);
 }

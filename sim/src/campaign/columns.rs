@@ -40,6 +40,54 @@ pub enum Cell {
     Text(Option<String>),
 }
 
+/// Reads a row's cells in order, each as the kind its column has; every read is
+/// `None` when the next cell is missing or of another kind (the row does not fit).
+pub struct CellReader(std::vec::IntoIter<Cell>);
+
+impl CellReader {
+    /// A reader of `cells`.
+    pub fn new(cells: Vec<Cell>) -> Self {
+        Self(cells.into_iter())
+    }
+
+    /// The next cell, a count.
+    pub fn count(&mut self) -> Option<Option<u64>> {
+        match self.0.next()? {
+            Cell::Count(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// The next cell, a float.
+    pub fn real(&mut self) -> Option<Option<Real>> {
+        match self.0.next()? {
+            Cell::Real(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// The next cell, a flag.
+    pub fn flag(&mut self) -> Option<Option<bool>> {
+        match self.0.next()? {
+            Cell::Flag(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// The next cell, text.
+    pub fn text(&mut self) -> Option<Option<String>> {
+        match self.0.next()? {
+            Cell::Text(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// The next cell, whatever its kind.
+    pub fn any(&mut self) -> Option<Cell> {
+        self.0.next()
+    }
+}
+
 /// The fixed columns after `run`, `seed`, `replicate` and the axes, in order.
 const METRICS: &[(&str, Kind)] = &[
     ("status", Kind::Text),
@@ -158,30 +206,13 @@ impl RunRow {
         if cells.len() != 3 + axes + METRICS.len() {
             return None;
         }
-        let mut it = cells.into_iter();
-        let mut next = || it.next();
-        let count = |c: Option<Cell>| match c {
-            Some(Cell::Count(v)) => Some(v),
-            _ => None,
-        };
-        let real = |c: Option<Cell>| match c {
-            Some(Cell::Real(v)) => Some(v),
-            _ => None,
-        };
-        let flag = |c: Option<Cell>| match c {
-            Some(Cell::Flag(v)) => Some(v),
-            _ => None,
-        };
-        let text = |c: Option<Cell>| match c {
-            Some(Cell::Text(v)) => Some(v),
-            _ => None,
-        };
-        let run = count(next())??;
-        let seed = count(next())??;
-        let replicate = count(next())??;
+        let mut c = CellReader::new(cells);
+        let run = c.count()??;
+        let seed = c.count()??;
+        let replicate = c.count()??;
         let mut values = Vec::with_capacity(axes);
         for _ in 0..axes {
-            values.push(match next()? {
+            values.push(match c.any()? {
                 Cell::Real(Some(x)) => AxisValue::Number(x),
                 Cell::Text(Some(t)) => AxisValue::Text(t),
                 _ => return None,
@@ -192,37 +223,37 @@ impl RunRow {
             seed,
             replicate,
             values,
-            status: Status::from_name(&text(next())??)?,
-            reason: text(next())?,
-            guaranteed: flag(next())?,
-            controller: text(next())?,
-            vehicles: count(next())?,
-            safety_radius: real(next())?,
-            sensing_radius: real(next())?,
-            epsilon: real(next())?,
-            time: real(next())?,
-            steps: count(next())?,
-            planner_substeps: count(next())?,
-            stopped_early: text(next())?,
-            safe: flag(next())?,
-            collided: flag(next())?,
-            min_vehicle_distance: real(next())?,
-            min_vehicle_i: count(next())?,
-            min_vehicle_j: count(next())?,
-            min_vehicle_time: real(next())?,
-            min_virtual_distance: real(next())?,
-            min_virtual_time: real(next())?,
-            worst_tracking_ratio: real(next())?,
-            worst_tracking_vehicle: count(next())?,
-            worst_speed_ratio: real(next())?,
-            worst_input_ratio: real(next())?,
-            arrived: count(next())?,
-            last_arrival: real(next())?,
-            mean_arrival: real(next())?,
-            deadlocked: count(next())?,
-            clock_deadlock: real(next())?,
-            violation_count: count(next())?,
-            first_violation: text(next())?,
+            status: Status::from_name(&c.text()??)?,
+            reason: c.text()?,
+            guaranteed: c.flag()?,
+            controller: c.text()?,
+            vehicles: c.count()?,
+            safety_radius: c.real()?,
+            sensing_radius: c.real()?,
+            epsilon: c.real()?,
+            time: c.real()?,
+            steps: c.count()?,
+            planner_substeps: c.count()?,
+            stopped_early: c.text()?,
+            safe: c.flag()?,
+            collided: c.flag()?,
+            min_vehicle_distance: c.real()?,
+            min_vehicle_i: c.count()?,
+            min_vehicle_j: c.count()?,
+            min_vehicle_time: c.real()?,
+            min_virtual_distance: c.real()?,
+            min_virtual_time: c.real()?,
+            worst_tracking_ratio: c.real()?,
+            worst_tracking_vehicle: c.count()?,
+            worst_speed_ratio: c.real()?,
+            worst_input_ratio: c.real()?,
+            arrived: c.count()?,
+            last_arrival: c.real()?,
+            mean_arrival: c.real()?,
+            deadlocked: c.count()?,
+            clock_deadlock: c.real()?,
+            violation_count: c.count()?,
+            first_violation: c.text()?,
         })
     }
 }

@@ -14,13 +14,13 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::types::Type;
 
+use super::batch::{Batch, BatchRow};
 use super::columns::{Cell, Column, Kind};
-use super::row::RunRow;
-use super::spec::{Campaign, Fnv1a};
+use super::spec::Fnv1a;
 use super::store::{FileKind, FileTag, Shard, StoreError, corrupt};
 
 /// A hash of rows, over their cells' exact bits.
-fn rows_hash(rows: &[RunRow]) -> u64 {
+fn rows_hash<R: BatchRow>(rows: &[R]) -> u64 {
     let mut h = Fnv1a::new();
     let mut eat = |bytes: &[u8]| h.eat(bytes);
     for row in rows {
@@ -79,15 +79,15 @@ fn schema(cols: &[Column]) -> parquet::errors::Result<Type> {
         .build()
 }
 /// The Parquet bytes of `rows`.
-pub(super) fn encode(
-    campaign: &Campaign,
+pub(super) fn encode<B: Batch>(
+    batch: &B,
     tag: &FileTag,
-    rows: &[RunRow],
+    rows: &[B::Row],
 ) -> parquet::errors::Result<Vec<u8>> {
-    let cols = campaign.columns();
+    let cols = batch.columns();
     let meta = vec![
         KeyValue::new("tether.fingerprint".into(), tag.fingerprint.clone()),
-        KeyValue::new("tether.campaign".into(), campaign.name()),
+        KeyValue::new("tether.campaign".into(), batch.name()),
         KeyValue::new("tether.runs".into(), tag.runs.to_string()),
         KeyValue::new("tether.shard".into(), tag.shard.to_string()),
         KeyValue::new("tether.kind".into(), tag.kind.name().to_owned()),
@@ -105,7 +105,7 @@ pub(super) fn encode(
         .set_created_by(format!("tether {}", env!("CARGO_PKG_VERSION")))
         .set_key_value_metadata(Some(meta))
         .build();
-    let cells: Vec<Vec<Cell>> = rows.iter().map(RunRow::cells).collect();
+    let cells: Vec<Vec<Cell>> = rows.iter().map(BatchRow::cells).collect();
     let mut out = Vec::new();
     let mut writer =
         SerializedFileWriter::new(&mut out, Arc::new(schema(&cols)?), Arc::new(props))?;
@@ -187,12 +187,12 @@ fn is_null(c: &Cell) -> bool {
     )
 }
 
-pub(super) fn decode(
+pub(super) fn decode<B: Batch>(
     path: &Path,
     bytes: Vec<u8>,
-    campaign: &Campaign,
+    batch: &B,
     expected: Option<Shard>,
-) -> Result<(FileTag, Vec<RunRow>), StoreError> {
+) -> Result<(FileTag, Vec<B::Row>), StoreError> {
     if !has_footer(&bytes) {
         return Err(corrupt(path, "no Parquet footer: the file is cut short"));
     }
@@ -231,15 +231,17 @@ pub(super) fn decode(
     if !data_ok {
         return Err(corrupt(path, "its bytes do not match their hash"));
     }
-    if fingerprint != campaign.fingerprint() || runs != campaign.runs() {
+    if fingerprint != batch.fingerprint() || runs != batch.runs() {
+        let name = kv("tether.campaign").unwrap_or_default();
         return Err(StoreError::Foreign {
             path: path.to_owned(),
-            found: format!("a campaign of fingerprint {fingerprint} ({runs} runs)"),
+            found: format!("`{name}` of fingerprint {fingerprint} ({runs} runs)"),
             expected: format!(
-                "`{}` (fingerprint {}, {} runs): the campaign file or its scenario changed",
-                campaign.name(),
-                campaign.fingerprint(),
-                campaign.runs()
+                "`{}` (fingerprint {}, {} runs): its file, its scenario, its settings or \
+                 Tether's version changed",
+                batch.name(),
+                batch.fingerprint(),
+                batch.runs()
             ),
         });
     }
@@ -250,7 +252,7 @@ pub(super) fn decode(
             expected: format!("shard {expected}"),
         });
     }
-    let cols = campaign.columns();
+    let cols = batch.columns();
     let names: Vec<&str> = meta
         .schema_descr()
         .columns()
@@ -259,7 +261,10 @@ pub(super) fn decode(
         .collect();
     let want: Vec<&str> = cols.iter().map(|c| c.name.as_str()).collect();
     if names != want {
-        return Err(corrupt(path, "its columns are not the campaign's"));
+        return Err(corrupt(
+            path,
+            "its columns are not this Tether's (written by another version?)",
+        ));
     }
     // The count is checked below; it only sizes the first allocation.
     let mut rows = Vec::with_capacity(count.min(1 << 16));
@@ -272,7 +277,8 @@ pub(super) fn decode(
             .map(|((_, field), col)| cell(field, col.kind))
             .collect::<Option<Vec<_>>>()
             .ok_or_else(|| corrupt(path, "a value has the wrong type"))?;
-        let row = RunRow::from_cells(cells, campaign.fields().len())
+        let row = batch
+            .row_from_cells(cells)
             .ok_or_else(|| corrupt(path, "a row does not fit the columns"))?;
         rows.push(row);
     }
@@ -287,11 +293,11 @@ pub(super) fn decode(
     }
     if let Some(r) = rows
         .iter()
-        .find(|r| r.run >= runs || !shard.contains(r.run))
+        .find(|r| r.index() >= runs || !shard.contains(r.index()))
     {
         return Err(corrupt(
             path,
-            format!("run {} is not in shard {shard}", r.run),
+            format!("run {} is not in shard {shard}", r.index()),
         ));
     }
     Ok((

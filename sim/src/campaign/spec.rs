@@ -99,27 +99,37 @@ pub fn splitmix64(x: u64) -> u64 {
 
 /// The FNV-1a hash (a fingerprint, not a cryptographic hash), fed in pieces.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Fnv1a(u64);
+pub struct Fnv1a(u64);
 
 impl Fnv1a {
-    pub(crate) fn new() -> Self {
+    /// The hash of nothing.
+    pub fn new() -> Self {
         Self(0xcbf2_9ce4_8422_2325)
     }
 
-    pub(crate) fn eat(&mut self, bytes: &[u8]) {
+    /// Feeds `bytes`.
+    pub fn eat(&mut self, bytes: &[u8]) {
         for &b in bytes {
             self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
         }
     }
 
-    pub(crate) fn of(bytes: &[u8]) -> u64 {
+    /// The hash of `bytes`.
+    pub fn of(bytes: &[u8]) -> u64 {
         let mut h = Self::new();
         h.eat(bytes);
         h.0
     }
 
-    pub(crate) fn finish(self) -> u64 {
+    /// The hash of what was fed.
+    pub fn finish(self) -> u64 {
         self.0
+    }
+}
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self::new()
     }
 }
 

@@ -11,9 +11,8 @@ use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use super::batch::Batch;
 use super::parquet_codec::{decode, encode};
-use super::row::RunRow;
-use super::spec::Campaign;
 
 /// What a results file is.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -182,13 +181,13 @@ pub(super) fn corrupt(path: &Path, why: impl std::fmt::Display) -> StoreError {
 
 /// Writes `rows` to `path` atomically: to a temporary file in the same directory,
 /// flushed to disk, then renamed over `path`.
-pub fn write_rows(
+pub fn write_rows<B: Batch>(
     path: &Path,
-    campaign: &Campaign,
+    batch: &B,
     tag: &FileTag,
-    rows: &[RunRow],
+    rows: &[B::Row],
 ) -> Result<(), StoreError> {
-    let bytes = encode(campaign, tag, rows).map_err(|e| {
+    let bytes = encode(batch, tag, rows).map_err(|e| {
         io(path)(std::io::Error::other(format!(
             "cannot encode the results: {e}"
         )))
@@ -250,20 +249,20 @@ pub(crate) fn sync_dir(dir: &Path) {
     }
 }
 
-/// Reads a file Tether wrote, checks it against the campaign, the `expected` shard
+/// Reads a file Tether wrote, checks it against the batch, the `expected` shard
 /// (if given) and its kind (`part` or `results`), and returns its tag and rows.
 ///
 /// The bytes before the footer are checked against their hash before any page is
 /// decoded; should the Parquet decoder still panic on damaged input (a damaged
 /// footer can make it), the panic is reported as a corrupt file, and prints nothing.
-pub fn read_rows(
+pub fn read_rows<B: Batch>(
     path: &Path,
-    campaign: &Campaign,
+    batch: &B,
     expected: Option<Shard>,
     kind: FileKind,
-) -> Result<(FileTag, Vec<RunRow>), StoreError> {
+) -> Result<(FileTag, Vec<B::Row>), StoreError> {
     let bytes = std::fs::read(path).map_err(io(path))?;
-    let decoded = quietly(|| decode(path, bytes, campaign, expected));
+    let decoded = quietly(|| decode(path, bytes, batch, expected));
     if let Ok(Ok((tag, _))) = &decoded
         && tag.kind != kind
     {

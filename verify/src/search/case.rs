@@ -108,6 +108,20 @@ pub enum DisturbanceDraw {
     },
 }
 
+impl DisturbanceDraw {
+    /// Its kind's name in reports and results (as serialised).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Wind { .. } => "wind",
+            Self::Random { .. } => "random",
+            Self::Gusts { .. } => "gusts",
+            Self::Adversarial { .. } => "adversarial",
+            Self::WorstCase { .. } => "worst-case",
+        }
+    }
+}
+
 /// One generated case.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Case {

@@ -1,19 +1,22 @@
-//! The search: draw each case of the shard, run it, measure every property, keep
-//! the worst ratio of each and the first case that breaks it, and shrink that case.
+//! The search: the shard's cases through the campaign runner (`rows`), the worst
+//! ratio of each property and the first case that breaks it, that case shrunk,
+//! and the files written; shards merged.
 
-use std::path::Path;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
 use serde::Serialize;
-use tether_sim::campaign::Shard;
+use tether_sim::campaign::{
+    Batch, CampaignError, CampaignProgress, RunOptions, Shard, merge_batch, run_batch, write_json,
+};
 use tether_sim::{DesignCache, ScenarioFile};
 
-use super::SearchError;
 use super::case::{Case, Limits, case_strategy};
 use super::property::{CaseOutcome, Property, evaluate};
+use super::replay::SavedSearch;
+use super::rows::{CaseRow, SearchBatch};
 use super::shrink::{case_seed, draw, shrink};
 use super::template::{Mutant, Template};
+use super::{SUMMARY, SearchError};
 
 /// How to search.
 #[derive(Debug, Clone)]
@@ -31,9 +34,16 @@ pub struct SearchOptions {
     pub stop_at_first: bool,
     /// The most candidate runs to shrink each counterexample (0: no shrinking).
     pub shrink_budget: u64,
+    /// Start at most this many cases in this call, then end as an interruption
+    /// would (`None`: no limit); the same search with the same `out` resumes.
+    pub stop_after: Option<u64>,
     /// A test hook: start at most this many cases, then wait until
     /// [`SearchProgress::stop_requested`] (`None`: never wait).
     pub hold_after: Option<u64>,
+    /// The results directory: each case's row is streamed to it (Parquet, as a
+    /// campaign's), a search resumes from the rows found there, and the summary
+    /// and the counterexamples are written to it (`None`: in memory only).
+    pub out: Option<PathBuf>,
 }
 
 impl Default for SearchOptions {
@@ -45,7 +55,9 @@ impl Default for SearchOptions {
             limits: Limits::default(),
             stop_at_first: false,
             shrink_budget: 300,
+            stop_after: None,
             hold_after: None,
+            out: None,
         }
     }
 }
@@ -55,6 +67,12 @@ pub trait SearchProgress: Sync {
     /// Before the first case: how many the shard has.
     fn begin(&self, total: u64) {
         let _ = total;
+    }
+    /// After [`begin`](Self::begin), when the search resumes: how many of the
+    /// shard's cases were found done on disk, and how many of those broke a
+    /// property.
+    fn resumed(&self, done: u64, broke: u64) {
+        let _ = (done, broke);
     }
     /// After each case, with whether it broke a property.
     fn finished(&self, broke: bool) {
@@ -123,6 +141,10 @@ pub struct Counterexample {
 pub struct SearchSummary {
     /// The template's name.
     pub template: String,
+    /// The search's fingerprint: a hash of what determines its rows (Tether's
+    /// version, the template, the seed, the case count and the limits); the rows
+    /// in `results.parquet` carry it, and files of another are never mixed in.
+    pub fingerprint: String,
     /// Whether the template itself runs under the guarantee.
     pub template_certified: bool,
     /// Why not, if not.
@@ -139,6 +161,9 @@ pub struct SearchSummary {
     pub ran: u64,
     /// Cases refused by the hypotheses check (none, for a sound generator).
     pub refused: u64,
+    /// Cases that hit an internal error (a bug in Tether: the search then fails
+    /// with it, so a summary that counts one was written before it was reported).
+    pub errors: u64,
     /// Simulated time over the cases that ran, s.
     pub simulated_seconds: f64,
     /// Cases that broke at least one property.
@@ -157,6 +182,9 @@ pub struct SearchSummary {
     pub max_vehicles: usize,
     /// How the cases were drawn.
     pub limits: Limits,
+    /// The most candidate runs to shrink each counterexample (what
+    /// `--shrink-budget` gave; a merge of shards shrinks with it).
+    pub shrink_budget: u64,
     /// The template scenario as TOML: with the seed, the limits and the vehicle
     /// bound, what it takes to draw any case again ([`SavedSearch`](super::SavedSearch),
     /// `tether sim --from-verify`).
@@ -180,8 +208,8 @@ impl SearchSummary {
 pub struct Search {
     /// The summary.
     pub summary: SearchSummary,
-    /// Every case that ran or was refused, by index.
-    pub outcomes: Vec<(u64, CaseOutcome)>,
+    /// Every case that ran or was refused, by index (its Parquet row).
+    pub rows: Vec<CaseRow>,
     /// Each counterexample's scenario file, beside [`SearchSummary::counterexamples`].
     pub files: Vec<ScenarioFile>,
 }
@@ -193,67 +221,121 @@ pub fn case_scenario(template: &Template, options: &SearchOptions, index: u64) -
     case.scenario(template, &format!("{} case {index}", template.name))
 }
 
-/// Runs a search of `template`.
+/// Forwards the campaign runner's progress to a [`SearchProgress`].
+struct Forward<'a>(&'a dyn SearchProgress);
+
+impl CampaignProgress<CaseRow> for Forward<'_> {
+    fn begin(&self, total: u64, done: u64, failed: u64) {
+        self.0.begin(total);
+        if done > 0 {
+            self.0.resumed(done, failed);
+        }
+    }
+
+    fn finished(&self, row: &CaseRow) {
+        self.0.finished(row.broke());
+    }
+}
+
+fn store_error(e: CampaignError) -> SearchError {
+    SearchError::Store(Box::new(e))
+}
+
+/// Runs a search of `template`: its shard's cases through the campaign runner
+/// (into [`SearchOptions::out`] if given: resumed from the rows found there), then
+/// the shrinking of each broken property's first failure. With `out`, writes the
+/// summary and the counterexamples there too ([`Search::write`]).
 pub fn run_search(
     template: &Template,
     options: &SearchOptions,
     progress: &dyn SearchProgress,
 ) -> Result<Search, SearchError> {
-    let strategy = case_strategy(template, &options.limits);
+    let batch = SearchBatch::new(template, options);
+    let ran = run_batch(
+        &batch,
+        options.out.as_deref(),
+        &RunOptions {
+            shard: options.shard,
+            stop_after: options.stop_after,
+            hold_after: options.hold_after,
+            ..RunOptions::default()
+        },
+        &Forward(progress),
+        &|| progress.stop_requested(),
+    )
+    .map_err(store_error)?;
+    conclude(&batch, template, options, ran.rows, progress)
+}
+
+/// Merges the complete results of a search's shards (each the `--out` of
+/// `tether verify search --shard K/N`) into `out`, and shrinks and writes as the
+/// unsharded search would: the files equal its files, bit for bit (the Rerun
+/// traces excepted, whose bytes carry the clock). The search is read back from
+/// the first shard's summary; every shard's rows must be of that search.
+pub fn merge_search(
+    shards: &[PathBuf],
+    out: &Path,
+    progress: &dyn SearchProgress,
+) -> Result<Search, SearchError> {
+    let Some(first) = shards.first() else {
+        return Err(SearchError::invalid(
+            "SHARD_DIR",
+            "give the shards' result directories",
+        ));
+    };
+    let summary = first.join(SUMMARY);
+    if !summary.is_file() {
+        return Err(SearchError::invalid(
+            "SHARD_DIR",
+            format!(
+                "`{}` holds no {SUMMARY}: give the --out directories of `tether verify search \
+                 --shard K/N` runs",
+                first.display()
+            ),
+        ));
+    }
+    let saved = SavedSearch::load(&summary)?;
+    let options = SearchOptions {
+        out: Some(out.to_owned()),
+        ..saved.options
+    };
+    let batch = SearchBatch::new(&saved.template, &options);
+    let rows = merge_batch(&batch, shards, out).map_err(store_error)?;
+    conclude(&batch, &saved.template, &options, rows, progress)
+}
+
+/// What follows the cases: the summary of the rows, the counterexamples shrunk,
+/// and with [`SearchOptions::out`] everything written.
+fn conclude(
+    batch: &SearchBatch<'_>,
+    template: &Template,
+    options: &SearchOptions,
+    mut rows: Vec<CaseRow>,
+    progress: &dyn SearchProgress,
+) -> Result<Search, SearchError> {
+    if let Some((index, reason)) = rows.iter().find_map(|r| match &r.outcome {
+        CaseOutcome::Error { reason } => Some((r.case, reason.clone())),
+        _ => None,
+    }) {
+        return Err(SearchError::Case { index, reason });
+    }
+    let cut = rows
+        .iter()
+        .filter(|r| r.broke())
+        .map(|r| r.case)
+        .min()
+        .filter(|_| options.stop_at_first);
+    if let Some(cut) = cut {
+        rows.retain(|r| r.case <= cut);
+    }
+    // Every case of the shard up to the cut has a row, unless the search was
+    // stopped (Ctrl-C, --stop-after).
+    let last = cut.map_or(options.cases, |c| c + 1);
+    let expected = options.shard.len(last);
+    let mut summary = summarise(template, options, batch.fingerprint(), &rows, cut.is_some());
+    summary.interrupted = (rows.len() as u64) < expected || progress.stop_requested();
     let cache = DesignCache::new();
-    let pending: Vec<u64> = (0..options.cases)
-        .filter(|&k| options.shard.contains(k))
-        .collect();
-    progress.begin(pending.len() as u64);
-    // The least failing index so far: with --stop-at-first, a later case need not
-    // run, and every earlier one does, so the result is the same on any threads.
-    let first_failure = AtomicU64::new(u64::MAX);
-    let started = AtomicU64::new(0);
-    let results: Vec<Option<Result<(u64, CaseOutcome), SearchError>>> = pending
-        .par_iter()
-        .with_max_len(1)
-        .map(|&k| {
-            if options.stop_at_first && k > first_failure.load(Ordering::SeqCst) {
-                return None;
-            }
-            if let Some(most) = options.hold_after
-                && started.fetch_add(1, Ordering::SeqCst) >= most
-            {
-                while !progress.stop_requested() {
-                    std::thread::sleep(std::time::Duration::from_millis(10));
-                }
-            }
-            if progress.stop_requested() {
-                return None;
-            }
-            let case = draw(&strategy, options.seed, k);
-            let file = case.scenario(template, &format!("{} case {k}", template.name));
-            let outcome =
-                evaluate(template, file, case.from_rest(), &cache).map_err(|e| SearchError::Case {
-                    index: k,
-                    reason: e.to_string(),
-                });
-            if let Ok(o) = &outcome {
-                let broke = !o.broken().is_empty();
-                if broke {
-                    first_failure.fetch_min(k, Ordering::SeqCst);
-                }
-                progress.finished(broke);
-            }
-            Some(outcome.map(|o| (k, o)))
-        })
-        .collect();
-    let mut outcomes = Vec::new();
-    for r in results.into_iter().flatten() {
-        outcomes.push(r?);
-    }
-    let cut = first_failure.load(Ordering::SeqCst);
-    let stopped_at_first = options.stop_at_first && cut != u64::MAX;
-    if options.stop_at_first {
-        outcomes.retain(|(k, _)| *k <= cut);
-    }
-    let mut summary = summarise(template, options, &outcomes, stopped_at_first);
-    summary.interrupted = progress.stop_requested();
+    let strategy = batch.strategy();
     let mut files = Vec::new();
     // Shrink the first failure of each broken property, in property order.
     let firsts: Vec<(Property, u64)> = summary
@@ -263,13 +345,13 @@ pub fn run_search(
         .collect();
     for (property, index) in firsts {
         // Interrupted: what ran is reported as it is, unshrunk.
-        if progress.stop_requested() {
+        if summary.interrupted || progress.stop_requested() {
             summary.interrupted = true;
             break;
         }
         progress.shrinking(property, index);
         let shrunk = shrink(
-            &strategy,
+            strategy,
             options.seed,
             index,
             options.shrink_budget,
@@ -294,17 +376,23 @@ pub fn run_search(
             file: format!("{}-case-{index}.toml", property.name()),
         });
     }
-    Ok(Search {
+    let search = Search {
         summary,
-        outcomes,
+        rows,
         files,
-    })
+    };
+    if let Some(out) = &options.out {
+        search.write(out)?;
+    }
+    Ok(search)
 }
 
-fn summarise(
+/// The summary of a shard's rows (no counterexamples yet).
+pub(super) fn summarise(
     template: &Template,
     options: &SearchOptions,
-    outcomes: &[(u64, CaseOutcome)],
+    fingerprint: &str,
+    rows: &[CaseRow],
     stopped_at_first: bool,
 ) -> SearchSummary {
     let mut properties: Vec<PropertySummary> = Property::ALL
@@ -320,10 +408,12 @@ fn summarise(
             first_broken: None,
         })
         .collect();
-    let (mut ran, mut refused, mut failures, mut simulated_seconds) = (0, 0, 0, 0.0);
-    for (k, outcome) in outcomes {
-        match outcome {
+    let (mut ran, mut refused, mut errors, mut failures, mut simulated_seconds) = (0, 0, 0, 0, 0.0);
+    for row in rows {
+        let k = &row.case;
+        match &row.outcome {
             CaseOutcome::Refused { .. } => refused += 1,
+            CaseOutcome::Error { .. } => errors += 1,
             CaseOutcome::Ran {
                 simulated,
                 observed,
@@ -355,6 +445,7 @@ fn summarise(
     }
     SearchSummary {
         template: template.name.clone(),
+        fingerprint: fingerprint.to_owned(),
         template_certified: template.not_certified.is_empty(),
         not_certified: template.not_certified.clone(),
         mutant: template.mutant,
@@ -363,6 +454,7 @@ fn summarise(
         shard: options.shard.to_string(),
         ran,
         refused,
+        errors,
         simulated_seconds,
         failures,
         stopped_at_first,
@@ -371,16 +463,17 @@ fn summarise(
         counterexamples: Vec::new(),
         max_vehicles: template.max_vehicles,
         limits: options.limits,
+        shrink_budget: options.shrink_budget,
         // A parsed scenario file always serialises (it was read from TOML).
         template_scenario: toml::to_string(&template.file).expect("a scenario file serialises"),
     }
 }
 
 impl Search {
-    /// Writes `summary.json`, `cases.json` (every case's outcome) and each
-    /// counterexample's scenario file into `dir` (created if needed), with its Rerun
-    /// trace beside it (`<name>.rrd`; not for a search with a planted bug, which
-    /// the file does not carry).
+    /// Writes `summary.json` and each counterexample's scenario file into `dir`
+    /// (created if needed), with its Rerun trace beside it (`<name>.rrd`; not for a
+    /// search with a planted bug, which the file does not carry). The rows are
+    /// the runner's, in `dir/results.parquet`.
     pub fn write(&self, dir: &Path) -> Result<(), SearchError> {
         let io = |path: &Path| {
             let path = path.to_owned();
@@ -390,19 +483,7 @@ impl Search {
             }
         };
         std::fs::create_dir_all(dir).map_err(io(dir))?;
-        let summary = dir.join("summary.json");
-        std::fs::write(&summary, json(&self.summary)).map_err(io(&summary))?;
-        let cases = dir.join("cases.json");
-        let listed: Vec<CaseRecord> = self
-            .outcomes
-            .iter()
-            .map(|(k, o)| CaseRecord {
-                case: *k,
-                seed: case_seed(self.summary.seed, *k),
-                outcome: o,
-            })
-            .collect();
-        std::fs::write(&cases, json(&listed)).map_err(io(&cases))?;
+        write_json(&dir.join(SUMMARY), &self.summary).map_err(|e| store_error(e.into()))?;
         for (c, file) in self.summary.counterexamples.iter().zip(&self.files) {
             let path = dir.join(&c.file);
             let text = toml::to_string(file).map_err(|e| SearchError::Write {
@@ -435,19 +516,4 @@ impl Search {
         }
         Ok(())
     }
-}
-
-#[derive(Serialize)]
-struct CaseRecord<'a> {
-    case: u64,
-    seed: u64,
-    outcome: &'a CaseOutcome,
-}
-
-/// Pretty JSON with a final newline (serialising these types cannot fail: no
-/// maps with non-string keys).
-fn json<T: Serialize>(value: &T) -> String {
-    let mut s = serde_json::to_string_pretty(value).expect("plain data serialises");
-    s.push('\n');
-    s
 }

@@ -21,6 +21,19 @@ pub enum Layout {
     DenseCluster,
 }
 
+impl Layout {
+    /// Its name in reports and results (as serialised).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::RandomPairs => "random-pairs",
+            Self::Swap => "swap",
+            Self::Circle => "circle",
+            Self::CrossingFlows => "crossing-flows",
+            Self::DenseCluster => "dense-cluster",
+        }
+    }
+}
+
 /// A point in 3-D (2-D layouts use the first two coordinates).
 pub(super) type Point = [f64; 3];
 

@@ -19,8 +19,9 @@
 //!    its bound ([`Property`]).
 //! 4. `shrink`: case k's proptest value tree from (seed, k), and shrinking by
 //!    `ValueTree::simplify` / `complicate`.
-//! 5. `driver`: the parallel, shardable search, the [`SearchSummary`] and the files
-//!    it writes.
+//! 5. `rows` and `driver`: the search as a batch of the campaign runner (one
+//!    Parquet row per case, [`CaseRow`]: parallel, resumable, shardable, merged
+//!    like a campaign), the [`SearchSummary`], the shrinking and the files written.
 //! 6. `replay`: a saved summary read back ([`SavedSearch`]), to draw and run any of
 //!    its cases again.
 //!
@@ -32,23 +33,30 @@ mod driver;
 mod layout;
 mod property;
 mod replay;
+mod rows;
 mod shrink;
 mod template;
 
 use std::path::PathBuf;
+
+use tether_sim::campaign::CampaignError;
 
 pub use case::{
     Case, DisturbanceDraw, Limits, MIN_DURATION, TrajectoryDraw, VehicleDraw, case_strategy,
 };
 pub use driver::{
     Counterexample, PropertySummary, Search, SearchOptions, SearchProgress, SearchSummary, Silent,
-    case_scenario, run_search,
+    case_scenario, merge_search, run_search,
 };
 pub use layout::Layout;
 pub use property::{CaseOutcome, Observed, Property, evaluate};
 pub use replay::SavedSearch;
+pub use rows::{CaseRow, case_columns, fingerprint};
 pub use shrink::{Shrunk, case_seed, draw, shrink};
 pub use template::{ClassBounds, Mutant, Template};
+
+/// The summary file of a search's results directory.
+pub const SUMMARY: &str = "summary.json";
 
 /// Why a search could not run.
 #[derive(Debug, thiserror::Error)]
@@ -64,10 +72,10 @@ pub enum SearchError {
         /// Why, and what to give instead.
         reason: String,
     },
-    /// A generated case could not be built: a bug in the generator.
+    /// A case could not be built or run: a bug in Tether.
     #[error(
-        "case {index} could not be built (a bug in Tether's case generator, please report \
-         it with the template and seed): {reason}"
+        "case {index} failed (a bug in Tether, please report it with the template and \
+         seed): {reason}"
     )]
     Case {
         /// The case.
@@ -83,6 +91,11 @@ pub enum SearchError {
         /// Why.
         reason: String,
     },
+    /// The results directory cannot be used (the campaign runner's checks: a
+    /// damaged or foreign results file, a directory in use, shards that do not
+    /// make the whole search).
+    #[error(transparent)]
+    Store(Box<CampaignError>),
     /// An output file could not be written.
     #[error("cannot write `{}`: {reason}", path.display())]
     Write {

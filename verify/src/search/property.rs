@@ -109,6 +109,12 @@ pub enum CaseOutcome {
         /// Why.
         reason: String,
     },
+    /// Not run: the case could not be built, or its run panicked (a bug in
+    /// Tether; the search reports it as an error).
+    Error {
+        /// What failed.
+        reason: String,
+    },
 }
 
 impl CaseOutcome {
@@ -120,7 +126,7 @@ impl CaseOutcome {
                 .filter(|o| o.broken)
                 .map(|o| o.property)
                 .collect(),
-            Self::Refused { .. } => Vec::new(),
+            Self::Refused { .. } | Self::Error { .. } => Vec::new(),
         }
     }
 
@@ -321,6 +327,8 @@ pub fn evaluate(
     if let Some(w) = &watch {
         add(Property::ClockPause, w.broken as f64, w.broken > 0);
     }
+    // In report order, so that a row read back from disk is the row written.
+    observed.sort_by_key(|o| o.property);
     Ok(CaseOutcome::Ran {
         simulated: report.time,
         observed,

@@ -11,6 +11,7 @@ use tether_sim::{Scenario, ScenarioFile};
 use super::SearchError;
 use super::case::Limits;
 use super::driver::{SearchOptions, case_scenario};
+use super::rows::{CaseRow, SearchBatch};
 use super::template::Template;
 
 /// What a replay reads of a [`SearchSummary`](super::SearchSummary); the rest is
@@ -23,8 +24,15 @@ struct Saved {
     planned: u64,
     max_vehicles: usize,
     limits: Limits,
+    /// Absent from summaries written before it was recorded: the default then.
+    #[serde(default = "default_shrink_budget")]
+    shrink_budget: u64,
     /// Read only to refuse a search with a planted bug (it is not in the file).
     mutant: Option<serde_json::Value>,
+}
+
+fn default_shrink_budget() -> u64 {
+    SearchOptions::default().shrink_budget
 }
 
 /// A saved search, ready to draw its cases again.
@@ -34,7 +42,7 @@ pub struct SavedSearch {
     pub path: PathBuf,
     /// The template, rebuilt from the scenario the summary holds.
     pub template: Template,
-    /// The search's seed, case count and limits (the shard and the shrinking do not
+    /// The search's seed, case count, limits and shrink budget (the shard does not
     /// change a case).
     pub options: SearchOptions,
 }
@@ -42,9 +50,15 @@ pub struct SavedSearch {
 impl SavedSearch {
     /// Reads the summary at `path`.
     pub fn load(path: &Path) -> Result<Self, SearchError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SearchError::Summary {
+        let bytes = std::fs::read(path).map_err(|e| SearchError::Summary {
             path: path.to_owned(),
             reason: e.to_string(),
+        })?;
+        let text = String::from_utf8(bytes).map_err(|_| SearchError::Summary {
+            path: path.to_owned(),
+            reason: "not the summary of a search (not even text); give the summary.json that \
+                     `tether verify search --out DIR` wrote"
+                .into(),
         })?;
         Self::parse(&text, path)
     }
@@ -85,9 +99,20 @@ impl SavedSearch {
                 cases: saved.planned,
                 seed: saved.seed,
                 limits: saved.limits,
+                shrink_budget: saved.shrink_budget,
                 ..SearchOptions::default()
             },
         })
+    }
+
+    /// The rows this search wrote into `dir` (its `results.parquet`, or its parts
+    /// while it runs or once interrupted), sorted by case, each file checked
+    /// against the search's fingerprint.
+    pub fn rows(&self, dir: &Path) -> Result<Vec<CaseRow>, SearchError> {
+        let batch = SearchBatch::new(&self.template, &self.options);
+        tether_sim::campaign::read_batch_dir(&batch, dir)
+            .map(|c| c.rows)
+            .map_err(|e| SearchError::Store(Box::new(e.into())))
     }
 
     /// The scenario file of case `index`, exactly as the search ran it; an index
