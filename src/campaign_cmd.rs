@@ -512,7 +512,24 @@ fn print_summary(s: &Summary, out: &std::path::Path) {
         "m",
         &mut t,
     );
-    ext("worst ‖q − p‖/ε", &s.worst_tracking_ratio, "", &mut t);
+    ext(
+        "worst ‖q − p‖/ε (the radii's)",
+        &s.worst_tracking_ratio,
+        "",
+        &mut t,
+    );
+    ext(
+        "worst ‖q − p‖/ε (Prop. 3)",
+        &s.worst_tracking_prop3_ratio,
+        "",
+        &mut t,
+    );
+    ext(
+        "worst ‖q − p‖/ε_pp (peak)",
+        &s.worst_tracking_peak_ratio,
+        "",
+        &mut t,
+    );
     ext("worst ‖q̇‖/v̄", &s.worst_speed_ratio, "", &mut t);
     ext("worst ‖u‖/μ", &s.worst_input_ratio, "", &mut t);
     match &s.arrival {

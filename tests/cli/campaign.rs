@@ -300,3 +300,86 @@ fn a_file_that_cannot_be_read_is_named_with_its_reason_once() {
         assert_eq!(err.matches("(os error").count(), 1, "{args:?}: {err}");
     }
 }
+
+#[test]
+fn rows_carry_every_certified_bound_and_the_error_against_each() {
+    // The certified four corners: both certificates hold at its (Prop. 3) gains.
+    let dir = tempfile::tempdir().expect("tmp");
+    let scenario = std::fs::canonicalize("scenarios/four-corners-certified.toml").expect("shipped");
+    let campaign = dir.path().join("campaign.toml");
+    std::fs::write(
+        &campaign,
+        format!(
+            "scenario = {:?}\nseed = 3\nreplicates = 2\n[[vary]]\nfield = \"duration\"\n\
+             values = [3.0]\n",
+            scenario.display().to_string()
+        ),
+    )
+    .expect("write");
+    let out = dir.path().join("out");
+    let (_, summary) = json(&["campaign", arg(&campaign), "--out", arg(&out)]);
+    for k in [0u64, 1] {
+        let (_, row) = json(&[
+            "campaign",
+            "show",
+            arg(&campaign),
+            "--out",
+            arg(&out),
+            "--run",
+            &k.to_string(),
+        ]);
+        let (_, sim) = json(&[
+            "sim",
+            "--from-campaign",
+            arg(&campaign),
+            "--run",
+            &k.to_string(),
+        ]);
+        // The run's bounds per class, from `tether sim`'s report of the same run.
+        let bounds: Vec<(String, serde_json::Value)> = sim["hypotheses"]["bounds"]
+            .as_array()
+            .expect("per class")
+            .iter()
+            .map(|b| (b[0].as_str().expect("a name").to_owned(), b[1].clone()))
+            .collect();
+        let largest = |field: &str| {
+            bounds
+                .iter()
+                .map(|(_, b)| b[field].as_f64().expect("certified here"))
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        for field in ["prop3", "peak", "reversal_limit"] {
+            let column = match field {
+                "reversal_limit" => field.to_owned(),
+                _ => format!("epsilon_{field}"),
+            };
+            assert_eq!(row[&column].as_f64(), Some(largest(field)), "{column}");
+        }
+        assert!(largest("peak") < largest("prop3"), "the sharper bound");
+        // Each vehicle's ‖q − p‖ against its own class's bound, computed here.
+        for field in ["prop3", "peak"] {
+            let worst = sim["report"]["vehicles"]
+                .as_array()
+                .expect("vehicles")
+                .iter()
+                .map(|v| {
+                    let class = v["class"].as_str().expect("a class");
+                    let (_, b) = bounds.iter().find(|(n, _)| n == class).expect("bounded");
+                    v["max_tracking_error"].as_f64().expect("an error")
+                        / b[field].as_f64().expect("a bound")
+                })
+                .fold(f64::NEG_INFINITY, f64::max);
+            let column = format!("worst_tracking_{field}_ratio");
+            assert_eq!(row[&column].as_f64(), Some(worst), "{column}");
+            assert!(worst > 0.0 && worst < 1.0, "{column} = {worst}");
+        }
+    }
+    // The summary's worst of each, over both runs.
+    for field in ["prop3", "peak"] {
+        let key = format!("worst_tracking_{field}_ratio");
+        assert!(
+            summary[&key]["value"].as_f64().is_some_and(|v| v > 0.0),
+            "{key}"
+        );
+    }
+}

@@ -4,7 +4,7 @@ use serde::Serialize;
 
 use super::spec::{Campaign, RunSpec, value_text};
 use crate::metrics::RunReport;
-use crate::scenario::{DesignCache, Hypotheses};
+use crate::scenario::{DesignCache, Hypotheses, TrackingBounds};
 use crate::{Real, ScenarioError};
 
 /// How a run ended.
@@ -122,6 +122,15 @@ pub struct RunRow {
     pub sensing_radius: Option<Real>,
     /// The ε behind r_p and R_p, m.
     pub epsilon: Option<Real>,
+    /// Prop. 3's certified ε at the run's gains, m: the largest over its classes
+    /// (absent if a class has none: (9) fails there).
+    pub epsilon_prop3: Option<Real>,
+    /// The peak certificate's ε_pp at the run's gains for each class's v₀, m: the
+    /// largest over its classes (absent if a class has none).
+    pub epsilon_peak: Option<Real>,
+    /// The reversal limit ω²/(μ − Δ) no tracker with ‖u‖ ≤ μ beats, m: the
+    /// largest over its classes.
+    pub reversal_limit: Option<Real>,
     /// Simulated time reached, s.
     pub time: Option<Real>,
     /// Control periods.
@@ -150,6 +159,12 @@ pub struct RunRow {
     pub worst_tracking_ratio: Option<Real>,
     /// Its vehicle.
     pub worst_tracking_vehicle: Option<u64>,
+    /// The worst ‖q − p‖ over Prop. 3's ε of the vehicle's class, dimensionless
+    /// (over the vehicles whose class has one).
+    pub worst_tracking_prop3_ratio: Option<Real>,
+    /// The worst ‖q − p‖ over the peak certificate's ε_pp of the vehicle's class,
+    /// dimensionless (over the vehicles whose class has one).
+    pub worst_tracking_peak_ratio: Option<Real>,
     /// The worst ‖q̇‖/v̄, dimensionless.
     pub worst_speed_ratio: Option<Real>,
     /// The worst ‖u‖/μ, dimensionless.
@@ -191,6 +206,9 @@ impl RunRow {
             safety_radius: None,
             sensing_radius: None,
             epsilon: None,
+            epsilon_prop3: None,
+            epsilon_peak: None,
+            reversal_limit: None,
             time: None,
             steps: None,
             planner_substeps: None,
@@ -205,6 +223,8 @@ impl RunRow {
             min_virtual_time: None,
             worst_tracking_ratio: None,
             worst_tracking_vehicle: None,
+            worst_tracking_prop3_ratio: None,
+            worst_tracking_peak_ratio: None,
             worst_speed_ratio: None,
             worst_input_ratio: None,
             arrived: None,
@@ -246,6 +266,30 @@ impl RunRow {
         row.safety_radius = Some(r);
         row.sensing_radius = Some(big_r);
         row.epsilon = Some(hyp.epsilon);
+        // Every certified bound, each where every class has it (the team's is the
+        // largest), and each vehicle's error against its own class's.
+        let bounds = |get: fn(&TrackingBounds) -> Option<Real>| -> Option<Real> {
+            hyp.bounds
+                .iter()
+                .map(|(_, b)| get(b))
+                .try_fold(Real::NEG_INFINITY, |m, b| b.map(|b| m.max(b)))
+                .filter(|m| m.is_finite())
+        };
+        row.epsilon_prop3 = bounds(|b| b.prop3);
+        row.epsilon_peak = bounds(|b| b.peak);
+        row.reversal_limit = bounds(|b| Some(b.reversal_limit));
+        let against = |get: fn(&TrackingBounds) -> Option<Real>| -> Option<Real> {
+            report
+                .vehicles
+                .iter()
+                .filter_map(|v| {
+                    let (_, b) = hyp.bounds.iter().find(|(name, _)| *name == v.class)?;
+                    get(b).map(|e| v.max_tracking_error / e)
+                })
+                .reduce(Real::max)
+        };
+        row.worst_tracking_prop3_ratio = against(|b| b.prop3);
+        row.worst_tracking_peak_ratio = against(|b| b.peak);
         row.time = Some(report.time);
         row.steps = Some(report.steps);
         row.planner_substeps = Some(report.planner_substeps);

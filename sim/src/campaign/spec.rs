@@ -20,7 +20,7 @@ use crate::scenario::{DesignCache, Scenario, ScenarioFile};
 pub const MAX_RUNS: u64 = 10_000_000;
 
 /// The version of the results' layout, part of every fingerprint.
-const LAYOUT: u32 = 1;
+const LAYOUT: u32 = 2;
 
 /// A campaign file as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

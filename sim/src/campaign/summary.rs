@@ -87,8 +87,13 @@ pub struct Summary {
     pub worst_min_vehicle_distance: Option<Extreme>,
     /// The least virtual-agent distance of any run, m.
     pub worst_min_virtual_distance: Option<Extreme>,
-    /// The largest ‖q − p‖/ε of any run.
+    /// The largest ‖q − p‖/ε of any run (the ε behind the radii).
     pub worst_tracking_ratio: Option<Extreme>,
+    /// The largest ‖q − p‖ over Prop. 3's ε of the vehicle's class, of any run.
+    pub worst_tracking_prop3_ratio: Option<Extreme>,
+    /// The largest ‖q − p‖ over the peak certificate's ε_pp of the vehicle's
+    /// class, of any run.
+    pub worst_tracking_peak_ratio: Option<Extreme>,
     /// The largest ‖q̇‖/v̄ of any run.
     pub worst_speed_ratio: Option<Extreme>,
     /// The largest ‖u‖/μ of any run.
@@ -185,6 +190,8 @@ impl Summary {
             worst_min_vehicle_distance: extreme(rows, |r| r.min_vehicle_distance, true),
             worst_min_virtual_distance: extreme(rows, |r| r.min_virtual_distance, true),
             worst_tracking_ratio: extreme(rows, |r| r.worst_tracking_ratio, false),
+            worst_tracking_prop3_ratio: extreme(rows, |r| r.worst_tracking_prop3_ratio, false),
+            worst_tracking_peak_ratio: extreme(rows, |r| r.worst_tracking_peak_ratio, false),
             worst_speed_ratio: extreme(rows, |r| r.worst_speed_ratio, false),
             worst_input_ratio: extreme(rows, |r| r.worst_input_ratio, false),
             arrival,
