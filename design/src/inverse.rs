@@ -3,7 +3,7 @@
 //!
 //! Both are monotone one-dimensional searches around the optimal design of the
 //! bound chosen ([`DesignOptions::bound`]): Prop. 3's ε* ([`optimise`]), the peak
-//! certificate's ε_pp* ([`optimise_peak`]), or, with [`Bound::Best`], the smaller
+//! certificate's ε_pp* ([`optimise_peak`](crate::optimise_peak)), or, with [`Bound::Best`], the smaller
 //! certified of ε and ε_pp at Prop. 3's optimal gains, the rule `tether design`
 //! uses. Each grows with ρ (indeed `∝ (v^d + ρ)²`, the ω scaling law that both
 //! certificates obey exactly) and shrinks as μ grows, so the set of certified
@@ -24,7 +24,7 @@ use crate::bound::{Bound, Certificate, TrackingBound};
 use crate::enclosure::point;
 use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{Design, DesignOptions, NoDesign, VALUE_RANGE, optimise};
-use crate::optimise_peak::optimise_peak;
+use crate::optimise_peak::optimise_peak_moving;
 use crate::params::{Variant, VehicleClass};
 use crate::peak::{PeakAnalysis, analyse_peak};
 
@@ -34,9 +34,10 @@ pub struct BoundedDesign {
     /// Prop. 3's optimal design (absent with [`Bound::Peak`], whose gains are the
     /// peak certificate's).
     pub design: Option<Design>,
-    /// The peak certificate at the gains used, from rest: the peak-optimal design's
-    /// with [`Bound::Peak`], at Prop. 3's optimal gains with [`Bound::Best`]
-    /// (absent with [`Bound::Prop3`], or where the gains leave its domain).
+    /// The peak certificate at the gains used, for the initial-speed bound v₀ designed
+    /// for (0 from rest): the peak-optimal design's with [`Bound::Peak`], at Prop. 3's
+    /// optimal gains with [`Bound::Best`] (absent with [`Bound::Prop3`], or where the
+    /// gains leave its domain).
     pub peak: Option<PeakAnalysis>,
     /// The smallest certified bound the [`Bound`] admits, and which certificate
     /// proved it.
@@ -54,14 +55,34 @@ impl BoundedDesign {
     }
 }
 
-/// The certified optimal design of `class` under `opts.bound`. Errors as the
-/// optimisers': [`NoDesign::Infeasible`] is a proof that no gains are certified.
+/// The certified optimal design of `class` under `opts.bound`, for vehicles that
+/// start at rest: [`bounded_design_moving`] at v₀ = 0. Errors as the optimisers':
+/// [`NoDesign::Infeasible`] is a proof that no gains are certified.
 pub fn bounded_design(
     class: &VehicleClass,
     opts: &DesignOptions,
 ) -> Result<BoundedDesign, NoDesign> {
+    bounded_design_moving(class, opts, 0.0)
+}
+
+/// The certified optimal design of `class` under `opts.bound` for vehicles whose
+/// initial speed ‖q̇(0)‖ is at most `initial_speed` = v₀ (m/s): with [`Bound::Peak`]
+/// the peak-optimal gains for v₀ ([`optimise_peak_moving`]); otherwise Prop. 3's
+/// optimal gains (which do not depend on v₀), with the peak certificate at them for
+/// v₀ under [`Bound::Best`].
+///
+/// Prop. 3 holds only for starts with `‖q̇(0)‖ ≤ v̄` (Prop. 1), and its optimiser
+/// designs for starts at rest: where v₀ exceeds v̄ of its optimal gains, the bounds
+/// [`Bound::Prop3`] and [`Bound::Best`] give [`NoDesign::OutOfRange`] naming
+/// `initial_speed` (the peak certificate designs for v₀; at Prop. 3's gains it
+/// needs `v₀ < v̄` too). Errors otherwise as the optimisers'.
+pub fn bounded_design_moving(
+    class: &VehicleClass,
+    opts: &DesignOptions,
+    initial_speed: Real,
+) -> Result<BoundedDesign, NoDesign> {
     if opts.bound == Bound::Peak {
-        let peak = optimise_peak(class, opts)?.analysis;
+        let peak = optimise_peak_moving(class, opts, initial_speed)?.analysis;
         return Ok(BoundedDesign {
             design: None,
             tracking_bound: TrackingBound {
@@ -71,10 +92,33 @@ pub fn bounded_design(
             peak: Some(peak),
         });
     }
+    if !(initial_speed.is_finite() && initial_speed >= 0.0) {
+        return Err(NoDesign::OutOfRange {
+            field: "initial_speed".to_owned(),
+            value: Shown(initial_speed).to_string(),
+            reason: "the initial-speed bound v₀ (m/s) must be finite, zero (at rest) or \
+                     positive"
+                .to_owned(),
+        });
+    }
     let design = certified(optimise(class, opts)?)?;
+    let v_bar = design.analysis.speed_bound;
+    if initial_speed > v_bar {
+        return Err(NoDesign::OutOfRange {
+            field: "initial_speed".to_owned(),
+            value: Shown(initial_speed).to_string(),
+            reason: format!(
+                "Prop. 1 needs ‖q̇(0)‖ ≤ v̄, and Prop. 3's optimal gains have v̄ = {} m/s, \
+                 below v₀ = {} m/s: design with the peak certificate alone (bound peak), \
+                 which designs for v₀",
+                Shown(v_bar),
+                Shown(initial_speed)
+            ),
+        });
+    }
     let g = design.analysis.gains;
     let peak = (opts.bound == Bound::Best)
-        .then(|| analyse_peak(class, g.alpha, g.beta, 0.0).ok())
+        .then(|| analyse_peak(class, g.alpha, g.beta, initial_speed).ok())
         .flatten();
     let tracking_bound = opts
         .bound
@@ -513,6 +557,46 @@ mod tests {
         let no = max_planner_speed(&class(1.0, 0.0, 5.0, 1.0), r, 0.31, v, &opts).unwrap_err();
         assert!(matches!(no, NoDesign::Infeasible { .. }));
         assert!(no.reason().contains("ω = v^d"), "{}", no.reason());
+    }
+
+    #[test]
+    fn a_bounded_design_for_a_moving_start_uses_the_peak_design_for_it() {
+        let rotorcraft = class(12.5, 0.0, 0.0, 0.5);
+        let v0 = 0.1;
+        // Under `peak`: the peak-optimal design for v₀, certified at v₀.
+        let d = bounded_design_moving(&rotorcraft, &with(Bound::Peak), v0).unwrap();
+        let p = d.peak.as_ref().unwrap();
+        assert_eq!(p.initial_speed, v0);
+        assert!(p.verdict.is_certified());
+        let rest = bounded_design(&rotorcraft, &with(Bound::Peak)).unwrap();
+        assert!(d.tracking_bound.epsilon > rest.tracking_bound.epsilon);
+        let again = analyse_peak(&rotorcraft, p.alpha, p.beta, v0).unwrap();
+        assert_eq!(again.epsilon_pp, d.tracking_bound.epsilon);
+        // At v₀ = 0 it is the design from rest.
+        assert_eq!(
+            bounded_design_moving(&rotorcraft, &with(Bound::Peak), 0.0).unwrap(),
+            rest
+        );
+        // Under `best`: Prop. 3's gains, the peak certificate at them for v₀.
+        let best = bounded_design_moving(&rotorcraft, &with(Bound::Best), v0).unwrap();
+        let g = best.gains();
+        assert_eq!(best.peak.as_ref().unwrap().initial_speed, v0);
+        assert_eq!(
+            best.peak,
+            analyse_peak(&rotorcraft, g.0, g.1, v0).ok(),
+            "the peak certificate at Prop. 3's gains, for v₀"
+        );
+        // Past Prop. 3's v̄, Prop. 3 does not apply: an error naming the field.
+        let v_bar = best.design.as_ref().unwrap().analysis.speed_bound;
+        for bound in [Bound::Prop3, Bound::Best] {
+            match bounded_design_moving(&rotorcraft, &with(bound), 1.5 * v_bar) {
+                Err(NoDesign::OutOfRange { field, .. }) => assert_eq!(field, "initial_speed"),
+                other => panic!("{other:?}"),
+            }
+        }
+        // The peak certificate designs for it.
+        let fast = bounded_design_moving(&rotorcraft, &with(Bound::Peak), 1.5 * v_bar).unwrap();
+        assert!(fast.peak.unwrap().verdict.is_certified());
     }
 
     fn with(bound: Bound) -> DesignOptions {

@@ -139,12 +139,13 @@ pub use error::{
 pub use geometric_program::KktBackend;
 pub use input::{MAX_INPUT_BYTES, read_input};
 pub use inverse::{
-    BoundedDesign, InverseResult, bounded_design, max_planner_speed, min_accel_bound,
+    BoundedDesign, InverseResult, bounded_design, bounded_design_moving, max_planner_speed,
+    min_accel_bound,
 };
 pub use levels::{SaturationLevels, saturation_levels};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
 pub use optimise_peak::PeakDesign;
-pub use optimise_peak::optimise_peak;
+pub use optimise_peak::{optimise_peak, optimise_peak_moving};
 pub use params::{
     ClassConfig, ClassParams, DEFAULT_GAMMA, DEFAULT_SIGMA, Dimension, GainsConfig, Team,
     TeamClass, TeamConfig, Variant, VehicleClass, check_name,

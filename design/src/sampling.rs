@@ -26,7 +26,7 @@ use serde::Serialize;
 use crate::Real;
 use crate::enclosure::point;
 use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
-use crate::optimise_peak::{PeakDesign, optimise_peak};
+use crate::optimise_peak::{PeakDesign, optimise_peak_moving};
 use crate::params::VehicleClass;
 
 /// The control period of a loop run at `rate` Hz, rounded up (s): `1/rate` is
@@ -120,8 +120,9 @@ pub fn optimise_sampled(
 }
 
 /// The gains minimising ε_pp of the peak certificate for the loop held over
-/// periods of `h` seconds, from rest: the same fixed point as [`optimise_sampled`]
-/// around [`optimise_peak`].
+/// periods of `h` seconds, for vehicles that start no faster than `initial_speed`
+/// = v₀ (m/s; 0 at rest): the same fixed point as [`optimise_sampled`] around
+/// [`optimise_peak_moving`] at v₀ (each iterate's interval check is at v₀).
 ///
 /// The module's argument carries over: while `‖q̇‖ ≤ v̄` the held input is within
 /// δ_h of (8), so the held loop is the continuous one with a disturbance below
@@ -131,11 +132,12 @@ pub fn optimise_peak_sampled(
     class: &VehicleClass,
     opts: &DesignOptions,
     h: Real,
+    initial_speed: Real,
 ) -> Result<SampledDesign<PeakDesign>, NoDesign> {
     held_fixed_point(
         class,
         h,
-        |c| optimise_peak(c, opts),
+        |c| optimise_peak_moving(c, opts, initial_speed),
         |d| (d.analysis.alpha, d.analysis.beta),
     )
 }
@@ -275,11 +277,11 @@ mod tests {
     fn the_peak_sampled_design_covers_its_hold_and_tends_to_the_continuous_one() {
         let c = rotorcraft();
         let opts = DesignOptions::default();
-        let continuous = optimise_peak(&c, &opts).expect("a design").analysis;
+        let continuous = crate::optimise_peak(&c, &opts).expect("a design").analysis;
         let mut last = continuous.epsilon_pp;
         for rate in [1e5, 1e4, 1e3, 200.0] {
             let h = 1.0 / rate;
-            let s = optimise_peak_sampled(&c, &opts, h).expect("a design");
+            let s = optimise_peak_sampled(&c, &opts, h, 0.0).expect("a design");
             let a = &s.design.analysis;
             // Re-derived here: Δ + δ_h at the returned gains, against Δ_d, and the
             // certificate is of the class designed for Δ_d (its levels use it).
@@ -297,9 +299,36 @@ mod tests {
             let prop3 = optimise_sampled(&c, &opts, h).expect("a design");
             assert!(a.epsilon_pp < 0.5 * prop3.design.analysis.epsilon);
         }
-        let fast = optimise_peak_sampled(&c, &opts, 1e-7).expect("a design");
+        let fast = optimise_peak_sampled(&c, &opts, 1e-7, 0.0).expect("a design");
         let rel = fast.design.analysis.epsilon_pp / continuous.epsilon_pp - 1.0;
         assert!(rel > 0.0 && rel < 1e-4, "{rel}");
+    }
+
+    #[test]
+    fn the_peak_sampled_design_for_a_moving_start_is_certified_at_it() {
+        let (c, opts, h) = (rotorcraft(), DesignOptions::default(), 1e-3);
+        let rest = optimise_peak_sampled(&c, &opts, h, 0.0).expect("a design");
+        let moving = optimise_peak_sampled(&c, &opts, h, 0.1).expect("a design");
+        let a = &moving.design.analysis;
+        assert_eq!(a.initial_speed, 0.1);
+        assert!(a.verdict.is_certified());
+        assert!(covers_hold(
+            &c,
+            moving.design_disturbance,
+            (a.alpha, a.beta),
+            h
+        ));
+        // The certificate is of the class designed for Δ_d, at v₀, re-derived here.
+        let designed = c.with_disturbance_bound(moving.design_disturbance).unwrap();
+        let again = crate::analyse_peak(&designed, a.alpha, a.beta, 0.1).unwrap();
+        assert!(again.verdict.is_certified());
+        assert_eq!(again.epsilon_pp, a.epsilon_pp);
+        // The design from rest is not certified for the moving start; this one costs more.
+        let r = &rest.design.analysis;
+        let rest_designed = c.with_disturbance_bound(rest.design_disturbance).unwrap();
+        let at_v0 = crate::analyse_peak(&rest_designed, r.alpha, r.beta, 0.1).unwrap();
+        assert!(!at_v0.verdict.is_certified());
+        assert!(a.epsilon_pp > r.epsilon_pp);
     }
 
     #[test]

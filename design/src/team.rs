@@ -19,7 +19,7 @@ use crate::enclosure::point;
 use crate::error::{Print, in_order};
 use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{DesignOptions, NoDesign, analyse_best_lambda, optimise};
-use crate::optimise_peak::{PeakDesign, optimise_peak};
+use crate::optimise_peak::{PeakDesign, optimise_peak_moving};
 use crate::params::{Team, TeamClass, Variant};
 use crate::peak::{PeakAnalysis, analyse_peak, reversal_limit};
 use crate::sampling::{HoldCoverage, optimise_peak_sampled, optimise_sampled};
@@ -54,7 +54,8 @@ pub struct ClassReport {
     /// Why the optimiser returned no gains, when it did not.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub no_design: Option<NoDesign>,
-    /// The peak certificate at the gains, from rest (continuous control only).
+    /// The peak certificate at the gains, for the class's initial-speed bound v₀ (of
+    /// the class as designed: for Δ_d with a held loop).
     pub peak: Option<PeakAnalysis>,
     /// With optimal gains and [`Bound::Best`], the peak-optimal design beside the
     /// Prop. 3 one the class uses; with [`Bound::Peak`], the design it uses.
@@ -239,9 +240,11 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
         }
     };
     let vehicle = &class.vehicle;
+    // Peak-optimal gains are designed for the class's initial-speed bound v₀.
+    let v0 = class.initial_speed;
     let Some((alpha, beta, lambda)) = class.gains else {
         return match control.control_step {
-            None if opts.bound == Bound::Peak => match optimise_peak(vehicle, opts) {
+            None if opts.bound == Bound::Peak => match optimise_peak_moving(vehicle, opts, v0) {
                 Ok(d) => {
                     let (a, b) = (d.analysis.alpha, d.analysis.beta);
                     let mut r = report(
@@ -249,7 +252,7 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
                         Ok(analyse_best_lambda(vehicle, a, b, opts)),
                         None,
                     );
-                    r.peak = at_initial_speed(d.analysis.clone(), vehicle, class);
+                    r.peak = Some(d.analysis.clone());
                     r.peak_design = Some(d);
                     with_bound(r, opts.bound, class)
                 }
@@ -267,31 +270,31 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
                     class,
                 );
                 if opts.bound == Bound::Best {
-                    r.peak_design = optimise_peak(vehicle, opts).ok();
+                    r.peak_design = optimise_peak_moving(vehicle, opts, v0).ok();
                 }
                 r
             }
-            Some(h) if opts.bound == Bound::Peak => match optimise_peak_sampled(vehicle, opts, h) {
-                Ok(s) => {
-                    let peak = s.design.analysis.clone();
-                    let g = (peak.alpha, peak.beta);
-                    let cover = HoldCoverage::of(vehicle, s.design_disturbance, g, h);
-                    let prop3 = vehicle
-                        .with_disturbance_bound(s.design_disturbance)
-                        .map(|designed| analyse_best_lambda(&designed, g.0, g.1, opts))
-                        .map_err(|e| NoDesign::Infeasible {
-                            reason: format!("the design disturbance bound Δ_d: {e}"),
-                        });
-                    let mut r = report(GainSource::Optimal, prop3, Some(cover));
-                    r.peak = vehicle
-                        .with_disturbance_bound(s.design_disturbance)
-                        .ok()
-                        .and_then(|designed| at_initial_speed(peak, &designed, class));
-                    r.peak_design = Some(s.design);
-                    with_bound(r, Bound::Peak, class)
+            Some(h) if opts.bound == Bound::Peak => {
+                match optimise_peak_sampled(vehicle, opts, h, v0) {
+                    Ok(s) => {
+                        let peak = s.design.analysis.clone();
+                        let g = (peak.alpha, peak.beta);
+                        let cover = HoldCoverage::of(vehicle, s.design_disturbance, g, h);
+                        let prop3 = vehicle
+                            .with_disturbance_bound(s.design_disturbance)
+                            .map(|designed| analyse_best_lambda(&designed, g.0, g.1, opts))
+                            .map_err(|e| NoDesign::Infeasible {
+                                reason: format!("the design disturbance bound Δ_d: {e}"),
+                            });
+                        let mut r = report(GainSource::Optimal, prop3, Some(cover));
+                        // Of the class designed for Δ_d, at v₀: the design's own analysis.
+                        r.peak = Some(peak);
+                        r.peak_design = Some(s.design);
+                        with_bound(r, Bound::Peak, class)
+                    }
+                    Err(no) => report(GainSource::Optimal, Err(no), None),
                 }
-                Err(no) => report(GainSource::Optimal, Err(no), None),
-            },
+            }
             Some(h) => match optimise_sampled(vehicle, opts, h) {
                 Ok(s) => {
                     let g = &s.design.analysis.gains;
@@ -300,7 +303,7 @@ fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> C
                     let designed = vehicle.with_disturbance_bound(s.design_disturbance).ok();
                     let mut r = report(GainSource::Optimal, Ok(s.design.analysis), Some(cover));
                     if opts.bound == Bound::Best {
-                        r.peak_design = optimise_peak_sampled(vehicle, opts, h)
+                        r.peak_design = optimise_peak_sampled(vehicle, opts, h, v0)
                             .ok()
                             .map(|s| s.design);
                     }
@@ -420,26 +423,6 @@ fn with_bound(mut r: ClassReport, bound: Bound, class: &TeamClass) -> ClassRepor
         },
     };
     r
-}
-
-/// The peak certificate of a peak-optimal design (made from rest) for the class's
-/// initial-speed bound v₀: the design's own analysis at v₀ = 0, else re-analysed
-/// for `designed` (the class as designed, Δ_d for a held loop) at v₀.
-fn at_initial_speed(
-    from_rest: PeakAnalysis,
-    designed: &crate::params::VehicleClass,
-    class: &TeamClass,
-) -> Option<PeakAnalysis> {
-    if class.initial_speed == 0.0 {
-        return Some(from_rest);
-    }
-    analyse_peak(
-        designed,
-        from_rest.alpha,
-        from_rest.beta,
-        class.initial_speed,
-    )
-    .ok()
 }
 
 /// Why gains that satisfy (9) for Δ_d do not cover their hold.
@@ -779,6 +762,48 @@ mod tests {
         let mut t = team(None, Dimension::Two, None);
         t.classes[0].initial_speed = 1.0;
         assert!(!design_team(&t, &prop3).verdict.is_certified());
+    }
+
+    #[test]
+    fn under_the_peak_bound_a_moving_team_gets_gains_designed_for_its_initial_speed() {
+        let opts = DesignOptions {
+            bound: Bound::Peak,
+            ..DesignOptions::default()
+        };
+        let with_v0 = |v0, held: Option<Real>| {
+            let mut t = team(None, Dimension::Two, None);
+            t.classes[0].initial_speed = v0;
+            match held {
+                None => design_team(&t, &opts),
+                Some(h) => TeamReport::held(&t, &opts, h, &[]),
+            }
+        };
+        let rest = with_v0(0.0, None);
+        // 1 m/s is past v̄ of Prop. 3's and of the at-rest peak design's gains: the
+        // design for v₀ lowers α until v̄ clears it.
+        for v0 in [0.05, 1.0] {
+            for held in [None, Some(1e-3)] {
+                let r = with_v0(v0, held);
+                assert!(r.verdict.is_certified(), "v₀ = {v0}: {:?}", r.verdict);
+                let c = &r.classes[0];
+                let p = c.peak.as_ref().unwrap();
+                assert_eq!(p.initial_speed, v0);
+                assert!(p.verdict.is_certified() && v0 < p.speed_bound);
+                assert_eq!(c.peak_design.as_ref().unwrap().analysis, *p);
+                assert_eq!(r.radii_epsilon, Some(p.epsilon_pp));
+                assert_eq!(r.initial_speed_bounds[0].1, v0);
+                assert!(p.epsilon_pp > rest.radii_epsilon.unwrap());
+                if held.is_none() {
+                    let direct = optimise_peak_moving(&t_vehicle(), &opts, v0).unwrap();
+                    assert_eq!(direct.analysis, *p);
+                }
+            }
+        }
+    }
+
+    /// The vehicle class of `team`'s first class.
+    fn t_vehicle() -> crate::params::VehicleClass {
+        team(None, Dimension::Two, None).classes[0].vehicle
     }
 
     #[test]
