@@ -10,7 +10,7 @@
 use tether_design::enclosure::point;
 use tether_design::{
     Bound, DesignOptions, Dimension, Team, TeamClass, Variant, VehicleClass, control_period,
-    optimise, optimise_peak, optimise_peak_sampled, optimise_sampled,
+    optimise, optimise_peak_moving, optimise_peak_sampled, optimise_sampled,
 };
 use tether_sim::{BuiltScenario, Scenario, ScenarioError};
 
@@ -82,7 +82,7 @@ pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError>
     let [r, big_r, _, _] = hyp.radii;
     let h = control_period(f.control_rate);
     let mut classes = Vec::new();
-    for c in &f.classes {
+    for (k, c) in f.classes.iter().enumerate() {
         // The build above validated every class.
         let Ok(vehicle) = VehicleClass::new(c.params(), "") else {
             continue;
@@ -90,12 +90,16 @@ pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError>
         // The gains the sim runs (scenario::classes): given; or optimal (Prop. 3's,
         // or the peak certificate's with `bound = "peak"`) for a given Δ_d; or
         // optimal for the hold (Δ_d = Δ + δ_h), else the continuous design.
+        // Peak-optimal gains are designed for the class's v₀ as the sim's build
+        // bounds it (listed velocities plus the perturbation's), not for the speeds
+        // this build happened to draw.
         let opts = DesignOptions::default();
         let peak = f.bound == Bound::Peak;
+        let v0 = scenario.initial_speed_bound(k);
         let optimal_for = |dd: f64| {
             let v = vehicle.with_disturbance_bound(dd).ok()?;
             if peak {
-                let a = optimise_peak(&v, &opts).ok()?.analysis;
+                let a = optimise_peak_moving(&v, &opts, v0).ok()?.analysis;
                 Some((a.alpha, a.beta, None))
             } else {
                 let g = optimise(&v, &opts).ok()?.analysis.gains;
@@ -103,7 +107,7 @@ pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError>
             }
         };
         let sampled = if peak {
-            optimise_peak_sampled(&vehicle, &opts, h).map(|s| {
+            optimise_peak_sampled(&vehicle, &opts, h, v0).map(|s| {
                 (
                     (s.design.analysis.alpha, s.design.analysis.beta, None),
                     s.design_disturbance,
@@ -166,4 +170,48 @@ pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError>
         epsilon: hyp.epsilon,
         initial_speed,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's swap under `bound = "peak"`, its first vehicle starting at
+    /// `speed` m/s, plus `extra` at the end.
+    fn moving_swap(speed: f64, extra: &str) -> Scenario {
+        let shipped = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scenarios/paper-swap-peak.toml"
+        ))
+        .expect("the shipped scenario");
+        let text = shipped.replacen(
+            "start = [-3.0, 0.0]\n",
+            &format!("start = [-3.0, 0.0]\nvelocity = [{speed:?}, 0.0]\n"),
+            1,
+        ) + extra;
+        Scenario::from_toml_str(&text, std::path::Path::new("moving.toml")).unwrap()
+    }
+
+    #[test]
+    fn the_rebuilt_peak_gains_are_the_sims_for_a_moving_start() {
+        // Listed at 0.1 m/s, and with the perturbation's draw up to 0.05 m/s on top:
+        // the sim designs for v₀ = 0.1 and 0.15, whatever speeds a build draws.
+        for (extra, v0) in [("", 0.1), ("\n[perturb]\ninitial_speed = 0.05\n", 0.15)] {
+            let scenario = moving_swap(0.1, extra);
+            assert!(
+                (scenario.initial_speed_bound(0) - v0).abs() < 1e-15,
+                "{}",
+                scenario.initial_speed_bound(0)
+            );
+            let run = scenario.build().unwrap();
+            assert!(run.hypotheses.guaranteed, "{:?}", run.hypotheses);
+            let BuiltScenario::Two(sim) = &run.simulation else {
+                panic!("a plane scenario")
+            };
+            let t = sim.classes()[0].tracker;
+            let st = scenario_team(&scenario).unwrap();
+            let (alpha, beta, _) = st.team.classes[0].gains.unwrap();
+            assert_eq!((alpha, beta), (t.alpha, t.beta), "{extra}");
+        }
+    }
 }

@@ -340,7 +340,7 @@ pub(super) fn build<const D: usize>(
 /// perturbation's `initial_speed` (which every vehicle may draw, generated ones
 /// too), rounded up. Malformed entries count as zero here: the vehicles' own checks
 /// refuse them with the field named.
-fn initial_speed(f: &ScenarioFile, k: usize) -> Real {
+pub(super) fn initial_speed(f: &ScenarioFile, k: usize) -> Real {
     use tether_design::enclosure::point;
     let ours = |v: &&super::file::VehicleFile| match &v.class {
         Some(name) => f.classes.get(k).is_some_and(|c| &c.name == name),

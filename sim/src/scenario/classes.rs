@@ -4,8 +4,8 @@
 
 use tether_design::{
     Analysis, Bound, Certificate, ClassParams, DesignOptions, HoldCoverage, NoDesign, Rounding,
-    Shown, VehicleClass, analyse_best_lambda, analyse_peak, directed, optimise, optimise_peak,
-    optimise_peak_sampled, optimise_sampled, reversal_limit,
+    Shown, VehicleClass, analyse_best_lambda, analyse_peak, directed, optimise,
+    optimise_peak_moving, optimise_peak_sampled, optimise_sampled, reversal_limit,
 };
 
 use super::file::ClassFile;
@@ -214,13 +214,16 @@ pub(super) fn resolve_class(
     let mut prop3_failure = None;
     let (alpha, beta, dd, prop3): (Real, Real, Real, Option<Analysis>) = match (c.alpha, c.beta) {
         (None, None) if bound == Bound::Peak => {
+            // Designed for the class's v₀: the gains from rest sit on the edge
+            // ε_pp = ε̄, and any faster start would leave them uncertified.
+            let v0 = initial_speed;
             let design = match given_dd {
-                Some(dd) => optimise_peak(&designed_as(dd)?, &opts).map(|d| (d, dd)),
-                None => optimise_peak_sampled(&vehicle, &opts, h)
+                Some(dd) => optimise_peak_moving(&designed_as(dd)?, &opts, v0).map(|d| (d, dd)),
+                None => optimise_peak_sampled(&vehicle, &opts, h, v0)
                     .map(|s| (s.design, s.design_disturbance))
                     .or_else(|why| {
                         continuous_instead(&mut notes, &mut hold_noted, c, &why);
-                        optimise_peak(&vehicle, &opts).map(|d| (d, c.disturbance_bound))
+                        optimise_peak_moving(&vehicle, &opts, v0).map(|d| (d, c.disturbance_bound))
                     }),
             };
             let (d, dd) = design.map_err(|no| no_design(no.reason()))?;
@@ -476,6 +479,43 @@ mod tests {
                 .unwrap();
         }
         assert_eq!(cache.len(), 3);
+    }
+
+    #[test]
+    fn under_the_peak_bound_a_moving_class_gets_gains_designed_for_its_initial_speed() {
+        // From rest the peak-optimal gains sit on ε_pp = ε̄: at v₀ = 0.1 m/s they
+        // are not certified, so the class is designed for v₀ (and cached per v₀).
+        let cache = DesignCache::new();
+        let h = 1e-3;
+        let rest = cache.resolve(0, &class(None), h, Bound::Peak, 0.0).unwrap();
+        let moving = cache.resolve(0, &class(None), h, Bound::Peak, 0.1).unwrap();
+        assert_eq!(cache.len(), 2);
+        assert_eq!(moving.certificate, Some(Certificate::Peak));
+        assert!(
+            moving.hold.covered && moving.notes.is_empty(),
+            "{:?}",
+            moving.notes
+        );
+        assert!(moving.certified_epsilon.unwrap() > rest.certified_epsilon.unwrap());
+        // The gains are the design crate's for v₀, and certified at v₀.
+        let vehicle = VehicleClass::new(class(None).params(), "").unwrap();
+        let opts = DesignOptions::default();
+        let d = optimise_peak_sampled(&vehicle, &opts, h, 0.1).unwrap();
+        let t = moving.model.tracker;
+        assert_eq!(
+            (t.alpha, t.beta),
+            (d.design.analysis.alpha, d.design.analysis.beta)
+        );
+        assert_eq!(moving.certified_epsilon, Some(d.design.analysis.epsilon_pp));
+        // The gains from rest, at v₀ = 0.1, are not certified.
+        let r = rest.model.tracker;
+        let at_v0 = peak_epsilon(
+            &rest.params,
+            rest.hold.design_disturbance,
+            (r.alpha, r.beta),
+            0.1,
+        );
+        assert_eq!(at_v0, None);
     }
 
     #[test]

@@ -122,6 +122,14 @@ impl Scenario {
         }
     }
 
+    /// v₀ of class `k`, m/s: the bound on its vehicles' initial speeds ‖q̇(0)‖ that
+    /// the build designs its peak-optimal gains (under `bound = "peak"`) and evaluates
+    /// its peak certificate for. The largest `velocity` listed for the class plus the
+    /// perturbation's `initial_speed`, rounded up (0 for a class that starts at rest).
+    pub fn initial_speed_bound(&self, k: usize) -> crate::Real {
+        build::initial_speed(&self.file, k)
+    }
+
     /// The scenario's name.
     pub fn name(&self) -> String {
         self.file
