@@ -14,7 +14,7 @@ use tether_design::{
     HoldCoverage, InverseResult, KktBackend, NoDesign, ParamError, PeakAnalysis, PeakDesign,
     SampledDesign, Shown, SweepAxis, SweepRow, Team, TeamClass, TeamReport, TrackingBound, Variant,
     VehicleClass, Verdict, analyse, analyse_best_lambda, analyse_peak, design_team,
-    max_planner_speed, min_accel_bound, optimise, optimise_peak, optimise_peak_sampled,
+    max_planner_speed, min_accel_bound, optimise, optimise_peak_moving, optimise_peak_sampled,
     optimise_sampled, sweep,
 };
 
@@ -41,7 +41,9 @@ Quantities (SI units throughout):
   ψ                         left side of (9); (9) is ψ < (μ−Δ)/2, m/s²
   ε                         tracking bound (10): ‖q − p‖ < ε at all times, m
   ε_pp                      the peak certificate: ‖q − p‖'s exact worst case in the
-                            linear regime, from rest (continuous control), m
+                            linear regime, from rest (continuous control), m; from
+                            starts ‖q̇(0)‖ ≤ v₀, that plus v₀ sup|h_ed|
+  v₀ --initial-speed        the fastest start ‖q̇(0)‖, m/s (0: at rest)
   ω²/(μ−Δ)                  the reversal limit: no causal tracker does better, m
   r, R                      safety and sensing radii, m
   r_p, R_p                  the virtual agents' radii: r + 2ε (r + 3ε sensed), R − 2ε, m
@@ -281,13 +283,37 @@ impl ControlArgs {
     }
 }
 
+/// How fast the vehicles may start.
+#[derive(Debug, Args)]
+struct StartArgs {
+    /// v₀: the fastest start ‖q̇(0)‖, m/s [default: 0, at rest]; enters the peak
+    /// certificate and Prop. 1. With `--bound peak` the gains are designed for it.
+    #[arg(long, value_name = "M/S")]
+    initial_speed: Option<f64>,
+}
+
+impl StartArgs {
+    /// The validated v₀, m/s (0 when not given).
+    fn initial_speed(&self) -> Result<f64> {
+        let v0 = self.initial_speed.unwrap_or(0.0);
+        if !(v0.is_finite() && v0 >= 0.0) {
+            bail!(
+                "invalid `--initial-speed` = {}: the initial-speed bound v₀ must be a finite \
+                 number of m/s, zero (at rest) or positive",
+                Shown(v0)
+            );
+        }
+        Ok(v0)
+    }
+}
+
 /// Which certificate bounds ‖q − p‖.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
 enum BoundArg {
     /// Prop. 3 alone (the paper's rule): gains minimise ε of (10).
     Prop3,
     /// The peak certificate alone (exact in the linear regime, from rest): gains
-    /// minimise ε_pp.
+    /// minimise ε_pp (for starts no faster than --initial-speed).
     Peak,
     /// Prop. 3's optimal gains, bounded by the smaller certified of ε and ε_pp; the
     /// peak-optimal design is shown beside.
@@ -318,6 +344,8 @@ struct OptimiseArgs {
     #[command(flatten)]
     class: ClassArgs,
     #[command(flatten)]
+    start: StartArgs,
+    #[command(flatten)]
     team: TeamArgs,
     #[command(flatten)]
     control: ControlArgs,
@@ -347,6 +375,8 @@ struct AnalyseArgs {
     bound: BoundArg,
     #[command(flatten)]
     class: ClassArgs,
+    #[command(flatten)]
+    start: StartArgs,
     #[command(flatten)]
     team: TeamArgs,
     #[command(flatten)]
@@ -436,6 +466,7 @@ fn team_from_flags(
     class: VehicleClass,
     gains: Option<(f64, f64, Option<f64>)>,
     team: &TeamArgs,
+    initial_speed: f64,
 ) -> Result<Option<Team>> {
     let Some(r) = team.safety_radius else {
         if team.sensing_radius.is_some() {
@@ -451,7 +482,7 @@ fn team_from_flags(
         vehicle: class,
         gains,
         design_disturbance: None,
-        initial_speed: 0.0,
+        initial_speed,
     };
     let team = Team::new(
         r,
@@ -499,6 +530,9 @@ impl ControlJson {
 struct ClassDesignJson<'a> {
     command: &'a str,
     class: &'a ClassParams,
+    /// v₀, the initial-speed bound, m/s (present when not 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    initial_speed: f64,
     certified: bool,
     /// Present for a control loop with a rate: the hold and its coverage.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -507,7 +541,7 @@ struct ClassDesignJson<'a> {
     no_design: Option<&'a NoDesign>,
     /// Which certificates may bound ‖q − p‖.
     bound: Bound,
-    /// The peak certificate at the gains, from rest (continuous control).
+    /// The peak certificate at the gains, for starts no faster than v₀.
     peak: Option<&'a PeakAnalysis>,
     /// With `--bound best`: the peak-optimal design beside.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -526,6 +560,10 @@ struct TeamJson<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     control_rate: Option<f64>,
     team: &'a TeamReport,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 fn print_json(value: &impl Serialize) -> Result<()> {

@@ -6,6 +6,7 @@ use super::*;
 pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
     let mut opts = a.common.options()?;
     let rate = a.control.rate()?;
+    let v0 = a.start.initial_speed()?;
     opts.bound = a.bound.into();
     let control = TeamControl {
         rate,
@@ -17,6 +18,12 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
                 "--config gives the whole team: drop the class and radius flags, or drop --config"
             );
         }
+        if a.start.initial_speed.is_some() {
+            bail!(
+                "--config gives the whole team: set `initial_speed` (m/s) per class in the \
+                 file, or drop --config"
+            );
+        }
         let team = Team::load(path)?;
         return report_team("optimise", &team, &opts, &control, true, a.common.json);
     }
@@ -24,11 +31,11 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         .class
         .class(None)
         .map_err(|e| anyhow::anyhow!("{e} (or give a team file with --config)"))?;
-    if let Some(team) = team_from_flags(class, None, &a.team)? {
+    if let Some(team) = team_from_flags(class, None, &a.team, v0)? {
         return report_team("optimise", &team, &opts, &control, false, a.common.json);
     }
     if opts.bound == Bound::Peak {
-        return peak_only(&class, &opts, rate, a.common.json);
+        return peak_only(&class, &opts, rate, v0, a.common.json);
     }
     // Continuous control is the sampled design at h = 0 in all but its iterations;
     // it stays the plain optimiser, so that its output is unchanged.
@@ -60,16 +67,16 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
     };
     let peak = analysis
         .zip(designed.as_ref())
-        .and_then(|(a, designed)| analyse_peak(designed, a.gains.alpha, a.gains.beta, 0.0).ok());
+        .and_then(|(a, designed)| analyse_peak(designed, a.gains.alpha, a.gains.beta, v0).ok());
     let peak_design = match (opts.bound, rate) {
-        (Bound::Best, None) => optimise_peak(&class, &opts).ok(),
-        (Bound::Best, Some((_, h))) => optimise_peak_sampled(&class, &opts, h)
+        (Bound::Best, None) => optimise_peak_moving(&class, &opts, v0).ok(),
+        (Bound::Best, Some((_, h))) => optimise_peak_sampled(&class, &opts, h, v0)
             .ok()
             .map(|s| s.design),
         _ => None,
     };
     let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
-        opts.bound.smallest(analysis, peak.as_ref())
+        opts.bound.smallest(admitted(analysis, v0), peak.as_ref())
     } else {
         None
     };
@@ -79,6 +86,7 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         print_json(&ClassDesignJson {
             command: "optimise",
             class: class.params(),
+            initial_speed: v0,
             certified,
             control: rate
                 .zip(cover.as_ref())
@@ -94,10 +102,12 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         return Ok(outcome(certified));
     }
     print_class_header("Optimal design", "class-0", &class);
+    print_initial_speed(v0);
     match &result {
         Ok((d, _)) => {
             let hold = rate.map(|(f, _)| f).zip(cover.as_ref());
             print_analysis(&d.analysis, Some(d), hold);
+            print_prop1_start(&d.analysis, v0);
             print_peak_at_gains(peak.as_ref());
             if let Some(pd) = &peak_design {
                 println!();
@@ -120,12 +130,15 @@ fn peak_only(
     class: &VehicleClass,
     opts: &DesignOptions,
     rate: Option<(f64, f64)>,
+    v0: f64,
     json: bool,
 ) -> Result<Outcome> {
     // Continuous control is the sampled design at h = 0 in all but its iterations.
     let result = match rate {
-        None => optimise_peak(class, opts).map(|d| (d, None)),
-        Some((_, h)) => optimise_peak_sampled(class, opts, h).map(|s| (s.design.clone(), Some(s))),
+        None => optimise_peak_moving(class, opts, v0).map(|d| (d, None)),
+        Some((_, h)) => {
+            optimise_peak_sampled(class, opts, h, v0).map(|s| (s.design.clone(), Some(s)))
+        }
     };
     if let Err(no) = &result {
         out_of_range(no, None)?;
@@ -148,7 +161,7 @@ fn peak_only(
     });
     let peak = result.as_ref().ok().map(|(d, _)| &d.analysis);
     let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
-        opts.bound.smallest(prop3.as_ref(), peak)
+        opts.bound.smallest(admitted(prop3.as_ref(), v0), peak)
     } else {
         None
     };
@@ -158,6 +171,7 @@ fn peak_only(
         print_json(&ClassDesignJson {
             command: "optimise",
             class: class.params(),
+            initial_speed: v0,
             certified,
             control: rate
                 .zip(cover.as_ref())
@@ -173,6 +187,7 @@ fn peak_only(
         return Ok(outcome(certified));
     }
     print_class_header("Peak-optimal design", "class-0", class);
+    print_initial_speed(v0);
     match (&result, &prop3) {
         (Ok((d, _)), Some(a)) => {
             print_peak_design(d);
@@ -180,6 +195,7 @@ fn peak_only(
                 print_hold(f, c);
             }
             print_prop3_line(a);
+            print_prop1_start(a, v0);
             print_tracking_bound(tracking_bound, opts.bound);
             if certified {
                 println!("{BINARY64}");
@@ -190,6 +206,34 @@ fn peak_only(
     }
     println!("\nGive --safety-radius (and --sensing-radius) for r_p, R_p and the least R.");
     Ok(outcome(certified))
+}
+
+/// Prop. 3's analysis where it may bound ‖q − p‖: Prop. 1 (and so Prop. 3) needs
+/// `‖q̇(0)‖ ≤ v̄`, so a start bound v₀ above v̄ leaves Prop. 3 out.
+fn admitted(analysis: Option<&Analysis>, v0: f64) -> Option<&Analysis> {
+    analysis.filter(|a| v0 <= a.speed_bound)
+}
+
+/// The start bound, under the class header, when the vehicles may start moving.
+fn print_initial_speed(v0: f64) {
+    if v0 > 0.0 {
+        println!(
+            "  starts no faster than v₀ = {} m/s (‖q̇(0)‖ ≤ v₀)\n",
+            Shown(v0)
+        );
+    }
+}
+
+/// Where v₀ exceeds Prop. 3's v̄, the line saying Prop. 3 does not apply.
+fn print_prop1_start(a: &Analysis, v0: f64) {
+    if v0 > a.speed_bound {
+        println!(
+            "Prop. 1 needs ‖q̇(0)‖ ≤ v̄: v₀ = {} m/s exceeds v̄ = {} m/s, so Prop. 3's ε does \
+             not bound these starts",
+            Shown(v0),
+            num_up(a.speed_bound, 7)
+        );
+    }
 }
 
 /// How many designs a held loop's fixed point took (none for continuous control).
@@ -212,7 +256,15 @@ pub(super) fn reversal_limit(class: &VehicleClass) -> f64 {
 
 /// The peak-optimal design: its gains and the peak certificate's quantities.
 pub(super) fn print_peak_design(d: &PeakDesign) {
-    println!("Peak-optimal design (minimises ε_pp, `--bound peak`):");
+    let v0 = d.analysis.initial_speed;
+    if v0 > 0.0 {
+        println!(
+            "Peak-optimal design (minimises ε_pp, `--bound peak`) for starts ‖q̇(0)‖ ≤ v₀ = {} m/s:",
+            Shown(v0)
+        );
+    } else {
+        println!("Peak-optimal design (minimises ε_pp, `--bound peak`):");
+    }
     print!(
         "{}",
         peak_gains_table(&d.analysis, d.damping_ratio).render()
@@ -262,13 +314,28 @@ fn peak_rows(t: &mut Table, a: &PeakAnalysis, levels: bool) {
             "m",
         ]);
     }
+    if a.initial_speed > 0.0 {
+        t.row(&[
+            "v₀",
+            "initial-speed bound ‖q̇(0)‖",
+            &Shown(a.initial_speed).to_string(),
+            "m/s",
+        ]);
+    }
     t.row(&[
         "sup ‖q̇‖",
-        "worst speed, from rest",
+        if a.initial_speed > 0.0 {
+            "worst speed, from ‖q̇(0)‖ ≤ v₀"
+        } else {
+            "worst speed, from rest"
+        },
         &num_up(a.speed_peak, 7),
         "m/s",
     ]);
-    let label = if a.verdict.is_certified() {
+    let label = if a.verdict.is_certified() && a.initial_speed > 0.0 {
+        // With v₀ > 0 the free transient's peak is added to the input's: a bound.
+        "bound on ‖q − p‖ (peak certificate)"
+    } else if a.verdict.is_certified() {
         "worst ‖q − p‖ (peak certificate)"
     } else {
         "NOT a bound: the loop may saturate"
@@ -284,6 +351,11 @@ fn peak_rows(t: &mut Table, a: &PeakAnalysis, levels: bool) {
 
 fn print_peak_verdict(a: &PeakAnalysis) {
     match a.verdict.reason() {
+        None if a.initial_speed > 0.0 => println!(
+            "peak verdict: certified, sup ‖q̇‖ < v̄ and ε_pp < ε̄ (interval check): from \
+             ‖q̇(0)‖ ≤ v₀ = {} m/s the loop stays linear and ‖q − p‖ ≤ ε_pp at all times",
+            Shown(a.initial_speed)
+        ),
         None => println!(
             "peak verdict: certified, sup ‖q̇‖ < v̄ and ε_pp < ε̄ (interval check): from rest \
              the loop stays linear and ‖q − p‖ ≤ ε_pp at all times"
@@ -295,7 +367,14 @@ fn print_peak_verdict(a: &PeakAnalysis) {
 /// The peak certificate at a design's gains, where its domain admits them.
 pub(super) fn print_peak_at_gains(peak: Option<&PeakAnalysis>) {
     if let Some(a) = peak {
-        println!("\nThe peak certificate at these gains (PEAK.md, from rest):");
+        if a.initial_speed > 0.0 {
+            println!(
+                "\nThe peak certificate at these gains (PEAK.md, from ‖q̇(0)‖ ≤ v₀ = {} m/s):",
+                Shown(a.initial_speed)
+            );
+        } else {
+            println!("\nThe peak certificate at these gains (PEAK.md, from rest):");
+        }
         let mut t = Table::with_header(&["quantity", "", "value", "unit"]);
         peak_rows(&mut t, a, false);
         print!("{}", t.render());
@@ -352,6 +431,7 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
     let mut opts = a.common.options()?;
     let class = a.class.class(None)?;
     let rate = a.control.rate()?;
+    let v0 = a.start.initial_speed()?;
     opts.bound = a.bound.into();
     finite_positive("--alpha", a.alpha, "the derivative gain α (1/s)")?;
     finite_positive("--beta", a.beta, "the proportional gain β (1/s²)")?;
@@ -374,7 +454,7 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
         rate,
         design_disturbance: a.design_disturbance_bound,
     };
-    if let Some(team) = team_from_flags(class, Some((a.alpha, a.beta, a.lambda)), &a.team)? {
+    if let Some(team) = team_from_flags(class, Some((a.alpha, a.beta, a.lambda)), &a.team, v0)? {
         return report_team("analyse", &team, &opts, &control, false, a.common.json);
     }
     let analysis = match a.lambda {
@@ -388,9 +468,10 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
         rate.map(|(_, h)| HoldCoverage::of(&class, design_disturbance, (a.alpha, a.beta), h));
     // The peak certificate of the class as designed (for Δ_d, which a held loop's
     // hold must fit in).
-    let peak = analyse_peak(&designed, a.alpha, a.beta, 0.0).ok();
+    let peak = analyse_peak(&designed, a.alpha, a.beta, v0).ok();
     let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
-        opts.bound.smallest(Some(&analysis), peak.as_ref())
+        opts.bound
+            .smallest(admitted(Some(&analysis), v0), peak.as_ref())
     } else {
         None
     };
@@ -399,6 +480,7 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
         print_json(&ClassDesignJson {
             command: "analyse",
             class: class.params(),
+            initial_speed: v0,
             certified,
             control: rate
                 .zip(cover.as_ref())
@@ -414,7 +496,9 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
         return Ok(outcome(certified));
     }
     print_class_header("Analysis of given gains", "class-0", &class);
+    print_initial_speed(v0);
     print_analysis(&analysis, None, rate.map(|(f, _)| f).zip(cover.as_ref()));
+    print_prop1_start(&analysis, v0);
     print_peak_at_gains(peak.as_ref());
     print_tracking_bound(tracking_bound, opts.bound);
     if certified {
@@ -472,6 +556,7 @@ pub(super) fn report_team(
             GainSource::GivenBestLambda => "Analysis of given gains (best λ)",
         };
         print_class_header(title, &class.name, &entry.vehicle);
+        print_initial_speed(entry.initial_speed);
         match (&class.analysis, &class.peak_design) {
             (Some(a), Some(pd)) if peak_only => {
                 print_peak_design(pd);

@@ -726,6 +726,105 @@ fn bound_peak_designs_for_the_peak_certificate() {
 }
 
 #[test]
+fn bound_peak_designs_for_the_initial_speed_bound() {
+    // The paper's rotorcraft starting at up to 0.1 m/s: the peak-optimal gains for
+    // v₀, certified at v₀, and a larger ε_pp than from rest.
+    let (_, rest) = json(&with(&PAPER_ROTORCRAFT, &["--bound", "peak"]));
+    assert!(rest.get("initial_speed").is_none(), "v₀ = 0 is not shown");
+    let (code, v) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "peak", "--initial-speed", "0.1"],
+    ));
+    assert_eq!(code, 0);
+    assert_eq!(v["certified"], true);
+    assert_eq!(v["initial_speed"], 0.1);
+    let peak = &v["peak_design"]["analysis"];
+    assert_eq!(peak["initial_speed"], 0.1);
+    assert_eq!(peak["verdict"]["status"], "certified");
+    let eps = |v: &Value| v["tracking_bound"]["epsilon"].as_f64().unwrap();
+    assert!(eps(&v) > eps(&rest));
+    // The design from rest, analysed for the moving start, is not certified.
+    let g = &rest["peak_design"]["analysis"];
+    let alpha = g["alpha"].to_string();
+    let beta = g["beta"].to_string();
+    let (code, a) = json(&[
+        "design",
+        "analyse",
+        "--accel-bound",
+        "12.5",
+        "--planner-speed",
+        "0.5",
+        "--bound",
+        "peak",
+        "--alpha",
+        &alpha,
+        "--beta",
+        &beta,
+        "--initial-speed",
+        "0.1",
+    ]);
+    assert_eq!(code, 1);
+    assert_eq!(a["initial_speed"], 0.1);
+    assert_ne!(a["peak"]["verdict"]["status"], "certified");
+    // The tables show v₀.
+    let (code, text) = run(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "peak", "--initial-speed", "0.1"],
+    ));
+    assert_eq!(code, 0);
+    assert!(text.contains("v₀ = 0.1 m/s"), "{text}");
+    assert!(text.contains("initial-speed bound"), "{text}");
+    // A team from flags: the class's start bound is v₀.
+    let (code, t) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &[
+            "--bound",
+            "peak",
+            "--initial-speed",
+            "0.1",
+            "--safety-radius",
+            "0.3",
+        ],
+    ));
+    assert_eq!(code, 0);
+    assert_eq!(t["team"]["initial_speed_bounds"][0][1], 0.1);
+    assert_eq!(t["team"]["radii_epsilon"].as_f64().unwrap(), eps(&v));
+    // Past Prop. 3's v̄ (about 0.77 m/s), `best` bounds the start by the peak
+    // certificate only where it holds; `prop3` certifies nothing.
+    let (code, p3) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "prop3", "--initial-speed", "1"],
+    ));
+    assert_eq!(code, 1);
+    assert!(p3["tracking_bound"].is_null());
+    let (code, fast) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "peak", "--initial-speed", "1"],
+    ));
+    assert_eq!(code, 0);
+    assert!(eps(&fast) > eps(&v));
+    // Bad values name the flag, exit 2; a team file carries its own v₀.
+    for bad in ["-0.1", "nan", "inf"] {
+        tether()
+            .args(with(&PAPER_ROTORCRAFT, &["--initial-speed", bad]))
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("--initial-speed"));
+    }
+    tether()
+        .args([
+            "design",
+            "--config",
+            "examples/two-rotorcraft.toml",
+            "--initial-speed",
+            "0.1",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("initial_speed"));
+}
+
+#[test]
 fn bound_best_is_the_default_and_takes_the_smaller_certified_bound() {
     let (code, default) = json(&with(&PAPER_ROTORCRAFT, &["--safety-radius", "0.3"]));
     assert_eq!(code, 0);

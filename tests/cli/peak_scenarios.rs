@@ -78,10 +78,10 @@ fn the_peak_certified_swap_and_four_corners_are_guaranteed_and_safe() {
 }
 
 #[test]
-fn the_peak_certificate_is_evaluated_for_the_fastest_start_of_its_class() {
-    // The peak-optimal gains sit on the edge ε_pp = ε̄ from rest, so the
-    // certificate for a vehicle that starts at 0.1 m/s (v₀ = 0.1) fails, and the
-    // certified radii cannot be formed: bad input, with the reason.
+fn the_peak_gains_are_designed_for_the_fastest_start_of_its_class() {
+    // The peak-optimal gains from rest sit on the edge ε_pp = ε̄, so a vehicle that
+    // starts at 0.1 m/s (v₀ = 0.1) needs gains designed for v₀: the sim designs
+    // them, the run is guaranteed, and its ε is the design command's for v₀.
     let dir = tempfile::tempdir().unwrap();
     let shipped = std::fs::read_to_string("scenarios/paper-swap-peak.toml").unwrap();
     let moving = shipped.replacen(
@@ -91,26 +91,41 @@ fn the_peak_certificate_is_evaluated_for_the_fastest_start_of_its_class() {
     );
     assert_ne!(moving, shipped);
     let path = dir.path().join("moving.toml");
-    std::fs::write(&path, &moving).unwrap();
-    tether()
-        .args(["sim", path.to_str().unwrap()])
-        .assert()
-        .code(2)
-        .stderr(predicate::str::contains("radii.sensing"))
-        .stderr(predicate::str::contains(
-            "not certified by the peak certificate",
-        ))
-        .stderr(predicate::str::contains("v₀ = 0.1"));
-    // With `best`, Prop. 3's gains leave room: the peak certificate holds for v₀ =
-    // 0.1 m/s there, with a bound above its bound from rest.
     let at = |text: &str| {
         std::fs::write(&path, text).unwrap();
         let (code, v) = json(&["sim", path.to_str().unwrap()]);
-        assert_eq!(code, 0);
-        assert_eq!(v["hypotheses"]["guaranteed"], true);
+        assert_eq!(code, 0, "{v}");
+        assert_eq!(v["hypotheses"]["guaranteed"], true, "{}", v["hypotheses"]);
         assert_eq!(v["hypotheses"]["certificates"][0][1], "peak");
-        v["hypotheses"]["epsilon"].as_f64().unwrap()
+        let eps = v["hypotheses"]["epsilon"].as_f64().unwrap();
+        let worst = v["report"]["worst_tracking"]["value"].as_f64().unwrap();
+        assert_eq!(v["report"]["safe"], true);
+        assert!(worst > 0.0 && worst < eps, "{worst} vs {eps}");
+        eps
     };
+    let rest = at(&shipped);
+    let fast = at(&moving);
+    assert!(fast > rest, "{fast} {rest}");
+    let (code, v) = json(&[
+        "design",
+        "--bound",
+        "peak",
+        "--control-rate",
+        "1000",
+        "--accel-bound",
+        "12.5",
+        "--planner-speed",
+        "0.5",
+        "--initial-speed",
+        "0.1",
+        "--safety-radius",
+        "0.3",
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(v["team"]["classes"][0]["peak"]["initial_speed"], 0.1);
+    assert_eq!(v["team"]["radii_epsilon"].as_f64().unwrap(), fast);
+    // With `best`, Prop. 3's gains leave room: the peak certificate holds for v₀ =
+    // 0.1 m/s there too, with a bound above its bound from rest.
     let rest = at(&shipped.replace("bound = \"peak\"", "bound = \"best\""));
     let moving = at(&moving.replace("bound = \"peak\"", "bound = \"best\""));
     assert!(moving > rest, "{moving} {rest}");
