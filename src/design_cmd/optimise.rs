@@ -101,8 +101,7 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
         })?;
         return Ok(outcome(certified));
     }
-    print_class_header("Optimal design", "class-0", &class);
-    print_initial_speed(v0);
+    print_class_header_from("Optimal design", "class-0", &class, v0);
     match &result {
         Ok((d, _)) => {
             let hold = rate.map(|(f, _)| f).zip(cover.as_ref());
@@ -186,8 +185,7 @@ fn peak_only(
         })?;
         return Ok(outcome(certified));
     }
-    print_class_header("Peak-optimal design", "class-0", class);
-    print_initial_speed(v0);
+    print_class_header_from("Peak-optimal design", "class-0", class, v0);
     match (&result, &prop3) {
         (Ok((d, _)), Some(a)) => {
             print_peak_design(d);
@@ -212,16 +210,6 @@ fn peak_only(
 /// `‖q̇(0)‖ ≤ v̄`, so a start bound v₀ above v̄ leaves Prop. 3 out.
 fn admitted(analysis: Option<&Analysis>, v0: f64) -> Option<&Analysis> {
     analysis.filter(|a| v0 <= a.speed_bound)
-}
-
-/// The start bound, under the class header, when the vehicles may start moving.
-fn print_initial_speed(v0: f64) {
-    if v0 > 0.0 {
-        println!(
-            "  starts no faster than v₀ = {} m/s (‖q̇(0)‖ ≤ v₀)\n",
-            Shown(v0)
-        );
-    }
 }
 
 /// Where v₀ exceeds Prop. 3's v̄, the line saying Prop. 3 does not apply.
@@ -495,8 +483,7 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
         })?;
         return Ok(outcome(certified));
     }
-    print_class_header("Analysis of given gains", "class-0", &class);
-    print_initial_speed(v0);
+    print_class_header_from("Analysis of given gains", "class-0", &class, v0);
     print_analysis(&analysis, None, rate.map(|(f, _)| f).zip(cover.as_ref()));
     print_prop1_start(&analysis, v0);
     print_peak_at_gains(peak.as_ref());
@@ -555,8 +542,7 @@ pub(super) fn report_team(
             GainSource::Given => "Analysis of given gains",
             GainSource::GivenBestLambda => "Analysis of given gains (best λ)",
         };
-        print_class_header(title, &class.name, &entry.vehicle);
-        print_initial_speed(entry.initial_speed);
+        print_class_header_from(title, &class.name, &entry.vehicle, entry.initial_speed);
         match (&class.analysis, &class.peak_design) {
             (Some(a), Some(pd)) if peak_only => {
                 print_peak_design(pd);
@@ -592,15 +578,28 @@ pub(super) fn report_team(
 }
 
 pub(super) fn print_class_header(title: &str, name: &str, class: &VehicleClass) {
+    print_class_header_from(title, name, class, 0.0);
+}
+
+/// The class header, with the start bound v₀ (m/s) when the vehicles may start
+/// moving.
+fn print_class_header_from(title: &str, name: &str, class: &VehicleClass, v0: f64) {
     let p = class.params();
     println!(
-        "{title}: class `{name}`\n  μ = {} m/s², Δ = {} m/s², v^d = {} m/s, ρ = {} m/s (ω = {} m/s)\n",
+        "{title}: class `{name}`\n  μ = {} m/s², Δ = {} m/s², v^d = {} m/s, ρ = {} m/s (ω = {} m/s)",
         Shown(p.accel_bound),
         Shown(p.disturbance_bound),
         Shown(p.desired_speed_bound),
         Shown(p.planner_speed),
         Shown(class.virtual_speed_bound())
     );
+    if v0 > 0.0 {
+        println!(
+            "  starting no faster than v₀ = {} m/s (‖q̇(0)‖ ≤ v₀)",
+            Shown(v0)
+        );
+    }
+    println!();
 }
 
 /// Prop. 3's quantities at the gains of `a`; `hold`, for a control rate, is the
