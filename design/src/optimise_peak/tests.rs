@@ -177,7 +177,9 @@ proptest! {
 fn at_rest_the_design_is_the_one_before_initial_speeds_bit_for_bit() {
     // (α, β, ε_pp) bits and evaluations of `optimise_peak` as it was before it took
     // v₀ into account (commit b15ca80), for four classes (μ, Δ, v^d, ρ).
-    let before: [((Real, Real, Real, Real), (u64, u64, u64, u32)); 4] = [
+    // (μ, Δ, v^d, ρ) and (α, β, ε_pp) bits with the evaluation count.
+    type Pinned = ((Real, Real, Real, Real), (u64, u64, u64, u32));
+    let before: [Pinned; 4] = [
         (
             (12.5, 0.0, 0.0, 0.5),
             (
