@@ -234,9 +234,10 @@ fn at_rest_the_design_is_the_one_before_initial_speeds_bit_for_bit() {
 #[test]
 fn moving_rotorcraft_matches_an_independent_integration() {
     // The paper's 2 kg rotorcraft (μ = 12.5 m/s², Δ = 0, ω = ρ = 0.5 m/s) starting
-    // at up to 0.1 m/s. Independently (a Python script, no closed forms): the
-    // impulse responses integrated with exact steps e^{A dt} (dt = 0.004 s at α = 1,
-    // time-scaled), their norms by the trapezoid rule, and a brute-force grid over
+    // at up to 0.1 m/s. Independently (`independent_check.py` beside this file, no
+    // closed forms): the impulse responses integrated with exact steps e^{A dt}
+    // (dt = 0.004 s at α = 1, time-scaled), their norms by the trapezoid rule, and
+    // a brute-force grid over
     // w ∈ [1.5, 4.5] (301 points) and α ∈ [5, 15] (20001 points) with both
     // conditions checked directly: ε_pp* ≤ 0.1171239 m at α ≈ 9.024, w ≈ 2.62
     // (and 0.1030619 m from rest, at α ≈ 10.31, w ≈ 2.28). The grid's best lies
@@ -420,4 +421,27 @@ fn bad_initial_speeds_are_refused_naming_the_field() {
         }
     }
     assert!(moving(&c, 1e6).analysis.verdict.is_certified());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// No gains certified for a moving start beat the design for it (beyond its
+    /// margin).
+    #[test]
+    fn random_gains_certified_for_a_moving_start_never_beat_its_design(
+        delta in 0.0..0.3_f64,
+        v0 in 0.0..3.0_f64,
+        log_alpha in -2.0..1.0_f64,
+        log_w in -2.0..3.0_f64,
+    ) {
+        let c = class(1.0, delta, 0.2, 0.8);
+        let d = moving(&c, v0).analysis;
+        let alpha = 10.0_f64.powf(log_alpha);
+        let beta = 10.0_f64.powf(log_w) * alpha * alpha / 4.0;
+        let a = analyse_peak(&c, alpha, beta, v0).expect("valid gains");
+        if a.verdict.is_certified() {
+            prop_assert!(a.epsilon_pp >= d.epsilon_pp * (1.0 - 1e-5), "{a:?} beats {d:?}");
+        }
+    }
 }
