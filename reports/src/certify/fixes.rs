@@ -1,13 +1,13 @@
 //! What would fix a team that is not certified, by inverse design under each
 //! certificate: the least R at the optimal gains, and, for the R given, per class
 //! the largest ρ and the least μ with their gains. Every value comes from the
-//! design crate ([`bounded_design`], [`max_planner_speed`], [`min_accel_bound`]
+//! design crate ([`bounded_design_moving`], [`max_planner_speed`], [`min_accel_bound`]
 //! with [`Bound::Prop3`] or [`Bound::Peak`]): each is the certified end of its
 //! search, with the certified design there.
 
 use tether_design::{
     Bound, BoundedDesign, DesignOptions, GuaranteeRadii, InverseResult, NoDesign, Team,
-    bounded_design, max_planner_speed, min_accel_bound,
+    bounded_design_moving, max_planner_speed, min_accel_bound,
 };
 
 use super::model::{Fix, FixKind};
@@ -35,9 +35,10 @@ fn gains_of(f: &mut Fix, d: &BoundedDesign) {
     (f.alpha, f.beta, f.epsilon) = (Some(alpha), Some(beta), Some(d.tracking_bound.epsilon));
 }
 
-fn gains_words(bound: Bound) -> &'static str {
-    match bound {
-        Bound::Peak => "the peak-optimal gains, starting at rest",
+fn gains_words(bound: Bound, moving: bool) -> &'static str {
+    match (bound, moving) {
+        (Bound::Peak, false) => "the peak-optimal gains, starting at rest",
+        (Bound::Peak, true) => "the peak-optimal gains for its initial-speed bound v₀",
         _ => "the Prop. 3-optimal gains",
     }
 }
@@ -57,7 +58,7 @@ pub fn fixes(team: &Team) -> Vec<Fix> {
         let designs: Result<Vec<BoundedDesign>, NoDesign> = team
             .classes
             .iter()
-            .map(|c| bounded_design(&c.vehicle, &opts))
+            .map(|c| bounded_design_moving(&c.vehicle, &opts, c.initial_speed))
             .collect();
         match designs {
             Ok(d) => {
@@ -75,7 +76,7 @@ pub fn fixes(team: &Team) -> Vec<Fix> {
                     "R must exceed r + {}·ε = {} m, every class at {}",
                     variant.sensing_inflation(),
                     radii.least_sensing,
-                    gains_words(bound)
+                    gains_words(bound, team.classes.iter().any(|c| c.initial_speed > 0.0))
                 );
             }
             Err(no) => f.note = format!("none: {}", no.reason()),
@@ -108,13 +109,24 @@ pub fn fixes(team: &Team) -> Vec<Fix> {
         for c in &team.classes {
             for (kind, unit, relation, search) in searches {
                 let mut f = fix(kind, certificate, Some(&c.name), unit);
+                if bound == Bound::Peak && c.initial_speed > 0.0 {
+                    // The inverse searches design from rest: their gains would not
+                    // certify this class's moving starts.
+                    f.note = format!(
+                        "not computed: the inverse design under the peak certificate is \
+                         for starts at rest, and this class starts at up to v₀ = {} m/s",
+                        c.initial_speed
+                    );
+                    out.push(f);
+                    continue;
+                }
                 match search(&c.vehicle, r, big_r, variant, &opts) {
                     Ok(found) => {
                         f.value = Some(found.value);
                         gains_of(&mut f, &found.design);
                         f.note = format!(
                             "{relation} this certifies R = {big_r} m at {}{others}",
-                            gains_words(bound)
+                            gains_words(bound, false)
                         );
                     }
                     Err(no) => f.note = format!("none: {}", no.reason()),
@@ -124,4 +136,58 @@ pub fn fixes(team: &Team) -> Vec<Fix> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tether_design::{optimise_peak, optimise_peak_moving};
+
+    /// The shipped two-rotorcraft team, its class starting at up to `v0` m/s.
+    fn team(v0: Real) -> Team {
+        let text = std::fs::read_to_string("../examples/two-rotorcraft.toml").expect("shipped");
+        let text = text.replace(
+            "[[class]]\n",
+            &format!("[[class]]\ninitial_speed = {v0:?}\n"),
+        );
+        Team::from_toml_str(&text, std::path::Path::new("moving.toml")).expect("a team")
+    }
+
+    #[test]
+    fn a_moving_class_gets_the_least_radius_of_gains_designed_for_its_start() {
+        let moving = team(0.1);
+        let vehicle = &moving.classes[0].vehicle;
+        let opts = DesignOptions {
+            bound: Bound::Peak,
+            ..DesignOptions::default()
+        };
+        let at_rest = optimise_peak(vehicle, &opts).expect("designs").analysis;
+        let for_start = optimise_peak_moving(vehicle, &opts, 0.1)
+            .expect("designs")
+            .analysis;
+        let all = fixes(&moving);
+        let least = all
+            .iter()
+            .find(|f| f.kind == FixKind::LeastSensingRadius && f.certificate == "peak")
+            .expect("listed");
+        assert_eq!(least.epsilon, Some(for_start.epsilon_pp));
+        assert!(for_start.epsilon_pp > at_rest.epsilon_pp);
+        assert!(least.note.contains("initial-speed bound"), "{}", least.note);
+        // The inverse searches design from rest: not offered for a moving class.
+        for f in all
+            .iter()
+            .filter(|f| f.certificate == "peak" && f.class.is_some())
+        {
+            assert_eq!(f.value, None, "{f:?}");
+            assert!(f.note.starts_with("not computed"), "{}", f.note);
+        }
+        // At rest, nothing changes.
+        let still = fixes(&team(0.0));
+        assert!(still.iter().all(|f| !f.note.starts_with("not computed")));
+        let least = still
+            .iter()
+            .find(|f| f.kind == FixKind::LeastSensingRadius && f.certificate == "peak")
+            .expect("listed");
+        assert_eq!(least.epsilon, Some(at_rest.epsilon_pp));
+    }
 }
