@@ -23,7 +23,8 @@ use crate::table::Table;
 pub const SEARCH_HELP: &str = "\
 Draws K random cases from the template scenario (1 to N vehicles; random pairs, swaps, \
 circles, crossing flows and dense clusters at exactly the least spacing Prop. 4 allows; \
-initial speeds below v̄; goals, circles, lemniscates and waypoints within v^d; no \
+initial speeds below v̄; goals, circles, lemniscates, waypoints and the tracker's aligned \
+worst-case motion within v^d; no \
 disturbance, wind, random draws, gusts, the adversary along q − p or the tracker's aligned \
 worst case at a random peak time, inside Δ; 2-D and 3-D), runs each, and checks every guarantee: vehicle distance > r, virtual distance > \
 r_p, ‖q − p‖ < ε (the radii's, Prop. 3's and the held peak certificate's, each \

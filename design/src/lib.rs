@@ -151,8 +151,9 @@ pub use params::{
     TeamClass, TeamConfig, Variant, VehicleClass, check_name,
 };
 pub use peak::{
-    ImpulseNorms, PeakAnalysis, PeakEnclosures, Roots, aligned_disturbance_sign, analyse_peak,
-    disturbance_half_period, impulse_norms, peak_enclosures, reversal_limit,
+    ImpulseNorms, PeakAnalysis, PeakEnclosures, Roots, aligned_disturbance_sign,
+    aligned_motion_sign, aligned_motion_switches, analyse_peak, disturbance_half_period,
+    impulse_norms, peak_enclosures, reversal_limit,
 };
 pub use sampling::{
     HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_peak_sampled,

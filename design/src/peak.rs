@@ -381,6 +381,69 @@ pub fn aligned_disturbance_sign(alpha: Real, beta: Real, peak_time: Real, t: Rea
     }
 }
 
+/// The sign (±1) of the tracker's aligned worst-case virtual-agent motion along its
+/// direction at time `t` (s), for a peak at `peak_time` T (s), at gains α (1/s) and
+/// β (1/s²): `sign h_ew(T − t)` (PEAK.md, "the linear region"), so that a virtual
+/// agent moving as `w = ω s(t) u` drives the linear loop's error e = p − q to
+/// `ω ∫₀ᵀ |h_ew| u` at T, the motion part of ε_pp as T → ∞. The matching
+/// disturbance is [`aligned_disturbance_sign`]; both push e along +u.
+///
+/// `h_ew = L⁻¹[(s + α)/den]`. With real or repeated roots it is positive on
+/// [0, ∞) (`(b e^{−at} − a e^{−bt})/(b − a)` with 0 < a < b: its only zero is at a
+/// negative time), so the sign is +1 at every t. With complex roots `−σ ± iν`,
+/// `h_ew(τ) = e^{−στ}(cos ντ + (σ/ν) sin ντ) ∝ sin(ντ + φ)` with φ = atan(ν/σ), so
+/// the sign flips at `τ = (kπ − φ)/ν`, and is continued past T with the same period.
+/// Computed from `floor((T − t + φ/ν)/(π/ν))`; φ comes from the platform's `atan`,
+/// so the switch times may differ by an ulp between machines (not between runs).
+pub fn aligned_motion_sign(alpha: Real, beta: Real, peak_time: Real, t: Real) -> Real {
+    let Some(half) = disturbance_half_period(alpha, beta) else {
+        return 1.0;
+    };
+    let sigma = 0.5 * alpha;
+    let nu = std::f64::consts::PI / half;
+    let lead = (nu / sigma).atan() / nu;
+    let k = ((peak_time - t + lead) / half).floor();
+    // sin(ντ + φ) > 0 for ντ + φ in (0, π): k even ⇔ positive.
+    if !k.is_finite() || k.rem_euclid(2.0) == 0.0 {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
+/// The times in (0, `until`) (s) at which [`aligned_motion_sign`] flips, ascending,
+/// for a peak at `peak_time` (s) at gains α, β: none for real or repeated roots;
+/// for complex ones, `T − (kπ − φ)/ν` for every integer k that lands in the range.
+/// `None` if there would be more than `most` of them.
+pub fn aligned_motion_switches(
+    alpha: Real,
+    beta: Real,
+    peak_time: Real,
+    until: Real,
+    most: usize,
+) -> Option<Vec<Real>> {
+    let Some(half) = disturbance_half_period(alpha, beta) else {
+        return Some(Vec::new());
+    };
+    let sigma = 0.5 * alpha;
+    let nu = std::f64::consts::PI / half;
+    let lead = (nu / sigma).atan() / nu;
+    // t_k = T + lead − k·half lies in (0, until) for k between these.
+    let first = ((peak_time + lead - until) / half).floor() as i64;
+    let last = ((peak_time + lead) / half).ceil() as i64;
+    let count = usize::try_from(last.saturating_sub(first)).ok()?;
+    if count > most.saturating_add(2) {
+        return None;
+    }
+    let mut out: Vec<Real> = (first..=last)
+        .rev()
+        .map(|k| peak_time + lead - k as Real * half)
+        .filter(|&t| t > 0.0 && t < until)
+        .collect();
+    out.dedup();
+    (out.len() <= most).then_some(out)
+}
+
 /// The sound verdict of the peak certificate against the float levels v̄ and ε̄.
 fn peak_verdict(
     enc: &PeakEnclosures,

@@ -527,6 +527,119 @@ fn the_worst_case_disturbance_reaches_the_peak_certificates_disturbance_part() {
     }
 }
 
+/// One vehicle whose virtual agent follows the tracker's aligned worst-case motion
+/// (a `worst-case` trajectory at 0.25 m/s along (0.6, −0.8)) peaking at `peak_time`,
+/// under the aligned worst-case disturbance along the same direction and peak time
+/// when `disturbed`, at `rate` Hz: the run's report.
+fn lone_worst_motion(
+    (alpha, beta): (f64, f64),
+    peak_time: f64,
+    rate: f64,
+    disturbed: bool,
+) -> RunReport {
+    let disturbance = if disturbed {
+        format!(
+            "[disturbance]\nkind = \"worst-case\"\nfraction = 0.999\n\
+             direction = [0.6, -0.8]\npeak_time = {peak_time}\n"
+        )
+    } else {
+        String::new()
+    };
+    let text = format!(
+        "name = \"worst-motion\"\nduration = {duration}\ncontrol_rate = {rate}\n\
+         [radii]\nsafety = 0.1\nsensing = 5.0\nepsilon = 1.0\n\
+         [[class]]\nname = \"q\"\naccel_bound = 10.0\ndisturbance_bound = 1.0\n\
+         desired_speed_bound = 0.5\nplanner_speed = 0.5\nalpha = {alpha}\nbeta = {beta}\n\
+         {disturbance}\
+         [[vehicle]]\nstart = [1.0, 2.0]\ntrajectory = {{ kind = \"worst-case\", \
+         start = [1.0, 2.0], direction = [0.6, -0.8], speed = 0.25, peak_time = {peak_time} }}\n",
+        duration = (peak_time + 0.25).ceil(),
+    );
+    let mut built = scenario(&text).expect("parses").build().expect("builds");
+    built.run()
+}
+
+/// The virtual agent that follows a `worst-case` trajectory moves as the aligned
+/// worst case of PEAK.md (w = v sign h_ew(T − t) u: the planner of a lone agent on
+/// its trajectory adds nothing), so the peak error reaches v ∫|h_ew|, and with the
+/// aligned disturbance v ∫|h_ew| + f Δ ∫|h_ed|: the closed forms of the design crate,
+/// in the limit h → 0 (see the disturbance's test above for the hold's O(h)).
+#[test]
+fn the_worst_case_motion_reaches_the_peak_certificates_motion_part() {
+    for (alpha, beta) in [(4.0, 20.0), (6.0, 4.0)] {
+        let norms = tether_design::impulse_norms(alpha, beta);
+        // Both stay in the linear region: below ε̄ = (μ − Δ)/(2β) (0.225 m for
+        // β = 20) and v̄; beyond it the certificate does not apply.
+        let motion = 0.25 * norms.error_per_speed.mid();
+        let both = motion + 0.999 * 1.0 * norms.error_per_disturbance.mid();
+        let sigma = 0.5 * alpha;
+        let slow = if beta > sigma * sigma {
+            sigma
+        } else {
+            beta / (sigma + (sigma * sigma - beta).sqrt())
+        };
+        let peak_time = 18.0 / slow;
+        for (disturbed, exact) in [(false, motion), (true, both)] {
+            let deviation = |rate: f64| {
+                let r = lone_worst_motion((alpha, beta), peak_time, rate, disturbed);
+                let worst = r.worst_tracking.expect("two-layer");
+                eprintln!(
+                    "α {alpha} β {beta} disturbed {disturbed} at {rate} Hz: peak {} at {} s \
+                     of {exact}",
+                    worst.value, worst.time
+                );
+                // The error comes back near its peak every 2π/ν before and after T
+                // (complex roots), or creeps up to it (real roots): late in the run.
+                assert!(worst.time >= 0.5 * peak_time, "{worst:?}");
+                (worst.value - exact) / exact
+            };
+            let (coarse, fine) = (deviation(2_000.0), deviation(40_000.0));
+            assert!(
+                fine.abs() <= 1e-4,
+                "α {alpha} β {beta}: {fine:e} off at 40 kHz"
+            );
+            assert!(
+                fine.abs() <= 0.1 * coarse.abs() + 1e-7,
+                "α {alpha} β {beta}: {coarse:e} at 2 kHz, {fine:e} at 40 kHz: not converging"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_bad_worst_case_trajectory_names_its_field() {
+    let base = "name = \"bad\"\nduration = 1.0\n[radii]\nsafety = 0.1\nsensing = 5.0\n\
+                epsilon = 1.0\n[[class]]\nname = \"q\"\naccel_bound = 10.0\n\
+                disturbance_bound = 0.0\ndesired_speed_bound = 0.5\nplanner_speed = 0.5\n\
+                alpha = 4.0\nbeta = 20.0\n[[vehicle]]\n";
+    for (trajectory, field) in [
+        (
+            "start = [0.0, 0.0], speed = 0.0, peak_time = 1.0",
+            "vehicle[0].trajectory.speed",
+        ),
+        (
+            "start = [0.0, 0.0], speed = 0.1, peak_time = -1.0",
+            "vehicle[0].trajectory.peak_time",
+        ),
+        (
+            "start = [0.0], speed = 0.1, peak_time = 1.0",
+            "vehicle[0].trajectory.start",
+        ),
+        (
+            "start = [0.0, 0.0], speed = 0.1, peak_time = 1.0, direction = [0.0, 0.0]",
+            "vehicle[0].trajectory.direction",
+        ),
+    ] {
+        let text = format!("{base}trajectory = {{ kind = \"worst-case\", {trajectory} }}\n");
+        let e = scenario(&text)
+            .expect("parses")
+            .build()
+            .err()
+            .expect("refused");
+        assert!(e.to_string().contains(field), "{field}: {e}");
+    }
+}
+
 // ---------------------------------------------------------------------------
 // Determinism and convergence.
 // ---------------------------------------------------------------------------

@@ -509,3 +509,56 @@ fn an_initial_speed_adds_the_transient_peak_and_may_leave_the_verdict_open() {
         "{near:?}"
     );
 }
+
+#[test]
+fn the_aligned_motion_sign_is_the_sign_of_h_ew_and_flips_at_its_switches() {
+    for (alpha, beta) in regime_gains() {
+        let scale = 1.0 / slow_rate(alpha, beta);
+        let mut seed = 0x5eed_0f00_d15c_0002;
+        for _ in 0..2000 {
+            let peak = 30.0 * scale * uniform(&mut seed);
+            let t = peak * uniform(&mut seed);
+            let h = responses(alpha, beta, peak - t).0;
+            // Skip the neighbourhood of a zero, where the float responses may differ.
+            if h.abs() < 1e-9 * (-slow_rate(alpha, beta) * (peak - t)).exp() {
+                continue;
+            }
+            let s = aligned_motion_sign(alpha, beta, peak, t);
+            assert_eq!(s, h.signum(), "α {alpha} β {beta} T {peak} t {t}");
+        }
+        // The switches up to 2T: the sign is constant between two and flips at each.
+        let peak = 10.0 * scale;
+        let switches =
+            aligned_motion_switches(alpha, beta, peak, 2.0 * peak, 100_000).expect("few");
+        let s = |t: Real| aligned_motion_sign(alpha, beta, peak, t);
+        let mut ends = vec![0.0];
+        ends.extend(&switches);
+        ends.push(2.0 * peak);
+        for w in ends.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            assert!(a < b, "ascending: {a} {b}");
+            let mid = s(0.5 * (a + b));
+            for f in [0.01, 0.3, 0.7, 0.99] {
+                assert_eq!(s(a + f * (b - a)), mid, "α {alpha} β {beta} in ({a}, {b})");
+            }
+        }
+        for w in ends.windows(3) {
+            assert_ne!(
+                s(0.5 * (w[0] + w[1])),
+                s(0.5 * (w[1] + w[2])),
+                "α {alpha} β {beta}: no flip at {}",
+                w[1]
+            );
+        }
+        if disturbance_half_period(alpha, beta).is_none() {
+            assert!(switches.is_empty() && s(0.3 * peak) == 1.0);
+        }
+        // Too many switches are refused (none is never too many).
+        let far = aligned_motion_switches(alpha, beta, peak, 1e9 * peak, 10);
+        if switches.is_empty() {
+            assert_eq!(far, Some(Vec::new()));
+        } else {
+            assert_eq!(far, None, "α {alpha} β {beta}");
+        }
+    }
+}

@@ -9,7 +9,7 @@ use super::file::{
     ScenarioFile,
 };
 use super::hypotheses::{Hypotheses, check_hypotheses};
-use super::layouts::{MAX_PERIODS, generate, generator_field, perturb, trajectory};
+use super::layouts::{MAX_PERIODS, generate, generator_field, perturb, worst_case_trajectory};
 use super::validate::{direction, finite_positive, fraction, vector, within_range};
 use crate::disturbance::Disturbance;
 use crate::engine::{Controller, Settings, Simulation, VehicleInit};
@@ -218,7 +218,15 @@ pub(super) fn build<const D: usize>(
         let class = class_index(&classes, v.class.as_deref(), &format!("{field}.class"))?;
         let traj = match (&v.goal, &v.trajectory) {
             (Some(g), None) => Trajectory::Goal(vector::<D>(&format!("{field}.goal"), g)?),
-            (None, Some(t)) => trajectory::<D>(&format!("{field}.trajectory"), t)?,
+            (None, Some(t)) => {
+                let gains = &classes[class].model.tracker;
+                worst_case_trajectory::<D>(
+                    &format!("{field}.trajectory"),
+                    t,
+                    (gains.alpha, gains.beta),
+                    duration,
+                )?
+            }
             _ => {
                 return Err(ScenarioError::invalid(
                     &field,

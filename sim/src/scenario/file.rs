@@ -168,6 +168,23 @@ pub enum TrajectoryFile {
         /// m/s.
         speed: Real,
     },
+    /// The tracker's aligned worst-case motion for the vehicle's class gains
+    /// (PEAK.md): from `start`, back and forth along `direction` at `speed`, moving
+    /// along `sign h_ew(T − t)·direction`, so that a virtual agent following it
+    /// drives ‖q − p‖ towards `speed·∫₀ᵀ|h_ew|` at T = `peak_time` (pair it with
+    /// `[disturbance] kind = "worst-case"` at the same T and direction for the
+    /// whole worst case). Resolved into waypoints when the scenario is built.
+    WorstCase {
+        /// m.
+        start: Vec<Real>,
+        /// A non-zero direction (default the first axis).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        direction: Option<Vec<Real>>,
+        /// m/s (at most the class's v^d, as every trajectory).
+        speed: Real,
+        /// The time T at which the error peaks, s.
+        peak_time: Real,
+    },
 }
 
 /// A vehicle in a file.

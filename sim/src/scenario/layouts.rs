@@ -5,7 +5,7 @@ use tether_design::Shown;
 
 use super::classes::{ResolvedClass, class_index};
 use super::file::{GeneratorFile, PerturbFile, ScenarioFile, TrajectoryFile};
-use super::validate::{finite_positive, vector};
+use super::validate::{direction, finite_positive, vector};
 use crate::engine::VehicleInit;
 use crate::error::ScenarioError;
 use crate::trajectory::Trajectory;
@@ -57,6 +57,14 @@ pub(super) fn trajectory<const D: usize>(
                 ));
             },
         },
+        TrajectoryFile::WorstCase { .. } => {
+            // Its switch times come from the vehicle's class gains: resolved by
+            // `worst_case_trajectory` once the class is known.
+            return Err(ScenarioError::invalid(
+                field,
+                "a `worst-case` trajectory is for a listed vehicle (it needs its class's gains)",
+            ));
+        }
         TrajectoryFile::Waypoints { points, speed } => {
             if points.is_empty() {
                 return Err(ScenarioError::invalid(
@@ -75,6 +83,63 @@ pub(super) fn trajectory<const D: usize>(
             }
         }
     })
+}
+
+/// The most switches a `worst-case` trajectory may have.
+const MAX_SWITCHES: usize = 1_000_000;
+
+/// A `worst-case` trajectory (see [`TrajectoryFile::WorstCase`]) for gains α, β,
+/// as waypoints up to `duration` (s): from `start`, each leg along the aligned
+/// motion's sign at its midpoint, ending past the run's end so that it never holds.
+pub(super) fn worst_case_trajectory<const D: usize>(
+    field: &str,
+    t: &TrajectoryFile,
+    (alpha, beta): (Real, Real),
+    duration: Real,
+) -> Result<Trajectory<D>, ScenarioError> {
+    let TrajectoryFile::WorstCase {
+        start,
+        direction: d,
+        speed,
+        peak_time,
+    } = t
+    else {
+        return trajectory(field, t);
+    };
+    let start = vector::<D>(&format!("{field}.start"), start)?;
+    let u = match d {
+        Some(d) => direction::<D>(&format!("{field}.direction"), d)?,
+        None => Vector::<D>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 }),
+    };
+    let speed = finite_positive(&format!("{field}.speed"), *speed, "the speed (m/s)")?;
+    let peak_time = finite_positive(
+        &format!("{field}.peak_time"),
+        *peak_time,
+        "the peak time (s)",
+    )?;
+    let switches =
+        tether_design::aligned_motion_switches(alpha, beta, peak_time, duration, MAX_SWITCHES)
+            .ok_or_else(|| {
+                ScenarioError::invalid(
+                    field,
+                    format!(
+                        "more than {MAX_SWITCHES} reversals before the run ends: shorten the \
+                         duration"
+                    ),
+                )
+            })?;
+    // Leg ends: each switch, then one leg past the end of the run.
+    let mut ends = switches;
+    ends.push(duration + 1.0);
+    let (mut at, mut from) = (start, 0.0);
+    let mut points = vec![start];
+    for to in ends {
+        let sign = tether_design::aligned_motion_sign(alpha, beta, peak_time, 0.5 * (from + to));
+        at += u * (sign * speed * (to - from));
+        points.push(at);
+        from = to;
+    }
+    Ok(Trajectory::Waypoints { points, speed })
 }
 
 /// The most control periods a run may have.

@@ -44,6 +44,18 @@ pub enum TrajectoryDraw {
         /// Speed over v^d, in (0, 1].
         speed: f64,
     },
+    /// The tracker's aligned worst-case motion for the vehicle's gains
+    /// (`paper/PEAK.md`, the motion part of ε_pp): from the start, back and forth
+    /// along `angle` (rad, in the x–y plane) at `speed` × v^d, peaking at `peak` ×
+    /// the case's duration (the goal is not used).
+    WorstCase {
+        /// Speed over v^d, in (0, 1].
+        speed: f64,
+        /// rad.
+        angle: f64,
+        /// The peak time over the duration, in (0, 1].
+        peak: f64,
+    },
 }
 
 /// One vehicle of a case.
@@ -188,6 +200,9 @@ fn trajectory(moving: bool) -> SBoxedStrategy<TrajectoryDraw> {
             }
         }),
         (0.1..2.0, speed()).prop_map(|(size, speed)| TrajectoryDraw::Lemniscate { size, speed }),
+        // Last, so that shrinking moves away from it.
+        (speed(), 0.0..std::f64::consts::TAU, per_mille(1..=1000))
+            .prop_map(|(speed, angle, peak)| TrajectoryDraw::WorstCase { speed, angle, peak }),
     ]
     .sboxed()
 }
@@ -377,6 +392,12 @@ impl Case {
                             speed: speed * vd * inside,
                         }
                     }
+                    TrajectoryDraw::WorstCase { speed, angle, peak } => TrajectoryFile::WorstCase {
+                        start: coordinates(start, d),
+                        direction: Some(planar(*angle, d)),
+                        speed: speed * vd * inside,
+                        peak_time: peak * f.duration,
+                    },
                 };
                 let speed = v.initial_speed * vbar * inside;
                 let mut velocity = if d == 3 {

@@ -11,7 +11,8 @@
 //! 2. `case` and `layout`: a proptest strategy of cases that meet the guarantee's
 //!    hypotheses (1 to N vehicles; random pairs, swaps, circles, crossing flows and
 //!    dense clusters at exactly the least spacing; initial speeds below v̄; fixed
-//!    goals, circles, lemniscates and waypoints within v^d; no disturbance, wind,
+//!    goals, circles, lemniscates, waypoints and the tracker's aligned worst-case
+//!    motion within v^d; no disturbance, wind,
 //!    random draws, gusts, the adversary along q − p or the tracker's aligned worst
 //!    case (peak certificate) at a random peak time, strictly inside Δ; 2-D and
 //!    3-D), and the scenario file each case becomes.
