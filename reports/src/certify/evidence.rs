@@ -10,7 +10,7 @@ use std::path::Path;
 
 use rayon::prelude::*;
 use tether_sim::campaign::{Campaign, CampaignFile, RunRow, Status, run_one};
-use tether_sim::{Agent, DesignCache, Observer, RunReport, Scenario, Vector};
+use tether_sim::{Agent, DesignCache, Hypotheses, Observer, RunReport, Scenario, Vector};
 
 use super::model::{CampaignEvidence, ScenarioEvidence, WorstMargin};
 use crate::Real;
@@ -110,6 +110,8 @@ struct Measured {
     safety_radius: Real,
     least_distance: Option<Real>,
     tracking_ratio: Option<Real>,
+    tracking_prop3_ratio: Option<Real>,
+    tracking_peak_ratio: Option<Real>,
     speed_ratio: Option<Real>,
     input_ratio: Option<Real>,
 }
@@ -135,6 +137,13 @@ fn worst_margins(runs: &[Measured]) -> Vec<WorstMargin> {
         (
             "max ‖q − p‖/ε",
             (|m: &Measured| m.tracking_ratio) as fn(&Measured) -> Option<Real>,
+        ),
+        ("max ‖q − p‖/ε of Prop. 3", |m: &Measured| {
+            m.tracking_prop3_ratio
+        }),
+        (
+            "max ‖q − p‖/ε_pp of the peak certificate",
+            |m: &Measured| m.tracking_peak_ratio,
         ),
         ("max ‖q̇‖/v̄", |m: &Measured| m.speed_ratio),
         ("max ‖u‖/μ", |m: &Measured| m.input_ratio),
@@ -162,17 +171,21 @@ fn measured_row(r: &RunRow) -> Measured {
         safety_radius: r.safety_radius.unwrap_or(0.0),
         least_distance: r.min_vehicle_distance,
         tracking_ratio: r.worst_tracking_ratio,
+        tracking_prop3_ratio: r.worst_tracking_prop3_ratio,
+        tracking_peak_ratio: r.worst_tracking_peak_ratio,
         speed_ratio: r.worst_speed_ratio,
         input_ratio: r.worst_input_ratio,
     }
 }
 
-fn measured_report(report: &RunReport, safety_radius: Real) -> Measured {
+fn measured_report(report: &RunReport, hyp: &Hypotheses, safety_radius: Real) -> Measured {
     Measured {
         case: 0,
         safety_radius,
         least_distance: report.min_vehicle_distance.map(|p| p.distance),
         tracking_ratio: report.worst_tracking.map(|w| w.ratio),
+        tracking_prop3_ratio: hyp.worst_tracking_against(report, |b| b.prop3),
+        tracking_peak_ratio: hyp.worst_tracking_against(report, |b| b.peak),
         speed_ratio: report.worst_speed.map(|w| w.ratio),
         input_ratio: report.worst_input.map(|w| w.ratio),
     }
@@ -417,7 +430,11 @@ pub fn scenario(path: &str, text: &str) -> Result<(ScenarioEvidence, Trace), Rep
                 .take(LISTED)
                 .map(|v| v.describe())
                 .collect(),
-            worst: worst_margins(&[measured_report(&report, s.file.radii.safety)]),
+            worst: worst_margins(&[measured_report(
+                &report,
+                &run.hypotheses,
+                s.file.radii.safety,
+            )]),
         },
         trace,
     ))
@@ -433,6 +450,8 @@ mod tests {
             safety_radius: 0.3,
             least_distance: Some(d),
             tracking_ratio: Some(t),
+            tracking_prop3_ratio: None,
+            tracking_peak_ratio: None,
             speed_ratio: None,
             input_ratio: Some(0.5),
         }

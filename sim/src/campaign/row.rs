@@ -4,7 +4,7 @@ use serde::Serialize;
 
 use super::spec::{Campaign, RunSpec, value_text};
 use crate::metrics::RunReport;
-use crate::scenario::{DesignCache, Hypotheses, TrackingBounds};
+use crate::scenario::{DesignCache, Hypotheses};
 use crate::{Real, ScenarioError};
 
 /// How a run ended.
@@ -268,28 +268,11 @@ impl RunRow {
         row.epsilon = Some(hyp.epsilon);
         // Every certified bound, each where every class has it (the team's is the
         // largest), and each vehicle's error against its own class's.
-        let bounds = |get: fn(&TrackingBounds) -> Option<Real>| -> Option<Real> {
-            hyp.bounds
-                .iter()
-                .map(|(_, b)| get(b))
-                .try_fold(Real::NEG_INFINITY, |m, b| b.map(|b| m.max(b)))
-                .filter(|m| m.is_finite())
-        };
-        row.epsilon_prop3 = bounds(|b| b.prop3);
-        row.epsilon_peak = bounds(|b| b.peak);
-        row.reversal_limit = bounds(|b| Some(b.reversal_limit));
-        let against = |get: fn(&TrackingBounds) -> Option<Real>| -> Option<Real> {
-            report
-                .vehicles
-                .iter()
-                .filter_map(|v| {
-                    let (_, b) = hyp.bounds.iter().find(|(name, _)| *name == v.class)?;
-                    get(b).map(|e| v.max_tracking_error / e)
-                })
-                .reduce(Real::max)
-        };
-        row.worst_tracking_prop3_ratio = against(|b| b.prop3);
-        row.worst_tracking_peak_ratio = against(|b| b.peak);
+        row.epsilon_prop3 = hyp.team_bound(|b| b.prop3);
+        row.epsilon_peak = hyp.team_bound(|b| b.peak);
+        row.reversal_limit = hyp.team_bound(|b| Some(b.reversal_limit));
+        row.worst_tracking_prop3_ratio = hyp.worst_tracking_against(report, |b| b.prop3);
+        row.worst_tracking_peak_ratio = hyp.worst_tracking_against(report, |b| b.peak);
         row.time = Some(report.time);
         row.steps = Some(report.steps);
         row.planner_substeps = Some(report.planner_substeps);

@@ -60,6 +60,35 @@ pub struct TrackingBounds {
     pub reversal_limit: Real,
 }
 
+impl Hypotheses {
+    /// The largest of `get` over the classes (the team's bound, where every class
+    /// has one; `None` if any class has none), m.
+    pub fn team_bound(&self, get: fn(&TrackingBounds) -> Option<Real>) -> Option<Real> {
+        self.bounds
+            .iter()
+            .map(|(_, b)| get(b))
+            .try_fold(Real::NEG_INFINITY, |m, b| b.map(|b| m.max(b)))
+            .filter(|m| m.is_finite())
+    }
+
+    /// The worst ‖q − p‖ of `report`'s vehicles over `get` of each one's class
+    /// (over the vehicles whose class has that bound; `None` if none has).
+    pub fn worst_tracking_against(
+        &self,
+        report: &crate::metrics::RunReport,
+        get: fn(&TrackingBounds) -> Option<Real>,
+    ) -> Option<Real> {
+        report
+            .vehicles
+            .iter()
+            .filter_map(|v| {
+                let (_, b) = self.bounds.iter().find(|(name, _)| *name == v.class)?;
+                get(b).map(|e| v.max_tracking_error / e)
+            })
+            .reduce(Real::max)
+    }
+}
+
 /// The start checks: collisions at t = 0 are errors; the hypotheses of Props. 1 and
 /// 4 (spacing, initial speed, v^d) are reported; so is everything that voids the
 /// guarantee (recorded in `hyp`).
