@@ -91,8 +91,10 @@ struct MergeArgs {
 #[derive(Debug, Args)]
 pub struct SearchArgs {
     /// The template: a scenario file (as for `tether sim`) whose classes, radii,
-    /// controller and control rate every case keeps.
-    #[arg(value_name = "SCENARIO.toml", required = true)]
+    /// controller and control rate every case keeps, or a team file (as for
+    /// `tether design --config`), run as `tether certify` runs it (its certified
+    /// gains and radii, held at 1 kHz).
+    #[arg(value_name = "TEMPLATE.toml", required = true)]
     pub file: Option<PathBuf>,
     /// How many cases.
     #[arg(long, value_name = "K", default_value_t = 100)]
@@ -260,6 +262,32 @@ fn conclude(search: &Search, json: bool, out: Option<&Path>) -> Result<Outcome> 
     })
 }
 
+/// The control rate a team file's template runs at, Hz (`tether certify`'s default).
+const TEAM_RATE: f64 = 1000.0;
+
+/// The template of a search: a scenario file, or a team file (it has a top-level
+/// `safety_radius`) as `tether certify` runs it: its campaign scenario at the
+/// certified gains and radii, held at 1 kHz, named after the file.
+fn load_template(file: &Path) -> Result<Scenario> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| anyhow::anyhow!("cannot read `{}`: {e}", file.display()))?;
+    let is_team =
+        toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("safety_radius"));
+    if !is_team {
+        return Ok(Scenario::load(file)?);
+    }
+    let team = tether_design::Team::from_toml_str(&text, file)?;
+    let template = tether_reports::team_template(&team, Some(TEAM_RATE)).map_err(|why| {
+        anyhow::anyhow!(
+            "`{}`: this team cannot be searched: {why} (give a scenario file as the template)",
+            file.display()
+        )
+    })?;
+    let mut scenario = Scenario::from_toml_str(&template.text, file)?;
+    scenario.file.name = file.file_stem().map(|s| s.to_string_lossy().into_owned());
+    Ok(scenario)
+}
+
 /// Runs `tether verify search`.
 pub fn run(a: SearchArgs) -> Result<Outcome> {
     let Some(file) = a.file.clone() else {
@@ -279,7 +307,7 @@ pub fn run(a: SearchArgs) -> Result<Outcome> {
         Some(s) => Shard::parse(s).map_err(|e| anyhow::anyhow!("invalid `--shard`: {e}"))?,
         None => Shard::WHOLE,
     };
-    let scenario = Scenario::load(&file)?;
+    let scenario = load_template(&file)?;
     let template = Template::new(&scenario, a.max_vehicles)?;
     let options = SearchOptions {
         cases: a.cases,

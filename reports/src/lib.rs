@@ -38,7 +38,7 @@ pub use certify::{
     InputFile, Inputs, ObligationRow, Plots, Progress, Provenance, RadiusLines, RecordableRun,
     ScenarioEvidence, Silent, TeamDesign, TeamScenario, Trace, TraceFile, Verdict, WorstMargin,
     certify_team, check, compare, html, inputs_hash, markdown, schema_json, sha256_hex,
-    team_scenario,
+    team_scenario, team_template,
 };
 pub use distances::Distances;
 pub use error::ReportError;

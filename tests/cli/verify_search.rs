@@ -639,3 +639,35 @@ fn a_damaged_or_foreign_results_directory_is_refused_with_exit_2() {
         .code(2)
         .stderr(predicate::str::contains("corrupt"));
 }
+
+#[test]
+fn a_team_file_is_searched_as_tether_certify_runs_it() {
+    let (code, s) = search_json(&[
+        "examples/two-rotorcraft.toml",
+        "--cases",
+        "3",
+        "--max-duration",
+        "1",
+    ]);
+    assert_eq!(code, 0, "{s:#}");
+    assert_eq!(s["template"], "two-rotorcraft");
+    // Its campaign scenario runs under the guarantee: the radii's ε is the
+    // certificate's (the held peak one), Prop. 3's is checked beside it.
+    assert_eq!(s["template_certified"], true, "{:#}", s["not_certified"]);
+    assert_eq!(s["ran"], 3);
+    let scenario = s["template_scenario"].as_str().expect("TOML");
+    assert!(scenario.contains("control_rate = 1000"), "{scenario}");
+    assert!(scenario.contains("bound = \"best\""), "{scenario}");
+    // The published Sec. VI team runs outside it, and breaks.
+    let (code, s) = search_json(&[
+        "examples/paper-sec-vi-published.toml",
+        "--cases",
+        "2",
+        "--max-duration",
+        "1",
+        "--shrink-budget",
+        "0",
+    ]);
+    assert_eq!(code, 1);
+    assert_eq!(s["template_certified"], false);
+}

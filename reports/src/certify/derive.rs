@@ -20,7 +20,7 @@ use super::model::{
     Assumption, AssumptionStatus, CertificateReport, ClassDesign, Decision, DesignSection,
     Evidence, FORMAT, ObligationRow, TeamDesign, Verdict,
 };
-use super::team_scenario::team_scenario;
+use super::team_scenario::{TeamScenario, team_scenario};
 use crate::Real;
 use crate::error::ReportError;
 
@@ -475,6 +475,40 @@ fn radius_lines(team: &Team, cert: &Certificate) -> RadiusLines {
     lines
 }
 
+/// The team's optimal design (under the best certificate, for the loop held at
+/// `control_rate` Hz, or continuous time) and its interval certificate.
+fn design_and_certify(team: &Team, control_rate: Option<Real>) -> (TeamReport, Certificate) {
+    let opts = DesignOptions {
+        bound: Bound::Best,
+        ..DesignOptions::default()
+    };
+    let control_step = control_rate.map(control_period);
+    let design = match control_step {
+        Some(h) => {
+            let dd: Vec<Option<Real>> = team.classes.iter().map(|c| c.design_disturbance).collect();
+            TeamReport::held(team, &opts, h, &dd)
+        }
+        None => design_team(team, &opts),
+    };
+    let cert = certify(
+        team,
+        &Request {
+            control_step,
+            ..Request::new(Settings::default())
+        },
+    );
+    (design, cert)
+}
+
+/// The scenario a team file stands for, as `tether certify` runs it: its campaign
+/// scenario (every vehicle on a circle to its antipode, at the certified gains and
+/// radii, at `control_rate` Hz, or 1 kHz for continuous time), for a property
+/// search's template; or why there is none.
+pub fn team_template(team: &Team, control_rate: Option<Real>) -> Result<TeamScenario, String> {
+    let (design, cert) = design_and_certify(team, control_rate);
+    team_scenario(team, &cert, &design, control_rate)
+}
+
 /// Certifies a team: every section of the report, with the plots' series.
 /// `Err` for bad input (a file that does not parse or build), naming it.
 pub fn certify_team(
@@ -483,25 +517,7 @@ pub fn certify_team(
 ) -> Result<Certification, ReportError> {
     let (team_path, team_text) = &input.team;
     let team = Team::from_toml_str(team_text, Path::new(team_path))?;
-    let opts = DesignOptions {
-        bound: Bound::Best,
-        ..DesignOptions::default()
-    };
-    let control_step = input.control_rate.map(control_period);
-    let design = match control_step {
-        Some(h) => {
-            let dd: Vec<Option<Real>> = team.classes.iter().map(|c| c.design_disturbance).collect();
-            TeamReport::held(&team, &opts, h, &dd)
-        }
-        None => design_team(&team, &opts),
-    };
-    let cert = certify(
-        &team,
-        &Request {
-            control_step,
-            ..Request::new(Settings::default())
-        },
-    );
+    let (design, cert) = design_and_certify(&team, input.control_rate);
     let design_section = design_section(&team, &design, &cert);
     let obligations = obligations(&cert);
 

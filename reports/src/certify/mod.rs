@@ -38,6 +38,7 @@ mod team_scenario;
 pub use check::{Difference, check, compare};
 pub use derive::{
     Certification, CertifyInput, ClassBounds, Plots, RadiusLines, RecordableRun, certify_team,
+    team_template,
 };
 pub use evidence::{Progress, Silent, Trace};
 pub use html::html;

@@ -139,6 +139,10 @@ pub fn team_scenario(
         ("duration", Value::Float(duration)),
         ("control_rate", Value::Float(rate)),
         ("controller", Value::String("two-layer".into())),
+        // The certificate's own rule: the least ε of Prop. 3 and the peak
+        // certificate, so that the sim checks each run against the ε the radii
+        // are built from.
+        ("bound", Value::String("best".into())),
         (
             "radii",
             table(vec![

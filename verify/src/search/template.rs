@@ -114,11 +114,13 @@ impl Template {
             };
             let dd = c.design_disturbance.unwrap_or(p.disturbance_bound);
             let levels = saturation_levels(p.accel_bound, dd, alpha, beta);
+            // Prop. 3's own, whichever certificate the scenario's `bound` lets set
+            // the radii.
             let prop3_epsilon = hyp
-                .certified_epsilon
+                .bounds
                 .iter()
                 .find(|(name, _)| *name == c.name)
-                .and_then(|(_, e)| *e);
+                .and_then(|(_, b)| b.prop3);
             let peak = sampled_peak_obligation(&c.vehicle, &levels, alpha, beta, h);
             let peak_epsilon = if peak.status.is_certified() {
                 peak.value
