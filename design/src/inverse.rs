@@ -16,6 +16,16 @@
 //! ends a search with "no value fits" ((9) infeasible, or the ω² law at ρ → 0): a
 //! solver failure or a class outside the supported numeric range is passed on as
 //! such, never read as "does not fit".
+//!
+//! # A moving start
+//!
+//! For vehicles that start no faster than v₀ > 0 ([`max_planner_speed_moving`],
+//! [`min_accel_bound_moving`]) every value tried is designed for v₀
+//! ([`bounded_design_moving`]). The ω² law is then not exact (v₀ scales like ω, and
+//! is fixed), so the search for ρ brackets the certified verdict at v₀ instead,
+//! capped by the search from rest (the `moving` module's docs); the search for μ
+//! used its law only for a first value, and is the same search on the verdict at
+//! v₀. At v₀ = 0 both are the searches from rest, bit for bit.
 
 use serde::Serialize;
 
@@ -27,6 +37,11 @@ use crate::optimise::{Design, DesignOptions, NoDesign, VALUE_RANGE, optimise};
 use crate::optimise_peak::optimise_peak_moving;
 use crate::params::{Variant, VehicleClass};
 use crate::peak::{PeakAnalysis, analyse_peak};
+
+mod moving;
+
+pub use moving::max_planner_speed_moving;
+use moving::{check_initial_speed, moving_note};
 
 /// An optimal design under a [`Bound`], and the bound on ‖q − p‖ it certifies.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -188,13 +203,24 @@ fn certified(design: Design) -> Result<Design, NoDesign> {
 /// The certified optimal design of `class` under the bound, or `None` where no
 /// gains are certified (a proof). Solver failures, uncertified designs and classes
 /// out of range are errors.
+///
+/// For starts `‖q̇(0)‖ ≤ v₀` (`initial_speed`, m/s): under [`Bound::Prop3`] and
+/// [`Bound::Best`] a v₀ above v̄ of Prop. 3's optimal gains certifies nothing there
+/// (Prop. 1), which is "does not fit" too; under [`Bound::Peak`] a v₀ out of the
+/// design's range stays an error.
 fn design_of(
     class: &VehicleClass,
     opts: &DesignOptions,
+    initial_speed: Real,
 ) -> Result<Option<BoundedDesign>, NoDesign> {
-    match bounded_design(class, opts) {
+    match bounded_design_moving(class, opts, initial_speed) {
         Ok(d) => Ok(Some(d)),
         Err(NoDesign::Infeasible { .. }) => Ok(None),
+        Err(NoDesign::OutOfRange { field, .. })
+            if field == "initial_speed" && opts.bound != Bound::Peak && initial_speed > 0.0 =>
+        {
+            Ok(None)
+        }
         Err(other) => Err(other),
     }
 }
@@ -210,8 +236,12 @@ struct Radii {
 impl Radii {
     /// `R − (r + k ε*)` rounded down, when positive: then R is certified.
     fn margin(&self, design: &BoundedDesign) -> Option<Real> {
-        let need = point(self.safety)
-            + point(self.variant.sensing_inflation()) * point(design.tracking_bound.epsilon);
+        self.margin_of(design.tracking_bound.epsilon)
+    }
+
+    /// `R − (r + k ε)` rounded down, when positive, for a bound ε (m).
+    fn margin_of(&self, epsilon: Real) -> Option<Real> {
+        let need = point(self.safety) + point(self.variant.sensing_inflation()) * point(epsilon);
         let margin = (point(self.sensing) - point(need.sup())).inf();
         (margin > 0.0).then_some(margin)
     }
@@ -333,7 +363,7 @@ pub fn max_planner_speed(
                 reason: format!("the search left the valid planner speeds: {e}"),
             })
     };
-    let at = |rho: Real| Ok(radii.fit(design_of(&with_rho(rho)?, opts)?));
+    let at = |rho: Real| Ok(radii.fit(design_of(&with_rho(rho)?, opts, 0.0)?));
     // The first value: ρ = 1, or nearer μ where μ/ω would leave the supported range
     // at ρ = 1. Infeasibility of (9) there holds for every ρ.
     let (mu, vd) = (class.accel_bound(), class.params().desired_speed_bound);
@@ -417,7 +447,8 @@ pub fn max_planner_speed(
 }
 
 /// The smallest acceleration bound μ for which the optimal design of `class` (its
-/// own μ is ignored; Δ, v^d and ρ are kept) certifies the sensing radius R.
+/// own μ is ignored; Δ, v^d and ρ are kept) certifies the sensing radius R, for
+/// vehicles that start at rest: [`min_accel_bound_moving`] at v₀ = 0.
 pub fn min_accel_bound(
     class: &VehicleClass,
     safety_radius: Real,
@@ -425,7 +456,36 @@ pub fn min_accel_bound(
     variant: Variant,
     opts: &DesignOptions,
 ) -> Result<InverseResult, NoDesign> {
+    min_accel_bound_moving(class, safety_radius, sensing_radius, variant, opts, 0.0)
+}
+
+/// The smallest acceleration bound μ for which the optimal design of `class` (its
+/// own μ is ignored; Δ, v^d and ρ are kept) certifies the sensing radius R for
+/// vehicles whose initial speed ‖q̇(0)‖ is at most `initial_speed` = v₀ (m/s; 0 at
+/// rest, where this is [`min_accel_bound`] bit for bit): every value tried is
+/// designed by [`bounded_design_moving`] at v₀, so under [`Bound::Peak`] with the
+/// peak-optimal gains for v₀.
+///
+/// No scaling law in v₀ is used: the laws only choose the first value tried, and the
+/// search then brackets the certified verdict at v₀, both ends evaluated. Under
+/// [`Bound::Peak`] the certified set is an interval `[μ*, ∞)` (at fixed gains ε_pp
+/// does not depend on μ, and the conditions' levels v̄, ε̄ grow with μ); under
+/// [`Bound::Prop3`] and [`Bound::Best`] a v₀ above v̄ of Prop. 3's optimal gains
+/// does not fit (with Δ = 0, v̄ does not depend on μ, so then no μ fits).
+///
+/// Errors as [`min_accel_bound`]'s, plus [`NoDesign::OutOfRange`] naming
+/// `initial_speed` where v₀ is negative or not finite.
+pub fn min_accel_bound_moving(
+    class: &VehicleClass,
+    safety_radius: Real,
+    sensing_radius: Real,
+    variant: Variant,
+    opts: &DesignOptions,
+    initial_speed: Real,
+) -> Result<InverseResult, NoDesign> {
     check_radii(safety_radius, sensing_radius)?;
+    check_initial_speed(initial_speed)?;
+    let v0 = initial_speed;
     let radii = Radii {
         safety: safety_radius,
         sensing: sensing_radius,
@@ -434,7 +494,7 @@ pub fn min_accel_bound(
     let delta = class.disturbance_bound();
     // μ ≤ Δ is not a class at all, and has no design: "does not fit".
     let at = |mu: Real| match class.with_accel_bound(mu) {
-        Ok(c) => Ok(radii.fit(design_of(&c, opts)?)),
+        Ok(c) => Ok(radii.fit(design_of(&c, opts, v0)?)),
         Err(_) => Ok(None),
     };
     // The first value: μ = max(4Δ, 1), where (9) is feasible, or nearer ω where
@@ -453,12 +513,25 @@ pub fn min_accel_bound(
         .map_err(|e| NoDesign::Infeasible {
             reason: e.to_string(),
         })?;
-    let Some(first) = design_of(&start_class, opts)? else {
+    let Some(from_rest) = design_of(&start_class, opts, 0.0)? else {
         return Err(NoDesign::Infeasible {
             reason: format!("no design at μ = {} m/s² = max(4Δ, 1)", Shown(start)),
         });
     };
-    let (mut hi, mut hi_fit) = match radii.margin(&first) {
+    // From rest the design at `start` exists; for a moving start it may not (v₀ above
+    // Prop. 3's v̄), and the estimate then starts from the design from rest.
+    let moving = if v0 > 0.0 {
+        design_of(&start_class, opts, v0)?
+    } else {
+        None
+    };
+    let fits_first = match &moving {
+        Some(d) => radii.margin(d),
+        None if v0 > 0.0 => None,
+        None => radii.margin(&from_rest),
+    };
+    let first = moving.unwrap_or(from_rest);
+    let (mut hi, mut hi_fit) = match fits_first {
         Some(m) => (start, (first, m)),
         None => {
             // ε*(μ) = (ω²/μ) f(Δ/μ) with f increasing, so above `start` ε* falls at
@@ -470,9 +543,10 @@ pub fn min_accel_bound(
                 None => {
                     return Err(NoDesign::Infeasible {
                         reason: format!(
-                            "no acceleration bound up to {} m/s² certifies R = {} m",
+                            "no acceleration bound up to {} m/s² certifies R = {} m{}",
                             Shown(estimate * 2f64.powi(ESTIMATE_STEPS as i32)),
-                            Shown(sensing_radius)
+                            Shown(sensing_radius),
+                            moving_note(opts.bound, v0)
                         ),
                     });
                 }

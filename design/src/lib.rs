@@ -140,7 +140,7 @@ pub use geometric_program::KktBackend;
 pub use input::{MAX_INPUT_BYTES, read_input};
 pub use inverse::{
     BoundedDesign, InverseResult, bounded_design, bounded_design_moving, max_planner_speed,
-    min_accel_bound,
+    max_planner_speed_moving, min_accel_bound, min_accel_bound_moving,
 };
 pub use levels::{SaturationLevels, saturation_levels};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
@@ -158,7 +158,7 @@ pub use sampling::{
     HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_peak_sampled,
     optimise_sampled,
 };
-pub use sweep::{Spacing, SweepAxis, SweepRow, spaced, sweep};
+pub use sweep::{Spacing, SweepAxis, SweepRow, spaced, sweep, sweep_moving};
 pub use team::{ClassReport, GainSource, GuaranteeRadii, TeamReport, design_team, neighbour_bound};
 
 /// The one scalar type of Tether.

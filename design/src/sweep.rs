@@ -13,6 +13,16 @@
 //! rounding) is designed from scratch. The scaled design equals the point's own
 //! optimum up to the optimiser's tolerance (a relative 1e-9 in ε here); the sweep
 //! costs one design and a check per point instead of a design per point.
+//!
+//! # A moving start
+//!
+//! A sweep for vehicles that start no faster than v₀ > 0 ([`sweep_moving`]) designs
+//! the peak line for v₀ ([`optimise_peak_moving`]). The law holds with v₀ unchanged:
+//! v₀ is a speed, and `(μ, Δ) → k(μ, Δ)` leaves speeds alone (`sup|h_ed|` scales as
+//! `1/k` like ε̄ and the other terms of ε_pp; `sup W`, v₀ and v̄ do not change), so
+//! at fixed v₀ the peak-optimal gains still scale as `(kα, k²β)`, each checked at
+//! its point for v₀. Prop. 3's gains do not depend on v₀, but its ε bounds a start
+//! only where `v₀ ≤ v̄` (Prop. 1); with Δ = 0, v̄ is the same at every point.
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -20,8 +30,9 @@ use serde::Serialize;
 use crate::Real;
 use crate::analysis::{Analysis, Gains, analyse};
 use crate::enclosure::point;
+use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
-use crate::optimise_peak::optimise_peak;
+use crate::optimise_peak::optimise_peak_moving;
 use crate::params::{Variant, VehicleClass};
 use crate::peak::{PeakAnalysis, analyse_peak};
 
@@ -34,7 +45,12 @@ struct Reference {
 
 impl Reference {
     /// At the first point of `axis` that is a valid class with Δ = 0.
-    fn of(class: &VehicleClass, axis: &SweepAxis, opts: &DesignOptions) -> Option<Self> {
+    fn of(
+        class: &VehicleClass,
+        axis: &SweepAxis,
+        opts: &DesignOptions,
+        initial_speed: Real,
+    ) -> Option<Self> {
         if class.disturbance_bound() != 0.0 {
             return None;
         }
@@ -45,7 +61,9 @@ impl Reference {
         Some(Self {
             accel_bound: mu,
             prop3: optimise(&c, opts).ok(),
-            peak: optimise_peak(&c, opts).ok().map(|d| d.analysis),
+            peak: optimise_peak_moving(&c, opts, initial_speed)
+                .ok()
+                .map(|d| d.analysis),
         })
     }
 
@@ -58,11 +76,11 @@ impl Reference {
     }
 
     /// The peak-optimal ε_pp at `c` (μ = `mu`) by scaling, when its check
-    /// certifies it.
+    /// certifies it, for the v₀ the reference was designed for (unchanged by the law).
     fn peak_at(&self, c: &VehicleClass, mu: Real) -> Option<Real> {
         let p = self.peak.as_ref()?;
         let k = mu / self.accel_bound;
-        analyse_peak(c, k * p.alpha, k * k * p.beta, 0.0)
+        analyse_peak(c, k * p.alpha, k * k * p.beta, p.initial_speed)
             .ok()
             .filter(|a| a.verdict.is_certified())
             .map(|a| a.epsilon_pp)
@@ -139,7 +157,8 @@ pub struct SweepRow {
     /// up; present when a safety radius r was given.
     pub min_sensing_radius: Option<Real>,
     /// ε_pp* of the peak-optimal design at the point (the peak certificate's line,
-    /// from rest), m, rounded up; `None` when it has no design.
+    /// for the sweep's initial-speed bound v₀, 0 from rest), m, rounded up; `None`
+    /// when it has no design.
     pub peak_epsilon: Option<Real>,
     /// The least sensing radius from ε_pp*, r + 4ε_pp* (r + 5ε_pp* sensed), m,
     /// rounded up.
@@ -148,8 +167,8 @@ pub struct SweepRow {
     pub reason: Option<String>,
 }
 
-/// Designs `class` (its μ replaced) at every point of `axis`, in parallel; rows come
-/// back in the order of the axis and do not depend on the thread count.
+/// Designs `class` (its μ replaced) at every point of `axis`, in parallel, for
+/// vehicles that start at rest: [`sweep_moving`] at v₀ = 0.
 pub fn sweep(
     class: &VehicleClass,
     axis: &SweepAxis,
@@ -157,7 +176,25 @@ pub fn sweep(
     variant: Variant,
     opts: &DesignOptions,
 ) -> Vec<SweepRow> {
-    let reference = Reference::of(class, axis, opts);
+    sweep_moving(class, axis, safety_radius, variant, opts, 0.0)
+}
+
+/// Designs `class` (its μ replaced) at every point of `axis`, in parallel, for
+/// vehicles whose initial speed ‖q̇(0)‖ is at most `initial_speed` = v₀ (m/s; finite
+/// and not negative, which the caller checks; 0 at rest): the peak line is the
+/// peak-optimal design for v₀, and Prop. 3's line is left out (with the reason) at
+/// points where v₀ exceeds v̄ of its optimal gains. Rows come back in the order of
+/// the axis and do not depend on the thread count.
+pub fn sweep_moving(
+    class: &VehicleClass,
+    axis: &SweepAxis,
+    safety_radius: Option<Real>,
+    variant: Variant,
+    opts: &DesignOptions,
+    initial_speed: Real,
+) -> Vec<SweepRow> {
+    let v0 = initial_speed;
+    let reference = Reference::of(class, axis, opts, v0);
     axis.points()
         .into_par_iter()
         .map(|(mass, mu)| {
@@ -181,9 +218,11 @@ pub fn sweep(
                     .map(|r| (point(r) + point(variant.sensing_inflation()) * point(eps)).sup())
             };
             let scaled = reference.as_ref();
-            let peak_epsilon = scaled
-                .and_then(|r| r.peak_at(&c, mu))
-                .or_else(|| optimise_peak(&c, opts).ok().map(|d| d.analysis.epsilon_pp));
+            let peak_epsilon = scaled.and_then(|r| r.peak_at(&c, mu)).or_else(|| {
+                optimise_peak_moving(&c, opts, v0)
+                    .ok()
+                    .map(|d| d.analysis.epsilon_pp)
+            });
             let with_peak = |row: SweepRow| SweepRow {
                 peak_epsilon,
                 peak_min_sensing_radius: peak_epsilon.and_then(least),
@@ -194,6 +233,17 @@ pub fn sweep(
                 None => optimise(&c, opts).map(|d| d.analysis),
             };
             with_peak(match design {
+                // Prop. 1: Prop. 3's ε bounds only starts with ‖q̇(0)‖ ≤ v̄.
+                Ok(a) if a.verdict.is_certified() && v0 > a.speed_bound => SweepRow {
+                    gains: Some(a.gains),
+                    speed_bound: Some(a.speed_bound),
+                    ..empty(format!(
+                        "Prop. 1 needs ‖q̇(0)‖ ≤ v̄: v₀ = {} m/s exceeds v̄ = {} m/s of \
+                         Prop. 3's optimal gains, so its ε does not bound these starts",
+                        Shown(v0),
+                        directed(a.speed_bound, 7, Rounding::Up)
+                    ))
+                },
                 Ok(a) if a.verdict.is_certified() => SweepRow {
                     mass,
                     accel_bound: mu,
@@ -215,6 +265,7 @@ pub fn sweep(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::optimise_peak::optimise_peak;
 
     #[test]
     fn ranges_hold_both_ends_and_space_as_asked() {
@@ -261,7 +312,7 @@ mod tests {
         }
         // With Δ > 0 the ratio Δ/μ changes, and every point is designed.
         let disturbed = VehicleClass::for_test(1.0, 0.5, 0.0, 0.5);
-        assert!(Reference::of(&disturbed, &axis, &opts).is_none());
+        assert!(Reference::of(&disturbed, &axis, &opts, 0.0).is_none());
     }
 
     #[test]
@@ -281,5 +332,51 @@ mod tests {
             rows[1].epsilon.is_none() && why.contains("supported numeric range"),
             "{why}"
         );
+    }
+
+    #[test]
+    fn a_scaled_sweep_for_a_moving_start_agrees_with_designing_every_point_for_it() {
+        // v₀ is a speed: the μ law leaves it unchanged, so the reference designed for
+        // v₀ scales to every point. Against optimise_peak_moving at each point, for
+        // the same v₀ (independently): ε_pp* agrees to 1e-9, and is above the line
+        // from rest.
+        let class = VehicleClass::for_test(1.0, 0.0, 0.0, 0.5);
+        let mus = spaced(2.0, 40.0, 6, Spacing::Geometric);
+        let axis = SweepAxis::AccelBound(mus.clone());
+        let opts = DesignOptions::default();
+        for v0 in [0.1, 0.3, 2.0] {
+            let rows = sweep_moving(&class, &axis, Some(0.3), Variant::Communicated, &opts, v0);
+            let rest = sweep(&class, &axis, Some(0.3), Variant::Communicated, &opts);
+            for ((row, at_rest), &mu) in rows.iter().zip(&rest).zip(&mus) {
+                let c = class.with_accel_bound(mu).unwrap();
+                let own = optimise_peak_moving(&c, &opts, v0).unwrap().analysis;
+                let pp = row.peak_epsilon.unwrap();
+                assert!(
+                    (pp / own.epsilon_pp - 1.0).abs() < 1e-9,
+                    "v₀ = {v0}, μ = {mu}: {pp} {}",
+                    own.epsilon_pp
+                );
+                assert!(pp > at_rest.peak_epsilon.unwrap());
+                // Prop. 3's gains do not depend on v₀; its ε is kept only where
+                // v₀ ≤ v̄ (with Δ = 0, v̄ is the same at every point).
+                let prop3 = optimise(&c, &opts).unwrap().analysis;
+                assert_eq!(row.gains, at_rest.gains);
+                if v0 <= prop3.speed_bound {
+                    assert_eq!(row.epsilon, at_rest.epsilon);
+                } else {
+                    assert!(row.epsilon.is_none() && row.min_sensing_radius.is_none());
+                    let why = row.reason.as_deref().unwrap();
+                    assert!(why.contains("Prop. 1 needs"), "{why}");
+                }
+            }
+        }
+        // With Δ > 0 each point is designed for v₀ on its own.
+        let disturbed = VehicleClass::for_test(1.0, 0.2, 0.0, 0.5);
+        let rows = sweep_moving(&disturbed, &axis, None, Variant::Communicated, &opts, 0.3);
+        for (row, &mu) in rows.iter().zip(&mus) {
+            let c = disturbed.with_accel_bound(mu).unwrap();
+            let own = optimise_peak_moving(&c, &opts, 0.3).unwrap().analysis;
+            assert_eq!(row.peak_epsilon, Some(own.epsilon_pp));
+        }
     }
 }
