@@ -8,6 +8,9 @@ pub(super) struct InverseJson<'a> {
     command: &'a str,
     solve_for: &'a str,
     bound: Bound,
+    /// v₀, the initial-speed bound designed for, m/s (present when not 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    initial_speed: f64,
     certified: bool,
     result: Option<&'a InverseResult>,
     no_design: Option<&'a NoDesign>,
@@ -16,6 +19,7 @@ pub(super) struct InverseJson<'a> {
 pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
     let mut opts = a.common.options()?;
     opts.bound = a.bound.into();
+    let v0 = a.start.initial_speed()?;
     let (flag, name, field) = match a.solve_for {
         Unknown::PlannerSpeed => ("--planner-speed", "planner-speed", "planner_speed"),
         Unknown::AccelBound => ("--accel-bound", "accel-bound", "accel_bound"),
@@ -46,8 +50,8 @@ pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
     }
     let variant: Variant = a.team.variant.into();
     let result = match a.solve_for {
-        Unknown::PlannerSpeed => max_planner_speed(&class, r, big_r, variant, &opts),
-        Unknown::AccelBound => min_accel_bound(&class, r, big_r, variant, &opts),
+        Unknown::PlannerSpeed => max_planner_speed_moving(&class, r, big_r, variant, &opts, v0),
+        Unknown::AccelBound => min_accel_bound_moving(&class, r, big_r, variant, &opts, v0),
     };
     match &result {
         // The answer itself out of range: no flag to blame, the reason says why.
@@ -63,6 +67,7 @@ pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
             command: "inverse",
             solve_for: name,
             bound: opts.bound,
+            initial_speed: v0,
             certified,
             result: result.as_ref().ok(),
             no_design: result.as_ref().err(),
@@ -104,12 +109,12 @@ pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
             let d = &res.design;
             match &d.design {
                 Some(prop3) => {
-                    print_class_header("Optimal design at that value", "class-0", &c);
+                    print_class_header_from("Optimal design at that value", "class-0", &c, v0);
                     print_analysis(&prop3.analysis, Some(prop3), None);
                     print_peak_at_gains(d.peak.as_ref());
                 }
                 None => {
-                    print_class_header("Peak-optimal design at that value", "class-0", &c);
+                    print_class_header_from("Peak-optimal design at that value", "class-0", &c, v0);
                     if let Some(peak) = &d.peak {
                         print_peak_gains(peak);
                     }

@@ -14,8 +14,8 @@ use tether_design::{
     HoldCoverage, InverseResult, KktBackend, NoDesign, ParamError, PeakAnalysis, PeakDesign,
     SampledDesign, Shown, SweepAxis, SweepRow, Team, TeamClass, TeamReport, TrackingBound, Variant,
     VehicleClass, Verdict, analyse, analyse_best_lambda, analyse_peak, design_team,
-    max_planner_speed, min_accel_bound, optimise, optimise_peak_moving, optimise_peak_sampled,
-    optimise_sampled, sweep,
+    max_planner_speed_moving, min_accel_bound_moving, optimise, optimise_peak_moving,
+    optimise_peak_sampled, optimise_sampled, sweep_moving,
 };
 
 use crate::Outcome;
@@ -406,6 +406,8 @@ struct InverseArgs {
     #[command(flatten)]
     class: ClassArgs,
     #[command(flatten)]
+    start: StartArgs,
+    #[command(flatten)]
     team: TeamArgs,
     #[command(flatten)]
     common: CommonArgs,
@@ -444,6 +446,8 @@ struct SweepArgs {
     thrust: Option<f64>,
     #[command(flatten)]
     class: ClassArgs,
+    #[command(flatten)]
+    start: StartArgs,
     #[command(flatten)]
     team: TeamArgs,
     #[command(flatten)]

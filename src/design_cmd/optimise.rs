@@ -577,13 +577,9 @@ pub(super) fn report_team(
     Ok(outcome(certified))
 }
 
-pub(super) fn print_class_header(title: &str, name: &str, class: &VehicleClass) {
-    print_class_header_from(title, name, class, 0.0);
-}
-
 /// The class header, with the start bound v₀ (m/s) when the vehicles may start
 /// moving.
-fn print_class_header_from(title: &str, name: &str, class: &VehicleClass, v0: f64) {
+pub(super) fn print_class_header_from(title: &str, name: &str, class: &VehicleClass, v0: f64) {
     let p = class.params();
     println!(
         "{title}: class `{name}`\n  μ = {} m/s², Δ = {} m/s², v^d = {} m/s, ρ = {} m/s (ω = {} m/s)",

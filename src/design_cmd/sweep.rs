@@ -55,12 +55,17 @@ impl From<&ClassParams> for SweptClass {
 pub(super) struct SweepJson<'a> {
     command: &'a str,
     class: SweptClass,
+    /// v₀, the initial-speed bound the peak line is designed for, m/s (present when
+    /// not 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    initial_speed: f64,
     safety_radius: Option<f64>,
     rows: &'a [SweepRow],
 }
 
 pub(super) fn run_sweep(a: SweepArgs) -> Result<Outcome> {
     let opts = a.common.options()?;
+    let v0 = a.start.initial_speed()?;
     if a.class.accel_bound.is_some() {
         bail!(
             "--accel-bound is what a sweep varies: use --accel-bounds, --accel-range, --masses or --mass-range"
@@ -123,16 +128,23 @@ pub(super) fn run_sweep(a: SweepArgs) -> Result<Outcome> {
         finite_positive("--safety-radius", r, "the safety radius r (m)")?;
     }
     let variant: Variant = a.team.variant.into();
-    let rows = sweep(&class, &axis, a.team.safety_radius, variant, &opts);
+    let rows = sweep_moving(&class, &axis, a.team.safety_radius, variant, &opts, v0);
     let certified = rows.iter().all(|r| r.epsilon.is_some());
     if a.common.json {
         print_json(&SweepJson {
             command: "sweep",
             class: class.params().into(),
+            initial_speed: v0,
             safety_radius: a.team.safety_radius,
             rows: &rows,
         })?;
         return Ok(outcome(certified));
+    }
+    if v0 > 0.0 {
+        println!(
+            "For starts no faster than v₀ = {} m/s (‖q̇(0)‖ ≤ v₀):",
+            Shown(v0)
+        );
     }
     let mut t = Table::with_header(&[
         "m (kg)",
@@ -167,8 +179,14 @@ pub(super) fn run_sweep(a: SweepArgs) -> Result<Outcome> {
     }
     print!("{}", t.render());
     for row in rows.iter().filter(|r| r.reason.is_some()) {
+        // Gains without ε: Prop. 3's design exists, but does not bound these starts.
+        let what = if row.gains.is_some() {
+            "no Prop. 3 bound"
+        } else {
+            "no design"
+        };
         println!(
-            "μ = {}: no design: {}",
+            "μ = {}: {what}: {}",
             Shown(row.accel_bound),
             row.reason.as_deref().unwrap_or("")
         );
@@ -176,7 +194,14 @@ pub(super) fn run_sweep(a: SweepArgs) -> Result<Outcome> {
     if a.team.safety_radius.is_none() {
         println!("(give --safety-radius for the least certified sensing radius, r + 4ε*)");
     }
-    if rows.iter().any(|r| r.peak_epsilon.is_some()) {
+    if v0 > 0.0 && rows.iter().any(|r| r.peak_epsilon.is_some()) {
+        println!(
+            "(ε_pp*: the peak-optimal design for starts ‖q̇(0)‖ ≤ v₀ = {} m/s, `tether \
+             design --bound peak --initial-speed {}`)",
+            Shown(v0),
+            Shown(v0)
+        );
+    } else if rows.iter().any(|r| r.peak_epsilon.is_some()) {
         println!(
             "(ε_pp*: the peak-optimal design, `tether design --bound peak`; its line lies \
              below Prop. 3's, and its least R needs vehicles that start at rest)"

@@ -953,3 +953,200 @@ fn design_sweep_shows_the_peak_line_below_prop3s() {
         assert!((least - (0.3 + 4.0 * peak)).abs() < 1e-12);
     }
 }
+
+/// `tether design inverse` for the paper's rotorcraft (r = 0.3 m, R = 1 m), with
+/// `more` flags, as JSON.
+fn inverse_rotorcraft(unknown: &str, more: &[&str]) -> (i32, Value) {
+    let known: &[&str] = match unknown {
+        "planner-speed" => &["--accel-bound", "12.5"],
+        _ => &["--planner-speed", "0.5"],
+    };
+    let base = [
+        &["design", "inverse", "--solve-for", unknown][..],
+        known,
+        &["--safety-radius", "0.3", "--sensing-radius", "1"],
+        more,
+    ]
+    .concat();
+    json(&base)
+}
+
+/// The bound `tether design` certifies for the rotorcraft at ρ (or μ) = `value`,
+/// for starts ‖q̇(0)‖ ≤ `v0`, under `bound`: the forward design, or `None`.
+fn forward_bound(unknown: &str, value: f64, bound: &str, v0: &str) -> Option<f64> {
+    let value = value.to_string();
+    let class: [&str; 4] = match unknown {
+        "planner-speed" => ["--accel-bound", "12.5", "--planner-speed", &value],
+        _ => ["--accel-bound", &value, "--planner-speed", "0.5"],
+    };
+    let args = [
+        &["design"][..],
+        &class,
+        &["--bound", bound, "--initial-speed", v0],
+    ]
+    .concat();
+    let (_, v) = json(&args);
+    v["tracking_bound"]["epsilon"].as_f64()
+}
+
+#[test]
+fn inverse_design_for_a_moving_start_designs_every_value_for_it() {
+    for (unknown, faster_is_worse) in [("planner-speed", true), ("accel-bound", false)] {
+        for bound in ["peak", "best"] {
+            let (_, rest) = inverse_rotorcraft(unknown, &["--bound", bound]);
+            assert!(rest.get("initial_speed").is_none(), "v₀ = 0 is not shown");
+            // --initial-speed 0 is the search from rest, to the bit.
+            let (_, zero) =
+                inverse_rotorcraft(unknown, &["--bound", bound, "--initial-speed", "0"]);
+            assert_eq!(zero, rest);
+            let (code, v) =
+                inverse_rotorcraft(unknown, &["--bound", bound, "--initial-speed", "0.1"]);
+            assert_eq!(code, 0, "{unknown} {bound}");
+            assert_eq!(v["initial_speed"], 0.1);
+            assert_eq!(v["certified"], true);
+            let value = v["result"]["value"].as_f64().unwrap();
+            let from_rest = rest["result"]["value"].as_f64().unwrap();
+            // A moving start asks for a slower planner or more acceleration.
+            if faster_is_worse {
+                assert!(value < from_rest, "{bound}: {value} {from_rest}");
+            } else {
+                assert!(value > from_rest, "{bound}: {value} {from_rest}");
+            }
+            assert_eq!(v["result"]["peak"]["initial_speed"], 0.1);
+            // Checked against the forward design at v₀ (an independent run): the value
+            // found certifies R, a value 1e-6 beyond it does not.
+            let fits = |x: f64| {
+                forward_bound(unknown, x, bound, "0.1").is_some_and(|e| 0.3 + 4.0 * e < 1.0)
+            };
+            assert!(fits(value), "{unknown} {bound}");
+            let beyond = if faster_is_worse {
+                value * (1.0 + 1e-6)
+            } else {
+                value * (1.0 - 1e-6)
+            };
+            assert!(!fits(beyond), "{unknown} {bound}");
+        }
+    }
+    // The tables say v₀ under the class.
+    let (code, text) = run(&[
+        "design",
+        "inverse",
+        "--solve-for",
+        "planner-speed",
+        "--accel-bound",
+        "12.5",
+        "--safety-radius",
+        "0.3",
+        "--sensing-radius",
+        "1",
+        "--bound",
+        "peak",
+        "--initial-speed",
+        "0.3",
+    ]);
+    assert_eq!(code, 0);
+    assert!(
+        text.contains("starting no faster than v₀ = 0.3 m/s"),
+        "{text}"
+    );
+    // A start no tracker can absorb within R: not certified (exit 1), with the reason.
+    let (code, v) = inverse_rotorcraft(
+        "planner-speed",
+        &["--bound", "peak", "--initial-speed", "5"],
+    );
+    assert_eq!(code, 1);
+    assert_eq!(v["no_design"]["kind"], "infeasible");
+    let why = v["no_design"]["reason"].as_str().unwrap();
+    assert!(why.contains("v₀ = 5 m/s"), "{v}");
+    // Bad values name the flag, exit 2.
+    for bad in ["-0.1", "nan", "inf"] {
+        for unknown in ["planner-speed", "accel-bound"] {
+            let known = if unknown == "planner-speed" {
+                "--accel-bound"
+            } else {
+                "--planner-speed"
+            };
+            tether()
+                .args([
+                    "design",
+                    "inverse",
+                    "--solve-for",
+                    unknown,
+                    known,
+                    "1",
+                    "--safety-radius",
+                    "0.3",
+                    "--sensing-radius",
+                    "1",
+                    "--initial-speed",
+                    bad,
+                ])
+                .assert()
+                .code(2)
+                .stderr(predicate::str::contains("--initial-speed"));
+        }
+    }
+}
+
+#[test]
+fn a_sweep_for_a_moving_start_designs_the_peak_line_for_it() {
+    let sweep = |more: &[&str]| {
+        let args = [
+            &[
+                "design",
+                "sweep",
+                "--masses",
+                "1,2,4",
+                "--planner-speed",
+                "0.5",
+            ][..],
+            &["--safety-radius", "0.3"],
+            more,
+        ]
+        .concat();
+        json(&args)
+    };
+    let (_, rest) = sweep(&[]);
+    assert!(rest.get("initial_speed").is_none());
+    let (code, v) = sweep(&["--initial-speed", "0.3"]);
+    assert_eq!(code, 0);
+    assert_eq!(v["initial_speed"], 0.3);
+    for (row, at_rest) in v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(rest["rows"].as_array().unwrap())
+    {
+        // Prop. 3's line does not move (v₀ = 0.3 m/s < v̄ ≈ 0.77 m/s); the peak line
+        // rises, to the forward peak design for v₀ at that μ.
+        assert_eq!(row["epsilon"], at_rest["epsilon"]);
+        let pp = row["peak_epsilon"].as_f64().unwrap();
+        assert!(pp > at_rest["peak_epsilon"].as_f64().unwrap());
+        let mu = row["accel_bound"].as_f64().unwrap();
+        let own = forward_bound("accel-bound", mu, "peak", "0.3").unwrap();
+        assert!((pp / own - 1.0).abs() < 1e-9, "{pp} {own}");
+    }
+    // Past Prop. 3's v̄ its line is left out, with the reason: not certified.
+    let (code, v) = sweep(&["--initial-speed", "2"]);
+    assert_eq!(code, 1);
+    let row = &v["rows"][0];
+    assert!(row["epsilon"].is_null() && row["peak_epsilon"].is_f64());
+    assert!(
+        row["reason"].as_str().unwrap().contains("Prop. 1 needs"),
+        "{row}"
+    );
+    tether()
+        .args([
+            "design",
+            "sweep",
+            "--masses",
+            "1,2",
+            "--planner-speed",
+            "0.5",
+            "--initial-speed",
+            "-1",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--initial-speed"));
+}
