@@ -127,6 +127,7 @@ mod optimise;
 mod optimise_peak;
 mod params;
 mod peak;
+mod peak_transient;
 mod sampling;
 mod sweep;
 mod team;
@@ -152,7 +153,8 @@ pub use params::{
 };
 pub use peak::{
     ImpulseNorms, PeakAnalysis, PeakEnclosures, Roots, aligned_disturbance_sign, analyse_peak,
-    disturbance_half_period, impulse_norms, peak_enclosures, reversal_limit,
+    analyse_peak_sharp, disturbance_half_period, impulse_norms, peak_enclosures,
+    peak_enclosures_sharp, reversal_limit,
 };
 pub use sampling::{
     HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_peak_sampled,

@@ -13,10 +13,11 @@ use serde::Serialize;
 use crate::Real;
 use crate::analysis::Verdict;
 use crate::elementary::{atan, atan_ratio_series, atanh_ratio, exp, one_minus_exp_neg};
-use crate::enclosure::point;
+use crate::enclosure::{between, point};
 use crate::error::{ParamError, Print, Rounding, Shown, directed, in_order};
 use crate::levels::saturation_levels;
 use crate::params::VehicleClass;
+use crate::peak_transient::transient_suprema;
 
 /// Which closed form an enclosure comes from: the roots of `s² + αs + β`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -243,6 +244,39 @@ pub fn peak_enclosures(
     beta: Real,
     initial_speed: Real,
 ) -> PeakEnclosures {
+    enclosures(class, alpha, beta, initial_speed, Cover::SumOfSups)
+}
+
+/// How `sup_t E` and `sup_t W` are bounded for a moving start.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Cover {
+    /// `v₀ sup|h| +` the limits: a closed form, fast (the designs use it).
+    SumOfSups,
+    /// The smaller of that and the cover in t of `peak_transient` (complex roots).
+    InTime,
+}
+
+/// [`peak_enclosures`] with the sharper bound of `sup_t E(t)` and `sup_t W(t)` for
+/// v₀ > 0 (`peak_transient`'s cover of `[0, T]` and its tail, for complex roots; the
+/// smaller of it and the sum of the sups, never larger). Equal to
+/// [`peak_enclosures`] at v₀ = 0 and for real or repeated roots. Some milliseconds a
+/// call: for the analysis of given gains, not inside the design's search.
+pub fn peak_enclosures_sharp(
+    class: &VehicleClass,
+    alpha: Real,
+    beta: Real,
+    initial_speed: Real,
+) -> PeakEnclosures {
+    enclosures(class, alpha, beta, initial_speed, Cover::InTime)
+}
+
+fn enclosures(
+    class: &VehicleClass,
+    alpha: Real,
+    beta: Real,
+    initial_speed: Real,
+    cover: Cover,
+) -> PeakEnclosures {
     let p = class.params();
     let norms = impulse_norms(alpha, beta);
     let omega = point(p.desired_speed_bound) + point(p.planner_speed);
@@ -255,12 +289,37 @@ pub fn peak_enclosures(
     // PEAK.md: E(t) ≤ v₀|h_ed(t)| + ω∫₀ᵗ|h_ew| + Δ∫₀ᵗ|h_ed|, increasing to its limit for v₀ = 0.
     let epsilon_at_rest = omega * norms.error_per_speed + delta * norms.error_per_disturbance;
     let speed_at_rest = omega * norms.speed_per_speed + delta * norms.speed_per_disturbance;
+    // The sum of the sups, and with v₀ > 0 the cover of `peak_transient` where it is
+    // smaller (never at v₀ = 0, where the limits are exact).
+    let (mut epsilon_pp, mut speed_peak) = (
+        epsilon_at_rest + v0 * norms.error_per_initial_speed,
+        speed_at_rest + v0,
+    );
+    let sharp = (cover == Cover::InTime)
+        .then(|| transient_suprema(alpha, beta, omega, delta, initial_speed, &norms))
+        .flatten();
+    if let Some([e, w]) = sharp {
+        // sup E ≥ E(∞) = ε_rest and ≥ v₀ sup|h_ed|; sup W ≥ W(0) = v₀ and ≥ W_rest.
+        let sharper = |old: Interval, up: Real, low: Real| {
+            if up < old.sup() {
+                between(low.min(up), up)
+            } else {
+                old
+            }
+        };
+        let low_e = epsilon_at_rest
+            .inf()
+            .max((v0 * norms.error_per_initial_speed).inf());
+        let low_w = speed_at_rest.inf().max(v0.inf());
+        epsilon_pp = sharper(epsilon_pp, e, low_e);
+        speed_peak = sharper(speed_peak, w, low_w);
+    }
     PeakEnclosures {
         norms,
         epsilon_at_rest,
         speed_at_rest,
-        epsilon_pp: epsilon_at_rest + v0 * norms.error_per_initial_speed,
-        speed_peak: speed_at_rest + v0,
+        epsilon_pp,
+        speed_peak,
         reversal_limit: reversal_enclosure(class),
     }
 }
@@ -295,6 +354,31 @@ pub fn analyse_peak(
     beta: Real,
     initial_speed: Real,
 ) -> Result<PeakAnalysis, ParamError> {
+    analyse_with(class, alpha, beta, initial_speed, Cover::SumOfSups)
+}
+
+/// [`analyse_peak`] with [`peak_enclosures_sharp`]: for a moving start (v₀ > 0) and
+/// complex roots, ε_pp and `sup ‖q̇‖` bound `sup_t E(t)` and `sup_t W(t)` by a cover
+/// in t instead of adding the transient's peak to the input's, so the bound is
+/// smaller and some gains are certified here that [`analyse_peak`] leaves
+/// inconclusive. The same at v₀ = 0. The designs use [`analyse_peak`]: their
+/// closed-form search minimises the sum of the sups.
+pub fn analyse_peak_sharp(
+    class: &VehicleClass,
+    alpha: Real,
+    beta: Real,
+    initial_speed: Real,
+) -> Result<PeakAnalysis, ParamError> {
+    analyse_with(class, alpha, beta, initial_speed, Cover::InTime)
+}
+
+fn analyse_with(
+    class: &VehicleClass,
+    alpha: Real,
+    beta: Real,
+    initial_speed: Real,
+    cover: Cover,
+) -> Result<PeakAnalysis, ParamError> {
     for (field, value, what) in [
         ("alpha", alpha, "the derivative gain α (1/s)"),
         ("beta", beta, "the proportional gain β (1/s²)"),
@@ -316,7 +400,7 @@ pub fn analyse_peak(
     }
     let p = class.params();
     let levels = saturation_levels(p.accel_bound, p.disturbance_bound, alpha, beta);
-    let enc = peak_enclosures(class, alpha, beta, initial_speed);
+    let enc = enclosures(class, alpha, beta, initial_speed, cover);
     let verdict = peak_verdict(
         &enc,
         initial_speed,
