@@ -13,8 +13,8 @@ use tether_design::{
     Analysis, Bound, ClassParams, Design, DesignOptions, Dimension, GainSource, Gains,
     HoldCoverage, InverseResult, KktBackend, NoDesign, ParamError, PeakAnalysis, PeakDesign,
     SampledDesign, Shown, SweepAxis, SweepRow, Team, TeamClass, TeamReport, TrackingBound, Variant,
-    VehicleClass, Verdict, analyse, analyse_best_lambda, analyse_peak, design_team,
-    max_planner_speed_moving, min_accel_bound_moving, optimise, optimise_peak_moving,
+    VehicleClass, Verdict, analyse, analyse_best_lambda, analyse_peak, analyse_peak_sharp,
+    design_team, max_planner_speed_moving, min_accel_bound_moving, optimise, optimise_peak_moving,
     optimise_peak_sampled, optimise_sampled, sweep_moving,
 };
 

@@ -455,8 +455,9 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
     let cover =
         rate.map(|(_, h)| HoldCoverage::of(&class, design_disturbance, (a.alpha, a.beta), h));
     // The peak certificate of the class as designed (for Δ_d, which a held loop's
-    // hold must fit in).
-    let peak = analyse_peak(&designed, a.alpha, a.beta, v0).ok();
+    // hold must fit in); for a moving start, with the sharper cover in time (one
+    // analysis, so its milliseconds do not matter; the same as analyse_peak at v₀ = 0).
+    let peak = analyse_peak_sharp(&designed, a.alpha, a.beta, v0).ok();
     let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
         opts.bound
             .smallest(admitted(Some(&analysis), v0), peak.as_ref())

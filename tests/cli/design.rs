@@ -1150,3 +1150,51 @@ fn a_sweep_for_a_moving_start_designs_the_peak_line_for_it() {
         .code(2)
         .stderr(predicate::str::contains("--initial-speed"));
 }
+
+#[test]
+fn design_analyse_bounds_a_moving_start_by_the_sharper_cover() {
+    // The rotorcraft's peak gains designed for v₀ = 0.3 m/s sit on ε_pp = ε̄ of the
+    // sum of the sups; `design analyse` at them, for the same v₀, bounds the
+    // supremum itself: certified, with a smaller ε_pp and sup ‖q̇‖.
+    let (code, d) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "peak", "--initial-speed", "0.3"],
+    ));
+    assert_eq!(code, 0);
+    let design = &d["peak_design"]["analysis"];
+    let (alpha, beta) = (design["alpha"].to_string(), design["beta"].to_string());
+    let analyse = |v0: &str| {
+        json(&[
+            "design",
+            "analyse",
+            "--accel-bound",
+            "12.5",
+            "--planner-speed",
+            "0.5",
+            "--bound",
+            "peak",
+            "--alpha",
+            &alpha,
+            "--beta",
+            &beta,
+            "--initial-speed",
+            v0,
+        ])
+    };
+    let (code, a) = analyse("0.3");
+    assert_eq!(code, 0);
+    let f = |v: &Value, k: &str| v[k].as_f64().unwrap();
+    assert!(
+        f(&a["peak"], "epsilon_pp") < 0.99 * f(design, "epsilon_pp"),
+        "{a}"
+    );
+    assert!(
+        f(&a["peak"], "speed_peak") < 0.9 * f(design, "speed_peak"),
+        "{a}"
+    );
+    // No tracker does better than the reversal limit, nor than the start's own
+    // transient from rest (E(∞) ≤ sup E): the bound stays above both.
+    let (_, rest) = analyse("0");
+    assert!(f(&a["peak"], "epsilon_pp") > f(&rest["peak"], "epsilon_pp"));
+    assert!(f(&a["peak"], "epsilon_pp") > f(&a["peak"], "reversal_limit"));
+}
