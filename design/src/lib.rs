@@ -127,6 +127,7 @@ mod optimise;
 mod optimise_peak;
 mod params;
 mod peak;
+mod peak_transient;
 mod sampling;
 mod sweep;
 mod team;
@@ -140,7 +141,7 @@ pub use geometric_program::KktBackend;
 pub use input::{MAX_INPUT_BYTES, read_input};
 pub use inverse::{
     BoundedDesign, InverseResult, bounded_design, bounded_design_moving, max_planner_speed,
-    min_accel_bound,
+    max_planner_speed_moving, min_accel_bound, min_accel_bound_moving,
 };
 pub use levels::{SaturationLevels, saturation_levels};
 pub use optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, lambda_min, optimise};
@@ -152,14 +153,14 @@ pub use params::{
 };
 pub use peak::{
     ImpulseNorms, PeakAnalysis, PeakEnclosures, Roots, aligned_disturbance_sign,
-    aligned_motion_sign, aligned_motion_switches, analyse_peak, disturbance_half_period,
-    impulse_norms, peak_enclosures, reversal_limit,
+    aligned_motion_sign, aligned_motion_switches, analyse_peak, analyse_peak_sharp,
+    disturbance_half_period, impulse_norms, peak_enclosures, peak_enclosures_sharp, reversal_limit,
 };
 pub use sampling::{
     HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_peak_sampled,
     optimise_sampled,
 };
-pub use sweep::{Spacing, SweepAxis, SweepRow, spaced, sweep};
+pub use sweep::{Spacing, SweepAxis, SweepRow, spaced, sweep, sweep_moving};
 pub use team::{ClassReport, GainSource, GuaranteeRadii, TeamReport, design_team, neighbour_bound};
 
 /// The one scalar type of Tether.
