@@ -1,13 +1,14 @@
 //! What would fix a team that is not certified, by inverse design under each
 //! certificate: the least R at the optimal gains, and, for the R given, per class
 //! the largest ρ and the least μ with their gains. Every value comes from the
-//! design crate ([`bounded_design_moving`], [`max_planner_speed`], [`min_accel_bound`]
+//! design crate ([`bounded_design_moving`], [`max_planner_speed_moving`],
+//! [`min_accel_bound_moving`], each for the class's initial-speed bound v₀,
 //! with [`Bound::Prop3`] or [`Bound::Peak`]): each is the certified end of its
 //! search, with the certified design there.
 
 use tether_design::{
     Bound, BoundedDesign, DesignOptions, GuaranteeRadii, InverseResult, NoDesign, Team,
-    bounded_design_moving, max_planner_speed, min_accel_bound,
+    bounded_design_moving, max_planner_speed_moving, min_accel_bound_moving,
 };
 
 use super::model::{Fix, FixKind};
@@ -96,37 +97,32 @@ pub fn fixes(team: &Team) -> Vec<Fix> {
             Real,
             tether_design::Variant,
             &DesignOptions,
+            Real,
         ) -> Result<InverseResult, NoDesign>;
         let searches: [(FixKind, &str, &str, Search); 2] = [
             (
                 FixKind::LargestPlannerSpeed,
                 "m/s",
                 "ρ ≤",
-                max_planner_speed,
+                max_planner_speed_moving,
             ),
-            (FixKind::LeastAccelBound, "m/s²", "μ ≥", min_accel_bound),
+            (
+                FixKind::LeastAccelBound,
+                "m/s²",
+                "μ ≥",
+                min_accel_bound_moving,
+            ),
         ];
         for c in &team.classes {
             for (kind, unit, relation, search) in searches {
                 let mut f = fix(kind, certificate, Some(&c.name), unit);
-                if bound == Bound::Peak && c.initial_speed > 0.0 {
-                    // The inverse searches design from rest: their gains would not
-                    // certify this class's moving starts.
-                    f.note = format!(
-                        "not computed: the inverse design under the peak certificate is \
-                         for starts at rest, and this class starts at up to v₀ = {} m/s",
-                        c.initial_speed
-                    );
-                    out.push(f);
-                    continue;
-                }
-                match search(&c.vehicle, r, big_r, variant, &opts) {
+                match search(&c.vehicle, r, big_r, variant, &opts, c.initial_speed) {
                     Ok(found) => {
                         f.value = Some(found.value);
                         gains_of(&mut f, &found.design);
                         f.note = format!(
                             "{relation} this certifies R = {big_r} m at {}{others}",
-                            gains_words(bound, false)
+                            gains_words(bound, c.initial_speed > 0.0)
                         );
                     }
                     Err(no) => f.note = format!("none: {}", no.reason()),
@@ -173,17 +169,30 @@ mod tests {
         assert_eq!(least.epsilon, Some(for_start.epsilon_pp));
         assert!(for_start.epsilon_pp > at_rest.epsilon_pp);
         assert!(least.note.contains("initial-speed bound"), "{}", least.note);
-        // The inverse searches design from rest: not offered for a moving class.
-        for f in all
-            .iter()
-            .filter(|f| f.certificate == "peak" && f.class.is_some())
-        {
-            assert_eq!(f.value, None, "{f:?}");
-            assert!(f.note.starts_with("not computed"), "{}", f.note);
-        }
-        // At rest, nothing changes.
+        // The inverse fixes are designed for the start too: the largest ρ certifies
+        // R at v₀, and is below the one from rest.
+        let rho = |t: &[Fix]| {
+            t.iter()
+                .find(|f| f.kind == FixKind::LargestPlannerSpeed && f.certificate == "peak")
+                .and_then(|f| f.value)
+                .expect("a planner speed")
+        };
         let still = fixes(&team(0.0));
-        assert!(still.iter().all(|f| !f.note.starts_with("not computed")));
+        let (moving_rho, resting_rho) = (rho(&all), rho(&still));
+        assert!(moving_rho < resting_rho, "{moving_rho} vs {resting_rho}");
+        let at = bounded_design_moving(
+            &vehicle.with_planner_speed(moving_rho).expect("valid"),
+            &opts,
+            0.1,
+        )
+        .expect("designs");
+        let radii = GuaranteeRadii::new(
+            moving.safety_radius,
+            None,
+            moving.variant,
+            at.tracking_bound.epsilon,
+        );
+        assert!(radii.least_sensing < moving.sensing_radius.expect("given"));
         let least = still
             .iter()
             .find(|f| f.kind == FixKind::LeastSensingRadius && f.certificate == "peak")
