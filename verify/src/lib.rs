@@ -27,9 +27,11 @@
 //! 9. [`scenario`]: a scenario file as a team, with its start checks.
 //! 10. [`peak`] and [`sampled`]: the peak certificates of the tracker (PEAK.md),
 //!     continuous and held, with a validated time-domain check of the closed forms.
-//! 11. [`search`]: property-test campaigns, simulated cases that try to break
+//! 11. [`invariant`]: a quadratic set the saturated tracker cannot leave, for
+//!     gains whose linear regime does not reach (the loop saturates).
+//! 12. [`search`]: property-test campaigns, simulated cases that try to break
 //!     every guarantee, and the shrinking of what breaks one.
-//! 12. [`rrd`]: Rerun recordings of runs (traces), an observer of the sim engine.
+//! 13. [`rrd`]: Rerun recordings of runs (traces), an observer of the sim engine.
 //!
 //! Data flows one way: this crate reads `tether-design` (gains, levels, the closed
 //! form, the radii rule) and `tether-sim` (its float control laws, checked against
@@ -49,6 +51,7 @@
 pub mod bnb;
 pub mod certificate;
 pub mod class;
+pub mod invariant;
 pub mod model;
 pub mod obligation;
 pub mod optimality;
