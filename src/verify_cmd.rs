@@ -20,7 +20,7 @@ Obligations, per class: input-bound (8), prop1-speed-invariance (Prop. 1), \
 prop3-window-integral, prop3-psi, condition-9, prop3-ultimate-bound, \
 prop3-transient-bound, prop3-epsilon (Prop. 3, (9), (10)), prop3-closed-form; the \
 peak certificate peak-closed-form, peak-linear-regime (PEAK.md) and, with a control \
-rate, peak-sampled; the planner's \
+rate, peak-sampled; with --invariant-set, invariant-set; the planner's \
 barrier-vanishes, barrier-grows (2), gradient-antisymmetric (3), planner-speed, \
 perturbation-perpendicular (7), lyapunov-decrease (Prop. 4); for the team: \
 sensing-radius, radii-rule, virtual-radii. Each is decided by interval \
@@ -32,8 +32,9 @@ Ranges: any class flag takes a value (5), a range (4.75..5.25) or a centre and a
 half-width (5±5%, 5+-5%, 5±0.25). The controller is built for the worst case (least \
 μ, largest Δ) and every obligation is decided for every value in the box.
 
-Certificates of ε: Prop. 3's obligations, the peak certificate and the held loop's \
-peak certificate each prove a bound on ‖q − p‖; a class needs one that holds in full \
+Certificates of ε: Prop. 3's obligations, the peak certificate, the held loop's \
+peak certificate and (asked for) the invariant-set certificate each prove a bound on \
+‖q − p‖; a class needs one that holds in full \
 and takes the least. Exit: 0 the guarantee is certified; 1 an obligation it needs is \
 violated or inconclusive (which, and why); 2 bad input.";
 
@@ -164,6 +165,11 @@ struct CertificateArgs {
     /// Skip the optimality bound (a proven lower bound on the least ε).
     #[arg(long)]
     no_optimality: bool,
+    /// Add the invariant-set certificate of ε (invariant-set): a quadratic set the
+    /// saturated tracker cannot leave, for gains whose linear regime does not reach
+    /// (a float search, then interval branch-and-bound: seconds per class).
+    #[arg(long)]
+    invariant_set: bool,
     /// Print one JSON document on stdout instead of tables.
     #[arg(long)]
     json: bool,
@@ -316,6 +322,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
         control_step,
         initial_speed,
         radii_epsilon,
+        invariant_set: a.invariant_set,
     };
     let cert = certify(&team, &request);
     if a.json {
@@ -423,6 +430,7 @@ fn render(cert: &Certificate, source: &str) -> String {
                     "sampled peak" => "the held loop's peak certificate",
                     "peak at Δ_d" =>
                         "the peak (PEAK.md) certificate at Δ_d, which covers the hold",
+                    "invariant set" => "the invariant-set certificate (a set (8) cannot leave)",
                     _ => "the Prop. 3 certificate",
                 }
             );
@@ -496,7 +504,7 @@ fn table(
         ]);
         let who = class.map_or("team".to_owned(), |c| format!("class {c}"));
         // A failing certificate of ε is a note when another one holds.
-        let who = match (o.epsilon_certificate(), epsilon_from) {
+        let who = match (tether_verify::class::epsilon_group(o), epsilon_from) {
             (Some(group), Some(from)) if group != from => {
                 format!("note: {who} ({group} certificate, not needed: ε comes from {from})")
             }

@@ -10,6 +10,7 @@ use tether_design::{
 use tether_design::enclosure::{between, point};
 
 use crate::class::{ClassBox, Controller, Settings, certified_epsilon, class_obligations};
+use crate::invariant::{TrackerLoop, invariant_obligation};
 use crate::obligation::{Obligation, Status};
 use crate::optimality::{Optimality, optimality};
 use crate::peak::{peak_closed_form_obligation, peak_obligation, sampled_peak_obligation};
@@ -155,6 +156,9 @@ pub struct Request {
     /// Obligations decided elsewhere that the certificate carries with the team's
     /// (a scenario's start checks, see [`crate::scenario`]).
     pub start: Vec<Obligation>,
+    /// Whether to add the invariant-set certificate of ε ([`crate::invariant`]):
+    /// a float search and an interval decision, seconds per class, so asked for.
+    pub invariant_set: bool,
 }
 
 impl Request {
@@ -171,6 +175,7 @@ impl Request {
             control_step: None,
             initial_speed: 0.0,
             radii_epsilon: None,
+            invariant_set: false,
         }
     }
 }
@@ -436,6 +441,23 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             cert.obligations.push(held);
         }
         cert.obligations.extend(hold_covered);
+        if request.invariant_set {
+            // The worst case of the box: largest ω (`designed`), largest Δ (with
+            // the hold's excess when held), the levels the controller holds.
+            let tracker = TrackerLoop::new(
+                &designed,
+                &controller.levels,
+                analysis.gains.alpha,
+                analysis.gains.beta,
+            )
+            .with_disturbance_bound(b.disturbance_bound.sup());
+            cert.obligations.push(invariant_obligation(
+                &tracker,
+                request.initial_speed,
+                request.control_step,
+                settings.budget,
+            ));
+        }
         if let Some((e, from)) = certified_epsilon(&cert.obligations) {
             cert.epsilon = Some(e);
             cert.epsilon_from = Some(from);
