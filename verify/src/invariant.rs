@@ -530,8 +530,10 @@ fn nelder_mead(
 
 /// The search and the interval decision together: the least ε_inv the
 /// certificate proves, with its set, or the last verdict when none is proven.
-/// The level is raised by 0.2 %, 2 % and 10 % above the float search's before the
-/// decision gives up.
+/// ε_inv is raised by 0.2 %, 2 %, 10 % and 50 % above the float search's before
+/// the decision gives up: near the least level B is close to 0 on much of the
+/// boundary and the budget may not resolve it (the Prop.-3-optimal gains of
+/// `examples/two-rotorcraft.toml` need 50 % at 10⁵ cells).
 pub fn certify_set(
     l: &TrackerLoop,
     initial_speed: f64,
@@ -550,7 +552,7 @@ pub fn certify_set(
         );
     };
     let mut last = None;
-    for raise in [1.002, 1.02, 1.1] {
+    for raise in [1.002, 1.02, 1.1, 1.5] {
         let set = QuadraticSet {
             level: found.level * raise * raise,
             ..found
@@ -561,7 +563,7 @@ pub fn certify_set(
         }
         last = Some((set, status));
     }
-    let (set, status) = last.expect("three levels tried");
+    let (set, status) = last.expect("four levels tried");
     (Some(set), status)
 }
 

@@ -487,6 +487,9 @@ fn a_certified_team_keeps_its_epsilon_and_certificate_with_the_invariant_set() {
     // exact worst case, so the class keeps its ε.
     assert_eq!(a.epsilon, b.epsilon);
     assert_eq!(a.epsilon_from, b.epsilon_from);
+    // Certified here too (at the fourth level tried), above the peak's ε_pp.
+    assert!(inv.status.is_certified(), "{:?}", inv.status);
+    assert!(inv.value.unwrap() >= a.epsilon.unwrap());
 }
 
 /// The report's design question: how low can a design go with this certificate?
