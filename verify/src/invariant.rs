@@ -17,6 +17,13 @@
 //! ‖q − p‖ = ‖e(t)‖ ≤ ε_inv := sqrt(c (P⁻¹)₁₁) = sqrt(c p₃/(p₁p₃ − p₂²)) for all
 //! t ≥ 0**, whatever the inputs (exogenous or feedback, only their bounds are used).
 //!
+//! Where Prop. 1's condition `β ε̄ ≤ α v̄ − Δ` is proven for the controller's
+//! levels and v₀ ≤ v̄ ([`TrackerLoop::speed_cap`]), ‖v(t)‖ ≤ v̄ for all t, so only
+//! `∂S_c ∩ {‖v‖ ≤ v̄}` can be reached and is decided (there s_v = 1): the set is
+//! `S_c ∩ {‖v‖ ≤ v̄}`, not an ellipse. At the paper's Sec. VI gains this cap is what
+//! makes a set exist: without it the float search finds none (at large ‖v‖ the
+//! saturated damping α v̄ loses to the cross term).
+//!
 //! # Why it is sound
 //!
 //! - The field is globally Lipschitz in (e, v) (both saturations are 1-Lipschitz),
@@ -25,8 +32,8 @@
 //!   because the field is continuous in the state (the kinks of sat are kinks, not
 //!   jumps). V is C¹, so t ↦ V(x(t)) is absolutely continuous with
 //!   d/dt V = ∇V·ẋ ≤ B(x(t)) for almost every t.
-//! - B is continuous and ∂S_c is compact, so B < 0 on ∂S_c gives B < 0 on a
-//!   neighbourhood of it. If V(x(t₁)) > c, let t₀ be the last time before t₁ with
+//! - B is continuous and ∂S_c (or its part with ‖v‖ ≤ v̄, under the cap) is
+//!   compact, so B < 0 there gives B < 0 on a neighbourhood of it. If V(x(t₁)) > c, let t₀ be the last time before t₁ with
 //!   V = c; just after t₀ the trajectory is in that neighbourhood, V decreases,
 //!   and V > c there is impossible.
 //! - max{‖e‖ : V ≤ c} = sqrt(c (P⁻¹)₁₁) per axis, and P ⊗ I makes it the norm
