@@ -504,7 +504,7 @@ fn table(
         ]);
         let who = class.map_or("team".to_owned(), |c| format!("class {c}"));
         // A failing certificate of ε is a note when another one holds.
-        let who = match (tether_verify::class::epsilon_group(o), epsilon_from) {
+        let who = match (o.epsilon_certificate(), epsilon_from) {
             (Some(group), Some(from)) if group != from => {
                 format!("note: {who} ({group} certificate, not needed: ε comes from {from})")
             }

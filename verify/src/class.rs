@@ -504,22 +504,6 @@ fn prop3_obligations(
     out
 }
 
-/// The invariant-set certificate of ε ([`crate::invariant`]), a group of one
-/// obligation, beside [`EPSILON_CERTIFICATES`](crate::obligation::EPSILON_CERTIFICATES):
-/// `(group, obligations)`.
-pub const INVARIANT_SET_CERTIFICATE: (&str, &[&str]) = ("invariant set", &["invariant-set"]);
-
-/// The certificate of ε an obligation belongs to, the invariant-set certificate
-/// included ([`Obligation::epsilon_certificate`] knows the others).
-pub fn epsilon_group(o: &Obligation) -> Option<&'static str> {
-    o.epsilon_certificate().or_else(|| {
-        INVARIANT_SET_CERTIFICATE
-            .1
-            .contains(&o.name)
-            .then_some(INVARIANT_SET_CERTIFICATE.0)
-    })
-}
-
 /// The certified ε of a class and the certificate that proved it: the least ε
 /// among the certificates ([`EPSILON_CERTIFICATES`](crate::obligation::EPSILON_CERTIFICATES))
 /// whose obligations all hold, when every obligation outside them holds too. With
@@ -527,13 +511,12 @@ pub fn epsilon_group(o: &Obligation) -> Option<&'static str> {
 /// certificate applies only at Δ_d with the hold covered (`peak at Δ_d`: Δ + δ_h ≤
 /// Δ_d proven), beside the held loop's own; Prop. 3 then counts the hold's excess
 /// δ_h as disturbance. Without one, neither held certificate applies. The
-/// invariant-set certificate ([`INVARIANT_SET_CERTIFICATE`], present only when a
-/// request asks for it) counts in both, its obligation decided with the hold's
-/// excess as disturbance.
+/// invariant-set certificate (present only when a request asks for it) counts in
+/// both, its obligation decided with the hold's excess as disturbance.
 pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static str)> {
     let others_hold = obligations
         .iter()
-        .filter(|o| epsilon_group(o).is_none())
+        .filter(|o| o.epsilon_certificate().is_none())
         .all(|o| o.status.is_certified());
     if !others_hold {
         return None;
@@ -547,7 +530,6 @@ pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static st
     };
     crate::obligation::EPSILON_CERTIFICATES
         .iter()
-        .chain(std::iter::once(&INVARIANT_SET_CERTIFICATE))
         .filter(|(group, _)| {
             if held {
                 *group != "peak"

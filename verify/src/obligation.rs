@@ -131,7 +131,7 @@ impl Status {
 /// one whose obligations all hold gives a valid ε (Prop. 4 and the radii use ε only
 /// as a bound on ‖q − p‖), so a class needs one, and takes the least.
 /// `(group, obligations)`.
-pub const EPSILON_CERTIFICATES: [(&str, &[&str]); 4] = [
+pub const EPSILON_CERTIFICATES: [(&str, &[&str]); 5] = [
     (
         "Prop. 3",
         &[
@@ -147,6 +147,8 @@ pub const EPSILON_CERTIFICATES: [(&str, &[&str]); 4] = [
     ("peak", &["peak-linear-regime"]),
     ("peak at Δ_d", &["peak-linear-regime", "hold-covered"]),
     ("sampled peak", &["peak-sampled"]),
+    // Present only when a request asks for it ([`crate::invariant`]).
+    ("invariant set", &["invariant-set"]),
 ];
 
 /// A named proof obligation with its verdict.
