@@ -480,12 +480,9 @@ pub fn aligned_disturbance_sign(alpha: Real, beta: Real, peak_time: Real, t: Rea
 /// Computed from `floor((T − t + φ/ν)/(π/ν))`; φ comes from the platform's `atan`,
 /// so the switch times may differ by an ulp between machines (not between runs).
 pub fn aligned_motion_sign(alpha: Real, beta: Real, peak_time: Real, t: Real) -> Real {
-    let Some(half) = disturbance_half_period(alpha, beta) else {
+    let Some((half, lead)) = motion_zeros(alpha, beta) else {
         return 1.0;
     };
-    let sigma = 0.5 * alpha;
-    let nu = std::f64::consts::PI / half;
-    let lead = (nu / sigma).atan() / nu;
     let k = ((peak_time - t + lead) / half).floor();
     // sin(ντ + φ) > 0 for ντ + φ in (0, π): k even ⇔ positive.
     if !k.is_finite() || k.rem_euclid(2.0) == 0.0 {
@@ -493,6 +490,15 @@ pub fn aligned_motion_sign(alpha: Real, beta: Real, peak_time: Real, t: Real) ->
     } else {
         -1.0
     }
+}
+
+/// The zeros of `h_ew` for complex roots: their spacing π/ν and the lead φ/ν
+/// (s), φ = atan(ν/σ), so that they fall at `(kπ − φ)/ν`; `None` for real or
+/// repeated roots, where `h_ew > 0`.
+fn motion_zeros(alpha: Real, beta: Real) -> Option<(Real, Real)> {
+    let half = disturbance_half_period(alpha, beta)?;
+    let nu = std::f64::consts::PI / half;
+    Some((half, (nu / (0.5 * alpha)).atan() / nu))
 }
 
 /// The times in (0, `until`) (s) at which [`aligned_motion_sign`] flips, ascending,
@@ -506,12 +512,9 @@ pub fn aligned_motion_switches(
     until: Real,
     most: usize,
 ) -> Option<Vec<Real>> {
-    let Some(half) = disturbance_half_period(alpha, beta) else {
+    let Some((half, lead)) = motion_zeros(alpha, beta) else {
         return Some(Vec::new());
     };
-    let sigma = 0.5 * alpha;
-    let nu = std::f64::consts::PI / half;
-    let lead = (nu / sigma).atan() / nu;
     // t_k = T + lead − k·half lies in (0, until) for k between these.
     let first = ((peak_time + lead - until) / half).floor() as i64;
     let last = ((peak_time + lead) / half).ceil() as i64;

@@ -474,6 +474,17 @@ fn lone_worst_case(alpha: f64, beta: f64, peak_time: f64, rate: f64) -> RunRepor
     built.run()
 }
 
+/// The slowest decay rate of the tracker's responses at gains α, β, 1/s: σ for
+/// complex roots −σ ± iν, the slower real root otherwise.
+fn slowest_rate(alpha: f64, beta: f64) -> f64 {
+    let sigma = 0.5 * alpha;
+    if beta > sigma * sigma {
+        sigma
+    } else {
+        beta / (sigma + (sigma * sigma - beta).sqrt())
+    }
+}
+
 /// The engine holds u (and d) over each control period; the certificate is for the
 /// continuous loop. The hold's delay lowers the loop's damping a little, so the held
 /// peak sits O(h) *above* the continuous worst case (α = 4, β = 20: by about 1.3 h/s
@@ -488,13 +499,7 @@ fn the_worst_case_disturbance_reaches_the_peak_certificates_disturbance_part() {
         // The disturbance-only part of ε_pp: f Δ ∫₀^∞ |h_ed|.
         let exact = 0.999 * 1.0 * norms.error_per_disturbance.mid();
         // ∫₀ᵀ |h_ed| misses a tail about e^{−18} of it at T = 18 over the slowest rate.
-        let sigma = 0.5 * alpha;
-        let slow = if beta > sigma * sigma {
-            sigma
-        } else {
-            beta / (sigma + (sigma * sigma - beta).sqrt())
-        };
-        let peak_time = 18.0 / slow;
+        let peak_time = 18.0 / slowest_rate(alpha, beta);
         let deviation = |rate: f64| {
             let r = lone_worst_case(alpha, beta, peak_time, rate);
             let worst = r.worst_tracking.expect("two-layer");
@@ -518,7 +523,7 @@ fn the_worst_case_disturbance_reaches_the_peak_certificates_disturbance_part() {
             "α {alpha} β {beta}: {coarse:e} at 2 kHz, {fine:e} at 40 kHz: not converging"
         );
         // A peak early in the run is lower: ∫₀ᵀ |h_ed| grows with T.
-        let early = lone_worst_case(alpha, beta, 1.0 / slow, 40_000.0);
+        let early = lone_worst_case(alpha, beta, 1.0 / slowest_rate(alpha, beta), 40_000.0);
         let e = early.worst_tracking.expect("two-layer").value;
         assert!(
             e < exact * (1.0 - 1e-2) && e > 0.5 * exact,
@@ -572,13 +577,7 @@ fn the_worst_case_motion_reaches_the_peak_certificates_motion_part() {
         // β = 20) and v̄; beyond it the certificate does not apply.
         let motion = 0.25 * norms.error_per_speed.mid();
         let both = motion + 0.999 * 1.0 * norms.error_per_disturbance.mid();
-        let sigma = 0.5 * alpha;
-        let slow = if beta > sigma * sigma {
-            sigma
-        } else {
-            beta / (sigma + (sigma * sigma - beta).sqrt())
-        };
-        let peak_time = 18.0 / slow;
+        let peak_time = 18.0 / slowest_rate(alpha, beta);
         for (disturbed, exact) in [(false, motion), (true, both)] {
             let deviation = |rate: f64| {
                 let r = lone_worst_motion((alpha, beta), peak_time, rate, disturbed);

@@ -9,18 +9,15 @@
 //! ```
 
 use tether_design::{ClassParams, DesignOptions, VehicleClass, optimise_peak, saturation_levels};
+
 use tether_verify::invariant::{TrackerLoop, certify_set};
 
-fn tracker(mu: f64, delta: f64, omega: f64, alpha: f64, beta: f64) -> TrackerLoop {
-    let levels = saturation_levels(mu, delta, alpha, beta);
-    TrackerLoop {
-        alpha,
-        beta,
-        speed_bound: levels.speed_bound,
-        error_saturation: levels.error_saturation,
-        agent_speed: omega,
-        disturbance_bound: delta,
-    }
+/// The class's loop at (α, β), with the controller's levels
+/// ([`TrackerLoop::new`]).
+fn tracker(class: &VehicleClass, alpha: f64, beta: f64) -> TrackerLoop {
+    let p = class.params();
+    let levels = saturation_levels(p.accel_bound, p.disturbance_bound, alpha, beta);
+    TrackerLoop::new(class, &levels, alpha, beta)
 }
 
 fn certified(l: &TrackerLoop) -> Option<f64> {
@@ -51,7 +48,7 @@ fn main() {
         let alpha = 6.0 + 6.4 * f64::from(i) / 16.0;
         for j in 0..=16 {
             let beta = 20.0 * (2000.0f64 / 20.0).powf(f64::from(j) / 16.0);
-            let l = tracker(12.5, 0.0, 0.5, alpha, beta);
+            let l = tracker(&class, alpha, beta);
             if let Some(s) = tether_verify::invariant::search_set(&l, 0.0) {
                 let e = (s.level * s.p3 / (s.p1 * s.p3 - s.p2 * s.p2)).sqrt();
                 rows.push((e, alpha, beta));
@@ -66,7 +63,7 @@ fn main() {
         );
     }
     let (_, alpha, beta) = rows[0];
-    let Some(eps) = certified(&tracker(12.5, 0.0, 0.5, alpha, beta)) else {
+    let Some(eps) = certified(&tracker(&class, alpha, beta)) else {
         println!("not certified at α = {alpha:.3}, β = {beta:.2} by the interval check");
         return;
     };
