@@ -84,32 +84,54 @@ pub struct CertifyArgs {
 /// campaign`).
 const MAX_CASES: u64 = 100_000;
 
-/// The campaign's progress bar, on stderr (hidden when stderr is not a terminal).
-struct Bar(indicatif::ProgressBar);
+/// The certification's progress on stderr (hidden when stderr is not a
+/// terminal): a spinner while the proofs run, a bar with an ETA per batch of cases.
+#[derive(Default)]
+struct Bar(std::sync::Mutex<Option<indicatif::ProgressBar>>);
 
 impl Bar {
     fn new() -> Self {
-        let bar =
-            indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "campaign {elapsed_precise} [{bar:30}] {pos}/{len} cases, ETA {eta}",
-            )
-            .expect("a valid template"),
+        Self::default()
+    }
+
+    /// Replaces the current line with a new one drawn from `template`.
+    fn show(&self, template: &str, what: &str, length: Option<u64>) {
+        let bar = indicatif::ProgressBar::with_draw_target(
+            length,
+            indicatif::ProgressDrawTarget::stderr(),
         );
-        Self(bar)
+        bar.set_style(indicatif::ProgressStyle::with_template(template).expect("a valid template"));
+        bar.set_message(what.to_owned());
+        if length.is_none() {
+            bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        }
+        let mut current = self.0.lock().expect("not poisoned");
+        if let Some(old) = current.replace(bar) {
+            old.finish_and_clear();
+        }
     }
 }
 
 impl Progress for Bar {
-    fn begin(&self, cases: u64) {
-        self.0.set_length(cases);
+    fn stage(&self, what: &str) {
+        self.show("{spinner} {msg} {elapsed_precise}", what, None);
+    }
+    fn begin(&self, what: &str, cases: u64) {
+        self.show(
+            "{msg} {elapsed_precise} [{bar:30}] {pos}/{len} cases, ETA {eta}",
+            what,
+            Some(cases),
+        );
     }
     fn advance(&self) {
-        self.0.inc(1);
+        if let Some(bar) = &*self.0.lock().expect("not poisoned") {
+            bar.inc(1);
+        }
     }
     fn finish(&self) {
-        self.0.finish_and_clear();
+        if let Some(bar) = self.0.lock().expect("not poisoned").take() {
+            bar.finish_and_clear();
+        }
     }
 }
 
@@ -117,6 +139,10 @@ fn read(path: &Path, what: &str) -> Result<String> {
     tether_design::read_input(path)
         .with_context(|| format!("cannot read the {what} `{}`", path.display()))
 }
+
+/// What `tether certify` writes into its output directory, in the order they
+/// move into place: the certificate, which vouches for the rest, last.
+const OUTPUT_ENTRIES: [&str; 4] = ["traces", "report.html", "report.md", "certificate.json"];
 
 /// Runs `tether certify`.
 pub fn run(a: CertifyArgs) -> Result<Outcome> {
@@ -159,6 +185,7 @@ pub fn run(a: CertifyArgs) -> Result<Outcome> {
     };
     // Bad input is refused by `certify_team` before anything is written; a
     // `traces` that is a file is refused before the campaign runs.
+    crate::output_dir::check_target(out)?;
     let traces = out.join("traces");
     if !a.no_traces && traces.exists() && !traces.is_dir() {
         bail!(
@@ -166,23 +193,30 @@ pub fn run(a: CertifyArgs) -> Result<Outcome> {
             traces.display()
         );
     }
-    let mut found = certify_team(&input, &Bar::new())?;
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create `{}`", out.display()))?;
-    if !a.no_traces {
-        check_output_dir(&traces)?;
-        found.report.traces = record_traces(&found.recordable, &traces)?;
-    }
-    let mut json = serde_json::to_string_pretty(&found.report)?;
-    json.push('\n');
-    for (name, text) in [
-        ("report.html", tether_reports::html(&found)),
-        ("report.md", tether_reports::markdown(&found)),
-        ("certificate.json", json),
-    ] {
-        let path = out.join(name);
-        std::fs::write(&path, text)
-            .with_context(|| format!("cannot write `{}`", path.display()))?;
-    }
+    let bar = Bar::new();
+    let mut found = certify_team(&input, &bar)?;
+    // Written whole or not at all (see `output_dir`): certificate.json last.
+    crate::output_dir::write_whole(out, &OUTPUT_ENTRIES, |stage| {
+        if !a.no_traces {
+            let traces = stage.join("traces");
+            check_output_dir(&traces)?;
+            bar.stage("recording the traces");
+            found.report.traces = record_traces(&found.recordable, &traces)?;
+            bar.finish();
+        }
+        let mut json = serde_json::to_string_pretty(&found.report)?;
+        json.push('\n');
+        for (name, text) in [
+            ("report.html", tether_reports::html(&found)),
+            ("report.md", tether_reports::markdown(&found)),
+            ("certificate.json", json),
+        ] {
+            let path = stage.join(name);
+            std::fs::write(&path, text)
+                .with_context(|| format!("cannot write `{}`", out.join(name).display()))?;
+        }
+        Ok(())
+    })?;
     print!("{}", summary(&found.report));
     println!(
         "written: {}, report.md, certificate.json",
@@ -317,10 +351,34 @@ fn summary(r: &CertificateReport) -> String {
     s
 }
 
+/// The reports `--check` renders again from the checked certificate and
+/// compares, when they are beside it.
+const RENDERED: [&str; 2] = ["report.md", "report.html"];
+
 fn run_check(path: &Path) -> Result<Outcome> {
     let text = read(path, "certificate")?;
-    let (recorded, differences) =
-        tether_reports::check(&text, &path.display().to_string(), &Bar::new())?;
+    let checked = tether_reports::check(&text, &path.display().to_string(), &Bar::new())?;
+    let recorded = &checked.recorded;
+    let mut differences = checked.differences.clone();
+    // The reports beside it: rendered again from the certificate (its date
+    // included) and compared whole, once every claim of the certificate holds.
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut reports = Vec::new();
+    if differences.is_empty() {
+        for name in RENDERED {
+            let file = dir.join(name);
+            match std::fs::read_to_string(&file) {
+                Ok(text) => {
+                    differences.extend(checked.report_difference(name, &text));
+                    reports.push(name);
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => {
+                    return Err(e).with_context(|| format!("cannot read `{}`", file.display()));
+                }
+            }
+        }
+    }
     if differences.is_empty() {
         println!(
             "check {}: every claim holds: re-derived from its inputs (hash {}), {} obligations, \
@@ -332,6 +390,17 @@ fn run_check(path: &Path) -> Result<Outcome> {
                 "certified"
             } else {
                 "not certified"
+            }
+        );
+        println!(
+            "reports: {}",
+            if reports.is_empty() {
+                "none beside the certificate (only certificate.json was checked)".to_owned()
+            } else {
+                format!(
+                    "{} rendered again from the certificate: identical",
+                    reports.join(" and ")
+                )
             }
         );
         if recorded.tether.version != env!("CARGO_PKG_VERSION") {

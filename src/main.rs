@@ -24,6 +24,7 @@ mod certify_cmd;
 mod design_cmd;
 mod flags;
 mod interrupt;
+mod output_dir;
 mod plot;
 mod reproduce_cmd;
 mod sim_cmd;

@@ -111,16 +111,16 @@ struct CertificateArgs {
     ])]
     scenario: Option<PathBuf>,
     /// μ: the bound on ‖u‖, m/s² (a value or a range).
-    #[arg(long, value_name = "M/S²")]
+    #[arg(long, value_name = "M/S²", allow_hyphen_values = true)]
     accel_bound: Option<RangeArg>,
     /// Δ: the bound on ‖d‖, m/s² [default: 0].
-    #[arg(long, value_name = "M/S²")]
+    #[arg(long, value_name = "M/S²", allow_hyphen_values = true)]
     disturbance_bound: Option<RangeArg>,
     /// v^d: the bound on ‖q̇^d‖, m/s [default: 0].
-    #[arg(long, value_name = "M/S")]
+    #[arg(long, value_name = "M/S", allow_hyphen_values = true)]
     desired_speed_bound: Option<RangeArg>,
     /// ρ: the planner speed, m/s.
-    #[arg(long, value_name = "M/S")]
+    #[arg(long, value_name = "M/S", allow_hyphen_values = true)]
     planner_speed: Option<RangeArg>,
     /// σ: the planner's smoothing constant, m [default: 1].
     #[arg(long, value_name = "M")]

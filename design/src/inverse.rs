@@ -37,6 +37,7 @@ use crate::optimise::{Design, DesignOptions, NoDesign, VALUE_RANGE, optimise};
 use crate::optimise_peak::optimise_peak_moving;
 use crate::params::{Variant, VehicleClass};
 use crate::peak::{PeakAnalysis, analyse_peak};
+use crate::team::{LEAST_BAND, least_sensing_radius};
 
 mod moving;
 
@@ -234,14 +235,16 @@ struct Radii {
 }
 
 impl Radii {
-    /// `R − (r + k ε*)` rounded down, when positive: then R is certified.
+    /// R minus the least sensing radius at ε* rounded down, when positive: then R
+    /// is certified.
     fn margin(&self, design: &BoundedDesign) -> Option<Real> {
         self.margin_of(design.tracking_bound.epsilon)
     }
 
-    /// `R − (r + k ε)` rounded down, when positive, for a bound ε (m).
+    /// R minus the least sensing radius ([`least_sensing_radius`]: r + kε and the
+    /// barrier's band) rounded down, when positive, for a bound ε (m).
     fn margin_of(&self, epsilon: Real) -> Option<Real> {
-        let need = point(self.safety) + point(self.variant.sensing_inflation()) * point(epsilon);
+        let need = least_sensing_radius(self.safety, self.variant, epsilon);
         let margin = (point(self.sensing) - point(need.sup())).inf();
         (margin > 0.0).then_some(margin)
     }
@@ -252,9 +255,11 @@ impl Radii {
         Some((design, margin))
     }
 
-    /// The ε* a design must stay below: `(R − r)/k`, m.
+    /// The ε* a design must stay below, m: R = (1 + κ)(r + k_p ε) + 2ε solved for
+    /// ε (a float estimate; the searches decide on [`Self::margin_of`]).
     fn budget(&self) -> Real {
-        (self.sensing - self.safety) / self.variant.sensing_inflation()
+        let grow = 1.0 + LEAST_BAND;
+        (self.sensing - grow * self.safety) / (grow * self.variant.avoidance_inflation() + 2.0)
     }
 }
 
@@ -384,8 +389,7 @@ pub fn max_planner_speed(
             let omega = omega1 * (radii.budget() / eps1).sqrt();
             let eps_at_vd = eps1 * (vd / omega1) * (vd / omega1);
             if vd > 0.0 && eps_at_vd >= radii.budget() {
-                let least =
-                    point(safety_radius) + point(variant.sensing_inflation()) * point(eps_at_vd);
+                let least = least_sensing_radius(safety_radius, variant, eps_at_vd);
                 return Err(NoDesign::Infeasible {
                     reason: format!(
                         "no planner speed ρ > 0 certifies R = {} m: ε* grows as ω² with \

@@ -161,7 +161,10 @@ pub use sampling::{
     optimise_sampled,
 };
 pub use sweep::{Spacing, SweepAxis, SweepRow, spaced, sweep, sweep_moving};
-pub use team::{ClassReport, GainSource, GuaranteeRadii, TeamReport, design_team, neighbour_bound};
+pub use team::{
+    ClassReport, GainSource, GuaranteeRadii, LEAST_BAND, TeamReport, design_team,
+    least_sensing_radius, neighbour_bound,
+};
 
 /// The one scalar type of Tether.
 pub type Real = f64;

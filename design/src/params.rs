@@ -535,9 +535,11 @@ impl Team {
         Self::from_toml_str(&text, path)
     }
 
-    /// The total number of vehicles.
+    /// The total number of vehicles (saturating at `u64::MAX`: counts are the user's).
     pub fn vehicle_count(&self) -> u64 {
-        self.classes.iter().map(|c| c.count).sum()
+        self.classes
+            .iter()
+            .fold(0, |n: u64, c| n.saturating_add(c.count))
     }
 }
 

@@ -29,7 +29,6 @@ use serde::Serialize;
 
 use crate::Real;
 use crate::analysis::{Analysis, Gains, analyse};
-use crate::enclosure::point;
 use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
 use crate::optimise_peak::optimise_peak_moving;
@@ -214,8 +213,7 @@ pub fn sweep_moving(
                 Err(e) => return empty(e.to_string()),
             };
             let least = |eps: Real| {
-                safety_radius
-                    .map(|r| (point(r) + point(variant.sensing_inflation()) * point(eps)).sup())
+                safety_radius.map(|r| crate::team::least_sensing_radius(r, variant, eps).sup())
             };
             let scaled = reference.as_ref();
             let peak_epsilon = scaled.and_then(|r| r.peak_at(&c, mu)).or_else(|| {

@@ -120,6 +120,31 @@ pub struct TeamReport {
     pub verdict: Verdict,
 }
 
+/// The least width of the barrier's band, `R_p − r_p ≥ κ r_p`, as the fraction
+/// κ = 2⁻¹⁰ (about 0.1 %; a power of two, so that `1 + κ` is exact in binary64).
+///
+/// Props. 3-4 need only `R_p > r_p`, but the barrier A(·, r_p, R_p) rises from 0 to
+/// ∞ across the band, and the planner (7) must resolve it, in a simulation and on
+/// board alike: an integrator steps about band/ω at a time there, so a band of
+/// 1.7e-9 m (R a part in 10⁹ above r + 4ε) costs 10⁹ steps per simulated second,
+/// and one of an ulp cannot be told from no band at all (the barrier's own
+/// obligations fail in binary64). With a band of at least κ r_p the planner needs
+/// at most about ω/(κ r_p) steps a second (500 for the two rotorcraft, fewer than
+/// their 1000 control periods), whatever R is. This is Tether's choice, not the
+/// paper's: the radii rule below asks it, and the certificate checks it (the
+/// verify crate's `sensing-radius` and `virtual-radii` obligations).
+pub const LEAST_BAND: Real = 1.0 / 1024.0;
+
+/// The least sensing radius for safety radius `r` (m), the `variant` and ε (m), as
+/// an enclosure: `(1 + κ) r_p + 2ε` with `r_p = r + kε` (k = 2 communicated, 3
+/// sensed) and κ = [`LEAST_BAND`], so that `R_p = R − 2ε ≥ (1 + κ) r_p`. R must
+/// exceed its upper end. For ε ≥ 0, r > 0.
+pub fn least_sensing_radius(r: Real, variant: Variant, epsilon: Real) -> inari::Interval {
+    let eps = point(epsilon);
+    let r_p = point(r) + point(variant.avoidance_inflation()) * eps;
+    r_p * point(1.0 + LEAST_BAND) + point(2.0) * eps
+}
+
 /// The radii the guarantee of Props. 3-4 needs from the safety radius r, the
 /// variant and a certified bound ε on every ‖q − p‖: the one home of the rule, for
 /// teams, scenarios, sweeps and reports. Every value is rounded in the safe
@@ -129,13 +154,14 @@ pub struct TeamReport {
 pub struct GuaranteeRadii {
     /// r_p = r + 2ε (communicated) or r + 3ε (sensed), m, rounded up.
     pub virtual_safety: Real,
-    /// The least sensing radius: R must exceed r_p + 2ε, m, rounded up.
+    /// The least sensing radius: R must exceed (1 + κ) r_p + 2ε (so that the band
+    /// R_p − r_p is at least κ r_p, κ = [`LEAST_BAND`]), m, rounded up.
     pub least_sensing: Real,
     /// Prop. 4's start hypothesis, r_p + 2ε, m, rounded up.
     pub initial_spacing: Real,
     /// R_p = R − 2ε for the R given, m, rounded down.
     pub virtual_sensing: Option<Real>,
-    /// Whether the R given exceeds the least sensing radius (so R_p > r_p): decided
+    /// Whether the R given exceeds the least sensing radius (so R_p ≥ (1 + κ) r_p): decided
     /// on the rounded-up least radius, so `true` is sound.
     pub sensing_suffices: Option<bool>,
     /// R − the least sensing radius for the R given, m, rounded down.
@@ -148,7 +174,7 @@ impl GuaranteeRadii {
     pub fn new(r: Real, sensing: Option<Real>, variant: Variant, epsilon: Real) -> Self {
         let (r_i, eps_i) = (point(r), point(epsilon));
         let r_p = r_i + point(variant.avoidance_inflation()) * eps_i;
-        let least = r_i + point(variant.sensing_inflation()) * eps_i;
+        let least = least_sensing_radius(r, variant, epsilon);
         let least_sensing = least.sup();
         Self {
             virtual_safety: r_p.sup(),
@@ -564,7 +590,7 @@ fn build(
     if let Some(big_r) = team.sensing_radius {
         report.virtual_sensing_radius = radii.virtual_sensing;
         report.sensing_margin = radii.sensing_margin;
-        // R > r + k·max ε (its upper end) gives R_p = R − 2 max ε > r_p exactly.
+        // R above the upper end of (1 + κ) r_p + 2 max ε gives R_p ≥ (1 + κ) r_p exactly.
         if radii.sensing_suffices == Some(true) {
             report.neighbour_bound = Some(neighbour_bound(r, big_r, team.variant, eps, n));
         } else {
@@ -576,8 +602,9 @@ fn build(
             );
             report.verdict = Verdict::Violated {
                 reason: format!(
-                    "the sensing radius R = {given} m does not exceed r + {}·max ε = {least} m \
-                     (max ε ≤ {} m{}), so R_p ≤ r_p and the barrier has no room",
+                    "the sensing radius R = {given} m does not exceed the least radius r + \
+                     {}·max ε + 2⁻¹⁰ r_p = {least} m (max ε ≤ {} m{}; the last term is the \
+                     barrier's least band): raise `sensing_radius`",
                     team.variant.sensing_inflation(),
                     directed(eps, 7, Rounding::Up),
                     match report.radii_certificate {

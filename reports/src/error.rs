@@ -34,6 +34,26 @@ pub enum ReportError {
         /// Why.
         why: String,
     },
+    /// A team with more vehicles than the campaign and the property search can
+    /// build (checked before anything is allocated).
+    #[error(
+        "`{path}`: class[{index}].count = {count}: the campaign and the property search build \
+         every vehicle of the team ({total} in all), and at most {limit} can be built; lower \
+         `count`, or give --cases 0 --property-cases 0 to certify on the proofs alone (they do \
+         not depend on the number of vehicles)"
+    )]
+    TeamTooLarge {
+        /// The team file.
+        path: String,
+        /// The largest class's index.
+        index: usize,
+        /// Its count.
+        count: u64,
+        /// The team's vehicles.
+        total: u64,
+        /// The most a run builds.
+        limit: usize,
+    },
     /// A shipped scenario lacks the gains a comparison checks.
     #[error("`{scenario}` gives no gains α and β: the comparison checks the paper's")]
     NoGains {

@@ -34,11 +34,11 @@ mod reproduce;
 
 pub use certify::{
     Assumption, AssumptionStatus, CampaignEvidence, CertificateReport, Certification, CertifyInput,
-    ClassBounds, ClassDesign, Decision, DesignSection, Difference, Evidence, FORMAT, Fix, FixKind,
-    InputFile, Inputs, ObligationRow, Plots, Progress, Provenance, RadiusLines, RecordableRun,
-    ScenarioEvidence, Silent, TeamDesign, TeamScenario, Trace, TraceFile, Verdict, WorstMargin,
-    certify_team, check, compare, html, inputs_hash, markdown, schema_json, sha256_hex,
-    team_scenario, team_template,
+    Checked, ClassBounds, ClassDesign, Decision, DesignSection, Difference, Evidence, FORMAT, Fix,
+    FixKind, InputFile, Inputs, ObligationRow, Plots, Progress, Provenance, RadiusLines,
+    RecordableRun, ScenarioEvidence, Silent, TeamDesign, TeamScenario, Trace, TraceFile, Verdict,
+    WorstMargin, certify_team, check, compare, html, inputs_hash, markdown, schema_json,
+    sha256_hex, team_scenario, team_template,
 };
 pub use distances::Distances;
 pub use error::ReportError;

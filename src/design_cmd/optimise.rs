@@ -707,7 +707,9 @@ pub(super) fn print_analysis(
                 "hold: NOT covered at {} Hz (h = {} s): Δ + δ_h exceeds Δ_d = {} m/s² \
                  (δ_h ≤ {} m/s²), so the held input may leave what the gains were designed \
                  for: optimise for the rate (`tether design --control-rate {}`), or give the \
-                 --design-disturbance-bound they were designed for",
+                 Δ_d they were designed for (`design_disturbance_bound` in the class's \
+                 `gains` of a team file, or `tether design analyse \
+                 --design-disturbance-bound`)",
                 Shown(rate),
                 Shown(cover.control_step),
                 Shown(cover.design_disturbance),

@@ -375,7 +375,7 @@ fn a_sensing_radius_just_short_prints_the_digits_that_show_it() {
         let rest = &line[line.find(after).unwrap() + after.len()..];
         rest.split(' ').next().unwrap().parse().unwrap()
     };
-    let (given, printed_least) = (number("R = "), number("max ε = "));
+    let (given, printed_least) = (number("R = "), number("2⁻¹⁰ r_p = "));
     assert_eq!(given, short);
     assert!(printed_least > given && printed_least >= least, "{line}");
 }

@@ -498,8 +498,7 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
         // Without R, the least R the chain's ε allows plus DEFAULT_ROOM of it, so
         // that the barrier has room between r_p and R_p.
         let big_r = team.sensing_radius.unwrap_or_else(|| {
-            let k = point(team.variant.sensing_inflation());
-            let least = point(team.safety_radius) + k * point(eps);
+            let least = tether_design::least_sensing_radius(team.safety_radius, team.variant, eps);
             (least * point(1.0 + DEFAULT_ROOM)).sup()
         });
         inputs.sensing_radius_used = Some(big_r);

@@ -118,7 +118,7 @@ impl Status {
                 fraction,
                 reason: format!(
                     "{} of {cells} cells undecided (a fraction {fraction:.3e} of the domain); \
-                     {what} ≤ {} there: raise --budget",
+                     {what} ≤ {} there: raise the budget (`tether verify certificate --budget`)",
                     undecided.len(),
                     tether_design::Shown(worst)
                 ),

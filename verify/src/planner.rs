@@ -223,7 +223,10 @@ fn antisymmetry(
             break Status::Inconclusive {
                 undecided: stack.len() as u64 + 1,
                 fraction: 1.0,
-                reason: format!("undecided after {cells} cells: raise --budget"),
+                reason: format!(
+                    "undecided after {cells} cells: raise the budget \
+                     (`tether verify certificate --budget`)"
+                ),
             };
         }
         let i = (0..cell.len())

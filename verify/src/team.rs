@@ -5,11 +5,14 @@
 //! test: with ε the largest certified bound of the team's classes,
 //! `r_p = r + 2ε` and `R > r + 4ε` when virtual positions are communicated,
 //! `r_p = r + 3ε` and `R > r + 5ε` when vehicle positions are sensed, and
-//! `R_p = R − 2ε` in both; Prop. 4 starts from spacing `r_p + 2ε`.
+//! `R_p = R − 2ε` in both; Prop. 4 starts from spacing `r_p + 2ε`. Tether adds
+//! one requirement of its own: the barrier's band is at least κ r_p wide,
+//! `R_p − r_p ≥ κ r_p` (κ = [`LEAST_BAND`], 2⁻¹⁰), so that the planner can
+//! resolve it; with it, `R` must exceed `(1 + κ) r_p + 2ε`.
 
 use inari::Interval;
-use tether_design::Variant;
 use tether_design::enclosure::point;
+use tether_design::{LEAST_BAND, Variant};
 
 use crate::model::Model;
 use crate::obligation::{Coordinate, Obligation, Status};
@@ -54,14 +57,17 @@ pub fn team_obligations(team: &TeamBox, model: &Model) -> Vec<Obligation> {
     let eps = point(team.epsilon);
     let mut out = Vec::new();
 
-    let least = r + point(k_s) * eps;
+    // Restated here, not taken from the rule under test: (1 + κ)(r + k_p ε) + 2ε.
+    let grow = point(1.0) + point(LEAST_BAND);
+    let least = (r + point(k_p) * eps) * grow + point(2.0) * eps;
     let margin = (big_r - least).inf();
     out.push(Obligation {
         name: "sensing-radius",
         reference: "Props. 3-4",
         statement: format!(
-            "R > r + {k_s}ε with ε = {:e} m, the largest certified tracking bound (value: \
-             the least R, m)",
+            "R > r + {k_s}ε plus the barrier's least band κ r_p (κ = 2⁻¹⁰), i.e. R > (1 + κ)(r \
+             + {k_p}ε) + 2ε, with ε = {:e} m, the largest certified tracking bound (value: the \
+             least R, m)",
             team.epsilon
         ),
         domain: Vec::new(),
@@ -72,7 +78,8 @@ pub fn team_obligations(team: &TeamBox, model: &Model) -> Vec<Obligation> {
             Status::Violated {
                 witness: Vec::new(),
                 reason: format!(
-                    "R = {} m does not exceed r + {k_s}ε ≥ {:e} m",
+                    "R = {} m does not exceed (1 + κ)(r + {k_p}ε) + 2ε ≥ {:e} m (r + {k_s}ε and \
+                     the barrier's least band): raise `sensing_radius`",
                     team.sensing_radius,
                     least.inf()
                 ),
@@ -105,9 +112,9 @@ pub fn team_obligations(team: &TeamBox, model: &Model) -> Vec<Obligation> {
         ),
         (
             "the least R",
-            rule.least_sensing >= (r + point(k_s) * d_eps).sup(),
+            rule.least_sensing >= ((r + point(k_p) * d_eps) * grow + point(2.0) * d_eps).sup(),
             rule.least_sensing,
-            (r + point(k_s) * d_eps).sup(),
+            ((r + point(k_p) * d_eps) * grow + point(2.0) * d_eps).sup(),
             "at least",
         ),
         (
@@ -142,8 +149,9 @@ pub fn team_obligations(team: &TeamBox, model: &Model) -> Vec<Obligation> {
         name: "radii-rule",
         reference: "Sec. IV, Prop. 4",
         statement: format!(
-            "the design crate's radii rule is the paper's: r_p ≥ r + {k_p}ε, least R ≥ \
-             r + {k_s}ε, start spacing ≥ r_p + 2ε, R_p ≤ R − 2ε (each rounded the safe way)"
+            "the design crate's radii rule is the paper's with the least band: r_p ≥ r + \
+             {k_p}ε, least R ≥ (1 + κ)(r + {k_p}ε) + 2ε, start spacing ≥ r_p + 2ε, R_p ≤ R − 2ε \
+             (each rounded the safe way)"
         ),
         domain: vec![Coordinate::new("ε", "m", point(team.design_epsilon))],
         value: None,
@@ -151,13 +159,13 @@ pub fn team_obligations(team: &TeamBox, model: &Model) -> Vec<Obligation> {
     });
 
     let (r_p, big_rp) = virtual_radii(team, team.epsilon);
-    let gap = (big_rp - r_p).inf();
+    let gap = (big_rp - r_p * grow).inf();
     out.push(Obligation {
         name: "virtual-radii",
         reference: "Sec. IV",
         statement: format!(
-            "R_p = R − 2ε exceeds r_p = r + {k_p}ε, so the barrier has room (margin: \
-             R_p − r_p, m)"
+            "R_p = R − 2ε exceeds r_p = r + {k_p}ε by at least the least band κ r_p (κ = 2⁻¹⁰), \
+             so the barrier has room the planner resolves (margin: R_p − (1 + κ) r_p, m)"
         ),
         domain: Vec::new(),
         value: None,
@@ -166,7 +174,12 @@ pub fn team_obligations(team: &TeamBox, model: &Model) -> Vec<Obligation> {
         } else {
             Status::Violated {
                 witness: Vec::new(),
-                reason: format!("R_p − r_p ≤ {:e} m", (big_rp - r_p).sup()),
+                reason: format!(
+                    "R_p − r_p ≤ {:e} m, below the least band κ r_p ≥ {:e} m: raise \
+                     `sensing_radius`",
+                    (big_rp - r_p).sup(),
+                    (r_p * point(LEAST_BAND)).inf()
+                ),
             }
         },
     });

@@ -232,8 +232,8 @@ pub(super) fn moving_note(bound: Bound, initial_speed: Real) -> String {
     let prop3 = if bound == Bound::Peak {
         ""
     } else {
-        "; Prop. 3 needs v₀ ≤ v̄ of its optimal gains (`--bound peak` designs the gains \
-         for v₀)"
+        "; Prop. 3 needs v₀ ≤ v̄ of its optimal gains (the peak certificate's gains are \
+         designed for v₀: `tether design inverse --bound peak`)"
     };
     format!(
         " for starts ‖q̇(0)‖ ≤ v₀ = {} m/s{prop3}",

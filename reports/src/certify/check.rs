@@ -2,14 +2,15 @@
 //! inputs by the installed Tether, claim by claim.
 //!
 //! The inputs come first: each file's SHA-256 and the hash over all must match
-//! their recorded text, or the inputs changed. Then every field of the report is
+//! their recorded text, or the inputs changed: that is the answer, and nothing is
+//! re-derived from an edited input. Then every field of the report is
 //! derived again and compared with the recorded one (numbers within a relative
 //! 1e-9, for last-digit drift across builds; everything else exactly), except the
 //! date and the provenance, which say when and by what it was written.
 
 use serde_json::Value;
 
-use super::derive::{CertifyInput, certify_team};
+use super::derive::{Certification, CertifyInput, certify_team};
 use super::evidence::Progress;
 use super::inputs::{inputs_hash, sha256_hex};
 use super::model::CertificateReport;
@@ -116,14 +117,61 @@ pub fn compare(recorded: &CertificateReport, derived: &CertificateReport) -> Vec
     out
 }
 
-/// Reads the certificate at `path` (its `text`) and re-derives it: the recorded
-/// report and the claims that no longer hold (empty: every claim holds).
+/// A recorded certificate checked: the report as recorded, the claims that no
+/// longer hold (empty: every claim holds), and the re-derivation (absent when an
+/// input changed, since nothing is derived from an edited input).
+#[derive(Debug, Clone)]
+pub struct Checked {
+    /// The report as recorded.
+    pub recorded: CertificateReport,
+    /// Every claim that no longer holds.
+    pub differences: Vec<Difference>,
+    /// The certification derived again from the recorded inputs.
+    pub derived: Option<Certification>,
+}
+
+impl Checked {
+    /// The differences between a report written beside the certificate (`name`:
+    /// `report.md` or `report.html`, its `text`) and the same report rendered again
+    /// from the checked certificate with the derived plots: the first line that
+    /// differs, or none. The date is the certificate's, so everything is compared.
+    /// Nothing is compared (none) while a claim of the certificate fails.
+    pub fn report_difference(&self, name: &str, text: &str) -> Option<Difference> {
+        let derived = self
+            .derived
+            .as_ref()
+            .filter(|_| self.differences.is_empty())?;
+        let page = Certification {
+            report: self.recorded.clone(),
+            ..derived.clone()
+        };
+        let rendered = match name {
+            "report.html" => super::html::html(&page),
+            _ => super::markdown::markdown(&page),
+        };
+        if rendered == text {
+            return None;
+        }
+        let (mut a, mut b) = (text.lines(), rendered.lines());
+        let mut line = 1;
+        loop {
+            match (a.next(), b.next()) {
+                (Some(x), Some(y)) if x == y => line += 1,
+                (x, y) => {
+                    return Some(Difference {
+                        claim: format!("{name} line {line} (the report was edited)"),
+                        recorded: short(&Value::String(x.unwrap_or("(end of file)").into())),
+                        derived: short(&Value::String(y.unwrap_or("(end of file)").into())),
+                    });
+                }
+            }
+        }
+    }
+}
+
+/// Reads the certificate at `path` (its `text`) and re-derives it.
 /// `Err`: not a certificate this Tether reads.
-pub fn check(
-    text: &str,
-    path: &str,
-    progress: &dyn Progress,
-) -> Result<(CertificateReport, Vec<Difference>), ReportError> {
+pub fn check(text: &str, path: &str, progress: &dyn Progress) -> Result<Checked, ReportError> {
     let recorded: CertificateReport =
         serde_json::from_str(text).map_err(|e| ReportError::Recorded {
             path: path.to_owned(),
@@ -170,6 +218,16 @@ pub fn check(
             derived: hash,
         });
     }
+    // An input that changed is the answer: its claims were derived from another
+    // text, and re-deriving them from the edited one could only fail in ways that
+    // say nothing about the certificate (an edit that does not parse).
+    if !out.is_empty() {
+        return Ok(Checked {
+            recorded,
+            differences: out,
+            derived: None,
+        });
+    }
     let input = CertifyInput {
         team: (i.team.path.clone(), i.team.text.clone()),
         scenarios: i
@@ -183,13 +241,12 @@ pub fn check(
         control_rate: i.control_rate,
     };
     let derived = certify_team(&input, progress)?;
-    for d in compare(&recorded, &derived.report) {
-        // The hashes were compared above, against the text.
-        if !d.claim.starts_with("inputs.") || out.iter().all(|o| !o.claim.starts_with(&d.claim)) {
-            out.push(d);
-        }
-    }
-    Ok((recorded, out))
+    out.extend(compare(&recorded, &derived.report));
+    Ok(Checked {
+        recorded,
+        differences: out,
+        derived: Some(derived),
+    })
 }
 
 #[cfg(test)]

@@ -509,6 +509,28 @@ pub fn team_template(team: &Team, control_rate: Option<Real>) -> Result<TeamScen
     team_scenario(team, &cert, &design, control_rate)
 }
 
+/// Refuses a team whose vehicles the campaign's scenario cannot hold, before
+/// anything is built.
+pub(crate) fn check_buildable(team: &Team, path: &str) -> Result<(), ReportError> {
+    let total = team.vehicle_count();
+    if total <= tether_sim::MAX_GENERATED as u64 {
+        return Ok(());
+    }
+    let (index, class) = team
+        .classes
+        .iter()
+        .enumerate()
+        .max_by_key(|(k, c)| (c.count, std::cmp::Reverse(*k)))
+        .expect("a team with vehicles has a class");
+    Err(ReportError::TeamTooLarge {
+        path: path.to_owned(),
+        index,
+        count: class.count,
+        total,
+        limit: tether_sim::MAX_GENERATED,
+    })
+}
+
 /// Certifies a team: every section of the report, with the plots' series.
 /// `Err` for bad input (a file that does not parse or build), naming it.
 pub fn certify_team(
@@ -517,7 +539,12 @@ pub fn certify_team(
 ) -> Result<Certification, ReportError> {
     let (team_path, team_text) = &input.team;
     let team = Team::from_toml_str(team_text, Path::new(team_path))?;
+    if input.cases > 0 || input.property_cases > 0 {
+        check_buildable(&team, team_path)?;
+    }
+    progress.stage("proofs: the design and every obligation");
     let (design, cert) = design_and_certify(&team, input.control_rate);
+    progress.finish();
     let design_section = design_section(&team, &design, &cert);
     let obligations = obligations(&cert);
 
@@ -547,28 +574,42 @@ pub fn certify_team(
     }
     let mut recordable = Vec::new();
     let team_scenario = team_scenario(&team, &cert, &design, input.control_rate);
+    // What errors call the campaign's scenario: the user's team file it is made of.
+    let origin = format!("{team_path} (its campaign scenario)");
     let (campaign, campaign_note) = if input.cases == 0 {
         (None, "no campaign: --cases 0".to_owned())
     } else {
         match &team_scenario {
-            Ok(ts) => {
-                let (e, worst) =
-                    monte_carlo(&ts.text, &ts.description, input.seed, input.cases, progress)?;
-                let case = e.worst.first().map_or(0, |w| w.case);
-                if let Some((t, s)) = worst {
-                    plots.campaign_worst = Some((case, t));
-                    recordable.push(RecordableRun {
-                        file: format!("campaign-case-{case}.rrd"),
-                        run: format!("campaign case {case} (least distance)"),
-                        scenario: s,
-                    });
+            Ok(ts) => match monte_carlo(
+                (&ts.text, &origin),
+                &ts.description,
+                input.seed,
+                input.cases,
+                progress,
+            ) {
+                // The team scenario is Tether's, not the user's: a campaign it cannot
+                // run is a reason, never an error about a file the user never wrote.
+                Err(e) => (
+                    None,
+                    format!("no campaign: the team's campaign cannot run: {e}"),
+                ),
+                Ok((e, worst)) => {
+                    let case = e.worst.first().map_or(0, |w| w.case);
+                    if let Some((t, s)) = worst {
+                        plots.campaign_worst = Some((case, t));
+                        recordable.push(RecordableRun {
+                            file: format!("campaign-case-{case}.rrd"),
+                            run: format!("campaign case {case} (least distance)"),
+                            scenario: s,
+                        });
+                    }
+                    (
+                        Some(e),
+                        "Run by the sim crate's campaign runner, each case from its own seed"
+                            .to_owned(),
+                    )
                 }
-                (
-                    Some(e),
-                    "Run by the sim crate's campaign runner, each case from its own seed"
-                        .to_owned(),
-                )
-            }
+            },
             Err(why) => (None, format!("no campaign: {why}")),
         }
     };
@@ -576,7 +617,12 @@ pub fn certify_team(
         (None, "no property search: --property-cases 0".to_owned())
     } else {
         match &team_scenario {
-            Ok(ts) => match property_search(&ts.text, input.seed, input.property_cases, progress) {
+            Ok(ts) => match property_search(
+                (&ts.text, &origin),
+                input.seed,
+                input.property_cases,
+                progress,
+            ) {
                 Ok((e, closest)) => {
                     if let Some(c) = closest {
                         recordable.push(RecordableRun {
@@ -657,9 +703,21 @@ pub fn certify_team(
     let certified = cert.certified && reasons.is_empty();
     let total = obligations.len();
     let summary = if certified {
+        let evidence_word = if evidence.campaign.is_none()
+            && evidence.property.is_none()
+            && evidence.scenarios.is_empty()
+        {
+            // Nothing ran: the proofs are the whole of the verdict, and it says so.
+            format!(
+                "; the verdict rests on the proofs alone, with no simulation evidence ({}; {})",
+                evidence.campaign_note, evidence.property_note
+            )
+        } else {
+            ", and the evidence has no violation".to_owned()
+        };
         format!(
-            "CERTIFIED: every obligation holds ({total} decided), ε ≤ {} m, and the evidence \
-             has no violation: no two vehicles come closer than r = {} m",
+            "CERTIFIED: every obligation holds ({total} decided), ε ≤ {} m{evidence_word}: no two \
+             vehicles come closer than r = {} m",
             tether_design::directed(
                 cert.epsilon.unwrap_or(Real::NAN),
                 7,

@@ -18,9 +18,15 @@ use crate::error::ReportError;
 
 /// Receives the campaign's progress (from any thread).
 pub trait Progress: Sync {
-    /// Before the first case: how many there are.
-    fn begin(&self, cases: u64) {
-        let _ = cases;
+    /// A step with no count, as it starts (`proofs`: the design and every
+    /// obligation).
+    fn stage(&self, what: &str) {
+        let _ = what;
+    }
+    /// Before the first case of `what` (`campaign`, `property search`): how many
+    /// there are.
+    fn begin(&self, what: &str, cases: u64) {
+        let _ = (what, cases);
     }
     /// After each case.
     fn advance(&self) {}
@@ -194,12 +200,13 @@ fn measured_report(report: &RunReport, hyp: &Hypotheses, safety_radius: Real) ->
 /// How many violating cases a summary lists.
 const LISTED: usize = 5;
 
-/// A Monte Carlo campaign: `cases` runs of `base` (a scenario's TOML text), each
-/// the base with its own seed drawn from `seed`. Returns its summary and the trace
+/// A Monte Carlo campaign: `cases` runs of `base` (a scenario's TOML text, which
+/// errors call `origin`: the user's file it was made from), each the base with its
+/// own seed drawn from `seed`. Returns its summary and the trace
 /// of its worst case (the least distance), rerun with a recorder, with that case's
 /// scenario (to record it again for Rerun).
 pub fn monte_carlo(
-    base: &str,
+    (base, origin): (&str, &str),
     description: &str,
     seed: u64,
     cases: u64,
@@ -208,20 +215,15 @@ pub fn monte_carlo(
     let file = CampaignFile {
         name: Some("certify".into()),
         description: Some(description.to_owned()),
-        scenario: "team-scenario.toml".into(),
+        scenario: origin.into(),
         seed,
         replicates: cases,
         force: false,
         axes: Vec::new(),
     };
-    let campaign = Campaign::new(
-        file,
-        Path::new("certify-campaign.toml"),
-        base,
-        Path::new("team-scenario.toml"),
-    )?;
+    let campaign = Campaign::new(file, Path::new(origin), base, Path::new(origin))?;
     let cache = DesignCache::new();
-    progress.begin(cases);
+    progress.begin("campaign", cases);
     let indices: Vec<u64> = (0..cases).collect();
     let rows: Vec<RunRow> = indices
         .par_iter()
@@ -297,11 +299,11 @@ pub struct ClosestCase {
 }
 
 /// The property-test search of `tether verify search` over `template` (a scenario
-/// file's text: the team's campaign scenario), `cases` cases from `seed`, as a
+/// file's text: the team's campaign scenario, called `origin` in errors), `cases` cases from `seed`, as a
 /// campaign summary, with the case that came closest to breaking a guarantee;
 /// `Err` with the reason when the search cannot run.
 pub fn property_search(
-    template: &str,
+    (template, origin): (&str, &str),
     seed: u64,
     cases: u64,
     progress: &dyn Progress,
@@ -312,14 +314,14 @@ pub fn property_search(
     struct Forward<'a>(&'a dyn Progress);
     impl SearchProgress for Forward<'_> {
         fn begin(&self, total: u64) {
-            self.0.begin(total);
+            self.0.begin("property search", total);
         }
         fn finished(&self, _: bool) {
             self.0.advance();
         }
     }
-    let scenario = Scenario::from_toml_str(template, Path::new("team-scenario.toml"))
-        .map_err(|e| e.to_string())?;
+    let scenario =
+        Scenario::from_toml_str(template, Path::new(origin)).map_err(|e| e.to_string())?;
     let template = Template::new(&scenario, None).map_err(|e| e.to_string())?;
     let options = SearchOptions {
         cases,

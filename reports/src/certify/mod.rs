@@ -35,7 +35,7 @@ pub(crate) mod page;
 pub(crate) mod plot;
 mod team_scenario;
 
-pub use check::{Difference, check, compare};
+pub use check::{Checked, Difference, check, compare};
 pub use derive::{
     Certification, CertifyInput, ClassBounds, Plots, RadiusLines, RecordableRun, certify_team,
     team_template,

@@ -71,7 +71,11 @@ pub struct Chart<'a> {
 const WIDTH: u32 = 800;
 const HEIGHT: u32 = 480;
 
-/// The chart as an SVG document (`None` when no point is finite).
+/// The largest magnitude a plot's axes reach (see [`svg`]).
+const PLOT_LIMIT: Real = 1e300;
+
+/// The chart as an SVG document (`None` when no point is finite, or an axis
+/// would reach past ±1e300).
 pub fn svg(chart: &Chart) -> Option<String> {
     let finite =
         |p: &&(Real, Real)| p.0.is_finite() && p.1.is_finite() && (!chart.log_y || p.1 > 0.0);
@@ -104,6 +108,13 @@ pub fn svg(chart: &Chart) -> Option<String> {
         } else {
             y0 + 1.0
         };
+    }
+    // Padding a range near the top of binary64 overflows it, and plotters' mesh
+    // steps a decade past the range's end, which overflows too and never ends:
+    // a plot with a coordinate beyond PLOT_LIMIT (a sensing radius of 1e308 m) is
+    // not drawn.
+    if ![x0, x1, y0, y1].iter().all(|v| v.abs() <= PLOT_LIMIT) {
+        return None;
     }
     let mut text = String::new();
     {
@@ -205,5 +216,20 @@ mod tests {
             ..chart
         };
         assert!(svg(&empty).is_none());
+    }
+
+    #[test]
+    fn a_range_that_overflows_when_padded_is_not_drawn_rather_than_never_ending() {
+        // A sensing radius of 1e308 m: 1.25 × 1e308 is infinite (it drew for ever).
+        for log_y in [true, false] {
+            let chart = Chart {
+                title: "least R",
+                x_label: "μ (m/s²)",
+                y_label: "R (m)",
+                log_y,
+                series: vec![Series::line("team", vec![(12.5, 1e308), (13.0, 1.7)])],
+            };
+            assert!(svg(&chart).is_none(), "log_y = {log_y}");
+        }
     }
 }

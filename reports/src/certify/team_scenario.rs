@@ -35,6 +35,12 @@ fn table(pairs: Vec<(&str, Value)>) -> Value {
     Value::Table(m)
 }
 
+/// The most control periods a campaign case may simulate: 10⁸, a day at 1 kHz,
+/// already minutes of wall time for a pair; a team that needs more (a planner of
+/// nanometres per second, a sensing radius of a light year) is certified on its
+/// proofs alone, and the report says why.
+const MAX_CASE_PERIODS: Real = 1e8;
+
 /// The simulations' control rate for a continuous-time certificate, Hz.
 const CONTINUOUS_RUN_RATE: Real = 1000.0;
 
@@ -61,7 +67,26 @@ pub fn team_scenario(
         Some(e) => Value::Float(e),
         None => Value::String("paper-rule".into()),
     };
-    let n: usize = team.classes.iter().map(|c| c.count as usize).sum();
+    let total = team.vehicle_count();
+    if total > tether_sim::MAX_GENERATED as u64 {
+        return Err(format!(
+            "the team has {total} vehicles (`count`), and a campaign builds at most {}",
+            tether_sim::MAX_GENERATED
+        ));
+    }
+    let n = total as usize;
+    if let Some(e) = cert.epsilon {
+        let g = tether_design::GuaranteeRadii::new(r, Some(big_r), team.variant, e);
+        if g.sensing_suffices != Some(true) {
+            return Err(format!(
+                "`sensing_radius` R = {big_r} m does not exceed the least radius {} m (r + {}ε \
+                 with ε = {e} m, and the barrier's least band 2⁻¹⁰ r_p), so the virtual \
+                 agents' barrier has no room the planner resolves",
+                g.least_sensing,
+                team.variant.sensing_inflation()
+            ));
+        }
+    }
     // The least spacing the guarantee asks (r_p + 2ε), or R where none is certified.
     let spacing = spacing.unwrap_or(big_r).max(r);
     let jitter = JITTER * spacing;
@@ -80,6 +105,21 @@ pub fn team_scenario(
         .map(|c| c.vehicle.params().planner_speed)
         .fold(Real::INFINITY, Real::min);
     let duration = (3.0 * 2.0 * radius / slowest + 10.0).ceil();
+    if !radius.is_finite() {
+        return Err(format!(
+            "the campaign's circle (radius 1.5 R, or wide enough for the starts' spacing) is \
+             not finite with `sensing_radius` R = {big_r} m"
+        ));
+    }
+    let periods = duration * rate;
+    if periods.is_nan() || periods > MAX_CASE_PERIODS {
+        return Err(format!(
+            "a case would simulate {duration:.3e} s ({periods:.3e} control periods at {rate} Hz, \
+             more than the {MAX_CASE_PERIODS:e} a case may take) for the slowest planner \
+             (`planner_speed` ρ = {slowest} m/s) to cross a circle of radius {radius:.3e} m \
+             three times: raise `planner_speed` or lower `sensing_radius`"
+        ));
+    }
     let mut classes = Vec::new();
     for ((tc, cc), dc) in team.classes.iter().zip(&cert.classes).zip(&design.classes) {
         let p = tc.vehicle.params();

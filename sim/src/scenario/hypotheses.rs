@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 use tether_design::{
-    Bound, Certificate, GuaranteeRadii, HoldCoverage, Print, Shown, Variant, in_order,
+    Bound, Certificate, GuaranteeRadii, HoldCoverage, LEAST_BAND, Print, Shown, Variant, in_order,
 };
 
 use super::classes::{ResolvedClass, up};
@@ -194,6 +194,24 @@ pub(super) fn check_hypotheses<const D: usize>(
         }
     }
     if controller == Controller::TwoLayer {
+        // Tether's least band (`tether_design::LEAST_BAND`): narrower, the planner
+        // must step about band/ω at a time inside it, and a run never ends.
+        let big_rp = hyp.radii[3];
+        let least_band = rp * LEAST_BAND;
+        if big_rp - rp < least_band {
+            let (band, least) = in_order(
+                (big_rp - rp, Print::Nearest),
+                (least_band, Print::Up),
+                false,
+                7,
+            );
+            hyp.violations.push(format!(
+                "the barrier's band R_p − r_p = {band} m is narrower than the least band 2⁻¹⁰ \
+                 r_p = {least} m that the planner resolves (inside it, it steps about band/ω \
+                 at a time): raise radii.sensing to at least {} m",
+                Shown(GuaranteeRadii::new(r, None, Variant::Communicated, eps).least_sensing)
+            ));
+        }
         for (i, v) in vehicles.iter().enumerate() {
             let c = &classes[v.class];
             let bound = c.model.tracker.speed_bound;
@@ -293,8 +311,8 @@ pub(super) fn check_hypotheses<const D: usize>(
                     7,
                 );
                 hyp.not_certified.push(format!(
-                    "R = {given} m does not exceed r + 4 max ε = {least} m (the least certified \
-                     sensing radius)"
+                    "R = {given} m does not exceed r + 4 max ε plus the least band = {least} m \
+                     (the least certified sensing radius)"
                 ));
             }
         }

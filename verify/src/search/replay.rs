@@ -11,7 +11,7 @@ use tether_sim::{Scenario, ScenarioFile};
 use super::SearchError;
 use super::case::Limits;
 use super::driver::{SearchOptions, case_scenario};
-use super::rows::{CaseRow, SearchBatch};
+use super::rows::{CaseRow, SearchBatch, fingerprint};
 use super::template::Template;
 
 /// What a replay reads of a [`SearchSummary`](super::SearchSummary); the rest is
@@ -29,6 +29,9 @@ struct Saved {
     shrink_budget: u64,
     /// Read only to refuse a search with a planted bug (it is not in the file).
     mutant: Option<serde_json::Value>,
+    /// The hash of what determines the search's cases, checked against the rest of
+    /// the summary (an edited template or seed is refused).
+    fingerprint: Option<String>,
 }
 
 fn default_shrink_budget() -> u64 {
@@ -92,16 +95,37 @@ impl SavedSearch {
                 template.name, saved.template
             )));
         }
+        let options = SearchOptions {
+            cases: saved.planned,
+            seed: saved.seed,
+            limits: saved.limits,
+            shrink_budget: saved.shrink_budget,
+            ..SearchOptions::default()
+        };
+        // The fingerprint covers the template scenario, the seed, the case count, the
+        // vehicle bound, the limits and Tether's version: a summary whose fields
+        // were edited (or that another Tether wrote) would replay another case.
+        let derived = fingerprint(&template, &options);
+        match saved.fingerprint {
+            Some(f) if f == derived => {}
+            Some(f) => {
+                return Err(bad(format!(
+                    "its `fingerprint` {f} does not match the search it describes ({derived}): \
+                     the summary was edited, or written by another Tether than {}; run the \
+                     search again with `tether verify search`",
+                    env!("CARGO_PKG_VERSION")
+                )));
+            }
+            None => {
+                return Err(bad("it has no `fingerprint`: give the summary.json that \
+                     `tether verify search --out DIR` wrote, or its --json output"
+                    .into()));
+            }
+        }
         Ok(Self {
             path: path.to_owned(),
             template,
-            options: SearchOptions {
-                cases: saved.planned,
-                seed: saved.seed,
-                limits: saved.limits,
-                shrink_budget: saved.shrink_budget,
-                ..SearchOptions::default()
-            },
+            options,
         })
     }
 
