@@ -28,6 +28,7 @@ mod output_dir;
 mod plot;
 mod reproduce_cmd;
 mod sim_cmd;
+mod spinner;
 mod sweep_cmd;
 mod table;
 mod verify_cmd;

@@ -167,7 +167,10 @@ pub fn run(a: ReproduceArgs) -> Result<Outcome> {
     if let Some(dir) = &a.rrd_dir {
         check_output_dir(dir)?;
     }
+    let spinner =
+        crate::spinner::Spinner::start("reproducing the paper: the runs and the comparisons");
     let found = reproduce()?;
+    drop(spinner);
     fig4_svg(&a.out, &found.fig4)?;
     write_svg(
         &a.out.join("fig5-rmin.svg"),

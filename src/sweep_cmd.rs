@@ -177,7 +177,13 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
             c.name()
         );
     }
+    let spinner = crate::spinner::Spinner::start(&format!(
+        "bisecting R_min at {} masses for {} controller(s)",
+        masses.len(),
+        controllers.len()
+    ));
     let points = rmin_sweep(&base, &masses, &controllers, &settings);
+    drop(spinner);
     if let Some(path) = &a.svg {
         crate::plot::write_svg(
             path,
@@ -204,7 +210,7 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
             "controller",
             "R_min (m)",
             "bracket (m)",
-            "r + 4ε* (m)",
+            "least R (m)",
             "runs",
         ]);
         for p in &points {

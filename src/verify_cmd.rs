@@ -324,7 +324,10 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
         radii_epsilon,
         invariant_set: a.invariant_set,
     };
+    let spinner =
+        crate::spinner::Spinner::start("deciding the obligations (interval branch-and-bound)");
     let cert = certify(&team, &request);
+    drop(spinner);
     if a.json {
         println!("{}", serde_json::to_string_pretty(&cert)?);
     } else {
@@ -545,6 +548,11 @@ fn run_rates(a: RatesArgs) -> Result<Outcome> {
     for &f in &a.rates {
         finite_positive("--rates", f, "every control rate (Hz)")?;
     }
+    let spinner = crate::spinner::Spinner::start(&format!(
+        "certifying {} class(es) at {} control rate(s)",
+        team.classes.len(),
+        a.rates.len()
+    ));
     let curves: Vec<(String, Vec<tether_verify::rates::RatePoint>)> = team
         .classes
         .iter()
@@ -555,6 +563,7 @@ fn run_rates(a: RatesArgs) -> Result<Outcome> {
             )
         })
         .collect();
+    drop(spinner);
     let all = curves
         .iter()
         .all(|(_, curve)| curve.iter().all(|p| p.best().is_some()));

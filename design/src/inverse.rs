@@ -581,6 +581,17 @@ pub fn min_accel_bound_moving(
 mod tests {
     use super::*;
 
+    /// The least sensing radius of the communicated variant, restated from the
+    /// method chapter rather than taken from the rule: (1 + κ)(r + 2ε) + 2ε.
+    pub(super) fn least(r: Real, eps: Real) -> Real {
+        (1.0 + LEAST_BAND) * (r + 2.0 * eps) + 2.0 * eps
+    }
+
+    /// The largest ε that R admits under [`least`].
+    pub(super) fn budget(big_r: Real, r: Real) -> Real {
+        (big_r - (1.0 + LEAST_BAND) * r) / (2.0 * (1.0 + LEAST_BAND) + 2.0)
+    }
+
     fn class(mu: Real, delta: Real, vd: Real, rho: Real) -> VehicleClass {
         VehicleClass::for_test(mu, delta, vd, rho)
     }
@@ -609,7 +620,7 @@ mod tests {
         let opts = DesignOptions::default();
         let (r, big_r, v) = (0.3, 1.0, Variant::Communicated);
         let unit = optimise(&class(1e-30, 0.0, 0.0, 1.0), &opts).unwrap();
-        let law = ((big_r - r) / (4.0 * unit.analysis.epsilon)).sqrt();
+        let law = (budget(big_r, r) / unit.analysis.epsilon).sqrt();
         let rho = max_planner_speed(&class(1e-30, 0.0, 0.0, 1.0), r, big_r, v, &opts).unwrap();
         assert_eq!(rho.design.tracking_bound.certificate, Certificate::Prop3);
         assert!((rho.value / law - 1.0).abs() < 1e-6, "{} {law}", rho.value);
@@ -618,7 +629,7 @@ mod tests {
         // ρ = 1e5 m/s needs μ ≈ 1.4e12 m/s², above the old 1e12 cap.
         let mu = min_accel_bound(&class(1.0, 0.0, 0.0, 1e5), r, big_r, v, &opts).unwrap();
         let at_one = optimise(&class(1.0, 0.0, 0.0, 1e5), &opts).unwrap();
-        let law = at_one.analysis.epsilon * 4.0 / (big_r - r);
+        let law = at_one.analysis.epsilon / budget(big_r, r);
         assert!(
             mu.value > 1e12 && (mu.value / law - 1.0).abs() < 1e-6,
             "{}",
@@ -628,7 +639,7 @@ mod tests {
         // where it is, and finds ρ ≈ 1e-76 m/s.
         let tiny = class(1e-150, 0.0, 0.0, 1.0);
         let unit = optimise(&class(1e-150, 0.0, 0.0, 1e-75), &opts).unwrap();
-        let law = 1e-75 * ((big_r - r) / (4.0 * unit.analysis.epsilon)).sqrt();
+        let law = 1e-75 * (budget(big_r, r) / unit.analysis.epsilon).sqrt();
         let rho = max_planner_speed(&tiny, r, big_r, v, &opts).unwrap();
         assert!((rho.value / law - 1.0).abs() < 1e-6, "{} {law}", rho.value);
         // A desired speed that alone needs more than R: no ρ, said with the law.
@@ -693,19 +704,20 @@ mod tests {
         for bound in [Bound::Prop3, Bound::Peak, Bound::Best] {
             let opts = with(bound);
             let found = max_planner_speed(&rotorcraft, r, big_r, v, &opts).unwrap();
-            // The bound at the value found fits R: r + 4ε < R, and it is the one
+            // The bound at the value found fits R (r + 4ε and the least band below R),
+            // and it is the one
             // the bound's own design gives there.
             let at = bounded_design(&rotorcraft.with_planner_speed(found.value).unwrap(), &opts)
                 .unwrap();
             assert_eq!(at.tracking_bound, found.design.tracking_bound);
             let eps = found.design.tracking_bound.epsilon;
-            assert!(r + 4.0 * eps < big_r && found.sensing_margin > 0.0);
+            assert!(least(r, eps) < big_r && found.sensing_margin > 0.0);
             // The ω² law from one independent design at ρ = 1 (v^d = 0, so ω = ρ).
             let unit = bounded_design(&rotorcraft.with_planner_speed(1.0).unwrap(), &opts)
                 .unwrap()
                 .tracking_bound
                 .epsilon;
-            let law = ((big_r - r) / (4.0 * unit)).sqrt();
+            let law = (budget(big_r, r) / unit).sqrt();
             assert!(
                 (found.value / law - 1.0).abs() < 1e-6,
                 "{bound:?}: {} {law}",
@@ -714,7 +726,7 @@ mod tests {
             // And past the bracket's far end the bound's design no longer fits.
             let beyond = rotorcraft.with_planner_speed(found.limit_bracket.1 * (1.0 + 1e-6));
             let past = bounded_design(&beyond.unwrap(), &opts).unwrap();
-            assert!(r + 4.0 * past.tracking_bound.epsilon >= big_r * (1.0 - 1e-9));
+            assert!(least(r, past.tracking_bound.epsilon) >= big_r * (1.0 - 1e-9));
             rho.push(found.value);
         }
         // The peak certificate's optimum is the smallest bound, so the fastest planner;
@@ -740,7 +752,7 @@ mod tests {
         assert!(mu.design.design.is_none());
         let fits = |m: Real| {
             let d = bounded_design(&c.with_accel_bound(m).unwrap(), &opts).unwrap();
-            r + 4.0 * d.tracking_bound.epsilon < big_r
+            least(r, d.tracking_bound.epsilon) < big_r
         };
         assert!(fits(mu.value));
         // The bracket's lower end is the last value that did not fit.

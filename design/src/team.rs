@@ -670,12 +670,12 @@ mod tests {
         let short = f64::from_bits(least.to_bits() - 2);
         let report = design_team(&team(Some(short), Dimension::Two, None), &opts);
         let why = report.verdict.reason().expect("not certified").to_owned();
-        // "R = a m does not exceed r + 4·max ε = b m": b must read above a.
+        // "R = a m does not exceed ... r + 4·max ε + 2⁻¹⁰ r_p = b m": b must read above a.
         let number = |after: &str| -> Real {
             let rest = &why[why.find(after).unwrap() + after.len()..];
             rest.split(' ').next().unwrap().parse().unwrap()
         };
-        let (a, b) = (number("R = "), number("max ε = "));
+        let (a, b) = (number("R = "), number("2⁻¹⁰ r_p = "));
         assert_eq!(a, short);
         assert!(b > a && b >= least, "{why}");
         assert_eq!(

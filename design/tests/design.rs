@@ -669,13 +669,13 @@ fn the_papers_published_radius_is_not_certified_but_the_designed_one_is() {
     assert!(!published.verdict.is_certified());
     let least = published.min_sensing_radius.unwrap();
     let eps = published.max_epsilon.unwrap();
-    assert!((least - (0.3 + 4.0 * eps)).abs() < 1e-12);
+    assert!((least - least_radius(0.3, eps)).abs() < 1e-12);
     let designed = design_team(&team(least * (1.0 + 1e-9)), &opts);
     assert!(designed.verdict.is_certified(), "{:?}", designed.verdict);
     let just_below = design_team(&team(least * (1.0 - 1e-9)), &opts);
     assert!(
         !just_below.verdict.is_certified(),
-        "R below r + 4ε is not enough"
+        "R below r + 4ε and the least band is not enough"
     );
 }
 
@@ -722,7 +722,8 @@ fn team_quantities_follow_from_the_worst_class() {
     assert_eq!(eps, heavy);
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
     assert!(close(r.virtual_safety_radius.unwrap(), 0.1 + 3.0 * eps));
-    assert!(close(r.min_sensing_radius.unwrap(), 0.1 + 5.0 * eps));
+    // r + 5ε and the least band 2⁻¹⁰ r_p (the method chapter).
+    assert!(close(r.min_sensing_radius.unwrap(), least_sensed(0.1, eps)));
     assert!(close(r.virtual_sensing_radius.unwrap(), 50.0 - 2.0 * eps));
     assert!(close(r.initial_spacing.unwrap(), 0.1 + 5.0 * eps));
     let rp = 0.1 + 3.0 * eps;
@@ -733,14 +734,15 @@ fn team_quantities_follow_from_the_worst_class() {
 
 #[test]
 fn max_planner_speed_matches_the_omega_squared_law() {
-    // ε*(ω) = ε*(1)·ω², so R > r + 4ε* gives ρ < sqrt((R − r)/(4ε*(1))) − v^d.
+    // ε*(ω) = ε*(1)·ω², so R > (1 + κ)(r + 2ε*) + 2ε* (r + 4ε* and the least band,
+    // restated from the method chapter) gives ρ < sqrt(budget/ε*(1)) − v^d.
     let opts = DesignOptions::default();
     let (mu, delta, vd, r, big_r) = (12.5, 0.5, 0.1, 0.3, 1.0);
     let unit = optimise(&class(mu, delta, 0.0, 1.0), &opts)
         .unwrap()
         .analysis
         .epsilon;
-    let expected = ((big_r - r) / (4.0 * unit)).sqrt() - vd;
+    let expected = (epsilon_budget(big_r, r) / unit).sqrt() - vd;
     let found = max_planner_speed(
         &class(mu, delta, vd, 1.0),
         r,
@@ -770,14 +772,14 @@ fn max_planner_speed_matches_the_omega_squared_law() {
 
 #[test]
 fn min_accel_bound_matches_the_inverse_mu_law_without_disturbance() {
-    // With Δ = 0, ε*(μ) = ε*(1)/μ, so R > r + 4ε* gives μ > 4ε*(1)/(R − r).
+    // With Δ = 0, ε*(μ) = ε*(1)/μ, so R above the least radius gives μ > ε*(1)/budget.
     let opts = DesignOptions::default();
     let (r, big_r) = (0.3, 0.8);
     let unit = optimise(&class(1.0, 0.0, 0.0, 0.5), &opts)
         .unwrap()
         .analysis
         .epsilon;
-    let expected = 4.0 * unit / (big_r - r);
+    let expected = unit / epsilon_budget(big_r, r);
     let found = min_accel_bound(
         &class(1.0, 0.0, 0.0, 0.5),
         r,
@@ -799,12 +801,12 @@ fn min_accel_bound_matches_the_inverse_mu_law_without_disturbance() {
         .unwrap()
         .analysis
         .epsilon;
-    assert!(r + 5.0 * eps < big_r);
+    assert!(least_sensed(r, eps) < big_r);
     let below = optimise(&class(with_d.limit_bracket.0, 0.5, 0.0, 0.5), &opts)
         .unwrap()
         .analysis
         .epsilon;
-    assert!(r + 5.0 * below >= big_r * (1.0 - 1e-6));
+    assert!(least_sensed(r, below) >= big_r * (1.0 - 1e-6));
 }
 
 #[test]
@@ -1022,4 +1024,24 @@ fn an_inverse_search_that_reaches_its_cap_says_the_limit_lies_beyond() {
     let tight = max_planner_speed(&c, 1.0, 5.0, Variant::Communicated, &opts).unwrap();
     let (lo, hi) = tight.limit_bracket;
     assert!(lo == tight.value && hi > lo && (hi - lo) < 1e-8 * hi);
+}
+
+/// 1 + κ, with κ = 2⁻¹⁰ the barrier's least band as a fraction of r_p (the
+/// method chapter).
+const GROW: f64 = 1.0 + 1.0 / 1024.0;
+
+/// The least sensing radius, restated from the method chapter rather than taken
+/// from the rule under test: (1 + κ)(r + 2ε) + 2ε, communicated.
+fn least_radius(r: f64, eps: f64) -> f64 {
+    GROW * (r + 2.0 * eps) + 2.0 * eps
+}
+
+/// The same for sensed positions: (1 + κ)(r + 3ε) + 2ε.
+fn least_sensed(r: f64, eps: f64) -> f64 {
+    GROW * (r + 3.0 * eps) + 2.0 * eps
+}
+
+/// The largest ε that a sensing radius R admits under [`least_radius`].
+fn epsilon_budget(big_r: f64, r: f64) -> f64 {
+    (big_r - GROW * r) / (2.0 * GROW + 2.0)
 }

@@ -765,10 +765,11 @@ fn the_certified_circles_stop_for_good_at_the_same_moment_at_every_control_rate(
     let since = reports.map(|r| r.clock_deadlock.expect("a clock deadlock"));
     // The independent check: the two rates agree, within two periods of the slower.
     assert!((since[0] - since[1]).abs() <= 2e-3, "since {since:?} s");
-    // The moment itself is pinned from Tether's own output (87.155 s at 1 kHz;
-    // nothing here derives it), so that a change to it is seen.
+    // The moment itself is pinned from Tether's own output (87.133 s at 1 kHz;
+    // nothing here derives it), so that a change to it is seen. (It was 87.155 s
+    // before the radii rule gained the least band, which widens R by 2⁻¹⁰ r_p.)
     assert!(
-        since.iter().all(|t| (t - 87.155).abs() <= 2.5e-3),
+        since.iter().all(|t| (t - 87.133).abs() <= 2.5e-3),
         "since {since:?} s"
     );
 }

@@ -810,6 +810,18 @@ pub(super) fn print_team(r: &TeamReport) {
         ]);
     }
     print!("{}", t.render());
+    let vehicles = r
+        .classes
+        .iter()
+        .fold(0, |n: u64, c| n.saturating_add(c.count));
+    if vehicles > tether_sim::MAX_GENERATED as u64 {
+        println!(
+            "vehicles: {vehicles}: the proofs do not depend on their number (Remark 3 bounds the \
+             neighbours of each), but no simulation builds more than {} (`tether certify` needs \
+             --cases 0 --property-cases 0)",
+            tether_sim::MAX_GENERATED
+        );
+    }
     match r.verdict.reason() {
         None if r.sensing_radius.is_some() => {
             println!("verdict: CERTIFIED, no two vehicles closer than r")

@@ -192,7 +192,9 @@ pub(super) fn run_sweep(a: SweepArgs) -> Result<Outcome> {
         );
     }
     if a.team.safety_radius.is_none() {
-        println!("(give --safety-radius for the least certified sensing radius, r + 4ε*)");
+        println!(
+            "(give --safety-radius for the least certified sensing radius, r + 4ε* and the least band)"
+        );
     }
     if v0 > 0.0 && rows.iter().any(|r| r.peak_epsilon.is_some()) {
         println!(

@@ -282,12 +282,12 @@ fn the_papers_published_gains_are_not_certified_with_reasons_and_fixes() {
         .unwrap()
         .analysis
         .epsilon_pp;
-    let target = (0.35 - 0.3) / 4.0;
+    let target = epsilon_budget(0.35, 0.3);
     for (certificate, eps) in [("Prop. 3", prop3), ("peak", peak)] {
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-5 * b;
         let least_r = find("least-sensing-radius", certificate);
         assert!(
-            close(least_r, 0.3 + 4.0 * eps),
+            close(least_r, least_radius(0.3, eps)),
             "{certificate}: least R {least_r}"
         );
         let rho = find("largest-planner-speed", certificate);
@@ -298,9 +298,10 @@ fn the_papers_published_gains_are_not_certified_with_reasons_and_fixes() {
         let mu = find("least-accel-bound", certificate);
         assert!(close(mu, 12.5 * eps / target), "{certificate}: μ {mu}");
     }
-    // The paper's numbers: ε* ≈ 0.488 m and ε_pp* ≈ 0.103 m, so R ≈ 2.25 m and 0.71 m.
-    assert!((find("least-sensing-radius", "Prop. 3") - 2.252).abs() < 1e-3);
-    assert!((find("least-sensing-radius", "peak") - 0.7122).abs() < 1e-3);
+    // The paper's numbers: ε* ≈ 0.488 m and ε_pp* ≈ 0.103 m, so R ≈ 2.252 m and
+    // 0.7122 m by r + 4ε, and 1.3 mm and 0.5 mm more with the least band.
+    assert!((find("least-sensing-radius", "Prop. 3") - 2.2532).abs() < 1e-4);
+    assert!((find("least-sensing-radius", "peak") - 0.7127).abs() < 1e-4);
     // The report says so too.
     let md = read(&r.failing.join("report.md"));
     assert!(
@@ -546,11 +547,10 @@ fn check_re_derives_a_certificate_and_names_what_changed() {
         stdout.contains("inputs.hash (the inputs changed)"),
         "{stdout}"
     );
-    // And the claims that follow from R: its margin.
-    assert!(
-        stdout.contains("design.team.sensing_radius: recorded 2.26, derived 2.5"),
-        "{stdout}"
-    );
+    // The changed input is the answer: nothing is re-derived from the edited text
+    // (issue 23: an edit that did not parse was exit 2 with a TOML error).
+    assert!(stdout.contains("2 claim(s) no longer hold"), "{stdout}");
+    assert!(!stdout.contains("design.team.sensing_radius"), "{stdout}");
 }
 
 #[test]

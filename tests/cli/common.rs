@@ -135,3 +135,18 @@ pub(crate) fn readme_transcripts() -> Vec<(String, String, String)> {
     }
     out
 }
+
+/// κ, the barrier's least band as a fraction of r_p (the method chapter).
+const LEAST_BAND: f64 = 1.0 / 1024.0;
+
+/// Tether's least sensing radius, restated from the method chapter rather than
+/// taken from the design crate: R must exceed (1 + κ)(r + 2ε) + 2ε, that is
+/// r + 4ε plus the least band κ r_p (communicated virtual positions).
+pub(crate) fn least_radius(r: f64, eps: f64) -> f64 {
+    (1.0 + LEAST_BAND) * (r + 2.0 * eps) + 2.0 * eps
+}
+
+/// The largest ε that a sensing radius R admits under [`least_radius`]'s rule.
+pub(crate) fn epsilon_budget(big_r: f64, r: f64) -> f64 {
+    (big_r - (1.0 + LEAST_BAND) * r) / (2.0 * (1.0 + LEAST_BAND) + 2.0)
+}

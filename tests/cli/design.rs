@@ -36,7 +36,7 @@ fn team_json_is_consistent() {
     let team = &v["team"];
     let eps = team["radii_epsilon"].as_f64().unwrap();
     let least = team["min_sensing_radius"].as_f64().unwrap();
-    assert!((least - (0.3 + 4.0 * eps)).abs() < 1e-12);
+    assert!((least - least_radius(0.3, eps)).abs() < 1e-12);
     assert!(eps <= team["max_epsilon"].as_f64().unwrap());
     let class = &team["classes"][0];
     assert_eq!(class["source"], "optimal");
@@ -432,7 +432,7 @@ fn inverse_design_finds_a_certified_limit() {
     ]);
     assert_eq!(code, 0);
     let eps0 = forward["team"]["max_epsilon"].as_f64().unwrap();
-    let target = (2.26 - 0.3) / 4.0;
+    let target = epsilon_budget(2.26, 0.3);
     // R = 2.26 m certifies ρ = 0.5 (the shipped example), and only a little more:
     // ρ* = 0.5 √(0.49/ε*(0.5)) = 0.50103 m/s. ε* is the optimiser's to 1e-8 and the
     // search stops within 1e-9, so the two agree to far better than 1e-6.
@@ -451,7 +451,7 @@ fn inverse_design_finds_a_certified_limit() {
             "certified"
         );
         assert!(
-            0.3 + 4.0 * eps <= 2.26 && margin >= 0.0,
+            least_radius(0.3, eps) <= 2.26 && margin >= 0.0,
             "ε {eps}, margin {margin}"
         );
     };
@@ -499,7 +499,7 @@ fn inverse_design_under_the_peak_certificate_follows_its_scaling_laws() {
     assert_eq!(code, 0);
     assert_eq!(forward["team"]["radii_certificate"], "peak");
     let eps0 = forward["team"]["radii_epsilon"].as_f64().unwrap();
-    let target = (1.0 - 0.3) / 4.0;
+    let target = epsilon_budget(1.0, 0.3);
     let inverse = |unknown: &str, known: &str, value: &str| {
         let (code, v) = json(&[
             "design",
@@ -520,7 +520,7 @@ fn inverse_design_under_the_peak_certificate_follows_its_scaling_laws() {
         let bound = &v["result"]["tracking_bound"];
         assert_eq!(bound["certificate"], "peak");
         assert_eq!(v["result"]["peak"]["verdict"]["status"], "certified");
-        assert!(0.3 + 4.0 * bound["epsilon"].as_f64().unwrap() < 1.0);
+        assert!(least_radius(0.3, bound["epsilon"].as_f64().unwrap()) < 1.0);
         v["result"]["value"].as_f64().unwrap()
     };
     let rho = inverse("planner-speed", "--accel-bound", "12.5");
@@ -575,7 +575,7 @@ fn sweep_reproduces_the_prop_3_line_and_is_thread_count_independent() {
         let ratio = row["epsilon"].as_f64().unwrap() / first["epsilon"].as_f64().unwrap();
         assert!((ratio / (m / 0.5) - 1.0).abs() < 1e-6);
         let least = row["min_sensing_radius"].as_f64().unwrap();
-        assert!((least - 0.3 - 4.0 * row["epsilon"].as_f64().unwrap()).abs() < 1e-12);
+        assert!((least - least_radius(0.3, row["epsilon"].as_f64().unwrap())).abs() < 1e-12);
     }
 }
 
@@ -720,7 +720,7 @@ fn bound_peak_designs_for_the_peak_certificate() {
     let team = &t["team"];
     assert_eq!(team["radii_certificate"], "peak");
     let least = team["min_sensing_radius"].as_f64().unwrap();
-    assert!((least - (0.3 + 4.0 * eps_pp)).abs() < 1e-12);
+    assert!((least - least_radius(0.3, eps_pp)).abs() < 1e-12);
     assert!(team["max_epsilon"].is_null());
     assert_eq!(team["initial_speed_bounds"][0][1].as_f64().unwrap(), 0.0);
 }
@@ -950,7 +950,7 @@ fn design_sweep_shows_the_peak_line_below_prop3s() {
         let peak = row["peak_epsilon"].as_f64().unwrap();
         assert!(peak < eps / 4.0, "{row}");
         let least = row["peak_min_sensing_radius"].as_f64().unwrap();
-        assert!((least - (0.3 + 4.0 * peak)).abs() < 1e-12);
+        assert!((least - least_radius(0.3, peak)).abs() < 1e-12);
     }
 }
 
@@ -1016,7 +1016,7 @@ fn inverse_design_for_a_moving_start_designs_every_value_for_it() {
             // Checked against the forward design at v₀ (an independent run): the value
             // found certifies R, a value 1e-6 beyond it does not.
             let fits = |x: f64| {
-                forward_bound(unknown, x, bound, "0.1").is_some_and(|e| 0.3 + 4.0 * e < 1.0)
+                forward_bound(unknown, x, bound, "0.1").is_some_and(|e| least_radius(0.3, e) < 1.0)
             };
             assert!(fits(value), "{unknown} {bound}");
             let beyond = if faster_is_worse {

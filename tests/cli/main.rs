@@ -7,6 +7,7 @@ mod certify;
 mod common;
 mod design;
 mod design_limits;
+mod edges;
 mod flags;
 mod hardening;
 mod peak_scenarios;

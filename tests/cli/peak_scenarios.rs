@@ -1,7 +1,7 @@
 //! Scenarios certified by the peak certificate (`bound = "peak"`): the paper's swap
 //! and Table 1 #1, with the radii the smaller bound buys.
 
-use crate::common::{json, tether};
+use crate::common::{json, least_radius, tether};
 use predicates::prelude::*;
 
 /// `tether design --bound peak` for the class of a scenario, held at 1 kHz: the
@@ -51,9 +51,10 @@ fn the_peak_certified_swap_and_four_corners_are_guaranteed_and_safe() {
         assert_eq!(h["certificates"][0][1], "peak");
         let eps = h["epsilon"].as_f64().unwrap();
         assert_eq!(eps, designed_bound(accel, &safety.to_string()), "{file}");
-        // The paper's rule with the certified bound: R = r + 4ε + margin, to rounding.
+        // The paper's rule with the certified bound and Tether's least band:
+        // R = r + 4ε + κ r_p + margin, to rounding.
         let radii: Vec<f64> = serde_json::from_value(h["radii"].clone()).unwrap();
-        let rule = safety + 4.0 * eps + margin;
+        let rule = least_radius(safety, eps) + margin;
         assert!(
             (radii[1] / rule - 1.0).abs() < 1e-12,
             "{file}: R {}",

@@ -12,6 +12,9 @@ fn the_readme_transcripts_are_what_tether_prints() {
             "no transcript in {file}"
         );
     }
+    // TETHER_BLESS=1 writes what `tether` prints into the files instead (review
+    // the diff: every number that moved should have a reason).
+    let bless = std::env::var_os("TETHER_BLESS").is_some();
     for (file, command, expected) in transcripts {
         let out = tether()
             .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -28,6 +31,20 @@ fn the_readme_transcripts_are_what_tether_prints() {
             "`{command}` ({file}): {:?}",
             out.status
         );
+        if bless {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(&file);
+            let text = std::fs::read_to_string(&path).expect("readable");
+            let (old, new) = (
+                format!("$ tether {command}\n{expected}```"),
+                format!(
+                    "$ tether {command}\n{}```",
+                    String::from_utf8_lossy(&out.stdout)
+                ),
+            );
+            assert!(text.contains(&old), "{file}: `{command}` not found");
+            std::fs::write(&path, text.replacen(&old, &new, 1)).expect("writable");
+            continue;
+        }
         assert_eq!(
             String::from_utf8_lossy(&out.stdout),
             expected,

@@ -372,21 +372,24 @@ mod tests {
     fn the_searches_from_rest_are_unchanged_bit_for_bit() {
         // The bits of the searches before v₀ entered them (commit 2df5823), for
         // [ρ, its bracket, ε] (communicated) and [μ, its bracket, ε] (sensed); `None`
-        // where the search ends without a design.
+        // where the search ends without a design. Pinned from Tether's own output,
+        // again when the radii rule gained the least band (issue 23): they guard
+        // that the searches from rest and at v₀ = 0 stay the same, not their values
+        // (which the scaling-law tests check).
         type Bits = Option<[u64; 8]>;
         let golden: [(Bound, [Bits; 2]); 3] = [
             (
                 Bound::Prop3,
                 [
                     Some([
-                        0x3fd329b775199072,
-                        0x3fd329b775199072,
-                        0x3fd329b77566374a,
-                        0x3fc6666665e145da,
-                        0x4045c90e34c847d6,
-                        0x4045c90e34712397,
-                        0x4045c90e34c847d6,
-                        0x3fc1eb851e833914,
+                        0x3fd3277e3158e0b2,
+                        0x3fd3277e3158e0b2,
+                        0x3fd3277e31a57ea6,
+                        0x3fc66133d8ffcdbb,
+                        0x4045cea8e8189bb4,
+                        0x4045cea8e7c1610b,
+                        0x4045cea8e8189bb4,
+                        0x3fc1e6ea2977e7ac,
                     ]),
                     None,
                 ],
@@ -395,24 +398,24 @@ mod tests {
                 Bound::Peak,
                 [
                     Some([
-                        0x3fe4d9768906d996,
-                        0x3fe4d9768906d996,
-                        0x3fe4d976895a3f6a,
-                        0x3fc6666665e145db,
-                        0x4022674b085049f9,
-                        0x4022674b0806acc8,
-                        0x4022674b085049f9,
-                        0x3fc1eb851e833914,
+                        0x3fe4d70b2b97afed,
+                        0x3fe4d70b2b97afed,
+                        0x3fe4d70b2beb0c14,
+                        0x3fc66133d8ffcdc0,
+                        0x40226c0703dcebdb,
+                        0x40226c0703933bba,
+                        0x40226c0703dcebdb,
+                        0x3fc1e6ea2977e7aa,
                     ]),
                     Some([
-                        0x3fc0a63954dafecb,
-                        0x3fc0a63954dafecb,
-                        0x3fc0a639551d97ac,
-                        0x3fb3333333063b93,
-                        0x4047bdc30130d4d8,
-                        0x4047bdc300e443b8,
-                        0x4047bdc30130d4d8,
-                        0x3faeb851eb835738,
+                        0x3fc09e4d9c9a45ba,
+                        0x3fc09e4d9c9a45ba,
+                        0x3fc09e4d9cdcbeec,
+                        0x3fb32c00e61cc360,
+                        0x4047c635c3b315a7,
+                        0x4047c635c36665b8,
+                        0x4047c635c3b315a7,
+                        0x3faeac0a08a10dfc,
                     ]),
                 ],
             ),
@@ -420,14 +423,14 @@ mod tests {
                 Bound::Best,
                 [
                     Some([
-                        0x3fd7d2f0f6fdf482,
-                        0x3fd7d2f0f6fdf482,
-                        0x3fd7d2f0f75d403f,
-                        0x3fc6666665e145d9,
-                        0x403c30928bd9652a,
-                        0x403c30928b68a2d8,
-                        0x403c30928bd9652a,
-                        0x3fc1eb851e833914,
+                        0x3fd7d02d3cb117af,
+                        0x3fd7d02d3cb117af,
+                        0x3fd7d02d3d10585e,
+                        0x3fc66133d8ffcdbe,
+                        0x403c37d303694096,
+                        0x403c37d302f86142,
+                        0x403c37d303694096,
+                        0x3fc1e6ea2977e7ab,
                     ]),
                     None,
                 ],
@@ -484,7 +487,7 @@ mod tests {
         big_r: Real,
     ) -> bool {
         match bounded_design_moving(c, opts, v0) {
-            Ok(d) => (point(r) + point(4.0) * point(d.tracking_bound.epsilon)).sup() < big_r,
+            Ok(d) => super::super::tests::least(r, d.tracking_bound.epsilon) < big_r,
             Err(NoDesign::OutOfRange { field, .. }) if field == "initial_speed" => false,
             Err(NoDesign::Infeasible { .. }) => false,
             Err(no) => panic!("{no:?}"),

@@ -145,7 +145,7 @@ fn prop3(r: Real) -> Result<Comparison, ReportError> {
         ),
         agrees: at_paper.verdict.is_certified()
             && least_r.is_some_and(|l| l <= SEC_VI.sensing_radius),
-        tolerance: "interval-certified (9) and R > r + 4ε".into(),
+        tolerance: "interval-certified (9) and R > r + 4ε + 2⁻¹⁰ r_p".into(),
         note: format!(
             "Prop. 3 is far more conservative than the paper's numbers: {}",
             at_paper.verdict.reason().unwrap_or("(9) holds")

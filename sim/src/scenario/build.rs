@@ -418,7 +418,9 @@ mod tests {
         let run = built(&one_vehicle("duration = 1.0\ncontrol_rate = 100.0")).unwrap();
         let [r, big_r, rp, big_rp] = run.hypotheses.radii;
         let e = run.hypotheses.epsilon;
-        assert!((big_r - (r + 4.0 * e + 0.02)).abs() < 1e-12);
+        // r + 4ε, the least band 2⁻¹⁰ r_p (restated here), and the margin.
+        let least = (1.0 + 1.0 / 1024.0) * (r + 2.0 * e) + 2.0 * e;
+        assert!((big_r - (least + 0.02)).abs() < 1e-12);
         assert!((rp - (r + 2.0 * e)).abs() < 1e-12 && (big_rp - (big_r - 2.0 * e)).abs() < 1e-12);
         let text = one_vehicle("duration = 1.0\ncontrol_rate = 100.0")
             .replace("sensing = \"certified\"", "sensing = 0.2");
