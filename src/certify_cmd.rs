@@ -112,6 +112,13 @@ impl Bar {
     }
 }
 
+impl Drop for Bar {
+    /// A line left by a step that failed is cleared before the error prints.
+    fn drop(&mut self) {
+        self.finish();
+    }
+}
+
 impl Progress for Bar {
     fn stage(&self, what: &str) {
         self.show("{spinner} {msg} {elapsed_precise}", what, None);

@@ -49,6 +49,12 @@ fn a_sensing_radius_of_1e308_is_answered_in_a_second_not_drawn_for_ever() {
     assert!(stdout.contains("verdict: NOT CERTIFIED"), "{stdout}");
     assert!(stdout.contains("no property search:"), "{stdout}");
     assert!(stdout.contains("`sensing_radius`"), "{stdout}");
+    // R_p² overflows binary64: the barrier's enclosure is empty there, which is no
+    // witness of a violation (it read "10¹² − A ≥ inf > 0 at the witness").
+    assert!(
+        stdout.contains("barrier-grows (2): inconclusive"),
+        "{stdout}"
+    );
     names_only_the_users_files(&stdout);
     let html = std::fs::read_to_string(dir.path().join("out/report.html")).expect("written");
     assert!(html.contains("</html>"));

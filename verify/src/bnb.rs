@@ -244,7 +244,9 @@ pub fn decide(f: &dyn Objective, domain: &[Interval], goal: Goal, budget: u64) -
         let mid: Vec<f64> = cell.item.iter().map(|&xi| centre(xi)).collect();
         let at_mid: Vec<Interval> = mid.iter().map(|&m| point(m)).collect();
         let value = f.enclose(&at_mid);
-        if goal.broken_by(value.inf()) {
+        // An empty enclosure (the formula undefined in binary64 there: ∞/∞, an
+        // overflow) has inf = +∞ and would read as broken; it is no witness.
+        if !value.is_empty() && goal.broken_by(value.inf()) {
             return Outcome::Violated {
                 witness: mid,
                 value,
@@ -323,6 +325,17 @@ mod tests {
                 assert!(witness[0] * witness[0] > 2.0);
                 assert!(value.inf() > 0.0);
             }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn an_enclosure_that_is_empty_at_the_centre_is_no_witness() {
+        // (R_p = 1e308): the barrier's formula is ∞/∞ there, an empty interval,
+        // whose lower end +∞ was taken for "10¹² − A ≥ ∞ > 0 at the witness".
+        let f = Enclosure(|_: &[Interval]| Interval::EMPTY);
+        match decide(&f, &[iv(1.0, 2.0)], Goal::NonPositive, 50) {
+            Outcome::Inconclusive { cells, .. } => assert_eq!(cells, 50),
             other => panic!("{other:?}"),
         }
     }

@@ -37,7 +37,7 @@ fn table(pairs: Vec<(&str, Value)>) -> Value {
 
 /// The most control periods a campaign case may simulate: 10⁸, a day at 1 kHz,
 /// already minutes of wall time for a pair; a team that needs more (a planner of
-/// nanometres per second, a sensing radius of a light year) is certified on its
+/// nanometres per second, a sensing radius of a light year) is judged on its
 /// proofs alone, and the report says why.
 const MAX_CASE_PERIODS: Real = 1e8;
 
