@@ -705,8 +705,7 @@ mod tests {
             let opts = with(bound);
             let found = max_planner_speed(&rotorcraft, r, big_r, v, &opts).unwrap();
             // The bound at the value found fits R (r + 4ε and the least band below R),
-            // and it is the one
-            // the bound's own design gives there.
+            // and it is the one the bound's own design gives there.
             let at = bounded_design(&rotorcraft.with_planner_speed(found.value).unwrap(), &opts)
                 .unwrap();
             assert_eq!(at.tracking_bound, found.design.tracking_bound);

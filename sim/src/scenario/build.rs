@@ -414,6 +414,35 @@ mod tests {
     }
 
     #[test]
+    fn the_least_certified_radius_has_the_least_band_and_a_narrower_one_breaks_a_hypothesis() {
+        // R at the least certified radius exactly (no margin): the band is 2⁻¹⁰ r_p
+        // but for rounding, and the run is under the guarantee.
+        let text = one_vehicle("duration = 1.0\ncontrol_rate = 100.0")
+            .replace("sensing_margin = 0.02", "sensing_margin = 0.0");
+        let run = built(&text).unwrap();
+        let [_, _, rp, big_rp] = run.hypotheses.radii;
+        assert!((big_rp - rp) / rp > 0.99 / 1024.0, "{rp} {big_rp}");
+        assert!(
+            run.hypotheses.violations.is_empty(),
+            "{:?}",
+            run.hypotheses.violations
+        );
+        // A tenth of that band is refused without --force, naming the field to raise.
+        let narrow = rp + 2.0 * run.hypotheses.epsilon + rp / 10240.0;
+        let text = one_vehicle("duration = 1.0\ncontrol_rate = 100.0")
+            .replace("sensing = \"certified\"", &format!("sensing = {narrow:?}"));
+        let run = built(&text).unwrap();
+        assert!(
+            run.hypotheses
+                .violations
+                .iter()
+                .any(|v| v.contains("least band") && v.contains("radii.sensing")),
+            "{:?}",
+            run.hypotheses.violations
+        );
+    }
+
+    #[test]
     fn radii_follow_the_certified_rule_and_r_must_be_below_r_big() {
         let run = built(&one_vehicle("duration = 1.0\ncontrol_rate = 100.0")).unwrap();
         let [r, big_r, rp, big_rp] = run.hypotheses.radii;

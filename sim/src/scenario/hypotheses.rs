@@ -195,10 +195,13 @@ pub(super) fn check_hypotheses<const D: usize>(
     }
     if controller == Controller::TwoLayer {
         // Tether's least band (`tether_design::LEAST_BAND`): narrower, the planner
-        // must step about band/ω at a time inside it, and a run never ends.
+        // must step about band/ω at a time inside it, and a run never ends. This
+        // asks what the engine can resolve, not what is certified (the radii rule
+        // decides that, rounded outward), so a band short of it by rounding alone
+        // (R at the least certified radius exactly) runs.
         let big_rp = hyp.radii[3];
         let least_band = rp * LEAST_BAND;
-        if big_rp - rp < least_band {
+        if big_rp - rp < least_band * (1.0 - 1e-9) {
             let (band, least) = in_order(
                 (big_rp - rp, Print::Nearest),
                 (least_band, Print::Up),
