@@ -9,7 +9,7 @@ use serde::Serialize;
 use tether_design::Shown;
 use tether_sim::{
     ControllerName, RminEpsilon, RminPoint, RminSettings, Scenario, rmin_check, rmin_masses,
-    rmin_sweep,
+    rmin_sweep_observed,
 };
 
 use crate::Outcome;
@@ -177,13 +177,20 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
             c.name()
         );
     }
-    let spinner = crate::spinner::Spinner::start(&format!(
-        "bisecting R_min at {} masses for {} controller(s)",
-        masses.len(),
-        controllers.len()
-    ));
-    let points = rmin_sweep(&base, &masses, &controllers, &settings);
-    drop(spinner);
+    // A bar on stderr (hidden when it is not a terminal), a point per step.
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some((masses.len() * controllers.len()) as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "bisecting R_min {elapsed_precise} [{bar:30}] {pos}/{len} (mass, controller) \
+             points, ETA {eta}",
+        )
+        .expect("a valid template"),
+    );
+    let points = rmin_sweep_observed(&base, &masses, &controllers, &settings, &|| bar.inc(1));
+    bar.finish_and_clear();
     if let Some(path) = &a.svg {
         crate::plot::write_svg(
             path,

@@ -53,7 +53,9 @@ pub use engine::{
 };
 pub use error::ScenarioError;
 pub use metrics::{PairAt, RunReport, Stop, VehicleReport, Violation, WorstAt};
-pub use rmin::{RminEpsilon, RminPoint, RminSettings, rmin_check, rmin_masses, rmin_sweep};
+pub use rmin::{
+    RminEpsilon, RminPoint, RminSettings, rmin_check, rmin_masses, rmin_sweep, rmin_sweep_observed,
+};
 pub use scenario::{
     BaselineFile, BuiltScenario, ClassFile, ControllerName, DesignCache, DisturbanceFile,
     EpsilonChoice, EpsilonRule, GeneratorFile, Hypotheses, MAX_GENERATED, PerturbFile, RadiiFile,

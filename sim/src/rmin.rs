@@ -275,12 +275,29 @@ pub fn rmin_sweep(
     controllers: &[ControllerName],
     settings: &RminSettings,
 ) -> Vec<RminPoint> {
+    rmin_sweep_observed(base, masses, controllers, settings, &|| {})
+}
+
+/// [`rmin_sweep`], calling `done` as each of its `masses.len() × controllers.len()`
+/// points is found (from the pool's threads, in no set order): for a progress bar.
+/// The points are the same, in the same order.
+pub fn rmin_sweep_observed(
+    base: &Scenario,
+    masses: &[Real],
+    controllers: &[ControllerName],
+    settings: &RminSettings,
+    done: &(dyn Fn() + Sync),
+) -> Vec<RminPoint> {
     let jobs: Vec<(Real, ControllerName)> = masses
         .iter()
         .flat_map(|&m| controllers.iter().map(move |&c| (m, c)))
         .collect();
     jobs.into_par_iter()
-        .map(|(m, c)| point(base, m, c, settings))
+        .map(|(m, c)| {
+            let found = point(base, m, c, settings);
+            done();
+            found
+        })
         .collect()
 }
 

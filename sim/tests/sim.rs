@@ -1052,13 +1052,19 @@ fn rmin_brackets_the_least_collision_free_radius_and_grows_as_mu_shrinks() {
         tolerance: 1e-3,
         max_radius: 10.0,
     };
-    let points = tether_sim::rmin_sweep(
+    // Observed, as `tether sweep rmin` draws its bar: one call a point.
+    let calls = std::sync::atomic::AtomicUsize::new(0);
+    let points = tether_sim::rmin_sweep_observed(
         &base,
         &[0.5, 5.0],
         &[tether_sim::ControllerName::TwoLayer],
         &settings,
+        &|| {
+            calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        },
     );
     assert_eq!(points.len(), 2);
+    assert_eq!(calls.into_inner(), 2);
     for p in &points {
         let (lo, hi) = p.bracket.expect("an R_min exists");
         assert!(hi - lo <= 1e-3 && p.r_min == Some(hi));
