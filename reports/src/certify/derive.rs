@@ -17,8 +17,8 @@ use super::evidence::{Progress, Trace, monte_carlo, property_search, scenario};
 use super::fixes::fixes;
 use super::inputs::{input_file, inputs, now, provenance};
 use super::model::{
-    Assumption, AssumptionStatus, CertificateReport, ClassDesign, Decision, DesignSection,
-    Evidence, FORMAT, ObligationRow, TeamDesign, Verdict,
+    Assumption, AssumptionStatus, CampaignEvidence, CertificateReport, ClassDesign, Decision,
+    DesignSection, Evidence, FORMAT, ObligationRow, TeamDesign, Verdict,
 };
 use super::team_scenario::{TeamScenario, team_scenario};
 use crate::Real;
@@ -531,6 +531,98 @@ pub(crate) fn check_buildable(team: &Team, path: &str) -> Result<(), ReportError
     })
 }
 
+/// The team's scenario, or why there is none, and what errors call it.
+type TeamRuns<'a> = (&'a Result<TeamScenario, String>, &'a str);
+
+/// The Monte Carlo campaign of the team's scenario and its note, recording its
+/// worst case's trace and run; none, with the reason, when it cannot run. The
+/// team scenario is Tether's, not the user's: a campaign it cannot run is a
+/// reason, never an error about a file the user never wrote.
+fn campaign_evidence(
+    (team_scenario, origin): TeamRuns,
+    input: &CertifyInput,
+    progress: &dyn Progress,
+    plots: &mut Plots,
+    recordable: &mut Vec<RecordableRun>,
+) -> (Option<CampaignEvidence>, String) {
+    if input.cases == 0 {
+        return (None, "no campaign: --cases 0".to_owned());
+    }
+    let ts = match team_scenario {
+        Ok(ts) => ts,
+        Err(why) => return (None, format!("no campaign: {why}")),
+    };
+    let run = monte_carlo(
+        (&ts.text, origin),
+        &ts.description,
+        input.seed,
+        input.cases,
+        progress,
+    );
+    match run {
+        Err(e) => (
+            None,
+            format!("no campaign: the team's campaign cannot run: {e}"),
+        ),
+        Ok((e, worst)) => {
+            let case = e.worst.first().map_or(0, |w| w.case);
+            if let Some((t, s)) = worst {
+                plots.campaign_worst = Some((case, t));
+                recordable.push(RecordableRun {
+                    file: format!("campaign-case-{case}.rrd"),
+                    run: format!("campaign case {case} (least distance)"),
+                    scenario: s,
+                });
+            }
+            (
+                Some(e),
+                "Run by the sim crate's campaign runner, each case from its own seed".to_owned(),
+            )
+        }
+    }
+}
+
+/// The property-test search over the team's scenario and its note, recording the
+/// case closest to breaking a guarantee; none, with the reason, when it cannot run.
+fn property_evidence(
+    (team_scenario, origin): TeamRuns,
+    input: &CertifyInput,
+    progress: &dyn Progress,
+    recordable: &mut Vec<RecordableRun>,
+) -> (Option<CampaignEvidence>, String) {
+    if input.property_cases == 0 {
+        return (None, "no property search: --property-cases 0".to_owned());
+    }
+    let ts = match team_scenario {
+        Ok(ts) => ts,
+        Err(why) => return (None, format!("no property search: {why}")),
+    };
+    match property_search(
+        (&ts.text, origin),
+        input.seed,
+        input.property_cases,
+        progress,
+    ) {
+        Ok((e, closest)) => {
+            if let Some(c) = closest {
+                recordable.push(RecordableRun {
+                    file: format!("property-case-{}.rrd", c.case),
+                    run: format!(
+                        "property search case {} (closest to breaking {})",
+                        c.case, c.property
+                    ),
+                    scenario: c.scenario,
+                });
+            }
+            (
+                Some(e),
+                "The verify crate's property-test search, each case drawn from the seed".to_owned(),
+            )
+        }
+        Err(why) => (None, format!("no property search: {why}")),
+    }
+}
+
 /// Certifies a team: every section of the report, with the plots' series.
 /// `Err` for bad input (a file that does not parse or build), naming it.
 pub fn certify_team(
@@ -576,75 +668,10 @@ pub fn certify_team(
     let team_scenario = team_scenario(&team, &cert, &design, input.control_rate);
     // What errors call the campaign's scenario: the user's team file it is made of.
     let origin = format!("{team_path} (its campaign scenario)");
-    let (campaign, campaign_note) = if input.cases == 0 {
-        (None, "no campaign: --cases 0".to_owned())
-    } else {
-        match &team_scenario {
-            Ok(ts) => match monte_carlo(
-                (&ts.text, &origin),
-                &ts.description,
-                input.seed,
-                input.cases,
-                progress,
-            ) {
-                // The team scenario is Tether's, not the user's: a campaign it cannot
-                // run is a reason, never an error about a file the user never wrote.
-                Err(e) => (
-                    None,
-                    format!("no campaign: the team's campaign cannot run: {e}"),
-                ),
-                Ok((e, worst)) => {
-                    let case = e.worst.first().map_or(0, |w| w.case);
-                    if let Some((t, s)) = worst {
-                        plots.campaign_worst = Some((case, t));
-                        recordable.push(RecordableRun {
-                            file: format!("campaign-case-{case}.rrd"),
-                            run: format!("campaign case {case} (least distance)"),
-                            scenario: s,
-                        });
-                    }
-                    (
-                        Some(e),
-                        "Run by the sim crate's campaign runner, each case from its own seed"
-                            .to_owned(),
-                    )
-                }
-            },
-            Err(why) => (None, format!("no campaign: {why}")),
-        }
-    };
-    let (property, property_note) = if input.property_cases == 0 {
-        (None, "no property search: --property-cases 0".to_owned())
-    } else {
-        match &team_scenario {
-            Ok(ts) => match property_search(
-                (&ts.text, &origin),
-                input.seed,
-                input.property_cases,
-                progress,
-            ) {
-                Ok((e, closest)) => {
-                    if let Some(c) = closest {
-                        recordable.push(RecordableRun {
-                            file: format!("property-case-{}.rrd", c.case),
-                            run: format!(
-                                "property search case {} (closest to breaking {})",
-                                c.case, c.property
-                            ),
-                            scenario: c.scenario,
-                        });
-                    }
-                    (
-                        Some(e),
-                        "The verify crate's property-test search, each case drawn from the seed"
-                            .to_owned(),
-                    )
-                }
-                Err(why) => (None, format!("no property search: {why}")),
-            },
-            Err(why) => (None, format!("no property search: {why}")),
-        }
-    };
+    let runs = (&team_scenario, origin.as_str());
+    let (campaign, campaign_note) =
+        campaign_evidence(runs, input, progress, &mut plots, &mut recordable);
+    let (property, property_note) = property_evidence(runs, input, progress, &mut recordable);
     let evidence = Evidence {
         campaign,
         campaign_note,

@@ -44,6 +44,60 @@ const MAX_CASE_PERIODS: Real = 1e8;
 /// The simulations' control rate for a continuous-time certificate, Hz.
 const CONTINUOUS_RUN_RATE: Real = 1000.0;
 
+/// The team's vehicle count, or why its campaign cannot be built in the team
+/// file's own fields: more vehicles than a run builds, or an R (with the certified
+/// ε, when there is one) not above the least sensing radius.
+fn runnable_team(team: &Team, epsilon: Option<Real>, big_r: Real) -> Result<usize, String> {
+    let total = team.vehicle_count();
+    if total > tether_sim::MAX_GENERATED as u64 {
+        return Err(format!(
+            "the team has {total} vehicles (`count`), and a campaign builds at most {}",
+            tether_sim::MAX_GENERATED
+        ));
+    }
+    if let Some(e) = epsilon {
+        let g =
+            tether_design::GuaranteeRadii::new(team.safety_radius, Some(big_r), team.variant, e);
+        if g.sensing_suffices != Some(true) {
+            return Err(format!(
+                "`sensing_radius` R = {big_r} m does not exceed the least radius {} m (r + {}ε \
+                 with ε = {e} m, and the barrier's least band 2⁻¹⁰ r_p), so the virtual \
+                 agents' barrier has no room the planner resolves",
+                g.least_sensing,
+                team.variant.sensing_inflation()
+            ));
+        }
+    }
+    Ok(total as usize)
+}
+
+/// Why a case of the campaign on a circle of `radius` (m) lasting `duration` (s)
+/// cannot run, at `rate` Hz with the slowest planner speed `slowest` (m/s) and the
+/// sensing radius `big_r` (m): a circle wider than binary64, or more than
+/// [`MAX_CASE_PERIODS`] control periods.
+fn runnable_case(
+    radius: Real,
+    duration: Real,
+    (rate, slowest, big_r): (Real, Real, Real),
+) -> Result<(), String> {
+    if !radius.is_finite() {
+        return Err(format!(
+            "the campaign's circle (radius 1.5 R, or wide enough for the starts' spacing) is \
+             not finite with `sensing_radius` R = {big_r} m"
+        ));
+    }
+    let periods = duration * rate;
+    if periods.is_nan() || periods > MAX_CASE_PERIODS {
+        return Err(format!(
+            "a case would simulate {duration:.3e} s ({periods:.3e} control periods at {rate} Hz, \
+             more than the {MAX_CASE_PERIODS:e} a case may take) for the slowest planner \
+             (`planner_speed` ρ = {slowest} m/s) to cross a circle of radius {radius:.3e} m \
+             three times: raise `planner_speed` or lower `sensing_radius`"
+        ));
+    }
+    Ok(())
+}
+
 /// The scenario of `team` at the gains and ε of `cert` (with `design`'s initial
 /// spacing, and its design disturbance Δ_d where the classes hold the tracker at
 /// `control_rate`), or why there is none (no gains, or no R and no certified ε to
@@ -67,26 +121,7 @@ pub fn team_scenario(
         Some(e) => Value::Float(e),
         None => Value::String("paper-rule".into()),
     };
-    let total = team.vehicle_count();
-    if total > tether_sim::MAX_GENERATED as u64 {
-        return Err(format!(
-            "the team has {total} vehicles (`count`), and a campaign builds at most {}",
-            tether_sim::MAX_GENERATED
-        ));
-    }
-    let n = total as usize;
-    if let Some(e) = cert.epsilon {
-        let g = tether_design::GuaranteeRadii::new(r, Some(big_r), team.variant, e);
-        if g.sensing_suffices != Some(true) {
-            return Err(format!(
-                "`sensing_radius` R = {big_r} m does not exceed the least radius {} m (r + {}ε \
-                 with ε = {e} m, and the barrier's least band 2⁻¹⁰ r_p), so the virtual \
-                 agents' barrier has no room the planner resolves",
-                g.least_sensing,
-                team.variant.sensing_inflation()
-            ));
-        }
-    }
+    let n = runnable_team(team, cert.epsilon, big_r)?;
     // The least spacing the guarantee asks (r_p + 2ε), or R where none is certified.
     let spacing = spacing.unwrap_or(big_r).max(r);
     let jitter = JITTER * spacing;
@@ -105,21 +140,7 @@ pub fn team_scenario(
         .map(|c| c.vehicle.params().planner_speed)
         .fold(Real::INFINITY, Real::min);
     let duration = (3.0 * 2.0 * radius / slowest + 10.0).ceil();
-    if !radius.is_finite() {
-        return Err(format!(
-            "the campaign's circle (radius 1.5 R, or wide enough for the starts' spacing) is \
-             not finite with `sensing_radius` R = {big_r} m"
-        ));
-    }
-    let periods = duration * rate;
-    if periods.is_nan() || periods > MAX_CASE_PERIODS {
-        return Err(format!(
-            "a case would simulate {duration:.3e} s ({periods:.3e} control periods at {rate} Hz, \
-             more than the {MAX_CASE_PERIODS:e} a case may take) for the slowest planner \
-             (`planner_speed` ρ = {slowest} m/s) to cross a circle of radius {radius:.3e} m \
-             three times: raise `planner_speed` or lower `sensing_radius`"
-        ));
-    }
+    runnable_case(radius, duration, (rate, slowest, big_r))?;
     let mut classes = Vec::new();
     for ((tc, cc), dc) in team.classes.iter().zip(&cert.classes).zip(&design.classes) {
         let p = tc.vehicle.params();
