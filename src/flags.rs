@@ -1,7 +1,7 @@
 //! Flag types shared by several commands.
 
 use clap::ValueEnum;
-use tether_design::Variant;
+use tether_design::{Bound, Variant};
 use tether_sim::ControllerName;
 
 /// `--controller` / `--controllers`.
@@ -200,4 +200,34 @@ impl RrdHow {
             ..RrdOptions::default()
         })
     }
+}
+
+/// Which certificate bounds ‖q − p‖.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum BoundArg {
+    /// Prop. 3 alone (the paper's rule): gains minimise ε of (10).
+    Prop3,
+    /// The peak certificate alone (exact in the linear regime, from rest): gains
+    /// minimise ε_pp (for starts no faster than --initial-speed).
+    Peak,
+    /// Every certificate: the better certified of the two optimal designs, bounded
+    /// by the least certified ε at its gains (the other design is shown beside).
+    #[default]
+    Best,
+}
+
+impl From<BoundArg> for Bound {
+    fn from(b: BoundArg) -> Self {
+        match b {
+            BoundArg::Prop3 => Bound::Prop3,
+            BoundArg::Peak => Bound::Peak,
+            BoundArg::Best => Bound::Best,
+        }
+    }
+}
+
+/// The bound a command uses: its `--bound` flag, else the team file's `bound`, else
+/// `best`.
+pub fn chosen_bound(flag: Option<BoundArg>, file: Option<Bound>) -> Bound {
+    flag.map(Bound::from).or(file).unwrap_or(Bound::Best)
 }

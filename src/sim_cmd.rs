@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
-use tether_design::{Bound, Certificate};
+use tether_design::{Bound, EpsilonSource};
 use tether_sim::campaign::{Campaign, failures};
 use tether_sim::{Agent, CsvTrace, Hypotheses, Observer, Real, RunReport, Scenario, Vector};
 use tether_verify::rrd::{RecordingSummary, RrdRecorder, check_output_path};
@@ -365,10 +365,11 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
     for (((class, e), (_, by)), (_, b)) in classes {
         match (e, by) {
             // An upper bound: printed rounded up. Prop. 3 is the paper's rule, and
-            // goes unnamed; the peak certificate is named.
-            (Some(e), Some(Certificate::Peak)) => println!(
-                "  class `{class}`: certified ε = {} m, by the peak certificate",
-                num_up(*e, 6)
+            // goes unnamed; the other certificates are named.
+            (Some(e), Some(source)) if *source != EpsilonSource::Prop3 => println!(
+                "  class `{class}`: certified ε = {} m, by {}",
+                num_up(*e, 6),
+                source.label()
             ),
             (Some(e), _) => println!("  class `{class}`: certified ε = {} m", num_up(*e, 6)),
             (None, _) => println!(
@@ -376,15 +377,17 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
                 match h.bound {
                     Bound::Prop3 => "Prop. 3",
                     Bound::Peak => "the peak certificate",
-                    Bound::Best => "either certificate",
+                    Bound::Best => "any certificate",
                 }
             ),
         }
         // Every certified bound beside the one used, and the reversal limit.
         println!(
-            "    Prop. 3: ε {}; peak certificate: ε_pp {}; reversal limit ω²/(μ − Δ) = {} m",
+            "    Prop. 3: ε {}; peak certificate: ε_pp {}; held loop's peak certificate: ε_h \
+             {}; reversal limit ω²/(μ − Δ) = {} m",
             show(b.prop3, Bound::Prop3),
             show(b.peak, Bound::Peak),
+            show(b.held_peak, Bound::Peak),
             num(b.reversal_limit, 6)
         );
     }

@@ -6,13 +6,13 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
-use tether_design::{ClassParams, Dimension, Shown, Team, TeamClass, VehicleClass};
-use tether_verify::certificate::{Certificate, Request, certify};
+use tether_design::{ClassParams, Dimension, EpsilonSource, Shown, Team, TeamClass, VehicleClass};
+use tether_verify::certificate::{Request, TeamCertificate, certify};
 use tether_verify::class::{ClassBox, Settings};
 use tether_verify::obligation::Status;
 
 use crate::Outcome;
-use crate::flags::{RangeArg, VariantArg, finite_positive};
+use crate::flags::{BoundArg, RangeArg, VariantArg, chosen_bound, finite_positive};
 use crate::table::{Table, num_down, num_up};
 
 const OBLIGATIONS: &str = "\
@@ -162,6 +162,10 @@ struct CertificateArgs {
     /// own rate).
     #[arg(long, value_name = "HZ")]
     control_rate: Option<f64>,
+    /// Which certificates may bound ‖q − p‖, and so which gains are optimal
+    /// [default: best, or a team file's `bound`; a scenario brings its own].
+    #[arg(long, value_enum)]
+    bound: Option<BoundArg>,
     /// Skip the optimality bound (a proven lower bound on the least ε).
     #[arg(long)]
     no_optimality: bool,
@@ -238,6 +242,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
     let mut start = Vec::new();
     let mut initial_speed = 0.0;
     let mut radii_epsilon = None;
+    let mut bound = chosen_bound(a.bound, None);
     let mut control_step = match a.control_rate {
         Some(f) => Some(tether_design::control_period(finite_positive(
             "--control-rate",
@@ -249,6 +254,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
     let (team, boxes, source) = match (&a.config, &a.scenario) {
         (Some(path), _) => {
             let team = Team::load(path)?;
+            bound = chosen_bound(a.bound, team.bound);
             let n = team.classes.len();
             (team, vec![None; n], path.display().to_string())
         }
@@ -261,6 +267,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
             start = st.obligations;
             initial_speed = st.initial_speed;
             radii_epsilon = Some(st.epsilon);
+            bound = scenario.file.bound;
             let n = st.team.classes.len();
             (st.team, vec![None; n], path.display().to_string())
         }
@@ -323,6 +330,7 @@ fn run_certificate(a: CertificateArgs) -> Result<Outcome> {
         initial_speed,
         radii_epsilon,
         invariant_set: a.invariant_set,
+        bound,
     };
     let spinner =
         crate::spinner::Spinner::start("deciding the obligations (interval branch-and-bound)");
@@ -364,7 +372,7 @@ fn result_cell(status: &Status, value: Option<f64>) -> String {
 }
 
 /// The certificate as tables.
-fn render(cert: &Certificate, source: &str) -> String {
+fn render(cert: &TeamCertificate, source: &str) -> String {
     let mut out = String::new();
     let t = &cert.team;
     let _ = writeln!(
@@ -428,14 +436,7 @@ fn render(cert: &Certificate, source: &str) -> String {
                 out,
                 "certified ε = {} m, from {} (the least of those that hold)",
                 num_up(e, 7),
-                match from {
-                    "peak" => "the peak (PEAK.md) certificate",
-                    "sampled peak" => "the held loop's peak certificate",
-                    "peak at Δ_d" =>
-                        "the peak (PEAK.md) certificate at Δ_d, which covers the hold",
-                    "invariant set" => "the invariant-set certificate (a set (8) cannot leave)",
-                    _ => "the Prop. 3 certificate",
-                }
+                from.label()
             );
         }
         if let Some(o) = &c.optimality {
@@ -490,7 +491,7 @@ fn table(
     obligations: &[tether_verify::obligation::Obligation],
     failures: &mut Vec<String>,
     class: Option<&str>,
-    epsilon_from: Option<&str>,
+    epsilon_from: Option<EpsilonSource>,
 ) -> String {
     let mut t = Table::with_header(&["obligation", "ref", "verdict", "result", "cells"]);
     for o in obligations {
@@ -508,9 +509,11 @@ fn table(
         let who = class.map_or("team".to_owned(), |c| format!("class {c}"));
         // A failing certificate of ε is a note when another one holds.
         let who = match (o.epsilon_certificate(), epsilon_from) {
-            (Some(group), Some(from)) if group != from => {
-                format!("note: {who} ({group} certificate, not needed: ε comes from {from})")
-            }
+            (Some(group), Some(from)) if group != from => format!(
+                "note: {who} ({} certificate, not needed: ε comes from {})",
+                group.short_label(),
+                from.short_label()
+            ),
             _ => who,
         };
         match &o.status {

@@ -1,19 +1,16 @@
-//! Which certificate bounds ‖q − p‖: Prop. 3's ε of (10), the peak certificate's
-//! ε_pp (`paper/PEAK.md`), or the smaller of the two where both are certified.
+//! Which certificates may bound ‖q − p‖ ([`Bound`]), and which one did
+//! ([`EpsilonSource`]): Prop. 3's ε of (10), the peak certificate's ε_pp
+//! (`paper/PEAK.md`) for continuous control or at Δ_d for a held loop, the held
+//! loop's own peak certificate, the verify crate's invariant set.
 //!
-//! Both are sound bounds on every ‖q_i − p_i‖, and the team argument (Prop. 4,
+//! Each is a sound bound on every ‖q_i − p_i‖, and the team argument (Prop. 4,
 //! `r_p = r + 2ε`, `R > r + 4ε`) uses ε only as such a bound, so the radii rule
 //! ([`GuaranteeRadii`](crate::GuaranteeRadii)) takes whichever is certified and
-//! smallest. The peak certificate is for control from rest (v₀ = 0), so a class
-//! it bounds must start at rest; it covers a loop held over a control period the
-//! way Prop. 3 does, evaluated for the class designed for Δ_d ≥ Δ + δ_h
-//! ([`optimise_peak_sampled`](crate::optimise_peak_sampled)).
+//! smallest ([`decide_class`](crate::decide_class) chooses it).
 
 use serde::{Deserialize, Serialize};
 
 use crate::Real;
-use crate::analysis::Analysis;
-use crate::peak::PeakAnalysis;
 
 /// Which certificates a design may use (and, for optimal gains, which it
 /// optimises).
@@ -26,26 +23,82 @@ pub enum Bound {
     Prop3,
     /// The peak certificate alone; optimal gains minimise ε_pp.
     Peak,
-    /// Prop. 3's optimal gains, bounded by the smaller certified of ε and ε_pp.
+    /// Every certificate; optimal gains are the design (Prop. 3's or the peak
+    /// certificate's) with the smaller certified ε.
     Best,
 }
 
-/// The certificate that proved a bound.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Certificate {
-    /// Prop. 3: ε of (10).
-    Prop3,
-    /// The peak certificate: ε_pp, from rest.
-    Peak,
+impl Bound {
+    /// The name files and flags give it (`prop3`, `peak`, `best`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Prop3 => "prop3",
+            Self::Peak => "peak",
+            Self::Best => "best",
+        }
+    }
 }
 
-impl Certificate {
-    /// The name users see.
+/// Where a bound on ‖q − p‖ came from: one of Tether's certificates of ε.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EpsilonSource {
+    /// Prop. 3: ε of (10) (for a held loop, with the hold's excess δ_h counted as
+    /// disturbance, so the hold must be covered).
+    Prop3,
+    /// The peak certificate (PEAK.md), for continuous-time control.
+    Peak,
+    /// The peak certificate at the design disturbance Δ_d, for a held loop whose
+    /// hold is covered (Δ + δ_h ≤ Δ_d).
+    PeakAtDesign,
+    /// The held loop's own peak certificate (the tracker computed every h and
+    /// held), from rest.
+    SampledPeak,
+    /// The verify crate's invariant set (a quadratic the saturated loop cannot
+    /// leave).
+    InvariantSet,
+}
+
+impl EpsilonSource {
+    /// Every source, in the order decisions and certificates list them.
+    pub const ALL: [Self; 5] = [
+        Self::Prop3,
+        Self::Peak,
+        Self::PeakAtDesign,
+        Self::SampledPeak,
+        Self::InvariantSet,
+    ];
+
+    /// The name users read in a sentence ("bound … by the peak certificate").
     pub fn label(self) -> &'static str {
         match self {
             Self::Prop3 => "Prop. 3",
             Self::Peak => "the peak certificate",
+            Self::PeakAtDesign => "the peak certificate at Δ_d (covering the hold)",
+            Self::SampledPeak => "the held loop's peak certificate",
+            Self::InvariantSet => "the invariant set",
+        }
+    }
+
+    /// The short name of a table's column or a certificate's group.
+    pub fn short_label(self) -> &'static str {
+        match self {
+            Self::Prop3 => "Prop. 3",
+            Self::Peak => "peak",
+            Self::PeakAtDesign => "peak at Δ_d",
+            Self::SampledPeak => "sampled peak",
+            Self::InvariantSet => "invariant set",
+        }
+    }
+
+    /// Whether `bound` lets this certificate bound ‖q − p‖: Prop. 3 only Prop. 3,
+    /// the peak bound the peak certificates (continuous, at Δ_d and the held
+    /// loop's), the best bound every one.
+    pub fn admitted_by(self, bound: Bound) -> bool {
+        match bound {
+            Bound::Prop3 => self == Self::Prop3,
+            Bound::Peak => matches!(self, Self::Peak | Self::PeakAtDesign | Self::SampledPeak),
+            Bound::Best => true,
         }
     }
 }
@@ -54,34 +107,7 @@ impl Certificate {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TrackingBound {
     /// Which certificate.
-    pub certificate: Certificate,
+    pub certificate: EpsilonSource,
     /// The bound, m (an upper end of its enclosure).
     pub epsilon: Real,
-}
-
-impl Bound {
-    /// The smallest bound that `self` admits among the certified ones, or `None`
-    /// when none is certified. Ties go to Prop. 3.
-    pub fn smallest(
-        self,
-        prop3: Option<&Analysis>,
-        peak: Option<&PeakAnalysis>,
-    ) -> Option<TrackingBound> {
-        let prop3 = prop3
-            .filter(|a| a.verdict.is_certified() && self != Bound::Peak)
-            .map(|a| TrackingBound {
-                certificate: Certificate::Prop3,
-                epsilon: a.epsilon,
-            });
-        let peak = peak
-            .filter(|a| a.verdict.is_certified() && self != Bound::Prop3)
-            .map(|a| TrackingBound {
-                certificate: Certificate::Peak,
-                epsilon: a.epsilon_pp,
-            });
-        match (prop3, peak) {
-            (Some(a), Some(b)) => Some(if b.epsilon < a.epsilon { b } else { a }),
-            (a, b) => a.or(b),
-        }
-    }
 }

@@ -30,13 +30,13 @@
 use serde::Serialize;
 
 use crate::Real;
-use crate::bound::{Bound, Certificate, TrackingBound};
+use crate::bound::{Bound, TrackingBound};
+use crate::decision::{ClassRequest, GainObjective, decide_class};
 use crate::enclosure::point;
 use crate::error::{Rounding, Shown, directed};
-use crate::optimise::{Design, DesignOptions, NoDesign, VALUE_RANGE, optimise};
-use crate::optimise_peak::optimise_peak_moving;
+use crate::optimise::{Design, DesignOptions, NoDesign, VALUE_RANGE};
 use crate::params::{Variant, VehicleClass};
-use crate::peak::{PeakAnalysis, analyse_peak};
+use crate::peak::PeakAnalysis;
 use crate::team::{LEAST_BAND, least_sensing_radius};
 
 mod moving;
@@ -82,33 +82,20 @@ pub fn bounded_design(
 }
 
 /// The certified optimal design of `class` under `opts.bound` for vehicles whose
-/// initial speed ‖q̇(0)‖ is at most `initial_speed` = v₀ (m/s): with [`Bound::Peak`]
-/// the peak-optimal gains for v₀ ([`optimise_peak_moving`]); otherwise Prop. 3's
-/// optimal gains (which do not depend on v₀), with the peak certificate at them for
-/// v₀ under [`Bound::Best`].
+/// initial speed ‖q̇(0)‖ is at most `initial_speed` = v₀ (m/s), for continuous-time
+/// control: the class decision ([`decide_class`]) of the optimal gains, certified.
 ///
-/// Prop. 3 holds only for starts with `‖q̇(0)‖ ≤ v̄` (Prop. 1), and its optimiser
-/// designs for starts at rest: where v₀ exceeds v̄ of its optimal gains, the bounds
-/// [`Bound::Prop3`] and [`Bound::Best`] give [`NoDesign::OutOfRange`] naming
-/// `initial_speed` (the peak certificate designs for v₀; at Prop. 3's gains it
-/// needs `v₀ < v̄` too). Errors otherwise as the optimisers'.
+/// Prop. 3 holds only for starts with `‖q̇(0)‖ ≤ v̄` (Prop. 1): where v₀ exceeds v̄
+/// of its optimal gains and no other certificate the bound admits holds, the answer
+/// is [`NoDesign::OutOfRange`] naming `initial_speed`. An optimal design that its
+/// own certificates do not certify is a [`NoDesign::SolverFailure`]. Errors
+/// otherwise as the optimisers'.
 pub fn bounded_design_moving(
     class: &VehicleClass,
     opts: &DesignOptions,
     initial_speed: Real,
 ) -> Result<BoundedDesign, NoDesign> {
-    if opts.bound == Bound::Peak {
-        let peak = optimise_peak_moving(class, opts, initial_speed)?.analysis;
-        return Ok(BoundedDesign {
-            design: None,
-            tracking_bound: TrackingBound {
-                certificate: Certificate::Peak,
-                epsilon: peak.epsilon_pp,
-            },
-            peak: Some(peak),
-        });
-    }
-    if !(initial_speed.is_finite() && initial_speed >= 0.0) {
+    if opts.bound != Bound::Peak && !(initial_speed.is_finite() && initial_speed >= 0.0) {
         return Err(NoDesign::OutOfRange {
             field: "initial_speed".to_owned(),
             value: Shown(initial_speed).to_string(),
@@ -117,32 +104,44 @@ pub fn bounded_design_moving(
                 .to_owned(),
         });
     }
-    let design = certified(optimise(class, opts)?)?;
-    let v_bar = design.analysis.speed_bound;
-    if initial_speed > v_bar {
-        return Err(NoDesign::OutOfRange {
-            field: "initial_speed".to_owned(),
-            value: Shown(initial_speed).to_string(),
+    let request = ClassRequest {
+        initial_speed,
+        ..ClassRequest::optimal(*class, opts.bound)
+    };
+    let decision = decide_class(&request, opts);
+    if let Some(no) = decision.no_design {
+        return Err(no);
+    }
+    let analysis = decision
+        .analysis
+        .as_ref()
+        .expect("a decision with a design has gains");
+    let Some(tracking_bound) = decision.tracking_bound else {
+        let v_bar = analysis.speed_bound;
+        if opts.bound != Bound::Peak && analysis.verdict.is_certified() && initial_speed > v_bar {
+            return Err(NoDesign::OutOfRange {
+                field: "initial_speed".to_owned(),
+                value: Shown(initial_speed).to_string(),
+                reason: format!(
+                    "Prop. 1 needs ‖q̇(0)‖ ≤ v̄, and Prop. 3's optimal gains have v̄ = {} m/s, \
+                     below v₀ = {} m/s: design with the peak certificate alone (bound peak), \
+                     which designs for v₀",
+                    Shown(v_bar),
+                    Shown(initial_speed)
+                ),
+            });
+        }
+        return Err(NoDesign::SolverFailure {
             reason: format!(
-                "Prop. 1 needs ‖q̇(0)‖ ≤ v̄, and Prop. 3's optimal gains have v̄ = {} m/s, \
-                 below v₀ = {} m/s: design with the peak certificate alone (bound peak), \
-                 which designs for v₀",
-                Shown(v_bar),
-                Shown(initial_speed)
+                "the optimal design is not certified: {}",
+                decision.verdict.reason().unwrap_or("")
             ),
         });
-    }
-    let g = design.analysis.gains;
-    let peak = (opts.bound == Bound::Best)
-        .then(|| analyse_peak(class, g.alpha, g.beta, initial_speed).ok())
-        .flatten();
-    let tracking_bound = opts
-        .bound
-        .smallest(Some(&design.analysis), peak.as_ref())
-        .expect("Prop. 3's certified design admits its own ε");
+    };
+    let by_prop3 = decision.objective == Some(GainObjective::Prop3);
     Ok(BoundedDesign {
-        design: Some(design),
-        peak,
+        design: decision.prop3_design.filter(|_| by_prop3),
+        peak: decision.peak.filter(|_| opts.bound != Bound::Prop3),
         tracking_bound,
     })
 }
@@ -186,20 +185,6 @@ const ESTIMATE_STEPS: u32 = 60;
 
 /// A certified design and the margin `R − (r + k ε*)` it leaves, m.
 type Fit = (BoundedDesign, Real);
-
-/// An optimal design whose interval check failed is a solver failure here.
-fn certified(design: Design) -> Result<Design, NoDesign> {
-    if design.analysis.verdict.is_certified() {
-        Ok(design)
-    } else {
-        Err(NoDesign::SolverFailure {
-            reason: format!(
-                "the optimal design is not certified: {}",
-                design.analysis.verdict.reason().unwrap_or("")
-            ),
-        })
-    }
-}
 
 /// The certified optimal design of `class` under the bound, or `None` where no
 /// gains are certified (a proof). Solver failures, uncertified designs and classes
@@ -256,7 +241,7 @@ impl Radii {
     }
 
     /// The ε* a design must stay below, m: R = (1 + κ)(r + k_p ε) + 2ε solved for
-    /// ε (a float estimate; the searches decide on [`Self::margin_of`]).
+    /// ε (a float estimate; the searches decide_class on [`Self::margin_of`]).
     fn budget(&self) -> Real {
         let grow = 1.0 + LEAST_BAND;
         (self.sensing - grow * self.safety) / (grow * self.variant.avoidance_inflation() + 2.0)
@@ -580,6 +565,9 @@ pub fn min_accel_bound_moving(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bound::EpsilonSource;
+    use crate::optimise::optimise;
+    use crate::peak::{analyse_peak, analyse_peak_sharp};
 
     /// The least sensing radius of the communicated variant, restated from the
     /// method chapter rather than taken from the rule: (1 + κ)(r + 2ε) + 2ε.
@@ -622,7 +610,7 @@ mod tests {
         let unit = optimise(&class(1e-30, 0.0, 0.0, 1.0), &opts).unwrap();
         let law = (budget(big_r, r) / unit.analysis.epsilon).sqrt();
         let rho = max_planner_speed(&class(1e-30, 0.0, 0.0, 1.0), r, big_r, v, &opts).unwrap();
-        assert_eq!(rho.design.tracking_bound.certificate, Certificate::Prop3);
+        assert_eq!(rho.design.tracking_bound.certificate, EpsilonSource::Prop3);
         assert!((rho.value / law - 1.0).abs() < 1e-6, "{} {law}", rho.value);
         let (lo, hi) = rho.limit_bracket;
         assert!(lo == rho.value && hi > lo && hi - lo < 1e-8 * hi);
@@ -659,33 +647,35 @@ mod tests {
         assert!(p.verdict.is_certified());
         let rest = bounded_design(&rotorcraft, &with(Bound::Peak)).unwrap();
         assert!(d.tracking_bound.epsilon > rest.tracking_bound.epsilon);
-        let again = analyse_peak(&rotorcraft, p.alpha, p.beta, v0).unwrap();
-        assert_eq!(again.epsilon_pp, d.tracking_bound.epsilon);
+        // Its bound is the sharp moving-start one at the gains (never above the sum
+        // of the suprema the design minimises).
+        let sharp = analyse_peak_sharp(&rotorcraft, p.alpha, p.beta, v0).unwrap();
+        let summed = analyse_peak(&rotorcraft, p.alpha, p.beta, v0).unwrap();
+        assert_eq!(sharp.epsilon_pp, d.tracking_bound.epsilon);
+        assert!(sharp.epsilon_pp <= summed.epsilon_pp);
         // At v₀ = 0 it is the design from rest.
         assert_eq!(
             bounded_design_moving(&rotorcraft, &with(Bound::Peak), 0.0).unwrap(),
             rest
         );
-        // Under `best`: Prop. 3's gains, the peak certificate at them for v₀.
+        // Under `best`: the better certified of the two designs, for v₀.
         let best = bounded_design_moving(&rotorcraft, &with(Bound::Best), v0).unwrap();
-        let g = best.gains();
+        let prop3 = bounded_design_moving(&rotorcraft, &with(Bound::Prop3), v0).unwrap();
         assert_eq!(best.peak.as_ref().unwrap().initial_speed, v0);
-        assert_eq!(
-            best.peak,
-            analyse_peak(&rotorcraft, g.0, g.1, v0).ok(),
-            "the peak certificate at Prop. 3's gains, for v₀"
-        );
-        // Past Prop. 3's v̄, Prop. 3 does not apply: an error naming the field.
-        let v_bar = best.design.as_ref().unwrap().analysis.speed_bound;
-        for bound in [Bound::Prop3, Bound::Best] {
-            match bounded_design_moving(&rotorcraft, &with(bound), 1.5 * v_bar) {
-                Err(NoDesign::OutOfRange { field, .. }) => assert_eq!(field, "initial_speed"),
-                other => panic!("{other:?}"),
-            }
+        assert!(best.tracking_bound.epsilon <= d.tracking_bound.epsilon);
+        assert!(best.tracking_bound.epsilon <= prop3.tracking_bound.epsilon);
+        // Past Prop. 3's v̄, Prop. 3 does not apply: an error naming the field under
+        // `prop3`; `best` and `peak` take the peak design for v₀.
+        let v_bar = prop3.design.as_ref().unwrap().analysis.speed_bound;
+        match bounded_design_moving(&rotorcraft, &with(Bound::Prop3), 1.5 * v_bar) {
+            Err(NoDesign::OutOfRange { field, .. }) => assert_eq!(field, "initial_speed"),
+            other => panic!("{other:?}"),
         }
-        // The peak certificate designs for it.
-        let fast = bounded_design_moving(&rotorcraft, &with(Bound::Peak), 1.5 * v_bar).unwrap();
-        assert!(fast.peak.unwrap().verdict.is_certified());
+        for bound in [Bound::Peak, Bound::Best] {
+            let fast = bounded_design_moving(&rotorcraft, &with(bound), 1.5 * v_bar).unwrap();
+            assert!(fast.peak.unwrap().verdict.is_certified());
+            assert_ne!(fast.tracking_bound.certificate, EpsilonSource::Prop3);
+        }
     }
 
     fn with(bound: Bound) -> DesignOptions {
@@ -729,15 +719,15 @@ mod tests {
             rho.push(found.value);
         }
         // The peak certificate's optimum is the smallest bound, so the fastest planner;
-        // best (Prop. 3's gains, bounded by ε_pp there) lies in between.
-        assert!(rho[1] > rho[2] && rho[2] > rho[0], "{rho:?}");
+        // best takes the better certified design, the same one.
+        assert!(rho[1] > rho[0] && rho[2] == rho[1], "{rho:?}");
         assert_eq!(
             max_planner_speed(&rotorcraft, r, big_r, v, &with(Bound::Peak))
                 .unwrap()
                 .design
                 .tracking_bound
                 .certificate,
-            Certificate::Peak
+            EpsilonSource::Peak
         );
     }
 
@@ -747,7 +737,7 @@ mod tests {
         let c = class(12.5, 1.0, 0.2, 0.5);
         let opts = with(Bound::Peak);
         let mu = min_accel_bound(&c, r, big_r, v, &opts).unwrap();
-        assert_eq!(mu.design.tracking_bound.certificate, Certificate::Peak);
+        assert_eq!(mu.design.tracking_bound.certificate, EpsilonSource::Peak);
         assert!(mu.design.design.is_none());
         let fits = |m: Real| {
             let d = bounded_design(&c.with_accel_bound(m).unwrap(), &opts).unwrap();

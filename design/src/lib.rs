@@ -115,6 +115,7 @@
 
 mod analysis;
 mod bound;
+mod decision;
 pub mod elementary;
 pub mod enclosure;
 mod error;
@@ -128,12 +129,17 @@ mod optimise_peak;
 mod params;
 mod peak;
 mod peak_transient;
+mod sampled_peak;
 mod sampling;
 mod sweep;
 mod team;
 
 pub use analysis::{Analysis, Gains, Prop3Enclosures, Verdict, analyse, prop3_enclosures};
-pub use bound::{Bound, Certificate, TrackingBound};
+pub use bound::{Bound, EpsilonSource, TrackingBound};
+pub use decision::{
+    CertificateResult, ClassDecision, ClassRequest, GainObjective, GainRequest, GainSource,
+    HeldFallback, decide_class,
+};
 pub use error::{
     DesignError, ParamError, Print, Rounding, Shown, directed, in_order, related, significant,
 };
@@ -156,14 +162,15 @@ pub use peak::{
     aligned_motion_sign, aligned_motion_switches, analyse_peak, analyse_peak_sharp,
     disturbance_half_period, impulse_norms, peak_enclosures, peak_enclosures_sharp, reversal_limit,
 };
+pub use sampled_peak::{HeldPeakAnalysis, SampledPeak, analyse_held_peak, sampled_peak};
 pub use sampling::{
     HoldCoverage, SampledDesign, control_period, covers_hold, hold_excess, optimise_peak_sampled,
     optimise_sampled,
 };
 pub use sweep::{Spacing, SweepAxis, SweepRow, spaced, sweep, sweep_moving};
 pub use team::{
-    ClassReport, GainSource, GuaranteeRadii, LEAST_BAND, TeamReport, design_team,
-    least_sensing_radius, neighbour_bound,
+    ClassReport, GuaranteeRadii, LEAST_BAND, TeamReport, design_team, least_sensing_radius,
+    neighbour_bound,
 };
 
 /// The one scalar type of Tether.

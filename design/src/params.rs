@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::analysis::Gains;
+use crate::bound::Bound;
 use crate::error::{DesignError, ParamError, Shown};
 
 /// The default smoothing constant σ of the planner (7), as in the paper.
@@ -359,6 +360,11 @@ pub struct TeamConfig {
     /// How neighbours are perceived.
     #[serde(default)]
     pub variant: Variant,
+    /// Which certificates may bound ‖q − p‖, and so which gains are optimal:
+    /// `"prop3"`, `"peak"` or `"best"` (absent: the command's `--bound`, `best` by
+    /// default).
+    #[serde(default)]
+    pub bound: Option<Bound>,
     /// The vehicle classes.
     #[serde(rename = "class")]
     pub classes: Vec<ClassConfig>,
@@ -399,6 +405,8 @@ pub struct Team {
     pub variant: Variant,
     /// At least one class.
     pub classes: Vec<TeamClass>,
+    /// The team file's `bound`, when it names one.
+    pub bound: Option<Bound>,
 }
 
 impl Team {
@@ -478,6 +486,7 @@ impl Team {
             dimension,
             variant,
             classes,
+            bound: None,
         })
     }
 
@@ -508,13 +517,15 @@ impl Team {
                 initial_speed: c.initial_speed,
             });
         }
-        Self::new(
+        let mut team = Self::new(
             config.safety_radius,
             config.sensing_radius,
             config.dimension,
             config.variant,
             classes,
-        )
+        )?;
+        team.bound = config.bound;
+        Ok(team)
     }
 
     /// Parses and validates a team from TOML text; `path` names it in errors.

@@ -33,7 +33,7 @@ use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
 use crate::optimise_peak::optimise_peak_moving;
 use crate::params::{Variant, VehicleClass};
-use crate::peak::{PeakAnalysis, analyse_peak};
+use crate::peak::{PeakAnalysis, analyse_peak_sharp};
 
 /// One design of each kind at a reference μ, for the scaling law (Δ = 0).
 struct Reference {
@@ -75,11 +75,12 @@ impl Reference {
     }
 
     /// The peak-optimal ε_pp at `c` (μ = `mu`) by scaling, when its check
-    /// certifies it, for the v₀ the reference was designed for (unchanged by the law).
+    /// certifies it, for the v₀ the reference was designed for (unchanged by the law),
+    /// with the sharp moving-start bound the class decision uses.
     fn peak_at(&self, c: &VehicleClass, mu: Real) -> Option<Real> {
         let p = self.peak.as_ref()?;
         let k = mu / self.accel_bound;
-        analyse_peak(c, k * p.alpha, k * k * p.beta, p.initial_speed)
+        analyse_peak_sharp(c, k * p.alpha, k * k * p.beta, p.initial_speed)
             .ok()
             .filter(|a| a.verdict.is_certified())
             .map(|a| a.epsilon_pp)
@@ -217,9 +218,11 @@ pub fn sweep_moving(
             };
             let scaled = reference.as_ref();
             let peak_epsilon = scaled.and_then(|r| r.peak_at(&c, mu)).or_else(|| {
-                optimise_peak_moving(&c, opts, v0)
+                let d = optimise_peak_moving(&c, opts, v0).ok()?;
+                analyse_peak_sharp(&c, d.analysis.alpha, d.analysis.beta, v0)
                     .ok()
-                    .map(|d| d.analysis.epsilon_pp)
+                    .filter(|a| a.verdict.is_certified())
+                    .map(|a| a.epsilon_pp)
             });
             let with_peak = |row: SweepRow| SweepRow {
                 peak_epsilon,
@@ -347,7 +350,8 @@ mod tests {
             let rest = sweep(&class, &axis, Some(0.3), Variant::Communicated, &opts);
             for ((row, at_rest), &mu) in rows.iter().zip(&rest).zip(&mus) {
                 let c = class.with_accel_bound(mu).unwrap();
-                let own = optimise_peak_moving(&c, &opts, v0).unwrap().analysis;
+                let d = optimise_peak_moving(&c, &opts, v0).unwrap().analysis;
+                let own = crate::peak::analyse_peak_sharp(&c, d.alpha, d.beta, v0).unwrap();
                 let pp = row.peak_epsilon.unwrap();
                 assert!(
                     (pp / own.epsilon_pp - 1.0).abs() < 1e-9,
@@ -373,7 +377,8 @@ mod tests {
         let rows = sweep_moving(&disturbed, &axis, None, Variant::Communicated, &opts, 0.3);
         for (row, &mu) in rows.iter().zip(&mus) {
             let c = disturbed.with_accel_bound(mu).unwrap();
-            let own = optimise_peak_moving(&c, &opts, 0.3).unwrap().analysis;
+            let d = optimise_peak_moving(&c, &opts, 0.3).unwrap().analysis;
+            let own = crate::peak::analyse_peak_sharp(&c, d.alpha, d.beta, 0.3).unwrap();
             assert_eq!(row.peak_epsilon, Some(own.epsilon_pp));
         }
     }

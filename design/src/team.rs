@@ -13,62 +13,25 @@
 use serde::Serialize;
 
 use crate::Real;
-use crate::analysis::{Analysis, Gains, Verdict, analyse};
-use crate::bound::{Bound, Certificate, TrackingBound};
+use crate::analysis::Verdict;
+use crate::bound::{Bound, EpsilonSource, TrackingBound};
+use crate::decision::{ClassDecision, ClassRequest, GainRequest, HeldFallback, decide_class};
 use crate::enclosure::point;
 use crate::error::{Print, in_order};
-use crate::error::{Rounding, Shown, directed};
-use crate::optimise::{DesignOptions, NoDesign, analyse_best_lambda, optimise};
-use crate::optimise_peak::{PeakDesign, optimise_peak_moving};
+use crate::error::{Rounding, directed};
+use crate::optimise::DesignOptions;
 use crate::params::{Team, TeamClass, Variant};
-use crate::peak::{PeakAnalysis, analyse_peak, reversal_limit};
-use crate::sampling::{HoldCoverage, optimise_peak_sampled, optimise_sampled};
 
-/// How a class's gains were obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum GainSource {
-    /// By the optimiser.
-    Optimal,
-    /// Given (α, β, λ).
-    Given,
-    /// Given (α, β); λ chosen to suit them.
-    GivenBestLambda,
-}
-
-/// The design of one class of a team.
+/// The design of one class of a team: its name and count, and the class decision.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ClassReport {
     /// The class name.
     pub name: String,
     /// How many vehicles.
     pub count: u64,
-    /// Where the gains come from.
-    pub source: GainSource,
-    /// Prop. 3 at the gains, when there are any (for a held loop, of the class
-    /// designed for Δ_d).
-    pub analysis: Option<Analysis>,
-    /// For a held loop: whether the gains cover the hold.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub hold: Option<HoldCoverage>,
-    /// Why the optimiser returned no gains, when it did not.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub no_design: Option<NoDesign>,
-    /// The peak certificate at the gains, for the class's initial-speed bound v₀ (of
-    /// the class as designed: for Δ_d with a held loop).
-    pub peak: Option<PeakAnalysis>,
-    /// With optimal gains and [`Bound::Best`], the peak-optimal design beside the
-    /// Prop. 3 one the class uses; with [`Bound::Peak`], the design it uses.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub peak_design: Option<PeakDesign>,
-    /// `ω²/(μ − Δ)`, lower end: no causal tracker with ‖u‖ ≤ μ keeps ‖q − p‖ below
-    /// it, m.
-    pub reversal_limit: Real,
-    /// The smallest certified bound on ‖q − p‖ the team's bound admits, and which
-    /// certificate proved it (absent when none is certified).
-    pub tracking_bound: Option<TrackingBound>,
-    /// Certified, or why not.
-    pub verdict: Verdict,
+    /// The answer about the class ([`decide_class`]).
+    #[serde(flatten)]
+    pub decision: ClassDecision,
 }
 
 /// Everything the guarantee needs, for a whole team.
@@ -96,7 +59,7 @@ pub struct TeamReport {
     /// [`Bound::Prop3`] it is `max_epsilon`.
     pub radii_epsilon: Option<Real>,
     /// The certificate that proved `radii_epsilon`, and so set the radii.
-    pub radii_certificate: Option<Certificate>,
+    pub radii_certificate: Option<EpsilonSource>,
     /// r_p = r + 2 max ε (communicated) or r + 3 max ε (sensed), m, rounded up.
     pub virtual_safety_radius: Option<Real>,
     /// The least sensing radius: R must exceed r + 4 max ε (communicated) or
@@ -213,7 +176,7 @@ pub fn neighbour_bound(r: Real, big_r: Real, variant: Variant, epsilon: Real, n:
     (point(0.5 * Real::from(n + 2)) * power).sup()
 }
 
-/// Where a class's gains come from, and how they are held.
+/// How a team's classes are held.
 struct Control {
     /// h, s, for a held loop.
     control_step: Option<Real>,
@@ -221,249 +184,31 @@ struct Control {
     design_disturbance: Option<Real>,
 }
 
+/// One class of a team, decided: its gains (given, or optimal under the team's
+/// bound), for its v₀, for the team's loop.
 fn class_report(class: &TeamClass, opts: &DesignOptions, control: &Control) -> ClassReport {
-    let report = |source, analysis: Result<Analysis, NoDesign>, hold: Option<HoldCoverage>| {
-        let (analysis, no_design, verdict) = match analysis {
-            Ok(a) => {
-                let verdict = match hold {
-                    // The hold's rule is sufficient, not necessary: failing it leaves
-                    // the sampled loop undecided, not proven unsafe.
-                    Some(cover) if a.verdict.is_certified() && !cover.covered => {
-                        Verdict::Inconclusive {
-                            reason: not_covered(class, &cover),
-                        }
-                    }
-                    _ => a.verdict.clone(),
-                };
-                (Some(a), None, verdict)
-            }
-            Err(no) => {
-                let verdict = match &no {
-                    NoDesign::Infeasible { reason } => Verdict::Violated {
-                        reason: reason.clone(),
-                    },
-                    NoDesign::SolverFailure { reason } | NoDesign::OutOfRange { reason, .. } => {
-                        Verdict::Inconclusive {
-                            reason: reason.clone(),
-                        }
-                    }
-                };
-                (None, Some(no), verdict)
-            }
-        };
-        ClassReport {
-            name: class.name.clone(),
-            count: class.count,
-            source,
-            analysis,
-            hold,
-            no_design,
-            peak: None,
-            peak_design: None,
-            reversal_limit: reversal_limit(&class.vehicle),
-            tracking_bound: None,
-            verdict,
-        }
+    let gains = match class.gains {
+        Some((alpha, beta, lambda)) => GainRequest::Given {
+            alpha,
+            beta,
+            lambda,
+        },
+        None => GainRequest::Optimal,
     };
-    let vehicle = &class.vehicle;
-    // Peak-optimal gains are designed for the class's initial-speed bound v₀.
-    let v0 = class.initial_speed;
-    let Some((alpha, beta, lambda)) = class.gains else {
-        return match control.control_step {
-            None if opts.bound == Bound::Peak => match optimise_peak_moving(vehicle, opts, v0) {
-                Ok(d) => {
-                    let (a, b) = (d.analysis.alpha, d.analysis.beta);
-                    let mut r = report(
-                        GainSource::Optimal,
-                        Ok(analyse_best_lambda(vehicle, a, b, opts)),
-                        None,
-                    );
-                    r.peak = Some(d.analysis.clone());
-                    r.peak_design = Some(d);
-                    with_bound(r, opts.bound, class)
-                }
-                Err(no) => report(GainSource::Optimal, Err(no), None),
-            },
-            None => {
-                let mut r = with_peak(
-                    report(
-                        GainSource::Optimal,
-                        optimise(vehicle, opts).map(|d| d.analysis),
-                        None,
-                    ),
-                    vehicle,
-                    opts.bound,
-                    class,
-                );
-                if opts.bound == Bound::Best {
-                    r.peak_design = optimise_peak_moving(vehicle, opts, v0).ok();
-                }
-                r
-            }
-            Some(h) if opts.bound == Bound::Peak => {
-                match optimise_peak_sampled(vehicle, opts, h, v0) {
-                    Ok(s) => {
-                        let peak = s.design.analysis.clone();
-                        let g = (peak.alpha, peak.beta);
-                        let cover = HoldCoverage::of(vehicle, s.design_disturbance, g, h);
-                        let prop3 = vehicle
-                            .with_disturbance_bound(s.design_disturbance)
-                            .map(|designed| analyse_best_lambda(&designed, g.0, g.1, opts))
-                            .map_err(|e| NoDesign::Infeasible {
-                                reason: format!("the design disturbance bound Δ_d: {e}"),
-                            });
-                        let mut r = report(GainSource::Optimal, prop3, Some(cover));
-                        // Of the class designed for Δ_d, at v₀: the design's own analysis.
-                        r.peak = Some(peak);
-                        r.peak_design = Some(s.design);
-                        with_bound(r, Bound::Peak, class)
-                    }
-                    Err(no) => report(GainSource::Optimal, Err(no), None),
-                }
-            }
-            Some(h) => match optimise_sampled(vehicle, opts, h) {
-                Ok(s) => {
-                    let g = &s.design.analysis.gains;
-                    let cover =
-                        HoldCoverage::of(vehicle, s.design_disturbance, (g.alpha, g.beta), h);
-                    let designed = vehicle.with_disturbance_bound(s.design_disturbance).ok();
-                    let mut r = report(GainSource::Optimal, Ok(s.design.analysis), Some(cover));
-                    if opts.bound == Bound::Best {
-                        r.peak_design = optimise_peak_sampled(vehicle, opts, h, v0)
-                            .ok()
-                            .map(|s| s.design);
-                    }
-                    match designed {
-                        Some(designed) => with_peak(r, &designed, opts.bound, class),
-                        None => with_bound(r, opts.bound, class),
-                    }
-                }
-                Err(no) => report(GainSource::Optimal, Err(no), None),
-            },
-        };
+    let request = ClassRequest {
+        class: class.vehicle,
+        gains,
+        control_step: control.control_step,
+        design_disturbance: control.design_disturbance,
+        initial_speed: class.initial_speed,
+        bound: opts.bound,
+        fallback: HeldFallback::Continuous,
     };
-    // Given gains: analysed as designed for Δ_d (the saturation levels of (8) use it).
-    let design_disturbance = control
-        .design_disturbance
-        .unwrap_or(vehicle.disturbance_bound());
-    let designed = match vehicle.with_disturbance_bound(design_disturbance) {
-        Ok(c) => c,
-        Err(e) => {
-            let no = NoDesign::Infeasible {
-                reason: format!("the design disturbance bound Δ_d: {e}"),
-            };
-            return report(GainSource::Given, Err(no), None);
-        }
-    };
-    let (source, analysis) = match lambda {
-        Some(lambda) => (
-            GainSource::Given,
-            analyse(
-                &designed,
-                Gains {
-                    alpha,
-                    beta,
-                    lambda,
-                },
-            ),
-        ),
-        None => (
-            GainSource::GivenBestLambda,
-            analyse_best_lambda(&designed, alpha, beta, opts),
-        ),
-    };
-    let hold = control
-        .control_step
-        .map(|h| HoldCoverage::of(vehicle, design_disturbance, (alpha, beta), h));
-    let r = report(source, Ok(analysis), hold);
-    // The peak certificate of the class as designed (its levels use Δ_d, and for a
-    // held loop Δ_d covers the hold's excess too).
-    with_peak(r, &designed, opts.bound, class)
-}
-
-/// Adds the peak certificate at the report's gains for `designed`, the class with
-/// the disturbance bound Δ_d the gains and saturation levels are designed for
-/// (Δ itself for continuous control), then [`with_bound`].
-fn with_peak(
-    mut r: ClassReport,
-    designed: &crate::params::VehicleClass,
-    bound: Bound,
-    class: &TeamClass,
-) -> ClassReport {
-    r.peak = r.analysis.as_ref().and_then(|a| {
-        analyse_peak(designed, a.gains.alpha, a.gains.beta, class.initial_speed).ok()
-    });
-    with_bound(r, bound, class)
-}
-
-/// The class's smallest certified bound under `bound`, and its verdict: certified
-/// when some certificate `bound` admits is and, for a held loop, the hold is
-/// covered (δ_h within Δ_d, which both certificates then absorb as disturbance).
-fn with_bound(mut r: ClassReport, bound: Bound, class: &TeamClass) -> ClassReport {
-    let uncovered = r.hold.filter(|c| !c.covered);
-    // Prop. 1 (and so Prop. 3) needs ‖q̇(0)‖ ≤ v̄: a team whose v₀ exceeds v̄ is
-    // outside Prop. 3's hypotheses.
-    let v0 = class.initial_speed;
-    let too_fast = r.analysis.as_ref().filter(|a| v0 > a.speed_bound).map(|a| {
-        format!(
-            "the initial-speed bound v₀ = {} m/s exceeds v̄ = {} m/s: Prop. 1 needs \
-                 ‖q̇(0)‖ ≤ v̄",
-            Shown(v0),
-            Shown(a.speed_bound)
-        )
-    });
-    let prop3 = r.analysis.as_ref().filter(|_| too_fast.is_none());
-    r.tracking_bound = match uncovered {
-        None => bound.smallest(prop3, r.peak.as_ref()),
-        Some(_) => None,
-    };
-    if let (Some(why), true) = (&too_fast, r.verdict.is_certified()) {
-        r.verdict = Verdict::Violated {
-            reason: why.clone(),
-        };
+    ClassReport {
+        name: class.name.clone(),
+        count: class.count,
+        decision: decide_class(&request, opts),
     }
-    let proven = |v: Option<&Verdict>| v.is_some_and(Verdict::is_certified);
-    r.verdict = match (bound, &r.tracking_bound, uncovered) {
-        (Bound::Prop3, _, _) => r.verdict,
-        (_, Some(_), _) => Verdict::Certified,
-        (_, None, Some(cover))
-            if proven(r.peak.as_ref().map(|p| &p.verdict))
-                || proven(r.analysis.as_ref().map(|a| &a.verdict)) =>
-        {
-            Verdict::Inconclusive {
-                reason: not_covered(class, &cover),
-            }
-        }
-        (Bound::Peak, None, _) => match &r.peak {
-            Some(p) => p.verdict.clone(),
-            None => r.verdict,
-        },
-        (Bound::Best, None, _) => match (&r.peak, r.verdict.reason()) {
-            (Some(p), Some(why)) => Verdict::Violated {
-                reason: format!(
-                    "neither certificate holds: Prop. 3: {why}; the peak certificate: {}",
-                    p.verdict.reason().unwrap_or("")
-                ),
-            },
-            _ => r.verdict,
-        },
-    };
-    r
-}
-
-/// Why gains that satisfy (9) for Δ_d do not cover their hold.
-fn not_covered(class: &TeamClass, cover: &HoldCoverage) -> String {
-    format!(
-        "the gains are not proven to cover the zero-order hold at h = {} s: holding (8) \
-         adds up to δ_h ≤ {} m/s² to the disturbance, and Δ + δ_h (Δ = {} m/s²) is not \
-         proven within Δ_d = {} m/s², the disturbance bound the gains and saturation \
-         levels were designed for: optimise them for the hold, or check them for a larger \
-         Δ_d",
-        Shown(cover.control_step),
-        directed(cover.hold_excess, 7, Rounding::Up),
-        Shown(class.vehicle.disturbance_bound()),
-        Shown(cover.design_disturbance),
-    )
 }
 
 /// Designs (or analyses) every class of `team` for continuous-time control and
@@ -499,9 +244,14 @@ fn build(
         .iter()
         .enumerate()
         .map(|(k, c)| {
+            // The caller's Δ_d for the class, else the team file's.
             let control = Control {
                 control_step,
-                design_disturbance: design_disturbance.get(k).copied().flatten(),
+                design_disturbance: design_disturbance
+                    .get(k)
+                    .copied()
+                    .flatten()
+                    .or(c.design_disturbance),
             };
             class_report(c, opts, &control)
         })
@@ -515,9 +265,10 @@ fn build(
         .zip(&team.classes)
         .filter_map(|(c, t)| {
             let by_peak = c
+                .decision
                 .tracking_bound
-                .is_some_and(|b| b.certificate == Certificate::Peak);
-            c.analysis.as_ref().map(|a| {
+                .is_some_and(|b| b.certificate != EpsilonSource::Prop3);
+            c.decision.analysis.as_ref().map(|a| {
                 let bound = if by_peak {
                     t.initial_speed
                 } else {
@@ -530,7 +281,8 @@ fn build(
     let failed: Vec<String> = classes
         .iter()
         .filter_map(|c| {
-            c.verdict
+            c.decision
+                .verdict
                 .reason()
                 .map(|why| format!("class `{}`: {why}", c.name))
         })
@@ -563,20 +315,22 @@ fn build(
     }
     // Every class is certified here, so each has a tracking bound; the largest sets
     // the radii (first class on ties).
-    let largest = report.classes.iter().filter_map(|c| c.tracking_bound).fold(
-        None,
-        |acc: Option<TrackingBound>, b| match acc {
+    let largest = report
+        .classes
+        .iter()
+        .filter_map(|c| c.decision.tracking_bound)
+        .fold(None, |acc: Option<TrackingBound>, b| match acc {
             Some(a) if a.epsilon >= b.epsilon => Some(a),
             _ => Some(b),
-        },
-    );
+        });
     let eps = largest.map_or(0.0, |b| b.epsilon);
     let radii = GuaranteeRadii::new(r, team.sensing_radius, team.variant, eps);
     report.max_epsilon = report
         .classes
         .iter()
         .map(|c| {
-            c.analysis
+            c.decision
+                .analysis
                 .as_ref()
                 .filter(|a| a.verdict.is_certified())
                 .map(|a| a.epsilon)
@@ -608,8 +362,8 @@ fn build(
                     team.variant.sensing_inflation(),
                     directed(eps, 7, Rounding::Up),
                     match report.radii_certificate {
-                        Some(Certificate::Peak) => ", by the peak certificate",
-                        _ => "",
+                        Some(EpsilonSource::Prop3) | None => String::new(),
+                        Some(source) => format!(", by {}", source.label()),
                     }
                 ),
             };
@@ -621,6 +375,7 @@ fn build(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::optimise_peak::optimise_peak_moving;
     use crate::params::{Dimension, VehicleClass};
 
     fn team(
@@ -685,19 +440,23 @@ mod tests {
     }
 
     #[test]
-    fn a_held_team_covers_its_hold_and_given_gains_must_too() {
-        let opts = DesignOptions::default();
+    fn a_held_team_covers_its_hold_and_given_gains_are_judged_by_the_held_loop() {
+        let opts = DesignOptions {
+            bound: Bound::Prop3,
+            ..DesignOptions::default()
+        };
         let h = 1e-2;
         let held = TeamReport::held(&team(Some(6.0), Dimension::Two, None), &opts, h, &[]);
         assert!(held.verdict.is_certified(), "{:?}", held.verdict);
         assert_eq!(held.control_step, Some(h));
-        let class = &held.classes[0];
+        let class = &held.classes[0].decision;
         let cover = class.hold.expect("a held class reports its hold");
         assert!(cover.covered && cover.design_disturbance >= cover.hold_excess);
         // A slower loop pays with a larger ε than continuous control.
         let continuous = design_team(&team(Some(6.0), Dimension::Two, None), &opts);
         assert!(held.max_epsilon > continuous.max_epsilon);
-        // Given gains designed for Δ = 0 cannot cover any hold: δ_h > 0.
+        // Given gains designed for Δ = 0 cannot cover any hold: δ_h > 0, so Prop. 3
+        // does not bound them.
         let g = class.analysis.as_ref().unwrap().gains;
         let given = Some((g.alpha, g.beta, Some(g.lambda)));
         let plain = TeamReport::held(&team(Some(6.0), Dimension::Two, given), &opts, h, &[]);
@@ -710,6 +469,17 @@ mod tests {
         let dd = [Some(cover.design_disturbance)];
         let covered = TeamReport::held(&team(Some(6.0), Dimension::Two, given), &opts, h, &dd);
         assert!(covered.verdict.is_certified(), "{:?}", covered.verdict);
+        // Under `best` the held loop's own certificate judges the uncovered gains:
+        // it models the hold exactly.
+        let best = DesignOptions {
+            bound: Bound::Best,
+            ..DesignOptions::default()
+        };
+        let judged = TeamReport::held(&team(Some(6.0), Dimension::Two, given), &best, h, &[]);
+        let c = &judged.classes[0].decision;
+        assert!(!c.hold.unwrap().covered);
+        assert_eq!(judged.radii_certificate, Some(EpsilonSource::SampledPeak));
+        assert_eq!(judged.radii_epsilon, c.held_peak.as_ref().unwrap().epsilon);
     }
 
     #[test]
@@ -726,69 +496,79 @@ mod tests {
             assert!(r.verdict.is_certified(), "{:?}", r.verdict);
         }
         // Prop. 3 alone: today's numbers, set by Prop. 3.
-        let a = prop3.classes[0].analysis.as_ref().unwrap();
+        let a = prop3.classes[0].decision.analysis.as_ref().unwrap();
         assert_eq!(prop3.max_epsilon, Some(a.epsilon));
         assert_eq!(prop3.radii_epsilon, Some(a.epsilon));
-        assert_eq!(prop3.radii_certificate, Some(Certificate::Prop3));
+        assert_eq!(prop3.radii_certificate, Some(EpsilonSource::Prop3));
         assert_eq!(
             prop3.min_sensing_radius,
             Some(GuaranteeRadii::new(0.3, None, Variant::Communicated, a.epsilon).least_sensing)
         );
-        // Best: the same gains, bounded by ε_pp there (smaller), which must start at rest.
-        let b = &best.classes[0];
-        assert_eq!(b.analysis.as_ref().unwrap().gains, a.gains);
-        let at_gains = b.peak.as_ref().unwrap().epsilon_pp;
-        assert!(at_gains < a.epsilon);
-        assert_eq!(best.max_epsilon, prop3.max_epsilon);
-        assert_eq!(best.radii_epsilon, Some(at_gains));
-        assert_eq!(best.radii_certificate, Some(Certificate::Peak));
-        assert_eq!(best.initial_speed_bounds[0].1, 0.0);
-        assert!(b.peak_design.is_some());
-        // Peak: the peak-optimal gains, smaller still.
+        // Peak: the peak-optimal gains, below ε_pp at Prop. 3's gains and above the
+        // reversal limit.
+        let at_prop3_gains = prop3.classes[0].decision.peak.as_ref().unwrap().epsilon_pp;
         let optimum = peak.radii_epsilon.unwrap();
-        assert!(optimum < at_gains);
-        assert_eq!(peak.radii_certificate, Some(Certificate::Peak));
-        assert!(optimum >= peak.classes[0].reversal_limit);
+        assert!(optimum < at_prop3_gains && at_prop3_gains < a.epsilon);
+        assert_eq!(peak.radii_certificate, Some(EpsilonSource::Peak));
+        assert!(optimum >= peak.classes[0].decision.reversal_limit);
+        // Best: the better of the two designs (here the peak certificate's), with
+        // Prop. 3's beside it.
+        let b = &best.classes[0].decision;
+        assert_eq!(b.objective, Some(crate::GainObjective::Peak));
+        assert_eq!(best.radii_epsilon, Some(optimum));
+        assert_eq!(b.gains(), peak.classes[0].decision.gains());
+        assert_eq!(best.radii_certificate, Some(EpsilonSource::Peak));
+        assert_eq!(best.initial_speed_bounds[0].1, 0.0);
+        assert_eq!(
+            b.prop3_design.as_ref().map(|d| d.analysis.gains),
+            Some(a.gains)
+        );
     }
 
     #[test]
     fn the_initial_speed_bound_enters_the_peak_certificate_and_prop_1() {
-        let opts = DesignOptions {
-            bound: Bound::Best,
-            ..DesignOptions::default()
-        };
-        let with_v0 = |v0| {
+        let with_v0 = |v0, bound| {
+            let opts = DesignOptions {
+                bound,
+                ..DesignOptions::default()
+            };
             let mut t = team(None, Dimension::Two, None);
             t.classes[0].initial_speed = v0;
             design_team(&t, &opts)
         };
-        let (rest, moving) = (with_v0(0.0), with_v0(0.05));
+        let (rest, moving) = (with_v0(0.0, Bound::Best), with_v0(0.05, Bound::Best));
         assert!(rest.verdict.is_certified() && moving.verdict.is_certified());
-        let p = moving.classes[0].peak.as_ref().unwrap();
+        let c = &moving.classes[0].decision;
+        let p = c.peak.as_ref().unwrap();
         assert_eq!(p.initial_speed, 0.05);
-        // The v₀ term adds v₀ sup|h_ed| to ε_pp (PEAK.md), independently of the
-        // input's part: re-derived here from the enclosures.
-        let g = moving.classes[0].analysis.as_ref().unwrap().gains;
+        // The sharp bound at the gains, never above the sum of the suprema, which
+        // adds v₀ sup|h_ed| to the input's part (PEAK.md): re-derived here from the
+        // enclosures.
+        let g = c.gains().unwrap();
+        let summed = crate::peak::analyse_peak(&t_vehicle(), g.alpha, g.beta, 0.05).unwrap();
+        let at_rest = crate::peak::analyse_peak(&t_vehicle(), g.alpha, g.beta, 0.0).unwrap();
         let free = crate::peak::impulse_norms(g.alpha, g.beta)
             .error_per_initial_speed
             .sup();
-        let (e0, e1) = (rest.radii_epsilon.unwrap(), moving.radii_epsilon.unwrap());
+        let e1 = moving.radii_epsilon.unwrap();
+        assert!(e1 <= summed.epsilon_pp, "{e1} {}", summed.epsilon_pp);
         assert!(
-            e1 > e0 && e1 <= e0 + 0.05 * free * (1.0 + 1e-9),
-            "{e0} {e1} {free}"
+            summed.epsilon_pp <= at_rest.epsilon_pp + 0.05 * free * (1.0 + 1e-9),
+            "{summed:?} {at_rest:?} {free}"
         );
-        assert_eq!(moving.radii_certificate, Some(Certificate::Peak));
+        assert!(e1 > rest.radii_epsilon.unwrap());
+        assert_eq!(moving.radii_certificate, Some(EpsilonSource::Peak));
         assert_eq!(moving.initial_speed_bounds[0].1, 0.05);
-        // Faster than v̄ = 0.77 m/s: outside Prop. 1, and the peak certificate
-        // refuses v₀ ≥ v̄ too.
-        let fast = with_v0(1.0);
+        // Faster than v̄ = 0.77 m/s of Prop. 3's gains: outside Prop. 1, so Prop. 3
+        // alone certifies nothing, while the peak design for v₀ lowers α until v̄
+        // clears it.
+        let fast = with_v0(1.0, Bound::Prop3);
         let why = fast.verdict.reason().unwrap_or("");
         assert!(why.contains("v₀ = 1 m/s exceeds v̄"), "{why}");
         assert_eq!(fast.radii_epsilon, None);
-        let prop3 = DesignOptions::default();
-        let mut t = team(None, Dimension::Two, None);
-        t.classes[0].initial_speed = 1.0;
-        assert!(!design_team(&t, &prop3).verdict.is_certified());
+        let best = with_v0(1.0, Bound::Best);
+        assert!(best.verdict.is_certified(), "{:?}", best.verdict);
+        assert_eq!(best.radii_certificate, Some(EpsilonSource::Peak));
     }
 
     #[test]
@@ -812,17 +592,19 @@ mod tests {
             for held in [None, Some(1e-3)] {
                 let r = with_v0(v0, held);
                 assert!(r.verdict.is_certified(), "v₀ = {v0}: {:?}", r.verdict);
-                let c = &r.classes[0];
+                let c = &r.classes[0].decision;
                 let p = c.peak.as_ref().unwrap();
                 assert_eq!(p.initial_speed, v0);
                 assert!(p.verdict.is_certified() && v0 < p.speed_bound);
-                assert_eq!(c.peak_design.as_ref().unwrap().analysis, *p);
+                let designed = &c.peak_design.as_ref().unwrap().analysis;
+                assert_eq!((designed.alpha, designed.beta), (p.alpha, p.beta));
+                assert!(p.epsilon_pp <= designed.epsilon_pp);
                 assert_eq!(r.radii_epsilon, Some(p.epsilon_pp));
                 assert_eq!(r.initial_speed_bounds[0].1, v0);
                 assert!(p.epsilon_pp > rest.radii_epsilon.unwrap());
                 if held.is_none() {
                     let direct = optimise_peak_moving(&t_vehicle(), &opts, v0).unwrap();
-                    assert_eq!(direct.analysis, *p);
+                    assert_eq!(direct.analysis, *designed);
                 }
             }
         }
@@ -834,26 +616,24 @@ mod tests {
     }
 
     #[test]
-    fn a_held_loop_is_bounded_by_either_certificate_once_its_hold_is_covered() {
+    fn a_held_loop_is_bounded_by_the_least_certified_of_its_certificates() {
         let opts = |bound| DesignOptions {
             bound,
             ..DesignOptions::default()
         };
         let h = 1e-3;
-        let best = TeamReport::held(
-            &team(None, Dimension::Two, None),
-            &opts(Bound::Best),
-            h,
-            &[],
-        );
-        assert!(best.verdict.is_certified(), "{:?}", best.verdict);
-        let class = &best.classes[0];
-        let cover = class.hold.expect("a held class reports its hold");
+        let held = |bound, gains| {
+            TeamReport::held(&team(None, Dimension::Two, gains), &opts(bound), h, &[])
+        };
+        let prop3 = held(Bound::Prop3, None);
+        let c = &prop3.classes[0].decision;
+        let cover = c.hold.expect("a held class reports its hold");
         assert!(cover.covered);
-        // Best: Prop. 3's gains for the hold, bounded by ε_pp of the class designed
-        // for Δ_d (the levels the tracker runs with), which is smaller.
-        let a = class.analysis.as_ref().unwrap();
-        let p = class
+        // Prop. 3's gains for the hold: ε_pp of the class designed for Δ_d (the
+        // levels the tracker runs with) is smaller, and the held loop's own
+        // certificate, which needs no Δ_d, smaller still.
+        let a = c.analysis.as_ref().unwrap();
+        let p = c
             .peak
             .as_ref()
             .expect("the peak certificate at the held gains");
@@ -861,30 +641,41 @@ mod tests {
             crate::saturation_levels(12.5, cover.design_disturbance, a.gains.alpha, a.gains.beta);
         assert_eq!((p.alpha, p.beta), (a.gains.alpha, a.gains.beta));
         assert_eq!(p.speed_bound, levels.speed_bound);
+        assert_eq!(c.levels, Some(levels));
         assert!(p.verdict.is_certified() && p.epsilon_pp < a.epsilon);
-        assert_eq!(best.radii_certificate, Some(Certificate::Peak));
-        assert_eq!(best.radii_epsilon, Some(p.epsilon_pp));
-        // Peak: the peak-optimal gains for the hold, smaller still.
-        let peak = TeamReport::held(
-            &team(None, Dimension::Two, None),
-            &opts(Bound::Peak),
-            h,
-            &[],
-        );
-        assert!(peak.verdict.is_certified(), "{:?}", peak.verdict);
-        assert!(peak.classes[0].hold.unwrap().covered);
-        assert!(peak.radii_epsilon.unwrap() < p.epsilon_pp);
-        // Gains designed for Δ alone do not cover any hold, whichever certificate.
+        let sampled = c.certified(EpsilonSource::SampledPeak).unwrap();
+        assert!(sampled < p.epsilon_pp, "{sampled} {}", p.epsilon_pp);
+        // Best and peak: the peak-optimal gains for the hold, bounded by the least
+        // of the peak certificates there.
+        for bound in [Bound::Best, Bound::Peak] {
+            let r = held(bound, None);
+            assert!(r.verdict.is_certified(), "{:?}", r.verdict);
+            let c = &r.classes[0].decision;
+            assert!(c.hold.unwrap().covered);
+            assert_eq!(c.objective, Some(crate::GainObjective::Peak));
+            let least = [EpsilonSource::PeakAtDesign, EpsilonSource::SampledPeak]
+                .map(|s| c.certified(s).unwrap())
+                .into_iter()
+                .reduce(Real::min);
+            assert_eq!(r.radii_epsilon, least);
+            assert!(r.radii_epsilon.unwrap() < sampled);
+        }
+        // Gains designed for Δ alone do not cover any hold: Prop. 3 and the peak
+        // certificate at Δ_d say so, and the held loop's own certificate decides.
         let g = a.gains;
         let given = Some((g.alpha, g.beta, Some(g.lambda)));
         for bound in [Bound::Best, Bound::Peak] {
-            let plain = TeamReport::held(&team(None, Dimension::Two, given), &opts(bound), h, &[]);
-            let why = plain.verdict.reason().unwrap_or("");
-            assert!(
-                why.contains("not proven to cover the zero-order hold"),
-                "{bound:?}: {why}"
-            );
-            assert_eq!(plain.radii_epsilon, None);
+            let plain = held(bound, given);
+            let c = &plain.classes[0].decision;
+            for source in [EpsilonSource::Prop3, EpsilonSource::PeakAtDesign] {
+                let r = c.certificates.iter().find(|r| r.source == source).unwrap();
+                let why = r.verdict.reason().unwrap_or("");
+                assert!(
+                    why.contains("not proven to cover the zero-order hold"),
+                    "{why}"
+                );
+            }
+            assert_eq!(plain.radii_certificate, Some(EpsilonSource::SampledPeak));
         }
     }
 }

@@ -2,9 +2,10 @@
 //! period, at any control rate: checked against dense sampling of the exact motion,
 //! rebuilt here from each tick's state and the input held after it.
 
-use std::path::Path;
-
 use tether_sim::{Agent, Observer, RunReport, Scenario, Vector, VehicleFile};
+
+mod held;
+use held::{shipped, with_continuous_radii};
 
 /// Per vehicle, a vector padded to three coordinates.
 type Column = Vec<[f64; 3]>;
@@ -72,13 +73,6 @@ fn sampled_min(
     (least, fastest * h / k as f64 * (1.0 + 1e-9))
 }
 
-fn shipped(name: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(name);
-    Scenario::load(&path).expect("shipped scenarios parse")
-}
-
 /// Runs `s` at `rate` Hz for `periods` periods with no disturbance, and checks the
 /// reported least distance against the sampled motion.
 fn check(name: &str, mut s: Scenario, rate: f64, periods: u32) {
@@ -89,6 +83,7 @@ fn check(name: &str, mut s: Scenario, rate: f64, periods: u32) {
     for c in &mut s.file.classes {
         c.design_disturbance_bound = Some(c.disturbance_bound);
     }
+    with_continuous_radii(&mut s);
     let mut built = s.build().expect("builds");
     let start: Vec<([f64; 3], [f64; 3])> = match &built.simulation {
         tether_sim::BuiltScenario::Two(sim) => sim

@@ -2,16 +2,10 @@
 //! control period, and a run counts as guaranteed only where the gains and
 //! saturation levels were designed for the disturbance that hold adds.
 
-use std::path::Path;
+use tether_sim::Violation;
 
-use tether_sim::{Scenario, Violation};
-
-fn shipped(name: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(name);
-    Scenario::load(&path).expect("shipped scenarios parse")
-}
+mod held;
+use held::{shipped, with_continuous_radii};
 
 /// δ_h = h (α (μ + Δ) + β (v̄ + ω)) with v̄ = (μ + Δ_d)/(2α), by hand.
 fn hold_excess(h: f64, (alpha, beta): (f64, f64), mu: f64, delta: f64, dd: f64, omega: f64) -> f64 {
@@ -23,6 +17,9 @@ fn a_guarantee_is_not_claimed_where_the_hold_is_not_covered() {
     // The defect: at 2 Hz the certified swap claimed the guarantee, then collided.
     let mut s = shipped("paper-swap-certified.toml");
     s.file.control_rate = 2.0;
+    // No gains cover a 2 Hz hold, and none certifies the continuous ones there: the
+    // radii are given, as a user runs outside the guarantee.
+    with_continuous_radii(&mut s);
     let mut built = s.build().expect("builds");
     let h = &built.hypotheses;
     assert!(!h.guaranteed);

@@ -10,16 +10,15 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use tether_design::{
-    Analysis, Bound, ClassParams, Design, DesignOptions, Dimension, GainSource, Gains,
-    HoldCoverage, InverseResult, KktBackend, NoDesign, ParamError, PeakAnalysis, PeakDesign,
-    SampledDesign, Shown, SweepAxis, SweepRow, Team, TeamClass, TeamReport, TrackingBound, Variant,
-    VehicleClass, Verdict, analyse, analyse_best_lambda, analyse_peak, analyse_peak_sharp,
-    design_team, max_planner_speed_moving, min_accel_bound_moving, optimise, optimise_peak_moving,
-    optimise_peak_sampled, optimise_sampled, sweep_moving,
+    Analysis, Bound, ClassDecision, ClassParams, ClassRequest, Design, DesignOptions, Dimension,
+    GainObjective, GainRequest, GainSource, Gains, HeldFallback, HeldPeakAnalysis, HoldCoverage,
+    InverseResult, KktBackend, NoDesign, ParamError, PeakAnalysis, PeakDesign, Shown, SweepAxis,
+    SweepRow, Team, TeamClass, TeamReport, TrackingBound, Variant, VehicleClass, Verdict,
+    decide_class, design_team, max_planner_speed_moving, min_accel_bound_moving, sweep_moving,
 };
 
 use crate::Outcome;
-use crate::flags::{VariantArg, finite_positive};
+use crate::flags::{BoundArg, VariantArg, chosen_bound, finite_positive};
 use crate::table::{Print, Table, in_order, num, num_down, num_up};
 use inverse::*;
 use optimise::*;
@@ -307,36 +306,14 @@ impl StartArgs {
     }
 }
 
-/// Which certificate bounds ‖q − p‖.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
-enum BoundArg {
-    /// Prop. 3 alone (the paper's rule): gains minimise ε of (10).
-    Prop3,
-    /// The peak certificate alone (exact in the linear regime, from rest): gains
-    /// minimise ε_pp (for starts no faster than --initial-speed).
-    Peak,
-    /// Prop. 3's optimal gains, bounded by the smaller certified of ε and ε_pp; the
-    /// peak-optimal design is shown beside.
-    #[default]
-    Best,
-}
-
-impl From<BoundArg> for Bound {
-    fn from(b: BoundArg) -> Self {
-        match b {
-            BoundArg::Prop3 => Bound::Prop3,
-            BoundArg::Peak => Bound::Peak,
-            BoundArg::Best => Bound::Best,
-        }
-    }
-}
-
 #[derive(Debug, Args)]
 struct OptimiseArgs {
-    /// Which certificate bounds ‖q − p‖ and sets the team's radii: Prop. 3's ε, the
-    /// peak certificate's ε_pp, or the smaller certified of the two.
-    #[arg(long, value_enum, default_value_t = BoundArg::Best)]
-    bound: BoundArg,
+    /// Which certificates may bound ‖q − p‖ and set the team's radii, and so which
+    /// gains are optimal: Prop. 3's ε alone, the peak certificates alone, or every
+    /// certificate (the better certified of the two optimal designs) [default:
+    /// best, or a team file's `bound`].
+    #[arg(long, value_enum)]
+    bound: Option<BoundArg>,
     /// A team file (TOML): classes, r, R, dimension, variant. Classes with a `gains`
     /// table are analysed at those gains; the others are optimised.
     #[arg(long, value_name = "FILE")]
@@ -369,10 +346,12 @@ struct AnalyseArgs {
     /// designed for, m/s², when they must cover a --control-rate [default: Δ].
     #[arg(long, value_name = "M/S²", requires = "control_rate")]
     design_disturbance_bound: Option<f64>,
-    /// Which certificate bounds ‖q − p‖ and sets the team's radii: Prop. 3's ε, the
-    /// peak certificate's ε_pp, or the smaller certified of the two.
-    #[arg(long, value_enum, default_value_t = BoundArg::Best)]
-    bound: BoundArg,
+    /// Which certificates may bound ‖q − p‖ and set the team's radii, and so which
+    /// gains are optimal: Prop. 3's ε alone, the peak certificates alone, or every
+    /// certificate (the better certified of the two optimal designs) [default:
+    /// best, or a team file's `bound`].
+    #[arg(long, value_enum)]
+    bound: Option<BoundArg>,
     #[command(flatten)]
     class: ClassArgs,
     #[command(flatten)]
@@ -499,61 +478,23 @@ fn team_from_flags(
     Ok(Some(team))
 }
 
-/// The hold a design covers, for JSON.
+/// One class's answer as JSON: the request's class, start, bound and rate, and
+/// the class decision itself.
 #[derive(Serialize)]
-struct ControlJson {
-    /// f, Hz.
-    control_rate: f64,
-    /// h = 1/f, s.
-    control_step: f64,
-    /// Δ_d, m/s².
-    design_disturbance: f64,
-    /// δ_h, rounded up, m/s².
-    hold_excess: f64,
-    /// Whether Δ + δ_h ≤ Δ_d holds (soundly).
-    covered: bool,
-    /// How many designs the fixed point took (optimised designs).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    iterations: Option<u32>,
-}
-
-impl ControlJson {
-    fn new(rate: f64, cover: &HoldCoverage, iterations: Option<u32>) -> Self {
-        Self {
-            control_rate: rate,
-            control_step: cover.control_step,
-            design_disturbance: cover.design_disturbance,
-            hold_excess: cover.hold_excess,
-            covered: cover.covered,
-            iterations,
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct ClassDesignJson<'a> {
+struct ClassJson<'a> {
     command: &'a str,
-    class: &'a ClassParams,
+    class: ClassParams,
     /// v₀, the initial-speed bound, m/s (present when not 0).
     #[serde(skip_serializing_if = "is_zero")]
     initial_speed: f64,
-    certified: bool,
-    /// Present for a control loop with a rate: the hold and its coverage.
+    /// f, Hz, for a held loop.
     #[serde(skip_serializing_if = "Option::is_none")]
-    control: Option<ControlJson>,
-    design: Option<&'a Analysis>,
-    no_design: Option<&'a NoDesign>,
+    control_rate: Option<f64>,
     /// Which certificates may bound ‖q − p‖.
     bound: Bound,
-    /// The peak certificate at the gains, for starts no faster than v₀.
-    peak: Option<&'a PeakAnalysis>,
-    /// With `--bound best`: the peak-optimal design beside.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    peak_design: Option<&'a PeakDesign>,
-    /// ω²/(μ − Δ), lower end, m.
-    reversal_limit: f64,
-    /// The smallest certified bound the bound admits, and its certificate.
-    tracking_bound: Option<TrackingBound>,
+    certified: bool,
+    #[serde(flatten)]
+    decision: &'a ClassDecision,
 }
 
 #[derive(Serialize)]

@@ -7,7 +7,7 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
     let mut opts = a.common.options()?;
     let rate = a.control.rate()?;
     let v0 = a.start.initial_speed()?;
-    opts.bound = a.bound.into();
+    opts.bound = chosen_bound(a.bound, None);
     let control = TeamControl {
         rate,
         design_disturbance: None,
@@ -25,6 +25,7 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
             );
         }
         let team = Team::load(path)?;
+        opts.bound = chosen_bound(a.bound, team.bound);
         return report_team("optimise", &team, &opts, &control, true, a.common.json);
     }
     let class = a
@@ -34,182 +35,149 @@ pub(super) fn run_optimise(a: OptimiseArgs) -> Result<Outcome> {
     if let Some(team) = team_from_flags(class, None, &a.team, v0)? {
         return report_team("optimise", &team, &opts, &control, false, a.common.json);
     }
-    if opts.bound == Bound::Peak {
-        return peak_only(&class, &opts, rate, v0, a.common.json);
-    }
-    // Continuous control is the sampled design at h = 0 in all but its iterations;
-    // it stays the plain optimiser, so that its output is unchanged.
-    let result: Result<(Design, Option<SampledDesign>), NoDesign> = match rate {
-        None => optimise(&class, &opts).map(|d| (d, None)),
-        Some((_, h)) => optimise_sampled(&class, &opts, h).map(|s| (s.design.clone(), Some(s))),
+    let request = ClassRequest {
+        control_step: rate.map(|(_, h)| h),
+        initial_speed: v0,
+        ..ClassRequest::optimal(class, opts.bound)
     };
-    if let Err(no) = &result {
+    let decision = decide_class(&request, &opts);
+    if let Some(no) = &decision.no_design {
         out_of_range(no, None)?;
     }
-    let (analysis, no_design) = match &result {
-        Ok((d, _)) => (Some(&d.analysis), None),
-        Err(no) => (None, Some(no)),
+    let title = match decision.objective {
+        Some(GainObjective::Peak) => "Peak-optimal design",
+        _ => "Optimal design",
     };
-    let cover = match (&result, rate) {
-        (Ok((d, Some(s))), Some((_, h))) => Some(HoldCoverage::of(
-            &class,
-            s.design_disturbance,
-            (d.analysis.gains.alpha, d.analysis.gains.beta),
-            h,
-        )),
-        _ => None,
+    let shown = ShownClass {
+        class: &class,
+        rate,
+        bound: opts.bound,
+        initial_speed: v0,
     };
-    // The peak certificate at the gains, of the class as designed (Δ_d for a held
-    // loop), and with `best` the peak-optimal design beside.
-    let designed = match &result {
-        Ok((_, Some(s))) => class.with_disturbance_bound(s.design_disturbance).ok(),
-        _ => Some(class),
-    };
-    let peak = analysis
-        .zip(designed.as_ref())
-        .and_then(|(a, designed)| analyse_peak(designed, a.gains.alpha, a.gains.beta, v0).ok());
-    let peak_design = match (opts.bound, rate) {
-        (Bound::Best, None) => optimise_peak_moving(&class, &opts, v0).ok(),
-        (Bound::Best, Some((_, h))) => optimise_peak_sampled(&class, &opts, h, v0)
-            .ok()
-            .map(|s| s.design),
-        _ => None,
-    };
-    let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
-        opts.bound.smallest(admitted(analysis, v0), peak.as_ref())
-    } else {
-        None
-    };
-    let certified = tracking_bound.is_some();
-    if a.common.json {
-        let iterations = fixed_point_iterations(&result);
-        print_json(&ClassDesignJson {
-            command: "optimise",
-            class: class.params(),
+    report_class("optimise", title, &shown, &decision, a.common.json)
+}
+
+/// What a class report prints beside its decision: the class as requested.
+struct ShownClass<'a> {
+    class: &'a VehicleClass,
+    rate: Option<(f64, f64)>,
+    bound: Bound,
+    initial_speed: f64,
+}
+
+/// One class decided, as JSON (the answer type itself, with the request's class,
+/// start, bound and rate) or as tables.
+fn report_class(
+    command: &str,
+    title: &str,
+    shown: &ShownClass,
+    decision: &ClassDecision,
+    json: bool,
+) -> Result<Outcome> {
+    let certified = decision.verdict.is_certified();
+    let v0 = shown.initial_speed;
+    if json {
+        print_json(&ClassJson {
+            command,
+            class: *shown.class.params(),
             initial_speed: v0,
+            control_rate: shown.rate.map(|(f, _)| f),
+            bound: shown.bound,
             certified,
-            control: rate
-                .zip(cover.as_ref())
-                .map(|((f, _), c)| ControlJson::new(f, c, iterations)),
-            design: analysis,
-            no_design,
-            bound: opts.bound,
-            peak: peak.as_ref(),
-            peak_design: peak_design.as_ref(),
-            reversal_limit: reversal_limit(&class),
-            tracking_bound,
+            decision,
         })?;
         return Ok(outcome(certified));
     }
-    print_class_header_from("Optimal design", "class-0", &class, v0);
-    match &result {
-        Ok((d, _)) => {
-            let hold = rate.map(|(f, _)| f).zip(cover.as_ref());
-            print_analysis(&d.analysis, Some(d), hold);
-            print_prop1_start(&d.analysis, v0);
-            print_peak_at_gains(peak.as_ref());
-            if let Some(pd) = &peak_design {
-                println!();
-                print_peak_design(pd);
-            }
-            print_tracking_bound(tracking_bound, opts.bound);
-            if certified {
-                println!("{BINARY64}");
-            }
-        }
-        Err(no) => println!("not certified: {}", no.reason()),
+    print_class_header_from(title, "class-0", shown.class, v0);
+    print_decision(decision, shown.rate.map(|(f, _)| f), shown.bound, v0);
+    if certified {
+        println!("{BINARY64}");
     }
-    println!("\nGive --safety-radius (and --sensing-radius) for r_p, R_p and the least R.");
+    if command == "optimise" {
+        println!("\nGive --safety-radius (and --sensing-radius) for r_p, R_p and the least R.");
+    }
     Ok(outcome(certified))
 }
 
-/// `tether design --bound peak` for one class: the peak-optimal gains, and Prop. 3
-/// at them.
-fn peak_only(
-    class: &VehicleClass,
-    opts: &DesignOptions,
-    rate: Option<(f64, f64)>,
-    v0: f64,
-    json: bool,
-) -> Result<Outcome> {
-    // Continuous control is the sampled design at h = 0 in all but its iterations.
-    let result = match rate {
-        None => optimise_peak_moving(class, opts, v0).map(|d| (d, None)),
-        Some((_, h)) => {
-            optimise_peak_sampled(class, opts, h, v0).map(|s| (s.design.clone(), Some(s)))
-        }
+/// A class decision's tables: the gains and the certificate they were designed
+/// for, every other certificate at them, the bound that counts, and notes.
+pub(super) fn print_decision(d: &ClassDecision, rate: Option<f64>, bound: Bound, v0: f64) {
+    let Some(a) = &d.analysis else {
+        println!("not certified: {}", d.verdict.reason().unwrap_or(""));
+        return;
     };
-    if let Err(no) = &result {
-        out_of_range(no, None)?;
-    }
-    let cover = match (&result, rate) {
-        (Ok((d, Some(s))), Some((_, h))) => Some(HoldCoverage::of(
-            class,
-            s.design_disturbance,
-            (d.analysis.alpha, d.analysis.beta),
-            h,
-        )),
-        _ => None,
-    };
-    let design_disturbance = cover.map_or(class.disturbance_bound(), |c| c.design_disturbance);
-    let prop3 = result.as_ref().ok().map(|(d, _)| {
-        let designed = class
-            .with_disturbance_bound(design_disturbance)
-            .expect("the sampled design's Δ_d is a valid bound");
-        analyse_best_lambda(&designed, d.analysis.alpha, d.analysis.beta, opts)
-    });
-    let peak = result.as_ref().ok().map(|(d, _)| &d.analysis);
-    let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
-        opts.bound.smallest(admitted(prop3.as_ref(), v0), peak)
-    } else {
-        None
-    };
-    let certified = tracking_bound.is_some();
-    if json {
-        let iterations = fixed_point_iterations(&result);
-        print_json(&ClassDesignJson {
-            command: "optimise",
-            class: class.params(),
-            initial_speed: v0,
-            certified,
-            control: rate
-                .zip(cover.as_ref())
-                .map(|((f, _), c)| ControlJson::new(f, c, iterations)),
-            design: prop3.as_ref(),
-            no_design: result.as_ref().err(),
-            bound: opts.bound,
-            peak,
-            peak_design: result.as_ref().ok().map(|(d, _)| d),
-            reversal_limit: reversal_limit(class),
-            tracking_bound,
-        })?;
-        return Ok(outcome(certified));
-    }
-    print_class_header_from("Peak-optimal design", "class-0", class, v0);
-    match (&result, &prop3) {
-        (Ok((d, _)), Some(a)) => {
-            print_peak_design(d);
-            if let Some((f, c)) = rate.map(|(f, _)| f).zip(cover.as_ref()) {
+    let hold = rate.zip(d.hold.as_ref());
+    match (d.objective, &d.peak_design, &d.peak) {
+        (Some(GainObjective::Peak), Some(pd), Some(peak)) => {
+            print_peak_design(pd, peak);
+            if let Some((f, c)) = hold {
                 print_hold(f, c);
             }
             print_prop3_line(a);
             print_prop1_start(a, v0);
-            print_tracking_bound(tracking_bound, opts.bound);
-            if certified {
-                println!("{BINARY64}");
+            print_held_peak(d.held_peak.as_ref());
+            if let Some(p3) = &d.prop3_design {
+                print_prop3_beside(p3);
             }
         }
-        (Err(no), _) => println!("not certified: {}", no.reason()),
-        (Ok(_), None) => {}
+        _ => {
+            let design = d
+                .prop3_design
+                .as_ref()
+                .filter(|_| d.objective == Some(GainObjective::Prop3));
+            print_analysis(a, design, hold);
+            print_prop1_start(a, v0);
+            print_peak_at_gains(d.peak.as_ref());
+            print_held_peak(d.held_peak.as_ref());
+            if let Some(pd) = &d.peak_design {
+                println!();
+                print_peak_design(pd, &pd.analysis);
+            }
+        }
     }
-    println!("\nGive --safety-radius (and --sensing-radius) for r_p, R_p and the least R.");
-    Ok(outcome(certified))
+    for note in &d.notes {
+        println!("note: {note}");
+    }
+    print_tracking_bound(d.tracking_bound, bound);
+    if !d.verdict.is_certified() && a.verdict.is_certified() {
+        // A class whose Prop. 3 analysis holds but whose verdict does not says why.
+        println!(
+            "class verdict: NOT certified: {}",
+            d.verdict.reason().unwrap_or("")
+        );
+    }
 }
 
-/// Prop. 3's analysis where it may bound ‖q − p‖: Prop. 1 (and so Prop. 3) needs
-/// `‖q̇(0)‖ ≤ v̄`, so a start bound v₀ above v̄ leaves Prop. 3 out.
-fn admitted(analysis: Option<&Analysis>, v0: f64) -> Option<&Analysis> {
-    analysis.filter(|a| v0 <= a.speed_bound)
+/// The held loop's own peak certificate at the gains, in one line.
+fn print_held_peak(held: Option<&HeldPeakAnalysis>) {
+    let Some(h) = held else { return };
+    match (&h.verdict, h.epsilon) {
+        (Verdict::Certified, Some(e)) => println!(
+            "the held loop's peak certificate (h = {} s, the hold modelled exactly): ε_h = {} \
+             m, certified",
+            Shown(h.control_step),
+            num_up(e, 7)
+        ),
+        (verdict, _) => println!(
+            "the held loop's peak certificate (h = {} s): NOT certified: {}",
+            Shown(h.control_step),
+            verdict.reason().unwrap_or("")
+        ),
+    }
+}
+
+/// Prop. 3's optimal design beside a peak-optimal one that bounds ε better.
+fn print_prop3_beside(d: &Design) {
+    let a = &d.analysis;
+    if a.verdict.is_certified() {
+        println!(
+            "Prop. 3's optimal design (α = {}, β = {}) certifies ε = {} m: the peak-optimal \
+             design bounds ‖q − p‖ better",
+            Shown(a.gains.alpha),
+            Shown(a.gains.beta),
+            num_up(a.epsilon, 7)
+        );
+    }
 }
 
 /// Where v₀ exceeds Prop. 3's v̄, the line saying Prop. 3 does not apply.
@@ -224,27 +192,11 @@ fn print_prop1_start(a: &Analysis, v0: f64) {
     }
 }
 
-/// How many designs a held loop's fixed point took (none for continuous control).
-fn fixed_point_iterations<D>(
-    result: &Result<(D, Option<SampledDesign<D>>), NoDesign>,
-) -> Option<u32> {
-    result
-        .as_ref()
-        .ok()
-        .and_then(|(_, s)| s.as_ref())
-        .map(|s| s.iterations)
-}
-
-/// ω²/(μ − Δ), lower end, m: it does not depend on the gains.
-pub(super) fn reversal_limit(class: &VehicleClass) -> f64 {
-    tether_design::peak_enclosures(class, 1.0, 1.0, 0.0)
-        .reversal_limit
-        .inf()
-}
-
-/// The peak-optimal design: its gains and the peak certificate's quantities.
-pub(super) fn print_peak_design(d: &PeakDesign) {
-    let v0 = d.analysis.initial_speed;
+/// The peak-optimal design: its gains and the peak certificate's quantities, as
+/// `at_gains` evaluates them (the class decision's sharp moving-start bound, or the
+/// design's own analysis).
+pub(super) fn print_peak_design(d: &PeakDesign, at_gains: &PeakAnalysis) {
+    let v0 = at_gains.initial_speed;
     if v0 > 0.0 {
         println!(
             "Peak-optimal design (minimises ε_pp, `--bound peak`) for starts ‖q̇(0)‖ ≤ v₀ = {} m/s:",
@@ -253,15 +205,12 @@ pub(super) fn print_peak_design(d: &PeakDesign) {
     } else {
         println!("Peak-optimal design (minimises ε_pp, `--bound peak`):");
     }
-    print!(
-        "{}",
-        peak_gains_table(&d.analysis, d.damping_ratio).render()
-    );
+    print!("{}", peak_gains_table(at_gains, d.damping_ratio).render());
     println!(
         "({} closed-form evaluations: scaling laws, a scan and golden section over 4β/α²)",
         d.evaluations
     );
-    print_peak_verdict(&d.analysis);
+    print_peak_verdict(at_gains);
 }
 
 /// The peak certificate with the gains it is evaluated at, for a design.
@@ -403,7 +352,7 @@ pub(super) fn print_tracking_bound(b: Option<TrackingBound>, bound: Bound) {
     let rule = match bound {
         Bound::Prop3 => "`--bound prop3`: Prop. 3 alone",
         Bound::Peak => "`--bound peak`: the peak certificate alone",
-        Bound::Best => "`--bound best`: the smaller certified bound",
+        Bound::Best => "`--bound best`: the least certified bound",
     };
     match b {
         Some(b) => println!(
@@ -420,7 +369,7 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
     let class = a.class.class(None)?;
     let rate = a.control.rate()?;
     let v0 = a.start.initial_speed()?;
-    opts.bound = a.bound.into();
+    opts.bound = chosen_bound(a.bound, None);
     finite_positive("--alpha", a.alpha, "the derivative gain α (1/s)")?;
     finite_positive("--beta", a.beta, "the proportional gain β (1/s²)")?;
     if let Some(l) = a.lambda {
@@ -430,7 +379,7 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
     let design_disturbance = a
         .design_disturbance_bound
         .unwrap_or(class.disturbance_bound());
-    let designed = class
+    class
         .with_disturbance_bound(design_disturbance)
         .map_err(|e| {
             flag_error(ParamError {
@@ -445,54 +394,36 @@ pub(super) fn run_analyse(a: AnalyseArgs) -> Result<Outcome> {
     if let Some(team) = team_from_flags(class, Some((a.alpha, a.beta, a.lambda)), &a.team, v0)? {
         return report_team("analyse", &team, &opts, &control, false, a.common.json);
     }
-    let analysis = match a.lambda {
-        Some(lambda) => analyse(
-            &designed,
-            Gains::new(a.alpha, a.beta, lambda).map_err(flag_error)?,
-        ),
-        None => analyse_best_lambda(&designed, a.alpha, a.beta, &opts),
-    };
-    let cover =
-        rate.map(|(_, h)| HoldCoverage::of(&class, design_disturbance, (a.alpha, a.beta), h));
-    // The peak certificate of the class as designed (for Δ_d, which a held loop's
-    // hold must fit in); for a moving start, with the sharper cover in time (one
-    // analysis, so its milliseconds do not matter; the same as analyse_peak at v₀ = 0).
-    let peak = analyse_peak_sharp(&designed, a.alpha, a.beta, v0).ok();
-    let tracking_bound = if cover.as_ref().is_none_or(|c| c.covered) {
-        opts.bound
-            .smallest(admitted(Some(&analysis), v0), peak.as_ref())
-    } else {
-        None
-    };
-    let certified = tracking_bound.is_some();
-    if a.common.json {
-        print_json(&ClassDesignJson {
-            command: "analyse",
-            class: class.params(),
-            initial_speed: v0,
-            certified,
-            control: rate
-                .zip(cover.as_ref())
-                .map(|((f, _), c)| ControlJson::new(f, c, None)),
-            design: Some(&analysis),
-            no_design: None,
-            bound: opts.bound,
-            peak: peak.as_ref(),
-            peak_design: None,
-            reversal_limit: reversal_limit(&class),
-            tracking_bound,
-        })?;
-        return Ok(outcome(certified));
+    if let Some(lambda) = a.lambda {
+        Gains::new(a.alpha, a.beta, lambda).map_err(flag_error)?;
     }
-    print_class_header_from("Analysis of given gains", "class-0", &class, v0);
-    print_analysis(&analysis, None, rate.map(|(f, _)| f).zip(cover.as_ref()));
-    print_prop1_start(&analysis, v0);
-    print_peak_at_gains(peak.as_ref());
-    print_tracking_bound(tracking_bound, opts.bound);
-    if certified {
-        println!("{BINARY64}");
-    }
-    Ok(outcome(certified))
+    let request = ClassRequest {
+        class,
+        gains: GainRequest::Given {
+            alpha: a.alpha,
+            beta: a.beta,
+            lambda: a.lambda,
+        },
+        control_step: rate.map(|(_, h)| h),
+        design_disturbance: a.design_disturbance_bound,
+        initial_speed: v0,
+        bound: opts.bound,
+        fallback: HeldFallback::Continuous,
+    };
+    let decision = decide_class(&request, &opts);
+    let shown = ShownClass {
+        class: &class,
+        rate,
+        bound: opts.bound,
+        initial_speed: v0,
+    };
+    report_class(
+        "analyse",
+        "Analysis of given gains",
+        &shown,
+        &decision,
+        a.common.json,
+    )
 }
 
 pub(super) fn report_team(
@@ -516,7 +447,7 @@ pub(super) fn report_team(
         }
     };
     for (k, class) in report.classes.iter().enumerate() {
-        if let Some(no) = &class.no_design {
+        if let Some(no) = &class.decision.no_design {
             out_of_range(
                 no,
                 from_file
@@ -536,42 +467,20 @@ pub(super) fn report_team(
         return Ok(outcome(certified));
     }
     for (class, entry) in report.classes.iter().zip(&team.classes) {
-        let peak_only = report.bound == Bound::Peak && class.source == GainSource::Optimal;
-        let title = match class.source {
-            GainSource::Optimal if peak_only => "Peak-optimal design",
-            GainSource::Optimal => "Optimal design",
-            GainSource::Given => "Analysis of given gains",
-            GainSource::GivenBestLambda => "Analysis of given gains (best λ)",
+        let d = &class.decision;
+        let title = match (d.source, d.objective) {
+            (GainSource::Optimal, Some(GainObjective::Peak)) => "Peak-optimal design",
+            (GainSource::Optimal, _) => "Optimal design",
+            (GainSource::Given, _) => "Analysis of given gains",
+            (GainSource::GivenBestLambda, _) => "Analysis of given gains (best λ)",
         };
         print_class_header_from(title, &class.name, &entry.vehicle, entry.initial_speed);
-        match (&class.analysis, &class.peak_design) {
-            (Some(a), Some(pd)) if peak_only => {
-                print_peak_design(pd);
-                if let Some((f, c)) = control.rate.map(|(f, _)| f).zip(class.hold.as_ref()) {
-                    print_hold(f, c);
-                }
-                print_prop3_line(a);
-                print_tracking_bound(class.tracking_bound, report.bound);
-            }
-            (Some(a), _) => {
-                let hold = control.rate.map(|(f, _)| f).zip(class.hold.as_ref());
-                print_analysis(a, None, hold);
-                print_peak_at_gains(class.peak.as_ref());
-                if let Some(pd) = &class.peak_design {
-                    println!();
-                    print_peak_design(pd);
-                }
-                print_tracking_bound(class.tracking_bound, report.bound);
-                // A class that fails only its hold says so under its verdict.
-                if a.verdict.is_certified() && !class.verdict.is_certified() {
-                    println!(
-                        "class verdict: NOT certified: {}",
-                        class.verdict.reason().unwrap_or("")
-                    );
-                }
-            }
-            (None, _) => println!("not certified: {}", class.verdict.reason().unwrap_or("")),
-        }
+        print_decision(
+            d,
+            control.rate.map(|(f, _)| f),
+            report.bound,
+            entry.initial_speed,
+        );
         println!();
     }
     print_team(&report);

@@ -114,7 +114,12 @@ fn a_certified_team_exits_0_and_writes_three_files() {
     // campaign clean: 12 cases, no violation.
     let obligations = cert["obligations"].as_array().unwrap();
     assert_eq!(obligations.len(), 22);
-    assert!(obligations.iter().all(|o| o["decision"] == "certified"));
+    // The gains are the best certified design's (the peak certificate's, held at
+    // 1 kHz): Prop. 3's chain need not hold there, and is marked not needed.
+    for o in obligations {
+        assert!(o["decision"] == "certified" || o["needed"] == false, "{o}");
+    }
+    assert_eq!(cert["design"]["classes"][0]["epsilon_from"], "sampled peak");
     assert!(
         obligations
             .iter()
@@ -135,9 +140,12 @@ fn a_certified_team_exits_0_and_writes_three_files() {
         class["design_disturbance"].as_f64().unwrap() > 0.0,
         "{class}"
     );
-    // Its Prop. 3 ε is proven near the least Prop. 3 allows at that Δ_d.
-    let gap = class["optimality_gap"].as_f64().expect("an optimality gap");
-    assert!((0.0..1e-4).contains(&gap), "{gap}");
+    // Its ε is the class decision's for the loop that runs (`tether design` for the
+    // same team and rate).
+    let (code, design) =
+        crate::common::json(&["design", "--config", SHIPPED, "--control-rate", "1000"]);
+    assert_eq!(code, 0);
+    assert_eq!(class["epsilon"], design["team"]["radii_epsilon"]);
     let campaign = &cert["evidence"]["campaign"];
     assert_eq!(
         (campaign["cases"].as_u64(), campaign["violations"].as_u64()),

@@ -37,7 +37,8 @@ fn team_json_is_consistent() {
     let eps = team["radii_epsilon"].as_f64().unwrap();
     let least = team["min_sensing_radius"].as_f64().unwrap();
     assert!((least - least_radius(0.3, eps)).abs() < 1e-12);
-    assert!(eps <= team["max_epsilon"].as_f64().unwrap());
+    // Prop. 3's ε at the gains, where it certifies them, is never below the ε used.
+    assert!(team["max_epsilon"].as_f64().is_none_or(|m| eps <= m));
     let class = &team["classes"][0];
     assert_eq!(class["source"], "optimal");
     assert_eq!(class["verdict"]["status"], "certified");
@@ -50,7 +51,7 @@ fn design_from_flags_without_radii_reports_the_class() {
     let (code, v) = json(&["design", "--accel-bound", "5", "--planner-speed", "0.5"]);
     assert_eq!(code, 0);
     assert_eq!(v["command"], "optimise");
-    let e = v["design"]["epsilon"].as_f64().unwrap();
+    let e = v["analysis"]["epsilon"].as_f64().unwrap();
     // The same class designed twice as hard (μ ×2) halves ε*.
     let (_, w) = json(&[
         "design",
@@ -60,7 +61,7 @@ fn design_from_flags_without_radii_reports_the_class() {
         "--planner-speed",
         "0.5",
     ]);
-    let e2 = w["design"]["epsilon"].as_f64().unwrap();
+    let e2 = w["analysis"]["epsilon"].as_f64().unwrap();
     assert!((e / e2 - 2.0).abs() < 1e-5, "{e} {e2}");
 }
 
@@ -78,8 +79,8 @@ fn backends_agree() {
     let (_, a) = json(&[&args[..], &["--backend", "faer"]].concat());
     let (_, b) = json(&[&args[..], &["--backend", "qdldl"]].concat());
     let (ea, eb) = (
-        a["design"]["epsilon"].as_f64().unwrap(),
-        b["design"]["epsilon"].as_f64().unwrap(),
+        a["analysis"]["epsilon"].as_f64().unwrap(),
+        b["analysis"]["epsilon"].as_f64().unwrap(),
     );
     assert!(((ea - eb) / ea).abs() < 1e-7);
 }
@@ -117,7 +118,7 @@ fn the_papers_gains_are_not_certified() {
         "0.5",
     ]);
     assert_eq!(code, 1);
-    assert_eq!(v["design"]["verdict"]["status"], "violated");
+    assert_eq!(v["analysis"]["verdict"]["status"], "violated");
 }
 
 #[test]
@@ -131,7 +132,7 @@ fn analysing_optimal_gains_certifies_them() {
         "--planner-speed",
         "0.5",
     ]);
-    let g = &d["design"]["gains"];
+    let g = &d["analysis"]["gains"];
     let (alpha, beta, lambda) = (
         g["alpha"].to_string(),
         g["beta"].to_string(),
@@ -154,7 +155,7 @@ fn analysing_optimal_gains_certifies_them() {
         "0.5",
     ]);
     assert_eq!(code, 0);
-    assert_eq!(a["design"]["epsilon"], d["design"]["epsilon"]);
+    assert_eq!(a["analysis"]["epsilon"], d["analysis"]["epsilon"]);
 }
 
 #[test]
@@ -423,6 +424,8 @@ fn inverse_design_finds_a_certified_limit() {
     // ε* ∝ ω²/μ, and the limit puts r + 4ε* on R, i.e. ε* = (R − r)/4 = 0.49 m.
     let (code, forward) = json(&[
         "design",
+        "--bound",
+        "prop3",
         "--accel-bound",
         "12.5",
         "--planner-speed",
@@ -672,7 +675,7 @@ fn bound_prop3_reproduces_the_papers_rule() {
     let (code, v) = json(&with(&PAPER_ROTORCRAFT, &["--bound", "prop3"]));
     assert_eq!(code, 0);
     assert_eq!(v["bound"], "prop3");
-    let eps = v["design"]["epsilon"].as_f64().unwrap();
+    let eps = v["analysis"]["epsilon"].as_f64().unwrap();
     assert_eq!(v["tracking_bound"]["certificate"], "prop3");
     assert_eq!(v["tracking_bound"]["epsilon"].as_f64().unwrap(), eps);
     // ε_pp is reported beside it, with the reversal limit ω²/(μ−Δ) = 0.02 m.
@@ -706,7 +709,7 @@ fn bound_peak_designs_for_the_peak_certificate() {
     assert!(eps_pp < 0.2 && eps_pp > v["reversal_limit"].as_f64().unwrap());
     assert!(v["peak_design"]["evaluations"].as_u64().unwrap() > 0);
     // Prop. 3 does not certify the peak-optimal gains.
-    assert_eq!(v["design"]["verdict"]["status"], "violated");
+    assert_eq!(v["analysis"]["verdict"]["status"], "violated");
     let (code, text) = run(&with(&PAPER_ROTORCRAFT, &["--bound", "peak"]));
     assert_eq!(code, 0);
     assert!(text.contains("Peak-optimal design"), "{text}");
@@ -825,7 +828,7 @@ fn bound_peak_designs_for_the_initial_speed_bound() {
 }
 
 #[test]
-fn bound_best_is_the_default_and_takes_the_smaller_certified_bound() {
+fn bound_best_is_the_default_and_takes_the_best_certified_design() {
     let (code, default) = json(&with(&PAPER_ROTORCRAFT, &["--safety-radius", "0.3"]));
     assert_eq!(code, 0);
     let (_, best) = json(&with(
@@ -833,24 +836,40 @@ fn bound_best_is_the_default_and_takes_the_smaller_certified_bound() {
         &["--bound", "best", "--safety-radius", "0.3"],
     ));
     assert_eq!(default, best);
+    let (_, peak) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "peak", "--safety-radius", "0.3"],
+    ));
+    let (_, prop3) = json(&with(
+        &PAPER_ROTORCRAFT,
+        &["--bound", "prop3", "--safety-radius", "0.3"],
+    ));
     let team = &best["team"];
     let class = &team["classes"][0];
-    let eps = class["analysis"]["epsilon"].as_f64().unwrap();
-    let at_gains = class["peak"]["epsilon_pp"].as_f64().unwrap();
-    assert!(at_gains < eps);
+    // The better certified of the two optimal designs: here the peak certificate's,
+    // below ε_pp at Prop. 3's optimal gains, which is below Prop. 3's ε.
+    let eps = |v: &Value| v["team"]["radii_epsilon"].as_f64().unwrap();
+    let at_prop3_gains = prop3["team"]["classes"][0]["peak"]["epsilon_pp"]
+        .as_f64()
+        .unwrap();
+    assert!(eps(&best) < at_prop3_gains && at_prop3_gains < eps(&prop3));
+    assert_eq!(eps(&best).to_bits(), eps(&peak).to_bits());
+    assert_eq!(class["objective"], "peak");
     assert_eq!(team["radii_certificate"], "peak");
-    assert_eq!(team["radii_epsilon"].as_f64().unwrap(), at_gains);
-    // The peak-optimal design is shown beside, and is lower still.
-    assert!(
-        class["peak_design"]["analysis"]["epsilon_pp"]
-            .as_f64()
-            .unwrap()
-            < at_gains
+    assert_eq!(
+        class["peak"]["alpha"],
+        peak["team"]["classes"][0]["peak"]["alpha"]
+    );
+    // Prop. 3's design is kept beside it.
+    assert_eq!(
+        class["prop3_design"]["analysis"]["gains"],
+        prop3["team"]["classes"][0]["analysis"]["gains"]
     );
     let (code, text) = run(&with(&PAPER_ROTORCRAFT, &["--safety-radius", "0.3"]));
     assert_eq!(code, 0);
     assert!(text.contains("radii set by"), "{text}");
     assert!(text.contains("Peak-optimal design"), "{text}");
+    assert!(text.contains("Prop. 3's optimal design (α = "), "{text}");
 }
 
 #[test]
@@ -862,13 +881,15 @@ fn a_held_loop_is_bounded_by_the_peak_certificate_of_its_design_disturbance() {
         &["--bound", "peak", "--control-rate", "1000"],
     ));
     assert_eq!(code, 0);
-    assert_eq!(v["tracking_bound"]["certificate"], "peak");
+    // The least of the peak certificates: at Δ_d, or the held loop's own.
+    let cert = v["tracking_bound"]["certificate"].as_str().unwrap();
+    assert!(["peak-at-design", "sampled-peak"].contains(&cert), "{cert}");
     let d = &v["peak_design"]["analysis"];
     let (alpha, beta) = (d["alpha"].as_f64().unwrap(), d["beta"].as_f64().unwrap());
-    let dd = v["control"]["design_disturbance"].as_f64().unwrap();
+    let dd = v["design_disturbance"].as_f64().unwrap();
     let delta_h = 1e-3 * (alpha * 12.5 + beta * ((12.5 + dd) / (2.0 * alpha) + 0.5));
     assert!(delta_h <= dd, "δ_h {delta_h} Δ_d {dd}");
-    assert_eq!(v["control"]["covered"], true);
+    assert_eq!(v["hold"]["covered"], true);
     // The certificate's levels are those of Δ_d, which the tracker runs with.
     let v_bar = (12.5 + dd) / (2.0 * alpha);
     assert!((d["speed_bound"].as_f64().unwrap() / v_bar - 1.0).abs() < 1e-12);
@@ -884,12 +905,16 @@ fn a_held_loop_is_bounded_by_the_peak_certificate_of_its_design_disturbance() {
         .args(with(&PAPER_ROTORCRAFT, &["--bound", "nonsense"]))
         .assert()
         .code(2);
-    // best with a rate: Prop. 3's gains for the hold, bounded by ε_pp there.
+    // best with a rate: the same peak-optimal gains for the hold, bounded by the
+    // least certified ε of every certificate there.
     let (code, v) = json(&with(&PAPER_ROTORCRAFT, &["--control-rate", "1000"]));
     assert_eq!(code, 0);
-    assert_eq!(v["tracking_bound"]["certificate"], "peak");
-    assert_eq!(v["peak"]["alpha"], v["design"]["gains"]["alpha"]);
-    assert!(v["peak"]["epsilon_pp"].as_f64().unwrap() < v["design"]["epsilon"].as_f64().unwrap());
+    assert_eq!(v["objective"], "peak");
+    assert!(v["tracking_bound"]["epsilon"].as_f64().unwrap() <= held);
+    assert!(
+        v["tracking_bound"]["epsilon"].as_f64().unwrap()
+            < v["analysis"]["epsilon"].as_f64().unwrap()
+    );
 }
 
 #[test]

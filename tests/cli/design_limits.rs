@@ -15,7 +15,17 @@ fn run(args: &[&str]) -> (i32, String) {
     )
 }
 
-const ROTORCRAFT: [&str; 5] = ["design", "--accel-bound", "12.5", "--planner-speed", "0.5"];
+/// The paper's rotorcraft under Prop. 3 alone: most of these tests are about its
+/// tables and numbers.
+const ROTORCRAFT: [&str; 7] = [
+    "design",
+    "--bound",
+    "prop3",
+    "--accel-bound",
+    "12.5",
+    "--planner-speed",
+    "0.5",
+];
 
 /// The longest run of consecutive digits in `text`.
 fn longest_digit_run(text: &str) -> usize {
@@ -31,6 +41,7 @@ fn longest_digit_run(text: &str) -> usize {
 
 #[test]
 fn a_control_rate_designs_for_the_zero_order_hold() {
+    // Prop. 3's held design: its table shows Δ_d and δ_h.
     let (code, text) = run(&[&ROTORCRAFT[..], &["--control-rate", "100"]].concat());
     assert_eq!(code, 0, "{text}");
     assert!(
@@ -44,8 +55,8 @@ fn a_control_rate_designs_for_the_zero_order_hold() {
     );
     let (code, v) = json(&[&ROTORCRAFT[..], &["--control-rate", "100"]].concat());
     assert_eq!(code, 0);
-    let control = &v["control"];
-    assert_eq!(control["control_rate"], 100.0);
+    let control = &v["hold"];
+    assert_eq!(v["control_rate"], 100.0);
     assert_eq!(control["control_step"], 0.01);
     assert_eq!(control["covered"], true);
     let (dd, excess) = (
@@ -53,18 +64,18 @@ fn a_control_rate_designs_for_the_zero_order_hold() {
         control["hold_excess"].as_f64().unwrap(),
     );
     // Δ = 0 here: Δ + δ_h ≤ Δ_d, recomputed from the printed gains.
-    let g = &v["design"]["gains"];
+    let g = &v["analysis"]["gains"];
     let (a, b) = (g["alpha"].as_f64().unwrap(), g["beta"].as_f64().unwrap());
     let by_hand = 0.01 * (a * 12.5 + b * ((12.5 + dd) / (2.0 * a) + 0.5));
     assert!(
         excess >= by_hand && by_hand <= dd,
         "{excess} {by_hand} {dd}"
     );
-    // Continuous control (no rate) is unchanged and has no `control` entry; a held
+    // Continuous control (no rate) is unchanged and has no `hold` entry; a held
     // loop pays with a larger ε.
     let (_, continuous) = json(&ROTORCRAFT);
-    assert!(continuous.get("control").is_none());
-    assert!(v["design"]["epsilon"].as_f64() > continuous["design"]["epsilon"].as_f64());
+    assert!(continuous.get("hold").is_none());
+    assert!(v["analysis"]["epsilon"].as_f64() > continuous["analysis"]["epsilon"].as_f64());
 }
 
 #[test]
@@ -75,6 +86,8 @@ fn a_control_rate_designs_every_class_of_a_team_file() {
         "examples/mixed-fleet.toml",
         "--control-rate",
         "500",
+        "--bound",
+        "prop3",
     ];
     let (_, v) = json(&args);
     let team = &v["team"];
@@ -104,24 +117,29 @@ fn a_control_rate_too_slow_is_not_certified_with_the_reason() {
     assert_eq!(out.status.code(), Some(1));
     assert!(out.stderr.is_empty());
     let text = String::from_utf8_lossy(&out.stdout);
+    // No held design exists: the continuous design is judged for the hold instead,
+    // and no certificate holds it at 2 Hz.
     assert!(
-        text.contains("not certified: no gains cover the zero-order hold"),
+        text.contains("note: no gains cover the zero-order hold"),
         "{text}"
     );
     assert!(text.contains("Raise the control rate"), "{text}");
+    assert!(text.contains("bound on ‖q − p‖: none certified"), "{text}");
 }
 
 #[test]
 fn analyse_with_a_control_rate_reports_whether_the_gains_cover_the_hold() {
+    // Under Prop. 3 alone, where the hold must be covered (under `best` the held
+    // loop's own certificate may bound gains whose hold is not).
     let held = [&ROTORCRAFT[..], &["--control-rate", "200"]].concat();
     let (_, design) = json(&held);
-    let g = &design["design"]["gains"];
+    let g = &design["analysis"]["gains"];
     let gains = [
         g["alpha"].to_string(),
         g["beta"].to_string(),
         g["lambda"].to_string(),
     ];
-    let dd = design["control"]["design_disturbance"].to_string();
+    let dd = design["design_disturbance"].to_string();
     let analyse = |extra: &[&str]| {
         let mut args = vec![
             "design",
@@ -138,6 +156,8 @@ fn analyse_with_a_control_rate_reports_whether_the_gains_cover_the_hold() {
             "0.5",
             "--control-rate",
             "200",
+            "--bound",
+            "prop3",
         ];
         args.extend_from_slice(extra);
         run(&args)
@@ -269,17 +289,25 @@ fn solver_failures_are_not_reported_as_proofs() {
 fn designs_far_from_unit_scale_are_normalised_and_certified() {
     // ε*(μ, 0, ω) = (ω²/μ) f(0): μ = 1e-20 and μ = 12.5 at the same ω differ in ε by
     // exactly their ratio, and the scaled design passes the interval check.
-    let (code, small) = json(&["design", "--accel-bound", "1e-20", "--planner-speed", "0.5"]);
+    let (code, small) = json(&[
+        "design",
+        "--bound",
+        "prop3",
+        "--accel-bound",
+        "1e-20",
+        "--planner-speed",
+        "0.5",
+    ]);
     assert_eq!(code, 0);
     let (_, ordinary) = json(&ROTORCRAFT);
     let (e, e0) = (
-        small["design"]["epsilon"].as_f64().unwrap(),
-        ordinary["design"]["epsilon"].as_f64().unwrap(),
+        small["analysis"]["epsilon"].as_f64().unwrap(),
+        ordinary["analysis"]["epsilon"].as_f64().unwrap(),
     );
     let rel = (e / (e0 * 12.5 / 1e-20) - 1.0).abs();
     assert!(rel < 1e-9, "{e} vs {e0}: {rel}");
     // The printed gains, analysed afresh, are certified at the same ε.
-    let g = &small["design"]["gains"];
+    let g = &small["analysis"]["gains"];
     let (code, again) = json(&[
         "design",
         "analyse",
@@ -295,7 +323,7 @@ fn designs_far_from_unit_scale_are_normalised_and_certified() {
         "0.5",
     ]);
     assert_eq!(code, 0);
-    assert_eq!(again["design"]["epsilon"], small["design"]["epsilon"]);
+    assert_eq!(again["analysis"]["epsilon"], small["analysis"]["epsilon"]);
 }
 
 // ---------------------------------------------------------------------------
@@ -395,7 +423,7 @@ fn bounds_print_outward_with_the_digits_that_show_nine() {
     assert!(psi < limit && limit <= 6.25, "{psi} {limit}");
     // ε prints rounded up from its certified value.
     let (_, v) = json(&[&ROTORCRAFT[..], &["--margin", "1e-13"]].concat());
-    let eps = v["design"]["epsilon"].as_f64().unwrap();
+    let eps = v["analysis"]["epsilon"].as_f64().unwrap();
     assert!(value("tracking bound (10)") >= eps);
 }
 
@@ -520,6 +548,8 @@ fn a_team_files_given_gains_cover_the_hold_with_their_design_disturbance_bound()
     // Without a Δ_d key, given gains of a team file could never cover the hold.
     let (_, designed) = json(&[
         "design",
+        "--bound",
+        "prop3",
         "--accel-bound",
         "12.5",
         "--planner-speed",
@@ -527,8 +557,8 @@ fn a_team_files_given_gains_cover_the_hold_with_their_design_disturbance_bound()
         "--control-rate",
         "1000",
     ]);
-    let gains = &designed["design"]["gains"];
-    let dd = designed["control"]["design_disturbance"].as_f64().unwrap();
+    let gains = &designed["analysis"]["gains"];
+    let dd = designed["design_disturbance"].as_f64().unwrap();
     let dir = tempfile::tempdir().expect("tmp");
     let team = |dd: Option<f64>| {
         let path = dir.path().join("team.toml");
@@ -559,8 +589,55 @@ fn a_team_files_given_gains_cover_the_hold_with_their_design_disturbance_bound()
     assert_eq!(code, 0, "{v}");
     assert_eq!(v["certified"], true);
     let bare = team(None);
-    let (code, _) = json(&["design", "--config", arg(&bare), "--control-rate", "1000"]);
+    let (code, v) = json(&[
+        "design",
+        "--config",
+        arg(&bare),
+        "--control-rate",
+        "1000",
+        "--bound",
+        "prop3",
+    ]);
     assert_eq!(code, 1, "given gains for Δ alone do not cover the hold");
+    assert_eq!(v["team"]["classes"][0]["hold"]["covered"], false);
+    // Under `best` the held loop's own certificate, which models the hold exactly,
+    // may still bound them: then it is the one named.
+    // bounds them (issue 24: `design analyse` called these gains not certified while
+    // `verify certificate` certified ε = 0.3325888 m for them).
+    let (code, v) = json(&["design", "--config", arg(&bare), "--control-rate", "1000"]);
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(v["team"]["radii_certificate"], "sampled-peak");
+    let alpha = gains["alpha"].to_string();
+    let beta = gains["beta"].to_string();
+    let (code, one) = json(&[
+        "design",
+        "analyse",
+        "--alpha",
+        &alpha,
+        "--beta",
+        &beta,
+        "--accel-bound",
+        "12.5",
+        "--planner-speed",
+        "0.5",
+        "--control-rate",
+        "1000",
+    ]);
+    assert_eq!(code, 0, "{one}");
+    assert_eq!(v["team"]["radii_epsilon"], one["tracking_bound"]["epsilon"]);
+    let (code, cert) = json(&[
+        "verify",
+        "certificate",
+        "--config",
+        arg(&bare),
+        "--control-rate",
+        "1000",
+    ]);
+    assert_eq!(code, 0, "{cert}");
+    assert_eq!(
+        cert["classes"][0]["epsilon"],
+        one["tracking_bound"]["epsilon"]
+    );
     let below = team(Some(-0.5));
     let out = tether()
         .args(["design", "--config", arg(&below)])

@@ -62,11 +62,11 @@ fn a_sensing_radius_of_1e308_is_answered_in_a_second_not_drawn_for_ever() {
 
 #[test]
 fn a_band_below_the_least_is_not_certified_by_design_verify_or_certify() {
-    // R a part in 10⁹ above r + 4ε: R_p − r_p ≈ 1.7e-9 m, which the planner would
+    // R a part in 10⁹ above r + 4ε: R_p − r_p ≈ 7e-10 m, which the planner would
     // step through 10⁹ times a simulated second. The least band is 2⁻¹⁰ r_p.
     let narrow = team("narrow-band");
-    // At 1 kHz, the rate certify designs for (ε = 0.3424929 m, by the peak
-    // certificate at Δ_d).
+    // At 1 kHz, the rate certify designs for (ε = 0.1086241 m, by the held loop's
+    // peak certificate at the peak-optimal held gains).
     let (code, design) = json(&["design", "--config", &narrow, "--control-rate", "1000"]);
     assert_eq!(code, 1);
     let t = &design["team"];
@@ -252,7 +252,7 @@ fn an_edited_report_beside_its_certificate_fails_the_check() {
         let path = out.join(name);
         let text = std::fs::read_to_string(&path).unwrap();
         // The first digit of the design's ε, edited.
-        let edited = text.replacen("0.3424929", "0.2424929", 1);
+        let edited = text.replacen("0.1086241", "0.2086241", 1);
         assert_ne!(edited, text, "{name} shows ε");
         std::fs::write(&path, &edited).unwrap();
         let (code, stdout, _) = check();

@@ -22,16 +22,46 @@ fn edited(dir: &std::path::Path, name: &str, from: &str, to: &str) -> std::path:
     path
 }
 
+/// The paper's swap with its radii given in metres, so that it runs at any control
+/// rate (a rate with no certified design has no certified ε for the radii rule):
+/// the radii `"certified"` gives for continuous control (Prop. 3's optimal ε, and
+/// R = r + 4ε + 2⁻¹⁰ r_p + 0.02 m), which the sim's continuous design runs with
+/// where no held design exists.
+fn swap_with_given_radii(dir: &std::path::Path) -> std::path::PathBuf {
+    let class = tether_design::VehicleClass::new(
+        tether_design::ClassParams {
+            accel_bound: 12.5,
+            disturbance_bound: 0.0,
+            desired_speed_bound: 0.0,
+            planner_speed: 0.5,
+            sigma: 1.0,
+            gamma: 0.05,
+        },
+        "",
+    )
+    .unwrap();
+    let request = tether_design::ClassRequest::optimal(class, tether_design::Bound::Prop3);
+    let eps = tether_design::decide_class(&request, &tether_design::DesignOptions::default())
+        .epsilon()
+        .expect("certified in continuous time");
+    let big_r =
+        tether_design::GuaranteeRadii::new(0.3, None, tether_design::Variant::Communicated, eps)
+            .least_sensing_plus(0.02);
+    edited(
+        dir,
+        "paper-swap-certified.toml",
+        "sensing = \"certified\"\nepsilon = \"certified\"\nsensing_margin = 0.02",
+        &format!("sensing = {big_r:?}\nepsilon = {eps:?}"),
+    )
+}
+
 #[test]
 fn a_collision_at_a_slow_control_rate_is_reported_not_missed() {
     // It said "none within range" and `"safe": true`.
+    let dir = tempfile::tempdir().expect("tmp");
+    let swap = swap_with_given_radii(dir.path());
     for rate in ["0.5", "0.1", "1"] {
-        let (code, v) = stdout_json(&[
-            "sim",
-            "scenarios/paper-swap-certified.toml",
-            "--control-rate",
-            rate,
-        ]);
+        let (code, v) = stdout_json(&["sim", arg(&swap), "--control-rate", rate]);
         assert_eq!(code, 1, "{rate} Hz");
         assert_eq!(v["report"]["safe"], false, "{rate} Hz");
         let least = v["report"]["min_vehicle_distance"]["distance"]
@@ -43,12 +73,9 @@ fn a_collision_at_a_slow_control_rate_is_reported_not_missed() {
 
 #[test]
 fn a_guarantee_is_not_claimed_for_a_sampled_loop_it_does_not_cover() {
-    let (_, v) = stdout_json(&[
-        "sim",
-        "scenarios/paper-swap-certified.toml",
-        "--control-rate",
-        "2",
-    ]);
+    let dir = tempfile::tempdir().expect("tmp");
+    let swap = swap_with_given_radii(dir.path());
+    let (_, v) = stdout_json(&["sim", arg(&swap), "--control-rate", "2"]);
     assert_eq!(v["hypotheses"]["guaranteed"], false);
     tether()
         .args(["sim", "scenarios/paper-swap-certified.toml"])
@@ -63,7 +90,7 @@ fn a_guarantee_is_not_claimed_for_a_sampled_loop_it_does_not_cover() {
 #[test]
 fn a_campaign_over_control_rates_counts_its_collisions_outside_the_guarantee() {
     let dir = tempfile::tempdir().expect("tmp");
-    let scenario = std::fs::canonicalize("scenarios/paper-swap-certified.toml").expect("shipped");
+    let scenario = swap_with_given_radii(dir.path());
     let campaign = dir.path().join("rates.toml");
     std::fs::write(
         &campaign,
@@ -288,12 +315,9 @@ fn a_controller_named_twice_runs_once() {
 #[test]
 fn violations_print_enough_digits_to_show_their_relation() {
     // "collision: vehicles 0 and 1 at 0.000000 m (≤ r)" for a distance of 1e-17 m.
-    let args = [
-        "sim",
-        "scenarios/paper-swap-certified.toml",
-        "--control-rate",
-        "1",
-    ];
+    let dir = tempfile::tempdir().expect("tmp");
+    let swap = swap_with_given_radii(dir.path());
+    let args = ["sim", arg(&swap), "--control-rate", "1"];
     let (_, v) = stdout_json(&args);
     let least = v["report"]["min_vehicle_distance"]["distance"]
         .as_f64()

@@ -4,6 +4,7 @@
 mod bench;
 mod campaign;
 mod certify;
+mod class_decision;
 mod common;
 mod design;
 mod design_limits;

@@ -21,7 +21,7 @@ fn designed_bound(accel: &str, safety: &str) -> f64 {
         safety,
     ]);
     assert_eq!(code, 0);
-    assert_eq!(v["team"]["radii_certificate"], "peak");
+    assert_eq!(v["team"]["radii_certificate"], "sampled-peak");
     v["team"]["radii_epsilon"].as_f64().unwrap()
 }
 
@@ -48,7 +48,8 @@ fn the_peak_certified_swap_and_four_corners_are_guaranteed_and_safe() {
         let h = &v["hypotheses"];
         assert_eq!(h["guaranteed"], true, "{file}: {h}");
         assert_eq!(h["bound"], "peak");
-        assert_eq!(h["certificates"][0][1], "peak");
+        // From rest at 1 kHz the held loop's own peak certificate is the sharper.
+        assert_eq!(h["certificates"][0][1], "sampled-peak");
         let eps = h["epsilon"].as_f64().unwrap();
         assert_eq!(eps, designed_bound(accel, &safety.to_string()), "{file}");
         // The paper's rule with the certified bound and Tether's least band:
@@ -97,7 +98,16 @@ fn the_peak_gains_are_designed_for_the_fastest_start_of_its_class() {
         let (code, v) = json(&["sim", path.to_str().unwrap()]);
         assert_eq!(code, 0, "{v}");
         assert_eq!(v["hypotheses"]["guaranteed"], true, "{}", v["hypotheses"]);
-        assert_eq!(v["hypotheses"]["certificates"][0][1], "peak");
+        // The held loop's own certificate is for a start at rest; a moving one is
+        // bounded by the peak certificate at Δ_d.
+        let cert = v["hypotheses"]["certificates"][0][1]
+            .as_str()
+            .unwrap()
+            .to_owned();
+        assert!(
+            ["sampled-peak", "peak-at-design"].contains(&cert.as_str()),
+            "{cert}"
+        );
         let eps = v["hypotheses"]["epsilon"].as_f64().unwrap();
         let worst = v["report"]["worst_tracking"]["value"].as_f64().unwrap();
         assert_eq!(v["report"]["safe"], true);
@@ -125,8 +135,8 @@ fn the_peak_gains_are_designed_for_the_fastest_start_of_its_class() {
     assert_eq!(code, 0);
     assert_eq!(v["team"]["classes"][0]["peak"]["initial_speed"], 0.1);
     assert_eq!(v["team"]["radii_epsilon"].as_f64().unwrap(), fast);
-    // With `best`, Prop. 3's gains leave room: the peak certificate holds for v₀ =
-    // 0.1 m/s there too, with a bound above its bound from rest.
+    // With `best`, the better of the two designs for v₀: a bound above its bound
+    // from rest too.
     let rest = at(&shipped.replace("bound = \"peak\"", "bound = \"best\""));
     let moving = at(&moving.replace("bound = \"peak\"", "bound = \"best\""));
     assert!(moving > rest, "{moving} {rest}");

@@ -49,14 +49,18 @@ fn sim_reports_every_certified_bound_beside_the_one_it_uses() {
         text.contains("(not used: the scenario's bound is Prop. 3)"),
         "{text}"
     );
-    // The peak scenario: ε from the peak certificate, Prop. 3 does not certify its
-    // gains.
+    // The peak scenario: ε from the least of the peak certificates (at Δ_d, or the
+    // held loop's own), Prop. 3 does not certify its gains.
     let (code, v) = json(&["sim", "scenarios/paper-swap-peak.toml"]);
     assert_eq!(code, 0);
     let b = &v["hypotheses"]["bounds"][0][1];
     assert!(b["prop3"].is_null(), "{b}");
+    let least = b["peak"]
+        .as_f64()
+        .unwrap()
+        .min(b["held_peak"].as_f64().unwrap());
     assert_eq!(
-        b["peak"].as_f64(),
+        Some(least),
         v["hypotheses"]["certified_epsilon"][0][1].as_f64()
     );
 }

@@ -26,8 +26,17 @@ fn statuses(v: &Value) -> Vec<(String, String)> {
 
 #[test]
 fn the_shipped_examples_are_certified_obligation_by_obligation() {
+    // Under Prop. 3 alone, at its optimal gains, where every obligation holds (under
+    // `best` the gains are the peak certificate's, where (9) need not).
     for example in ["examples/two-rotorcraft.toml", "examples/mixed-fleet.toml"] {
-        let (code, v) = json(&["verify", "certificate", "--config", example]);
+        let (code, v) = json(&[
+            "verify",
+            "certificate",
+            "--config",
+            example,
+            "--bound",
+            "prop3",
+        ]);
         assert_eq!(code, 0, "{example}");
         assert_eq!(v["certified"], true);
         let s = statuses(&v);
@@ -61,13 +70,27 @@ fn the_papers_published_gains_are_not_certified_and_it_says_which() {
 
 #[test]
 fn the_certificates_epsilon_matches_the_design() {
+    let team = "examples/two-rotorcraft.toml";
+    // The default, `best`: both ask the class decision, and certify one ε.
+    let (code, cert) = json(&["verify", "certificate", "--config", team]);
+    assert_eq!(code, 0);
+    let (code, design) = json(&["design", "--config", team]);
+    assert_eq!(code, 0);
+    assert_eq!(cert["epsilon"], design["team"]["radii_epsilon"]);
+    assert_eq!(
+        cert["classes"][0]["gains"]["alpha"],
+        design["team"]["classes"][0]["analysis"]["gains"]["alpha"]
+    );
+    // Prop. 3 alone: the chain's ε against the closed form's.
     let (_, cert) = json(&[
         "verify",
         "certificate",
         "--config",
-        "examples/two-rotorcraft.toml",
+        team,
+        "--bound",
+        "prop3",
     ]);
-    let (_, design) = json(&["design", "--config", "examples/two-rotorcraft.toml"]);
+    let (_, design) = json(&["design", "--config", team, "--bound", "prop3"]);
     let ours = cert["classes"][0]["obligations"]
         .as_array()
         .unwrap()

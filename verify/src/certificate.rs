@@ -3,8 +3,8 @@
 
 use serde::Serialize;
 use tether_design::{
-    ClassParams, DesignOptions, GainSource, Gains, SaturationLevels, Team, Variant, VehicleClass,
-    analyse_best_lambda, optimise,
+    Bound, ClassParams, ClassRequest, DesignOptions, EpsilonSource, GainRequest, GainSource, Gains,
+    HeldFallback, SaturationLevels, Team, Variant, VehicleClass, decide_class,
 };
 
 use tether_design::enclosure::{between, point};
@@ -74,8 +74,8 @@ pub struct ClassCertificate {
     /// The class's certified ε, m: the least of Prop. 3's and the peak
     /// certificate's, where certified.
     pub epsilon: Option<f64>,
-    /// Which certificate gave it (`Prop. 3` or `peak`).
-    pub epsilon_from: Option<&'static str>,
+    /// Which certificate gave it.
+    pub epsilon_from: Option<EpsilonSource>,
     /// How close ε is to the least Prop. 3 allows (point classes with optimal or
     /// given gains).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -99,9 +99,9 @@ pub struct TeamInputs {
     pub budget: u64,
 }
 
-/// A certificate.
+/// A team's certificate: its obligations, decided.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Certificate {
+pub struct TeamCertificate {
     /// Whether the guarantee is certified: every obligation outside the
     /// certificates of ε holds, every class has one certificate of ε that holds in
     /// full, and every team obligation holds.
@@ -116,7 +116,7 @@ pub struct Certificate {
     pub team_obligations: Vec<Obligation>,
 }
 
-impl Certificate {
+impl TeamCertificate {
     /// Every obligation, with the class it belongs to (`None`: the team's).
     pub fn obligations(&self) -> impl Iterator<Item = (Option<&str>, &Obligation)> {
         self.classes
@@ -159,12 +159,15 @@ pub struct Request {
     /// Whether to add the invariant-set certificate of ε ([`crate::invariant`]):
     /// a float search and an interval decision, seconds per class, so asked for.
     pub invariant_set: bool,
+    /// Which certificates may bound ‖q − p‖, and so which gains are optimal (the
+    /// design crate's class decision).
+    pub bound: Bound,
 }
 
 impl Request {
     /// A request for the team as given: its own parameters (no ranges), continuous
-    /// control, a start at rest, the optimality bound on, nothing carried from a
-    /// scenario.
+    /// control, a start at rest, the best certified design, the optimality bound
+    /// on, nothing carried from a scenario.
     pub fn new(settings: Settings) -> Self {
         Self {
             boxes: Vec::new(),
@@ -176,6 +179,7 @@ impl Request {
             initial_speed: 0.0,
             radii_epsilon: None,
             invariant_set: false,
+            bound: Bound::Best,
         }
     }
 }
@@ -250,57 +254,66 @@ fn worst_class(b: &ClassBox) -> Option<VehicleClass> {
 }
 
 /// The gains a class is certified at, the Δ_d its levels are built for and the
-/// class designed with it: given gains (at Δ_d when given, else the box's largest
-/// Δ), or the optimal design for the worst case; for a held loop the design for
-/// Δ_d = Δ + δ_h (the design crate's rule), else the continuous design, which the
-/// held loop's peak certificate may still cover. Err: the `design` obligation that
-/// says why there are no gains.
+/// class designed with it: the design crate's class decision
+/// ([`decide_class`]) for the box's worst case, with the team's gains (at its Δ_d,
+/// at least the box's largest Δ), the request's loop, start and bound, and for a
+/// held loop without a held design the continuous one, which the held loop's
+/// certificates judge. Err: the `design` obligation that says why there are no
+/// gains.
 fn choose_gains(
     tc: &tether_design::TeamClass,
     worst: &VehicleClass,
     b: &ClassBox,
-    control_step: Option<f64>,
+    request: &Request,
     opts: &DesignOptions,
 ) -> Result<(tether_design::Analysis, f64, VehicleClass), Box<Obligation>> {
-    let no_design = |no: tether_design::NoDesign| {
-        Box::new(no_gains(
-            no.reason().to_owned(),
-            matches!(no, tether_design::NoDesign::Infeasible { .. }),
-        ))
-    };
-    let design_delta = tc
-        .design_disturbance
-        .unwrap_or(0.0)
-        .max(b.disturbance_bound.sup());
-    let designed = worst.with_disturbance_bound(design_delta).unwrap_or(*worst);
-    match (tc.gains, control_step) {
-        (Some((alpha, beta, Some(lambda))), _) => Gains::new(alpha, beta, lambda)
-            .map(|g| (tether_design::analyse(&designed, g), design_delta, designed))
-            .map_err(|_| Box::new(no_gains("the given gains are not valid".into(), true))),
-        (Some((alpha, beta, None)), _) => Ok((
-            analyse_best_lambda(&designed, alpha, beta, opts),
-            design_delta,
-            designed,
-        )),
-        (None, Some(h)) => match tether_design::optimise_sampled(worst, opts, h) {
-            Ok(sd) => {
-                let held = worst
-                    .with_disturbance_bound(sd.design_disturbance)
-                    .unwrap_or(*worst);
-                Ok((sd.design.analysis, sd.design_disturbance, held))
+    let gains = match tc.gains {
+        Some((alpha, beta, Some(lambda))) => {
+            if Gains::new(alpha, beta, lambda).is_err() {
+                return Err(Box::new(no_gains(
+                    "the given gains are not valid".into(),
+                    true,
+                )));
             }
-            Err(_) => optimise(&designed, opts)
-                .map(|d| (d.analysis, design_delta, designed))
-                .map_err(no_design),
+            GainRequest::Given {
+                alpha,
+                beta,
+                lambda: Some(lambda),
+            }
+        }
+        Some((alpha, beta, None)) => GainRequest::Given {
+            alpha,
+            beta,
+            lambda: None,
         },
-        (None, None) => optimise(&designed, opts)
-            .map(|d| (d.analysis, design_delta, designed))
-            .map_err(no_design),
+        None => GainRequest::Optimal,
+    };
+    let class_request = ClassRequest {
+        class: *worst,
+        gains,
+        control_step: request.control_step,
+        design_disturbance: tc
+            .design_disturbance
+            .map(|dd| dd.max(b.disturbance_bound.sup())),
+        initial_speed: request.initial_speed,
+        bound: request.bound,
+        fallback: HeldFallback::Continuous,
+    };
+    let decision = decide_class(&class_request, opts);
+    if let Some(no) = decision.no_design {
+        let violated = matches!(no, tether_design::NoDesign::Infeasible { .. });
+        return Err(Box::new(no_gains(no.reason().to_owned(), violated)));
     }
+    let dd = decision.design_disturbance;
+    let designed = worst.with_disturbance_bound(dd).unwrap_or(*worst);
+    let analysis = decision
+        .analysis
+        .expect("a decision with a design has gains");
+    Ok((analysis, dd, designed))
 }
 
 /// Certifies `team` (its classes possibly widened to ranges by `request`).
-pub fn certify(team: &Team, request: &Request) -> Certificate {
+pub fn certify(team: &Team, request: &Request) -> TeamCertificate {
     let settings = &request.settings;
     let opts = DesignOptions::default();
     let mut classes = Vec::new();
@@ -347,7 +360,7 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             Some((_, _, None)) => GainSource::GivenBestLambda,
             None => GainSource::Optimal,
         };
-        let chosen = choose_gains(tc, &worst, &b, request.control_step, &opts);
+        let chosen = choose_gains(tc, &worst, &b, request, &opts);
         let (analysis, design_delta, designed) = match chosen {
             Ok(c) => c,
             Err(no) => {
@@ -419,26 +432,14 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
             request.initial_speed,
         ));
         if let Some(h) = request.control_step {
-            let mut held = sampled_peak_obligation(
-                &designed,
+            // The box's worst case with its own Δ: the hold is modelled exactly.
+            cert.obligations.push(sampled_peak_obligation(
+                &worst,
                 &controller.levels,
-                analysis.gains.alpha,
-                analysis.gains.beta,
+                (analysis.gains.alpha, analysis.gains.beta),
                 h,
-            );
-            if request.initial_speed > 0.0 {
-                held.value = None;
-                held.status = Status::Inconclusive {
-                    undecided: 1,
-                    fraction: 1.0,
-                    reason: format!(
-                        "the held loop's certificate is for a start at rest; here ‖q̇(0)‖ \
-                         reaches {} m/s",
-                        request.initial_speed
-                    ),
-                };
-            }
-            cert.obligations.push(held);
+                request.initial_speed,
+            ));
         }
         cert.obligations.extend(hold_covered);
         if request.invariant_set {
@@ -458,7 +459,7 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
                 settings.budget,
             ));
         }
-        if let Some((e, from)) = certified_epsilon(&cert.obligations) {
+        if let Some((e, from)) = certified_epsilon(&cert.obligations, request.bound) {
             cert.epsilon = Some(e);
             cert.epsilon_from = Some(from);
         }
@@ -563,7 +564,7 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
     }
     // The classes' ε on their final lists (the planner's obligations included).
     for c in &mut classes {
-        let best = certified_epsilon(&c.obligations);
+        let best = certified_epsilon(&c.obligations, request.bound);
         c.epsilon = best.map(|b| b.0);
         c.epsilon_from = best.map(|b| b.1);
     }
@@ -572,7 +573,7 @@ pub fn certify(team: &Team, request: &Request) -> Certificate {
         && team_obls.len() > request.start.len()
         && classes.iter().all(|c| c.epsilon.is_some())
         && team_obls.iter().all(|o| o.status.is_certified());
-    Certificate {
+    TeamCertificate {
         certified,
         team: inputs,
         epsilon,

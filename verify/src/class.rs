@@ -25,7 +25,7 @@
 
 use inari::Interval;
 use tether_design::enclosure::{between, exp_neg, point};
-use tether_design::{ClassParams, Gains, SaturationLevels, VehicleClass};
+use tether_design::{Bound, ClassParams, EpsilonSource, Gains, SaturationLevels, VehicleClass};
 
 use crate::bnb::{Goal, Objective, decide};
 use crate::model::Model;
@@ -512,8 +512,9 @@ fn prop3_obligations(
 /// Δ_d proven), beside the held loop's own; Prop. 3 then counts the hold's excess
 /// δ_h as disturbance. Without one, neither held certificate applies. The
 /// invariant-set certificate (present only when a request asks for it) counts in
-/// both, its obligation decided with the hold's excess as disturbance.
-pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static str)> {
+/// both, its obligation decided with the hold's excess as disturbance. Only the
+/// certificates `bound` admits count ([`EpsilonSource::admitted_by`]).
+pub fn certified_epsilon(obligations: &[Obligation], bound: Bound) -> Option<(f64, EpsilonSource)> {
     let others_hold = obligations
         .iter()
         .filter(|o| o.epsilon_certificate().is_none())
@@ -530,11 +531,15 @@ pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static st
     };
     crate::obligation::EPSILON_CERTIFICATES
         .iter()
+        .filter(|(group, _)| group.admitted_by(bound))
         .filter(|(group, _)| {
             if held {
-                *group != "peak"
+                *group != EpsilonSource::Peak
             } else {
-                !matches!(*group, "sampled peak" | "peak at Δ_d")
+                !matches!(
+                    *group,
+                    EpsilonSource::SampledPeak | EpsilonSource::PeakAtDesign
+                )
             }
         })
         .filter_map(|(group, names)| {
@@ -546,10 +551,10 @@ pub fn certified_epsilon(obligations: &[Obligation]) -> Option<(f64, &'static st
             let holds =
                 members.len() == names.len() && members.iter().all(|o| o.status.is_certified());
             let eps = match *group {
-                "Prop. 3" => value("prop3-epsilon"),
-                "peak" | "peak at Δ_d" => value("peak-linear-regime"),
-                "invariant set" => value("invariant-set"),
-                _ => value("peak-sampled"),
+                EpsilonSource::Prop3 => value("prop3-epsilon"),
+                EpsilonSource::Peak | EpsilonSource::PeakAtDesign => value("peak-linear-regime"),
+                EpsilonSource::InvariantSet => value("invariant-set"),
+                EpsilonSource::SampledPeak => value("peak-sampled"),
             };
             holds.then_some(eps).flatten().map(|e| (e, *group))
         })

@@ -25,8 +25,9 @@
 //! 7. [`optimality`]: a proven lower bound on the least ε Prop. 3 allows.
 //! 8. [`certificate`]: everything for a team, with the inputs.
 //! 9. [`scenario`]: a scenario file as a team, with its start checks.
-//! 10. [`peak`] and [`sampled`]: the peak certificates of the tracker (PEAK.md),
-//!     continuous and held, with a validated time-domain check of the closed forms.
+//! 10. [`peak`]: the peak certificates of the tracker (PEAK.md), continuous and
+//!     held (the design crate's `sampled_peak`), with a validated time-domain check
+//!     of the closed forms.
 //! 11. [`invariant`]: a quadratic set the saturated tracker cannot leave, for
 //!     gains whose linear regime does not reach (the loop saturates).
 //! 12. [`search`]: property-test campaigns, simulated cases that try to break
@@ -60,7 +61,6 @@ pub mod planner;
 pub mod quadrature;
 pub mod rates;
 pub mod rrd;
-pub mod sampled;
 pub mod scenario;
 pub mod search;
 pub mod team;

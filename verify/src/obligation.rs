@@ -2,6 +2,7 @@
 
 use inari::Interval;
 use serde::Serialize;
+use tether_design::EpsilonSource;
 use tether_design::enclosure::between;
 
 use crate::bnb::Outcome;
@@ -131,9 +132,9 @@ impl Status {
 /// one whose obligations all hold gives a valid ε (Prop. 4 and the radii use ε only
 /// as a bound on ‖q − p‖), so a class needs one, and takes the least.
 /// `(group, obligations)`.
-pub const EPSILON_CERTIFICATES: [(&str, &[&str]); 5] = [
+pub const EPSILON_CERTIFICATES: [(EpsilonSource, &[&str]); 5] = [
     (
-        "Prop. 3",
+        EpsilonSource::Prop3,
         &[
             "prop1-speed-invariance",
             "prop3-window-integral",
@@ -144,11 +145,14 @@ pub const EPSILON_CERTIFICATES: [(&str, &[&str]); 5] = [
             "prop3-epsilon",
         ],
     ),
-    ("peak", &["peak-linear-regime"]),
-    ("peak at Δ_d", &["peak-linear-regime", "hold-covered"]),
-    ("sampled peak", &["peak-sampled"]),
+    (EpsilonSource::Peak, &["peak-linear-regime"]),
+    (
+        EpsilonSource::PeakAtDesign,
+        &["peak-linear-regime", "hold-covered"],
+    ),
+    (EpsilonSource::SampledPeak, &["peak-sampled"]),
     // Present only when a request asks for it ([`crate::invariant`]).
-    ("invariant set", &["invariant-set"]),
+    (EpsilonSource::InvariantSet, &["invariant-set"]),
 ];
 
 /// A named proof obligation with its verdict.
@@ -172,7 +176,7 @@ pub struct Obligation {
 impl Obligation {
     /// The certificate of ε this obligation belongs to ([`EPSILON_CERTIFICATES`]),
     /// if any.
-    pub fn epsilon_certificate(&self) -> Option<&'static str> {
+    pub fn epsilon_certificate(&self) -> Option<EpsilonSource> {
         EPSILON_CERTIFICATES
             .iter()
             .find(|(_, names)| names.contains(&self.name))

@@ -17,7 +17,8 @@ use inari::Interval;
 use tether_design::elementary::{cos, exp, sin};
 use tether_design::enclosure::{between, point};
 use tether_design::{
-    PeakEnclosures, SaturationLevels, VehicleClass, analyse_peak, peak_enclosures,
+    PeakEnclosures, SaturationLevels, VehicleClass, Verdict, analyse_peak, peak_enclosures,
+    peak_enclosures_sharp,
 };
 
 use crate::obligation::{Obligation, Status};
@@ -184,7 +185,9 @@ pub fn peak_closed_form_obligation(class: &VehicleClass, alpha: f64, beta: f64) 
     }
 }
 
-/// The peak obligation for a class at gains (α, β) and initial-speed bound v₀.
+/// The peak obligation for a class at gains (α, β) and initial-speed bound v₀:
+/// the sharp bound of [`peak_enclosures_sharp`] (for v₀ > 0, sup_t E(t) by a cover
+/// in t rather than the sum of the suprema).
 pub fn peak_obligation(
     class: &VehicleClass,
     levels: &SaturationLevels,
@@ -217,8 +220,10 @@ pub fn peak_obligation(
         };
         return obligation;
     }
-    // Decided against the levels the controller under test holds.
-    let enc = peak_enclosures(class, alpha, beta, initial_speed);
+    // Decided against the levels the controller under test holds, with the sharp
+    // moving-start bound (the design crate's decision uses it too; at v₀ = 0 it is
+    // the closed form).
+    let enc = peak_enclosures_sharp(class, alpha, beta, initial_speed);
     let (v_bar, e_bar) = (levels.speed_bound, levels.error_saturation);
     obligation.value = Some(enc.epsilon_pp.sup());
     obligation.status = if enc.speed_peak.sup() < v_bar && enc.epsilon_pp.sup() < e_bar {
@@ -270,19 +275,32 @@ fn disagreement(alpha: f64, beta: f64, enc: &PeakEnclosures) -> Option<String> {
     None
 }
 
-/// The peak certificate of the held loop (see [`crate::sampled`]) for a class at
-/// gains (α, β) and control period h, from rest, against the controller's float
-/// levels.
+/// The peak certificate of the held loop
+/// ([`analyse_held_peak`](tether_design::analyse_held_peak)) for a class (its ω and
+/// its Δ: the hold is modelled exactly) at gains (α, β) and control period h,
+/// against the controller's float levels, for starts no faster than v₀
+/// (`initial_speed`, m/s; the certificate is for a start at rest).
 pub fn sampled_peak_obligation(
     class: &VehicleClass,
     levels: &SaturationLevels,
-    alpha: f64,
-    beta: f64,
+    (alpha, beta): (f64, f64),
     h: f64,
+    initial_speed: f64,
 ) -> Obligation {
-    let p = class.params();
-    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
-    let mut obligation = Obligation {
+    let held = tether_design::analyse_held_peak(class, levels, (alpha, beta), h, initial_speed);
+    let status = match (&held.verdict, held.margin) {
+        (Verdict::Certified, Some(margin)) => Status::scalar_certified(margin, Vec::new()),
+        (Verdict::Violated { reason }, _) => Status::Violated {
+            witness: vec![alpha, beta, h],
+            reason: reason.clone(),
+        },
+        (verdict, _) => Status::Inconclusive {
+            undecided: 1,
+            fraction: 1.0,
+            reason: verdict.reason().unwrap_or("").to_owned(),
+        },
+    };
+    Obligation {
         name: "peak-sampled",
         reference: "(8) held, PEAK.md",
         statement: format!(
@@ -291,53 +309,10 @@ pub fn sampled_peak_obligation(
              admissible w and d, between samples included (value: ε_h, m)"
         ),
         domain: Vec::new(),
-        value: None,
-        status: Status::Inconclusive {
-            undecided: 1,
-            fraction: 1.0,
-            reason: "not evaluated".into(),
-        },
-    };
-    let Some(peak) =
-        crate::sampled::sampled_peak(alpha, beta, h, omega, point(p.disturbance_bound))
-    else {
-        obligation.status = Status::Inconclusive {
-            undecided: 1,
-            fraction: 1.0,
-            reason: "the sampled loop's matrix is not proven stable, or its eigenvalues are \
-                     within rounding of repeated"
-                .into(),
-        };
-        return obligation;
-    };
-    obligation.value = Some(peak.epsilon.sup());
-    let (speed, error) = (peak.sample_speed, peak.sample_error);
-    obligation.status = if speed.sup() < levels.speed_bound && error.sup() < levels.error_saturation
-    {
-        Status::scalar_certified(
-            (point(levels.error_saturation) - error).inf().max(0.0),
-            Vec::new(),
-        )
-    } else if speed.inf() >= levels.speed_bound || error.inf() >= levels.error_saturation {
-        Status::Violated {
-            witness: vec![alpha, beta, h],
-            reason: format!(
-                "outside the linear region at the samples: sup ‖v_k‖ ≥ {} (v̄ = {}), sup ‖e_k‖ \
-                 ≥ {} (ε̄ = {})",
-                speed.inf(),
-                levels.speed_bound,
-                error.inf(),
-                levels.error_saturation
-            ),
-        }
-    } else {
-        Status::Inconclusive {
-            undecided: 1,
-            fraction: 1.0,
-            reason: "the samples' worst cases and the levels agree within rounding".into(),
-        }
-    };
-    obligation
+        // A start the certificate is not for has no value to read.
+        value: held.epsilon.filter(|_| initial_speed == 0.0),
+        status,
+    }
 }
 
 #[cfg(test)]

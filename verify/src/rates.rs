@@ -6,18 +6,16 @@
 //! Three columns per rate:
 //! - Prop. 3 with the hold's excess δ_h counted as disturbance, at the gains the
 //!   design crate optimises for it (`optimise_sampled`);
-//! - the held loop's peak certificate ([`crate::sampled`]) at the peak-optimal
+//! - the held loop's peak certificate
+//!   ([`analyse_held_peak`](tether_design::analyse_held_peak)) at the peak-optimal
 //!   continuous gains (`optimise_peak`);
 //! - the same certificate at Prop. 3's continuous optimal gains.
 
 use serde::Serialize;
-use tether_design::enclosure::point;
 use tether_design::{
-    DesignOptions, VehicleClass, control_period, optimise, optimise_peak, optimise_sampled,
-    saturation_levels,
+    DesignOptions, VehicleClass, analyse_held_peak, control_period, optimise, optimise_peak,
+    optimise_sampled, saturation_levels,
 };
-
-use crate::sampled::sampled_peak;
 
 /// One rate of the curve; every ε is an upper bound, m, present only where its
 /// certificate holds.
@@ -45,15 +43,13 @@ impl RatePoint {
     }
 }
 
-/// The held loop's certified ε at gains (α, β) and period h, from rest.
+/// The held loop's certified ε at gains (α, β) and period h, from rest, with the
+/// levels built for the class's Δ.
 fn held(class: &VehicleClass, alpha: f64, beta: f64, h: f64) -> Option<f64> {
     let p = class.params();
     let levels = saturation_levels(p.accel_bound, p.disturbance_bound, alpha, beta);
-    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
-    let peak = sampled_peak(alpha, beta, h, omega, point(p.disturbance_bound))?;
-    (peak.sample_speed.sup() < levels.speed_bound
-        && peak.sample_error.sup() < levels.error_saturation)
-        .then_some(peak.epsilon.sup())
+    let held = analyse_held_peak(class, &levels, (alpha, beta), h, 0.0);
+    held.epsilon.filter(|_| held.verdict.is_certified())
 }
 
 /// The curve at `rates` (Hz), after a continuous-time row.

@@ -37,7 +37,8 @@ fn a_held_loop_counts_the_continuous_peak_certificate_only_where_the_hold_is_cov
         (o.status.is_certified(), o.value)
     };
     // At 1 kHz the gains are designed for Δ_d ≥ Δ + δ_h: the hold is covered, so
-    // the peak certificate at Δ_d bounds the held loop, and it is the least.
+    // the peak certificate at Δ_d bounds the held loop; so does the held loop's own
+    // (at Δ itself: it models the hold exactly), and here it is the least.
     let held = certify(
         &team,
         &Request {
@@ -51,9 +52,12 @@ fn a_held_loop_counts_the_continuous_peak_certificate_only_where_the_hold_is_cov
     let (peak_ok, peak) = value(c, "peak-linear-regime");
     let (sampled_ok, sampled) = value(c, "peak-sampled");
     assert!(covered && peak_ok && sampled_ok);
-    assert_eq!(c.epsilon_from, Some("peak at Δ_d"));
-    assert_eq!(c.epsilon, peak);
-    assert!(peak.unwrap() <= sampled.unwrap());
+    assert_eq!(
+        c.epsilon_from,
+        Some(tether_design::EpsilonSource::SampledPeak)
+    );
+    assert_eq!(c.epsilon, sampled);
+    assert!(sampled.unwrap() < peak.unwrap());
     // The design crate bounds the same held design by the same certificate.
     let design = tether_design::TeamReport::held(
         &team,
@@ -64,7 +68,7 @@ fn a_held_loop_counts_the_continuous_peak_certificate_only_where_the_hold_is_cov
         1e-3,
         &[None],
     );
-    let by_design = design.classes[0].tracking_bound.unwrap().epsilon;
+    let by_design = design.classes[0].decision.tracking_bound.unwrap().epsilon;
     let eps = c.epsilon.unwrap();
     assert!(
         (eps - by_design).abs() <= 1e-9 * eps,
@@ -84,6 +88,9 @@ fn a_held_loop_counts_the_continuous_peak_certificate_only_where_the_hold_is_cov
     let (covered, _) = value(c, "hold-covered");
     let (peak_ok, _) = value(c, "peak-linear-regime");
     assert!(!covered && peak_ok, "{:?}", c.obligations);
-    assert_eq!(c.epsilon_from, Some("sampled peak"));
+    assert_eq!(
+        c.epsilon_from,
+        Some(tether_design::EpsilonSource::SampledPeak)
+    );
     assert_eq!(c.epsilon, value(c, "peak-sampled").1);
 }

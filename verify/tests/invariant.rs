@@ -434,7 +434,10 @@ fn certify_takes_the_invariant_set_for_the_papers_published_gains() {
     assert!(!find("peak-linear-regime").status.is_certified());
     let inv = find("invariant-set");
     assert!(inv.status.is_certified(), "{:?}", inv.status);
-    assert_eq!(c.epsilon_from, Some("invariant set"));
+    assert_eq!(
+        c.epsilon_from,
+        Some(tether_design::EpsilonSource::InvariantSet)
+    );
     assert_eq!(c.epsilon, inv.value);
     // R = 0.35 m is far below r + 4 ε_inv: the team is still not certified.
     assert!(!cert.certified);

@@ -125,8 +125,9 @@ fn barrier_without_square(s: Interval, a2: Interval, b2: Interval) -> Interval {
     ((s - b2) / (s - a2)).min(point(0.0))
 }
 
-fn certificate_with(model: Model) -> tether_verify::certificate::Certificate {
-    // A class with a disturbance, so that every term of ψ and of Prop. 1 matters.
+fn certificate_with(model: Model) -> tether_verify::certificate::TeamCertificate {
+    // A class with a disturbance, so that every term of ψ and of Prop. 1 matters,
+    // at Prop. 3's optimal gains (where its whole chain holds for Tether's formulas).
     let text = "safety_radius = 0.3\nsensing_radius = 8.5\n[[class]]\nname = \"c\"\n\
                 count = 2\naccel_bound = 12.5\ndisturbance_bound = 1.0\n\
                 desired_speed_bound = 0.2\nplanner_speed = 0.5\n";
@@ -135,6 +136,7 @@ fn certificate_with(model: Model) -> tether_verify::certificate::Certificate {
         &team,
         &Request {
             optimality: false,
+            bound: tether_design::Bound::Prop3,
             ..Request::new(Settings {
                 budget: 20_000,
                 model,

@@ -275,7 +275,7 @@ fn the_one_kilohertz_hold_moves_the_worst_case_by_under_one_percent() {
 #[test]
 fn the_sampled_certificate_tends_to_the_continuous_one_and_bounds_the_held_loop() {
     use tether_design::enclosure::point;
-    use tether_verify::sampled::sampled_peak;
+    use tether_design::sampled_peak;
     let (p, alpha, beta) = (cases()[1].0, 4.0, 6.0);
     let vc = VehicleClass::new(p, "").unwrap();
     let eps = analyse_peak(&vc, alpha, beta, 0.0).unwrap().epsilon_pp;
@@ -349,7 +349,7 @@ fn the_sampled_certificate_tends_to_the_continuous_one_and_bounds_the_held_loop(
 #[test]
 fn the_sampled_worst_case_is_reached_by_its_aligned_input() {
     use tether_design::enclosure::point;
-    use tether_verify::sampled::sampled_peak;
+    use tether_design::sampled_peak;
     let (p, alpha, beta) = (cases()[1].0, 4.0, 6.0);
     let (omega, delta, h) = (0.7, p.disturbance_bound, 5e-2);
     let cert = sampled_peak(alpha, beta, h, point(omega), point(delta)).unwrap();

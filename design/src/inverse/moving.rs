@@ -375,9 +375,12 @@ mod tests {
         // where the search ends without a design. Pinned from Tether's own output,
         // again when the radii rule gained the least band (issue 23): they guard
         // that the searches from rest and at v₀ = 0 stay the same, not their values
-        // (which the scaling-law tests check).
+        // (which the scaling-law tests check). `best` takes the better certified of
+        // the two designs (issue 24), which for both cases is the peak
+        // certificate's: its searches are the peak bound's.
         type Bits = Option<[u64; 8]>;
-        let golden: [(Bound, [Bits; 2]); 3] = [
+        let peak_bits = |b: &[(Bound, [Bits; 2])]| b[1].1;
+        let mut golden: Vec<(Bound, [Bits; 2])> = vec![
             (
                 Bound::Prop3,
                 [
@@ -419,23 +422,8 @@ mod tests {
                     ]),
                 ],
             ),
-            (
-                Bound::Best,
-                [
-                    Some([
-                        0x3fd7d02d3cb117af,
-                        0x3fd7d02d3cb117af,
-                        0x3fd7d02d3d10585e,
-                        0x3fc66133d8ffcdbe,
-                        0x403c37d303694096,
-                        0x403c37d302f86142,
-                        0x403c37d303694096,
-                        0x3fc1e6ea2977e7ab,
-                    ]),
-                    None,
-                ],
-            ),
         ];
+        golden.push((Bound::Best, peak_bits(&golden)));
         let cases = [
             (class(12.5, 0.0, 0.0, 0.5), 0.3, 1.0),
             (class(12.5, 1.0, 0.2, 0.5), 0.3, 0.6),

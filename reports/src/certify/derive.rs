@@ -6,10 +6,10 @@
 use std::path::Path;
 
 use tether_design::{
-    Bound, DesignOptions, GainSource, GuaranteeRadii, Team, TeamReport, Variant, control_period,
-    design_team, neighbour_bound,
+    Bound, DesignOptions, EpsilonSource, GainSource, GuaranteeRadii, Team, TeamReport, Variant,
+    control_period, design_team, neighbour_bound,
 };
-use tether_verify::certificate::{Certificate, ClassCertificate, Request, certify};
+use tether_verify::certificate::{ClassCertificate, Request, TeamCertificate, certify};
 use tether_verify::class::Settings;
 use tether_verify::obligation::{Obligation, Status};
 
@@ -144,7 +144,7 @@ struct Radii {
     initial_spacing: Option<Real>,
 }
 
-fn radii(team: &Team, report: &TeamReport, cert: &Certificate) -> Radii {
+fn radii(team: &Team, report: &TeamReport, cert: &TeamCertificate) -> Radii {
     let Some(eps) = cert.epsilon else {
         return Radii {
             epsilon: None,
@@ -165,15 +165,7 @@ fn radii(team: &Team, report: &TeamReport, cert: &Certificate) -> Radii {
         .iter()
         .find(|c| c.epsilon == Some(eps))
         .and_then(|c| c.epsilon_from)
-        .map(|from| {
-            match from {
-                "peak" => "the peak certificate",
-                "sampled peak" => "the held loop's peak certificate",
-                "peak at Δ_d" => "the peak certificate at Δ_d (covering the hold)",
-                other => other,
-            }
-            .to_owned()
-        });
+        .map(|from| from.label().to_owned());
     let suffices = g.sensing_suffices == Some(true);
     Radii {
         epsilon: Some(eps),
@@ -189,7 +181,7 @@ fn radii(team: &Team, report: &TeamReport, cert: &Certificate) -> Radii {
     }
 }
 
-fn design_section(team: &Team, report: &TeamReport, cert: &Certificate) -> DesignSection {
+fn design_section(team: &Team, report: &TeamReport, cert: &TeamCertificate) -> DesignSection {
     let classes = team
         .classes
         .iter()
@@ -197,7 +189,7 @@ fn design_section(team: &Team, report: &TeamReport, cert: &Certificate) -> Desig
         .zip(&report.classes)
         .map(|((tc, cc), dc)| {
             let p = tc.vehicle.params();
-            let analysis = dc.analysis.as_ref();
+            let analysis = dc.decision.analysis.as_ref();
             ClassDesign {
                 name: tc.name.clone(),
                 count: tc.count,
@@ -211,12 +203,7 @@ fn design_section(team: &Team, report: &TeamReport, cert: &Certificate) -> Desig
                 alpha: cc.gains.map(|g| g.alpha),
                 beta: cc.gains.map(|g| g.beta),
                 lambda: cc.gains.map(|g| g.lambda),
-                design_disturbance: dc
-                    .hold
-                    .as_ref()
-                    .map_or(tc.design_disturbance.unwrap_or(p.disturbance_bound), |h| {
-                        h.design_disturbance
-                    }),
+                design_disturbance: dc.decision.design_disturbance,
                 speed_bound: cc.levels.map(|l| l.speed_bound),
                 error_saturation: cc.levels.map(|l| l.error_saturation),
                 psi: analysis.map(|a| a.psi),
@@ -224,9 +211,9 @@ fn design_section(team: &Team, report: &TeamReport, cert: &Certificate) -> Desig
                 epsilon_prop3: certified_value(cc, "prop3-epsilon"),
                 epsilon_peak: certified_value(cc, "peak-linear-regime"),
                 epsilon_peak_held: certified_value(cc, "peak-sampled"),
-                reversal_limit: dc.reversal_limit,
+                reversal_limit: dc.decision.reversal_limit,
                 epsilon: cc.epsilon,
-                epsilon_from: cc.epsilon_from.map(str::to_owned),
+                epsilon_from: cc.epsilon_from.map(|s| s.short_label().to_owned()),
                 optimality_gap: cc.optimality.map(|o| o.gap),
             }
         })
@@ -260,7 +247,7 @@ fn variant_word(v: Variant) -> &'static str {
     }
 }
 
-fn row(scope: &str, o: &Obligation, epsilon_from: Option<&str>) -> ObligationRow {
+fn row(scope: &str, o: &Obligation, epsilon_from: Option<EpsilonSource>) -> ObligationRow {
     let (decision, margin, cells, reason, witness) = match &o.status {
         Status::Certified { margin, cells, .. } => {
             (Decision::Certified, Some(*margin), Some(*cells), None, None)
@@ -317,7 +304,7 @@ fn row(scope: &str, o: &Obligation, epsilon_from: Option<&str>) -> ObligationRow
     }
 }
 
-fn obligations(cert: &Certificate) -> Vec<ObligationRow> {
+fn obligations(cert: &TeamCertificate) -> Vec<ObligationRow> {
     let mut out = Vec::new();
     for c in &cert.classes {
         for o in &c.obligations {
@@ -428,7 +415,7 @@ fn assumptions(team: &Team, control_rate: Option<Real>) -> Vec<Assumption> {
 /// The least certified R against μ for the class with the largest ε (the first
 /// when none has one): 33 values of μ around the class's, log-spaced over a factor
 /// of 4 either side (kept above 3Δ, where designs exist).
-fn radius_lines(team: &Team, cert: &Certificate) -> RadiusLines {
+fn radius_lines(team: &Team, cert: &TeamCertificate) -> RadiusLines {
     let k = cert
         .classes
         .iter()
@@ -477,9 +464,10 @@ fn radius_lines(team: &Team, cert: &Certificate) -> RadiusLines {
 
 /// The team's optimal design (under the best certificate, for the loop held at
 /// `control_rate` Hz, or continuous time) and its interval certificate.
-fn design_and_certify(team: &Team, control_rate: Option<Real>) -> (TeamReport, Certificate) {
+fn design_and_certify(team: &Team, control_rate: Option<Real>) -> (TeamReport, TeamCertificate) {
+    // The team file's `bound`, else the best certified design.
     let opts = DesignOptions {
-        bound: Bound::Best,
+        bound: team.bound.unwrap_or(Bound::Best),
         ..DesignOptions::default()
     };
     let control_step = control_rate.map(control_period);
@@ -494,6 +482,7 @@ fn design_and_certify(team: &Team, control_rate: Option<Real>) -> (TeamReport, C
         team,
         &Request {
             control_step,
+            bound: opts.bound,
             ..Request::new(Settings::default())
         },
     );
@@ -742,9 +731,19 @@ pub fn certify_team(
         } else {
             ", and the evidence has no violation".to_owned()
         };
+        // A certificate of ε that fails while another holds is not needed.
+        let unneeded = obligations.iter().filter(|o| !o.needed).count();
+        let holds = if unneeded == 0 {
+            format!("every obligation holds ({total} decided)")
+        } else {
+            format!(
+                "every needed obligation holds ({total} decided, {unneeded} not needed: another \
+                 certificate of ε holds)"
+            )
+        };
         format!(
-            "CERTIFIED: every obligation holds ({total} decided), ε ≤ {} m{evidence_word}: no two \
-             vehicles come closer than r = {} m",
+            "CERTIFIED: {holds}, ε ≤ {} m{evidence_word}: no two vehicles come closer than r = {} \
+             m",
             tether_design::directed(
                 cert.epsilon.unwrap_or(Real::NAN),
                 7,

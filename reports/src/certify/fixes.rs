@@ -166,8 +166,12 @@ mod tests {
             .iter()
             .find(|f| f.kind == FixKind::LeastSensingRadius && f.certificate == "peak")
             .expect("listed");
-        assert_eq!(least.epsilon, Some(for_start.epsilon_pp));
-        assert!(for_start.epsilon_pp > at_rest.epsilon_pp);
+        // Bounded by the sharp moving-start bound at those gains.
+        let sharp =
+            tether_design::analyse_peak_sharp(vehicle, for_start.alpha, for_start.beta, 0.1)
+                .unwrap();
+        assert_eq!(least.epsilon, Some(sharp.epsilon_pp));
+        assert!(sharp.epsilon_pp > at_rest.epsilon_pp);
         assert!(least.note.contains("initial-speed bound"), "{}", least.note);
         // The inverse fixes are designed for the start too: the largest ρ certifies
         // R at v₀, and is below the one from rest.

@@ -159,7 +159,8 @@ pub struct ClassDesign {
     pub reversal_limit: Real,
     /// The class's certified ε, m: the least of those that hold.
     pub epsilon: Option<Real>,
-    /// Which certificate gave it (`Prop. 3`, `peak`).
+    /// Which certificate gave it, by its short name (`Prop. 3`, `peak`, `peak at
+    /// Δ_d`, `sampled peak`, `invariant set`: `tether_design::EpsilonSource`).
     pub epsilon_from: Option<String>,
     /// How far Prop. 3's ε is above the least Prop. 3 allows, relative (proven).
     pub optimality_gap: Option<Real>,

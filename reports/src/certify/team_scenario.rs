@@ -9,7 +9,7 @@
 //! are all exercised.
 
 use tether_design::{Team, TeamReport};
-use tether_verify::certificate::Certificate;
+use tether_verify::certificate::TeamCertificate;
 use toml::Value;
 use toml::map::Map;
 
@@ -104,7 +104,7 @@ fn runnable_case(
 /// build radii from).
 pub fn team_scenario(
     team: &Team,
-    cert: &Certificate,
+    cert: &TeamCertificate,
     design: &TeamReport,
     control_rate: Option<Real>,
 ) -> Result<TeamScenario, String> {
@@ -160,7 +160,7 @@ pub fn team_scenario(
         c.push(("beta", Value::Float(g.beta)));
         // The Δ_d the held loop's gains and levels are built for (the sim checks
         // that it covers the hold, as the certificate did).
-        if let Some(hold) = dc.hold.as_ref().filter(|_| control_rate.is_some()) {
+        if let Some(hold) = dc.decision.hold.as_ref().filter(|_| control_rate.is_some()) {
             c.push((
                 "design_disturbance_bound",
                 Value::Float(hold.design_disturbance),
@@ -200,10 +200,17 @@ pub fn team_scenario(
         ("duration", Value::Float(duration)),
         ("control_rate", Value::Float(rate)),
         ("controller", Value::String("two-layer".into())),
-        // The certificate's own rule: the least ε of Prop. 3 and the peak
-        // certificate, so that the sim checks each run against the ε the radii
-        // are built from.
-        ("bound", Value::String("best".into())),
+        // The certificate's own rule (the team file's `bound`, else `best`), so that
+        // the sim checks each run against the ε the radii are built from.
+        (
+            "bound",
+            Value::String(
+                team.bound
+                    .unwrap_or(tether_design::Bound::Best)
+                    .name()
+                    .into(),
+            ),
+        ),
         (
             "radii",
             table(vec![

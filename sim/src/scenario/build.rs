@@ -145,7 +145,8 @@ pub(super) fn build<const D: usize>(
                 ScenarioError::invalid(
                     "radii.sensing",
                     format!(
-                        "\"certified\" needs every class's gains certified: {}",
+                        "\"certified\" needs every class's gains certified (give R in m to \
+                         simulate outside the guarantee): {}",
                         uncertified(&classes)
                     ),
                 )

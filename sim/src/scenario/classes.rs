@@ -3,9 +3,8 @@
 //! that lets a campaign design each class once.
 
 use tether_design::{
-    Analysis, Bound, Certificate, ClassParams, DesignOptions, HoldCoverage, NoDesign, Rounding,
-    Shown, VehicleClass, analyse_best_lambda, analyse_peak, directed, optimise,
-    optimise_peak_moving, optimise_peak_sampled, optimise_sampled, reversal_limit,
+    Bound, ClassParams, ClassRequest, DesignOptions, EpsilonSource, GainRequest, HeldFallback,
+    HoldCoverage, Rounding, Shown, VehicleClass, analyse_peak_sharp, decide_class, directed,
 };
 
 use super::file::ClassFile;
@@ -18,7 +17,9 @@ use crate::scenario::hypotheses::TrackingBounds;
 
 /// Class designs shared between builds: a class with the same parameters is
 /// designed (or analysed) once. Campaigns build thousands of scenarios from a few
-/// classes, and a design costs milliseconds.
+/// classes, and a design costs milliseconds. Under Prop. 3 alone the design does
+/// not depend on v₀, so every v₀ shares it; the certificates reported beside it
+/// are evaluated again for each v₀ (analyses, not designs).
 #[derive(Debug, Default)]
 pub struct DesignCache {
     designs: std::sync::Mutex<std::collections::HashMap<ClassKey, ResolvedClass>>,
@@ -102,34 +103,46 @@ impl DesignCache {
             None => {
                 // Designed outside the lock: two threads may both design a new
                 // class, and get the same answer.
-                let resolved = resolve_class(k, c, h, bound, initial_speed)?;
+                let resolved = decide_resolved(k, c, h, bound, initial_speed)?;
                 lock().insert(key, resolved.clone());
                 resolved
             }
         };
-        if resolved.initial_speed.to_bits() != initial_speed.to_bits() {
-            // Shared under Prop. 3 alone: the peak certificate, reported beside
-            // it, is for this v₀.
-            resolved.initial_speed = initial_speed;
-            resolved.bounds.peak = peak_epsilon(
-                &resolved.params,
-                resolved.hold.design_disturbance,
-                (resolved.model.tracker.alpha, resolved.model.tracker.beta),
-                initial_speed,
-            );
-        }
+        resolved.reassess_for(initial_speed);
         Ok(resolved)
     }
 }
 
+impl ResolvedClass {
+    /// Under Prop. 3 alone, one answer serves every v₀ (see [`resolve_class`]): the
+    /// peak certificates reported beside it are evaluated for this one.
+    fn reassess_for(&mut self, initial_speed: Real) {
+        if self.initial_speed.to_bits() == initial_speed.to_bits() {
+            return;
+        }
+        self.initial_speed = initial_speed;
+        self.bounds.peak = peak_epsilon(
+            &self.params,
+            self.hold.design_disturbance,
+            (self.model.tracker.alpha, self.model.tracker.beta),
+            initial_speed,
+        );
+        // The held loop's own certificate is for a start at rest.
+        if initial_speed > 0.0 {
+            self.bounds.held_peak = None;
+        }
+    }
+}
+
 /// The peak certificate's ε_pp for a class of `params` designed for Δ_d = `dd`
-/// at `gains`, from starts no faster than `v0` (m/s), where certified.
+/// at `gains`, from starts no faster than `v0` (m/s), where certified: the class
+/// decision's peak certificate (the sharp moving-start bound).
 fn peak_epsilon(params: &ClassParams, dd: Real, gains: (Real, Real), v0: Real) -> Option<Real> {
     let designed = VehicleClass::new(*params, "")
         .ok()?
         .with_disturbance_bound(dd)
         .ok()?;
-    analyse_peak(&designed, gains.0, gains.1, v0)
+    analyse_peak_sharp(&designed, gains.0, gains.1, v0)
         .ok()
         .filter(|p| p.verdict.is_certified())
         .map(|p| p.epsilon_pp)
@@ -148,7 +161,7 @@ pub(super) struct ResolvedClass {
     /// The smallest certified bound on ‖q − p‖ the scenario's bound admits, m.
     pub(super) certified_epsilon: Option<Real>,
     /// The certificate that proved it.
-    pub(super) certificate: Option<Certificate>,
+    pub(super) certificate: Option<EpsilonSource>,
     /// v₀, the initial-speed bound the peak certificate was evaluated for, m/s
     /// (the start checks hold every vehicle of the class to it).
     pub(super) initial_speed: Real,
@@ -161,13 +174,26 @@ pub(super) struct ResolvedClass {
     pub(super) notes: Vec<String>,
 }
 
-/// Resolves class `k` for a loop with control period `h` (s) under `bound`: its
-/// gains (given, or optimal for the sampled loop: Prop. 3's, or with
-/// [`Bound::Peak`] the peak certificate's), their analyses at the disturbance bound
-/// Δ_d they are designed for (the peak certificate's for vehicles that start no
-/// faster than `initial_speed`, m/s), the smallest certified bound on ‖q − p‖ the
-/// bound admits, and whether Δ_d covers the hold.
+/// Resolves class `k` for a loop with control period `h` (s) under `bound`: the
+/// design crate's class decision ([`decide_class`]) of its gains (given, or optimal
+/// for the held loop; without a held design, the continuous one, judged by the held
+/// loop's certificates, with a note), for vehicles that start no faster than
+/// `initial_speed` (m/s), and the class's model for the engine.
 pub(super) fn resolve_class(
+    k: usize,
+    c: &ClassFile,
+    h: Real,
+    bound: Bound,
+    initial_speed: Real,
+) -> Result<ResolvedClass, ScenarioError> {
+    let mut resolved = decide_resolved(k, c, h, bound, initial_speed)?;
+    resolved.reassess_for(initial_speed);
+    Ok(resolved)
+}
+
+/// [`resolve_class`] before the certificates beside are evaluated for v₀ (what
+/// the cache shares).
+fn decide_resolved(
     k: usize,
     c: &ClassFile,
     h: Real,
@@ -177,13 +203,13 @@ pub(super) fn resolve_class(
     let prefix = format!("class[{k}].");
     let params = c.params();
     let vehicle = VehicleClass::new(params, &prefix)?;
+    let dd_field = format!("{prefix}design_disturbance_bound");
     let given_dd = match c.design_disturbance_bound {
         None => None,
         Some(dd) => {
-            let field = format!("{prefix}design_disturbance_bound");
             if !(dd.is_finite() && dd >= c.disturbance_bound) {
                 return Err(ScenarioError::invalid(
-                    field,
+                    dd_field,
                     format!(
                         "Δ_d = {} must be finite and at least disturbance_bound = {} (m/s²)",
                         Shown(dd),
@@ -191,85 +217,19 @@ pub(super) fn resolve_class(
                     ),
                 ));
             }
+            vehicle
+                .with_disturbance_bound(dd)
+                .map_err(|e| ScenarioError::invalid(&dd_field, e.to_string()))?;
             Some(dd)
         }
     };
-    let designed_as = |dd: Real| {
-        vehicle.with_disturbance_bound(dd).map_err(|e| {
-            ScenarioError::invalid(format!("{prefix}design_disturbance_bound"), e.to_string())
-        })
-    };
-    let opts = DesignOptions::default();
-    let mut notes = Vec::new();
-    // Whether a note already says why the class's design does not cover the hold.
-    let mut hold_noted = false;
-    let no_design = |reason: &str| {
-        ScenarioError::invalid(
-            format!("class[{k}]"),
-            format!("no optimal gains exist ({reason}); give alpha and beta to simulate anyway"),
-        )
-    };
-    // The gains, Δ_d, and Prop. 3's analysis where it certifies them (or why not,
-    // for given gains).
-    let mut prop3_failure = None;
-    let (alpha, beta, dd, prop3): (Real, Real, Real, Option<Analysis>) = match (c.alpha, c.beta) {
-        (None, None) if bound == Bound::Peak => {
-            // Designed for the class's v₀: the gains from rest sit on the edge
-            // ε_pp = ε̄, and any faster start would leave them uncertified.
-            let v0 = initial_speed;
-            let design = match given_dd {
-                Some(dd) => optimise_peak_moving(&designed_as(dd)?, &opts, v0).map(|d| (d, dd)),
-                None => optimise_peak_sampled(&vehicle, &opts, h, v0)
-                    .map(|s| (s.design, s.design_disturbance))
-                    .or_else(|why| {
-                        continuous_instead(&mut notes, &mut hold_noted, c, &why);
-                        optimise_peak_moving(&vehicle, &opts, v0).map(|d| (d, c.disturbance_bound))
-                    }),
-            };
-            let (d, dd) = design.map_err(|no| no_design(no.reason()))?;
-            (d.analysis.alpha, d.analysis.beta, dd, None)
-        }
-        (None, None) => {
-            let design = match given_dd {
-                Some(dd) => optimise(&designed_as(dd)?, &opts).map(|d| (d, dd)),
-                None => optimise_sampled(&vehicle, &opts, h)
-                    .map(|s| (s.design, s.design_disturbance))
-                    .or_else(|why| {
-                        continuous_instead(&mut notes, &mut hold_noted, c, &why);
-                        optimise(&vehicle, &opts).map(|d| (d, c.disturbance_bound))
-                    }),
-            };
-            match design {
-                Ok((d, dd)) if d.analysis.verdict.is_certified() => (
-                    d.analysis.gains.alpha,
-                    d.analysis.gains.beta,
-                    dd,
-                    Some(d.analysis),
-                ),
-                Ok(d) => {
-                    return Err(ScenarioError::invalid(
-                        format!("class[{k}]"),
-                        format!(
-                            "no certified optimal gains: {}",
-                            d.0.analysis.verdict.reason().unwrap_or("")
-                        ),
-                    ));
-                }
-                Err(no) => return Err(no_design(no.reason())),
-            }
-        }
-        (Some(a), Some(b)) => {
-            let a = finite_positive(&format!("{prefix}alpha"), a, "α (1/s)")?;
-            let b = finite_positive(&format!("{prefix}beta"), b, "β (1/s²)")?;
-            let dd = given_dd.unwrap_or(c.disturbance_bound);
-            let analysis = analyse_best_lambda(&designed_as(dd)?, a, b, &opts);
-            if analysis.verdict.is_certified() {
-                (a, b, dd, Some(analysis))
-            } else {
-                prop3_failure = analysis.verdict.reason().map(str::to_owned);
-                (a, b, dd, None)
-            }
-        }
+    let gains = match (c.alpha, c.beta) {
+        (None, None) => GainRequest::Optimal,
+        (Some(a), Some(b)) => GainRequest::Given {
+            alpha: finite_positive(&format!("{prefix}alpha"), a, "α (1/s)")?,
+            beta: finite_positive(&format!("{prefix}beta"), b, "β (1/s²)")?,
+            lambda: None,
+        },
         _ => {
             return Err(ScenarioError::invalid(
                 format!("{prefix}alpha"),
@@ -277,73 +237,54 @@ pub(super) fn resolve_class(
             ));
         }
     };
-    // The peak certificate of the class as designed (for Δ_d, which covers the
-    // hold when the hold is covered), for starts no faster than v₀: used where
-    // the scenario's bound admits it, reported beside Prop. 3 in any case.
-    let peak = analyse_peak(&designed_as(dd)?, alpha, beta, initial_speed).ok();
-    let tracking = bound.smallest(prop3.as_ref(), peak.as_ref());
-    // Prop. 3 at peak-optimal gains is analysed too, for the report.
-    let prop3_epsilon = match &prop3 {
-        Some(a) => Some(a.epsilon),
-        None if c.alpha.is_none() => {
-            Some(analyse_best_lambda(&designed_as(dd)?, alpha, beta, &opts))
-                .filter(|a| a.verdict.is_certified())
-                .map(|a| a.epsilon)
-        }
-        None => None,
+    // Under Prop. 3 alone the answer does not depend on v₀ but for Prop. 1's start,
+    // ‖q̇(0)‖ ≤ v̄, which is a hypothesis of the run: the start checks report a
+    // faster start (exit 2 without --force), as for any start hypothesis, so the
+    // class is decided from rest and its radii stay Prop. 3's.
+    let request = ClassRequest {
+        class: vehicle,
+        gains,
+        control_step: Some(h),
+        design_disturbance: given_dd,
+        initial_speed: if bound == Bound::Prop3 {
+            0.0
+        } else {
+            initial_speed
+        },
+        bound,
+        fallback: HeldFallback::Continuous,
     };
-    let bounds = TrackingBounds {
-        prop3: prop3_epsilon,
-        peak: peak
-            .as_ref()
-            .filter(|p| p.verdict.is_certified())
-            .map(|p| p.epsilon_pp),
-        reversal_limit: reversal_limit(&vehicle),
-    };
-    if tracking.is_none() {
-        let peak_failure = peak.as_ref().map_or("its gains leave its domain", |p| {
-            p.verdict.reason().unwrap_or("")
-        });
-        let prop3_failure = prop3_failure.as_deref().unwrap_or("");
-        notes.push(match bound {
-            Bound::Prop3 => format!(
-                "class `{}`: its gains are not certified by Prop. 3: {prop3_failure}",
-                c.name
+    let decision = decide_class(&request, &DesignOptions::default());
+    if let Some(no) = &decision.no_design {
+        return Err(ScenarioError::invalid(
+            format!("class[{k}]"),
+            format!(
+                "no optimal gains exist ({}); give alpha and beta to simulate anyway",
+                no.reason()
             ),
-            Bound::Peak => format!(
-                "class `{}`: its gains are not certified by the peak certificate: \
-                 {peak_failure}",
-                c.name
-            ),
-            Bound::Best => format!(
-                "class `{}`: neither certificate holds at its gains: Prop. 3: \
-                 {prop3_failure}; the peak certificate: {peak_failure}",
-                c.name
-            ),
-        });
+        ));
     }
-    let certified_epsilon = tracking.map(|t| t.epsilon);
-    let certificate = tracking.map(|t| t.certificate);
-    let hold = HoldCoverage::of(&vehicle, dd, (alpha, beta), h);
-    if !hold.covered && !hold_noted {
+    let g = decision
+        .gains()
+        .expect("a decision with a design has gains");
+    let hold = decision.hold.expect("a held loop's decision has its hold");
+    let mut notes: Vec<String> = decision
+        .notes
+        .iter()
+        .map(|n| format!("class `{}`: {n}", c.name))
+        .collect();
+    if decision.tracking_bound.is_none() {
         notes.push(format!(
-            "class `{}`: the zero-order hold is not covered: Props. 1 and 3 are proofs for \
-             continuous-time control, and holding (8) for h = {} s adds up to δ_h = {} m/s² \
-             to the disturbance, so the gains and saturation levels must be designed for \
-             Δ + δ_h = {} m/s², not Δ_d = {} m/s² (leave out alpha and beta for gains \
-             designed for the control rate, or raise design_disturbance_bound)",
+            "class `{}`: its gains are not certified: {}",
             c.name,
-            Shown(h),
-            up(hold.hold_excess),
-            up(c.disturbance_bound + hold.hold_excess),
-            Shown(dd)
+            decision.verdict.reason().unwrap_or("")
         ));
     }
     let model = ClassModel {
         name: c.name.clone(),
         accel_bound: c.accel_bound,
         disturbance_bound: c.disturbance_bound,
-        tracker: TrackerGains::new(alpha, beta, c.accel_bound, dd),
+        tracker: TrackerGains::new(g.alpha, g.beta, c.accel_bound, decision.design_disturbance),
         planner: PlannerGains {
             planner_speed: c.planner_speed,
             sigma: c.sigma,
@@ -354,25 +295,13 @@ pub(super) fn resolve_class(
     Ok(ResolvedClass {
         model,
         params,
-        certified_epsilon,
-        certificate,
-        initial_speed,
+        certified_epsilon: decision.epsilon(),
+        certificate: decision.tracking_bound.map(|t| t.certificate),
+        initial_speed: request.initial_speed,
         hold,
-        bounds,
+        bounds: TrackingBounds::of(&decision),
         notes,
     })
-}
-
-/// Where no design covers the hold (too slow a loop, or the solver failed on the
-/// way), the continuous design runs, outside the guarantee: the note says why.
-fn continuous_instead(
-    notes: &mut Vec<String>,
-    hold_noted: &mut bool,
-    c: &ClassFile,
-    why: &NoDesign,
-) {
-    notes.push(format!("class `{}`: {}", c.name, why.reason()));
-    *hold_noted = true;
 }
 
 pub(super) fn class_index(
@@ -447,7 +376,10 @@ mod tests {
             .resolve(0, &class(None), 1e-3, Bound::Peak, 0.0)
             .unwrap();
         assert_eq!(cache.len(), 3);
-        assert_eq!(peak.certificate, Some(Certificate::Peak));
+        assert!(matches!(
+            peak.certificate,
+            Some(EpsilonSource::PeakAtDesign | EpsilonSource::SampledPeak)
+        ));
         assert!(peak.hold.covered);
         assert!(peak.certified_epsilon.unwrap() < 0.5 * fast.certified_epsilon.unwrap());
     }
@@ -490,7 +422,8 @@ mod tests {
         let rest = cache.resolve(0, &class(None), h, Bound::Peak, 0.0).unwrap();
         let moving = cache.resolve(0, &class(None), h, Bound::Peak, 0.1).unwrap();
         assert_eq!(cache.len(), 2);
-        assert_eq!(moving.certificate, Some(Certificate::Peak));
+        // From v₀ > 0 the held loop's own certificate (from rest) does not apply.
+        assert_eq!(moving.certificate, Some(EpsilonSource::PeakAtDesign));
         assert!(
             moving.hold.covered && moving.notes.is_empty(),
             "{:?}",
@@ -500,22 +433,29 @@ mod tests {
         // The gains are the design crate's for v₀, and certified at v₀.
         let vehicle = VehicleClass::new(class(None).params(), "").unwrap();
         let opts = DesignOptions::default();
-        let d = optimise_peak_sampled(&vehicle, &opts, h, 0.1).unwrap();
+        let d = tether_design::optimise_peak_sampled(&vehicle, &opts, h, 0.1).unwrap();
         let t = moving.model.tracker;
         assert_eq!(
             (t.alpha, t.beta),
             (d.design.analysis.alpha, d.design.analysis.beta)
         );
-        assert_eq!(moving.certified_epsilon, Some(d.design.analysis.epsilon_pp));
-        // The gains from rest, at v₀ = 0.1, are not certified.
-        let r = rest.model.tracker;
-        let at_v0 = peak_epsilon(
-            &rest.params,
-            rest.hold.design_disturbance,
-            (r.alpha, r.beta),
+        // Bounded by the sharp moving-start bound, never above the design's own.
+        let sharp = peak_epsilon(
+            &moving.params,
+            moving.hold.design_disturbance,
+            (t.alpha, t.beta),
             0.1,
         );
-        assert_eq!(at_v0, None);
+        assert_eq!(moving.certified_epsilon, sharp);
+        assert!(sharp.unwrap() <= d.design.analysis.epsilon_pp);
+        // The gains from rest, at v₀ = 0.1, are not certified by the sum of the
+        // suprema (they sit on its edge ε_pp = ε̄).
+        let r = rest.model.tracker;
+        let designed = vehicle
+            .with_disturbance_bound(rest.hold.design_disturbance)
+            .unwrap();
+        let summed = tether_design::analyse_peak(&designed, r.alpha, r.beta, 0.1).unwrap();
+        assert!(!summed.verdict.is_certified());
     }
 
     #[test]
@@ -527,9 +467,8 @@ mod tests {
         assert!(
             r.notes
                 .iter()
-                .any(|n| n.contains("not certified by Prop. 3"))
+                .any(|n| n.contains("its gains are not certified: (9) fails"))
         );
-        assert!(r.notes.iter().any(|n| n.contains("zero-order hold")));
         // Half the gains: refused.
         let mut half = class(Some(8.9));
         half.beta = None;
@@ -537,6 +476,6 @@ mod tests {
         // The peak certificate says nothing for them either: they saturate.
         let r = resolve_class(0, &class(Some(8.9)), 1e-3, Bound::Best, 0.0).unwrap();
         assert_eq!(r.certified_epsilon, None);
-        assert!(r.notes.iter().any(|n| n.contains("neither certificate")));
+        assert!(r.notes.iter().any(|n| n.contains("no certificate holds")));
     }
 }

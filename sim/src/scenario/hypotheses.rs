@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 use tether_design::{
-    Bound, Certificate, GuaranteeRadii, HoldCoverage, LEAST_BAND, Print, Shown, Variant, in_order,
+    Bound, EpsilonSource, GuaranteeRadii, HoldCoverage, LEAST_BAND, Print, Shown, Variant, in_order,
 };
 
 use super::classes::{ResolvedClass, up};
@@ -34,7 +34,7 @@ pub struct Hypotheses {
     /// certified bound the scenario's `bound` admits.
     pub certified_epsilon: Vec<(String, Option<Real>)>,
     /// Per class, the certificate that proved its ε.
-    pub certificates: Vec<(String, Option<Certificate>)>,
+    pub certificates: Vec<(String, Option<EpsilonSource>)>,
     /// Per class, every certified bound on ‖q − p‖ at its gains (whether or not
     /// the scenario's `bound` admits it) beside the reversal limit.
     pub bounds: Vec<(String, TrackingBounds)>,
@@ -54,10 +54,35 @@ pub struct Hypotheses {
 pub struct TrackingBounds {
     /// Prop. 3's ε, m, where (9) holds.
     pub prop3: Option<Real>,
-    /// The peak certificate's ε_pp, m, where it holds.
+    /// The peak certificate's ε_pp, m, where it holds (for the loop held at the
+    /// control rate, of the class designed for Δ_d and only where the hold is
+    /// covered).
     pub peak: Option<Real>,
+    /// The held loop's own peak certificate's ε_h, m, where it holds (from rest).
+    pub held_peak: Option<Real>,
     /// ω²/(μ − Δ), m (lower end).
     pub reversal_limit: Real,
+}
+
+impl TrackingBounds {
+    /// The bounds a class decision certifies at its gains, admitted by the
+    /// scenario's bound or not.
+    pub(super) fn of(decision: &tether_design::ClassDecision) -> Self {
+        Self {
+            prop3: decision
+                .analysis
+                .as_ref()
+                .filter(|a| a.verdict.is_certified())
+                .map(|a| a.epsilon),
+            peak: decision
+                .peak
+                .as_ref()
+                .filter(|p| p.verdict.is_certified())
+                .map(|p| p.epsilon_pp),
+            held_peak: decision.certified(tether_design::EpsilonSource::SampledPeak),
+            reversal_limit: decision.reversal_limit,
+        }
+    }
 }
 
 impl Hypotheses {
@@ -233,12 +258,16 @@ pub(super) fn check_hypotheses<const D: usize>(
             // evaluated for (the class's listed velocities and drawn speeds, rounded
             // up): checked here against the start as built (the run goes ahead,
             // outside the guarantee, if one is faster).
-            if c.certificate == Some(Certificate::Peak) && speed > c.initial_speed {
+            let by_peak = c.certificate.filter(|&s| s != EpsilonSource::Prop3);
+            if let Some(source) = by_peak
+                && speed > c.initial_speed
+            {
                 hyp.not_certified.push(format!(
-                    "class `{}` is bounded by the peak certificate for starts at most \
-                     v₀ = {} m/s, and vehicle {i} starts at {} m/s (set `bound = \
-                     \"prop3\"`, or start it slower)",
+                    "class `{}` is bounded by {} for starts at most v₀ = {} m/s, and \
+                     vehicle {i} starts at {} m/s (set `bound = \"prop3\"`, or start it \
+                     slower)",
                     c.model.name,
+                    source.label(),
                     Shown(c.initial_speed),
                     Shown(speed)
                 ));
@@ -288,6 +317,11 @@ pub(super) fn check_hypotheses<const D: usize>(
                 up(worst),
                 if classes.iter().all(|c| c.hold.covered) {
                     "(checked)"
+                } else if classes.iter().all(|c| {
+                    c.hold.covered || c.certificate == Some(EpsilonSource::SampledPeak)
+                }) {
+                    "(not needed: the held loop's own peak certificate bounds ε where the \
+                     hold is not covered)"
                 } else {
                     "(NOT met)"
                 }

@@ -121,7 +121,7 @@ impl Template {
                 .iter()
                 .find(|(name, _)| *name == c.name)
                 .and_then(|(_, b)| b.prop3);
-            let peak = sampled_peak_obligation(&c.vehicle, &levels, alpha, beta, h);
+            let peak = sampled_peak_obligation(&c.vehicle, &levels, (alpha, beta), h, 0.0);
             let peak_epsilon = if peak.status.is_certified() {
                 peak.value
             } else {

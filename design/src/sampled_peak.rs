@@ -42,8 +42,15 @@
 //! `h·max(|q|, |q − ph|)`.
 
 use inari::Interval;
-use tether_design::elementary::{atan, sin};
-use tether_design::enclosure::{between, point};
+use serde::Serialize;
+
+use crate::Real;
+use crate::analysis::Verdict;
+use crate::elementary::{atan, sin};
+use crate::enclosure::{between, point};
+use crate::error::Shown;
+use crate::levels::SaturationLevels;
+use crate::params::VehicleClass;
 
 type M = [Interval; 4]; // row-major 2×2
 
@@ -144,6 +151,88 @@ pub fn sampled_peak(
         sample_speed,
         periods,
     })
+}
+
+/// The held loop's peak certificate for one class at gains (α, β): ε_h and whether
+/// it bounds ‖q − p‖.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HeldPeakAnalysis {
+    /// α, 1/s.
+    pub alpha: Real,
+    /// β, 1/s².
+    pub beta: Real,
+    /// h, the control period, s.
+    pub control_step: Real,
+    /// ε_h = sup_t ‖q − p‖ of the held linear loop, upper end, m (absent where the
+    /// loop's matrix is not proven stable). A bound on ‖q − p‖ only when certified.
+    pub epsilon: Option<Real>,
+    /// ε̄ minus the samples' worst error, lower end, m (positive when certified).
+    pub margin: Option<Real>,
+    /// Whether every sample is proven inside the linear region (‖v_k‖ < v̄,
+    /// ‖e_k‖ < ε̄), so that ‖q − p‖ ≤ ε_h for all t.
+    pub verdict: Verdict,
+}
+
+/// The held loop's peak certificate ([`sampled_peak`]) for `class` (its ω and its
+/// Δ: the hold itself is modelled exactly, so no excess δ_h is added) at gains
+/// (α, β), control period h and the controller's `levels` (built for whatever Δ_d
+/// the gains were designed for), for vehicles that start no faster than
+/// `initial_speed` = v₀, m/s. The certificate is for a start at rest: with v₀ > 0
+/// it is inconclusive.
+pub fn analyse_held_peak(
+    class: &VehicleClass,
+    levels: &SaturationLevels,
+    (alpha, beta): (Real, Real),
+    h: Real,
+    initial_speed: Real,
+) -> HeldPeakAnalysis {
+    let p = class.params();
+    let omega = point(p.desired_speed_bound) + point(p.planner_speed);
+    let mut out = HeldPeakAnalysis {
+        alpha,
+        beta,
+        control_step: h,
+        epsilon: None,
+        margin: None,
+        verdict: Verdict::Inconclusive {
+            reason: "the sampled loop's matrix is not proven stable, or its eigenvalues are \
+                     within rounding of repeated"
+                .into(),
+        },
+    };
+    let Some(peak) = sampled_peak(alpha, beta, h, omega, point(p.disturbance_bound)) else {
+        return out;
+    };
+    out.epsilon = Some(peak.epsilon.sup());
+    let (speed, error) = (peak.sample_speed, peak.sample_error);
+    out.verdict = if initial_speed > 0.0 {
+        Verdict::Inconclusive {
+            reason: format!(
+                "the held loop's certificate is for a start at rest; here ‖q̇(0)‖ reaches {} \
+                 m/s",
+                Shown(initial_speed)
+            ),
+        }
+    } else if speed.sup() < levels.speed_bound && error.sup() < levels.error_saturation {
+        out.margin = Some((point(levels.error_saturation) - error).inf().max(0.0));
+        Verdict::Certified
+    } else if speed.inf() >= levels.speed_bound || error.inf() >= levels.error_saturation {
+        Verdict::Violated {
+            reason: format!(
+                "outside the linear region at the samples: sup ‖v_k‖ ≥ {} (v̄ = {}), sup ‖e_k‖ \
+                 ≥ {} (ε̄ = {})",
+                speed.inf(),
+                levels.speed_bound,
+                error.inf(),
+                levels.error_saturation
+            ),
+        }
+    } else {
+        Verdict::Inconclusive {
+            reason: "the samples' worst cases and the levels agree within rounding".into(),
+        }
+    };
+    out
 }
 
 /// The columns of Φ^k, k < N, as `(Φ^k e₁, Φ^k e₂)` entries, and an enclosure
