@@ -8,7 +8,7 @@
 //! A team whose vehicles hold the tracker (8) over a control period h
 //! ([`TeamReport::held`]) is designed class by class with
 //! [`optimise_sampled`](crate::optimise_sampled), and given gains are checked
-//! for the hold with [`HoldCoverage`].
+//! for the hold with [`HoldCoverage`](crate::HoldCoverage).
 
 use serde::Serialize;
 
@@ -222,7 +222,7 @@ impl TeamReport {
     /// `control_step` seconds: classes without gains are optimised for the hold
     /// ([`optimise_sampled`](crate::optimise_sampled)); given gains are analysed as
     /// designed for `design_disturbance[k]` (missing or `None`: the class's Δ) and
-    /// must cover the hold ([`HoldCoverage`]).
+    /// must cover the hold ([`HoldCoverage`](crate::HoldCoverage)).
     pub fn held(
         team: &Team,
         opts: &DesignOptions,

@@ -11,6 +11,7 @@ mod design_limits;
 mod edges;
 mod flags;
 mod hardening;
+mod method_table;
 mod peak_scenarios;
 mod reproduce;
 mod rrd;

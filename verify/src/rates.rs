@@ -7,7 +7,7 @@
 //! - Prop. 3 with the hold's excess δ_h counted as disturbance, at the gains the
 //!   design crate optimises for it (`optimise_sampled`);
 //! - the held loop's peak certificate
-//!   ([`analyse_held_peak`](tether_design::analyse_held_peak)) at the peak-optimal
+//!   ([`analyse_held_peak`]) at the peak-optimal
 //!   continuous gains (`optimise_peak`);
 //! - the same certificate at Prop. 3's continuous optimal gains.
 
