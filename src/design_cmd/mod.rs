@@ -1,5 +1,6 @@
 //! `tether design`: arguments, validation into design-crate types, and printing.
 
+mod certificates_print;
 mod inverse;
 mod optimise;
 mod sweep;
@@ -20,6 +21,7 @@ use tether_design::{
 use crate::Outcome;
 use crate::flags::{BoundArg, VariantArg, chosen_bound, finite_positive};
 use crate::table::{Print, Table, in_order, num, num_down, num_up};
+use certificates_print::*;
 use inverse::*;
 use optimise::*;
 pub use sweep::MAX_POINTS;

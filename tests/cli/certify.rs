@@ -257,59 +257,87 @@ fn the_papers_published_gains_are_not_certified_with_reasons_and_fixes() {
             .any(|r| r.starts_with("rotorcraft-2kg/peak-linear-regime")),
         "{reasons:?}"
     );
-    // The fixes, against the scaling laws (independent of the inverse searches):
-    // at Δ = 0 both ε* ∝ ω²/μ, so from the optimal ε at the class's own ρ = 0.5 and
-    // μ = 12.5 the R = 0.35 m limit ε = (R − r)/4 = 0.0125 m gives
-    // ρ_max = 0.5·√(0.0125/ε*) and μ_min = 12.5·ε*/0.0125.
+    // The fixes, for the loop the report certifies (1 kHz): each re-run through the
+    // class decision at its value certifies R = 0.35 m, and a value 1 % beyond does
+    // not (the searches end at the certified end of a bracket). Checked here from
+    // the design crate's held team design, at the optimal gains under each bound.
     let fixes = cert["fixes"].as_array().unwrap();
-    let find = |kind: &str, certificate: &str| -> f64 {
+    let find = |kind: &str, certificate: &str| -> Option<f64> {
         fixes
             .iter()
             .find(|f| f["kind"] == kind && f["certificate"] == certificate)
-            .and_then(|f| f["value"].as_f64())
-            .unwrap_or_else(|| panic!("no {kind} under {certificate}: {fixes:?}"))
+            .unwrap_or_else(|| panic!("no {kind} under {certificate}: {fixes:?}"))["value"]
+            .as_f64()
     };
-    let class = tether_design::VehicleClass::new(
-        tether_design::ClassParams {
-            accel_bound: 12.5,
-            disturbance_bound: 0.0,
-            desired_speed_bound: 0.0,
-            planner_speed: 0.5,
-            sigma: 1.0,
-            gamma: 0.05,
-        },
-        "",
-    )
-    .unwrap();
-    let opts = tether_design::DesignOptions::default();
-    let prop3 = tether_design::optimise(&class, &opts)
-        .unwrap()
-        .analysis
-        .epsilon;
-    let peak = tether_design::optimise_peak(&class, &opts)
-        .unwrap()
-        .analysis
-        .epsilon_pp;
-    let target = epsilon_budget(0.35, 0.3);
-    for (certificate, eps) in [("Prop. 3", prop3), ("peak", peak)] {
-        let close = |a: f64, b: f64| (a - b).abs() <= 1e-5 * b;
-        let least_r = find("least-sensing-radius", certificate);
+    let held_epsilon = |mu: f64, rho: f64, bound: tether_design::Bound| -> Option<f64> {
+        let class = tether_design::TeamClass {
+            name: "rotorcraft-2kg".into(),
+            count: 2,
+            vehicle: tether_design::VehicleClass::new(
+                tether_design::ClassParams {
+                    accel_bound: mu,
+                    disturbance_bound: 0.0,
+                    desired_speed_bound: 0.0,
+                    planner_speed: rho,
+                    sigma: 1.0,
+                    gamma: 0.05,
+                },
+                "",
+            )
+            .ok()?,
+            gains: None,
+            design_disturbance: None,
+            initial_speed: 0.0,
+        };
+        let team = tether_design::Team::new(
+            0.3,
+            None,
+            tether_design::Dimension::Two,
+            tether_design::Variant::Communicated,
+            vec![class],
+        )
+        .unwrap();
+        let opts = tether_design::DesignOptions {
+            bound,
+            ..tether_design::DesignOptions::default()
+        };
+        tether_design::TeamReport::held(&team, &opts, 1e-3, &[]).radii_epsilon
+    };
+    let fits = |eps: Option<f64>| eps.is_some_and(|e| least_radius(0.3, e) < 0.35);
+    for (certificate, bound) in [
+        ("Prop. 3", tether_design::Bound::Prop3),
+        ("peak", tether_design::Bound::Peak),
+    ] {
+        let least_r = find("least-sensing-radius", certificate).expect("a least R");
+        let eps = held_epsilon(12.5, 0.5, bound).expect("certified held");
         assert!(
-            close(least_r, least_radius(0.3, eps)),
+            (least_r - least_radius(0.3, eps)).abs() <= 1e-12 * least_r,
             "{certificate}: least R {least_r}"
         );
-        let rho = find("largest-planner-speed", certificate);
-        assert!(
-            close(rho, 0.5 * (target / eps).sqrt()),
-            "{certificate}: ρ {rho}"
-        );
-        let mu = find("least-accel-bound", certificate);
-        assert!(close(mu, 12.5 * eps / target), "{certificate}: μ {mu}");
+        if let Some(rho) = find("largest-planner-speed", certificate) {
+            assert!(
+                fits(held_epsilon(12.5, rho, bound)),
+                "{certificate}: ρ {rho}"
+            );
+            assert!(
+                !fits(held_epsilon(12.5, rho * 1.01, bound)),
+                "{certificate}: ρ {rho}"
+            );
+        }
+        if let Some(mu) = find("least-accel-bound", certificate) {
+            assert!(fits(held_epsilon(mu, 0.5, bound)), "{certificate}: μ {mu}");
+            assert!(
+                !fits(held_epsilon(mu / 1.01, 0.5, bound)),
+                "{certificate}: μ {mu}"
+            );
+        }
     }
-    // The paper's numbers: ε* ≈ 0.488 m and ε_pp* ≈ 0.103 m, so R ≈ 2.252 m and
-    // 0.7122 m by r + 4ε, and 1.3 mm and 0.5 mm more with the least band.
-    assert!((find("least-sensing-radius", "Prop. 3") - 2.2532).abs() < 1e-4);
-    assert!((find("least-sensing-radius", "peak") - 0.7127).abs() < 1e-4);
+    // The peak certificate's planner speed exists at 1 kHz (ε_h ∝ ω² roughly).
+    assert!(find("largest-planner-speed", "peak").is_some());
+    // The least R: the held optimal designs (Prop. 3 0.5226 m, peak 0.1086 m) by
+    // r + 4ε and the least band.
+    assert!((find("least-sensing-radius", "Prop. 3").unwrap() - 2.3919).abs() < 1e-4);
+    assert!((find("least-sensing-radius", "peak").unwrap() - 0.7350).abs() < 1e-4);
     // The report says so too.
     let md = read(&r.failing.join("report.md"));
     assert!(

@@ -237,6 +237,31 @@ fn hold_covered_obligation(hi: f64, excess: f64, dd: f64) -> Obligation {
     }
 }
 
+/// A held loop's box: its disturbance widened to [Δ, Δ + δ_h] (δ_h at the largest
+/// μ of the box, for gains `g` designed for `design_delta` = Δ_d), and the
+/// obligation that Δ + δ_h stays within Δ_d.
+fn held_box(
+    b: ClassBox,
+    worst: &VehicleClass,
+    design_delta: f64,
+    g: &Gains,
+    h: f64,
+) -> (ClassBox, Option<Obligation>) {
+    let strongest = worst
+        .with_accel_bound(b.accel_bound.sup())
+        .unwrap_or(*worst);
+    let excess = tether_design::hold_excess(&strongest, design_delta, (g.alpha, g.beta), h);
+    let hi = (point(b.disturbance_bound.sup()) + point(excess)).sup();
+    let widened = ClassBox {
+        disturbance_bound: between(b.disturbance_bound.inf(), hi),
+        ..b
+    };
+    (
+        widened,
+        Some(hold_covered_obligation(hi, excess, design_delta)),
+    )
+}
+
 /// The worst case of a box as a class: least μ, largest Δ, v^d and ρ.
 fn worst_class(b: &ClassBox) -> Option<VehicleClass> {
     VehicleClass::new(
@@ -312,174 +337,162 @@ fn choose_gains(
     Ok((analysis, dd, designed))
 }
 
-/// Certifies `team` (its classes possibly widened to ranges by `request`).
-pub fn certify(team: &Team, request: &Request) -> TeamCertificate {
+/// One class's part of a certificate, for its parameter box `b`: the gains the
+/// class decision chooses, every obligation of the class at them (the planner's
+/// are added once the team's radii are known), and the ε the design crate's radii
+/// rule is fed (its Prop. 3 bound where that holds, else the certified ε of this
+/// certificate: the radii rule is checked for whichever bound sets the radii).
+fn class_certificate(
+    tc: &tether_design::TeamClass,
+    b: ClassBox,
+    request: &Request,
+    opts: &DesignOptions,
+) -> (ClassCertificate, Option<f64>) {
     let settings = &request.settings;
-    let opts = DesignOptions::default();
-    let mut classes = Vec::new();
-    let mut design_eps = Vec::new();
-    for (k, tc) in team.classes.iter().enumerate() {
-        let b = request
-            .boxes
-            .get(k)
-            .copied()
-            .flatten()
-            .unwrap_or_else(|| ClassBox::at(tc.vehicle.params()));
-        let params = ClassRanges {
-            accel_bound: Range::of(b.accel_bound),
-            disturbance_bound: Range::of(b.disturbance_bound),
-            desired_speed_bound: Range::of(b.desired_speed_bound),
-            planner_speed: Range::of(b.planner_speed),
-            sigma: b.sigma,
-            gamma: b.gamma,
-        };
-        let mut cert = ClassCertificate {
-            name: tc.name.clone(),
-            params,
-            gains: None,
-            source: GainSource::Optimal,
-            levels: None,
-            obligations: Vec::new(),
-            epsilon: None,
-            epsilon_from: None,
-            optimality: None,
-        };
-        let Some(worst) = worst_class(&b) else {
-            cert.obligations.push(no_gains(
-                "the box's worst case (least μ, largest Δ) is not a valid class: Δ must stay \
-                 below μ"
-                    .into(),
-                true,
-            ));
-            classes.push(cert);
-            design_eps.push(None);
-            continue;
-        };
-        cert.source = match tc.gains {
-            Some((_, _, Some(_))) => GainSource::Given,
-            Some((_, _, None)) => GainSource::GivenBestLambda,
-            None => GainSource::Optimal,
-        };
-        let chosen = choose_gains(tc, &worst, &b, request, &opts);
-        let (analysis, design_delta, designed) = match chosen {
-            Ok(c) => c,
-            Err(no) => {
-                cert.obligations.push(*no);
-                classes.push(cert);
-                design_eps.push(None);
-                continue;
-            }
-        };
-        let controller =
-            Controller::for_class(&b, analysis.gains, Some(design_delta), &settings.model);
-        // A point class stays one for the optimality bound when the hold widens its
-        // disturbance to [Δ, Δ + δ_h] below: the bound is for the class at Δ_d.
-        let point_class = !b.is_range();
-        // A held loop: Prop. 1 and Prop. 3 are decided with the hold's excess δ_h
-        // counted as disturbance (the design crate's rule, δ_h rounded up at the
-        // largest μ), which the levels built for Δ_d must cover; so is the
-        // continuous peak certificate at Δ_d, where Δ + δ_h ≤ Δ_d is proven.
-        let mut hold_covered = None;
-        let b = match request.control_step {
-            Some(h) => {
-                let strongest = worst.with_accel_bound(b.accel_bound.sup()).unwrap_or(worst);
-                let excess = tether_design::hold_excess(
-                    &strongest,
-                    design_delta,
-                    (analysis.gains.alpha, analysis.gains.beta),
-                    h,
-                );
-                let hi = (point(b.disturbance_bound.sup()) + point(excess)).sup();
-                hold_covered = Some(hold_covered_obligation(hi, excess, design_delta));
-                ClassBox {
-                    disturbance_bound: between(b.disturbance_bound.inf(), hi),
-                    ..b
-                }
-            }
-            None => b,
-        };
-        cert.gains = Some(analysis.gains);
-        cert.levels = Some(controller.levels);
-        cert.obligations = class_obligations(&b, &controller, settings);
-        // For given (α, β), the design crate decides (9) over every λ: say so.
-        if cert.source == GainSource::GivenBestLambda
-            && let (Some(reason), Some(nine)) = (
-                analysis.verdict.reason(),
-                cert.obligations
-                    .iter_mut()
-                    .find(|o| o.name == "condition-9"),
-            )
-            && let Status::Violated { reason: r, .. } = &mut nine.status
-        {
-            r.push_str(&format!(
-                " (λ = {}; the design crate: {reason})",
-                analysis.gains.lambda
-            ));
-        }
-        // The peak certificate at the worst case (ε_pp and sup W increase in Δ and
-        // ω; `designed` has the largest v^d and ρ), for the levels the controller
-        // holds (built for Δ_d).
-        cert.obligations.push(peak_closed_form_obligation(
-            &designed,
-            analysis.gains.alpha,
-            analysis.gains.beta,
+    let params = ClassRanges {
+        accel_bound: Range::of(b.accel_bound),
+        disturbance_bound: Range::of(b.disturbance_bound),
+        desired_speed_bound: Range::of(b.desired_speed_bound),
+        planner_speed: Range::of(b.planner_speed),
+        sigma: b.sigma,
+        gamma: b.gamma,
+    };
+    let mut cert = ClassCertificate {
+        name: tc.name.clone(),
+        params,
+        gains: None,
+        source: GainSource::Optimal,
+        levels: None,
+        obligations: Vec::new(),
+        epsilon: None,
+        epsilon_from: None,
+        optimality: None,
+    };
+    let Some(worst) = worst_class(&b) else {
+        cert.obligations.push(no_gains(
+            "the box's worst case (least μ, largest Δ) is not a valid class: Δ must stay \
+             below μ"
+                .into(),
+            true,
         ));
-        cert.obligations.push(peak_obligation(
+        return (cert, None);
+    };
+    cert.source = match tc.gains {
+        Some((_, _, Some(_))) => GainSource::Given,
+        Some((_, _, None)) => GainSource::GivenBestLambda,
+        None => GainSource::Optimal,
+    };
+    let chosen = choose_gains(tc, &worst, &b, request, opts);
+    let (analysis, design_delta, designed) = match chosen {
+        Ok(c) => c,
+        Err(no) => {
+            cert.obligations.push(*no);
+            return (cert, None);
+        }
+    };
+    let controller = Controller::for_class(&b, analysis.gains, Some(design_delta), &settings.model);
+    // A point class stays one for the optimality bound when the hold widens its
+    // disturbance to [Δ, Δ + δ_h] below: the bound is for the class at Δ_d.
+    let point_class = !b.is_range();
+    // A held loop: Prop. 1 and Prop. 3 are decided with the hold's excess δ_h
+    // counted as disturbance (the design crate's rule, δ_h rounded up at the
+    // largest μ), which the levels built for Δ_d must cover; so is the
+    // continuous peak certificate at Δ_d, where Δ + δ_h ≤ Δ_d is proven.
+    let (b, hold_covered) = match request.control_step {
+        Some(h) => held_box(b, &worst, design_delta, &analysis.gains, h),
+        None => (b, None),
+    };
+    cert.gains = Some(analysis.gains);
+    cert.levels = Some(controller.levels);
+    cert.obligations = class_obligations(&b, &controller, settings);
+    // For given (α, β), the design crate decides (9) over every λ: say so.
+    if cert.source == GainSource::GivenBestLambda
+        && let (Some(reason), Some(nine)) = (
+            analysis.verdict.reason(),
+            cert.obligations
+                .iter_mut()
+                .find(|o| o.name == "condition-9"),
+        )
+        && let Status::Violated { reason: r, .. } = &mut nine.status
+    {
+        r.push_str(&format!(
+            " (λ = {}; the design crate: {reason})",
+            analysis.gains.lambda
+        ));
+    }
+    // The peak certificate at the worst case (ε_pp and sup W increase in Δ and
+    // ω; `designed` has the largest v^d and ρ), for the levels the controller
+    // holds (built for Δ_d).
+    cert.obligations.push(peak_closed_form_obligation(
+        &designed,
+        analysis.gains.alpha,
+        analysis.gains.beta,
+    ));
+    cert.obligations.push(peak_obligation(
+        &designed,
+        &controller.levels,
+        analysis.gains.alpha,
+        analysis.gains.beta,
+        request.initial_speed,
+    ));
+    if let Some(h) = request.control_step {
+        // The box's worst case with its own Δ: the hold is modelled exactly.
+        cert.obligations.push(sampled_peak_obligation(
+            &worst,
+            &controller.levels,
+            (analysis.gains.alpha, analysis.gains.beta),
+            h,
+            request.initial_speed,
+        ));
+    }
+    cert.obligations.extend(hold_covered);
+    if request.invariant_set {
+        // The worst case of the box: largest ω (`designed`), largest Δ (with
+        // the hold's excess when held), the levels the controller holds.
+        let tracker = TrackerLoop::new(
             &designed,
             &controller.levels,
             analysis.gains.alpha,
             analysis.gains.beta,
+        )
+        .with_disturbance_bound(b.disturbance_bound.sup());
+        cert.obligations.push(invariant_obligation(
+            &tracker,
             request.initial_speed,
+            request.control_step,
+            settings.budget,
         ));
-        if let Some(h) = request.control_step {
-            // The box's worst case with its own Δ: the hold is modelled exactly.
-            cert.obligations.push(sampled_peak_obligation(
-                &worst,
-                &controller.levels,
-                (analysis.gains.alpha, analysis.gains.beta),
-                h,
-                request.initial_speed,
-            ));
-        }
-        cert.obligations.extend(hold_covered);
-        if request.invariant_set {
-            // The worst case of the box: largest ω (`designed`), largest Δ (with
-            // the hold's excess when held), the levels the controller holds.
-            let tracker = TrackerLoop::new(
-                &designed,
-                &controller.levels,
-                analysis.gains.alpha,
-                analysis.gains.beta,
-            )
-            .with_disturbance_bound(b.disturbance_bound.sup());
-            cert.obligations.push(invariant_obligation(
-                &tracker,
-                request.initial_speed,
-                request.control_step,
-                settings.budget,
-            ));
-        }
-        if let Some((e, from)) = certified_epsilon(&cert.obligations, request.bound) {
-            cert.epsilon = Some(e);
-            cert.epsilon_from = Some(from);
-        }
-        if request.optimality && point_class {
-            cert.optimality = optimality(&designed, &analysis.gains, settings.budget);
-        }
-        // The ε the design crate's radii rule is fed: its Prop. 3 bound where that
-        // holds, else the certified ε of this certificate (the peak certificate's,
-        // for gains Prop. 3 does not certify): the radii rule is checked for
-        // whichever bound sets the radii.
-        design_eps.push(
-            analysis
-                .verdict
-                .is_certified()
-                .then_some(analysis.epsilon)
-                .or(cert.epsilon),
-        );
-        classes.push(cert);
     }
+    if let Some((e, from)) = certified_epsilon(&cert.obligations, request.bound) {
+        cert.epsilon = Some(e);
+        cert.epsilon_from = Some(from);
+    }
+    if request.optimality && point_class {
+        cert.optimality = optimality(&designed, &analysis.gains, settings.budget);
+    }
+    // The ε the design crate's radii rule is fed: its Prop. 3 bound where that
+    // holds, else the certified ε of this certificate (the peak certificate's,
+    // for gains Prop. 3 does not certify): the radii rule is checked for
+    // whichever bound sets the radii.
+    let design_epsilon = analysis
+        .verdict
+        .is_certified()
+        .then_some(analysis.epsilon)
+        .or(cert.epsilon);
+    (cert, design_epsilon)
+}
 
+/// The team's part of a certificate, once its classes are: the inputs, the team
+/// obligations at the radii the classes' ε gives (or the scenario's), and the
+/// planner's obligations added to each class at those radii. Returns the team's ε
+/// (the largest of the classes', when every class has one).
+fn team_part(
+    team: &Team,
+    request: &Request,
+    classes: &mut [ClassCertificate],
+    design_eps: Vec<Option<f64>>,
+) -> (Option<f64>, TeamInputs, Vec<Obligation>) {
+    let settings = &request.settings;
     let chain_eps: Option<Vec<f64>> = classes.iter().map(|c| c.epsilon).collect();
     let epsilon = chain_eps.map(|e| e.into_iter().fold(0.0, f64::max));
     let design_epsilon: Option<f64> = design_eps
@@ -562,6 +575,27 @@ pub fn certify(team: &Team, request: &Request) -> TeamCertificate {
             }
         }
     }
+    (epsilon, inputs, team_obls)
+}
+
+/// Certifies `team` (its classes possibly widened to ranges by `request`).
+pub fn certify(team: &Team, request: &Request) -> TeamCertificate {
+    let opts = DesignOptions::default();
+    let mut classes = Vec::new();
+    let mut design_eps = Vec::new();
+    for (k, tc) in team.classes.iter().enumerate() {
+        let b = request
+            .boxes
+            .get(k)
+            .copied()
+            .flatten()
+            .unwrap_or_else(|| ClassBox::at(tc.vehicle.params()));
+        let (cert, design_epsilon) = class_certificate(tc, b, request, &opts);
+        classes.push(cert);
+        design_eps.push(design_epsilon);
+    }
+
+    let (epsilon, inputs, mut team_obls) = team_part(team, request, &mut classes, design_eps);
     // The classes' ε on their final lists (the planner's obligations included).
     for c in &mut classes {
         let best = certified_epsilon(&c.obligations, request.bound);

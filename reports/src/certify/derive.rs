@@ -464,7 +464,10 @@ fn radius_lines(team: &Team, cert: &TeamCertificate) -> RadiusLines {
 
 /// The team's optimal design (under the best certificate, for the loop held at
 /// `control_rate` Hz, or continuous time) and its interval certificate.
-fn design_and_certify(team: &Team, control_rate: Option<Real>) -> (TeamReport, TeamCertificate) {
+pub(super) fn design_and_certify(
+    team: &Team,
+    control_rate: Option<Real>,
+) -> (TeamReport, TeamCertificate) {
     // The team file's `bound`, else the best certified design.
     let opts = DesignOptions {
         bound: team.bound.unwrap_or(Bound::Best),
@@ -757,7 +760,11 @@ pub fn certify_team(
     if !certified && reasons.is_empty() {
         reasons.push("the certificate does not hold".into());
     }
-    let fixes = if certified { Vec::new() } else { fixes(&team) };
+    let fixes = if certified {
+        Vec::new()
+    } else {
+        fixes(&team, input.control_rate)
+    };
 
     plots.bounds = team
         .classes

@@ -1,14 +1,19 @@
-//! What would fix a team that is not certified, by inverse design under each
-//! certificate: the least R at the optimal gains, and, for the R given, per class
-//! the largest ρ and the least μ with their gains. Every value comes from the
-//! design crate ([`bounded_design_moving`], [`max_planner_speed_moving`],
-//! [`min_accel_bound_moving`], each for the class's initial-speed bound v₀,
-//! with [`Bound::Prop3`] or [`Bound::Peak`]): each is the certified end of its
-//! search, with the certified design there.
+//! What would fix a team that is not certified, under each certificate: the least
+//! R at the optimal gains (the class decisions for the loop the report certifies),
+//! and, for the R given, per class the largest ρ and the least μ with their gains
+//! (by inverse design, [`max_planner_speed_moving`] and [`min_accel_bound_moving`],
+//! for the class's initial-speed bound v₀, with [`Bound::Prop3`] or [`Bound::Peak`]:
+//! each the certified end of its search, with the certified design there).
+//!
+//! A fix is a request to the same decision as the verdict: the team with the fix
+//! applied (and the fix's certificate as its `bound`) is designed and certified
+//! again, held at the report's control rate, and the fix is printed only where
+//! that certifies it; otherwise it says why the fixed team still fails. The
+//! searches are for continuous control, so at a coarse rate a fix may not survive.
 
 use tether_design::{
     Bound, BoundedDesign, DesignOptions, GuaranteeRadii, InverseResult, NoDesign, Team,
-    bounded_design_moving, max_planner_speed_moving, min_accel_bound_moving,
+    max_planner_speed_moving, min_accel_bound_moving,
 };
 
 use super::model::{Fix, FixKind};
@@ -44,8 +49,163 @@ fn gains_words(bound: Bound, moving: bool) -> &'static str {
     }
 }
 
-/// The fixes of `team` under both certificates.
-pub fn fixes(team: &Team) -> Vec<Fix> {
+/// The fixes of `team` under both certificates, each confirmed by designing and
+/// certifying the fixed team again for the loop held at `control_rate` Hz
+/// (`None`: continuous control).
+pub fn fixes(team: &Team, control_rate: Option<Real>) -> Vec<Fix> {
+    let mut out = candidates(team, control_rate);
+    for f in &mut out {
+        confirm(team, control_rate, f);
+    }
+    out
+}
+
+/// `team` with `f` applied: every class at the optimal gains under the certificate
+/// `f` was computed for, and the value.
+fn fixed(team: &Team, f: &Fix, value: Real) -> Option<Team> {
+    let bound = CERTIFICATES
+        .iter()
+        .find(|(name, _)| *name == f.certificate)
+        .map(|(_, b)| *b)?;
+    let mut fixed = at_optimal_gains(team, bound);
+    match f.kind {
+        FixKind::LeastSensingRadius => fixed.sensing_radius = Some(value),
+        FixKind::LargestPlannerSpeed | FixKind::LeastAccelBound => {
+            let class = fixed
+                .classes
+                .iter_mut()
+                .find(|c| Some(c.name.as_str()) == f.class.as_deref())?;
+            class.vehicle = match f.kind {
+                FixKind::LargestPlannerSpeed => class.vehicle.with_planner_speed(value),
+                _ => class.vehicle.with_accel_bound(value),
+            }
+            .ok()?;
+        }
+    }
+    Some(fixed)
+}
+
+/// Keeps `f` only where the fixed team certifies, saying so; else says why not.
+fn confirm(team: &Team, control_rate: Option<Real>, f: &mut Fix) {
+    let Some(value) = f.value else { return };
+    let why = match fixed(team, f, value) {
+        None => Some("the fixed class is not a valid class".to_owned()),
+        Some(fixed) => {
+            let (design, cert) = super::derive::design_and_certify(&fixed, control_rate);
+            still_failing(&design, &cert)
+        }
+    };
+    match why {
+        None => f.note.push_str("; checked: the team with it certifies"),
+        Some(why) => {
+            (f.value, f.alpha, f.beta, f.epsilon) = (None, None, None, None);
+            f.note = format!(
+                "none that certifies: with {value} {} the team still fails: {why}",
+                f.unit
+            );
+        }
+    }
+}
+
+/// Why a team's design or certificate does not certify it (`None`: both do).
+fn still_failing(
+    design: &tether_design::TeamReport,
+    cert: &tether_verify::certificate::TeamCertificate,
+) -> Option<String> {
+    if let Some(why) = design.verdict.reason() {
+        return Some(why.to_owned());
+    }
+    if cert.certified {
+        return None;
+    }
+    // The first obligation that fails and that no other certificate of ε replaces.
+    let failing = cert.obligations().find(|(class, o)| {
+        let replaced = o.epsilon_certificate().is_some()
+            && class.is_some_and(|name| {
+                cert.classes
+                    .iter()
+                    .any(|c| c.name == name && c.epsilon.is_some())
+            });
+        !o.status.is_certified() && !replaced
+    });
+    Some(match failing {
+        Some((class, o)) => format!(
+            "{} `{}` is not certified",
+            class.map_or("the team's".to_owned(), |c| format!("class {c}'s")),
+            o.name
+        ),
+        None => "the certificate does not hold".to_owned(),
+    })
+}
+
+/// Where the continuous search's `start` does not certify the loop held at `rate`
+/// Hz (the hold's excess δ_h asks more), the value that does, by the class
+/// decisions at the rate: ρ halved, or μ doubled, until the fixed team's design
+/// certifies, then bisected (60 steps) to the certified end. Every value it keeps
+/// is one whose design certifies; `confirm` certifies it again in full.
+fn held_search(team: &Team, f: &mut Fix, rate: Real, start: Real) {
+    let h = tether_design::control_period(rate);
+    let design = |v: Real| {
+        let fixed = fixed(team, f, v)?;
+        let opts = DesignOptions {
+            bound: fixed.bound.unwrap_or(Bound::Best),
+            ..DesignOptions::default()
+        };
+        let report = tether_design::TeamReport::held(&fixed, &opts, h, &[]);
+        report.verdict.is_certified().then_some(report)
+    };
+    let grows = f.kind == FixKind::LeastAccelBound;
+    let step = |v: Real| if grows { v * 2.0 } else { v / 2.0 };
+    let (mut good, mut bad) = (start, start);
+    let mut tries = 0;
+    while design(good).is_none() {
+        (bad, good) = (good, step(good));
+        tries += 1;
+        if tries > 40 || !good.is_finite() {
+            (f.value, f.alpha, f.beta, f.epsilon) = (None, None, None, None);
+            f.note = format!("none for the loop held at {rate} Hz: {}", f.note);
+            return;
+        }
+    }
+    if tries > 0 {
+        for _ in 0..60 {
+            let mid = 0.5 * (good + bad);
+            if design(mid).is_some() {
+                good = mid
+            } else {
+                bad = mid
+            }
+        }
+    }
+    if let Some(report) = design(good) {
+        f.value = Some(good);
+        let class = report
+            .classes
+            .iter()
+            .find(|c| Some(&c.name) == f.class.as_ref());
+        if let Some(g) = class.and_then(|c| c.decision.gains()) {
+            (f.alpha, f.beta) = (Some(g.alpha), Some(g.beta));
+        }
+        f.epsilon = report.radii_epsilon;
+        f.note
+            .push_str(&format!(" (for the loop held at {rate} Hz)"));
+    }
+}
+
+/// `team` with every class at the optimal gains (the fixes' gains) under `bound`.
+fn at_optimal_gains(team: &Team, bound: Bound) -> Team {
+    let mut optimal = team.clone();
+    optimal.bound = Some(bound);
+    for c in &mut optimal.classes {
+        (c.gains, c.design_disturbance) = (None, None);
+    }
+    optimal
+}
+
+/// The fixes of `team` under both certificates, before they are confirmed: the
+/// least R from the class decisions for the loop held at `control_rate` Hz, the
+/// largest ρ and least μ by the inverse searches (continuous control).
+fn candidates(team: &Team, control_rate: Option<Real>) -> Vec<Fix> {
     let (r, variant) = (team.safety_radius, team.variant);
     let mut out = Vec::new();
     let single = team.classes.len() == 1;
@@ -54,23 +214,20 @@ pub fn fixes(team: &Team) -> Vec<Fix> {
             bound,
             ..DesignOptions::default()
         };
-        // The least R: r + k·max ε at this certificate's optimal gains.
+        // The least R: r + k·max ε of the class decisions at this certificate's
+        // optimal gains, for the loop the report certifies.
         let mut f = fix(FixKind::LeastSensingRadius, certificate, None, "m");
-        let designs: Result<Vec<BoundedDesign>, NoDesign> = team
-            .classes
-            .iter()
-            .map(|c| bounded_design_moving(&c.vehicle, &opts, c.initial_speed))
-            .collect();
-        match designs {
-            Ok(d) => {
-                let eps = d
-                    .iter()
-                    .map(|x| x.tracking_bound.epsilon)
-                    .fold(0.0, Real::max);
+        let optimal = at_optimal_gains(team, bound);
+        let report = match control_rate.map(tether_design::control_period) {
+            Some(h) => tether_design::TeamReport::held(&optimal, &opts, h, &[]),
+            None => tether_design::design_team(&optimal, &opts),
+        };
+        match report.radii_epsilon {
+            Some(eps) => {
                 let radii = GuaranteeRadii::new(r, None, variant, eps);
                 f.value = Some(radii.least_sensing_plus(0.0));
-                if single {
-                    gains_of(&mut f, &d[0]);
+                if single && let Some(g) = report.classes[0].decision.gains() {
+                    (f.alpha, f.beta) = (Some(g.alpha), Some(g.beta));
                 }
                 f.epsilon = Some(eps);
                 f.note = format!(
@@ -80,7 +237,9 @@ pub fn fixes(team: &Team) -> Vec<Fix> {
                     gains_words(bound, team.classes.iter().any(|c| c.initial_speed > 0.0))
                 );
             }
-            Err(no) => f.note = format!("none: {}", no.reason()),
+            None => {
+                f.note = format!("none: {}", report.verdict.reason().unwrap_or(""));
+            }
         }
         out.push(f);
         let Some(big_r) = team.sensing_radius else {
@@ -124,6 +283,9 @@ pub fn fixes(team: &Team) -> Vec<Fix> {
                             "{relation} this certifies R = {big_r} m at {}{others}",
                             gains_words(bound, c.initial_speed > 0.0)
                         );
+                        if let Some(rate) = control_rate {
+                            held_search(team, &mut f, rate, found.value);
+                        }
                     }
                     Err(no) => f.note = format!("none: {}", no.reason()),
                 }
@@ -137,7 +299,7 @@ pub fn fixes(team: &Team) -> Vec<Fix> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use tether_design::{optimise_peak, optimise_peak_moving};
+    use tether_design::{bounded_design_moving, optimise_peak, optimise_peak_moving};
 
     /// The shipped two-rotorcraft team, its class starting at up to `v0` m/s.
     fn team(v0: Real) -> Team {
@@ -161,7 +323,7 @@ mod tests {
         let for_start = optimise_peak_moving(vehicle, &opts, 0.1)
             .expect("designs")
             .analysis;
-        let all = fixes(&moving);
+        let all = fixes(&moving, None);
         let least = all
             .iter()
             .find(|f| f.kind == FixKind::LeastSensingRadius && f.certificate == "peak")
@@ -181,7 +343,7 @@ mod tests {
                 .and_then(|f| f.value)
                 .expect("a planner speed")
         };
-        let still = fixes(&team(0.0));
+        let still = fixes(&team(0.0), None);
         let (moving_rho, resting_rho) = (rho(&all), rho(&still));
         assert!(moving_rho < resting_rho, "{moving_rho} vs {resting_rho}");
         let at = bounded_design_moving(
