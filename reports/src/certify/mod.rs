@@ -24,6 +24,7 @@
 //! certificate from its own inputs and names every claim that changed.
 
 mod check;
+mod claims;
 mod derive;
 mod evidence;
 mod fixes;
