@@ -224,7 +224,7 @@ impl ClassDecision {
             .and_then(|c| c.epsilon)
     }
 
-    /// The class designed for Δ_d.
+    /// An answer without gains, and why the optimiser returned none.
     fn without_gains(request: &ClassRequest, source: GainSource, no: NoDesign) -> Self {
         let verdict = match &no {
             NoDesign::Infeasible { reason } => Verdict::Violated {
