@@ -25,7 +25,6 @@ mod design_cmd;
 mod flags;
 mod interrupt;
 mod output_dir;
-mod plot;
 mod reproduce_cmd;
 mod sim_cmd;
 mod spinner;

@@ -5,16 +5,15 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, anyhow};
 use clap::Args;
 use tether_reports::{
-    CONCENTRIC, Comparison, Distances, FOUR_CORNERS, Fig4Series, PAPER_SWAP, PAPER_SWAP_BASELINE,
-    PAPER_SWAP_MATCHED, Real, Shipped, Table1Series, reproduce,
+    CONCENTRIC, Comparison, FOUR_CORNERS, PAPER_SWAP, PAPER_SWAP_BASELINE, PAPER_SWAP_MATCHED,
+    Reproduction, Shipped, reproduce,
 };
 use tether_verify::rrd::{RrdOptions, check_output_dir, record_scenario};
 
 use crate::Outcome;
-use crate::plot::{Line, YScale, write_svg};
 use crate::table::Table;
 
 /// Arguments of `tether reproduce`.
@@ -65,73 +64,17 @@ fn record_paper(dir: &Path, options: &RrdOptions) -> Result<Vec<String>> {
     Ok(lines)
 }
 
-/// The r line of a distance plot, from t = 0 to `span`, s.
-fn safety_line(r: Real, span: Real) -> Line {
-    Line {
-        label: format!("r = {r} m"),
-        points: vec![(0.0, r), (span, r)],
-        dashed: true,
-    }
-}
-
-/// Fig. 4(b): the distance between the two vehicles under each controller.
-fn fig4_svg(out: &Path, fig4: &Fig4Series) -> Result<()> {
-    let series = |d: &Distances, label: &str| Line {
-        label: label.to_owned(),
-        points: d.vehicle.clone(),
-        dashed: false,
-    };
-    let span = fig4.two_layer.vehicle.last().map_or(30.0, |p| p.0);
-    write_svg(
-        &out.join("fig4-distance.svg"),
-        "Fig. 4(b): distance between the two vehicles (m = 2 kg, R = 0.35 m)",
-        "t (s)",
-        "‖q₁ − q₂‖ (m), log scale",
-        &[
-            series(&fig4.two_layer, "two-layer (proposed)"),
-            series(&fig4.baseline, "baseline, k_p = 100, k_v = 60"),
-            series(&fig4.matched, "baseline, speed-matched"),
-            safety_line(fig4.safety_radius, span),
-        ],
-        YScale::Log,
-    )
-}
-
-/// Table 1 #1 and #2: the least vehicle and virtual-agent distances over time.
-fn table1_svgs(out: &Path, table1: &Table1Series) -> Result<()> {
-    for (case, name, title) in [
-        (
-            &table1.corners,
-            "table1-1-distance.svg",
-            "Table 1 #1 (four corners): least distance over time",
-        ),
-        (
-            &table1.circles,
-            "table1-2-distance.svg",
-            "Table 1 #2 (concentric circles, IV.2 on): least distance over time",
-        ),
-    ] {
-        let span = case.vehicle.last().map_or(1.0, |p| p.0);
-        write_svg(
-            &out.join(name),
-            title,
-            "t (s)",
-            "least distance (m)",
-            &[
-                Line {
-                    label: "vehicles, min ‖q_i − q_j‖".into(),
-                    points: case.vehicle.clone(),
-                    dashed: false,
-                },
-                Line {
-                    label: "virtual agents, min ‖p_i − p_j‖".into(),
-                    points: case.virtual_agents.clone(),
-                    dashed: false,
-                },
-                safety_line(table1.safety_radius, span),
-            ],
-            YScale::Linear,
-        )?;
+/// Writes each plot of the reproduction to its file in `out`.
+fn write_figures(out: &Path, found: &Reproduction) -> Result<()> {
+    for figure in tether_reports::reproduction_figures(found) {
+        let path = out.join(figure.file);
+        let svg = figure.svg.ok_or_else(|| {
+            anyhow!(
+                "nothing to plot in `{}`: no point has a value",
+                path.display()
+            )
+        })?;
+        std::fs::write(&path, svg).with_context(|| format!("cannot write `{}`", path.display()))?;
     }
     Ok(())
 }
@@ -171,16 +114,7 @@ pub fn run(a: ReproduceArgs) -> Result<Outcome> {
         crate::spinner::Spinner::start("reproducing the paper: the runs and the comparisons");
     let found = reproduce()?;
     drop(spinner);
-    fig4_svg(&a.out, &found.fig4)?;
-    write_svg(
-        &a.out.join("fig5-rmin.svg"),
-        "Fig. 5: minimum collision-free sensing radius (Sec. VI swap, ε by the paper's rule)",
-        "acceleration bound μ (m/s²)",
-        "R (m)",
-        &crate::plot::rmin_lines(&found.fig5),
-        YScale::Linear,
-    )?;
-    table1_svgs(&a.out, &found.table1)?;
+    write_figures(&a.out, &found)?;
     let rows = &found.comparisons;
     let json = serde_json::to_string_pretty(rows)?;
     let (report_md, report_html) = tether_reports::reproduction_report(&found);

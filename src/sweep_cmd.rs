@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 use tether_design::Shown;
@@ -95,6 +95,97 @@ struct RminJson<'a> {
 /// Runs `tether sweep`.
 pub fn run(a: SweepArgs) -> Result<Outcome> {
     let SweepCommand::Rmin(a) = a.what;
+    check_flags(&a)?;
+    let epsilon = match (a.epsilon_value, a.epsilon) {
+        (Some(e), _) if e.is_finite() && e > 0.0 => RminEpsilon::Given(e),
+        (Some(e), _) => {
+            bail!(
+                "invalid `--epsilon-value` = {}: ε must be a finite positive number (m)",
+                Shown(e)
+            )
+        }
+        (None, EpsilonArg::PaperRule) => RminEpsilon::PaperRule,
+        (None, EpsilonArg::Certified) => RminEpsilon::Certified,
+    };
+    let mut base = Scenario::load(&a.scenario)?;
+    if let Some(d) = a.duration {
+        base.file.duration = d;
+    }
+    base.build()?; // validate once, with the scenario's own radii
+    let r = base.file.radii.safety;
+    if a.max_radius <= r {
+        bail!(
+            "invalid `--max-radius` = {} m: the search runs from r = {r} m (the scenario's \
+             safety radius) up to it, so it must exceed r",
+            a.max_radius
+        );
+    }
+    let masses = rmin_masses(a.mass_range[0], a.mass_range[1], a.points);
+    let mut controllers: Vec<ControllerName> = Vec::new();
+    for c in &a.controllers {
+        let c = ControllerName::from(*c);
+        if !controllers.contains(&c) {
+            controllers.push(c);
+        }
+    }
+    let settings = RminSettings {
+        thrust: a.thrust,
+        epsilon,
+        tolerance: a.tolerance,
+        max_radius: a.max_radius,
+    };
+    if let Err((m, c, why)) = rmin_check(&base, &masses, &controllers, &settings) {
+        bail!(
+            "at m = {} kg with the {} controller: {why}",
+            Shown(m),
+            c.name()
+        );
+    }
+    // A bar on stderr (hidden when it is not a terminal), a point per step.
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some((masses.len() * controllers.len()) as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "bisecting R_min {elapsed_precise} [{bar:30}] {pos}/{len} (mass, controller) \
+             points, ETA {eta}",
+        )
+        .expect("a valid template"),
+    );
+    let points = rmin_sweep_observed(&base, &masses, &controllers, &settings, &|| bar.inc(1));
+    bar.finish_and_clear();
+    if let Some(path) = &a.svg {
+        let title = format!("Minimum collision-free sensing radius ({})", base.name());
+        let svg = tether_reports::rmin_svg(&title, &points).ok_or_else(|| {
+            anyhow::anyhow!(
+                "nothing to plot in `{}`: no point has a value",
+                path.display()
+            )
+        })?;
+        std::fs::write(path, svg).with_context(|| format!("cannot write `{}`", path.display()))?;
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&RminJson {
+                scenario: &base.name(),
+                epsilon,
+                points: &points
+            })?
+        );
+    } else {
+        print_points(&points);
+    }
+    Ok(if points.iter().all(|p| p.r_min.is_some()) {
+        Outcome::Certified
+    } else {
+        Outcome::NotCertified
+    })
+}
+
+/// The flags' ranges, checked before anything runs.
+fn check_flags(a: &RminArgs) -> Result<()> {
     let (from, to) = (a.mass_range[0], a.mass_range[1]);
     if !(from.is_finite() && to.is_finite() && from > 0.0 && to > 0.0) {
         bail!(
@@ -132,120 +223,40 @@ pub fn run(a: SweepArgs) -> Result<Outcome> {
             Shown(1e-9 * a.max_radius)
         );
     }
-    let epsilon = match (a.epsilon_value, a.epsilon) {
-        (Some(e), _) if e.is_finite() && e > 0.0 => RminEpsilon::Given(e),
-        (Some(e), _) => {
-            bail!(
-                "invalid `--epsilon-value` = {}: ε must be a finite positive number (m)",
-                Shown(e)
-            )
-        }
-        (None, EpsilonArg::PaperRule) => RminEpsilon::PaperRule,
-        (None, EpsilonArg::Certified) => RminEpsilon::Certified,
-    };
-    let mut base = Scenario::load(&a.scenario)?;
-    if let Some(d) = a.duration {
-        base.file.duration = d;
-    }
-    base.build()?; // validate once, with the scenario's own radii
-    let r = base.file.radii.safety;
-    if a.max_radius <= r {
-        bail!(
-            "invalid `--max-radius` = {} m: the search runs from r = {r} m (the scenario's \
-             safety radius) up to it, so it must exceed r",
-            a.max_radius
-        );
-    }
-    let masses = rmin_masses(from, to, a.points);
-    let mut controllers: Vec<ControllerName> = Vec::new();
-    for c in &a.controllers {
-        let c = ControllerName::from(*c);
-        if !controllers.contains(&c) {
-            controllers.push(c);
-        }
-    }
-    let settings = RminSettings {
-        thrust: a.thrust,
-        epsilon,
-        tolerance: a.tolerance,
-        max_radius: a.max_radius,
-    };
-    if let Err((m, c, why)) = rmin_check(&base, &masses, &controllers, &settings) {
-        bail!(
-            "at m = {} kg with the {} controller: {why}",
-            Shown(m),
-            c.name()
-        );
-    }
-    // A bar on stderr (hidden when it is not a terminal), a point per step.
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some((masses.len() * controllers.len()) as u64),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "bisecting R_min {elapsed_precise} [{bar:30}] {pos}/{len} (mass, controller) \
-             points, ETA {eta}",
-        )
-        .expect("a valid template"),
-    );
-    let points = rmin_sweep_observed(&base, &masses, &controllers, &settings, &|| bar.inc(1));
-    bar.finish_and_clear();
-    if let Some(path) = &a.svg {
-        crate::plot::write_svg(
-            path,
-            &format!("Minimum collision-free sensing radius ({})", base.name()),
-            "acceleration bound μ (m/s²)",
-            "R (m)",
-            &crate::plot::rmin_lines(&points),
-            crate::plot::YScale::Linear,
-        )?;
-    }
-    if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&RminJson {
-                scenario: &base.name(),
-                epsilon,
-                points: &points
-            })?
-        );
-    } else {
-        let mut t = Table::with_header(&[
-            "m (kg)",
-            "μ (m/s²)",
-            "controller",
-            "R_min (m)",
-            "bracket (m)",
-            "least R (m)",
-            "runs",
+    Ok(())
+}
+
+/// The points as a table, then the reason of each point without an R_min.
+fn print_points(points: &[RminPoint]) {
+    let mut t = Table::with_header(&[
+        "m (kg)",
+        "μ (m/s²)",
+        "controller",
+        "R_min (m)",
+        "bracket (m)",
+        "least R (m)",
+        "runs",
+    ]);
+    for p in points {
+        t.row(&[
+            num(p.mass, 4),
+            num(p.accel_bound, 5),
+            p.controller.clone(),
+            p.r_min.map_or("none".into(), |r| num(r, 5)),
+            p.bracket.map_or(String::new(), |(lo, hi)| {
+                format!("[{}, {}]", num(lo, 5), num(hi, 5))
+            }),
+            p.prop3_line.map_or("-".into(), |r| num(r, 5)),
+            p.runs.to_string(),
         ]);
-        for p in &points {
-            t.row(&[
-                num(p.mass, 4),
-                num(p.accel_bound, 5),
-                p.controller.clone(),
-                p.r_min.map_or("none".into(), |r| num(r, 5)),
-                p.bracket.map_or(String::new(), |(lo, hi)| {
-                    format!("[{}, {}]", num(lo, 5), num(hi, 5))
-                }),
-                p.prop3_line.map_or("-".into(), |r| num(r, 5)),
-                p.runs.to_string(),
-            ]);
-        }
-        print!("{}", t.render());
-        for p in points.iter().filter(|p| p.reason.is_some()) {
-            println!(
-                "m = {} kg, {}: {}",
-                p.mass,
-                p.controller,
-                p.reason.as_deref().unwrap_or("")
-            );
-        }
     }
-    Ok(if points.iter().all(|p| p.r_min.is_some()) {
-        Outcome::Certified
-    } else {
-        Outcome::NotCertified
-    })
+    print!("{}", t.render());
+    for p in points.iter().filter(|p| p.reason.is_some()) {
+        println!(
+            "m = {} kg, {}: {}",
+            p.mass,
+            p.controller,
+            p.reason.as_deref().unwrap_or("")
+        );
+    }
 }

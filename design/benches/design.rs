@@ -51,7 +51,7 @@ fn benches(c: &mut Criterion) {
     }
     let opts = DesignOptions::default();
     c.bench_function("optimise_peak", |b| {
-        b.iter(|| optimise_peak(black_box(&class), &opts))
+        b.iter(|| optimise_peak(black_box(&class), &opts, 0.0))
     });
     // 1,000 values of μ from 3 to 102 m/s² with Δ = 0.5 m/s²: Δ/μ changes along
     // the axis, so no scaling shortcut, and every point is designed.
@@ -71,6 +71,7 @@ fn benches(c: &mut Criterion) {
                 Some(0.3),
                 Variant::Communicated,
                 &opts,
+                0.0,
             )
         })
     });
@@ -95,6 +96,7 @@ fn benches(c: &mut Criterion) {
                 Some(0.3),
                 Variant::Communicated,
                 &opts,
+                0.0,
             )
         })
     });

@@ -6,44 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::enclosure::{exp_neg, point};
-use crate::error::{ParamError, Print, Rounding, directed, in_order};
 use crate::levels::saturation_levels;
-use crate::params::VehicleClass;
-
-/// The tracker gains (8) and the proof's window parameter λ.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Gains {
-    /// α, the derivative (velocity) gain, 1/s.
-    pub alpha: Real,
-    /// β, the proportional (position) gain, 1/s².
-    pub beta: Real,
-    /// λ = α δ, the proof's window length in units of 1/α, dimensionless.
-    pub lambda: Real,
-}
-
-impl Gains {
-    /// Validates that α, β and λ are finite and positive.
-    pub fn new(alpha: Real, beta: Real, lambda: Real) -> Result<Self, ParamError> {
-        for (field, value, what) in [
-            ("alpha", alpha, "the derivative gain α (1/s)"),
-            ("beta", beta, "the proportional gain β (1/s²)"),
-            ("lambda", lambda, "the window λ (dimensionless)"),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(ParamError::new(
-                    field,
-                    crate::Shown(value),
-                    format!("{what} must be a finite positive number"),
-                ));
-            }
-        }
-        Ok(Self {
-            alpha,
-            beta,
-            lambda,
-        })
-    }
-}
+use crate::params::{Gains, VehicleClass};
+use crate::printing::{Print, Rounding, directed, in_order};
 
 /// The outcome of a check: data, not an error.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

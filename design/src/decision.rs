@@ -10,7 +10,7 @@
 //! 1. **Gains.** Given gains are analysed as designed for Δ_d (the request's, else
 //!    the class's Δ). Optimal gains come from the optimisers the bound asks for:
 //!    Prop. 3's ([`optimise`]) under [`Bound::Prop3`], the peak certificate's
-//!    ([`optimise_peak_moving`], designed for the start bound v₀) under
+//!    ([`optimise_peak`], designed for the start bound v₀) under
 //!    [`Bound::Peak`], and both under [`Bound::Best`], which keeps the one with the
 //!    smaller certified ε (Prop. 3's on a tie). A held loop designs for the fixed
 //!    point Δ_d = Δ + δ_h ([`optimise_sampled`], [`optimise_peak_sampled`]) unless
@@ -39,14 +39,15 @@
 use serde::{Deserialize, Serialize};
 
 use crate::Real;
-use crate::analysis::{Analysis, Gains, Verdict, analyse};
+use crate::analysis::{Analysis, Verdict, analyse};
 use crate::bound::{Bound, EpsilonSource, TrackingBound};
-use crate::error::{Rounding, Shown, directed};
 use crate::levels::{SaturationLevels, saturation_levels};
 use crate::optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, optimise};
-use crate::optimise_peak::{PeakDesign, optimise_peak_moving};
+use crate::optimise_peak::{PeakDesign, optimise_peak};
+use crate::params::Gains;
 use crate::params::VehicleClass;
 use crate::peak::{PeakAnalysis, analyse_peak_sharp, reversal_limit};
+use crate::printing::{Rounding, Shown, directed};
 use crate::sampled_peak::{HeldPeakAnalysis, analyse_held_peak};
 use crate::sampling::{HoldCoverage, optimise_peak_sampled, optimise_sampled};
 
@@ -366,7 +367,7 @@ fn design_for(
             let g = (d.analysis.gains.alpha, d.analysis.gains.beta);
             gained(g, dd, Some(d), None, None)
         }),
-        GainObjective::Peak => optimise_peak_moving(class, opts, v0).map(|d| {
+        GainObjective::Peak => optimise_peak(class, opts, v0).map(|d| {
             let g = (d.analysis.alpha, d.analysis.beta);
             gained(g, dd, None, Some(d), None)
         }),

@@ -19,9 +19,9 @@
 //!
 //! # A moving start
 //!
-//! For vehicles that start no faster than v₀ > 0 ([`max_planner_speed_moving`],
-//! [`min_accel_bound_moving`]) every value tried is designed for v₀
-//! ([`bounded_design_moving`]). The ω² law is then not exact (v₀ scales like ω, and
+//! For vehicles that start no faster than v₀ > 0 ([`max_planner_speed`],
+//! [`min_accel_bound`]) every value tried is designed for v₀
+//! ([`bounded_design`]). The ω² law is then not exact (v₀ scales like ω, and
 //! is fixed), so the search for ρ brackets the certified verdict at v₀ instead,
 //! capped by the search from rest (the `moving` module's docs); the search for μ
 //! used its law only for a first value, and is the same search on the verdict at
@@ -33,15 +33,15 @@ use crate::Real;
 use crate::bound::{Bound, TrackingBound};
 use crate::decision::{ClassRequest, GainObjective, decide_class};
 use crate::enclosure::point;
-use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{Design, DesignOptions, NoDesign, VALUE_RANGE};
 use crate::params::{Variant, VehicleClass};
 use crate::peak::PeakAnalysis;
+use crate::printing::{Rounding, Shown, directed};
 use crate::team::{LEAST_BAND, least_sensing_radius};
 
 mod moving;
 
-pub use moving::max_planner_speed_moving;
+pub use moving::max_planner_speed;
 use moving::{check_initial_speed, moving_note};
 
 /// An optimal design under a [`Bound`], and the bound on ‖q − p‖ it certifies.
@@ -71,16 +71,6 @@ impl BoundedDesign {
     }
 }
 
-/// The certified optimal design of `class` under `opts.bound`, for vehicles that
-/// start at rest: [`bounded_design_moving`] at v₀ = 0. Errors as the optimisers':
-/// [`NoDesign::Infeasible`] is a proof that no gains are certified.
-pub fn bounded_design(
-    class: &VehicleClass,
-    opts: &DesignOptions,
-) -> Result<BoundedDesign, NoDesign> {
-    bounded_design_moving(class, opts, 0.0)
-}
-
 /// The certified optimal design of `class` under `opts.bound` for vehicles whose
 /// initial speed ‖q̇(0)‖ is at most `initial_speed` = v₀ (m/s), for continuous-time
 /// control: the class decision ([`decide_class`]) of the optimal gains, certified.
@@ -90,7 +80,7 @@ pub fn bounded_design(
 /// is [`NoDesign::OutOfRange`] naming `initial_speed`. An optimal design that its
 /// own certificates do not certify is a [`NoDesign::SolverFailure`]. Errors
 /// otherwise as the optimisers'.
-pub fn bounded_design_moving(
+pub fn bounded_design(
     class: &VehicleClass,
     opts: &DesignOptions,
     initial_speed: Real,
@@ -199,7 +189,7 @@ fn design_of(
     opts: &DesignOptions,
     initial_speed: Real,
 ) -> Result<Option<BoundedDesign>, NoDesign> {
-    match bounded_design_moving(class, opts, initial_speed) {
+    match bounded_design(class, opts, initial_speed) {
         Ok(d) => Ok(Some(d)),
         Err(NoDesign::Infeasible { .. }) => Ok(None),
         Err(NoDesign::OutOfRange { field, .. })
@@ -332,8 +322,9 @@ fn first_fit(
 
 /// The largest planner speed ρ for which the optimal design of `class` (its own ρ
 /// is ignored) certifies the sensing radius R: `R > r + 4ε*` (communicated) or
-/// `R > r + 5ε*` (sensed).
-pub fn max_planner_speed(
+/// `R > r + 5ε*` (sensed), for vehicles that start at rest; the moving start's
+/// [`max_planner_speed`] begins here.
+pub(crate) fn max_planner_speed_from_rest(
     class: &VehicleClass,
     safety_radius: Real,
     sensing_radius: Real,
@@ -364,7 +355,7 @@ pub fn max_planner_speed(
     };
     // (Where that leaves the supported values, μ itself is out of range: say so.)
     let start = if supported(start) { start } else { 1.0 };
-    let first = bounded_design(&with_rho(start)?, opts)?;
+    let first = bounded_design(&with_rho(start)?, opts, 0.0)?;
     let (mut lo, mut lo_fit) = match radii.margin(&first) {
         Some(m) => (start, (first, m)),
         None => {
@@ -436,23 +427,10 @@ pub fn max_planner_speed(
 }
 
 /// The smallest acceleration bound μ for which the optimal design of `class` (its
-/// own μ is ignored; Δ, v^d and ρ are kept) certifies the sensing radius R, for
-/// vehicles that start at rest: [`min_accel_bound_moving`] at v₀ = 0.
-pub fn min_accel_bound(
-    class: &VehicleClass,
-    safety_radius: Real,
-    sensing_radius: Real,
-    variant: Variant,
-    opts: &DesignOptions,
-) -> Result<InverseResult, NoDesign> {
-    min_accel_bound_moving(class, safety_radius, sensing_radius, variant, opts, 0.0)
-}
-
-/// The smallest acceleration bound μ for which the optimal design of `class` (its
 /// own μ is ignored; Δ, v^d and ρ are kept) certifies the sensing radius R for
 /// vehicles whose initial speed ‖q̇(0)‖ is at most `initial_speed` = v₀ (m/s; 0 at
-/// rest, where this is [`min_accel_bound`] bit for bit): every value tried is
-/// designed by [`bounded_design_moving`] at v₀, so under [`Bound::Peak`] with the
+/// rest): every value tried is
+/// designed by [`bounded_design`] at v₀, so under [`Bound::Peak`] with the
 /// peak-optimal gains for v₀.
 ///
 /// No scaling law in v₀ is used: the laws only choose the first value tried, and the
@@ -462,9 +440,9 @@ pub fn min_accel_bound(
 /// [`Bound::Prop3`] and [`Bound::Best`] a v₀ above v̄ of Prop. 3's optimal gains
 /// does not fit (with Δ = 0, v̄ does not depend on μ, so then no μ fits).
 ///
-/// Errors as [`min_accel_bound`]'s, plus [`NoDesign::OutOfRange`] naming
+/// Errors as [`max_planner_speed`]'s, plus [`NoDesign::OutOfRange`] naming
 /// `initial_speed` where v₀ is negative or not finite.
-pub fn min_accel_bound_moving(
+pub fn min_accel_bound(
     class: &VehicleClass,
     safety_radius: Real,
     sensing_radius: Real,
@@ -591,11 +569,11 @@ mod tests {
         // solver failures as "does not fit".
         let opts = DesignOptions::default();
         let v = Variant::Communicated;
-        match min_accel_bound(&class(1.0, 0.0, 0.0, 1e-300), 0.3, 1.0, v, &opts) {
+        match min_accel_bound(&class(1.0, 0.0, 0.0, 1e-300), 0.3, 1.0, v, &opts, 0.0) {
             Err(NoDesign::OutOfRange { field, .. }) => assert_eq!(field, "planner_speed"),
             other => panic!("{other:?}"),
         }
-        match max_planner_speed(&class(1e300, 0.0, 0.0, 1.0), 0.3, 1.0, v, &opts) {
+        match max_planner_speed(&class(1e300, 0.0, 0.0, 1.0), 0.3, 1.0, v, &opts, 0.0) {
             Err(NoDesign::OutOfRange { field, .. }) => assert_eq!(field, "accel_bound"),
             other => panic!("{other:?}"),
         }
@@ -609,13 +587,13 @@ mod tests {
         let (r, big_r, v) = (0.3, 1.0, Variant::Communicated);
         let unit = optimise(&class(1e-30, 0.0, 0.0, 1.0), &opts).unwrap();
         let law = (budget(big_r, r) / unit.analysis.epsilon).sqrt();
-        let rho = max_planner_speed(&class(1e-30, 0.0, 0.0, 1.0), r, big_r, v, &opts).unwrap();
+        let rho = max_planner_speed(&class(1e-30, 0.0, 0.0, 1.0), r, big_r, v, &opts, 0.0).unwrap();
         assert_eq!(rho.design.tracking_bound.certificate, EpsilonSource::Prop3);
         assert!((rho.value / law - 1.0).abs() < 1e-6, "{} {law}", rho.value);
         let (lo, hi) = rho.limit_bracket;
         assert!(lo == rho.value && hi > lo && hi - lo < 1e-8 * hi);
         // ρ = 1e5 m/s needs μ ≈ 1.4e12 m/s², above the old 1e12 cap.
-        let mu = min_accel_bound(&class(1.0, 0.0, 0.0, 1e5), r, big_r, v, &opts).unwrap();
+        let mu = min_accel_bound(&class(1.0, 0.0, 0.0, 1e5), r, big_r, v, &opts, 0.0).unwrap();
         let at_one = optimise(&class(1.0, 0.0, 0.0, 1e5), &opts).unwrap();
         let law = at_one.analysis.epsilon / budget(big_r, r);
         assert!(
@@ -628,10 +606,10 @@ mod tests {
         let tiny = class(1e-150, 0.0, 0.0, 1.0);
         let unit = optimise(&class(1e-150, 0.0, 0.0, 1e-75), &opts).unwrap();
         let law = 1e-75 * (budget(big_r, r) / unit.analysis.epsilon).sqrt();
-        let rho = max_planner_speed(&tiny, r, big_r, v, &opts).unwrap();
+        let rho = max_planner_speed(&tiny, r, big_r, v, &opts, 0.0).unwrap();
         assert!((rho.value / law - 1.0).abs() < 1e-6, "{} {law}", rho.value);
         // A desired speed that alone needs more than R: no ρ, said with the law.
-        let no = max_planner_speed(&class(1.0, 0.0, 5.0, 1.0), r, 0.31, v, &opts).unwrap_err();
+        let no = max_planner_speed(&class(1.0, 0.0, 5.0, 1.0), r, 0.31, v, &opts, 0.0).unwrap_err();
         assert!(matches!(no, NoDesign::Infeasible { .. }));
         assert!(no.reason().contains("ω = v^d"), "{}", no.reason());
     }
@@ -641,11 +619,11 @@ mod tests {
         let rotorcraft = class(12.5, 0.0, 0.0, 0.5);
         let v0 = 0.1;
         // Under `peak`: the peak-optimal design for v₀, certified at v₀.
-        let d = bounded_design_moving(&rotorcraft, &with(Bound::Peak), v0).unwrap();
+        let d = bounded_design(&rotorcraft, &with(Bound::Peak), v0).unwrap();
         let p = d.peak.as_ref().unwrap();
         assert_eq!(p.initial_speed, v0);
         assert!(p.verdict.is_certified());
-        let rest = bounded_design(&rotorcraft, &with(Bound::Peak)).unwrap();
+        let rest = bounded_design(&rotorcraft, &with(Bound::Peak), 0.0).unwrap();
         assert!(d.tracking_bound.epsilon > rest.tracking_bound.epsilon);
         // Its bound is the sharp moving-start one at the gains (never above the sum
         // of the suprema the design minimises).
@@ -655,24 +633,24 @@ mod tests {
         assert!(sharp.epsilon_pp <= summed.epsilon_pp);
         // At v₀ = 0 it is the design from rest.
         assert_eq!(
-            bounded_design_moving(&rotorcraft, &with(Bound::Peak), 0.0).unwrap(),
+            bounded_design(&rotorcraft, &with(Bound::Peak), 0.0).unwrap(),
             rest
         );
         // Under `best`: the better certified of the two designs, for v₀.
-        let best = bounded_design_moving(&rotorcraft, &with(Bound::Best), v0).unwrap();
-        let prop3 = bounded_design_moving(&rotorcraft, &with(Bound::Prop3), v0).unwrap();
+        let best = bounded_design(&rotorcraft, &with(Bound::Best), v0).unwrap();
+        let prop3 = bounded_design(&rotorcraft, &with(Bound::Prop3), v0).unwrap();
         assert_eq!(best.peak.as_ref().unwrap().initial_speed, v0);
         assert!(best.tracking_bound.epsilon <= d.tracking_bound.epsilon);
         assert!(best.tracking_bound.epsilon <= prop3.tracking_bound.epsilon);
         // Past Prop. 3's v̄, Prop. 3 does not apply: an error naming the field under
         // `prop3`; `best` and `peak` take the peak design for v₀.
         let v_bar = prop3.design.as_ref().unwrap().analysis.speed_bound;
-        match bounded_design_moving(&rotorcraft, &with(Bound::Prop3), 1.5 * v_bar) {
+        match bounded_design(&rotorcraft, &with(Bound::Prop3), 1.5 * v_bar) {
             Err(NoDesign::OutOfRange { field, .. }) => assert_eq!(field, "initial_speed"),
             other => panic!("{other:?}"),
         }
         for bound in [Bound::Peak, Bound::Best] {
-            let fast = bounded_design_moving(&rotorcraft, &with(bound), 1.5 * v_bar).unwrap();
+            let fast = bounded_design(&rotorcraft, &with(bound), 1.5 * v_bar).unwrap();
             assert!(fast.peak.unwrap().verdict.is_certified());
             assert_ne!(fast.tracking_bound.certificate, EpsilonSource::Prop3);
         }
@@ -693,16 +671,20 @@ mod tests {
         let mut rho = Vec::new();
         for bound in [Bound::Prop3, Bound::Peak, Bound::Best] {
             let opts = with(bound);
-            let found = max_planner_speed(&rotorcraft, r, big_r, v, &opts).unwrap();
+            let found = max_planner_speed(&rotorcraft, r, big_r, v, &opts, 0.0).unwrap();
             // The bound at the value found fits R (r + 4ε and the least band below R),
             // and it is the one the bound's own design gives there.
-            let at = bounded_design(&rotorcraft.with_planner_speed(found.value).unwrap(), &opts)
-                .unwrap();
+            let at = bounded_design(
+                &rotorcraft.with_planner_speed(found.value).unwrap(),
+                &opts,
+                0.0,
+            )
+            .unwrap();
             assert_eq!(at.tracking_bound, found.design.tracking_bound);
             let eps = found.design.tracking_bound.epsilon;
             assert!(least(r, eps) < big_r && found.sensing_margin > 0.0);
             // The ω² law from one independent design at ρ = 1 (v^d = 0, so ω = ρ).
-            let unit = bounded_design(&rotorcraft.with_planner_speed(1.0).unwrap(), &opts)
+            let unit = bounded_design(&rotorcraft.with_planner_speed(1.0).unwrap(), &opts, 0.0)
                 .unwrap()
                 .tracking_bound
                 .epsilon;
@@ -714,7 +696,7 @@ mod tests {
             );
             // And past the bracket's far end the bound's design no longer fits.
             let beyond = rotorcraft.with_planner_speed(found.limit_bracket.1 * (1.0 + 1e-6));
-            let past = bounded_design(&beyond.unwrap(), &opts).unwrap();
+            let past = bounded_design(&beyond.unwrap(), &opts, 0.0).unwrap();
             assert!(least(r, past.tracking_bound.epsilon) >= big_r * (1.0 - 1e-9));
             rho.push(found.value);
         }
@@ -722,7 +704,7 @@ mod tests {
         // best takes the better certified design, the same one.
         assert!(rho[1] > rho[0] && rho[2] == rho[1], "{rho:?}");
         assert_eq!(
-            max_planner_speed(&rotorcraft, r, big_r, v, &with(Bound::Peak))
+            max_planner_speed(&rotorcraft, r, big_r, v, &with(Bound::Peak), 0.0)
                 .unwrap()
                 .design
                 .tracking_bound
@@ -736,18 +718,18 @@ mod tests {
         let (r, big_r, v) = (0.3, 0.6, Variant::Communicated);
         let c = class(12.5, 1.0, 0.2, 0.5);
         let opts = with(Bound::Peak);
-        let mu = min_accel_bound(&c, r, big_r, v, &opts).unwrap();
+        let mu = min_accel_bound(&c, r, big_r, v, &opts, 0.0).unwrap();
         assert_eq!(mu.design.tracking_bound.certificate, EpsilonSource::Peak);
         assert!(mu.design.design.is_none());
         let fits = |m: Real| {
-            let d = bounded_design(&c.with_accel_bound(m).unwrap(), &opts).unwrap();
+            let d = bounded_design(&c.with_accel_bound(m).unwrap(), &opts, 0.0).unwrap();
             least(r, d.tracking_bound.epsilon) < big_r
         };
         assert!(fits(mu.value));
         // The bracket's lower end is the last value that did not fit.
         assert!(mu.limit_bracket.0 < mu.value && !fits(mu.limit_bracket.0));
         // Prop. 3 needs more acceleration for the same radii.
-        let prop3 = min_accel_bound(&c, r, big_r, v, &with(Bound::Prop3)).unwrap();
+        let prop3 = min_accel_bound(&c, r, big_r, v, &with(Bound::Prop3), 0.0).unwrap();
         assert!(prop3.value > mu.value, "{} {}", prop3.value, mu.value);
     }
 }

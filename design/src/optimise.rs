@@ -13,7 +13,7 @@
 //! the closed form is checked by an independent method on every design, at the cost
 //! of one solve instead of one per λ.
 //!
-//! The search runs at unit scale and the scaling laws of the crate docs carry its
+//! The search runs at unit scale and the scaling laws (the book's design chapter) carry its
 //! gains back: the optimum for (μ, Δ, ω) is the optimum for (1, Δ/μ, 1) with
 //! `(α, β) → (s α, s² β)`, `s = μ/ω`, and `ε* → ε* ω²/μ`. So clarabel only ever sees
 //! one well-scaled family of programs, whatever the units, and the interval check is
@@ -26,14 +26,15 @@ use serde::Serialize;
 
 use crate::Real;
 use crate::analysis::{
-    Analysis, Gains, Verdict, analyse, epsilon_float, prop3_enclosures, psi_beta_slope, psi_float,
+    Analysis, Verdict, analyse, epsilon_float, prop3_enclosures, psi_beta_slope, psi_float,
     violated_for_every_lambda,
 };
 use crate::bound::Bound;
-use crate::error::{Print, Rounding, Shown, directed, in_order};
 use crate::geometric_program::{FixedLambda, KktBackend, solve_fixed_lambda};
 use crate::line_search::brent;
+use crate::params::Gains;
 use crate::params::{ClassParams, VehicleClass};
+use crate::printing::{Print, Rounding, Shown, directed, in_order};
 
 /// Settings of the optimiser.
 #[derive(Debug, Clone, Copy, PartialEq)]

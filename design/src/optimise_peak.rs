@@ -11,7 +11,7 @@
 //! The problem is not convex, but two exact reductions leave a one-dimensional
 //! search on a bounded interval:
 //!
-//! 1. **Scale.** The scaling laws of the crate docs (`(μ, Δ) → k(μ, Δ)` with
+//! 1. **Scale.** The scaling laws (the book's design chapter) (`(μ, Δ) → k(μ, Δ)` with
 //!    `(α, β) → (kα, k²β)` maps ε_pp → ε_pp/k; `ω → cω` with `(α, β) → (α/c, β/c²)`
 //!    maps ε_pp → c²ε_pp, verdicts unchanged) reduce every class to unit scale
 //!    `(μ, Δ, ω) = (1, Δ/μ, 1)`; the gains map back as `(sα, s²β)`, `s = μ/ω`.
@@ -62,10 +62,10 @@
 use serde::Serialize;
 
 use crate::Real;
-use crate::error::{Rounding, Shown, directed};
 use crate::optimise::{DesignOptions, NoDesign, range_error};
 use crate::params::VehicleClass;
 use crate::peak::{PeakAnalysis, analyse_peak};
+use crate::printing::{Rounding, Shown, directed};
 
 /// A peak-optimal design of one class.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -135,7 +135,7 @@ impl UnitProblem {
 }
 
 /// The four L1 norms `[∫|h_ew|, ∫|h_ed|, ∫|h_vw|, ∫|h_vd|]` and `sup|h_ed|` at
-/// α = 1, β = w/4, in floats: the closed forms of [`impulse_norms`](crate::impulse_norms) (crate docs), for the search only
+/// α = 1, β = w/4, in floats: the closed forms of [`impulse_norms`](crate::impulse_norms), for the search only
 /// (the result is checked with the enclosures). Domain: finite `w > 0`.
 fn unit_norms(w: Real) -> [Real; 5] {
     let sigma = 0.5;
@@ -169,19 +169,6 @@ fn unit_norms(w: Real) -> [Real; 5] {
     }
 }
 
-/// The gains (α, β) minimising ε_pp of the peak certificate subject to
-/// `sup W < v̄` and `ε_pp < ε̄`, for a vehicle starting at rest: the design of
-/// [`optimise_peak_moving`] at v₀ = 0, bit for bit.
-///
-/// Returns [`NoDesign::Infeasible`] when no gains satisfy both conditions (roughly
-/// μ ≤ 3Δ, as for Prop. 3), [`NoDesign::OutOfRange`] outside the numeric range the
-/// Prop. 3 optimiser supports, and [`NoDesign::SolverFailure`] if the interval check
-/// cannot certify the optimum even well inside the feasible region (not seen).
-/// The returned analysis is of `class` itself at the mapped gains; its ε_pp is in m.
-pub fn optimise_peak(class: &VehicleClass, opts: &DesignOptions) -> Result<PeakDesign, NoDesign> {
-    optimise_peak_moving(class, opts, 0.0)
-}
-
 /// The largest v₀/ω the design accepts: far beyond any physical start (the gains
 /// scale as α ∝ ω/v₀ and ε_pp as v₀²/μ there), and short of where the unit
 /// problem's floats lose their meaning.
@@ -189,7 +176,7 @@ const MAX_START_RATIO: Real = 1e6;
 
 /// The gains (α, β) minimising ε_pp of the peak certificate subject to
 /// `sup W < v̄` and `ε_pp < ε̄`, for vehicles whose initial speed ‖q̇(0)‖ is at
-/// most `initial_speed` = v₀ (m/s; 0 at rest, where this is [`optimise_peak`]).
+/// most `initial_speed` = v₀ (m/s; 0 at rest).
 /// See the module docs for the closed form in α and why the search is global.
 ///
 /// The class carries no v₀ (a [`VehicleClass`] is what the gains are designed
@@ -198,9 +185,13 @@ const MAX_START_RATIO: Real = 1e6;
 /// and the conditions' slack at α → 0 does not depend on v₀, so
 /// [`NoDesign::Infeasible`] means, at any v₀, roughly μ ≤ 3Δ.
 ///
-/// Errors as [`optimise_peak`]'s, plus [`NoDesign::OutOfRange`] naming
-/// `initial_speed` when v₀ is negative, not finite, or above 10⁶ ω.
-pub fn optimise_peak_moving(
+/// Returns [`NoDesign::Infeasible`] when no gains satisfy both conditions,
+/// [`NoDesign::OutOfRange`] outside the numeric range the Prop. 3 optimiser
+/// supports or naming `initial_speed` when v₀ is negative, not finite, or above
+/// 10⁶ ω, and [`NoDesign::SolverFailure`] if the interval check cannot certify the
+/// optimum even well inside the feasible region (not seen). The returned analysis
+/// is of `class` itself at the mapped gains; its ε_pp is in m.
+pub fn optimise_peak(
     class: &VehicleClass,
     opts: &DesignOptions,
     initial_speed: Real,

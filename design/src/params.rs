@@ -9,9 +9,9 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::Real;
-use crate::analysis::Gains;
 use crate::bound::Bound;
-use crate::error::{DesignError, ParamError, Shown};
+use crate::error::{DesignError, ParamError};
+use crate::printing::Shown;
 
 /// The default smoothing constant σ of the planner (7), as in the paper.
 pub const DEFAULT_SIGMA: Real = 1.0;
@@ -271,6 +271,41 @@ impl Variant {
     /// with `R_p = R − 2 max ε` (the paper's definition, kept in both variants).
     pub fn sensing_inflation(self) -> Real {
         self.avoidance_inflation() + 2.0
+    }
+}
+
+/// The tracker gains (8) and the proof's window parameter λ.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Gains {
+    /// α, the derivative (velocity) gain, 1/s.
+    pub alpha: Real,
+    /// β, the proportional (position) gain, 1/s².
+    pub beta: Real,
+    /// λ = α δ, the proof's window length in units of 1/α, dimensionless.
+    pub lambda: Real,
+}
+
+impl Gains {
+    /// Validates that α, β and λ are finite and positive.
+    pub fn new(alpha: Real, beta: Real, lambda: Real) -> Result<Self, ParamError> {
+        for (field, value, what) in [
+            ("alpha", alpha, "the derivative gain α (1/s)"),
+            ("beta", beta, "the proportional gain β (1/s²)"),
+            ("lambda", lambda, "the window λ (dimensionless)"),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ParamError::new(
+                    field,
+                    Shown(value),
+                    format!("{what} must be a finite positive number"),
+                ));
+            }
+        }
+        Ok(Self {
+            alpha,
+            beta,
+            lambda,
+        })
     }
 }
 

@@ -31,7 +31,7 @@ use inari::Interval;
 use crate::Real;
 use crate::elementary::{cos, exp, sin};
 use crate::enclosure::{between, point};
-use crate::peak::{ImpulseNorms, Roots};
+use crate::impulse::{ImpulseNorms, Roots};
 
 /// The boxes covering `[0, T]`.
 const BOXES: u32 = 2048;

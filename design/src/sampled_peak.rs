@@ -48,9 +48,9 @@ use crate::Real;
 use crate::analysis::Verdict;
 use crate::elementary::{atan, sin};
 use crate::enclosure::{between, point};
-use crate::error::Shown;
 use crate::levels::SaturationLevels;
 use crate::params::VehicleClass;
+use crate::printing::Shown;
 
 type M = [Interval; 4]; // row-major 2×2
 

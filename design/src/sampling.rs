@@ -26,7 +26,7 @@ use serde::Serialize;
 use crate::Real;
 use crate::enclosure::point;
 use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
-use crate::optimise_peak::{PeakDesign, optimise_peak_moving};
+use crate::optimise_peak::{PeakDesign, optimise_peak};
 use crate::params::VehicleClass;
 
 /// The control period of a loop run at `rate` Hz, rounded up (s): `1/rate` is
@@ -122,7 +122,7 @@ pub fn optimise_sampled(
 /// The gains minimising ε_pp of the peak certificate for the loop held over
 /// periods of `h` seconds, for vehicles that start no faster than `initial_speed`
 /// = v₀ (m/s; 0 at rest): the same fixed point as [`optimise_sampled`] around
-/// [`optimise_peak_moving`] at v₀ (each iterate's interval check is at v₀).
+/// [`optimise_peak`] at v₀ (each iterate's interval check is at v₀).
 ///
 /// The module's argument carries over: while `‖q̇‖ ≤ v̄` the held input is within
 /// δ_h of (8), so the held loop is the continuous one with a disturbance below
@@ -137,7 +137,7 @@ pub fn optimise_peak_sampled(
     held_fixed_point(
         class,
         h,
-        |c| optimise_peak_moving(c, opts, initial_speed),
+        |c| optimise_peak(c, opts, initial_speed),
         |d| (d.analysis.alpha, d.analysis.beta),
     )
 }
@@ -189,9 +189,9 @@ fn too_slow(class: &VehicleClass, h: Real, design_disturbance: Real, why: &str) 
             "no gains cover the zero-order hold at h = {} s: holding (8) for a period adds \
              up to δ_h = h(α(μ+Δ) + β(v̄+ω)) to the disturbance, and the design for \
              Δ + δ_h = {} m/s² (μ = {} m/s²) fails: {why}. Raise the control rate",
-            crate::Shown(h),
+            crate::printing::Shown(h),
             crate::directed(design_disturbance, 6, crate::Rounding::Up),
-            crate::Shown(class.params().accel_bound),
+            crate::printing::Shown(class.params().accel_bound),
         ),
     }
 }
@@ -277,7 +277,9 @@ mod tests {
     fn the_peak_sampled_design_covers_its_hold_and_tends_to_the_continuous_one() {
         let c = rotorcraft();
         let opts = DesignOptions::default();
-        let continuous = crate::optimise_peak(&c, &opts).expect("a design").analysis;
+        let continuous = crate::optimise_peak(&c, &opts, 0.0)
+            .expect("a design")
+            .analysis;
         let mut last = continuous.epsilon_pp;
         for rate in [1e5, 1e4, 1e3, 200.0] {
             let h = 1.0 / rate;

@@ -6,7 +6,7 @@
 //!
 //! Both optimal designs depend on μ only through the scale μ/ω and the ratio Δ/μ:
 //! `(μ, Δ) → k(μ, Δ)` maps the optimal gains `(α, β, λ) → (kα, k²β, λ)` and the
-//! bounds `ε → ε/k` exactly (the crate docs). With Δ = 0 the ratio is the same at
+//! bounds `ε → ε/k` exactly (the book's design chapter). With Δ = 0 the ratio is the same at
 //! every point, so a sweep designs once, at its first point, and scales: each
 //! point's scaled gains are then checked with outward rounding at that point
 //! ([`analyse`], [`analyse_peak`]), and a point where the check falls short (by
@@ -16,8 +16,8 @@
 //!
 //! # A moving start
 //!
-//! A sweep for vehicles that start no faster than v₀ > 0 ([`sweep_moving`]) designs
-//! the peak line for v₀ ([`optimise_peak_moving`]). The law holds with v₀ unchanged:
+//! A sweep for vehicles that start no faster than v₀ > 0 ([`sweep`]) designs
+//! the peak line for v₀ ([`optimise_peak`]). The law holds with v₀ unchanged:
 //! v₀ is a speed, and `(μ, Δ) → k(μ, Δ)` leaves speeds alone (`sup|h_ed|` scales as
 //! `1/k` like ε̄ and the other terms of ε_pp; `sup W`, v₀ and v̄ do not change), so
 //! at fixed v₀ the peak-optimal gains still scale as `(kα, k²β)`, each checked at
@@ -28,12 +28,13 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::Real;
-use crate::analysis::{Analysis, Gains, analyse};
-use crate::error::{Rounding, Shown, directed};
+use crate::analysis::{Analysis, analyse};
 use crate::optimise::{Design, DesignOptions, NoDesign, optimise};
-use crate::optimise_peak::optimise_peak_moving;
+use crate::optimise_peak::optimise_peak;
+use crate::params::Gains;
 use crate::params::{Variant, VehicleClass};
 use crate::peak::{PeakAnalysis, analyse_peak_sharp};
+use crate::printing::{Rounding, Shown, directed};
 
 /// One design of each kind at a reference μ, for the scaling law (Δ = 0).
 struct Reference {
@@ -60,7 +61,7 @@ impl Reference {
         Some(Self {
             accel_bound: mu,
             prop3: optimise(&c, opts).ok(),
-            peak: optimise_peak_moving(&c, opts, initial_speed)
+            peak: optimise_peak(&c, opts, initial_speed)
                 .ok()
                 .map(|d| d.analysis),
         })
@@ -168,24 +169,12 @@ pub struct SweepRow {
 }
 
 /// Designs `class` (its μ replaced) at every point of `axis`, in parallel, for
-/// vehicles that start at rest: [`sweep_moving`] at v₀ = 0.
-pub fn sweep(
-    class: &VehicleClass,
-    axis: &SweepAxis,
-    safety_radius: Option<Real>,
-    variant: Variant,
-    opts: &DesignOptions,
-) -> Vec<SweepRow> {
-    sweep_moving(class, axis, safety_radius, variant, opts, 0.0)
-}
-
-/// Designs `class` (its μ replaced) at every point of `axis`, in parallel, for
 /// vehicles whose initial speed ‖q̇(0)‖ is at most `initial_speed` = v₀ (m/s; finite
 /// and not negative, which the caller checks; 0 at rest): the peak line is the
 /// peak-optimal design for v₀, and Prop. 3's line is left out (with the reason) at
 /// points where v₀ exceeds v̄ of its optimal gains. Rows come back in the order of
 /// the axis and do not depend on the thread count.
-pub fn sweep_moving(
+pub fn sweep(
     class: &VehicleClass,
     axis: &SweepAxis,
     safety_radius: Option<Real>,
@@ -218,7 +207,7 @@ pub fn sweep_moving(
             };
             let scaled = reference.as_ref();
             let peak_epsilon = scaled.and_then(|r| r.peak_at(&c, mu)).or_else(|| {
-                let d = optimise_peak_moving(&c, opts, v0).ok()?;
+                let d = optimise_peak(&c, opts, v0).ok()?;
                 analyse_peak_sharp(&c, d.analysis.alpha, d.analysis.beta, v0)
                     .ok()
                     .filter(|a| a.verdict.is_certified())
@@ -295,7 +284,7 @@ mod tests {
             masses: masses.clone(),
         };
         let opts = DesignOptions::default();
-        let rows = sweep(&class, &axis, Some(0.3), Variant::Communicated, &opts);
+        let rows = sweep(&class, &axis, Some(0.3), Variant::Communicated, &opts, 0.0);
         for (row, m) in rows.iter().zip(&masses) {
             let c = class.with_accel_bound(25.0 / m).unwrap();
             let own = optimise(&c, &opts).unwrap().analysis;
@@ -305,7 +294,7 @@ mod tests {
                 "{m}: {eps} {}",
                 own.epsilon
             );
-            let peak = optimise_peak(&c, &opts).unwrap().analysis.epsilon_pp;
+            let peak = optimise_peak(&c, &opts, 0.0).unwrap().analysis.epsilon_pp;
             let pp = row.peak_epsilon.unwrap();
             assert!((pp / peak - 1.0).abs() < 1e-9, "{m}: {pp} {peak}");
             // And the row's gains are certified at the point itself.
@@ -326,6 +315,7 @@ mod tests {
             Some(0.3),
             Variant::Communicated,
             &DesignOptions::default(),
+            0.0,
         );
         assert!(rows[0].epsilon.is_some());
         let why = rows[1].reason.as_deref().unwrap_or("");
@@ -338,7 +328,7 @@ mod tests {
     #[test]
     fn a_scaled_sweep_for_a_moving_start_agrees_with_designing_every_point_for_it() {
         // v₀ is a speed: the μ law leaves it unchanged, so the reference designed for
-        // v₀ scales to every point. Against optimise_peak_moving at each point, for
+        // v₀ scales to every point. Against optimise_peak at each point, for
         // the same v₀ (independently): ε_pp* agrees to 1e-9, and is above the line
         // from rest.
         let class = VehicleClass::for_test(1.0, 0.0, 0.0, 0.5);
@@ -346,11 +336,11 @@ mod tests {
         let axis = SweepAxis::AccelBound(mus.clone());
         let opts = DesignOptions::default();
         for v0 in [0.1, 0.3, 2.0] {
-            let rows = sweep_moving(&class, &axis, Some(0.3), Variant::Communicated, &opts, v0);
-            let rest = sweep(&class, &axis, Some(0.3), Variant::Communicated, &opts);
+            let rows = sweep(&class, &axis, Some(0.3), Variant::Communicated, &opts, v0);
+            let rest = sweep(&class, &axis, Some(0.3), Variant::Communicated, &opts, 0.0);
             for ((row, at_rest), &mu) in rows.iter().zip(&rest).zip(&mus) {
                 let c = class.with_accel_bound(mu).unwrap();
-                let d = optimise_peak_moving(&c, &opts, v0).unwrap().analysis;
+                let d = optimise_peak(&c, &opts, v0).unwrap().analysis;
                 let own = crate::peak::analyse_peak_sharp(&c, d.alpha, d.beta, v0).unwrap();
                 let pp = row.peak_epsilon.unwrap();
                 assert!(
@@ -374,10 +364,10 @@ mod tests {
         }
         // With Δ > 0 each point is designed for v₀ on its own.
         let disturbed = VehicleClass::for_test(1.0, 0.2, 0.0, 0.5);
-        let rows = sweep_moving(&disturbed, &axis, None, Variant::Communicated, &opts, 0.3);
+        let rows = sweep(&disturbed, &axis, None, Variant::Communicated, &opts, 0.3);
         for (row, &mu) in rows.iter().zip(&mus) {
             let c = disturbed.with_accel_bound(mu).unwrap();
-            let d = optimise_peak_moving(&c, &opts, 0.3).unwrap().analysis;
+            let d = optimise_peak(&c, &opts, 0.3).unwrap().analysis;
             let own = crate::peak::analyse_peak_sharp(&c, d.alpha, d.beta, 0.3).unwrap();
             assert_eq!(row.peak_epsilon, Some(own.epsilon_pp));
         }

@@ -17,10 +17,10 @@ use crate::analysis::Verdict;
 use crate::bound::{Bound, EpsilonSource, TrackingBound};
 use crate::decision::{ClassDecision, ClassRequest, GainRequest, HeldFallback, decide_class};
 use crate::enclosure::point;
-use crate::error::{Print, in_order};
-use crate::error::{Rounding, directed};
 use crate::optimise::DesignOptions;
 use crate::params::{Team, TeamClass, Variant};
+use crate::printing::{Print, in_order};
+use crate::printing::{Rounding, directed};
 
 /// The design of one class of a team: its name and count, and the class decision.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -375,7 +375,7 @@ fn build(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::optimise_peak::optimise_peak_moving;
+    use crate::optimise_peak::optimise_peak;
     use crate::params::{Dimension, VehicleClass};
 
     fn team(
@@ -547,7 +547,7 @@ mod tests {
         let g = c.gains().unwrap();
         let summed = crate::peak::analyse_peak(&t_vehicle(), g.alpha, g.beta, 0.05).unwrap();
         let at_rest = crate::peak::analyse_peak(&t_vehicle(), g.alpha, g.beta, 0.0).unwrap();
-        let free = crate::peak::impulse_norms(g.alpha, g.beta)
+        let free = crate::impulse::impulse_norms(g.alpha, g.beta)
             .error_per_initial_speed
             .sup();
         let e1 = moving.radii_epsilon.unwrap();
@@ -603,7 +603,7 @@ mod tests {
                 assert_eq!(r.initial_speed_bounds[0].1, v0);
                 assert!(p.epsilon_pp > rest.radii_epsilon.unwrap());
                 if held.is_none() {
-                    let direct = optimise_peak_moving(&t_vehicle(), &opts, v0).unwrap();
+                    let direct = optimise_peak(&t_vehicle(), &opts, v0).unwrap();
                     assert_eq!(direct.analysis, *designed);
                 }
             }

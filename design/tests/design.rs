@@ -749,6 +749,7 @@ fn max_planner_speed_matches_the_omega_squared_law() {
         big_r,
         Variant::Communicated,
         &opts,
+        0.0,
     )
     .unwrap();
     assert!(
@@ -786,6 +787,7 @@ fn min_accel_bound_matches_the_inverse_mu_law_without_disturbance() {
         big_r,
         Variant::Communicated,
         &opts,
+        0.0,
     )
     .unwrap();
     assert!(
@@ -794,8 +796,15 @@ fn min_accel_bound_matches_the_inverse_mu_law_without_disturbance() {
         found.value
     );
     // With a disturbance the least μ exceeds 3Δ and certifies R.
-    let with_d =
-        min_accel_bound(&class(1.0, 0.5, 0.0, 0.5), r, big_r, Variant::Sensed, &opts).unwrap();
+    let with_d = min_accel_bound(
+        &class(1.0, 0.5, 0.0, 0.5),
+        r,
+        big_r,
+        Variant::Sensed,
+        &opts,
+        0.0,
+    )
+    .unwrap();
     assert!(with_d.value > 1.5);
     let eps = optimise(&class(with_d.value, 0.5, 0.0, 0.5), &opts)
         .unwrap()
@@ -818,6 +827,7 @@ fn no_planner_speed_fits_when_the_desired_speed_alone_is_too_fast() {
         0.31,
         Variant::Communicated,
         &opts,
+        0.0,
     );
     assert!(matches!(res, Err(NoDesign::Infeasible { .. })), "{res:?}");
 }
@@ -998,7 +1008,7 @@ fn an_inverse_search_that_reaches_its_cap_says_the_limit_lies_beyond() {
     // R = 1e300 m: every ρ the search tries fits, and so does every μ.
     let c = class(10.0, 0.0, 0.0, 1.0);
     let opts = DesignOptions::default();
-    let rho = max_planner_speed(&c, 1.0, 1e300, Variant::Communicated, &opts).unwrap();
+    let rho = max_planner_speed(&c, 1.0, 1e300, Variant::Communicated, &opts, 0.0).unwrap();
     assert!(
         rho.design
             .design
@@ -1009,7 +1019,7 @@ fn an_inverse_search_that_reaches_its_cap_says_the_limit_lies_beyond() {
             .is_certified()
     );
     assert_eq!(rho.limit_bracket, (rho.value, f64::INFINITY));
-    let mu = min_accel_bound(&c, 1.0, 1e300, Variant::Communicated, &opts).unwrap();
+    let mu = min_accel_bound(&c, 1.0, 1e300, Variant::Communicated, &opts, 0.0).unwrap();
     assert!(
         mu.design
             .design
@@ -1021,7 +1031,7 @@ fn an_inverse_search_that_reaches_its_cap_says_the_limit_lies_beyond() {
     );
     assert_eq!(mu.limit_bracket, (0.0, mu.value));
     // An ordinary radius still brackets the limit tightly.
-    let tight = max_planner_speed(&c, 1.0, 5.0, Variant::Communicated, &opts).unwrap();
+    let tight = max_planner_speed(&c, 1.0, 5.0, Variant::Communicated, &opts, 0.0).unwrap();
     let (lo, hi) = tight.limit_bracket;
     assert!(lo == tight.value && hi > lo && (hi - lo) < 1e-8 * hi);
 }

@@ -23,8 +23,8 @@
 //!
 //! Data flows one way: this crate reads `tether-design`, `tether-sim` and
 //! `tether-verify`, and none knows of it. Text a comparison states (the paper's wording, Tether's
-//! value with its unit) is made here, since it is what the report says; tables,
-//! Markdown and plots are made by the CLI.
+//! value with its unit), the reports' Markdown and HTML and every plot (SVG, with
+//! plotters) are made here; the CLI writes them to files and prints its tables.
 
 mod certify;
 mod distances;
@@ -36,8 +36,8 @@ pub use certify::{
     Assumption, AssumptionStatus, CampaignEvidence, CertificateReport, Certification, CertifyInput,
     Checked, ClassBounds, ClassDesign, Decision, DesignSection, Difference, Evidence, FORMAT, Fix,
     FixKind, InputFile, Inputs, ObligationRow, Plots, Progress, Provenance, RadiusLines,
-    RecordableRun, ScenarioEvidence, Silent, TeamDesign, TeamScenario, Trace, TraceFile, Verdict,
-    WorstMargin, certify_team, check, compare, html, inputs_hash, markdown, schema_json,
+    RecordableRun, ScenarioEvidence, Silent, TeamDesign, TeamScenario, TeamVerdict, Trace,
+    TraceFile, WorstMargin, certify_team, check, compare, html, inputs_hash, markdown, schema_json,
     sha256_hex, team_scenario, team_template,
 };
 pub use distances::Distances;
@@ -47,7 +47,8 @@ pub use paper::{
     PAPER_SWAP_MATCHED, SEC_VI, SecVi, Shipped, TABLE_1, Table1,
 };
 pub use reproduce::{
-    Comparison, Fig4Series, Reproduction, Table1Series, reproduce, reproduction_report,
+    Comparison, Fig4Series, Figure, Reproduction, Table1Series, reproduce, reproduction_figures,
+    reproduction_report, rmin_svg,
 };
 
 /// The one scalar type of Tether.

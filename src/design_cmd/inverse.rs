@@ -50,8 +50,8 @@ pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
     }
     let variant: Variant = a.team.variant.into();
     let result = match a.solve_for {
-        Unknown::PlannerSpeed => max_planner_speed_moving(&class, r, big_r, variant, &opts, v0),
-        Unknown::AccelBound => min_accel_bound_moving(&class, r, big_r, variant, &opts, v0),
+        Unknown::PlannerSpeed => max_planner_speed(&class, r, big_r, variant, &opts, v0),
+        Unknown::AccelBound => min_accel_bound(&class, r, big_r, variant, &opts, v0),
     };
     match &result {
         // The answer itself out of range: no flag to blame, the reason says why.

@@ -15,7 +15,7 @@ use tether_design::{
     GainObjective, GainRequest, GainSource, Gains, HeldFallback, HeldPeakAnalysis, HoldCoverage,
     InverseResult, KktBackend, NoDesign, ParamError, PeakAnalysis, PeakDesign, Shown, SweepAxis,
     SweepRow, Team, TeamClass, TeamReport, TrackingBound, Variant, VehicleClass, Verdict,
-    decide_class, design_team, max_planner_speed_moving, min_accel_bound_moving, sweep_moving,
+    decide_class, design_team, max_planner_speed, min_accel_bound, sweep,
 };
 
 use crate::Outcome;

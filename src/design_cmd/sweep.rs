@@ -128,7 +128,7 @@ pub(super) fn run_sweep(a: SweepArgs) -> Result<Outcome> {
         finite_positive("--safety-radius", r, "the safety radius r (m)")?;
     }
     let variant: Variant = a.team.variant.into();
-    let rows = sweep_moving(&class, &axis, a.team.safety_radius, variant, &opts, v0);
+    let rows = sweep(&class, &axis, a.team.safety_radius, variant, &opts, v0);
     let certified = rows.iter().all(|r| r.epsilon.is_some());
     if a.common.json {
         print_json(&SweepJson {

@@ -41,7 +41,7 @@ fn main() {
         "",
     )
     .unwrap();
-    let peak = optimise_peak(&class, &DesignOptions::default()).unwrap();
+    let peak = optimise_peak(&class, &DesignOptions::default(), 0.0).unwrap();
     let mut rows = Vec::new();
     // v̄ = μ/(2α) must exceed ω, so α < μ/(2ω) = 12.5.
     for i in 0..=16 {

@@ -343,57 +343,6 @@ fn prop3_obligations(
     let over_box = chain(&g, v, class.disturbance_bound, omega);
     let domain = params_domain(class);
 
-    // The closed form is a point formula: compare it with the chain at the box's
-    // centre, both with the exact v̄ = (μ+Δ)/(2α) the closed form assumes.
-    let centre = class.centre();
-    let (agreement, closed) = match VehicleClass::new(centre, "class") {
-        Ok(vc) => {
-            let closed = (settings.model.closed_form)(&vc, &g);
-            let c_v = (point(centre.accel_bound) + point(centre.disturbance_bound)) / point(2.0);
-            let exact = chain(
-                &g,
-                c_v / point(g.alpha),
-                point(centre.disturbance_bound),
-                point(centre.desired_speed_bound) + point(centre.planner_speed),
-            );
-            (Some(exact), Some(closed))
-        }
-        Err(_) => (None, None),
-    };
-    let at: Vec<f64> = vec![
-        centre.disturbance_bound,
-        centre.desired_speed_bound,
-        centre.planner_speed,
-    ];
-    let compare = |name: &'static str, ours: Interval, theirs: Interval| -> Status {
-        if agree(ours, theirs) {
-            Status::scalar_certified(0.0, at.clone())
-        } else {
-            Status::Violated {
-                witness: at.clone(),
-                reason: format!(
-                    "the proof's chain gives {name} ∈ [{:e}, {:e}], the closed form \
-                     [{:e}, {:e}]: one of them is wrong",
-                    ours.inf(),
-                    ours.sup(),
-                    theirs.inf(),
-                    theirs.sup()
-                ),
-            }
-        }
-    };
-    let finite = |x: Interval, what: &str| -> Status {
-        if x.sup().is_finite() {
-            Status::scalar_certified(0.0, Vec::new())
-        } else {
-            Status::Inconclusive {
-                undecided: 1,
-                fraction: 1.0,
-                reason: format!("{what} overflows binary64 at these gains"),
-            }
-        }
-    };
-
     let mut out = Vec::new();
     out.push(Obligation {
         name: "prop3-window-integral",
@@ -403,25 +352,9 @@ fn prop3_obligations(
             .into(),
         domain: domain.clone(),
         value: Some(up(over_box.phi)),
-        status: finite(over_box.phi, "‖Φ‖max"),
+        status: finite_status(over_box.phi, "‖Φ‖max"),
     });
-    // ψ: the chain against the closed form.
-    // The closed form against the chain: a disagreement is a bug, whichever
-    // certificate of ε the class ends up using, so it is its own obligation.
-    let agreement_status = match (agreement, closed) {
-        (Some(exact), Some(closed)) => match compare("ψ", exact.psi, closed.psi) {
-            s @ Status::Violated { .. } => s,
-            _ => compare("ε", exact.epsilon, closed.epsilon),
-        },
-        _ => Status::Inconclusive {
-            undecided: 1,
-            fraction: 1.0,
-            reason: "the box's centre is not a valid class, so the closed form cannot be \
-                     evaluated there"
-                .into(),
-        },
-    };
-    let psi_status = finite(over_box.psi, "ψ");
+    let psi_status = finite_status(over_box.psi, "ψ");
     out.push(Obligation {
         name: "prop3-psi",
         reference: "Prop. 3 (step 3), (9)",
@@ -469,7 +402,7 @@ fn prop3_obligations(
         statement: "‖q − p‖ ≤ ψ/β once t ≥ λ/α (value: ψ/β, m)".into(),
         domain: domain.clone(),
         value: Some(up(over_box.ultimate)),
-        status: needs_nine(finite(over_box.ultimate, "ψ/β")),
+        status: needs_nine(finite_status(over_box.ultimate, "ψ/β")),
     });
     out.push(Obligation {
         name: "prop3-transient-bound",
@@ -479,9 +412,9 @@ fn prop3_obligations(
             .into(),
         domain: domain.clone(),
         value: Some(up(over_box.transient)),
-        status: finite(over_box.transient, "(v̄+ω)λ/α"),
+        status: finite_status(over_box.transient, "(v̄+ω)λ/α"),
     });
-    let eps_status = finite(over_box.epsilon, "ε");
+    let eps_status = finite_status(over_box.epsilon, "ε");
     out.push(Obligation {
         name: "prop3-epsilon",
         reference: "(10)",
@@ -499,9 +432,81 @@ fn prop3_obligations(
             .into(),
         domain,
         value: None,
-        status: agreement_status,
+        status: closed_form_agreement(class, &g, settings),
     });
     out
+}
+
+/// Whether `x`'s enclosure is finite: certified, or inconclusive because `what`
+/// overflows binary64 at these gains.
+fn finite_status(x: Interval, what: &str) -> Status {
+    if x.sup().is_finite() {
+        Status::scalar_certified(0.0, Vec::new())
+    } else {
+        Status::Inconclusive {
+            undecided: 1,
+            fraction: 1.0,
+            reason: format!("{what} overflows binary64 at these gains"),
+        }
+    }
+}
+
+/// The design crate's closed forms of ψ and ε against the proof's chain at the
+/// box's centre: a disagreement is a bug, whichever certificate of ε the class ends
+/// up using, so it is its own obligation.
+fn closed_form_agreement(class: &ClassBox, g: &Gains, settings: &Settings) -> Status {
+    // The closed form is a point formula: compare it with the chain at the box's
+    // centre, both with the exact v̄ = (μ+Δ)/(2α) the closed form assumes.
+    let centre = class.centre();
+    let (agreement, closed) = match VehicleClass::new(centre, "class") {
+        Ok(vc) => {
+            let closed = (settings.model.closed_form)(&vc, g);
+            let c_v = (point(centre.accel_bound) + point(centre.disturbance_bound)) / point(2.0);
+            let exact = chain(
+                g,
+                c_v / point(g.alpha),
+                point(centre.disturbance_bound),
+                point(centre.desired_speed_bound) + point(centre.planner_speed),
+            );
+            (Some(exact), Some(closed))
+        }
+        Err(_) => (None, None),
+    };
+    let at: Vec<f64> = vec![
+        centre.disturbance_bound,
+        centre.desired_speed_bound,
+        centre.planner_speed,
+    ];
+    let compare = |name: &'static str, ours: Interval, theirs: Interval| -> Status {
+        if agree(ours, theirs) {
+            Status::scalar_certified(0.0, at.clone())
+        } else {
+            Status::Violated {
+                witness: at.clone(),
+                reason: format!(
+                    "the proof's chain gives {name} ∈ [{:e}, {:e}], the closed form \
+                     [{:e}, {:e}]: one of them is wrong",
+                    ours.inf(),
+                    ours.sup(),
+                    theirs.inf(),
+                    theirs.sup()
+                ),
+            }
+        }
+    };
+    match (agreement, closed) {
+        (Some(exact), Some(closed)) => match compare("ψ", exact.psi, closed.psi) {
+            s @ Status::Violated { .. } => s,
+            _ => compare("ε", exact.epsilon, closed.epsilon),
+        },
+        _ => Status::Inconclusive {
+            undecided: 1,
+            fraction: 1.0,
+            reason: "the box's centre is not a valid class, so the closed form cannot be \
+                     evaluated there"
+                .into(),
+        },
+    }
 }
 
 /// The certified ε of a class and the certificate that proved it: the least ε

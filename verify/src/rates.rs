@@ -55,7 +55,7 @@ fn held(class: &VehicleClass, alpha: f64, beta: f64, h: f64) -> Option<f64> {
 /// The curve at `rates` (Hz), after a continuous-time row.
 pub fn rate_curve(class: &VehicleClass, rates: &[f64]) -> Vec<RatePoint> {
     let opts = DesignOptions::default();
-    let peak_gains = optimise_peak(class, &opts)
+    let peak_gains = optimise_peak(class, &opts, 0.0)
         .ok()
         .map(|d| (d.analysis.alpha, d.analysis.beta, d.analysis.epsilon_pp));
     let prop3 = optimise(class, &opts).ok().map(|d| d.analysis);

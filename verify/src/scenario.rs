@@ -10,7 +10,7 @@
 use tether_design::enclosure::point;
 use tether_design::{
     Bound, DesignOptions, Dimension, Team, TeamClass, Variant, VehicleClass, control_period,
-    optimise, optimise_peak_moving, optimise_peak_sampled, optimise_sampled,
+    optimise, optimise_peak, optimise_peak_sampled, optimise_sampled,
 };
 use tether_sim::{BuiltScenario, Scenario, ScenarioError};
 
@@ -99,7 +99,7 @@ pub fn scenario_team(scenario: &Scenario) -> Result<ScenarioTeam, ScenarioError>
         let optimal_for = |dd: f64| {
             let v = vehicle.with_disturbance_bound(dd).ok()?;
             if peak {
-                let a = optimise_peak_moving(&v, &opts, v0).ok()?.analysis;
+                let a = optimise_peak(&v, &opts, v0).ok()?.analysis;
                 Some((a.alpha, a.beta, None))
             } else {
                 let g = optimise(&v, &opts).ok()?.analysis.gains;

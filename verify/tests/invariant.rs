@@ -390,7 +390,7 @@ fn where_the_peak_certificate_holds_the_invariant_set_is_not_below_it() {
         "",
     )
     .unwrap();
-    let design = optimise_peak(&class, &DesignOptions::default()).unwrap();
+    let design = optimise_peak(&class, &DesignOptions::default(), 0.0).unwrap();
     let gains = [
         (design.analysis.alpha, design.analysis.beta),
         (6.0, 8.0),  // real roots, deep inside the linear regime

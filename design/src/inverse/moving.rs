@@ -90,7 +90,7 @@ impl Probe {
     }
 }
 
-/// What each certificate of `bound` says of a [`bounded_design_moving`] result.
+/// What each certificate of `bound` says of a [`bounded_design`] result.
 fn probe(
     radii: &Radii,
     bound: Bound,
@@ -244,18 +244,18 @@ pub(super) fn moving_note(bound: Bound, initial_speed: Real) -> String {
 /// The largest planner speed ρ for which the optimal design of `class` (its own ρ
 /// is ignored) certifies the sensing radius R (`R > r + 4ε*`, or `r + 5ε*` sensed)
 /// for vehicles whose initial speed ‖q̇(0)‖ is at most `initial_speed` = v₀ (m/s):
-/// every value is designed by [`bounded_design_moving`] at v₀ (under
-/// [`Bound::Peak`], the peak-optimal gains for v₀). At v₀ = 0 this is
-/// [`max_planner_speed`], bit for bit; above, the bracketed search of this module's
-/// docs. The value returned is certified with its design, and the bracket's far end
+/// every value is designed by [`bounded_design`] at v₀ (under
+/// [`Bound::Peak`], the peak-optimal gains for v₀). At v₀ = 0 this is the search
+/// from rest (`max_planner_speed_from_rest`), bit for bit; above, the bracketed
+/// search of this module's docs. The value returned is certified with its design, and the bracket's far end
 /// was evaluated at v₀ and does not fit.
 ///
 /// [`NoDesign::Infeasible`] where no value from the floor of the search (2⁻⁶⁰ times
 /// the limit from rest) up fits: ε_pp* keeps a positive limit as ρ → 0 (the start's
-/// own transient), and Prop. 3 needs `v₀ ≤ v̄ ∝ v^d + ρ`. Errors otherwise as
-/// [`max_planner_speed`]'s, plus [`NoDesign::OutOfRange`] naming `initial_speed`
+/// own transient), and Prop. 3 needs `v₀ ≤ v̄ ∝ v^d + ρ`. Errors otherwise as the
+/// search from rest's, plus [`NoDesign::OutOfRange`] naming `initial_speed`
 /// where v₀ is negative or not finite.
-pub fn max_planner_speed_moving(
+pub fn max_planner_speed(
     class: &VehicleClass,
     safety_radius: Real,
     sensing_radius: Real,
@@ -264,7 +264,8 @@ pub fn max_planner_speed_moving(
     initial_speed: Real,
 ) -> Result<InverseResult, NoDesign> {
     check_initial_speed(initial_speed)?;
-    let from_rest = max_planner_speed(class, safety_radius, sensing_radius, variant, opts)?;
+    let from_rest =
+        max_planner_speed_from_rest(class, safety_radius, sensing_radius, variant, opts)?;
     if initial_speed == 0.0 {
         return Ok(from_rest);
     }
@@ -279,11 +280,7 @@ pub fn max_planner_speed_moving(
             .map_err(|e| NoDesign::SolverFailure {
                 reason: format!("the search left the valid planner speeds: {e}"),
             })?;
-        probe(
-            &radii,
-            opts.bound,
-            bounded_design_moving(&c, opts, initial_speed),
-        )
+        probe(&radii, opts.bound, bounded_design(&c, opts, initial_speed))
     };
     let (from, upper) = from_rest.limit_bracket;
     let top = upper.is_finite().then_some(upper);
@@ -431,9 +428,8 @@ mod tests {
         for (bound, want) in golden {
             let opts = with(bound);
             for ((c, r, big_r), want) in cases.iter().zip(want) {
-                let rho =
-                    |v0| max_planner_speed_moving(c, *r, *big_r, Variant::Communicated, &opts, v0);
-                let mu = |v0| min_accel_bound_moving(c, *r, *big_r, Variant::Sensed, &opts, v0);
+                let rho = |v0| max_planner_speed(c, *r, *big_r, Variant::Communicated, &opts, v0);
+                let mu = |v0| min_accel_bound(c, *r, *big_r, Variant::Sensed, &opts, v0);
                 let bits = |a: &InverseResult, b: &InverseResult| {
                     [
                         a.value,
@@ -454,8 +450,8 @@ mod tests {
                 assert_eq!(got, want, "{bound:?}");
                 // The functions from rest are the same searches.
                 let old = match (
-                    max_planner_speed(c, *r, *big_r, Variant::Communicated, &opts),
-                    min_accel_bound(c, *r, *big_r, Variant::Sensed, &opts),
+                    max_planner_speed(c, *r, *big_r, Variant::Communicated, &opts, 0.0),
+                    min_accel_bound(c, *r, *big_r, Variant::Sensed, &opts, 0.0),
                 ) {
                     (Ok(a), Ok(b)) => Some(bits(&a, &b)),
                     _ => None,
@@ -474,7 +470,7 @@ mod tests {
         r: Real,
         big_r: Real,
     ) -> bool {
-        match bounded_design_moving(c, opts, v0) {
+        match bounded_design(c, opts, v0) {
             Ok(d) => super::super::tests::least(r, d.tracking_bound.epsilon) < big_r,
             Err(NoDesign::OutOfRange { field, .. }) if field == "initial_speed" => false,
             Err(NoDesign::Infeasible { .. }) => false,
@@ -493,9 +489,9 @@ mod tests {
         ] {
             for bound in BOUNDS {
                 let opts = with(bound);
-                let rest = max_planner_speed(&c, r, big_r, v, &opts).unwrap();
+                let rest = max_planner_speed(&c, r, big_r, v, &opts, 0.0).unwrap();
                 for v0 in [0.1, 0.3] {
-                    let found = max_planner_speed_moving(&c, r, big_r, v, &opts, v0)
+                    let found = max_planner_speed(&c, r, big_r, v, &opts, v0)
                         .unwrap_or_else(|no| panic!("{bound:?} v₀ = {v0}: {no:?}"));
                     let rho = found.value;
                     let at = c.with_planner_speed(rho).unwrap();
@@ -503,7 +499,7 @@ mod tests {
                     // The design returned is the forward design there, for v₀.
                     assert_eq!(
                         found.design,
-                        bounded_design_moving(&at, &opts, v0).unwrap(),
+                        bounded_design(&at, &opts, v0).unwrap(),
                         "{bound:?} {v0}"
                     );
                     if let Some(p) = &found.design.peak {
@@ -536,7 +532,7 @@ mod tests {
             // is at most the previous bracket's far end (for μ, mirrored).
             let (mut last_rho, mut last_mu) = (Real::INFINITY, 0.0);
             for v0 in [0.0, 0.05, 0.1, 0.2, 0.4, 0.8] {
-                match max_planner_speed_moving(&c, r, big_r, v, &opts, v0) {
+                match max_planner_speed(&c, r, big_r, v, &opts, v0) {
                     Ok(found) => {
                         assert!(found.value <= last_rho, "{bound:?} {v0}: {}", found.value);
                         last_rho = found.limit_bracket.1;
@@ -545,7 +541,7 @@ mod tests {
                     Err(NoDesign::Infeasible { .. }) => last_rho = 0.0,
                     Err(no) => panic!("{bound:?} {v0}: {no:?}"),
                 }
-                match min_accel_bound_moving(&c, r, big_r, v, &opts, v0) {
+                match min_accel_bound(&c, r, big_r, v, &opts, v0) {
                     Ok(found) => {
                         assert!(found.value >= last_mu, "{bound:?} {v0}: {}", found.value);
                         last_mu = found.limit_bracket.0;
@@ -571,18 +567,18 @@ mod tests {
         let v = Variant::Communicated;
         let c = class(12.5, 0.0, 0.0, 0.5);
         // v₀ = 5 m/s: no tracker keeps ‖q − p‖ below v₀²/(2μ) = 1 m, and R − r = 0.7 m.
-        let no = max_planner_speed_moving(&c, 0.3, 1.0, v, &with(Bound::Peak), 5.0).unwrap_err();
+        let no = max_planner_speed(&c, 0.3, 1.0, v, &with(Bound::Peak), 5.0).unwrap_err();
         assert!(matches!(no, NoDesign::Infeasible { .. }), "{no:?}");
         assert!(no.reason().contains("v₀ = 5 m/s"), "{}", no.reason());
         // Prop. 3 (with Δ = 0, v̄ ∝ ω): v₀ above v̄ of its gains at the limit from rest.
-        let no = max_planner_speed_moving(&c, 0.3, 1.0, v, &with(Bound::Prop3), 5.0).unwrap_err();
+        let no = max_planner_speed(&c, 0.3, 1.0, v, &with(Bound::Prop3), 5.0).unwrap_err();
         assert!(matches!(no, NoDesign::Infeasible { .. }), "{no:?}");
         assert!(no.reason().contains("v₀ ≤ v̄"), "{}", no.reason());
         for bad in [-0.1, Real::NAN, Real::INFINITY] {
             for bound in BOUNDS {
                 for found in [
-                    max_planner_speed_moving(&c, 0.3, 1.0, v, &with(bound), bad),
-                    min_accel_bound_moving(&c, 0.3, 1.0, v, &with(bound), bad),
+                    max_planner_speed(&c, 0.3, 1.0, v, &with(bound), bad),
+                    min_accel_bound(&c, 0.3, 1.0, v, &with(bound), bad),
                 ] {
                     match found {
                         Err(NoDesign::OutOfRange { field, .. }) => {

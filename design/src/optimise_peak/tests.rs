@@ -1,8 +1,8 @@
 use proptest::prelude::*;
 
 use super::*;
+use crate::impulse::impulse_norms;
 use crate::params::ClassParams;
-use crate::peak::impulse_norms;
 
 fn class(mu: Real, delta: Real, vd: Real, rho: Real) -> VehicleClass {
     VehicleClass::new(
@@ -24,12 +24,12 @@ fn opts() -> DesignOptions {
 }
 
 fn best(c: &VehicleClass) -> PeakDesign {
-    optimise_peak(c, &opts()).expect("a peak design")
+    optimise_peak(c, &opts(), 0.0).expect("a peak design")
 }
 
 /// The peak-optimal design for starts no faster than `v0` (m/s).
 fn moving(c: &VehicleClass, v0: Real) -> PeakDesign {
-    optimise_peak_moving(c, &opts(), v0).expect("a peak design")
+    optimise_peak(c, &opts(), v0).expect("a peak design")
 }
 
 #[test]
@@ -78,7 +78,7 @@ fn optimum_is_at_least_the_reversal_limit_for_every_disturbance() {
 fn no_design_when_mu_is_at_most_three_delta() {
     for delta in [1.0 / 3.0 + 1e-9, 0.5, 0.9] {
         assert!(matches!(
-            optimise_peak(&class(1.0, delta, 0.0, 1.0), &opts()),
+            optimise_peak(&class(1.0, delta, 0.0, 1.0), &opts(), 0.0),
             Err(NoDesign::Infeasible { .. })
         ));
     }
@@ -87,7 +87,7 @@ fn no_design_when_mu_is_at_most_three_delta() {
 #[test]
 fn out_of_range_classes_are_refused() {
     assert!(matches!(
-        optimise_peak(&class(1e250, 0.0, 0.0, 1.0), &opts()),
+        optimise_peak(&class(1e250, 0.0, 0.0, 1.0), &opts(), 0.0),
         Err(NoDesign::OutOfRange { .. })
     ));
 }
@@ -394,7 +394,7 @@ fn the_infeasible_edge_does_not_move_with_the_initial_speed() {
     // μ ≤ 3Δ (roughly) has no design at any v₀; just inside, every v₀ has one.
     for v0 in [0.0, 0.1, 10.0] {
         for delta in [1.0 / 3.0 + 1e-9, 0.5] {
-            match optimise_peak_moving(&class(1.0, delta, 0.0, 1.0), &opts(), v0) {
+            match optimise_peak(&class(1.0, delta, 0.0, 1.0), &opts(), v0) {
                 Err(NoDesign::Infeasible { reason }) => {
                     assert!(reason.contains("3Δ"), "{reason}");
                 }
@@ -412,7 +412,7 @@ fn bad_initial_speeds_are_refused_naming_the_field() {
     // ω = 1 m/s here, so 10⁶ ω = 10⁶ m/s is the largest v₀ accepted.
     let c = class(1.0, 0.0, 0.0, 1.0);
     for v0 in [-1e-9, -1.0, Real::NAN, Real::INFINITY, 1.1e6] {
-        match optimise_peak_moving(&c, &opts(), v0) {
+        match optimise_peak(&c, &opts(), v0) {
             Err(NoDesign::OutOfRange { field, reason, .. }) => {
                 assert_eq!(field, "initial_speed");
                 assert!(reason.contains("v₀"), "{reason}");

@@ -3,6 +3,8 @@
 //! laws, and the aligned worst-case input through the saturated loop.
 
 use super::*;
+use crate::impulse::{Roots, impulse_norms};
+use inari::const_interval;
 
 fn class(mu: Real, delta: Real, vd: Real, rho: Real) -> VehicleClass {
     VehicleClass::for_test(mu, delta, vd, rho)

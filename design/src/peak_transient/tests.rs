@@ -1,10 +1,9 @@
 use super::*;
+use crate::impulse::impulse_norms;
 use crate::optimise::DesignOptions;
-use crate::optimise_peak::optimise_peak_moving;
+use crate::optimise_peak::optimise_peak;
 use crate::params::VehicleClass;
-use crate::peak::{
-    analyse_peak, analyse_peak_sharp, impulse_norms, peak_enclosures, peak_enclosures_sharp,
-};
+use crate::peak::{analyse_peak, analyse_peak_sharp, peak_enclosures, peak_enclosures_sharp};
 
 /// `sup_t E(t)` and `sup_t W(t)` in floats, independently of the enclosure: the
 /// responses in PEAK.md's phase form, the partial integrals of |h| by the trapezoid
@@ -125,7 +124,7 @@ fn the_rotorcraft_moving_start_bound_shrinks() {
     let c = class(12.5, 0.0, 0.5);
     let opts = DesignOptions::default();
     for v0 in [0.1, 0.3] {
-        let d = optimise_peak_moving(&c, &opts, v0).unwrap().analysis;
+        let d = optimise_peak(&c, &opts, v0).unwrap().analysis;
         let norms = impulse_norms(d.alpha, d.beta);
         let enc = peak_enclosures_sharp(&c, d.alpha, d.beta, v0);
         let old_e = (enc.epsilon_at_rest + point(v0) * norms.error_per_initial_speed).sup();
@@ -142,7 +141,7 @@ fn the_rotorcraft_moving_start_bound_shrinks() {
             enc.speed_peak.sup()
         );
         // The gains designed from rest: is a start at v₀ certified there now?
-        let rest = optimise_peak_moving(&c, &opts, 0.0).unwrap().analysis;
+        let rest = optimise_peak(&c, &opts, 0.0).unwrap().analysis;
         let at = analyse_peak_sharp(&c, rest.alpha, rest.beta, v0).unwrap();
         let old = analyse_peak(&c, rest.alpha, rest.beta, v0).unwrap();
         assert!(!old.verdict.is_certified());

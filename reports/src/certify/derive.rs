@@ -13,7 +13,10 @@ use super::claims::{assumptions, design_section, obligations};
 use super::evidence::{Progress, Trace, monte_carlo, property_search, scenario};
 use super::fixes::fixes;
 use super::inputs::{input_file, inputs, now, provenance};
-use super::model::{CampaignEvidence, CertificateReport, Decision, Evidence, FORMAT, Verdict};
+use super::model::{
+    CampaignEvidence, CertificateReport, Decision, Evidence, FORMAT, ObligationRow,
+    ScenarioEvidence, TeamVerdict,
+};
 use super::team_scenario::{TeamScenario, team_scenario};
 use crate::Real;
 use crate::error::ReportError;
@@ -148,7 +151,7 @@ fn radius_lines(team: &Team, cert: &TeamCertificate) -> RadiusLines {
         {
             lines.prop3.push((mu, least(d.analysis.epsilon)));
         }
-        if let Ok(d) = tether_design::optimise_peak(&class, &opts)
+        if let Ok(d) = tether_design::optimise_peak(&class, &opts, 0.0)
             && d.analysis.verdict.is_certified()
         {
             lines.peak.push((mu, least(d.analysis.epsilon_pp)));
@@ -333,6 +336,84 @@ pub fn certify_team(
         safety_radius: team.safety_radius,
         ..Plots::default()
     };
+    let (scenario_evidence, scenario_runs) = given_scenarios(input, &mut plots)?;
+    let mut recordable = Vec::new();
+    let team_scenario = team_scenario(&team, &cert, &design, input.control_rate);
+    // What errors call the campaign's scenario: the user's team file it is made of.
+    let origin = format!("{team_path} (its campaign scenario)");
+    let runs = (&team_scenario, origin.as_str());
+    let (campaign, campaign_note) =
+        campaign_evidence(runs, input, progress, &mut plots, &mut recordable);
+    let (property, property_note) = property_evidence(runs, input, progress, &mut recordable);
+    let evidence = Evidence {
+        campaign,
+        campaign_note,
+        property,
+        property_note,
+        scenarios: scenario_evidence,
+    };
+
+    let verdict = verdict(&team, &cert, &obligations, &evidence);
+    let certified = verdict.certified;
+    let fixes = if certified {
+        Vec::new()
+    } else {
+        fixes(&team, input.control_rate)
+    };
+
+    plots.bounds = team
+        .classes
+        .iter()
+        .zip(&design_section.classes)
+        .map(|(tc, d)| ClassBounds {
+            name: tc.name.clone(),
+            prop3: d.epsilon_prop3,
+            peak: d.epsilon_peak,
+            speed_bound: d.speed_bound,
+            accel_bound: tc.vehicle.params().accel_bound,
+        })
+        .collect();
+    plots.radius_lines = radius_lines(&team, &cert);
+
+    let team_file = input_file(team_path, team_text);
+    let scenario_files = input
+        .scenarios
+        .iter()
+        .map(|(p, t)| input_file(p, t))
+        .collect();
+    let report = CertificateReport {
+        format: FORMAT.into(),
+        tether: provenance(),
+        date: now(),
+        inputs: inputs(
+            team_file,
+            scenario_files,
+            input.seed,
+            (input.cases, input.property_cases),
+            input.control_rate,
+        ),
+        design: design_section,
+        obligations,
+        assumptions: assumptions(&team, input.control_rate),
+        evidence,
+        verdict,
+        fixes,
+        traces: Vec::new(),
+    };
+    recordable.extend(scenario_runs);
+    Ok(Certification {
+        report,
+        plots,
+        recordable,
+    })
+}
+
+/// The given scenarios' evidence, their plots' traces and their runs to record
+/// (bad input if one does not run).
+fn given_scenarios(
+    input: &CertifyInput,
+    plots: &mut Plots,
+) -> Result<(Vec<ScenarioEvidence>, Vec<RecordableRun>), ReportError> {
     let mut scenario_evidence = Vec::new();
     let mut scenario_runs = Vec::new();
     for (k, (path, text)) in input.scenarios.iter().enumerate() {
@@ -351,23 +432,17 @@ pub fn certify_team(
         }
         scenario_evidence.push(e);
     }
-    let mut recordable = Vec::new();
-    let team_scenario = team_scenario(&team, &cert, &design, input.control_rate);
-    // What errors call the campaign's scenario: the user's team file it is made of.
-    let origin = format!("{team_path} (its campaign scenario)");
-    let runs = (&team_scenario, origin.as_str());
-    let (campaign, campaign_note) =
-        campaign_evidence(runs, input, progress, &mut plots, &mut recordable);
-    let (property, property_note) = property_evidence(runs, input, progress, &mut recordable);
-    let evidence = Evidence {
-        campaign,
-        campaign_note,
-        property,
-        property_note,
-        scenarios: scenario_evidence,
-    };
+    Ok((scenario_evidence, scenario_runs))
+}
 
-    // The verdict.
+/// The verdict: certified when every needed obligation holds and the evidence has
+/// no violation, with one reason a line otherwise.
+fn verdict(
+    team: &Team,
+    cert: &TeamCertificate,
+    obligations: &[ObligationRow],
+    evidence: &Evidence,
+) -> TeamVerdict {
     let mut reasons = Vec::new();
     for o in obligations.iter().filter(|o| o.needed) {
         if o.decision != Decision::Certified {
@@ -455,61 +530,11 @@ pub fn certify_team(
     if !certified && reasons.is_empty() {
         reasons.push("the certificate does not hold".into());
     }
-    let fixes = if certified {
-        Vec::new()
-    } else {
-        fixes(&team, input.control_rate)
-    };
-
-    plots.bounds = team
-        .classes
-        .iter()
-        .zip(&design_section.classes)
-        .map(|(tc, d)| ClassBounds {
-            name: tc.name.clone(),
-            prop3: d.epsilon_prop3,
-            peak: d.epsilon_peak,
-            speed_bound: d.speed_bound,
-            accel_bound: tc.vehicle.params().accel_bound,
-        })
-        .collect();
-    plots.radius_lines = radius_lines(&team, &cert);
-
-    let team_file = input_file(team_path, team_text);
-    let scenario_files = input
-        .scenarios
-        .iter()
-        .map(|(p, t)| input_file(p, t))
-        .collect();
-    let report = CertificateReport {
-        format: FORMAT.into(),
-        tether: provenance(),
-        date: now(),
-        inputs: inputs(
-            team_file,
-            scenario_files,
-            input.seed,
-            (input.cases, input.property_cases),
-            input.control_rate,
-        ),
-        design: design_section,
-        obligations,
-        assumptions: assumptions(&team, input.control_rate),
-        evidence,
-        verdict: Verdict {
-            certified,
-            summary,
-            reasons,
-        },
-        fixes,
-        traces: Vec::new(),
-    };
-    recordable.extend(scenario_runs);
-    Ok(Certification {
-        report,
-        plots,
-        recordable,
-    })
+    TeamVerdict {
+        certified,
+        summary,
+        reasons,
+    }
 }
 
 /// A file name's stem in letters, digits, `-` and `_` only (`paper-swap`).

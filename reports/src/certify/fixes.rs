@@ -1,7 +1,7 @@
 //! What would fix a team that is not certified, under each certificate: the least
 //! R at the optimal gains (the class decisions for the loop the report certifies),
 //! and, for the R given, per class the largest ρ and the least μ with their gains
-//! (by inverse design, [`max_planner_speed_moving`] and [`min_accel_bound_moving`],
+//! (by inverse design, [`max_planner_speed`] and [`min_accel_bound`],
 //! for the class's initial-speed bound v₀, with [`Bound::Prop3`] or [`Bound::Peak`]:
 //! each the certified end of its search, with the certified design there).
 //!
@@ -13,7 +13,7 @@
 
 use tether_design::{
     Bound, BoundedDesign, DesignOptions, GuaranteeRadii, InverseResult, NoDesign, Team,
-    max_planner_speed_moving, min_accel_bound_moving,
+    max_planner_speed, min_accel_bound,
 };
 
 use super::model::{Fix, FixKind};
@@ -263,14 +263,9 @@ fn candidates(team: &Team, control_rate: Option<Real>) -> Vec<Fix> {
                 FixKind::LargestPlannerSpeed,
                 "m/s",
                 "ρ ≤",
-                max_planner_speed_moving,
+                max_planner_speed,
             ),
-            (
-                FixKind::LeastAccelBound,
-                "m/s²",
-                "μ ≥",
-                min_accel_bound_moving,
-            ),
+            (FixKind::LeastAccelBound, "m/s²", "μ ≥", min_accel_bound),
         ];
         for c in &team.classes {
             for (kind, unit, relation, search) in searches {
@@ -299,7 +294,7 @@ fn candidates(team: &Team, control_rate: Option<Real>) -> Vec<Fix> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use tether_design::{bounded_design_moving, optimise_peak, optimise_peak_moving};
+    use tether_design::{bounded_design, optimise_peak};
 
     /// The shipped two-rotorcraft team, its class starting at up to `v0` m/s.
     fn team(v0: Real) -> Team {
@@ -319,8 +314,10 @@ mod tests {
             bound: Bound::Peak,
             ..DesignOptions::default()
         };
-        let at_rest = optimise_peak(vehicle, &opts).expect("designs").analysis;
-        let for_start = optimise_peak_moving(vehicle, &opts, 0.1)
+        let at_rest = optimise_peak(vehicle, &opts, 0.0)
+            .expect("designs")
+            .analysis;
+        let for_start = optimise_peak(vehicle, &opts, 0.1)
             .expect("designs")
             .analysis;
         let all = fixes(&moving, None);
@@ -346,7 +343,7 @@ mod tests {
         let still = fixes(&team(0.0), None);
         let (moving_rho, resting_rho) = (rho(&all), rho(&still));
         assert!(moving_rho < resting_rho, "{moving_rho} vs {resting_rho}");
-        let at = bounded_design_moving(
+        let at = bounded_design(
             &vehicle.with_planner_speed(moving_rho).expect("valid"),
             &opts,
             0.1,

@@ -48,6 +48,6 @@ pub use markdown::markdown;
 pub use model::{
     Assumption, AssumptionStatus, CampaignEvidence, CertificateReport, ClassDesign, Decision,
     DesignSection, Evidence, FORMAT, Fix, FixKind, InputFile, Inputs, ObligationRow, Provenance,
-    ScenarioEvidence, TeamDesign, TraceFile, Verdict, WorstMargin, schema_json,
+    ScenarioEvidence, TeamDesign, TeamVerdict, TraceFile, WorstMargin, schema_json,
 };
 pub use team_scenario::{TeamScenario, team_scenario};

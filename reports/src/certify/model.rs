@@ -33,7 +33,7 @@ pub struct CertificateReport {
     /// Simulation evidence: the campaign and the given scenarios.
     pub evidence: Evidence,
     /// The verdict and its reasons.
-    pub verdict: Verdict,
+    pub verdict: TeamVerdict,
     /// For a team that is not certified: what would fix it, by inverse design
     /// (empty for a certified team).
     pub fixes: Vec<Fix>,
@@ -375,10 +375,11 @@ pub struct Evidence {
     pub scenarios: Vec<ScenarioEvidence>,
 }
 
-/// The verdict.
+/// The team's verdict: certified or not, with the reasons (the design crate's
+/// [`Verdict`](tether_design::Verdict) is one check's).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
-pub struct Verdict {
+pub struct TeamVerdict {
     /// Whether the team is certified: every needed obligation holds and the
     /// evidence has no violation.
     pub certified: bool,

@@ -5,9 +5,9 @@
 
 use tether_design::{Rounding, Shown, directed, significant};
 
-use super::derive::{Certification, Plots};
+use super::derive::{Certification, Plots, RadiusLines};
 use super::evidence::Trace;
-use super::model::{CertificateReport, Decision, FixKind, WorstMargin};
+use super::model::{CertificateReport, Decision, FixKind, TeamDesign, WorstMargin};
 use super::plot::{Chart, Series, svg};
 use crate::Real;
 
@@ -174,8 +174,12 @@ fn design_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
             })
             .collect(),
     ));
-    let t = &r.design.team;
-    out.push(Block::Table(
+    out.push(team_table(&r.design.team));
+}
+
+/// The team's radii, rate and spacing, one row each.
+fn team_table(t: &TeamDesign) -> Block {
+    Block::Table(
         vec!["team".into(), "value".into()],
         vec![
             vec![
@@ -237,7 +241,7 @@ fn design_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
                     .map_or("—".into(), |x| format!("{} m", up(x))),
             ],
         ],
-    ));
+    )
 }
 
 fn obligation_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
@@ -436,6 +440,22 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
         Block::Heading(1, format!("Certification report: `{}`", r.inputs.team.path)),
         Block::Verdict(r.verdict.certified, r.verdict.summary.clone()),
     ];
+    input_blocks(r, &mut out);
+    design_blocks(r, &mut out);
+    obligation_blocks(r, &mut out);
+    evidence_blocks(c, &mut out);
+    radius_figure(&c.plots.radius_lines, &mut out);
+    verdict_blocks(r, &mut out);
+    out.push(Block::Paragraph(
+        "Re-derive every claim from the recorded inputs: `tether certify --check \
+         certificate.json`."
+            .into(),
+    ));
+    out
+}
+
+/// Section 1: the input files with their hashes, the seed and the team file.
+fn input_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
     // 1. Inputs.
     out.push(Block::Heading(2, "1. Inputs".into()));
     let mut files = vec![vec![
@@ -464,8 +484,12 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
         format!("date: {}", r.date),
     ]));
     out.push(Block::Code("toml", r.inputs.team.text.clone()));
-    design_blocks(r, &mut out);
-    obligation_blocks(r, &mut out);
+}
+
+/// Section 4: the campaign's and the property search's evidence, each scenario's,
+/// their plots and the Rerun traces.
+fn evidence_blocks(c: &Certification, out: &mut Vec<Block>) {
+    let r = &c.report;
     // 4. Evidence.
     out.push(Block::Heading(2, "4. Evidence".into()));
     for (campaign, note) in [
@@ -524,7 +548,7 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
             &format!("Campaign case {case} (least distance)"),
             trace,
             &c.plots,
-            &mut out,
+            out,
         );
     }
     for (s, (name, trace)) in r.evidence.scenarios.iter().zip(&c.plots.scenarios) {
@@ -551,7 +575,7 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
         if !s.first_violations.is_empty() {
             out.push(Block::List(s.first_violations.clone()));
         }
-        trace_figures(&format!("Scenario {name}"), trace, &c.plots, &mut out);
+        trace_figures(&format!("Scenario {name}"), trace, &c.plots, out);
     }
     if !r.traces.is_empty() {
         out.push(Block::Heading(3, "Rerun traces".into()));
@@ -576,7 +600,10 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
                 .collect(),
         ));
     }
-    let lines = &c.plots.radius_lines;
+}
+
+/// The least certified R against μ under each certificate, with the team's point.
+fn radius_figure(lines: &RadiusLines, out: &mut Vec<Block>) {
     let mut series = vec![
         Series {
             markers: true,
@@ -609,6 +636,10 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
             ),
         ));
     }
+}
+
+/// Section 5: the verdict, its reasons and the fixes.
+fn verdict_blocks(r: &CertificateReport, out: &mut Vec<Block>) {
     // 5. Verdict and fixes.
     out.push(Block::Heading(2, "5. Verdict".into()));
     out.push(Block::Verdict(
@@ -625,10 +656,10 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
         ));
         if let Some(f) = r.inputs.control_rate {
             out.push(Block::Paragraph(format!(
-                "Each fix is computed by the design crate's inverse design for continuous-time \
-                 control; the certificate above is for (8) held at {} Hz, whose hold adds its \
-                 excess δ_h to the disturbance, so a fix needs a little more there: certify the \
-                 fixed team again.",
+                "Each fix is searched for by the design crate's inverse design for \
+                 continuous-time control, then applied to the team and certified again, as the \
+                 verdict above, for (8) held at {} Hz: a value is listed only where that \
+                 certifies it, and the note says why a fixed team still fails.",
                 exact(f)
             )));
         }
@@ -674,10 +705,4 @@ pub fn blocks(c: &Certification) -> Vec<Block> {
                 .collect(),
         ));
     }
-    out.push(Block::Paragraph(
-        "Re-derive every claim from the recorded inputs: `tether certify --check \
-         certificate.json`."
-            .into(),
-    ));
-    out
 }

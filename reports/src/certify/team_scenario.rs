@@ -141,55 +141,9 @@ pub fn team_scenario(
         .fold(Real::INFINITY, Real::min);
     let duration = (3.0 * 2.0 * radius / slowest + 10.0).ceil();
     runnable_case(radius, duration, (rate, slowest, big_r))?;
-    let mut classes = Vec::new();
-    for ((tc, cc), dc) in team.classes.iter().zip(&cert.classes).zip(&design.classes) {
-        let p = tc.vehicle.params();
-        let mut c = vec![
-            ("name", Value::String(tc.name.clone())),
-            ("accel_bound", Value::Float(p.accel_bound)),
-            ("disturbance_bound", Value::Float(p.disturbance_bound)),
-            ("desired_speed_bound", Value::Float(p.desired_speed_bound)),
-            ("planner_speed", Value::Float(p.planner_speed)),
-            ("sigma", Value::Float(p.sigma)),
-            ("gamma", Value::Float(p.gamma)),
-        ];
-        let g = cc
-            .gains
-            .ok_or_else(|| format!("class `{}` has no gains to run", tc.name))?;
-        c.push(("alpha", Value::Float(g.alpha)));
-        c.push(("beta", Value::Float(g.beta)));
-        // The Δ_d the held loop's gains and levels are built for (the sim checks
-        // that it covers the hold, as the certificate did).
-        if let Some(hold) = dc.decision.hold.as_ref().filter(|_| control_rate.is_some()) {
-            c.push((
-                "design_disturbance_bound",
-                Value::Float(hold.design_disturbance),
-            ));
-        }
-        classes.push(table(c));
-    }
+    let classes = class_tables(team, cert, design, control_rate)?;
     let dim = team.dimension.n() as usize;
-    let mut vehicles = Vec::new();
-    let mut k = 0usize;
-    for tc in &team.classes {
-        for _ in 0..tc.count {
-            let angle = 2.0 * std::f64::consts::PI * k as Real / n as Real;
-            let at = |s: Real| {
-                let mut v = vec![
-                    Value::Float(s * radius * angle.cos()),
-                    Value::Float(s * radius * angle.sin()),
-                ];
-                v.resize(dim, Value::Float(0.0));
-                Value::Array(v)
-            };
-            vehicles.push(table(vec![
-                ("class", Value::String(tc.name.clone())),
-                ("start", at(1.0)),
-                ("goal", at(-1.0)),
-            ]));
-            k += 1;
-        }
-    }
+    let vehicles = circle_vehicles(team, n, radius);
     let disturbed = team
         .classes
         .iter()
@@ -256,4 +210,70 @@ pub fn team_scenario(
         }
     );
     Ok(TeamScenario { text, description })
+}
+
+/// The scenario's `[[class]]` tables: each class's parameters and its certified
+/// (or given) gains, with the Δ_d of the held loop.
+fn class_tables(
+    team: &Team,
+    cert: &TeamCertificate,
+    design: &TeamReport,
+    control_rate: Option<Real>,
+) -> Result<Vec<Value>, String> {
+    let mut classes = Vec::new();
+    for ((tc, cc), dc) in team.classes.iter().zip(&cert.classes).zip(&design.classes) {
+        let p = tc.vehicle.params();
+        let mut c = vec![
+            ("name", Value::String(tc.name.clone())),
+            ("accel_bound", Value::Float(p.accel_bound)),
+            ("disturbance_bound", Value::Float(p.disturbance_bound)),
+            ("desired_speed_bound", Value::Float(p.desired_speed_bound)),
+            ("planner_speed", Value::Float(p.planner_speed)),
+            ("sigma", Value::Float(p.sigma)),
+            ("gamma", Value::Float(p.gamma)),
+        ];
+        let g = cc
+            .gains
+            .ok_or_else(|| format!("class `{}` has no gains to run", tc.name))?;
+        c.push(("alpha", Value::Float(g.alpha)));
+        c.push(("beta", Value::Float(g.beta)));
+        // The Δ_d the held loop's gains and levels are built for (the sim checks
+        // that it covers the hold, as the certificate did).
+        if let Some(hold) = dc.decision.hold.as_ref().filter(|_| control_rate.is_some()) {
+            c.push((
+                "design_disturbance_bound",
+                Value::Float(hold.design_disturbance),
+            ));
+        }
+        classes.push(table(c));
+    }
+    Ok(classes)
+}
+
+/// The team's `n` vehicles evenly on a circle of `radius`, class after class, each
+/// bound for its antipode.
+fn circle_vehicles(team: &Team, n: usize, radius: Real) -> Vec<Value> {
+    let dim = team.dimension.n() as usize;
+    let mut vehicles = Vec::new();
+    let mut k = 0usize;
+    for tc in &team.classes {
+        for _ in 0..tc.count {
+            let angle = 2.0 * std::f64::consts::PI * k as Real / n as Real;
+            let at = |s: Real| {
+                let mut v = vec![
+                    Value::Float(s * radius * angle.cos()),
+                    Value::Float(s * radius * angle.sin()),
+                ];
+                v.resize(dim, Value::Float(0.0));
+                Value::Array(v)
+            };
+            vehicles.push(table(vec![
+                ("class", Value::String(tc.name.clone())),
+                ("start", at(1.0)),
+                ("goal", at(-1.0)),
+            ]));
+            k += 1;
+        }
+    }
+    vehicles
 }

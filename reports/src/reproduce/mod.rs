@@ -10,7 +10,7 @@ mod report;
 mod sec_vi;
 mod table1;
 
-pub use report::reproduction_report;
+pub use report::{Figure, reproduction_figures, reproduction_report, rmin_svg};
 
 use serde::Serialize;
 use tether_design::significant;

@@ -276,8 +276,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             .iter()
             .map(|&i| agents[i as usize].substep)
             .fold(h_total, Real::min);
-        let mut done = 0.0;
-        let mut substeps = 0;
+        let (mut done, mut substeps) = (0.0, 0);
         let mut closest: Option<(Real, u32, u32, Real)> = None;
         // The field at the start of the substep: k1, r1, q1 and `grad`, with the
         // pair `slide` sliding.
@@ -347,16 +346,7 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             }
             // The local error of the free members (a captured one solves g = 0). √ is
             // monotone and correctly rounded: the largest norm is √ of the largest square.
-            let err = (0..m)
-                .filter(|&k| !captured[k])
-                .map(|k| {
-                    (k1[k] * (-5.0 / 72.0) + k2[k] * (1.0 / 12.0) + k3[k] * (1.0 / 9.0)
-                        - k4[k] * 0.125)
-                        .norm_squared()
-                })
-                .fold(0.0, Real::max)
-                .sqrt()
-                * hs;
+            let err = local_error([k1, k2, k3, k4], captured, hs);
             let allowed = self.tolerance * hs / h_total;
             // The error per unit step goes as hs², hence the square root.
             let factor = if err > 0.0 {
@@ -368,33 +358,19 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
                 h = hs * factor.max(0.2);
                 continue;
             }
-            for k in 0..m {
-                if captured[k] {
-                    // How it moved along its point, from stage 3 (at 3h/4) on: the jump
-                    // onto the point, at stage 2 of its first substep, is not motion.
-                    out.speeds[k] = (next[k] - stage[k]).norm() / (0.25 * hs);
-                }
-                // Held back by Assumption IV.2 at some stage: stopped, or slowed to
-                // 1 − λ while its pair slides along R_p. The clock-deadlock check also
-                // asks that nobody move, and a virtual agent that follows a clock
-                // running at 1 − λ moves at about (1 − λ)‖q̇^d‖, so a team it stops
-                // has clocks creeping at 1 − λ below (stall speed)/‖q̇^d‖ (1.5e-5 at
-                // the defaults, 5e-6 m/s, and 0.335 m/s): stopped in all but name.
-                paused[k] = q1[k] < 1.0 || q2[k] < 1.0 || q3[k] < 1.0;
-                p[k] = next[k];
-                clock[k] = next_clock[k];
-            }
+            accept_substep(
+                (p, clock, paused, &mut out.speeds),
+                (next, next_clock, stage),
+                [q1, q2, q3],
+                captured,
+                hs,
+            );
             std::mem::swap(k1, k4);
             std::mem::swap(r1, r4);
             std::mem::swap(q1, q4);
             done += hs;
             substeps += 1;
-            for &(a, b) in pairs {
-                let d2 = (p[a as usize] - p[b as usize]).norm_squared();
-                if closest.is_none_or(|c| d2 < c.0) {
-                    closest = Some((d2, members[a as usize], members[b as usize], t0 + done));
-                }
-            }
+            closest_pair(&mut closest, members, pairs, p, t0 + done);
             // Grow or shrink for the next substep, but not below the error floor: only a
             // barrier rejection may go lower.
             h = (hs * factor.clamp(0.2, 5.0)).max(ERROR_FLOOR * h_total);
@@ -407,15 +383,77 @@ impl<'a, const D: usize> PlannerContext<'a, D> {
             }
         }
         // The last substep's captured members keep the speed they moved at.
-        for (k, speed) in out.speeds.iter_mut().enumerate() {
-            if !captured[k] {
-                *speed = k1[k].norm();
-            }
+        for k in (0..m).filter(|&k| !captured[k]) {
+            out.speeds[k] = k1[k].norm();
         }
         out.substep = h.min(h_total);
         out.substeps = substeps;
         out.closest = closest;
         Ok(())
+    }
+}
+
+/// The Bogacki–Shampine local error of a substep of `hs` seconds from its four
+/// stage velocities, over the free members (a captured one solves g = 0). √ is
+/// monotone and correctly rounded: the largest norm is √ of the largest square.
+#[inline]
+fn local_error<const D: usize>(k: [&[Vector<D>]; 4], captured: &[bool], hs: Real) -> Real {
+    let [k1, k2, k3, k4] = k;
+    (0..captured.len())
+        .filter(|&i| !captured[i])
+        .map(|i| {
+            (k1[i] * (-5.0 / 72.0) + k2[i] * (1.0 / 12.0) + k3[i] * (1.0 / 9.0) - k4[i] * 0.125)
+                .norm_squared()
+        })
+        .fold(0.0, Real::max)
+        .sqrt()
+        * hs
+}
+
+/// An accepted substep of `hs` seconds: positions and clocks move to `next`, each
+/// member's pause flag is set from its clock rates `q`, and a captured member's
+/// speed is how it moved along its point.
+#[inline]
+fn accept_substep<const D: usize>(
+    (p, clock, paused, speeds): (&mut [Vector<D>], &mut [Real], &mut [bool], &mut [Real]),
+    (next, next_clock, stage): (&[Vector<D>], &[Real], &[Vector<D>]),
+    [q1, q2, q3]: [&[Real]; 3],
+    captured: &[bool],
+    hs: Real,
+) {
+    for k in 0..captured.len() {
+        if captured[k] {
+            // How it moved along its point, from stage 3 (at 3h/4) on: the jump onto
+            // the point, at stage 2 of its first substep, is not motion.
+            speeds[k] = (next[k] - stage[k]).norm() / (0.25 * hs);
+        }
+        // Held back by Assumption IV.2 at some stage: stopped, or slowed to 1 − λ
+        // while its pair slides along R_p. The clock-deadlock check also asks that
+        // nobody move, and a virtual agent that follows a clock running at 1 − λ
+        // moves at about (1 − λ)‖q̇^d‖, so a team it stops has clocks creeping at
+        // 1 − λ below (stall speed)/‖q̇^d‖ (1.5e-5 at the defaults, 5e-6 m/s, and
+        // 0.335 m/s): stopped in all but name.
+        paused[k] = q1[k] < 1.0 || q2[k] < 1.0 || q3[k] < 1.0;
+        p[k] = next[k];
+        clock[k] = next_clock[k];
+    }
+}
+
+/// Keeps in `closest` the island's closest pair of virtual agents so far, as
+/// `(squared distance, vehicle, vehicle, time)`.
+#[inline]
+fn closest_pair<const D: usize>(
+    closest: &mut Option<(Real, u32, u32, Real)>,
+    members: &[u32],
+    pairs: &[(u32, u32)],
+    p: &[Vector<D>],
+    time: Real,
+) {
+    for &(a, b) in pairs {
+        let d2 = (p[a as usize] - p[b as usize]).norm_squared();
+        if closest.is_none_or(|c| d2 < c.0) {
+            *closest = Some((d2, members[a as usize], members[b as usize], time));
+        }
     }
 }
 

@@ -5,12 +5,14 @@
 use rayon::prelude::*;
 
 use super::Simulation;
-use super::model::{Agent, ClassModel, Controller};
+use super::model::{Agent, ClassModel, Controller, Settings};
 use super::pair_search::reference;
 use super::planner_step::{BLOCK, PER_TASK, PlannerContext};
 use crate::controllers::{BaselineLaw, barrier_gradient, baseline_input, tracker_input};
+use crate::disturbance::Disturbance;
 use crate::metrics::{VehicleMetrics, Violation};
 use crate::neighbours::include;
+use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
 
 /// What the dynamics pass saw of the new states: the bounding boxes of the vehicles
@@ -202,66 +204,12 @@ impl<const D: usize> Simulation<D> {
         );
         let refs = self.verlet.as_ref().map(|v| &v.refs[..]);
         let grad = &grad;
-        let input = |i: usize, a: &Agent<D>, c: &ClassModel| -> (Vector<D>, Vector<D>) {
-            match settings.controller {
-                Controller::TwoLayer => {
-                    let u =
-                        tracker_input(&a.position, &a.velocity, &a.virtual_position, &c.tracker);
-                    let away = a.position - a.virtual_position;
-                    (
-                        u,
-                        disturbance.sample(i, c.disturbance_bound, &c.tracker, t, &away),
-                    )
-                }
-                Controller::Baseline { .. } | Controller::BaselineMatched { .. } => {
-                    let (goal, _) = trajectories[i].sample(t);
-                    let law = match settings.controller {
-                        Controller::Baseline { kp, kv } => BaselineLaw::Paper { kp, kv },
-                        Controller::BaselineMatched { kv } => BaselineLaw::SpeedMatched {
-                            kv,
-                            planner_speed: c.planner.planner_speed,
-                            sigma: c.planner.sigma,
-                        },
-                        Controller::TwoLayer => unreachable!("handled above"),
-                    };
-                    let u = baseline_input(
-                        &a.position,
-                        &a.velocity,
-                        &goal,
-                        &grad[i],
-                        &law,
-                        c.accel_bound,
-                    );
-                    let away = a.position - goal;
-                    (
-                        u,
-                        disturbance.sample(i, c.disturbance_bound, &c.tracker, t, &away),
-                    )
-                }
-            }
-        };
-        // Step 4 for vehicle i, noting the first non-finite state and the boxes.
-        let move_one = |a: &mut Agent<D>, acc: Vector<D>, i: usize, out: &mut PassOutcome<D>| {
-            let step = a.velocity * h + acc * (0.5 * h * h);
-            let speed2 = a.velocity.norm_squared();
-            a.position += step;
-            a.velocity += acc * h;
-            let state = [a.position, a.velocity, a.virtual_position];
-            if out.bad_state.is_none() && !state.iter().all(|v| v.iter().all(|x| x.is_finite())) {
-                out.bad_state = Some(i);
-            }
-            let moved = &mut out.moved;
-            moved.max_speed2 = moved.max_speed2.max(speed2.max(a.velocity.norm_squared()));
-            moved.max_accel2 = moved.max_accel2.max(acc.norm_squared());
-            include(&mut moved.q, &a.position);
-            include(&mut moved.p, &a.virtual_position);
-            moved.max_error = moved
-                .max_error
-                .max((a.position - a.virtual_position).norm_squared());
-            if let Some(refs) = refs {
-                let shift = (a.position - reference(&refs[i])).norm_squared();
-                moved.max_shift = moved.max_shift.max(shift);
-            }
+        let inputs = InputLaw {
+            settings,
+            disturbance,
+            trajectories,
+            gradients: grad,
+            t,
         };
         let work = |chunk: usize, mut slices: VehicleSlices<'_, D>| {
             let mut out = PassOutcome::new();
@@ -282,7 +230,7 @@ impl<const D: usize> Simulation<D> {
                             m.after_step(settings, a, &trajectories[i], steps);
                         }
                         let c = &classes[class_of[i] as usize];
-                        let (u, d) = input(i, a, c);
+                        let (u, d) = inputs.of(i, a, c);
                         slices.inputs[k] = u;
                         if let Some(accs) = slices.accels.as_deref_mut() {
                             accs[k] = u + d;
@@ -313,9 +261,11 @@ impl<const D: usize> Simulation<D> {
                             }
                             out.substeps += u64::from(n);
                         }
-                        move_one(
+                        move_vehicle(
                             a,
                             accel_of(slices.inputs, slices.accels.as_deref().unwrap_or(&[]), at),
+                            h,
+                            refs.map(|r| &r[i]),
                             i,
                             &mut out,
                         );
@@ -365,6 +315,89 @@ impl<const D: usize> Simulation<D> {
             .into_iter()
             .reduce(PassOutcome::merge)
             .unwrap_or_else(PassOutcome::new)
+    }
+}
+
+/// Step 2 of the period for one vehicle: its input u under the controller, and the
+/// disturbance d it meets, at time `t`.
+struct InputLaw<'a, const D: usize> {
+    settings: &'a Settings,
+    disturbance: &'a Disturbance<D>,
+    trajectories: &'a [Trajectory<D>],
+    /// The baselines' barrier gradients (empty under the two-layer controller).
+    gradients: &'a [Vector<D>],
+    t: Real,
+}
+
+impl<const D: usize> InputLaw<'_, D> {
+    /// `(u, d)` for vehicle `i` in state `a` of class `c`.
+    #[inline]
+    fn of(&self, i: usize, a: &Agent<D>, c: &ClassModel) -> (Vector<D>, Vector<D>) {
+        let (settings, t) = (self.settings, self.t);
+        let (u, away) = match settings.controller {
+            Controller::TwoLayer => (
+                tracker_input(&a.position, &a.velocity, &a.virtual_position, &c.tracker),
+                a.position - a.virtual_position,
+            ),
+            Controller::Baseline { .. } | Controller::BaselineMatched { .. } => {
+                let (goal, _) = self.trajectories[i].sample(t);
+                let law = match settings.controller {
+                    Controller::Baseline { kp, kv } => BaselineLaw::Paper { kp, kv },
+                    Controller::BaselineMatched { kv } => BaselineLaw::SpeedMatched {
+                        kv,
+                        planner_speed: c.planner.planner_speed,
+                        sigma: c.planner.sigma,
+                    },
+                    Controller::TwoLayer => unreachable!("handled above"),
+                };
+                let u = baseline_input(
+                    &a.position,
+                    &a.velocity,
+                    &goal,
+                    &self.gradients[i],
+                    &law,
+                    c.accel_bound,
+                );
+                (u, a.position - goal)
+            }
+        };
+        let d = self
+            .disturbance
+            .sample(i, c.disturbance_bound, &c.tracker, t, &away);
+        (u, d)
+    }
+}
+
+/// Step 4 for vehicle `i`: one period of `acc` held, noting the first non-finite
+/// state, the boxes, the speeds and the shift from its Verlet reference.
+#[inline]
+fn move_vehicle<const D: usize>(
+    a: &mut Agent<D>,
+    acc: Vector<D>,
+    h: Real,
+    reference_point: Option<&[f32; D]>,
+    i: usize,
+    out: &mut PassOutcome<D>,
+) {
+    let step = a.velocity * h + acc * (0.5 * h * h);
+    let speed2 = a.velocity.norm_squared();
+    a.position += step;
+    a.velocity += acc * h;
+    let state = [a.position, a.velocity, a.virtual_position];
+    if out.bad_state.is_none() && !state.iter().all(|v| v.iter().all(|x| x.is_finite())) {
+        out.bad_state = Some(i);
+    }
+    let moved = &mut out.moved;
+    moved.max_speed2 = moved.max_speed2.max(speed2.max(a.velocity.norm_squared()));
+    moved.max_accel2 = moved.max_accel2.max(acc.norm_squared());
+    include(&mut moved.q, &a.position);
+    include(&mut moved.p, &a.virtual_position);
+    moved.max_error = moved
+        .max_error
+        .max((a.position - a.virtual_position).norm_squared());
+    if let Some(r) = reference_point {
+        let shift = (a.position - reference(r)).norm_squared();
+        moved.max_shift = moved.max_shift.max(shift);
     }
 }
 

@@ -21,6 +21,52 @@ pub(super) fn build<const D: usize>(
     f: &ScenarioFile,
     cache: &DesignCache,
 ) -> Result<(Simulation<D>, Hypotheses), ScenarioError> {
+    let timing = timing(f)?;
+    let mut classes = resolve_classes(f, cache, timing.rate)?;
+    let b = &f.baseline;
+    let controller = match f.controller {
+        ControllerName::TwoLayer => Controller::TwoLayer,
+        ControllerName::Baseline => Controller::Baseline { kp: b.kp, kv: b.kv },
+        ControllerName::BaselineMatched => Controller::BaselineMatched { kv: b.matched_kv },
+    };
+    let mut hyp = Hypotheses::default();
+    let [r, big_r, rp, big_rp] = radii(f, &mut classes, controller, &mut hyp)?;
+    let (vehicles, placed) = vehicles::<D>(f, &classes, timing.duration)?;
+    let disturbance = disturbance::<D>(f)?;
+    check_hypotheses(f, &classes, &vehicles, &placed, controller, &mut hyp)?;
+    let settings = Settings {
+        duration: timing.duration,
+        control_step: 1.0 / timing.rate,
+        planner_tolerance: timing.tolerance,
+        pause_clocks: f.pause_clocks,
+        controller,
+        safety_radius: r,
+        sensing_radius: big_r,
+        virtual_safety_radius: rp,
+        virtual_sensing_radius: big_rp,
+        arrival_tolerance: timing.arrival,
+        stall_window: timing.stall,
+        stall_distance: 0.01,
+    };
+    let models = classes.into_iter().map(|c| c.model).collect();
+    Ok((
+        Simulation::new(settings, models, vehicles, disturbance),
+        hyp,
+    ))
+}
+
+/// The run's clock and tolerances: a run lasts whole control periods.
+struct Timing {
+    duration: Real,
+    rate: Real,
+    tolerance: Real,
+    arrival: Real,
+    stall: Real,
+}
+
+/// Checks the clock, the tolerances and the baseline's gains (in this order: the
+/// first bad field is the one reported).
+fn timing(f: &ScenarioFile) -> Result<Timing, ScenarioError> {
     let duration = finite_positive("duration", f.duration, "the duration (s)")?;
     let rate = finite_positive("control_rate", f.control_rate, "the control rate (Hz)")?;
     let tolerance = finite_positive(
@@ -79,6 +125,22 @@ pub(super) fn build<const D: usize>(
             ),
         ));
     }
+    Ok(Timing {
+        duration,
+        rate,
+        tolerance,
+        arrival,
+        stall,
+    })
+}
+
+/// Every class resolved (its gains decided or checked) at the control period,
+/// names checked and unique.
+fn resolve_classes(
+    f: &ScenarioFile,
+    cache: &DesignCache,
+    rate: Real,
+) -> Result<Vec<ResolvedClass>, ScenarioError> {
     if f.classes.is_empty() {
         return Err(ScenarioError::invalid(
             "class",
@@ -91,7 +153,7 @@ pub(super) fn build<const D: usize>(
     for (k, c) in f.classes.iter().enumerate() {
         check_name(&format!("class[{k}].name"), &c.name)?;
     }
-    let mut classes = f
+    let classes = f
         .classes
         .iter()
         .enumerate()
@@ -105,12 +167,17 @@ pub(super) fn build<const D: usize>(
             ));
         }
     }
-    let controller = match f.controller {
-        ControllerName::TwoLayer => Controller::TwoLayer,
-        ControllerName::Baseline => Controller::Baseline { kp: b.kp, kv: b.kv },
-        ControllerName::BaselineMatched => Controller::BaselineMatched { kv: b.matched_kv },
-    };
+    Ok(classes)
+}
 
+/// The radii `[r, R, r_p, R_p]` (m) by the file's rules, each class's ε set, and the
+/// certificates recorded in the hypotheses.
+fn radii(
+    f: &ScenarioFile,
+    classes: &mut [ResolvedClass],
+    controller: Controller,
+    hyp: &mut Hypotheses,
+) -> Result<[Real; 4], ScenarioError> {
     // Radii.
     let r = finite_positive("radii.safety", f.radii.safety, "the safety radius r (m)")?;
     let margin = f.radii.sensing_margin;
@@ -120,7 +187,6 @@ pub(super) fn build<const D: usize>(
             "must be finite and non-negative (m)",
         ));
     }
-    let mut hyp = Hypotheses::default();
     let certified_max = classes
         .iter()
         .map(|c| c.certified_epsilon)
@@ -147,7 +213,7 @@ pub(super) fn build<const D: usize>(
                     format!(
                         "\"certified\" needs every class's gains certified (give R in m to \
                          simulate outside the guarantee): {}",
-                        uncertified(&classes)
+                        uncertified(classes)
                     ),
                 )
             })?;
@@ -168,7 +234,7 @@ pub(super) fn build<const D: usize>(
                 format!(
                     "\"certified\" needs every class's gains certified (give ε, or \
                      \"paper-rule\"): {}",
-                    uncertified(&classes)
+                    uncertified(classes)
                 ),
             )
         })?,
@@ -203,7 +269,7 @@ pub(super) fn build<const D: usize>(
     }
     hyp.epsilon = epsilon;
     hyp.radii = [r, big_r, rp, big_rp];
-    for c in &mut classes {
+    for c in classes.iter_mut() {
         c.model.epsilon = match f.radii.epsilon {
             EpsilonChoice::Rule(EpsilonRule::Certified) => {
                 c.certified_epsilon.expect("checked above")
@@ -211,12 +277,22 @@ pub(super) fn build<const D: usize>(
             _ => epsilon,
         };
     }
+    Ok([r, big_r, rp, big_rp])
+}
 
+/// The vehicles: listed, generated and jittered, each checked; with the starts
+/// before the jitter, to tell whether the jitter caused a conflict.
+#[allow(clippy::type_complexity)]
+fn vehicles<const D: usize>(
+    f: &ScenarioFile,
+    classes: &[ResolvedClass],
+    duration: Real,
+) -> Result<(Vec<VehicleInit<D>>, Vec<Vector<D>>), ScenarioError> {
     // Vehicles.
     let mut vehicles = Vec::new();
     for (k, v) in f.vehicles.iter().enumerate() {
         let field = format!("vehicle[{k}]");
-        let class = class_index(&classes, v.class.as_deref(), &format!("{field}.class"))?;
+        let class = class_index(classes, v.class.as_deref(), &format!("{field}.class"))?;
         let traj = match (&v.goal, &v.trajectory) {
             (Some(g), None) => Trajectory::Goal(vector::<D>(&format!("{field}.goal"), g)?),
             (None, Some(t)) => {
@@ -251,7 +327,7 @@ pub(super) fn build<const D: usize>(
         });
     }
     if let Some(g) = &f.generator {
-        vehicles.extend(generate::<D>(g, &classes, f.seed)?);
+        vehicles.extend(generate::<D>(g, classes, f.seed)?);
     }
     // The starts before the jitter, to tell whether the jitter caused a conflict.
     let placed: Vec<Vector<D>> = vehicles.iter().map(|v| v.start).collect();
@@ -277,71 +353,60 @@ pub(super) fn build<const D: usize>(
             within_range(&field, &format!("vehicle {k}'s {what}: "), x.as_slice())?;
         }
     }
+    Ok((vehicles, placed))
+}
 
+/// The disturbance model of the file, checked.
+fn disturbance<const D: usize>(f: &ScenarioFile) -> Result<Disturbance<D>, ScenarioError> {
     // Disturbance.
-    let disturbance = match f.disturbance.as_ref().unwrap_or(&DisturbanceFile::None) {
-        DisturbanceFile::None => Disturbance::None,
-        DisturbanceFile::Wind {
-            fraction: fr,
-            direction: d,
-        } => Disturbance::Wind {
-            fraction: fraction("disturbance.fraction", *fr)?,
-            direction: direction::<D>("disturbance.direction", d)?,
-        },
-        DisturbanceFile::Random {
-            fraction: fr,
-            period,
-        } => Disturbance::Random {
-            fraction: fraction("disturbance.fraction", *fr)?,
-            period: finite_positive("disturbance.period", *period, "the hold time (s)")?,
-            seed: f.seed,
-        },
-        DisturbanceFile::Gusts {
-            fraction: fr,
-            direction: d,
-            period,
-        } => Disturbance::Gusts {
-            fraction: fraction("disturbance.fraction", *fr)?,
-            direction: direction::<D>("disturbance.direction", d)?,
-            period: finite_positive("disturbance.period", *period, "the period (s)")?,
-        },
-        DisturbanceFile::Adversarial { fraction: fr } => Disturbance::Adversarial {
-            fraction: fraction("disturbance.fraction", *fr)?,
-        },
-        DisturbanceFile::WorstCase {
-            fraction: fr,
-            direction: d,
-            peak_time,
-        } => Disturbance::WorstCase {
-            fraction: fraction("disturbance.fraction", *fr)?,
-            direction: match d {
-                Some(d) => direction::<D>("disturbance.direction", d)?,
-                None => Vector::<D>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 }),
+    Ok(
+        match f.disturbance.as_ref().unwrap_or(&DisturbanceFile::None) {
+            DisturbanceFile::None => Disturbance::None,
+            DisturbanceFile::Wind {
+                fraction: fr,
+                direction: d,
+            } => Disturbance::Wind {
+                fraction: fraction("disturbance.fraction", *fr)?,
+                direction: direction::<D>("disturbance.direction", d)?,
             },
-            peak_time: finite_positive("disturbance.peak_time", *peak_time, "the peak time (s)")?,
+            DisturbanceFile::Random {
+                fraction: fr,
+                period,
+            } => Disturbance::Random {
+                fraction: fraction("disturbance.fraction", *fr)?,
+                period: finite_positive("disturbance.period", *period, "the hold time (s)")?,
+                seed: f.seed,
+            },
+            DisturbanceFile::Gusts {
+                fraction: fr,
+                direction: d,
+                period,
+            } => Disturbance::Gusts {
+                fraction: fraction("disturbance.fraction", *fr)?,
+                direction: direction::<D>("disturbance.direction", d)?,
+                period: finite_positive("disturbance.period", *period, "the period (s)")?,
+            },
+            DisturbanceFile::Adversarial { fraction: fr } => Disturbance::Adversarial {
+                fraction: fraction("disturbance.fraction", *fr)?,
+            },
+            DisturbanceFile::WorstCase {
+                fraction: fr,
+                direction: d,
+                peak_time,
+            } => Disturbance::WorstCase {
+                fraction: fraction("disturbance.fraction", *fr)?,
+                direction: match d {
+                    Some(d) => direction::<D>("disturbance.direction", d)?,
+                    None => Vector::<D>::from_fn(|i, _| if i == 0 { 1.0 } else { 0.0 }),
+                },
+                peak_time: finite_positive(
+                    "disturbance.peak_time",
+                    *peak_time,
+                    "the peak time (s)",
+                )?,
+            },
         },
-    };
-
-    check_hypotheses(f, &classes, &vehicles, &placed, controller, &mut hyp)?;
-    let settings = Settings {
-        duration,
-        control_step: 1.0 / rate,
-        planner_tolerance: tolerance,
-        pause_clocks: f.pause_clocks,
-        controller,
-        safety_radius: r,
-        sensing_radius: big_r,
-        virtual_safety_radius: rp,
-        virtual_sensing_radius: big_rp,
-        arrival_tolerance: arrival,
-        stall_window: stall,
-        stall_distance: 0.01,
-    };
-    let models = classes.into_iter().map(|c| c.model).collect();
-    Ok((
-        Simulation::new(settings, models, vehicles, disturbance),
-        hyp,
-    ))
+    )
 }
 
 /// v₀ of class `k`: a bound on the initial speed ‖q̇(0)‖ of its vehicles, m/s, for

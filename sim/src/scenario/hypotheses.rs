@@ -125,7 +125,38 @@ pub(super) fn check_hypotheses<const D: usize>(
     controller: Controller,
     hyp: &mut Hypotheses,
 ) -> Result<(), ScenarioError> {
-    let [r, big_r, rp, _] = hyp.radii;
+    check_start_pairs(f, vehicles, placed, controller, hyp)?;
+    if controller == Controller::TwoLayer {
+        check_band(hyp);
+        check_starts(classes, vehicles, hyp);
+        record_assumptions(f, classes, hyp);
+        check_certified_radii(classes, hyp);
+        if !f.pause_clocks {
+            hyp.not_certified.push(
+                "pause_clocks = false: Assumption IV.2 is off, so Prop. 4's proof no longer applies".to_owned(),
+            );
+        }
+    } else {
+        hyp.not_certified.push(format!(
+            "the {} controller carries no guarantee",
+            controller.name()
+        ));
+    }
+    hyp.guaranteed = hyp.violations.is_empty() && hyp.not_certified.is_empty();
+    Ok(())
+}
+
+/// The pairs of starts: a collision at t = 0, or a start inside r_p under the
+/// two-layer controller, is an error naming the field that placed it; a pair
+/// closer than Prop. 4's spacing r_p + 2ε is a reported violation.
+fn check_start_pairs<const D: usize>(
+    f: &ScenarioFile,
+    vehicles: &[VehicleInit<D>],
+    placed: &[Vector<D>],
+    controller: Controller,
+    hyp: &mut Hypotheses,
+) -> Result<(), ScenarioError> {
+    let [r, _, rp, _] = hyp.radii;
     let eps = hyp.epsilon;
     let starts: Vec<Vector<D>> = vehicles.iter().map(|v| v.start).collect();
     // Prop. 4's spacing r_p + 2ε, rounded up (the one radii rule); a computed
@@ -218,154 +249,164 @@ pub(super) fn check_hypotheses<const D: usize>(
             ));
         }
     }
-    if controller == Controller::TwoLayer {
-        // Tether's least band (`tether_design::LEAST_BAND`): narrower, the planner
-        // must step about band/ω at a time inside it, and a run never ends. This
-        // asks what the engine can resolve, not what is certified (the radii rule
-        // decides that, rounded outward), so a band short of it by rounding alone
-        // (R at the least certified radius exactly) runs.
-        let big_rp = hyp.radii[3];
-        let least_band = rp * LEAST_BAND;
-        if big_rp - rp < least_band * (1.0 - 1e-9) {
-            let (band, least) = in_order(
-                (big_rp - rp, Print::Nearest),
-                (least_band, Print::Up),
+    Ok(())
+}
+
+/// Tether's least band (`tether_design::LEAST_BAND`): narrower, the planner must
+/// step about band/ω at a time inside it, and a run never ends.
+fn check_band(hyp: &mut Hypotheses) {
+    let [r, _, rp, big_rp] = hyp.radii;
+    let eps = hyp.epsilon;
+    // This asks what the engine can resolve, not what is certified (the radii rule
+    // decides that, rounded outward), so a band short of it by rounding alone (R at
+    // the least certified radius exactly) runs.
+    let least_band = rp * LEAST_BAND;
+    if big_rp - rp < least_band * (1.0 - 1e-9) {
+        let (band, least) = in_order(
+            (big_rp - rp, Print::Nearest),
+            (least_band, Print::Up),
+            false,
+            7,
+        );
+        hyp.violations.push(format!(
+            "the barrier's band R_p − r_p = {band} m is narrower than the least band 2⁻¹⁰ \
+             r_p = {least} m that the planner resolves (inside it, it steps about band/ω \
+             at a time): raise radii.sensing to at least {} m",
+            Shown(GuaranteeRadii::new(r, None, Variant::Communicated, eps).least_sensing)
+        ));
+    }
+}
+
+/// Each vehicle's start: Prop. 1's initial speed, the peak certificate's v₀ and
+/// Assumption IV.1's v^d.
+fn check_starts<const D: usize>(
+    classes: &[ResolvedClass],
+    vehicles: &[VehicleInit<D>],
+    hyp: &mut Hypotheses,
+) {
+    for (i, v) in vehicles.iter().enumerate() {
+        let c = &classes[v.class];
+        let bound = c.model.tracker.speed_bound;
+        // v̄ and the norm are each within a few ulps of their exact values: a
+        // start is accepted only where it is provably at most v̄.
+        let speed = v.velocity.norm();
+        if speed > bound * (1.0 - 8.0 * Real::EPSILON) {
+            let (start, most) = in_order((bound, Print::Down), (speed, Print::Nearest), false, 7);
+            hyp.violations.push(format!(
+                "Prop. 1: vehicle {i} starts at {most} m/s, not provably at most \
+                 v̄ = {start} m/s"
+            ));
+        }
+        // The peak certificate holds for starts no faster than the v₀ it was
+        // evaluated for (the class's listed velocities and drawn speeds, rounded
+        // up): checked here against the start as built (the run goes ahead,
+        // outside the guarantee, if one is faster).
+        let by_peak = c.certificate.filter(|&s| s != EpsilonSource::Prop3);
+        if let Some(source) = by_peak
+            && speed > c.initial_speed
+        {
+            hyp.not_certified.push(format!(
+                "class `{}` is bounded by {} for starts at most v₀ = {} m/s, and \
+                 vehicle {i} starts at {} m/s (set `bound = \"prop3\"`, or start it \
+                 slower)",
+                c.model.name,
+                source.label(),
+                Shown(c.initial_speed),
+                Shown(speed)
+            ));
+        }
+        // The trajectory's speed bound rounded up: accepted only where it is
+        // provably within the class's v^d.
+        let vd = v.trajectory.speed_bound_up();
+        let bound = c.params.desired_speed_bound;
+        if vd > bound {
+            let (most, reaches) = in_order((bound, Print::Exact), (vd, Print::Up), true, 7);
+            hyp.violations.push(format!(
+                "Assumption IV.1: vehicle {i}'s trajectory reaches up to {reaches} m/s, above \
+                 its class's desired_speed_bound = {most} m/s (raise it in [[class]] `{}`: \
+                 the design must know it)",
+                c.model.name
+            ));
+        }
+        if hyp.violations.len() > 40 {
+            break;
+        }
+    }
+}
+
+/// The classes' notes, their hold coverage and the assumptions the guarantee rests on.
+fn record_assumptions(f: &ScenarioFile, classes: &[ResolvedClass], hyp: &mut Hypotheses) {
+    for c in classes {
+        hyp.not_certified.extend(c.notes.iter().cloned());
+    }
+    hyp.hold = classes
+        .iter()
+        .map(|c| (c.model.name.clone(), c.hold))
+        .collect();
+    let worst = classes
+        .iter()
+        .map(|c| c.hold.hold_excess)
+        .fold(0.0, Real::max);
+    hyp.assumptions = vec![
+        "cooperative vehicles, all running these rules".to_owned(),
+        "communicated virtual positions".to_owned(),
+        "the inputs as parsed to binary64 (the guarantee covers those values, not the \
+         decimals typed)"
+            .to_owned(),
+        "the planner's Filippov solutions: a virtual agent held at a point of g = 0 jumps \
+         by at most the capture radius (5e-6 m at 1 kHz and 0.5 m/s), which the hold's \
+         Lipschitz bound does not cover"
+            .to_owned(),
+        format!(
+            "continuous-time control, or a zero-order hold covered as extra \
+             disturbance (h = {} s: δ_h ≤ {} m/s², within each class's Δ_d − Δ {})",
+            Shown(1.0 / f.control_rate),
+            up(worst),
+            if classes.iter().all(|c| c.hold.covered) {
+                "(checked)"
+            } else if classes
+                .iter()
+                .all(|c| { c.hold.covered || c.certificate == Some(EpsilonSource::SampledPeak) })
+            {
+                "(not needed: the held loop's own peak certificate bounds ε where the \
+                 hold is not covered)"
+            } else {
+                "(NOT met)"
+            }
+        ),
+    ];
+}
+
+/// The radii against the certified max ε: the ε they assume, and R > r + 4 max ε.
+fn check_certified_radii(classes: &[ResolvedClass], hyp: &mut Hypotheses) {
+    let [r, big_r, _, _] = hyp.radii;
+    let eps = hyp.epsilon;
+    if let Some(cert) = classes
+        .iter()
+        .map(|c| c.certified_epsilon)
+        .try_fold(0.0, |m: Real, e| e.map(|e| m.max(e)))
+    {
+        if eps < cert {
+            hyp.not_certified.push(format!(
+                "the radii assume ε = {eps:.6} m, below the certified max ε = {cert:.6} m"
+            ));
+        }
+        // The one radii rule, with outward rounding: R must exceed r + 4 max ε
+        // rounded up.
+        let radii = GuaranteeRadii::new(r, Some(big_r), Variant::Communicated, cert);
+        if radii.sensing_suffices != Some(true) {
+            let (given, least) = in_order(
+                (big_r, Print::Exact),
+                (radii.least_sensing, Print::Up),
                 false,
                 7,
             );
-            hyp.violations.push(format!(
-                "the barrier's band R_p − r_p = {band} m is narrower than the least band 2⁻¹⁰ \
-                 r_p = {least} m that the planner resolves (inside it, it steps about band/ω \
-                 at a time): raise radii.sensing to at least {} m",
-                Shown(GuaranteeRadii::new(r, None, Variant::Communicated, eps).least_sensing)
+            hyp.not_certified.push(format!(
+                "R = {given} m does not exceed r + 4 max ε plus the least band = {least} m \
+                 (the least certified sensing radius)"
             ));
         }
-        for (i, v) in vehicles.iter().enumerate() {
-            let c = &classes[v.class];
-            let bound = c.model.tracker.speed_bound;
-            // v̄ and the norm are each within a few ulps of their exact values: a
-            // start is accepted only where it is provably at most v̄.
-            let speed = v.velocity.norm();
-            if speed > bound * (1.0 - 8.0 * Real::EPSILON) {
-                let (start, most) =
-                    in_order((bound, Print::Down), (speed, Print::Nearest), false, 7);
-                hyp.violations.push(format!(
-                    "Prop. 1: vehicle {i} starts at {most} m/s, not provably at most \
-                     v̄ = {start} m/s"
-                ));
-            }
-            // The peak certificate holds for starts no faster than the v₀ it was
-            // evaluated for (the class's listed velocities and drawn speeds, rounded
-            // up): checked here against the start as built (the run goes ahead,
-            // outside the guarantee, if one is faster).
-            let by_peak = c.certificate.filter(|&s| s != EpsilonSource::Prop3);
-            if let Some(source) = by_peak
-                && speed > c.initial_speed
-            {
-                hyp.not_certified.push(format!(
-                    "class `{}` is bounded by {} for starts at most v₀ = {} m/s, and \
-                     vehicle {i} starts at {} m/s (set `bound = \"prop3\"`, or start it \
-                     slower)",
-                    c.model.name,
-                    source.label(),
-                    Shown(c.initial_speed),
-                    Shown(speed)
-                ));
-            }
-            // The trajectory's speed bound rounded up: accepted only where it is
-            // provably within the class's v^d.
-            let vd = v.trajectory.speed_bound_up();
-            let bound = c.params.desired_speed_bound;
-            if vd > bound {
-                let (most, reaches) = in_order((bound, Print::Exact), (vd, Print::Up), true, 7);
-                hyp.violations.push(format!(
-                    "Assumption IV.1: vehicle {i}'s trajectory reaches up to {reaches} m/s, above \
-                     its class's desired_speed_bound = {most} m/s (raise it in [[class]] `{}`: \
-                     the design must know it)",
-                    c.model.name
-                ));
-            }
-            if hyp.violations.len() > 40 {
-                break;
-            }
-        }
-        for c in classes {
-            hyp.not_certified.extend(c.notes.iter().cloned());
-        }
-        hyp.hold = classes
-            .iter()
-            .map(|c| (c.model.name.clone(), c.hold))
-            .collect();
-        let worst = classes
-            .iter()
-            .map(|c| c.hold.hold_excess)
-            .fold(0.0, Real::max);
-        hyp.assumptions = vec![
-            "cooperative vehicles, all running these rules".to_owned(),
-            "communicated virtual positions".to_owned(),
-            "the inputs as parsed to binary64 (the guarantee covers those values, not the \
-             decimals typed)"
-                .to_owned(),
-            "the planner's Filippov solutions: a virtual agent held at a point of g = 0 jumps \
-             by at most the capture radius (5e-6 m at 1 kHz and 0.5 m/s), which the hold's \
-             Lipschitz bound does not cover"
-                .to_owned(),
-            format!(
-                "continuous-time control, or a zero-order hold covered as extra \
-                 disturbance (h = {} s: δ_h ≤ {} m/s², within each class's Δ_d − Δ {})",
-                Shown(1.0 / f.control_rate),
-                up(worst),
-                if classes.iter().all(|c| c.hold.covered) {
-                    "(checked)"
-                } else if classes.iter().all(|c| {
-                    c.hold.covered || c.certificate == Some(EpsilonSource::SampledPeak)
-                }) {
-                    "(not needed: the held loop's own peak certificate bounds ε where the \
-                     hold is not covered)"
-                } else {
-                    "(NOT met)"
-                }
-            ),
-        ];
-        if let Some(cert) = classes
-            .iter()
-            .map(|c| c.certified_epsilon)
-            .try_fold(0.0, |m: Real, e| e.map(|e| m.max(e)))
-        {
-            if eps < cert {
-                hyp.not_certified.push(format!(
-                    "the radii assume ε = {eps:.6} m, below the certified max ε = {cert:.6} m"
-                ));
-            }
-            // The one radii rule, with outward rounding: R must exceed r + 4 max ε
-            // rounded up.
-            let radii = GuaranteeRadii::new(r, Some(big_r), Variant::Communicated, cert);
-            if radii.sensing_suffices != Some(true) {
-                let (given, least) = in_order(
-                    (big_r, Print::Exact),
-                    (radii.least_sensing, Print::Up),
-                    false,
-                    7,
-                );
-                hyp.not_certified.push(format!(
-                    "R = {given} m does not exceed r + 4 max ε plus the least band = {least} m \
-                     (the least certified sensing radius)"
-                ));
-            }
-        }
-        if !f.pause_clocks {
-            hyp.not_certified.push(
-                "pause_clocks = false: Assumption IV.2 is off, so Prop. 4's proof no longer applies".to_owned(),
-            );
-        }
-    } else {
-        hyp.not_certified.push(format!(
-            "the {} controller carries no guarantee",
-            controller.name()
-        ));
     }
-    hyp.guaranteed = hyp.violations.is_empty() && hyp.not_certified.is_empty();
-    Ok(())
 }
 
 #[cfg(test)]

@@ -156,156 +156,192 @@ pub(super) fn generate<const D: usize>(
     classes: &[ResolvedClass],
     seed: u64,
 ) -> Result<Vec<VehicleInit<D>>, ScenarioError> {
-    use rand::{Rng, SeedableRng};
-    let zero = Vector::<D>::zeros();
-    let goal_vehicle = |class, start: Vector<D>, goal: Vector<D>| VehicleInit {
-        class,
-        start,
-        velocity: zero,
-        trajectory: Trajectory::Goal(goal),
-    };
     match g {
         GeneratorFile::AntipodalCircle {
             count,
             radius,
             class,
-        } => {
-            let class = class_index(classes, class.as_deref(), "generator.class")?;
-            let radius = finite_positive("generator.radius", *radius, "the radius (m)")?;
-            if *count > MAX_GENERATED {
-                return Err(ScenarioError::invalid(
-                    "generator.count",
-                    format!("at most {MAX_GENERATED} vehicles"),
-                ));
-            }
-            if *count < 2 {
-                return Err(ScenarioError::invalid(
-                    "generator.count",
-                    "needs at least 2 vehicles",
-                ));
-            }
-            Ok((0..*count)
-                .map(|k| {
-                    let mut p = zero;
-                    if D == 2 {
-                        let theta = std::f64::consts::TAU * k as Real / *count as Real;
-                        p[0] = radius * theta.cos();
-                        p[1] = radius * theta.sin();
-                    } else {
-                        // Fibonacci sphere.
-                        let z = 1.0 - 2.0 * (k as Real + 0.5) / *count as Real;
-                        let rho = (1.0 - z * z).sqrt();
-                        let theta = k as Real * 2.399_963_229_728_653;
-                        p[0] = radius * rho * theta.cos();
-                        p[1] = radius * rho * theta.sin();
-                        p[2] = radius * z;
-                    }
-                    goal_vehicle(class, p, -p)
-                })
-                .collect())
-        }
+        } => antipodal_circle(*count, *radius, class.as_deref(), classes),
         GeneratorFile::RandomPairs {
             count,
             size,
             min_spacing,
             class,
-        } => {
-            let class = class_index(classes, class.as_deref(), "generator.class")?;
-            let size = vector::<D>("generator.size", size)?;
-            if let Some(k) = size.iter().position(|&x| x <= 0.0) {
-                return Err(ScenarioError::invalid(
-                    "generator.size",
-                    format!(
-                        "side {k} is {} m: every side of the box must be positive",
-                        Shown(size[k])
-                    ),
-                ));
-            }
-            let spacing =
-                finite_positive("generator.min_spacing", *min_spacing, "the spacing (m)")?;
-            let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed ^ 0x05ee_d0f1_a7e5);
-            if *count > MAX_RANDOM_PAIRS {
-                return Err(ScenarioError::invalid(
-                    "generator.count",
-                    format!(
-                        "at most {MAX_RANDOM_PAIRS} random pairs (each draw checks every earlier one)"
-                    ),
-                ));
-            }
-            let mut draw = |taken: &[Vector<D>]| -> Option<Vector<D>> {
-                for _ in 0..10_000 {
-                    let p = Vector::<D>::from_fn(|k, _| (rng.r#gen::<Real>() - 0.5) * size[k]);
-                    if taken.iter().all(|q| (p - q).norm() >= spacing) {
-                        return Some(p);
-                    }
-                }
-                None
-            };
-            let (mut starts, mut goals) = (Vec::new(), Vec::new());
-            for _ in 0..*count {
-                let s = draw(&starts).ok_or_else(|| {
-                    ScenarioError::invalid(
-                        "generator.count",
-                        "the box is too small for that many vehicles at that spacing",
-                    )
-                })?;
-                starts.push(s);
-                let g = draw(&goals).ok_or_else(|| {
-                    ScenarioError::invalid(
-                        "generator.count",
-                        "the box is too small for that many vehicles at that spacing",
-                    )
-                })?;
-                goals.push(g);
-            }
-            Ok(starts
-                .into_iter()
-                .zip(goals)
-                .map(|(s, g)| goal_vehicle(class, s, g))
-                .collect())
-        }
+        } => random_pairs(*count, size, *min_spacing, class.as_deref(), classes, seed),
         GeneratorFile::GridSwap {
             rows,
             columns,
             layers,
             spacing,
             class,
-        } => {
-            let class = class_index(classes, class.as_deref(), "generator.class")?;
-            let spacing = finite_positive("generator.spacing", *spacing, "the spacing (m)")?;
-            let layers = if D == 3 { *layers } else { 1 };
-            let total = rows
-                .checked_mul(*columns)
-                .and_then(|x| x.checked_mul(layers));
-            if total.is_none_or(|n| n > MAX_GENERATED) {
-                return Err(ScenarioError::invalid(
-                    "generator.rows",
-                    format!("at most {MAX_GENERATED} vehicles"),
-                ));
+        } => grid_swap(
+            [*rows, *columns, *layers],
+            *spacing,
+            class.as_deref(),
+            classes,
+        ),
+    }
+}
+
+/// A vehicle at rest at `start`, bound for `goal`.
+fn goal_vehicle<const D: usize>(class: usize, start: Vector<D>, goal: Vector<D>) -> VehicleInit<D> {
+    VehicleInit {
+        class,
+        start,
+        velocity: Vector::<D>::zeros(),
+        trajectory: Trajectory::Goal(goal),
+    }
+}
+
+/// `count` vehicles evenly on a circle (2-D) or a Fibonacci sphere (3-D), each
+/// bound for its antipode.
+fn antipodal_circle<const D: usize>(
+    count: usize,
+    radius: Real,
+    class: Option<&str>,
+    classes: &[ResolvedClass],
+) -> Result<Vec<VehicleInit<D>>, ScenarioError> {
+    let zero = Vector::<D>::zeros();
+    let class = class_index(classes, class, "generator.class")?;
+    let radius = finite_positive("generator.radius", radius, "the radius (m)")?;
+    if count > MAX_GENERATED {
+        return Err(ScenarioError::invalid(
+            "generator.count",
+            format!("at most {MAX_GENERATED} vehicles"),
+        ));
+    }
+    if count < 2 {
+        return Err(ScenarioError::invalid(
+            "generator.count",
+            "needs at least 2 vehicles",
+        ));
+    }
+    Ok((0..count)
+        .map(|k| {
+            let mut p = zero;
+            if D == 2 {
+                let theta = std::f64::consts::TAU * k as Real / count as Real;
+                p[0] = radius * theta.cos();
+                p[1] = radius * theta.sin();
+            } else {
+                // Fibonacci sphere.
+                let z = 1.0 - 2.0 * (k as Real + 0.5) / count as Real;
+                let rho = (1.0 - z * z).sqrt();
+                let theta = k as Real * 2.399_963_229_728_653;
+                p[0] = radius * rho * theta.cos();
+                p[1] = radius * rho * theta.sin();
+                p[2] = radius * z;
             }
-            if rows * columns * layers < 2 {
-                return Err(ScenarioError::invalid(
-                    "generator.rows",
-                    "needs at least 2 vehicles",
-                ));
+            goal_vehicle(class, p, -p)
+        })
+        .collect())
+}
+
+/// `count` pairs of start and goal drawn uniformly in a box, each at least
+/// `min_spacing` from the earlier ones, from the seed.
+fn random_pairs<const D: usize>(
+    count: usize,
+    size: &[Real],
+    min_spacing: Real,
+    class: Option<&str>,
+    classes: &[ResolvedClass],
+    seed: u64,
+) -> Result<Vec<VehicleInit<D>>, ScenarioError> {
+    use rand::{Rng, SeedableRng};
+    let class = class_index(classes, class, "generator.class")?;
+    let size = vector::<D>("generator.size", size)?;
+    if let Some(k) = size.iter().position(|&x| x <= 0.0) {
+        return Err(ScenarioError::invalid(
+            "generator.size",
+            format!(
+                "side {k} is {} m: every side of the box must be positive",
+                Shown(size[k])
+            ),
+        ));
+    }
+    let spacing = finite_positive("generator.min_spacing", min_spacing, "the spacing (m)")?;
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed ^ 0x05ee_d0f1_a7e5);
+    if count > MAX_RANDOM_PAIRS {
+        return Err(ScenarioError::invalid(
+            "generator.count",
+            format!("at most {MAX_RANDOM_PAIRS} random pairs (each draw checks every earlier one)"),
+        ));
+    }
+    let mut draw = |taken: &[Vector<D>]| -> Option<Vector<D>> {
+        for _ in 0..10_000 {
+            let p = Vector::<D>::from_fn(|k, _| (rng.r#gen::<Real>() - 0.5) * size[k]);
+            if taken.iter().all(|q| (p - q).norm() >= spacing) {
+                return Some(p);
             }
-            let mut out = Vec::new();
-            for l in 0..layers {
-                for r in 0..*rows {
-                    for c in 0..*columns {
-                        let mut p = zero;
-                        p[0] = (c as Real - (*columns as Real - 1.0) / 2.0) * spacing;
-                        p[1] = (r as Real - (*rows as Real - 1.0) / 2.0) * spacing;
-                        if D == 3 {
-                            p[2] = (l as Real - (layers as Real - 1.0) / 2.0) * spacing;
-                        }
-                        out.push(goal_vehicle(class, p, -p));
-                    }
+        }
+        None
+    };
+    let (mut starts, mut goals) = (Vec::new(), Vec::new());
+    for _ in 0..count {
+        let s = draw(&starts).ok_or_else(|| {
+            ScenarioError::invalid(
+                "generator.count",
+                "the box is too small for that many vehicles at that spacing",
+            )
+        })?;
+        starts.push(s);
+        let g = draw(&goals).ok_or_else(|| {
+            ScenarioError::invalid(
+                "generator.count",
+                "the box is too small for that many vehicles at that spacing",
+            )
+        })?;
+        goals.push(g);
+    }
+    Ok(starts
+        .into_iter()
+        .zip(goals)
+        .map(|(s, g)| goal_vehicle(class, s, g))
+        .collect())
+}
+
+/// A grid of `[rows, columns, layers]` (layers in 3-D only) at `spacing`, each
+/// vehicle bound for its mirror image through the centre.
+fn grid_swap<const D: usize>(
+    [rows, columns, layers]: [usize; 3],
+    spacing: Real,
+    class: Option<&str>,
+    classes: &[ResolvedClass],
+) -> Result<Vec<VehicleInit<D>>, ScenarioError> {
+    let zero = Vector::<D>::zeros();
+    let class = class_index(classes, class, "generator.class")?;
+    let spacing = finite_positive("generator.spacing", spacing, "the spacing (m)")?;
+    let layers = if D == 3 { layers } else { 1 };
+    let total = rows
+        .checked_mul(columns)
+        .and_then(|x| x.checked_mul(layers));
+    if total.is_none_or(|n| n > MAX_GENERATED) {
+        return Err(ScenarioError::invalid(
+            "generator.rows",
+            format!("at most {MAX_GENERATED} vehicles"),
+        ));
+    }
+    if rows * columns * layers < 2 {
+        return Err(ScenarioError::invalid(
+            "generator.rows",
+            "needs at least 2 vehicles",
+        ));
+    }
+    let mut out = Vec::new();
+    for l in 0..layers {
+        for r in 0..rows {
+            for c in 0..columns {
+                let mut p = zero;
+                p[0] = (c as Real - (columns as Real - 1.0) / 2.0) * spacing;
+                p[1] = (r as Real - (rows as Real - 1.0) / 2.0) * spacing;
+                if D == 3 {
+                    p[2] = (l as Real - (layers as Real - 1.0) / 2.0) * spacing;
                 }
+                out.push(goal_vehicle(class, p, -p));
             }
-            Ok(out)
         }
     }
+    Ok(out)
 }
 
 /// Draws uniformly from the ball of `radius` (rejection from its cube).
