@@ -82,7 +82,7 @@ pub fn run(a: CampaignBenchArgs) -> Result<Outcome> {
     if a.runs == 0 || a.runs > most {
         bail!("invalid `--runs` = {}: give 1 to {most}", a.runs);
     }
-    let threads = crate::bench_cmd::thread_counts(a.threads)?;
+    let threads = crate::bench_setup::thread_counts(a.threads)?;
     let c = campaign(a.runs)?;
     let mut rows: Vec<CampaignBenchRow> = Vec::new();
     for &t in &threads {

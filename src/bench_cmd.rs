@@ -5,9 +5,10 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use serde::Serialize;
-use tether_sim::{BuiltScenario, Scenario};
+use tether_sim::BuiltScenario;
 
 use crate::Outcome;
+use crate::bench_setup::{antipodal, thread_counts};
 use crate::table::{Table, num};
 
 /// Arguments of `tether bench`.
@@ -69,33 +70,6 @@ fn heap_bytes() -> f64 {
     stats.bytes_allocated as f64 - stats.bytes_deallocated as f64
 }
 
-/// The antipodal circle with N agents 2 m apart along it, certified radii.
-pub(crate) fn antipodal(n: usize) -> Result<Scenario> {
-    let radius = 2.0 * n as f64 / std::f64::consts::TAU;
-    let text = format!(
-        r#"
-name = "bench-antipodal-{n}"
-duration = 1000.0
-[radii]
-safety = 0.2
-sensing = "certified"
-[[class]]
-name = "quadrotor"
-accel_bound = 25.0
-disturbance_bound = 1.0
-planner_speed = 0.5
-[generator]
-kind = "antipodal-circle"
-count = {n}
-radius = {radius}
-"#
-    );
-    Ok(Scenario::from_toml_str(
-        &text,
-        std::path::Path::new("<bench>"),
-    )?)
-}
-
 fn bench_one(n: usize, threads: usize, steps: u64) -> Result<SimBenchRow> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -133,27 +107,6 @@ fn bench_one(n: usize, threads: usize, steps: u64) -> Result<SimBenchRow> {
             bytes_per_agent: memory,
         })
     })
-}
-
-/// The thread counts to bench: as given, or 1 and all cores; each at least 1.
-pub fn thread_counts(given: Vec<usize>) -> Result<Vec<usize>> {
-    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let mut threads = if given.is_empty() {
-        vec![1, all]
-    } else {
-        given
-    };
-    threads.dedup();
-    if threads
-        .iter()
-        .any(|t| !(1..=crate::MAX_THREADS).contains(t))
-    {
-        bail!(
-            "invalid `--threads`: give counts from 1 to {}",
-            crate::MAX_THREADS
-        );
-    }
-    Ok(threads)
 }
 
 /// Runs `tether bench`.

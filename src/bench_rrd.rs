@@ -93,7 +93,7 @@ pub fn run(a: RrdBenchArgs) -> Result<Outcome> {
         &dir.join("paper-swap.rrd"),
         &RrdOptions::default(),
     )?];
-    let mut circle = crate::bench_cmd::antipodal(a.agents)?;
+    let mut circle = crate::bench_setup::antipodal(a.agents)?;
     circle.file.duration = a.duration;
     rows.push(bench_case(
         &format!("antipodal circle, {} Hz", a.rate),

@@ -194,7 +194,9 @@ pub fn run(a: CertifyArgs) -> Result<Outcome> {
     // `traces` that is a file is refused before the campaign runs.
     crate::output_dir::check_target(out)?;
     let traces = out.join("traces");
-    if !a.no_traces && traces.exists() && !traces.is_dir() {
+    // A build without Rerun writes no traces, and says so below.
+    let record = !a.no_traces && cfg!(feature = "rerun");
+    if record && traces.exists() && !traces.is_dir() {
         bail!(
             "`{}` is not a folder: remove it, choose another --out, or give --no-traces",
             traces.display()
@@ -204,7 +206,7 @@ pub fn run(a: CertifyArgs) -> Result<Outcome> {
     let mut found = certify_team(&input, &bar)?;
     // Written whole or not at all (see `output_dir`): certificate.json last.
     crate::output_dir::write_whole(out, &OUTPUT_ENTRIES, |stage| {
-        if !a.no_traces {
+        if record {
             let traces = stage.join("traces");
             check_output_dir(&traces)?;
             bar.stage("recording the traces");
@@ -234,6 +236,11 @@ pub fn run(a: CertifyArgs) -> Result<Outcome> {
             "traces: {} Rerun recording(s) in {} (linked from the report)",
             found.report.traces.len(),
             traces.display()
+        );
+    } else if !a.no_traces && !cfg!(feature = "rerun") {
+        println!(
+            "traces: none (this tether was built without Rerun; rebuild it with the default \
+             features, `cargo install --path .`, for the recordings of the worst cases)"
         );
     }
     Ok(if found.report.verdict.certified {

@@ -19,6 +19,7 @@ mod bench_campaign;
 mod bench_cmd;
 mod bench_rrd;
 mod bench_search;
+mod bench_setup;
 mod campaign_cmd;
 mod certify_cmd;
 mod design_cmd;

@@ -15,7 +15,8 @@
 //! | numbers | `printing` | how numbers print: [`Shown`], [`directed`] bounds, [`in_order`] |
 //! | | `error` | bad input, named by field: [`ParamError`], [`DesignError`] |
 //! | | `input` | reading input files with a size cap: [`read_input`] |
-//! | | [`elementary`], [`enclosure`] | outward-rounded `exp`, `sin`, `cos`, `atan`, e^{−λ} |
+//! | | [`enclosure`] | outward-rounded e^{−λ} and the point enclosures the bounds start from |
+//! | | [`elementary`] | outward-rounded `exp`, `1 − e^{−x}`, `sin`, `cos`, `atan` |
 //! | | `line_search` | Brent's method on one variable |
 //! | the class | `bound` | which certificates may bound ‖q − p‖ ([`Bound`]) and which did ([`EpsilonSource`]) |
 //! | | `params` | vehicle classes, gains and teams, validated once: [`VehicleClass`], [`Gains`], [`Team`] |

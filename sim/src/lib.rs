@@ -41,6 +41,7 @@ mod engine;
 mod error;
 pub mod islands;
 mod metrics;
+mod model;
 pub mod neighbours;
 pub mod potential;
 mod rmin;

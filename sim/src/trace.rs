@@ -2,7 +2,7 @@
 
 use std::io::Write;
 
-use crate::engine::{Agent, Observer};
+use crate::model::{Agent, Observer};
 use crate::{Real, Vector};
 
 /// Writes `t, vehicle, q, q̇, p, u, clock` at t = 0 and then at every `every`-th

@@ -4,6 +4,7 @@
 //! report (least distance and its time, worst ‖q − p‖/ε); the recorder changes no
 //! result; bad paths are refused; and the `rerun` command-line tool of
 //! `rerun-sdk` verifies a recording.
+#![cfg(feature = "rerun")]
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -5,9 +5,8 @@
 
 use std::path::Path;
 
-use tether_design::{Bound, DesignOptions, Team, TeamReport, control_period, design_team};
-use tether_verify::certificate::{Request, TeamCertificate, certify};
-use tether_verify::class::Settings;
+use tether_design::{DesignOptions, Team};
+use tether_verify::certificate::TeamCertificate;
 
 use super::claims::{assumptions, design_section, obligations};
 use super::evidence::{Progress, Trace, monte_carlo, property_search, scenario};
@@ -17,6 +16,7 @@ use super::model::{
     CampaignEvidence, CertificateReport, Decision, Evidence, FORMAT, ObligationRow,
     ScenarioEvidence, TeamVerdict,
 };
+use super::proofs::design_and_certify;
 use super::team_scenario::{TeamScenario, team_scenario};
 use crate::Real;
 use crate::error::ReportError;
@@ -158,36 +158,6 @@ fn radius_lines(team: &Team, cert: &TeamCertificate) -> RadiusLines {
         }
     }
     lines
-}
-
-/// The team's optimal design (under the best certificate, for the loop held at
-/// `control_rate` Hz, or continuous time) and its interval certificate.
-pub(super) fn design_and_certify(
-    team: &Team,
-    control_rate: Option<Real>,
-) -> (TeamReport, TeamCertificate) {
-    // The team file's `bound`, else the best certified design.
-    let opts = DesignOptions {
-        bound: team.bound.unwrap_or(Bound::Best),
-        ..DesignOptions::default()
-    };
-    let control_step = control_rate.map(control_period);
-    let design = match control_step {
-        Some(h) => {
-            let dd: Vec<Option<Real>> = team.classes.iter().map(|c| c.design_disturbance).collect();
-            TeamReport::held(team, &opts, h, &dd)
-        }
-        None => design_team(team, &opts),
-    };
-    let cert = certify(
-        team,
-        &Request {
-            control_step,
-            bound: opts.bound,
-            ..Request::new(Settings::default())
-        },
-    );
-    (design, cert)
 }
 
 /// The scenario a team file stands for, as `tether certify` runs it: its campaign

@@ -17,6 +17,7 @@ use tether_design::{
 };
 
 use super::model::{Fix, FixKind};
+use super::proofs::design_and_certify;
 use crate::Real;
 
 /// The two certificates, as the report names them, with their bounds.
@@ -91,7 +92,7 @@ fn confirm(team: &Team, control_rate: Option<Real>, f: &mut Fix) {
     let why = match fixed(team, f, value) {
         None => Some("the fixed class is not a valid class".to_owned()),
         Some(fixed) => {
-            let (design, cert) = super::derive::design_and_certify(&fixed, control_rate);
+            let (design, cert) = design_and_certify(&fixed, control_rate);
             still_failing(&design, &cert)
         }
     };

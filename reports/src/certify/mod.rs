@@ -34,6 +34,7 @@ pub(crate) mod markdown;
 mod model;
 pub(crate) mod page;
 pub(crate) mod plot;
+mod proofs;
 mod team_scenario;
 
 pub use check::{Checked, Difference, check, compare};

@@ -3,7 +3,7 @@
 use tether_design::significant;
 use tether_sim::{ControllerName, RminPoint, rmin_sweep};
 
-use super::{Comparison, m};
+use super::comparison::{Comparison, m};
 use crate::Real;
 use crate::error::ReportError;
 use crate::paper::{FIG_5, PAPER_SWAP};

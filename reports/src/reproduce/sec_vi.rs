@@ -4,7 +4,7 @@ use tether_design::{
     DesignOptions, GuaranteeRadii, Variant, VehicleClass, analyse_best_lambda, optimise,
 };
 
-use super::{Case, Comparison, Fig4Series, m, min_distance, no_collision, run_case, s};
+use super::comparison::{Case, Comparison, Fig4Series, m, min_distance, no_collision, run_case, s};
 use crate::Real;
 use crate::error::ReportError;
 use crate::paper::{PAPER_SWAP, PAPER_SWAP_BASELINE, PAPER_SWAP_MATCHED, SEC_VI};
@@ -52,7 +52,7 @@ pub(super) fn compare(rows: &mut Vec<Comparison>) -> Result<Fig4Series, ReportEr
     for (name, c) in [("printed gains", &base), ("speed-matched", &matched)] {
         rows.push(deadlock(name, c, r));
     }
-    let (arrived, text) = super::arrivals(&two.report);
+    let (arrived, text) = super::comparison::arrivals(&two.report);
     rows.push(Comparison {
         figure: FIGURE,
         quantity: "two-layer: both vehicles reach their goals".into(),

@@ -3,7 +3,7 @@
 
 use tether_design::significant;
 
-use super::{Case, Comparison, Table1Series, arrivals, m, no_collision, run_case, s};
+use super::comparison::{Case, Comparison, Table1Series, arrivals, m, no_collision, run_case, s};
 use crate::Real;
 use crate::error::ReportError;
 use crate::paper::{CONCENTRIC, FOUR_CORNERS, TABLE_1};

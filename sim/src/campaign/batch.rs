@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use super::columns::{Cell, Column};
-use super::store::{Shard, StoreError};
+use super::tags::{Shard, StoreError};
 use crate::scenario::DesignCache;
 
 /// One run's row.

@@ -1,6 +1,7 @@
 //! The columns of a results file, and rows to and from cells.
 
 use super::row::{AxisValue, RunRow, Status};
+use super::spec::Campaign;
 use crate::Real;
 
 /// A column's type.
@@ -154,6 +155,19 @@ pub fn columns(axes: &[(String, bool)]) -> Vec<Column> {
         });
     }
     out
+}
+
+impl Campaign {
+    /// The columns of this campaign's results files.
+    pub fn columns(&self) -> Vec<Column> {
+        let axes: Vec<(String, bool)> = self
+            .fields()
+            .iter()
+            .enumerate()
+            .map(|(a, f)| ((*f).to_owned(), self.axis_is_numeric(a)))
+            .collect();
+        columns(&axes)
+    }
 }
 
 impl RunRow {

@@ -35,6 +35,7 @@ mod runner;
 mod spec;
 mod store;
 mod summary;
+mod tags;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -47,8 +48,9 @@ pub use runner::{
     run_batch,
 };
 pub use spec::{AxisFile, Campaign, CampaignFile, Fnv1a, MAX_RUNS, RunSpec, splitmix64};
-pub use store::{FileKind, FileTag, Shard, StoreError, read_rows, write_rows};
+pub use store::{read_rows, write_rows};
 pub use summary::{ArrivalStats, Extreme, Failure, Summary};
+pub use tags::{FileKind, FileTag, Shard, StoreError};
 
 use crate::scenario::DesignCache;
 use store::io;

@@ -17,7 +17,7 @@ use parquet::schema::types::Type;
 use super::batch::{Batch, BatchRow};
 use super::columns::{Cell, Column, Kind};
 use super::spec::Fnv1a;
-use super::store::{FileKind, FileTag, Shard, StoreError, corrupt};
+use super::tags::{FileKind, FileTag, Shard, StoreError, corrupt};
 
 /// A hash of rows, over their cells' exact bits.
 fn rows_hash<R: BatchRow>(rows: &[R]) -> u64 {

@@ -10,7 +10,8 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 
 use super::batch::{Batch, BatchRow};
-use super::store::{self, FileKind, FileTag, Shard, StoreError, io, make_out_dir, read_rows};
+use super::store::{self, io, make_out_dir, read_rows};
+use super::tags::{FileKind, FileTag, Shard, StoreError};
 use super::{CampaignError, LOCK, PARTS, RESULTS};
 use crate::scenario::DesignCache;
 

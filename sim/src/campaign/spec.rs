@@ -406,17 +406,6 @@ impl Campaign {
             .collect()
     }
 
-    /// The columns of this campaign's results files.
-    pub fn columns(&self) -> Vec<crate::campaign::Column> {
-        let axes: Vec<(String, bool)> = self
-            .fields()
-            .iter()
-            .enumerate()
-            .map(|(a, f)| ((*f).to_owned(), self.axis_is_numeric(a)))
-            .collect();
-        crate::campaign::columns(&axes)
-    }
-
     /// Run `index`: its grid point, seed and scenario.
     pub fn run(&self, index: u64) -> Result<RunSpec, ScenarioError> {
         if index >= self.runs {

@@ -5,12 +5,12 @@
 
 use rayon::prelude::*;
 
-use super::Simulation;
-use super::model::Agent;
-use super::pair_search::clearance;
+use super::geometry::clearance;
 use super::planner_step::{Advance, IslandScratch, PlannerContext};
+use super::state::Simulation;
 use crate::Real;
 use crate::metrics::{Metrics, Stop, Violation};
+use crate::model::Agent;
 
 /// Islands per parallel task (an island's work is larger than an agent's).
 pub(super) const ISLANDS_PER_TASK: usize = 8;

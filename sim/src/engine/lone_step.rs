@@ -1,9 +1,9 @@
 //! The planner for agents in no island: the explicit midpoint rule with an embedded
 //! Euler error estimate, one block of agents at a time.
 
-use super::model::Agent;
 use super::planner_step::{BLOCK, ERROR_FLOOR, PlannerContext};
 use crate::controllers::planner_velocity;
+use crate::model::Agent;
 use crate::{Real, Vector};
 
 impl<const D: usize> PlannerContext<'_, D> {

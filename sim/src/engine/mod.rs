@@ -17,14 +17,17 @@
 //! 5. **metrics**: distances (vehicle pairs at their closest point within the period),
 //!    bounds, arrivals, stalls, violations.
 //!
-//! The files follow the period: `model` (classes, agents, settings, the observer
-//! interface), `vehicle_pass` (steps 1 and 4), `island_pass` (steps 2 and 3 for
-//! the islands: found, run here or in parallel, written back), `planner_step`
-//! (step 3 in one island, with `sliding` for Filippov's solutions, and
-//! `lone_step` for agents in no island), `pair_search` (step 5's vehicle pairs,
-//! at their exact closest approach within the period); this file holds
-//! [`Simulation`] (build, `run`, `step`). The run-level judgements (violations,
-//! the clock deadlock) are `crate::metrics`'s.
+//! The files follow the period, from the ground up: `crate::model` (classes,
+//! agents, settings, the observer interface, shared with the metrics),
+//! `planner_step` (step 3 in one island, with `sliding` for Filippov's solutions,
+//! and `lone_step` for agents in no island), `geometry` (a pair's exact closest
+//! approach within the period, the stray bound, the Verlet list's data),
+//! `state` (the [`Simulation`]'s fields), then the passes over that state:
+//! `vehicle_pass` (steps 1 and 4), `pair_search` (step 5's vehicle pairs) and
+//! `island_pass` (steps 2 and 3 for the islands: found, run here or in parallel,
+//! written back); this file builds a [`Simulation`] and runs it (`run`, `step`).
+//! The run-level judgements (violations, the clock deadlock) are
+//! `crate::metrics`'s.
 //!
 //! Everything that runs in parallel (tracker, islands, lone agents, pair search)
 //! writes only its own outputs and sums in a fixed order, so results are the same
@@ -58,88 +61,27 @@
 //!   tracking errors, huge coordinates, the baseline), the separate grid searches
 //!   run instead.
 
+mod geometry;
 mod island_pass;
 mod lone_step;
-mod model;
 mod pair_search;
 mod planner_step;
 mod sliding;
+mod state;
 mod vehicle_pass;
 
 use crate::disturbance::Disturbance;
 use crate::islands::Islands;
 use crate::metrics::{ClockWatch, Metrics, RunReport, Stop, Violation, WatchedTeam};
-use crate::neighbours::{NeighbourGrid, Pair};
+pub use crate::model::{
+    Agent, ClassModel, Controller, NoObserver, Observer, Settings, VehicleInit,
+};
+use crate::neighbours::NeighbourGrid;
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
-pub use model::{Agent, ClassModel, Controller, NoObserver, Observer, Settings, VehicleInit};
-use pair_search::Verlet;
 use planner_step::IslandScratch;
-pub(crate) use planner_step::PER_TASK;
+pub use state::Simulation;
 use vehicle_pass::Pass;
-
-/// A simulation of one scenario in D dimensions.
-pub struct Simulation<const D: usize> {
-    settings: Settings,
-    classes: Vec<ClassModel>,
-    trajectories: Vec<Trajectory<D>>,
-    class_of: Vec<u32>,
-    disturbance: Disturbance<D>,
-    agents: Vec<Agent<D>>,
-    inputs: Vec<Vector<D>>,
-    accels: Vec<Vector<D>>,
-    time: Real,
-    steps: u64,
-    metrics: Metrics<D>,
-    /// The neighbour search, keeping the virtual agents' sorted order.
-    grid: NeighbourGrid,
-    /// The vehicles' sorted order, for the same search.
-    vehicle_order: Vec<u32>,
-    /// Whether `pairs` holds the virtual pairs the next period needs.
-    next_pairs_ready: bool,
-    /// The vehicles' Verlet list, while it serves.
-    verlet: Option<Verlet<D>>,
-    /// Whether the layers may share their pair search (always, but in the tests
-    /// that compare it with the separate searches).
-    shared_search: bool,
-    /// Whether small teams and few islands may take their shortcuts (the passes and
-    /// islands on the calling thread, the fused pass): always, but in the tests that
-    /// compare them with the general paths.
-    shortcuts: bool,
-    /// Whether the planner integrates the sliding modes it recognises as Filippov's
-    /// solutions (always, but in the tests that compare them with the error floor).
-    filippov: bool,
-    /// A planted bug, for the tests of `tether verify search` only (see
-    /// [`Self::plant_barrier_hole`]): false in every real run.
-    barrier_hole: bool,
-    /// How much farther than the planner's reach every pair of virtual agents was
-    /// at the last search that found none within it, less 2 ω_max h for each period
-    /// since (each moves at most ω_max h a period while none is in an island): while
-    /// positive, no pair is within reach and the search is skipped (teams of at most
-    /// [`FEW`](crate::neighbours::FEW) only, see [`clearance`](pair_search::clearance)).
-    virtual_clear: Real,
-    /// The same for the vehicles and the cutoff of the distance metrics, less twice
-    /// the farthest any vehicle moved in each period since.
-    vehicle_clear: Real,
-    /// Whether the last period left every state finite and below 1e300 in size, so
-    /// that every q − p is finite and so every saturated two-layer input: only then
-    /// may inputs and moves share one pass (a non-finite input must stop the run
-    /// before anything moves).
-    fusable: bool,
-    pairs: Vec<Pair>,
-    islands: Islands,
-    /// The buffers of the islands integrated on this thread.
-    island_scratch: IslandScratch<D>,
-    /// Per agent, whether its clock was paused in the last period, and its last
-    /// planner speed ‖w‖: kept only where the clock-deadlock check needs them.
-    paused: Vec<bool>,
-    planner_speed: Vec<Real>,
-    clock_watch: ClockWatch,
-    /// max over vehicles of v^d + ρ: how fast any virtual agent can move, m/s.
-    omega_max: Real,
-    /// Whether any desired trajectory moves (has a clock that matters).
-    any_moving: bool,
-}
 
 impl<const D: usize> Simulation<D> {
     /// A simulation at t = 0 with `p(0) = q(0)` and every clock at 0.
@@ -389,7 +331,7 @@ impl<const D: usize> Simulation<D> {
 
 #[cfg(test)]
 mod tests {
-    use super::pair_search::clearance;
+    use super::geometry::clearance;
     use super::*;
     use crate::controllers::{PlannerGains, TrackerGains};
     use crate::neighbours::FEW;

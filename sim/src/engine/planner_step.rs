@@ -3,10 +3,10 @@
 //! modes), in its scratch buffers; lone agents by the explicit midpoint rule
 //! (`lone_step`). Which islands run, and where, is `island_pass`'s.
 
-use super::model::{Agent, ClassModel, Settings};
 use crate::capture::Slide;
 use crate::controllers::{PlannerGains, barrier_gradient, planner_velocity};
 use crate::metrics::Violation;
+use crate::model::{Agent, ClassModel, Settings};
 use crate::potential::segment_min_distance2;
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
@@ -43,10 +43,6 @@ pub(super) struct Advance<const D: usize> {
     pub(super) closest: Option<(Real, u32, u32, Real)>,
 }
 
-/// Agents per parallel task. A team of at most this many runs its passes over the
-/// vehicles on the calling thread, in one chunk: no job for the pool (which a
-/// caller outside the pool would wait for) and no per-period allocations.
-pub(crate) const PER_TASK: usize = 1024;
 /// Lone agents planned side by side (see `PlannerContext::advance_lone_block`).
 pub(super) const BLOCK: usize = 8;
 

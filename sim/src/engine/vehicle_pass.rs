@@ -4,67 +4,16 @@
 
 use rayon::prelude::*;
 
-use super::Simulation;
-use super::model::{Agent, ClassModel, Controller, Settings};
-use super::pair_search::reference;
-use super::planner_step::{BLOCK, PER_TASK, PlannerContext};
+use super::geometry::{Moved, reference};
+use super::planner_step::{BLOCK, PlannerContext};
+use super::state::Simulation;
 use crate::controllers::{BaselineLaw, barrier_gradient, baseline_input, tracker_input};
 use crate::disturbance::Disturbance;
 use crate::metrics::{VehicleMetrics, Violation};
+use crate::model::{Agent, ClassModel, Controller, PER_TASK, Settings};
 use crate::neighbours::include;
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
-
-/// What the dynamics pass saw of the new states: the bounding boxes of the vehicles
-/// and of the virtual agents, and the largest ‖q − p‖ (its square while summing up).
-pub(super) struct Moved<const D: usize> {
-    pub(super) q: ([Real; D], [Real; D]),
-    pub(super) p: ([Real; D], [Real; D]),
-    pub(super) max_error: Real,
-    /// The largest distance of a vehicle from its Verlet reference (0 without one).
-    pub(super) max_shift: Real,
-    /// The largest ‖q̇‖² of any vehicle at either end of the period, and the largest
-    /// ‖u + d‖² it held: squares while summing up, and from them the farthest any
-    /// vehicle can have strayed ([`stray`](super::pair_search::stray), computed once a period).
-    pub(super) max_speed2: Real,
-    pub(super) max_accel2: Real,
-    /// The largest |coordinate| of the boxes (set once they are complete).
-    pub(super) scale: Real,
-}
-
-impl<const D: usize> Moved<D> {
-    /// A bound on the rounding of distances at these coordinates: far below the
-    /// margins of the triangle inequalities that use it.
-    pub(super) fn slack(&self) -> Real {
-        64.0 * Real::EPSILON * self.scale
-    }
-
-    pub(super) fn new() -> Self {
-        Self {
-            q: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
-            p: ([Real::INFINITY; D], [Real::NEG_INFINITY; D]),
-            max_error: 0.0,
-            max_shift: 0.0,
-            max_speed2: 0.0,
-            max_accel2: 0.0,
-            scale: 0.0,
-        }
-    }
-
-    pub(super) fn merge(mut self, o: &Self) -> Self {
-        for k in 0..D {
-            self.q.0[k] = self.q.0[k].min(o.q.0[k]);
-            self.q.1[k] = self.q.1[k].max(o.q.1[k]);
-            self.p.0[k] = self.p.0[k].min(o.p.0[k]);
-            self.p.1[k] = self.p.1[k].max(o.p.1[k]);
-        }
-        self.max_error = self.max_error.max(o.max_error);
-        self.max_shift = self.max_shift.max(o.max_shift);
-        self.max_speed2 = self.max_speed2.max(o.max_speed2);
-        self.max_accel2 = self.max_accel2.max(o.max_accel2);
-        self
-    }
-}
 
 /// What a [`Simulation::vehicle_pass`] does.
 #[derive(Clone, Copy)]

@@ -7,11 +7,11 @@ use rayon::prelude::*;
 mod report;
 mod stop;
 
-pub use report::{PairAt, RunReport, VehicleReport, Violation, WorstAt};
-pub use stop::Stop;
+pub use report::{PairAt, RunReport, VehicleReport, WorstAt};
 pub(crate) use stop::{ClockWatch, WatchedTeam};
+pub use stop::{Stop, Violation};
 
-use crate::engine::{Agent, ClassModel, Controller, PER_TASK, Settings};
+use crate::model::{Agent, ClassModel, Controller, PER_TASK, Settings};
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
 

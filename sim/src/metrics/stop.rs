@@ -1,12 +1,135 @@
-//! How a run ends early: the [`Stop`] that ends it, and the clock-deadlock
-//! judgement of Assumption IV.2 ([`ClockWatch`]).
+//! What must not happen ([`Violation`]), how a run ends early (the [`Stop`] that
+//! ends it), and the clock-deadlock judgement of Assumption IV.2 ([`ClockWatch`]).
 
 use serde::Serialize;
+use tether_design::{related, significant};
 
-use super::Violation;
 use crate::Real;
-use crate::engine::{Agent, Settings};
+use crate::model::{Agent, Settings};
 use crate::trajectory::Trajectory;
+
+/// Something that must not happen.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Violation {
+    /// `‖q_i − q_j‖ ≤ r` (first time for the pair).
+    Collision {
+        /// The pair.
+        vehicles: (usize, usize),
+        /// When, s.
+        time: Real,
+        /// The distance, m.
+        distance: Real,
+    },
+    /// The planner could not keep a virtual pair outside r_p (the run stops).
+    BarrierCrossing {
+        /// The pair.
+        vehicles: (usize, usize),
+        /// When, s.
+        time: Real,
+    },
+    /// `‖q − p‖ ≥ ε` (first time for the vehicle).
+    TrackingBound {
+        /// The vehicle.
+        vehicle: usize,
+        /// When, s.
+        time: Real,
+        /// ‖q − p‖, m.
+        error: Real,
+        /// ε, m.
+        epsilon: Real,
+    },
+    /// `‖q̇‖ > v̄` (first time for the vehicle).
+    SpeedBound {
+        /// The vehicle.
+        vehicle: usize,
+        /// When, s.
+        time: Real,
+        /// ‖q̇‖, m/s.
+        speed: Real,
+        /// v̄, m/s.
+        bound: Real,
+    },
+    /// `‖u‖ > μ` (first time for the vehicle).
+    InputBound {
+        /// The vehicle.
+        vehicle: usize,
+        /// When, s.
+        time: Real,
+        /// ‖u‖, m/s².
+        input: Real,
+        /// μ, m/s².
+        bound: Real,
+    },
+    /// A state or input became NaN or infinite (the run stops).
+    NonFinite {
+        /// The vehicle.
+        vehicle: usize,
+        /// When, s.
+        time: Real,
+    },
+}
+
+impl Violation {
+    /// A one-line description.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Collision {
+                vehicles: (i, j),
+                time,
+                distance,
+            } => {
+                format!(
+                    "collision: vehicles {i} and {j} at {} m (≤ r) at t = {time:.4} s",
+                    significant(*distance, 6)
+                )
+            }
+            Self::BarrierCrossing {
+                vehicles: (i, j),
+                time,
+            } => format!(
+                "virtual agents {i} and {j} would cross r_p at t = {time:.6} s: step refinement \
+                 could not keep them outside"
+            ),
+            Self::TrackingBound {
+                vehicle,
+                time,
+                error,
+                epsilon,
+            } => {
+                let (e, bound) = related(*error, *epsilon, false);
+                format!(
+                    "tracking bound: vehicle {vehicle} at ‖q − p‖ = {e} m ≥ ε = {bound} m at t = {time:.4} s"
+                )
+            }
+            Self::SpeedBound {
+                vehicle,
+                time,
+                speed,
+                bound,
+            } => {
+                let (v, bound) = related(*speed, *bound, true);
+                format!(
+                    "speed bound: vehicle {vehicle} at ‖q̇‖ = {v} m/s > v̄ = {bound} m/s at t = {time:.4} s"
+                )
+            }
+            Self::InputBound {
+                vehicle,
+                time,
+                input,
+                bound,
+            } => {
+                let (u, bound) = related(*input, *bound, true);
+                format!(
+                    "input bound: vehicle {vehicle} at ‖u‖ = {u} m/s² > μ = {bound} m/s² at t = {time:.4} s"
+                )
+            }
+            Self::NonFinite { vehicle, time } => {
+                format!("non-finite state or input of vehicle {vehicle} at t = {time:.6} s")
+            }
+        }
+    }
+}
 
 /// What the clock-deadlock judgement reads of a team at a tick.
 pub(crate) struct WatchedTeam<'a, const D: usize> {

@@ -4,8 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::Pair;
-use super::frame::{Frame, MAX_OFFSETS, MAX_ROWS, NO_CELL, half_offsets};
+use super::frame::{Frame, MAX_OFFSETS, MAX_ROWS, NO_CELL, Pair, half_offsets};
 use crate::Vector;
 
 /// The buffers of one search that need not survive it: shared by searches of

@@ -1,8 +1,7 @@
 //! The refusal of an overcrowded start: two points in one small cube, found by
 //! sorting, without listing the close pairs.
 
-use super::Pair;
-use super::frame::bounds;
+use super::frame::{Pair, bounds};
 use crate::{Real, Vector};
 
 /// Two points within `radius` of each other, if two of `points` share a cube of

@@ -4,6 +4,9 @@
 
 use crate::{Real, Vector};
 
+/// A pair of indices `(i, j)` with `i < j`.
+pub type Pair = (u32, u32);
+
 /// The key of a non-finite point: larger than any cell's (a cell key is below the
 /// product of the grid's dimensions, which fits a u64), so such points sort last.
 pub(super) const NO_CELL: u64 = u64::MAX;

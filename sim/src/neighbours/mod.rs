@@ -19,11 +19,9 @@ mod frame;
 use crate::{Real, Vector};
 use cell_search::GridScratch;
 pub(crate) use crowded_pair::crowded_pair;
+pub use frame::Pair;
 pub(crate) use frame::{Frame, bounds, include};
 use frame::{Layout, NO_CELL};
-
-/// A pair of indices `(i, j)` with `i < j`.
-pub type Pair = (u32, u32);
 
 /// Reusable buffers of the grid search.
 #[derive(Debug, Default, Clone)]

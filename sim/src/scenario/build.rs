@@ -12,8 +12,9 @@ use super::hypotheses::{Hypotheses, check_hypotheses};
 use super::layouts::{MAX_PERIODS, generate, generator_field, perturb, worst_case_trajectory};
 use super::validate::{direction, finite_positive, fraction, vector, within_range};
 use crate::disturbance::Disturbance;
-use crate::engine::{Controller, Settings, Simulation, VehicleInit};
+use crate::engine::Simulation;
 use crate::error::ScenarioError;
+use crate::model::{Controller, Settings, VehicleInit};
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
 

@@ -2,6 +2,7 @@
 //! rate's hold), their Prop. 3 analysis and hold coverage, and the design cache
 //! that lets a campaign design each class once.
 
+use serde::Serialize;
 use tether_design::{
     Bound, ClassParams, ClassRequest, DesignOptions, EpsilonSource, GainRequest, HeldFallback,
     HoldCoverage, Rounding, Shown, VehicleClass, analyse_peak_sharp, decide_class, directed,
@@ -11,9 +12,8 @@ use super::file::ClassFile;
 use super::validate::finite_positive;
 use crate::Real;
 use crate::controllers::{PlannerGains, TrackerGains};
-use crate::engine::ClassModel;
 use crate::error::ScenarioError;
-use crate::scenario::hypotheses::TrackingBounds;
+use crate::model::ClassModel;
 
 /// Class designs shared between builds: a class with the same parameters is
 /// designed (or analysed) once. Campaigns build thousands of scenarios from a few
@@ -151,6 +151,44 @@ fn peak_epsilon(params: &ClassParams, dd: Real, gains: (Real, Real), v0: Real) -
 /// An upper bound as messages print it: six digits, rounded up.
 pub(super) fn up(x: Real) -> String {
     directed(x, 6, Rounding::Up)
+}
+
+/// A class's certified bounds on ‖q − p‖ at its gains, m: Prop. 3's ε and the
+/// peak certificate's ε_pp (for the class's v₀), where each holds, and the
+/// reversal limit ω²/(μ − Δ) that no tracker with ‖u‖ ≤ μ beats.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct TrackingBounds {
+    /// Prop. 3's ε, m, where (9) holds.
+    pub prop3: Option<Real>,
+    /// The peak certificate's ε_pp, m, where it holds (for the loop held at the
+    /// control rate, of the class designed for Δ_d and only where the hold is
+    /// covered).
+    pub peak: Option<Real>,
+    /// The held loop's own peak certificate's ε_h, m, where it holds (from rest).
+    pub held_peak: Option<Real>,
+    /// ω²/(μ − Δ), m (lower end).
+    pub reversal_limit: Real,
+}
+
+impl TrackingBounds {
+    /// The bounds a class decision certifies at its gains, admitted by the
+    /// scenario's bound or not.
+    pub(super) fn of(decision: &tether_design::ClassDecision) -> Self {
+        Self {
+            prop3: decision
+                .analysis
+                .as_ref()
+                .filter(|a| a.verdict.is_certified())
+                .map(|a| a.epsilon),
+            peak: decision
+                .peak
+                .as_ref()
+                .filter(|p| p.verdict.is_certified())
+                .map(|p| p.epsilon_pp),
+            held_peak: decision.certified(tether_design::EpsilonSource::SampledPeak),
+            reversal_limit: decision.reversal_limit,
+        }
+    }
 }
 
 /// A class resolved: its model plus its certified ε (if its gains are certified).

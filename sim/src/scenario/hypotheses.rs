@@ -7,11 +7,11 @@ use tether_design::{
     Bound, EpsilonSource, GuaranteeRadii, HoldCoverage, LEAST_BAND, Print, Shown, Variant, in_order,
 };
 
-use super::classes::{ResolvedClass, up};
+use super::classes::{ResolvedClass, TrackingBounds, up};
 use super::file::ScenarioFile;
 use super::layouts::generator_field;
-use crate::engine::{Controller, VehicleInit};
 use crate::error::ScenarioError;
+use crate::model::{Controller, VehicleInit};
 use crate::neighbours::{NeighbourGrid, crowded_pair};
 use crate::{Real, Vector};
 
@@ -45,44 +45,6 @@ pub struct Hypotheses {
     pub hold: Vec<(String, HoldCoverage)>,
     /// What the guarantee assumes rather than checks (two-layer).
     pub assumptions: Vec<String>,
-}
-
-/// A class's certified bounds on ‖q − p‖ at its gains, m: Prop. 3's ε and the
-/// peak certificate's ε_pp (for the class's v₀), where each holds, and the
-/// reversal limit ω²/(μ − Δ) that no tracker with ‖u‖ ≤ μ beats.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
-pub struct TrackingBounds {
-    /// Prop. 3's ε, m, where (9) holds.
-    pub prop3: Option<Real>,
-    /// The peak certificate's ε_pp, m, where it holds (for the loop held at the
-    /// control rate, of the class designed for Δ_d and only where the hold is
-    /// covered).
-    pub peak: Option<Real>,
-    /// The held loop's own peak certificate's ε_h, m, where it holds (from rest).
-    pub held_peak: Option<Real>,
-    /// ω²/(μ − Δ), m (lower end).
-    pub reversal_limit: Real,
-}
-
-impl TrackingBounds {
-    /// The bounds a class decision certifies at its gains, admitted by the
-    /// scenario's bound or not.
-    pub(super) fn of(decision: &tether_design::ClassDecision) -> Self {
-        Self {
-            prop3: decision
-                .analysis
-                .as_ref()
-                .filter(|a| a.verdict.is_certified())
-                .map(|a| a.epsilon),
-            peak: decision
-                .peak
-                .as_ref()
-                .filter(|p| p.verdict.is_certified())
-                .map(|p| p.epsilon_pp),
-            held_peak: decision.certified(tether_design::EpsilonSource::SampledPeak),
-            reversal_limit: decision.reversal_limit,
-        }
-    }
 }
 
 impl Hypotheses {

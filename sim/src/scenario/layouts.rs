@@ -6,8 +6,8 @@ use tether_design::Shown;
 use super::classes::{ResolvedClass, class_index};
 use super::file::{GeneratorFile, PerturbFile, ScenarioFile, TrajectoryFile};
 use super::validate::{direction, finite_positive, vector};
-use crate::engine::VehicleInit;
 use crate::error::ScenarioError;
+use crate::model::VehicleInit;
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
 

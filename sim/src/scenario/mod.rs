@@ -20,17 +20,18 @@ mod validate;
 
 use std::path::Path;
 
-use crate::engine::{NoObserver, Observer, Simulation};
+use crate::engine::Simulation;
 use crate::error::ScenarioError;
 use crate::metrics::RunReport;
+use crate::model::{NoObserver, Observer};
 use build::build;
-pub use classes::DesignCache;
+pub use classes::{DesignCache, TrackingBounds};
 pub use file::{
     BaselineFile, ClassFile, ControllerName, DisturbanceFile, EpsilonChoice, EpsilonRule,
     GeneratorFile, PerturbFile, RadiiFile, RadiusChoice, RadiusRule, ScenarioFile, TrajectoryFile,
     VehicleFile,
 };
-pub use hypotheses::{Hypotheses, TrackingBounds};
+pub use hypotheses::Hypotheses;
 pub use layouts::MAX_GENERATED;
 
 /// A parsed scenario file.

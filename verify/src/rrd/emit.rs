@@ -13,31 +13,14 @@ use rerun::{
     TextLog, TimeColumn, ViewCoordinates,
 };
 use tether_sim::trajectory::Trajectory;
-use tether_sim::{ClassModel, Hypotheses, Real, RunReport, Violation};
+use tether_sim::{Hypotheses, Real, RunReport, Violation};
 
+use super::frame::Frame;
+use super::options::{Layout, RrdError};
 use super::paths::{self, Series};
-use super::{Layout, RrdError};
 
 /// What a write failed on, as text (Rerun's errors stay inside this module).
 type Written = Result<(), String>;
-
-/// The run's constants the recording needs.
-pub(super) struct Frame {
-    pub name: String,
-    pub dim: usize,
-    pub n: usize,
-    pub layout: Layout,
-    pub two_layer: bool,
-    pub sensing_circles: bool,
-    pub safety_radius: Real,
-    pub sensing_radius: Real,
-    pub virtual_sensing_radius: Real,
-    pub epsilon: Vec<Real>,
-    pub classes: Vec<ClassModel>,
-    pub control_step: Real,
-    pub duration: Real,
-    pub every: u64,
-}
 
 /// One block of samples: per sample (`times`, `least`), then per sample and
 /// vehicle, sample-major (`q`, `p`, `desired` hold `dim` values each).

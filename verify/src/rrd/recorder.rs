@@ -11,8 +11,9 @@ use tether_sim::{
     Vector,
 };
 
-use super::emit::{self, Frame};
-use super::{Layout, RecordingSummary, RrdError, RrdOptions};
+use super::emit;
+use super::frame::Frame;
+use super::options::{Layout, RecordingSummary, RrdError, RrdOptions};
 
 /// Vehicle-samples buffered before a block is sent (bounds the recorder's memory:
 /// about 100 bytes each).

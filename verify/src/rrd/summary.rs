@@ -7,7 +7,7 @@ use std::fmt::Write;
 use tether_sim::campaign::failures;
 use tether_sim::{Hypotheses, RunReport};
 
-use super::emit::Frame;
+use super::frame::Frame;
 
 /// The summary document of a run.
 pub(super) fn markdown(f: &Frame, report: &RunReport, h: &Hypotheses) -> String {

@@ -8,10 +8,11 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use tether_sim::{Scenario, ScenarioFile};
 
-use super::SearchError;
 use super::case::Limits;
-use super::driver::{SearchOptions, case_scenario};
-use super::rows::{CaseRow, SearchBatch, fingerprint};
+use super::case_row::CaseRow;
+use super::error::SearchError;
+use super::rows::{SearchBatch, fingerprint};
+use super::spec::{SearchOptions, case_scenario};
 use super::template::Template;
 
 /// What a replay reads of a [`SearchSummary`](super::SearchSummary); the rest is

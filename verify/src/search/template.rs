@@ -9,7 +9,7 @@ use tether_sim::{EpsilonChoice, RadiusChoice, Scenario, ScenarioFile};
 use crate::peak::sampled_peak_obligation;
 use crate::scenario::scenario_team;
 
-use super::SearchError;
+use super::error::SearchError;
 
 /// One class of the template: what the generator respects and the bounds the
 /// properties are checked against.

@@ -134,3 +134,8 @@ impl<const D: usize> Agent<D> {
         (self.position - self.virtual_position).norm()
     }
 }
+
+/// Agents per parallel task. A team of at most this many runs its passes over the
+/// vehicles on the calling thread, in one chunk: no job for the pool (which a
+/// caller outside the pool would wait for) and no per-period allocations.
+pub(crate) const PER_TASK: usize = 1024;
