@@ -375,8 +375,7 @@ pub struct Evidence {
     pub scenarios: Vec<ScenarioEvidence>,
 }
 
-/// The team's verdict: certified or not, with the reasons (the design crate's
-/// [`Verdict`](tether_design::Verdict) is one check's).
+/// The team's verdict: certified or not, with the reasons.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TeamVerdict {
