@@ -210,10 +210,15 @@ pub enum BoundArg {
     /// The peak certificate alone (exact in the linear regime, from rest): gains
     /// minimise ε_pp (for starts no faster than --initial-speed).
     Peak,
-    /// Every certificate: the better certified of the two optimal designs, bounded
-    /// by the least certified ε at its gains (the other design is shown beside).
+    /// Every certificate but the invariant set: the better certified of the two
+    /// optimal designs, bounded by the least certified ε at its gains (the other
+    /// design is shown beside).
     #[default]
     Best,
+    /// The invariant set alone: a quadratic set the saturated tracker cannot leave
+    /// (a float search, then interval branch-and-bound: about a second per class),
+    /// for gains whose linear regime does not reach.
+    Invariant,
 }
 
 impl From<BoundArg> for Bound {
@@ -222,6 +227,7 @@ impl From<BoundArg> for Bound {
             BoundArg::Prop3 => Bound::Prop3,
             BoundArg::Peak => Bound::Peak,
             BoundArg::Best => Bound::Best,
+            BoundArg::Invariant => Bound::Invariant,
         }
     }
 }

@@ -378,6 +378,7 @@ fn print_hypotheses(name: &str, h: &Hypotheses, forced: bool) {
                     Bound::Prop3 => "Prop. 3",
                     Bound::Peak => "the peak certificate",
                     Bound::Best => "any certificate",
+                    Bound::Invariant => "the invariant set",
                 }
             ),
         }

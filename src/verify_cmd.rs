@@ -20,7 +20,7 @@ Obligations, per class: input-bound (8), prop1-speed-invariance (Prop. 1), \
 prop3-window-integral, prop3-psi, condition-9, prop3-ultimate-bound, \
 prop3-transient-bound, prop3-epsilon (Prop. 3, (9), (10)), prop3-closed-form; the \
 peak certificate peak-closed-form, peak-linear-regime (PEAK.md) and, with a control \
-rate, peak-sampled; with --invariant-set, invariant-set; the planner's \
+rate, peak-sampled; with --invariant-set or --bound invariant, invariant-set; the planner's \
 barrier-vanishes, barrier-grows (2), gradient-antisymmetric (3), planner-speed, \
 perturbation-perpendicular (7), lyapunov-decrease (Prop. 4); for the team: \
 sensing-radius, radii-rule, virtual-radii. Each is decided by interval \
@@ -34,8 +34,8 @@ half-width (5±5%, 5+-5%, 5±0.25). The controller is built for the worst case (
 
 Certificates of ε: Prop. 3's obligations, the peak certificate, the held loop's \
 peak certificate and (asked for) the invariant-set certificate each prove a bound on \
-‖q − p‖; a class needs one that holds in full \
-and takes the least. Exit: 0 the guarantee is certified; 1 an obligation it needs is \
+‖q − p‖; a class needs one that holds in full among those --bound admits (best: all but \
+the invariant set; invariant: the invariant set alone) and takes the least. Exit: 0 the guarantee is certified; 1 an obligation it needs is \
 violated or inconclusive (which, and why); 2 bad input.";
 
 /// Arguments of `tether verify`: a subcommand, or `tether verify SCENARIO.toml
@@ -169,9 +169,11 @@ struct CertificateArgs {
     /// Skip the optimality bound (a proven lower bound on the least ε).
     #[arg(long)]
     no_optimality: bool,
-    /// Add the invariant-set certificate of ε (invariant-set): a quadratic set the
-    /// saturated tracker cannot leave, for gains whose linear regime does not reach
-    /// (a float search, then interval branch-and-bound: seconds per class).
+    /// Evaluate and report the invariant-set certificate of ε (invariant-set): a
+    /// quadratic set the saturated tracker cannot leave, for gains whose linear
+    /// regime does not reach (a float search, then interval branch-and-bound: about a
+    /// second per class). It bounds ε only under --bound invariant, which evaluates it
+    /// without this flag.
     #[arg(long)]
     invariant_set: bool,
     /// Print one JSON document on stdout instead of tables.

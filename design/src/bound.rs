@@ -1,7 +1,7 @@
 //! Which certificates may bound ‖q − p‖ ([`Bound`]), and which one did
 //! ([`EpsilonSource`]): Prop. 3's ε of (10), the peak certificate's ε_pp
 //! (`paper/PEAK.md`) for continuous control or at Δ_d for a held loop, the held
-//! loop's own peak certificate, the verify crate's invariant set.
+//! loop's own peak certificate, the invariant set.
 //!
 //! Each is a sound bound on every ‖q_i − p_i‖, and the team argument (Prop. 4,
 //! `r_p = r + 2ε`, `R > r + 4ε`) uses ε only as such a bound, so the radii rule
@@ -23,18 +23,25 @@ pub enum Bound {
     Prop3,
     /// The peak certificate alone; optimal gains minimise ε_pp.
     Peak,
-    /// Every certificate; optimal gains are the design (Prop. 3's or the peak
-    /// certificate's) with the smaller certified ε.
+    /// Every certificate but the invariant set; optimal gains are the design
+    /// (Prop. 3's or the peak certificate's) with the smaller certified ε.
     Best,
+    /// The invariant set alone ([`invariant_set`](crate::invariant_set): a quadratic
+    /// the saturated loop cannot leave, found by a float search and decided by
+    /// branch-and-bound, about a second per class, so it is never part of
+    /// [`Bound::Best`]); optimal gains are the designs `best` tries, the one whose
+    /// invariant set is smaller kept.
+    Invariant,
 }
 
 impl Bound {
-    /// The name files and flags give it (`prop3`, `peak`, `best`).
+    /// The name files and flags give it (`prop3`, `peak`, `best`, `invariant`).
     pub fn name(self) -> &'static str {
         match self {
             Self::Prop3 => "prop3",
             Self::Peak => "peak",
             Self::Best => "best",
+            Self::Invariant => "invariant",
         }
     }
 }
@@ -54,8 +61,8 @@ pub enum EpsilonSource {
     /// The held loop's own peak certificate (the tracker computed every h and
     /// held), from rest.
     SampledPeak,
-    /// The verify crate's invariant set (a quadratic the saturated loop cannot
-    /// leave).
+    /// The invariant set (a quadratic the saturated loop cannot leave,
+    /// [`invariant_set`](crate::invariant_set)).
     InvariantSet,
 }
 
@@ -93,12 +100,14 @@ impl EpsilonSource {
 
     /// Whether `bound` lets this certificate bound ‖q − p‖: Prop. 3 only Prop. 3,
     /// the peak bound the peak certificates (continuous, at Δ_d and the held
-    /// loop's), the best bound every one.
+    /// loop's), the best bound every one but the invariant set, the invariant
+    /// bound the invariant set alone.
     pub fn admitted_by(self, bound: Bound) -> bool {
         match bound {
             Bound::Prop3 => self == Self::Prop3,
             Bound::Peak => matches!(self, Self::Peak | Self::PeakAtDesign | Self::SampledPeak),
-            Bound::Best => true,
+            Bound::Best => self != Self::InvariantSet,
+            Bound::Invariant => self == Self::InvariantSet,
         }
     }
 }

@@ -32,15 +32,23 @@
 //!    bound admits ([`EpsilonSource::admitted_by`]); the class is certified when
 //!    there is one. Otherwise the verdict gives every admitted certificate's reason.
 //!
-//! The invariant-set certificate ([`EpsilonSource::InvariantSet`]) is decided by the
-//! verify crate's branch-and-bound, seconds per class; it names its ε with the same
-//! enum but is not part of this decision.
+//! The invariant set ([`EpsilonSource::InvariantSet`], [`crate::invariant_set`]) is
+//! decided only when the request's bound is [`Bound::Invariant`]: its search and
+//! branch-and-bound take about a second per class, too slow for the sweeps, the
+//! inverse searches and every run's resolver that ask this function, so `best` is
+//! every other certificate. Under `invariant` it is the only certificate admitted
+//! (the others are still evaluated and reported), at the loop's worst disturbance
+//! (Δ, plus the hold's excess δ_h for a held loop, where it then needs Prop. 1 at
+//! that disturbance, as the hold's bound does), within
+//! [`DesignOptions::invariant_budget`] cells.
 
 use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::analysis::{Analysis, Verdict, analyse};
 use crate::bound::{Bound, EpsilonSource, TrackingBound};
+use crate::enclosure::point;
+use crate::invariant_set::{TrackerLoop, certify_set};
 use crate::levels::{SaturationLevels, saturation_levels};
 use crate::optimise::{Design, DesignOptions, NoDesign, analyse_best_lambda, optimise};
 use crate::optimise_peak::{PeakDesign, optimise_peak};
@@ -309,7 +317,7 @@ fn decide_optimal(request: &ClassRequest, opts: &DesignOptions) -> ClassDecision
     let objectives: &[GainObjective] = match request.bound {
         Bound::Prop3 => &[GainObjective::Prop3],
         Bound::Peak => &[GainObjective::Peak],
-        Bound::Best => &[GainObjective::Prop3, GainObjective::Peak],
+        Bound::Best | Bound::Invariant => &[GainObjective::Prop3, GainObjective::Peak],
     };
     let mut first_failure = None;
     let mut decisions = Vec::new();
@@ -506,6 +514,16 @@ fn evaluate(request: &ClassRequest, opts: &DesignOptions, gained: Gained) -> Cla
             verdict: hp.verdict.clone(),
         });
     }
+    if bound == Bound::Invariant {
+        let excess = hold.map(|c| c.hold_excess);
+        certificates.push(invariant_certificate(
+            &designed,
+            &levels,
+            (alpha, beta),
+            (v0, excess),
+            opts,
+        ));
+    }
     // The least certified admitted ε; the earlier certificate on a tie.
     let tracking_bound = certificates
         .iter()
@@ -538,6 +556,48 @@ fn evaluate(request: &ClassRequest, opts: &DesignOptions, gained: Gained) -> Cla
         tracking_bound,
         verdict,
         notes: gained.notes,
+    }
+}
+
+/// The invariant set of the loop at gains `(α, β)` with the controller's `levels`
+/// (built for Δ_d, the class `designed` for it), for starts ‖q̇(0)‖ ≤ v₀, at the
+/// worst disturbance Δ + δ_h where the loop is held (`excess` = δ_h).
+fn invariant_certificate(
+    designed: &VehicleClass,
+    levels: &SaturationLevels,
+    (alpha, beta): (Real, Real),
+    (v0, excess): (Real, Option<Real>),
+    opts: &DesignOptions,
+) -> CertificateResult {
+    let delta = match excess {
+        Some(e) => (point(designed.disturbance_bound()) + point(e)).sup(),
+        None => designed.disturbance_bound(),
+    };
+    let tracker = TrackerLoop::new(designed, levels, alpha, beta).with_disturbance_bound(delta);
+    let source = EpsilonSource::InvariantSet;
+    if excess.is_some() && tracker.speed_cap(v0).is_none() {
+        return CertificateResult {
+            source,
+            epsilon: None,
+            admitted: true,
+            verdict: Verdict::Inconclusive {
+                reason: format!(
+                    "the hold's excess δ_h is derived for ‖q̇‖ ≤ v̄, which Prop. 1 gives at \
+                     Δ + δ_h = {} m/s² only when β ε̄ ≤ α v̄ − (Δ + δ_h) (design the gains and \
+                     levels for Δ + δ_h)",
+                    Shown(delta)
+                ),
+            },
+        };
+    }
+    let (set, decision) = certify_set(&tracker, v0, opts.invariant_budget);
+    CertificateResult {
+        source,
+        epsilon: set
+            .filter(|_| decision.is_certified())
+            .map(|s| s.error_bound().sup()),
+        admitted: true,
+        verdict: decision.verdict(v0),
     }
 }
 
@@ -637,6 +697,44 @@ mod tests {
             );
             assert_eq!(best.certificates.len(), if h.is_some() { 3 } else { 2 });
         }
+    }
+
+    #[test]
+    fn the_invariant_bound_admits_the_invariant_set_alone_and_best_never_computes_it() {
+        // The paper's Sec. VI gains: outside both linear certificates.
+        let class = rotorcraft();
+        let given = |bound| ClassRequest {
+            gains: GainRequest::Given {
+                alpha: 8.9,
+                beta: 80.0,
+                lambda: None,
+            },
+            ..ClassRequest::optimal(class, bound)
+        };
+        let best = decide_for(given(Bound::Best));
+        assert!(!best.verdict.is_certified());
+        assert!(
+            best.certificates
+                .iter()
+                .all(|c| c.source != EpsilonSource::InvariantSet)
+        );
+        let inv = decide_for(given(Bound::Invariant));
+        let bound = inv
+            .tracking_bound
+            .expect("the invariant set certifies the paper's gains");
+        assert_eq!(bound.certificate, EpsilonSource::InvariantSet);
+        // Every other certificate is evaluated, and none is admitted.
+        assert!(
+            inv.certificates
+                .iter()
+                .all(|c| c.admitted == (c.source == EpsilonSource::InvariantSet))
+        );
+        // The same set as the module's own search and decision on this loop.
+        let levels = inv.levels.unwrap();
+        let tracker = TrackerLoop::new(&class, &levels, 8.9, 80.0);
+        let (set, decision) = certify_set(&tracker, 0.0, DesignOptions::default().invariant_budget);
+        assert!(decision.is_certified());
+        assert_eq!(bound.epsilon, set.unwrap().error_bound().sup());
     }
 
     #[test]

@@ -18,6 +18,7 @@
 //! | | [`enclosure`] | outward-rounded e^{−λ} and the point enclosures the bounds start from |
 //! | | [`elementary`] | outward-rounded `exp`, `1 − e^{−x}`, `sin`, `cos`, `atan` |
 //! | | `line_search` | Brent's method on one variable |
+//! | | [`bnb`] | interval branch-and-bound: prove `f ≤ 0` over a box |
 //! | the class | `bound` | which certificates may bound ‖q − p‖ ([`Bound`]) and which did ([`EpsilonSource`]) |
 //! | | `params` | vehicle classes, gains and teams, validated once: [`VehicleClass`], [`Gains`], [`Team`] |
 //! | | `levels` | the saturation levels v̄, ε̄ as the controller uses them: [`saturation_levels`] |
@@ -26,6 +27,7 @@
 //! | | `peak_transient` | the moving start's sharper suprema |
 //! | | `peak` | the peak certificate: [`analyse_peak`], [`analyse_peak_sharp`], [`reversal_limit`] |
 //! | | `sampled_peak` | the held loop's own peak certificate: [`analyse_held_peak`] |
+//! | | [`invariant_set`] | a quadratic set the saturated loop cannot leave: [`invariant_set::certify_set`] |
 //! | optimisers | `geometric_program` | the fixed-λ program on clarabel ([`KktBackend`]) |
 //! | | `optimise` | Prop. 3's optimal gains: [`optimise`] |
 //! | | `optimise_peak` | the peak-optimal gains: [`optimise_peak`] |
@@ -47,6 +49,7 @@
 //!
 
 mod analysis;
+pub mod bnb;
 mod bound;
 mod decision;
 pub mod elementary;
@@ -55,6 +58,7 @@ mod error;
 mod geometric_program;
 mod impulse;
 mod input;
+pub mod invariant_set;
 mod inverse;
 mod levels;
 mod line_search;

@@ -52,6 +52,9 @@ pub struct DesignOptions {
     /// Which certificates bound ‖q − p‖ in team designs ([`design_team`](crate::design_team)),
     /// and which one optimal gains minimise there. Default [`Bound::Prop3`]: the paper's rule.
     pub bound: Bound,
+    /// The branch-and-bound's budget of cells for the invariant set (under
+    /// [`Bound::Invariant`]). Default 100,000, the verify crate's.
+    pub invariant_budget: u64,
 }
 
 impl Default for DesignOptions {
@@ -61,6 +64,7 @@ impl Default for DesignOptions {
             lambda_tolerance: 1e-6,
             backend: KktBackend::default(),
             bound: Bound::Prop3,
+            invariant_budget: 100_000,
         }
     }
 }

@@ -208,6 +208,7 @@ pub(super) fn print_tracking_bound(b: Option<TrackingBound>, bound: Bound) {
         Bound::Prop3 => "`--bound prop3`: Prop. 3 alone",
         Bound::Peak => "`--bound peak`: the peak certificate alone",
         Bound::Best => "`--bound best`: the least certified bound",
+        Bound::Invariant => "`--bound invariant`: the invariant set alone",
     };
     match b {
         Some(b) => println!(

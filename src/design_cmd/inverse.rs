@@ -18,6 +18,13 @@ pub(super) struct InverseJson<'a> {
 
 pub(super) fn run_inverse(a: InverseArgs) -> Result<Outcome> {
     let mut opts = a.common.options()?;
+    if a.bound == BoundArg::Invariant {
+        bail!(
+            "invalid `--bound invariant`: the inverse design decides a design for every value \
+             it tries, and the invariant set takes about a second each; use --bound best, then \
+             `tether design analyse --bound invariant` on the design found"
+        );
+    }
     opts.bound = a.bound.into();
     let v0 = a.start.initial_speed()?;
     let (flag, name, field) = match a.solve_for {

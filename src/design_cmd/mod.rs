@@ -380,8 +380,9 @@ struct InverseArgs {
     #[arg(long, value_enum)]
     solve_for: Unknown,
     /// Which certificate's bound must fit R: Prop. 3's optimal ε*, the peak
-    /// certificate's optimal ε_pp*, or the smaller certified of ε and ε_pp at Prop.
-    /// 3's optimal gains (the rule of `tether design`).
+    /// certificate's optimal ε_pp*, or the better certified of the two designs (the
+    /// rule of `tether design`). Not `invariant`: the search decides a design per
+    /// value it tries, and the invariant set takes about a second each.
     #[arg(long, value_enum, default_value_t = BoundArg::Best)]
     bound: BoundArg,
     #[command(flatten)]

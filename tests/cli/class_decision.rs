@@ -13,7 +13,7 @@ use tether_sim::Scenario;
 use tether_verify::certificate::{Request, certify};
 use tether_verify::class::Settings;
 
-use crate::common::json;
+use crate::common::{json, tether};
 
 /// The paper's rotorcraft (μ = 12.5 m/s², ρ = 0.5 m/s).
 fn rotorcraft() -> ClassParams {
@@ -348,4 +348,87 @@ fn a_team_files_bound_is_the_decision_of_design_verify_and_certify() {
         report["design"]["classes"][0]["alpha"],
         by_file["team"]["classes"][0]["analysis"]["gains"]["alpha"]
     );
+}
+
+/// The paper's Sec. VI gains (α = 8.9, β = 80), which neither Prop. 3 nor the peak
+/// certificate certifies: the invariant set does, and `design analyse` and `verify
+/// certificate` give the same ε to the bit under `--bound invariant`; under `best`
+/// (every certificate but the invariant set) both say not certified, even when
+/// verify is asked to evaluate the set (`--invariant-set`: reported, not counted).
+#[test]
+fn the_invariant_set_is_one_answer_of_design_and_verify() {
+    let class = [
+        "--alpha",
+        "8.9",
+        "--beta",
+        "80",
+        "--accel-bound",
+        "12.5",
+        "--planner-speed",
+        "0.5",
+    ];
+    let with = |head: &[&str], tail: &[&str]| -> Vec<String> {
+        head.iter()
+            .chain(&class)
+            .chain(tail)
+            .map(|s| (*s).to_owned())
+            .collect()
+    };
+    let run = |args: Vec<String>| {
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        json(&refs)
+    };
+    let (code, design) = run(with(&["design", "analyse"], &["--bound", "invariant"]));
+    assert_eq!(code, 0, "{design}");
+    assert_eq!(design["tracking_bound"]["certificate"], "invariant-set");
+    let (code, verify) = run(with(
+        &["verify", "certificate"],
+        &["--bound", "invariant", "--safety-radius", "0.3"],
+    ));
+    assert_eq!(code, 0, "{verify}");
+    let epsilon = design["tracking_bound"]["epsilon"].as_f64().unwrap();
+    assert_eq!(
+        epsilon.to_bits(),
+        verify["epsilon"].as_f64().unwrap().to_bits(),
+        "{design} {verify}"
+    );
+    // No causal tracker with ‖u‖ ≤ μ beats the reversal limit.
+    let reversal = design["reversal_limit"].as_f64().unwrap();
+    assert!(epsilon > reversal, "{epsilon} {reversal}");
+    // `best` does not count it: neither answer is certified.
+    let (code, best) = run(with(&["design", "analyse"], &["--bound", "best"]));
+    assert_eq!(code, 1, "{best}");
+    assert!(best["tracking_bound"].is_null(), "{best}");
+    let (code, asked) = run(with(
+        &["verify", "certificate"],
+        &[
+            "--bound",
+            "best",
+            "--invariant-set",
+            "--safety-radius",
+            "0.3",
+        ],
+    ));
+    assert_eq!(code, 1, "{asked}");
+    assert!(asked["epsilon"].is_null(), "{asked}");
+    // The inverse design, which decides a design per value it tries, refuses it.
+    let out = tether()
+        .args([
+            "design",
+            "inverse",
+            "--solve-for",
+            "planner-speed",
+            "--accel-bound",
+            "12.5",
+            "--safety-radius",
+            "0.3",
+            "--sensing-radius",
+            "1.0",
+            "--bound",
+            "invariant",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--bound best"));
 }

@@ -446,7 +446,7 @@ fn class_certificate(
         ));
     }
     cert.obligations.extend(hold_covered);
-    if request.invariant_set {
+    if request.invariant_set || request.bound == Bound::Invariant {
         // The worst case of the box: largest ω (`designed`), largest Δ (with
         // the hold's excess when held), the levels the controller holds.
         let tracker = TrackerLoop::new(

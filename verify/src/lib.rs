@@ -49,7 +49,7 @@
 //! obligation proves the form the proof uses instead (a bound proportional to
 //! Δ − ‖d‖; `‖w − q̇^d‖ ≤ ρ`), and says so in its statement.
 
-pub mod bnb;
+pub use tether_design::bnb;
 pub mod certificate;
 pub mod class;
 pub mod invariant;

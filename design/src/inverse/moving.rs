@@ -50,7 +50,7 @@ impl Part {
         match bound {
             Bound::Prop3 => &[Part::Prop3],
             Bound::Peak => &[Part::Peak],
-            Bound::Best => &[Part::Prop3, Part::Peak],
+            Bound::Best | Bound::Invariant => &[Part::Prop3, Part::Peak],
         }
     }
 

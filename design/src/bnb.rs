@@ -16,8 +16,8 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+use crate::enclosure::point;
 use inari::Interval;
-use tether_design::enclosure::point;
 
 /// A function to bound over boxes.
 pub trait Objective {
@@ -103,7 +103,7 @@ pub enum Outcome {
 
 /// A cell keyed by the bound that orders the search: a max-heap on `key`
 /// (`std::cmp::Reverse` makes it a min-heap).
-pub(crate) struct Keyed<T> {
+pub struct Keyed<T> {
     /// The bound the search orders by.
     pub key: f64,
     /// The cell.
