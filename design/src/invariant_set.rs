@@ -62,12 +62,12 @@
 //! slightly larger level. A search result is never certified until that decision
 //! says so.
 
-use crate::enclosure::{between, point};
 use inari::Interval;
 use serde::Serialize;
 
 use crate::analysis::Verdict;
 use crate::bnb::{Goal, Objective, Outcome, decide};
+use crate::enclosure::{between, point};
 use crate::levels::SaturationLevels;
 use crate::params::VehicleClass;
 use crate::printing::Shown;

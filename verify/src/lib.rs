@@ -12,7 +12,8 @@
 //! # Layout, in the order a certificate is built
 //!
 //! 1. [`bnb`]: interval branch-and-bound (bisect the widest coordinate, the
-//!    monotonicity test, best-first so that violations surface early).
+//!    monotonicity test, best-first so that violations surface early); the design
+//!    crate's (`tether_design::bnb`, which its invariant set needs), re-exported.
 //! 2. [`quadrature`]: a validated interval Taylor form of Prop. 3's window
 //!    integral, independent of the closed form.
 //! 3. [`model`]: the formulas under test (what the design and sim crates compute),
@@ -29,13 +30,15 @@
 //!     held (the design crate's `sampled_peak`), with a validated time-domain check
 //!     of the closed forms.
 //! 11. [`invariant`]: a quadratic set the saturated tracker cannot leave, for
-//!     gains whose linear regime does not reach (the loop saturates).
+//!     gains whose linear regime does not reach (the loop saturates), as an
+//!     obligation (the set, its search and its decision are the design crate's
+//!     `invariant_set`, so that the class decision counts it).
 //! 12. [`search`]: property-test campaigns, simulated cases that try to break
 //!     every guarantee, and the shrinking of what breaks one.
 //! 13. [`rrd`]: Rerun recordings of runs (traces), an observer of the sim engine.
 //!
 //! Data flows one way: this crate reads `tether-design` (gains, levels, the closed
-//! form, the radii rule) and `tether-sim` (its float control laws, checked against
+//! form, the radii rule, the branch-and-bound) and `tether-sim` (its float control laws, checked against
 //! the interval ones); neither depends on it.
 //!
 //! # What "certified" means

@@ -422,9 +422,11 @@ fn certify_takes_the_invariant_set_for_the_papers_published_gains() {
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/paper-sec-vi-published.toml"),
     )
     .unwrap();
+    // Under `--bound invariant` the set is evaluated without being asked for, and
+    // it is the certificate of ε.
     let request = Request {
         optimality: false,
-        invariant_set: true,
+        bound: tether_design::Bound::Invariant,
         ..Request::new(Settings::default())
     };
     let cert = certify(&team, &request);
@@ -441,7 +443,24 @@ fn certify_takes_the_invariant_set_for_the_papers_published_gains() {
     assert_eq!(c.epsilon, inv.value);
     // R = 0.35 m is far below r + 4 ε_inv: the team is still not certified.
     assert!(!cert.certified);
-    // Without the request the class has no certified ε, as before.
+    // Asked for under `best`, it is evaluated and reported, and not counted: `best`
+    // is every certificate but the invariant set.
+    let asked = certify(
+        &team,
+        &Request {
+            optimality: false,
+            invariant_set: true,
+            ..Request::new(Settings::default())
+        },
+    );
+    let obligation = asked.classes[0]
+        .obligations
+        .iter()
+        .find(|o| o.name == "invariant-set")
+        .expect("evaluated when asked");
+    assert!(obligation.status.is_certified());
+    assert_eq!(asked.classes[0].epsilon, None);
+    // Without either the class has no certified ε, and no such obligation.
     let plain = certify(
         &team,
         &Request {
@@ -486,8 +505,8 @@ fn a_certified_team_keeps_its_epsilon_and_certificate_with_the_invariant_set() {
         "{:?} from {:?}; invariant set: {:?} {:?}",
         a.epsilon, a.epsilon_from, inv.value, inv.status
     );
-    // The least ε wins; the invariant set is never below the peak certificate's
-    // exact worst case, so the class keeps its ε.
+    // Under `best` the set is reported and never counted, so the class keeps its
+    // ε (and the set is not below the peak certificate's exact worst case anyway).
     assert_eq!(a.epsilon, b.epsilon);
     assert_eq!(a.epsilon_from, b.epsilon_from);
     // Certified here too (at the fourth level tried), above the peak's ε_pp.
