@@ -106,7 +106,9 @@ pub(crate) fn campaign_cmd(
 
 /// The transcripts (```console blocks starting `$ tether`) of the README and of
 /// every chapter of the book, but for the benchmarks, whose numbers are timings:
-/// (where, command, output).
+/// (where, command, output). (Checked by `transcripts`, a module of the default
+/// build only: the transcripts show the traces.)
+#[cfg(feature = "rerun")]
 pub(crate) fn readme_transcripts() -> Vec<(String, String, String)> {
     let root = env!("CARGO_MANIFEST_DIR");
     let mut files = vec![std::path::PathBuf::from(root).join("README.md")];

@@ -179,10 +179,10 @@ fn circle(graph: &BTreeMap<ModulePath, BTreeSet<ModulePath>>) -> Option<Vec<Modu
     }
     let mut state = BTreeMap::new();
     for m in graph.keys() {
-        if !state.contains_key(m) {
-            if let Some(c) = visit(m, graph, &mut state, &mut Vec::new()) {
-                return Some(c);
-            }
+        if !state.contains_key(m)
+            && let Some(c) = visit(m, graph, &mut state, &mut Vec::new())
+        {
+            return Some(c);
         }
     }
     None

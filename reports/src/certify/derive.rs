@@ -37,7 +37,7 @@ pub struct CertifyInput {
     pub property_cases: u64,
     /// The control rate f, Hz, at which the tracker is computed and held (`None`:
     /// continuous-time control): the certificates are then for the held loop, the
-    /// design is [`TeamReport::held`], and the campaigns run at f.
+    /// design is [`TeamReport::held`](tether_design::TeamReport::held), and the campaigns run at f.
     pub control_rate: Option<Real>,
 }
 
