@@ -18,6 +18,9 @@ use crate::model::{Controller, Settings, VehicleInit};
 use crate::trajectory::Trajectory;
 use crate::{Real, Vector};
 
+/// The simulation of `f` and what was found of the guarantee's hypotheses: the
+/// clock, the classes (decided at the control period), the radii, the vehicles and
+/// the disturbance, each checked in that order, then the start's hypotheses.
 pub(super) fn build<const D: usize>(
     f: &ScenarioFile,
     cache: &DesignCache,
