@@ -23,6 +23,7 @@
 //! ([`html`], self-contained, inline SVG). [`check`] re-derives a recorded
 //! certificate from its own inputs and names every claim that changed.
 
+mod cells;
 mod check;
 mod claims;
 mod derive;

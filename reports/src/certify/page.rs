@@ -3,8 +3,9 @@
 //! ([`super::markdown`]) and HTML ([`super::html`]). Bounds print rounded up,
 //! margins rounded down, inputs exactly, measurements to the nearest.
 
-use tether_design::{Rounding, Shown, directed, significant};
+use tether_design::{Rounding, directed};
 
+use super::cells::{down, exact, near, opt, up};
 use super::derive::{Certification, Plots, RadiusLines};
 use super::evidence::Trace;
 use super::model::{CertificateReport, Decision, FixKind, TeamDesign, WorstMargin};
@@ -30,26 +31,6 @@ pub enum Block {
     Verdict(bool, String),
     /// A list of links: (relative address, the link's text, what follows it).
     Links(Vec<(String, String, String)>),
-}
-
-fn up(x: Real) -> String {
-    directed(x + 0.0, 7, Rounding::Up)
-}
-
-fn down(x: Real) -> String {
-    directed(x + 0.0, 3, Rounding::Down)
-}
-
-fn near(x: Real) -> String {
-    significant(x, 7)
-}
-
-fn opt(x: Option<Real>, f: fn(Real) -> String) -> String {
-    x.map_or("—".to_owned(), f)
-}
-
-fn exact(x: Real) -> String {
-    Shown(x).to_string()
 }
 
 /// One cell of the design table: a class's value as text.
