@@ -338,8 +338,9 @@ pub fn boundary_domain(s: &QuadraticSet, cap: Option<f64>) -> [Interval; 2] {
 pub enum SetDecision {
     /// P ≻ 0 is not proven (or c ≤ 0): S_c is not a bounded set about the start.
     NotDefinite,
-    /// The start may lie outside S_c: `p₃v₀²` can exceed c (its upper end, here).
-    StartOutside(f64),
+    /// The start may lie outside S_c: `p₃v₀²` (its upper end, the first value) can
+    /// exceed c (the second).
+    StartOutside(f64, f64),
     /// The branch-and-bound's outcome for "the worst-case V̇/2 on ∂S_c is negative".
     Decided(Outcome),
     /// The float search found no candidate set.
@@ -361,9 +362,10 @@ impl SetDecision {
                          about the start"
                     .into(),
             },
-            Self::StartOutside(start) => Verdict::Violated {
+            Self::StartOutside(start, level) => Verdict::Violated {
                 reason: format!(
-                    "the start ‖v(0)‖ = {initial_speed} m/s may lie outside S_c: p₃v₀² ≤ {start}"
+                    "the start ‖v(0)‖ = {initial_speed} m/s may lie outside S_c: p₃v₀² ≤ {start} \
+                     > c = {level}"
                 ),
             },
             Self::Decided(Outcome::Violated { witness, value, .. }) => Verdict::Violated {
@@ -407,7 +409,7 @@ pub fn decide_set(
     }
     let start = point(s.p3) * point(initial_speed).sqr();
     if start.sup() > s.level {
-        return SetDecision::StartOutside(start.sup());
+        return SetDecision::StartOutside(start.sup(), s.level);
     }
     let cap = l.speed_cap(initial_speed);
     let f = BoundaryRate::new(l, s, cap);

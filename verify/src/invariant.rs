@@ -11,47 +11,40 @@ use tether_design::invariant_set::{SetDecision, boundary_domain};
 
 use crate::obligation::{Coordinate, Obligation, Status};
 
-/// A [`SetDecision`] as an obligation's status (the witness and the reason with
-/// their numbers).
+/// A [`SetDecision`] as an obligation's status: the design crate's reason (its
+/// verdict's), with the witness, or the branch-and-bound's margin.
 fn status(decision: SetDecision, s: Option<&QuadraticSet>, initial_speed: f64) -> Status {
-    match decision {
+    let reason = || {
+        decision
+            .verdict(initial_speed)
+            .reason()
+            .unwrap_or_default()
+            .to_owned()
+    };
+    match &decision {
         SetDecision::NotDefinite => {
             let s = s.expect("a set was decided");
             Status::Violated {
                 witness: vec![s.p1, s.p2, s.p3, s.level],
-                reason: "P is not proven positive definite (or c ≤ 0): S_c is not a bounded set \
-                         about the start"
-                    .into(),
+                reason: reason(),
             }
         }
-        SetDecision::StartOutside(start) => Status::Violated {
+        SetDecision::StartOutside(..) => Status::Violated {
             witness: vec![0.0, initial_speed],
-            reason: format!(
-                "the start ‖v(0)‖ = {initial_speed} m/s may lie outside S_c: p₃v₀² ≤ {} > c = {}",
-                start,
-                s.map_or(f64::NAN, |s| s.level)
-            ),
+            reason: reason(),
         },
-        SetDecision::Decided(Outcome::Violated { witness, value, .. }) => Status::Violated {
-            reason: format!(
-                "at ‖e‖ = {} m, e·v/‖e‖ = {} m/s on ∂S_c, an admissible input gives V̇ ≥ {} > 0: \
-                 S_c is not invariant",
-                witness[0],
-                witness[1],
-                tether_design::Shown(2.0 * value.inf())
-            ),
-            witness,
+        SetDecision::Decided(Outcome::Violated { witness, .. }) => Status::Violated {
+            witness: witness.clone(),
+            reason: reason(),
         },
-        SetDecision::Decided(outcome) => {
-            Status::from_outcome(outcome, "the worst-case V̇/2 on ∂S_c")
-        }
         SetDecision::NotFound => Status::Inconclusive {
             undecided: 1,
             fraction: 1.0,
-            reason: "the float search found no quadratic set whose sampled boundary the \
-                     field crosses inward"
-                .into(),
+            reason: reason(),
         },
+        SetDecision::Decided(outcome) => {
+            Status::from_outcome(outcome.clone(), "the worst-case V̇/2 on ∂S_c")
+        }
     }
 }
 
